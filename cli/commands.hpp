@@ -1,0 +1,13 @@
+#pragma once
+#include <CLI/CLI.hpp>
+
+// Each register function adds its subcommands to the one `rocksweep` executable; the owning
+// module's file (cli/<name>_command(s).cpp) holds the option parsing and calls into the library.
+namespace rocksweep::cli {
+void registerSimulateCommand(CLI::App& app);     // simulate
+void registerCalibrateCommand(CLI::App& app);    // calibrate (drop-weight test)
+void registerValidateCommand(CLI::App& app);     // validate (paper Table 3)
+void registerSweepCommands(CLI::App& app);       // plan, run, status, export, check
+void registerResultsCommands(CLI::App& app);     // charts, predict
+void registerStudyCommands(CLI::App& app);       // convergence, stability
+}  // namespace rocksweep::cli

@@ -1,0 +1,4 @@
+#include "commands.hpp"
+namespace rocksweep::cli {
+void registerValidateCommand(CLI::App&) {}
+}  // namespace rocksweep::cli

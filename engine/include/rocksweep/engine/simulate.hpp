@@ -1,0 +1,16 @@
+#pragma once
+#include <nlohmann/json.hpp>
+
+namespace rocksweep::engine {
+
+// The engine's one entry point for callers outside engine/ (sweep, CLI, tests).
+//
+// `scene` is a scene document (schemas/scene.schema.json). It is validated first: bad input
+// throws InputError (JSON path + allowed range) before any work is done. The returned result
+// document follows schemas/result.schema.json; a simulation that diverges (NaN/Inf, energy
+// blow-up, excessive overlap) is returned with "status": "failed" and a "failure" reason, never
+// thrown. Deterministic: the same scene (including its "seed") gives a bit-identical result on
+// any thread. Reentrant: concurrent calls on different threads share no mutable state.
+nlohmann::json runScene(const nlohmann::json& scene);
+
+}  // namespace rocksweep::engine

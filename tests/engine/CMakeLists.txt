@@ -1,0 +1,4 @@
+rocksweep_add_gtest(engine_tests
+  SOURCES test_json_validation.cpp
+  LIBS rocksweep_engine
+  LABELS unit)
