@@ -13,3 +13,4 @@ target_link_libraries(rocksweep_engine
 rocksweep_set_warnings(rocksweep_engine)
 # GCC 12 reports a false -Wrestrict inside valijson's inlined std::string code (GCC bug 105329).
 set_source_files_properties(src/json_validation.cpp PROPERTIES COMPILE_OPTIONS "-Wno-restrict")
+include(${CMAKE_CURRENT_SOURCE_DIR}/breakage.cmake)

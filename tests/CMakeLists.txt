@@ -12,5 +12,6 @@ function(rocksweep_add_gtest name)
 endfunction()
 
 add_subdirectory(engine)
+add_subdirectory(breakage)
 add_subdirectory(sweep)
 add_subdirectory(results)
