@@ -1,0 +1,121 @@
+#pragma once
+// The interface between the DEM engine and a breakage model (issue 2/3).
+//
+// The engine creates a hook only when the scene has a `breakage` block (through
+// makeBreakageHook(), declared in breakage/breakage_factory.hpp and implemented by the breakage
+// module); a scene without one never builds the loading-work arrays and never calls a hook, so it
+// pays nothing. One hook belongs to one simulation (one thread); it may keep any state.
+//
+// Call order per run:
+//   initialize(host)                       once, after the initial particles exist
+//   each step, after the velocity update:  afterStep(host, step)   (may call host.replace(...))
+//   every stop check (rockfall scenes):    mayStillBreak(i, host) for each particle i
+//   at the end:                            writeResult(result, host)
+//
+// Per-particle breakage state: register extra columns on the particle store in initialize()
+// (host.particles().addColumn("strength"), ...). Extra columns are carried through every removal
+// and set to their default for new particles; after host.replace() returns, the hook writes the
+// fragments' values at the returned indices. Stable ids (particles().id()) are never reused.
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <span>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include <rocksweep/engine/material.hpp>
+#include <rocksweep/engine/particle_store.hpp>
+
+namespace rocksweep::engine {
+
+// What the factory gets besides the scene's `breakage` block.
+struct BreakageContext {
+  const std::vector<Material>* materials = nullptr;  // the scene's materials (E already scaled)
+  const nlohmann::json* scene = nullptr;             // the whole (validated) scene document
+  std::mt19937_64* rng = nullptr;                    // the job's generator (seeded from scene seed)
+  double gravity_m_s2 = 9.81;
+  bool has_ground = true;
+  double ground_z_m = 0.0;
+  int ground_material = 0;
+  // Diameter of the initial block (rockfall scene) or of the largest initial particle (free
+  // scene): the reference of breakage.d_min_fraction.
+  double initial_block_diameter_m = 0.0;
+  bool rockfall = false;
+};
+
+// Per-step data the engine gives the hook. Spans have one entry per particle (current indices)
+// and are valid during the afterStep() call only.
+struct BreakageStepData {
+  double time_s = 0.0;  // simulated time at the end of this step
+  double dt_s = 0.0;
+  std::uint64_t step = 0;
+  // Loading work of the normal force (elastic + damping) during this step, J: F_n * d(delta),
+  // summed over the particle's contacts, counted only while the overlap grows (d(delta) > 0).
+  // A pair's work is split by compliance share c_i / (c_i + c_j), c = (1 - nu^2)/E of each
+  // particle's material (equal spheres split equally); against the ground the particle takes all.
+  std::span<const double> loading_work_J;
+  // The largest single-contact share of loading work this step, J, and that contact's point
+  // (world position, m). Meaningful where loading_work_J > 0.
+  std::span<const double> max_contact_work_J;
+  std::span<const Vec3> max_contact_point_m;
+};
+
+// One breakage event: the particle at `parent` is removed and `fragments` are appended.
+struct Replacement {
+  std::size_t parent = 0;
+  std::vector<ParticleInit> fragments;
+};
+
+// The engine side the hook talks to (implemented by the Simulation).
+class BreakageHost {
+ public:
+  virtual ~BreakageHost() = default;
+
+  virtual ParticleStore& particles() = 0;
+  virtual const ParticleStore& particles() const = 0;
+  virtual const std::vector<Material>& materials() const = 0;
+
+  // Applies all replacements at once (parents are current indices, distinct). The parents'
+  // contact histories are dropped, fragments start without history, the neighbour list is rebuilt,
+  // the time step is recomputed (fragments may be smaller) and the forces are re-evaluated for the
+  // new configuration. Returns, for each replacement in order, the new indices of its fragments.
+  // Indices of all other particles may change (stable compaction): re-read spans afterwards.
+  virtual std::vector<std::vector<std::size_t>> replace(std::span<const Replacement> replacements) = 0;
+
+  // Kinetic energy (translational + rotational), J, of the particles at `indices`.
+  virtual double kineticEnergy_J(std::span<const std::size_t> indices) const = 0;
+  // Elastic energy, J, stored in every contact (pair or ground) that involves at least one of the
+  // particles at `indices` (each contact counted once; normal Hertz + tangential spring).
+  virtual double elasticEnergy_J(std::span<const std::size_t> indices) const = 0;
+  // Indices of the particles currently in contact with particle i (overlap > 0).
+  virtual std::vector<std::size_t> contactPartners(std::size_t i) const = 0;
+  // True if particle i currently touches the ground.
+  virtual bool touchesGround(std::size_t i) const = 0;
+
+  // Books energy consumed by breakage into the ledger (J, >= 0 for consumption).
+  virtual void addBreakageEnergy(double joules) = 0;
+
+  virtual double gravity_m_s2() const = 0;
+  virtual double groundZ_m() const = 0;  // +infinity-safe: only meaningful if a ground exists
+  virtual double time_s() const = 0;
+};
+
+class BreakageHook {
+ public:
+  virtual ~BreakageHook() = default;
+  // Once, before the first step (initial particles exist; register extra columns here).
+  virtual void initialize(BreakageHost& host) = 0;
+  // Every step, after the full velocity update. May call host.replace().
+  virtual void afterStep(BreakageHost& host, const BreakageStepData& step) = 0;
+  // Rockfall stop rule: false when particle i can no longer break (e.g. its kinetic plus
+  // potential specific energy relative to the ground is below its threshold E_min(d), or it is
+  // not breakable). The engine stops a rockfall run once this is false for every particle and no
+  // particle moves toward the ground.
+  virtual bool mayStillBreak(std::size_t i, const BreakageHost& host) const = 0;
+  // Adds the model's keys to the result document (e.g. "fragments", "psd", "breakage_events").
+  virtual void writeResult(nlohmann::json& result, const BreakageHost& host) const = 0;
+};
+
+}  // namespace rocksweep::engine

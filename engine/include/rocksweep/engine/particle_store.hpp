@@ -1,0 +1,95 @@
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace rocksweep::engine {
+
+using Vec3 = Eigen::Vector3d;
+
+// Everything needed to create one spherical particle (or the sphere proxy of a fragment).
+struct ParticleInit {
+  Vec3 position_m = Vec3::Zero();
+  Vec3 velocity_m_s = Vec3::Zero();
+  Vec3 angular_velocity_rad_s = Vec3::Zero();
+  double radius_m = 0.0;  // > 0: contact radius
+  double mass_kg = 0.0;   // > 0: may differ from the sphere's mass (a polyhedral fragment's cell mass)
+  int material = 0;       // index into the scene's material table
+  int generation = 0;     // 0 = initial particle; fragments of generation g have g + 1
+  bool breakable = true;
+};
+
+// Structure-of-arrays particle storage. Every column has size() entries; index i refers to the
+// same particle in every column until the next remove() (append() never moves existing entries).
+// Stable ids (never reused within a run) identify particles across removals.
+//
+// Extra columns: named per-particle doubles that other modules (breakage) register once with
+// addColumn(); they are carried through remove() like every built-in column, and set to the
+// column's default value for appended particles. This is the recommended place for per-particle
+// breakage state (strength, cumulative specific energy, e_max, ...).
+//
+// The rotational inertia is that of a solid sphere of the given mass: I = 2/5 m r^2.
+class ParticleStore {
+ public:
+  std::size_t size() const noexcept { return id_.size(); }
+  bool empty() const noexcept { return id_.empty(); }
+
+  // Appends one particle and returns its index (== size() - 1 afterwards). Assigns a new stable id.
+  std::size_t append(const ParticleInit& p);
+
+  // Removes the particles at `indices` (any order, duplicates allowed). Survivors keep their
+  // relative order (compaction is stable). Returns the map old index -> new index (-1 = removed),
+  // with one entry per particle before the call.
+  std::vector<std::int64_t> remove(std::span<const std::size_t> indices);
+
+  void reserve(std::size_t n);
+
+  // Registers an extra column (idempotent for the same name) and returns its handle.
+  std::size_t addColumn(const std::string& name, double default_value = 0.0);
+  // Handle of a column, or -1 if none has that name.
+  std::int64_t findColumn(const std::string& name) const;
+  std::span<double> column(std::size_t handle) { return extra_[handle]; }
+  std::span<const double> column(std::size_t handle) const { return extra_[handle]; }
+
+  // Column access. Spans stay valid until the next append()/remove()/reserve().
+  std::span<const std::uint64_t> id() const { return id_; }
+  std::span<Vec3> position() { return position_; }
+  std::span<const Vec3> position() const { return position_; }
+  std::span<Vec3> velocity() { return velocity_; }
+  std::span<const Vec3> velocity() const { return velocity_; }
+  std::span<Vec3> angularVelocity() { return angular_velocity_; }
+  std::span<const Vec3> angularVelocity() const { return angular_velocity_; }
+  std::span<Vec3> force() { return force_; }
+  std::span<const Vec3> force() const { return force_; }
+  std::span<Vec3> torque() { return torque_; }
+  std::span<const Vec3> torque() const { return torque_; }
+  std::span<const double> radius() const { return radius_; }
+  std::span<const double> mass() const { return mass_; }
+  std::span<const double> invMass() const { return inv_mass_; }
+  std::span<const double> invInertia() const { return inv_inertia_; }
+  std::span<const int> material() const { return material_; }
+  std::span<const int> generation() const { return generation_; }
+  std::span<const std::uint8_t> breakable() const { return breakable_; }
+  std::span<std::uint8_t> breakable() { return breakable_; }
+
+  // Index of the particle with stable id `id`, or -1 (linear search: for tests and rare lookups).
+  std::int64_t indexOf(std::uint64_t id) const;
+  std::uint64_t nextId() const noexcept { return next_id_; }
+
+ private:
+  std::vector<std::uint64_t> id_;
+  std::vector<Vec3> position_, velocity_, angular_velocity_, force_, torque_;
+  std::vector<double> radius_, mass_, inv_mass_, inv_inertia_;
+  std::vector<int> material_, generation_;
+  std::vector<std::uint8_t> breakable_;
+  std::vector<std::string> extra_names_;
+  std::vector<double> extra_defaults_;
+  std::vector<std::vector<double>> extra_;
+  std::uint64_t next_id_ = 0;
+};
+
+}  // namespace rocksweep::engine
