@@ -1,4 +1,147 @@
 #include "commands.hpp"
+
+#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/results/charts.hpp>
+#include <rocksweep/results/predict.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+
+// `rocksweep charts` and `rocksweep predict`: read a sweep store, never run a simulation.
 namespace rocksweep::cli {
-void registerResultsCommands(CLI::App&) {}
+namespace {
+
+namespace res = rocksweep::results;
+
+// Options shared by both commands: which store, which sweep, how F_u is built.
+struct AnalysisOptions {
+  std::string db;
+  std::int64_t sweep_id = -1;
+  std::string ultimate = "paper";
+  double band_lower = 0.05;
+  double band_upper = 0.15;
+  double alpha = 2.5;
+  double fractal_lower = 0.05;
+
+  void add(CLI::App* cmd) {
+    cmd->add_option("--db", db, "SQLite store written by `rocksweep run`")->required();
+    cmd->add_option("--sweep-id", sweep_id, "Only jobs of this sweep (default: every finished job)");
+    cmd->add_option("--ultimate", ultimate,
+                    "Ultimate gradation F_u of B_r: 'paper' (all mass in 5-15 % of d_i, the "
+                    "paper's reading) or 'fractal' (F_u = (d/d_i)^(3-alpha))")
+        ->check(CLI::IsMember({"paper", "fractal"}));
+    cmd->add_option("--band-lower", band_lower, "paper F_u: lower band edge and d_m, fraction of d_i")
+        ->check(CLI::Range(1e-6, 0.999));
+    cmd->add_option("--band-upper", band_upper, "paper F_u: upper band edge, fraction of d_i")
+        ->check(CLI::Range(1e-6, 0.999));
+    cmd->add_option("--alpha", alpha, "fractal F_u: fractal dimension alpha")->check(CLI::Range(0.01, 2.99));
+    cmd->add_option("--fractal-lower", fractal_lower, "fractal F_u: d_m as a fraction of d_i")
+        ->check(CLI::Range(1e-6, 0.999));
+  }
+  res::UltimateCurve curve() const {
+    res::UltimateCurve u;
+    u.kind = ultimate == "fractal" ? res::UltimateCurve::Kind::kFractal
+                                   : res::UltimateCurve::Kind::kPaperBand;
+    u.band_lower_fraction = band_lower;
+    u.band_upper_fraction = band_upper;
+    u.fractal_dimension = alpha;
+    u.fractal_lower_fraction = fractal_lower;
+    return u;
+  }
+  std::optional<std::int64_t> sweep() const {
+    return sweep_id >= 0 ? std::optional<std::int64_t>(sweep_id) : std::nullopt;
+  }
+};
+
+void registerCharts(CLI::App& app) {
+  auto* cmd = app.add_subcommand("charts", "Draw the paper's Figs. 5, 6a, 6b (PNG/SVG/PDF + CSV + .gp) from a store");
+  auto opts = std::make_shared<AnalysisOptions>();
+  auto out = std::make_shared<std::string>();
+  auto formats = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"png", "svg", "pdf"});
+  auto no_render = std::make_shared<bool>(false);
+  opts->add(cmd);
+  cmd->add_option("--out", *out, "Output folder (created if needed)")->required();
+  cmd->add_option("--formats", *formats, "Chart formats: png svg pdf")->delimiter(',');
+  cmd->add_flag("--no-render", *no_render, "Write CSVs and gnuplot scripts only");
+  cmd->callback([opts, out, formats, no_render] {
+    res::ChartOptions o;
+    o.ultimate = opts->curve();
+    o.formats = *formats;
+    o.render = !*no_render;
+    o.sweep_id = opts->sweep();
+    const res::ChartReport r = res::writeCharts(opts->db, *out, o);
+    std::cout << "charts: " << r.n_jobs << " jobs, " << r.n_groups << " (d_i, H_i) points -> " << *out
+              << " in " << std::fixed << std::setprecision(2) << r.seconds << " s\n"
+              << "F_u: " << o.ultimate.describe() << "\n";
+    if (r.scene_variants > 1) {
+      std::cout << "warning: the jobs hold " << r.scene_variants
+                << " different scene variants besides d_i/H_i/seed; they are pooled as replicates"
+                   " (use --sweep-id to pick one sweep)\n";
+    }
+    for (const auto& f : r.files) std::cout << "  " << f.string() << "\n";
+  });
+}
+
+void registerPredict(CLI::App& app) {
+  auto* cmd = app.add_subcommand("predict", "Interpolate B_r and d50 at (D, H) from a stored sweep");
+  auto opts = std::make_shared<AnalysisOptions>();
+  auto d = std::make_shared<double>(0.0);
+  auto h = std::make_shared<double>(0.0);
+  auto as_json = std::make_shared<bool>(false);
+  opts->add(cmd);
+  cmd->add_option("--block-diameter-m", *d, "Initial block size D (m)")->required();
+  cmd->add_option("--drop-height-m", *h, "Drop height H (m)")->required();
+  cmd->add_flag("--json", *as_json, "Print JSON");
+  cmd->callback([opts, d, h, as_json] {
+    const res::StoreAnalysis a = res::analyseStore(opts->db, opts->curve(), opts->sweep());
+    const res::Prediction p = res::predict(a.groups, *d, *h);
+    if (*as_json) {
+      nlohmann::json support = nlohmann::json::array();
+      for (const auto& s : p.support) {
+        support.push_back({{"block_diameter_m", s.block_diameter_m}, {"drop_height_m", s.drop_height_m},
+                           {"weight", s.weight}, {"n_replicates", s.n_replicates},
+                           {"relative_breakage", s.relative_breakage_mean}, {"d50_m", s.d50_mean_m}});
+      }
+      const nlohmann::json j = {{"block_diameter_m", p.block_diameter_m},
+                                {"drop_height_m", p.drop_height_m},
+                                {"froude", p.froude},
+                                {"relative_breakage", p.relative_breakage},
+                                {"relative_breakage_uncertainty", p.relative_breakage_uncertainty},
+                                {"d50_m", p.d50_m},
+                                {"d50_uncertainty_m", p.d50_uncertainty_m},
+                                {"min_replicates", p.min_replicates},
+                                {"ultimate_curve", opts->curve().describe()},
+                                {"support", support}};
+      std::cout << j.dump(2) << "\n";
+      return;
+    }
+    std::ostringstream s;
+    s << std::setprecision(4);
+    s << "D = " << p.block_diameter_m << " m, H = " << p.drop_height_m << " m, Fr = " << p.froude << "\n"
+      << "B_r = " << p.relative_breakage << " +/- " << p.relative_breakage_uncertainty
+      << "   (replicate standard deviation, interpolated; fewest replicates at a support point: "
+      << p.min_replicates << ")\n"
+      << "d50 = " << p.d50_m << " m +/- " << p.d50_uncertainty_m << " m\n"
+      << "interpolated between " << p.support.size() << " swept point(s):\n";
+    for (const auto& sp : p.support) {
+      s << "  d_i = " << sp.block_diameter_m << " m, H_i = " << sp.drop_height_m << " m, weight "
+        << sp.weight << ": B_r = " << sp.relative_breakage_mean << ", d50 = " << sp.d50_mean_m
+        << " m (" << sp.n_replicates << " replicates)\n";
+    }
+    std::cout << s.str();
+  });
+}
+
+}  // namespace
+
+void registerResultsCommands(CLI::App& app) {
+  registerCharts(app);
+  registerPredict(app);
+}
+
 }  // namespace rocksweep::cli

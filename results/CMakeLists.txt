@@ -1,1 +1,23 @@
 # rocksweep_results: PSD, relative breakage, charts; reads the store only, never runs the engine.
+add_library(rocksweep_results
+  src/psd.cpp
+  src/relative_breakage.cpp
+  src/store_reader.cpp
+  src/job_metrics.cpp
+  src/csv_format.cpp
+  src/chart_data.cpp
+  src/gnuplot_scripts.cpp
+  src/gnuplot_runner.cpp
+  src/charts.cpp
+  src/predict.cpp
+)
+add_library(rocksweep::results ALIAS rocksweep_results)
+target_include_directories(rocksweep_results
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  # InputError only (header-only); the engine library itself is deliberately not linked.
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/engine/include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(rocksweep_results
+  PUBLIC nlohmann_json::nlohmann_json
+  PRIVATE SQLiteCpp SQLite::SQLite3)
+rocksweep_set_warnings(rocksweep_results)

@@ -1,0 +1,55 @@
+#pragma once
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <rocksweep/results/job_metrics.hpp>
+#include <rocksweep/results/relative_breakage.hpp>
+
+namespace rocksweep::results {
+
+// Everything the charts and predict need, derived from one read of the store.
+struct StoreAnalysis {
+  std::vector<JobMetrics> jobs;       // sorted by (d_i, H_i, seed)
+  std::vector<GroupSummary> groups;   // replicate groups, sorted by (d_i, H_i)
+  std::size_t skipped_failed = 0;
+  std::size_t skipped_not_rockfall = 0;
+  std::size_t scene_variants = 0;     // distinct scenes besides size/height/seed (1 = clean sweep)
+};
+
+// Reads the store and computes every job's metrics. Throws InputError for a bad store and when
+// it holds no finished rockfall job.
+StoreAnalysis analyseStore(const std::filesystem::path& db_path, const UltimateCurve& ultimate,
+                           std::optional<std::int64_t> sweep_id = std::nullopt);
+
+struct ChartOptions {
+  UltimateCurve ultimate;
+  std::vector<std::string> formats{"png", "svg", "pdf"};  // any of png, svg, pdf
+  bool render = true;  // false: write CSVs and .gp scripts only (no gnuplot needed)
+  std::optional<std::int64_t> sweep_id;
+};
+
+struct ChartReport {
+  std::size_t n_jobs = 0;
+  std::size_t n_groups = 0;
+  std::size_t scene_variants = 0;
+  std::vector<std::filesystem::path> files;  // everything written, relative to the out dir
+  double seconds = 0.0;                      // wall time of the whole call
+};
+
+// Writes into out_dir (created if needed):
+//   jobs.csv                    one row per job (B, B_p, B_r, d50, Fr, H/d50, counts)
+//   fig5_psd.csv / .gp          Fig. 5: PSD families, one panel per d_i, one curve per H_i
+//   fig6_relative_breakage.csv  replicate means and min/max of B_r, d50, H/d50 per (d_i, H_i)
+//   fig6a_br_froude.gp          Fig. 6a: B_r against Fr = 2 H_i / d_i
+//   fig6b_br_length.gp          Fig. 6b: B_r against H_i / d50
+//   charts.json                 provenance: store, F_u definition, counts
+// and, when options.render, runs gnuplot on each script to produce fig*.{png,svg,pdf}.
+// Throws std::runtime_error when gnuplot is missing or fails (the CSVs and scripts stay).
+// The gnuplot executable is looked up on PATH, or taken from $ROCKSWEEP_GNUPLOT when set.
+ChartReport writeCharts(const std::filesystem::path& db_path, const std::filesystem::path& out_dir,
+                        const ChartOptions& options);
+
+}  // namespace rocksweep::results

@@ -1,0 +1,59 @@
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <rocksweep/results/psd.hpp>
+#include <rocksweep/results/relative_breakage.hpp>
+#include <rocksweep/results/store_reader.hpp>
+
+namespace rocksweep::results {
+
+// What one job contributes to the charts.
+struct JobMetrics {
+  std::string job_id;
+  double block_diameter_m = 0.0;
+  double drop_height_m = 0.0;
+  std::uint64_t seed = 0;
+  double froude = 0.0;                   // v^2 / (g d_i) = 2 H / d_i (dimensionless)
+  BreakageIntegrals breakage;            // B, B_p, B_r (paper eq. 4)
+  double d50_m = 0.0;                    // mass median fragment size, interpolated in ln d
+  double characteristic_length = 0.0;    // H_i / d50 (dimensionless)
+  std::int64_t n_fragments = 0;          // result n_fragments (else fragment list length)
+  double largest_fragment_fraction = 0.0;  // V_max / V_0
+  PsdCurve analysis_psd;  // exact step CDF of fragments + fines (else the stored psd)
+  PsdCurve plot_psd;      // the engine's stored `psd` (else analysis_psd), drawn in Fig. 5
+};
+
+// Derives the metrics of one job. The analysis PSD is the exact one of the stored fragment list
+// (fines lumped at the scene's minimum fragment size); only results without `fragments` fall
+// back to the sampled `psd`. Throws rocksweep::engine::InputError (path "--db", names the job)
+// when the result has neither, or holds inconsistent data.
+JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate);
+
+// Mean, sample standard deviation (0 for one value), min and max.
+struct Spread {
+  double mean = 0.0;
+  double stddev = 0.0;
+  double min = 0.0;
+  double max = 0.0;
+  static Spread of(const std::vector<double>& values);  // requires a non-empty list
+};
+
+// Replicates of one (d_i, H_i) point.
+struct GroupSummary {
+  double block_diameter_m = 0.0;
+  double drop_height_m = 0.0;
+  double froude = 0.0;
+  std::vector<std::size_t> members;  // indices into the JobMetrics list, sorted by seed
+  Spread relative_breakage;
+  Spread d50_m;
+  Spread characteristic_length;
+  Spread n_fragments;
+  Spread largest_fragment_fraction;
+};
+
+// Groups jobs by (d_i, H_i) (equal to 1e-9 relative), sorted by d_i then H_i.
+std::vector<GroupSummary> groupReplicates(const std::vector<JobMetrics>& jobs);
+
+}  // namespace rocksweep::results

@@ -1,0 +1,183 @@
+#include <rocksweep/results/charts.hpp>
+
+#include <rocksweep/engine/input_error.hpp>
+
+#include "chart_data.hpp"
+#include "csv_format.hpp"
+#include "gnuplot_runner.hpp"
+#include "gnuplot_scripts.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <set>
+#include <stdexcept>
+
+namespace rocksweep::results {
+namespace {
+
+using detail::csvLine;
+using detail::formatNumber;
+using rocksweep::engine::InputError;
+
+void writeText(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+  out.close();
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+std::string jobsCsv(const std::vector<JobMetrics>& jobs) {
+  std::string s = csvLine({"job_id", "seed", "block_diameter_m", "drop_height_m", "froude",
+                           "relative_breakage", "breakage_B", "breakage_potential_Bp", "d50_m",
+                           "characteristic_length", "n_fragments", "largest_fragment_fraction"});
+  for (const auto& j : jobs) {
+    s += csvLine({j.job_id, std::to_string(j.seed), formatNumber(j.block_diameter_m),
+                  formatNumber(j.drop_height_m), formatNumber(j.froude),
+                  formatNumber(j.breakage.relative_breakage), formatNumber(j.breakage.breakage),
+                  formatNumber(j.breakage.breakage_potential), formatNumber(j.d50_m),
+                  formatNumber(j.characteristic_length), std::to_string(j.n_fragments),
+                  formatNumber(j.largest_fragment_fraction)});
+  }
+  return s;
+}
+
+// Column order is fixed: the .gp scripts address columns by number.
+std::string fig5Csv(const std::vector<detail::PsdSeries>& series) {
+  std::string s = csvLine({"panel", "series", "block_diameter_m", "drop_height_m", "froude",
+                           "size_m", "passing_mean", "passing_min", "passing_max", "n_replicates"});
+  for (const auto& ps : series) {
+    for (std::size_t k = 0; k < ps.sizes_m.size(); ++k) {
+      s += csvLine({std::to_string(ps.panel), std::to_string(ps.series),
+                    formatNumber(ps.group->block_diameter_m), formatNumber(ps.group->drop_height_m),
+                    formatNumber(ps.group->froude), formatNumber(ps.sizes_m[k]),
+                    formatNumber(ps.passing_mean[k]), formatNumber(ps.passing_min[k]),
+                    formatNumber(ps.passing_max[k]), std::to_string(ps.group->members.size())});
+    }
+  }
+  return s;
+}
+
+std::string fig6Csv(const std::vector<GroupSummary>& groups, const std::vector<double>& sizes) {
+  std::string s = csvLine({"series", "block_diameter_m", "drop_height_m", "froude", "n_replicates",
+                           "br_mean", "br_min", "br_max", "br_stddev", "d50_mean_m", "d50_min_m",
+                           "d50_max_m", "length_mean", "length_min", "length_max",
+                           "n_fragments_mean", "largest_fraction_mean"});
+  for (const auto& g : groups) {
+    s += csvLine({std::to_string(detail::indexOf(sizes, g.block_diameter_m)),
+                  formatNumber(g.block_diameter_m), formatNumber(g.drop_height_m),
+                  formatNumber(g.froude), std::to_string(g.members.size()),
+                  formatNumber(g.relative_breakage.mean), formatNumber(g.relative_breakage.min),
+                  formatNumber(g.relative_breakage.max), formatNumber(g.relative_breakage.stddev),
+                  formatNumber(g.d50_m.mean), formatNumber(g.d50_m.min), formatNumber(g.d50_m.max),
+                  formatNumber(g.characteristic_length.mean),
+                  formatNumber(g.characteristic_length.min),
+                  formatNumber(g.characteristic_length.max), formatNumber(g.n_fragments.mean),
+                  formatNumber(g.largest_fragment_fraction.mean)});
+  }
+  return s;
+}
+
+}  // namespace
+
+StoreAnalysis analyseStore(const std::filesystem::path& db_path, const UltimateCurve& ultimate,
+                           std::optional<std::int64_t> sweep_id) {
+  try {
+    ultimate.validate();
+  } catch (const std::invalid_argument& e) {
+    throw InputError("--ultimate", e.what());
+  }
+  StoreContents contents = readStore(db_path, sweep_id);
+  StoreAnalysis a;
+  a.skipped_failed = contents.skipped_failed;
+  a.skipped_not_rockfall = contents.skipped_not_rockfall;
+  if (contents.jobs.empty()) {
+    throw InputError("--db", "'" + db_path.string() + "' holds no finished rockfall job (" +
+                                 std::to_string(contents.skipped_failed) + " failed, " +
+                                 std::to_string(contents.skipped_not_rockfall) +
+                                 " not rockfall scenes)");
+  }
+  std::set<std::string> variants;
+  a.jobs.reserve(contents.jobs.size());
+  for (const auto& rec : contents.jobs) {
+    variants.insert(rec.scene_variant);
+    a.jobs.push_back(computeJobMetrics(rec, ultimate));
+  }
+  a.scene_variants = variants.size();
+  std::sort(a.jobs.begin(), a.jobs.end(), [](const JobMetrics& x, const JobMetrics& y) {
+    if (x.block_diameter_m != y.block_diameter_m) return x.block_diameter_m < y.block_diameter_m;
+    if (x.drop_height_m != y.drop_height_m) return x.drop_height_m < y.drop_height_m;
+    return x.seed != y.seed ? x.seed < y.seed : x.job_id < y.job_id;
+  });
+  a.groups = groupReplicates(a.jobs);
+  return a;
+}
+
+ChartReport writeCharts(const std::filesystem::path& db_path, const std::filesystem::path& out_dir,
+                        const ChartOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const auto& f : options.formats) {
+    if (f != "png" && f != "svg" && f != "pdf") {
+      throw InputError("--formats", "unknown format '" + f + "' (allowed: png, svg, pdf)");
+    }
+  }
+  // Find gnuplot before any work, so a missing one fails fast and clearly.
+  const std::filesystem::path gnuplot = options.render ? detail::findGnuplot() : std::filesystem::path{};
+  const StoreAnalysis a = analyseStore(db_path, options.ultimate, options.sweep_id);
+
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec) throw InputError("--out", "cannot create '" + out_dir.string() + "': " + ec.message());
+
+  std::vector<double> sizes;
+  for (const auto& g : a.groups) sizes.push_back(g.block_diameter_m);
+  const std::vector<double> panel_sizes = detail::distinctSorted(sizes);
+  const std::vector<detail::PsdSeries> series = detail::buildPsdSeries(a.jobs, a.groups);
+  const std::size_t max_reps = std::max_element(a.groups.begin(), a.groups.end(),
+      [](const auto& x, const auto& y) { return x.members.size() < y.members.size(); })->members.size();
+  const std::string subtitle = std::to_string(a.jobs.size()) + " simulations, up to " +
+                               std::to_string(max_reps) + " replicates per point; F_u: " +
+                               options.ultimate.describe();
+
+  ChartReport report;
+  report.n_jobs = a.jobs.size();
+  report.n_groups = a.groups.size();
+  report.scene_variants = a.scene_variants;
+  auto emit = [&](const std::string& name, const std::string& text) {
+    writeText(out_dir / name, text);
+    report.files.emplace_back(name);
+  };
+  emit("jobs.csv", jobsCsv(a.jobs));
+  emit("fig5_psd.csv", fig5Csv(series));
+  emit("fig6_relative_breakage.csv", fig6Csv(a.groups, panel_sizes));
+  emit("fig5_psd.gp", detail::fig5Script(series, panel_sizes, subtitle));
+  emit("fig6a_br_froude.gp", detail::fig6Script(true, panel_sizes, subtitle));
+  emit("fig6b_br_length.gp", detail::fig6Script(false, panel_sizes, subtitle));
+
+  nlohmann::json meta = {
+      {"store", std::filesystem::absolute(db_path).string()},
+      {"n_jobs", a.jobs.size()},
+      {"n_points", a.groups.size()},
+      {"skipped_failed", a.skipped_failed},
+      {"skipped_not_rockfall", a.skipped_not_rockfall},
+      {"scene_variants", a.scene_variants},
+      {"ultimate_curve", options.ultimate.describe()},
+      {"psd_size", "equivalent-sphere diameter d = (6V/pi)^(1/3), m"},
+      {"analysis_psd", "exact mass CDF of the stored fragments; fines lumped at the scene's minimum fragment size"},
+      {"spread", "replicate min-max (bars and bands); br_stddev is the sample standard deviation"},
+  };
+  if (options.sweep_id) meta["sweep_id"] = *options.sweep_id;
+  emit("charts.json", meta.dump(2) + "\n");
+
+  if (options.render) {
+    std::filesystem::remove(out_dir / "gnuplot.log", ec);
+    for (const char* stem : {"fig5_psd", "fig6a_br_froude", "fig6b_br_length"}) {
+      detail::runGnuplot(gnuplot, out_dir, std::string(stem) + ".gp", options.formats);
+      for (const auto& f : options.formats) report.files.emplace_back(std::string(stem) + "." + f);
+    }
+  }
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return report;
+}
+
+}  // namespace rocksweep::results

@@ -1,0 +1,124 @@
+#include "gnuplot_scripts.hpp"
+
+#include "csv_format.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace rocksweep::results::detail {
+namespace {
+
+// Colour-blind-safe qualitative palette (Okabe-Ito), cycled for many series.
+const char* colour(std::size_t one_based) {
+  static const char* kPalette[] = {"#0072B2", "#E69F00", "#009E73", "#D55E00",
+                                   "#CC79A7", "#56B4E9", "#000000", "#F0E442"};
+  return kPalette[(one_based - 1) % 8];
+}
+
+std::string lengthLabel(double metres) { return formatNumber(metres) + " m"; }
+
+// Shared head: formats loop opening, terminal per format.
+std::string head(const std::string& comment, const std::string& stem, const std::string& png_size,
+                 const std::string& vector_size_in) {
+  std::ostringstream s;
+  s << "# " << comment << "\n"
+    << "# Written by `rocksweep charts`; edit freely and rerun: gnuplot " << stem << ".gp\n"
+    << "# (one format only: gnuplot -e 'formats=\"png\"' " << stem << ".gp)\n"
+    << "if (!exists(\"formats\")) formats = \"png svg pdf\"\n"
+    << "set datafile separator comma\n"
+    << "set encoding utf8\n"
+    << "do for [fmt in formats] {\n"
+    << "  if (fmt eq \"png\") { set terminal pngcairo size " << png_size
+    << " enhanced font \"Sans,13\" linewidth 1.2 }\n"
+    << "  if (fmt eq \"svg\") { set terminal svg size " << png_size
+    << " enhanced font \"Sans,13\" background rgb \"white\" }\n"
+    << "  if (fmt eq \"pdf\") { set terminal pdfcairo size " << vector_size_in
+    << " enhanced font \"Sans,10\" }\n"
+    << "  set output \"" << stem << ".\".fmt\n";
+  return s.str();
+}
+
+}  // namespace
+
+std::string fig5Script(const std::vector<PsdSeries>& series, const std::vector<double>& panel_sizes_m,
+                       const std::string& subtitle) {
+  const std::size_t n = panel_sizes_m.size();
+  const std::size_t cols = n <= 1 ? 1 : 2;
+  const std::size_t rows = (n + cols - 1) / cols;
+  const std::string png = std::to_string(900 * cols) + "," + std::to_string(680 * rows);
+  const std::string pdf = std::to_string(5 * cols) + "in," + std::to_string(3.8 * static_cast<double>(rows)) + "in";
+  std::ostringstream s;
+  s << head("Fig. 5: fragment size distributions after impact, one panel per initial block size d_i, "
+            "one curve per drop height H_i (mean of replicates; band = replicate min-max). "
+            "Data: fig5_psd.csv",
+            "fig5_psd", png, pdf)
+    << "  set multiplot layout " << rows << "," << cols << " title \"Fragment size distribution after impact"
+    << "\\n{/*0.8 " << subtitle << "}\" font \",15\"\n"
+    << "  set logscale x\n  set format x \"%g\"\n  set mxtics 10\n"
+    << "  set yrange [0:100]\n  set ytics 0,20,100\n  set mytics 2\n"
+    << "  set grid xtics ytics mxtics lc rgb \"#d9d9d9\" lw 0.6\n"
+    << "  set xlabel \"Fragment size d (m)\"\n  set ylabel \"Passing (% by mass)\"\n"
+    << "  set key left top box opaque samplen 2 spacing 1.1 font \",10\"\n"
+    << "  set style fill transparent solid 0.18 noborder\n";
+  for (std::size_t p = 1; p <= n; ++p) {
+    const double d_i = panel_sizes_m[p - 1];
+    double lo = d_i;
+    for (const auto& ps : series) {
+      if (ps.panel == p && !ps.sizes_m.empty()) lo = std::min(lo, ps.sizes_m.front());
+    }
+    // Start the axis at a decade boundary below the smallest plotted size.
+    const double x_lo = std::pow(10.0, std::floor(std::log10(lo) + 1e-9));
+    s << "  set title \"(" << static_cast<char>('a' + (p - 1) % 26) << ") d_i = " << lengthLabel(d_i)
+      << "\"\n  set xrange [" << formatNumber(x_lo) << ":" << formatNumber(d_i * 1.15) << "]\n  plot \\\n";
+    bool first = true;
+    for (const auto& ps : series) {
+      if (ps.panel != p) continue;
+      const std::string sel = "($1==" + std::to_string(p) + " && $2==" + std::to_string(ps.series) + " ? $6 : NaN)";
+      s << (first ? "" : ", \\\n") << "    \"fig5_psd.csv\" skip 1 using " << sel
+        << ":(100*$8):(100*$9) with filledcurves lc rgb \"" << colour(ps.series) << "\" notitle, \\\n"
+        << "    \"fig5_psd.csv\" skip 1 using " << sel << ":(100*$7) with lines lw 2.2 lc rgb \""
+        << colour(ps.series) << "\" title \"H_i = " << lengthLabel(ps.group->drop_height_m)
+        << "  (Fr = " << formatNumber(std::round(ps.group->froude * 100.0) / 100.0) << ")\"";
+      first = false;
+    }
+    s << "\n";
+  }
+  s << "  unset multiplot\n  unset output\n}\n";
+  return s.str();
+}
+
+std::string fig6Script(bool froude_axis, const std::vector<double>& block_sizes_m,
+                       const std::string& subtitle) {
+  const std::string stem = froude_axis ? "fig6a_br_froude" : "fig6b_br_length";
+  std::ostringstream s;
+  s << head(froude_axis ? "Fig. 6a: relative breakage B_r against the Froude number Fr = v^2/(g d_i) = 2 H_i/d_i, "
+                          "one curve per block size (mean of replicates; bars = replicate min-max). "
+                          "Data: fig6_relative_breakage.csv"
+                        : "Fig. 6b: relative breakage B_r against the characteristic length H_i/d50, "
+                          "one curve per block size (mean of replicates; bars = replicate min-max). "
+                          "Data: fig6_relative_breakage.csv",
+            stem, "1200,900", "7in,5.25in")
+    << "  set title \"" << (froude_axis ? "Relative breakage against dimensionless impact velocity"
+                                         : "Relative breakage against characteristic length")
+    << "\\n{/*0.8 " << subtitle << "}\"\n"
+    << "  set logscale x\n  set format x \"%g\"\n  set mxtics 10\n"
+    << "  set grid xtics ytics mxtics lc rgb \"#d9d9d9\" lw 0.6\n"
+    << "  set yrange [0:*]\n  set offsets 0, 0, graph 0.05, 0\n"
+    << "  set xlabel \""
+    << (froude_axis ? "Froude number Fr = v^2/(g d_i) = 2H_i/d_i (-)" : "Characteristic length H_i/d_{50} (-)")
+    << "\"\n  set ylabel \"Relative breakage B_r (-)\"\n"
+    << "  set key left top box opaque samplen 2 font \",11\" title \"Initial block size\"\n"
+    << "  set bars small\n  plot \\\n";
+  for (std::size_t k = 1; k <= block_sizes_m.size(); ++k) {
+    const std::string sel = "($1==" + std::to_string(k) + " ? $" + (froude_axis ? "4" : "13") + " : NaN)";
+    s << (k == 1 ? "" : ", \\\n") << "    \"fig6_relative_breakage.csv\" skip 1 using " << sel
+      << (froude_axis ? ":6:7:8 with yerrorlines" : ":6:14:15:7:8 with xyerrorlines")
+      << " lw 2 pt 7 ps 1.1 lc rgb \"" << colour(k) << "\" title \"d_i = "
+      << lengthLabel(block_sizes_m[k - 1]) << "\"";
+  }
+  s << "\n  unset output\n}\n";
+  return s.str();
+}
+
+}  // namespace rocksweep::results::detail

@@ -1,0 +1,145 @@
+#include <rocksweep/results/job_metrics.hpp>
+
+#include <rocksweep/engine/input_error.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <numeric>
+#include <stdexcept>
+#include <utility>
+
+namespace rocksweep::results {
+namespace {
+
+using rocksweep::engine::InputError;
+
+bool hasArray(const nlohmann::json& j, const char* key) {
+  const auto it = j.find(key);
+  return it != j.end() && it->is_array();
+}
+
+PsdCurve storedPsd(const nlohmann::json& psd) {
+  std::vector<double> sizes;
+  std::vector<double> passing;
+  for (const auto& p : psd) {
+    sizes.push_back(p.at("size_m").get<double>());
+    passing.push_back(p.at("passing").get<double>());
+  }
+  return PsdCurve::fromSamples(std::move(sizes), std::move(passing));
+}
+
+}  // namespace
+
+JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate) {
+  JobMetrics m;
+  m.job_id = job.job_id;
+  m.block_diameter_m = job.block_diameter_m;
+  m.drop_height_m = job.drop_height_m;
+  m.seed = job.seed;
+  m.froude = 2.0 * job.drop_height_m / job.block_diameter_m;  // v^2/(g d) with v^2 = 2 g H
+  const nlohmann::json& r = job.result;
+  try {
+    const bool has_fragments = hasArray(r, "fragments") && !r.at("fragments").empty();
+    const bool has_psd = hasArray(r, "psd") && !r.at("psd").empty();
+    if (!has_fragments && !has_psd) {
+      throw InputError("--db", "result of job " + job.job_id + " has neither fragments nor psd");
+    }
+    double largest_mass = 0.0;
+    double total_mass = 0.0;
+    if (has_fragments) {
+      std::vector<double> diameters;
+      std::vector<double> masses;
+      for (const auto& f : r.at("fragments")) {
+        const double volume = f.value("volume_m3", 0.0);
+        const double d = f.contains("diameter_m") ? f.at("diameter_m").get<double>()
+                                                  : std::cbrt(6.0 * volume / std::numbers::pi);
+        // One material per block: volume fractions equal mass fractions when mass is absent.
+        const double mass = f.contains("mass_kg") ? f.at("mass_kg").get<double>() : volume;
+        diameters.push_back(d);
+        masses.push_back(mass);
+        largest_mass = std::max(largest_mass, mass);
+        total_mass += mass;
+      }
+      const double fines = r.value("fines_mass_kg", 0.0);
+      total_mass += fines;
+      m.analysis_psd = PsdCurve::fromFragments(diameters, masses, fines, job.min_fragment_size_m,
+                                               job.block_diameter_m);
+    }
+    m.plot_psd = has_psd ? storedPsd(r.at("psd")) : m.analysis_psd;
+    if (!has_fragments) m.analysis_psd = m.plot_psd;
+
+    m.breakage = relativeBreakage(m.analysis_psd, job.block_diameter_m, ultimate);
+    m.d50_m = m.analysis_psd.sizeAtPassing(0.5);
+    m.characteristic_length = m.d50_m > 0.0 ? job.drop_height_m / m.d50_m : 0.0;
+    m.n_fragments = r.contains("n_fragments")
+                        ? r.at("n_fragments").get<std::int64_t>()
+                        : static_cast<std::int64_t>(has_fragments ? r.at("fragments").size() : 0);
+    if (r.contains("largest_fragment_fraction")) {
+      m.largest_fragment_fraction = r.at("largest_fragment_fraction").get<double>();
+    } else if (total_mass > 0.0) {
+      m.largest_fragment_fraction = largest_mass / total_mass;
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError("--db", "result of job " + job.job_id + ": " + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw InputError("--db", "result of job " + job.job_id + ": " + e.what());
+  }
+  return m;
+}
+
+Spread Spread::of(const std::vector<double>& values) {
+  if (values.empty()) throw std::invalid_argument("Spread of an empty list");
+  Spread s;
+  const auto n = static_cast<double>(values.size());
+  s.mean = std::accumulate(values.begin(), values.end(), 0.0) / n;
+  const auto [lo, hi] = std::minmax_element(values.begin(), values.end());
+  s.min = *lo;
+  s.max = *hi;
+  if (values.size() > 1) {
+    double ss = 0.0;
+    for (const double v : values) ss += (v - s.mean) * (v - s.mean);
+    s.stddev = std::sqrt(ss / (n - 1.0));
+  }
+  return s;
+}
+
+std::vector<GroupSummary> groupReplicates(const std::vector<JobMetrics>& jobs) {
+  // Key on values rounded to 1e-9 relative in log space, so 0.1+0.2-style round-off merges.
+  auto key_of = [](double v) { return std::llround(std::log(v) * 1e9); };
+  std::map<std::pair<long long, long long>, std::vector<std::size_t>> buckets;
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    buckets[{key_of(jobs[i].block_diameter_m), key_of(jobs[i].drop_height_m)}].push_back(i);
+  }
+  std::vector<GroupSummary> out;
+  out.reserve(buckets.size());
+  for (auto& [key, members] : buckets) {
+    std::sort(members.begin(), members.end(), [&](std::size_t a, std::size_t b) {
+      return jobs[a].seed != jobs[b].seed ? jobs[a].seed < jobs[b].seed
+                                          : jobs[a].job_id < jobs[b].job_id;
+    });
+    GroupSummary g;
+    g.block_diameter_m = jobs[members.front()].block_diameter_m;
+    g.drop_height_m = jobs[members.front()].drop_height_m;
+    g.froude = jobs[members.front()].froude;
+    g.members = members;
+    std::vector<double> br, d50, hl, nf, lf;
+    for (const std::size_t i : members) {
+      br.push_back(jobs[i].breakage.relative_breakage);
+      d50.push_back(jobs[i].d50_m);
+      hl.push_back(jobs[i].characteristic_length);
+      nf.push_back(static_cast<double>(jobs[i].n_fragments));
+      lf.push_back(jobs[i].largest_fragment_fraction);
+    }
+    g.relative_breakage = Spread::of(br);
+    g.d50_m = Spread::of(d50);
+    g.characteristic_length = Spread::of(hl);
+    g.n_fragments = Spread::of(nf);
+    g.largest_fragment_fraction = Spread::of(lf);
+    out.push_back(std::move(g));
+  }
+  return out;  // std::map order on log keys = sorted by d_i, then H_i
+}
+
+}  // namespace rocksweep::results
