@@ -1,1 +1,8 @@
 # Breakage sources (engine/src/breakage/*.cpp) are added to rocksweep_engine here.
+target_sources(rocksweep_engine PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/ab_t10.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/progeny_curve.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/fragment_sizes.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/laguerre_fragmenter.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/fragmentation.cpp
+)

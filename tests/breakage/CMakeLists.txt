@@ -1,0 +1,8 @@
+rocksweep_add_gtest(breakage_tests
+  SOURCES
+    test_ab_t10.cpp
+    test_progeny_curve.cpp
+    test_fragment_sizes.cpp
+    test_laguerre.cpp
+  LIBS rocksweep_engine Eigen3::Eigen ${VOROPP_LIBRARY}
+  LABELS unit physics)

@@ -1,0 +1,57 @@
+#pragma once
+// One breakage event, engine-independent: progeny curve -> sampled volumes -> Laguerre cells ->
+// fragments with exact mass bookkeeping.
+#include <cstddef>
+#include <random>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json_fwd.hpp>
+
+#include <rocksweep/engine/breakage/ab_t10.hpp>
+#include <rocksweep/engine/breakage/fragment_sizes.hpp>
+#include <rocksweep/engine/breakage/laguerre_fragmenter.hpp>
+#include <rocksweep/engine/breakage/progeny_curve.hpp>
+
+namespace rocksweep::engine::breakage {
+
+// The scene's `breakage` block (schemas/scene.schema.json #/definitions/breakage), with defaults.
+struct BreakageParams {
+  AbT10Params rule;
+  TnFamily family;
+  double d_min_m = 0.00025;      // absolute minimum fragment size
+  double d_min_fraction = 0.0;   // relative to the initial block; 0 = not given
+  int laguerre_iterations = 20;
+  std::size_t max_fragments_per_event = 2000;
+};
+
+// Reads an already schema-validated breakage block.
+BreakageParams parseBreakageParams(const nlohmann::json& block);
+
+// d_min = max(d_min_m, d_min_fraction * d_block)  [m].
+double effectiveMinSize(const BreakageParams& p, double initial_block_diameter_m);
+
+struct Fragment {
+  double volume_m3 = 0.0;                   // mass / parent density
+  double mass_kg = 0.0;
+  Eigen::Vector3d offset_m{0, 0, 0};        // cell centroid relative to the parent centre
+  Eigen::Matrix3d inertia_kg_m2 = Eigen::Matrix3d::Zero();  // of the cell, about its centroid
+  double equivalent_radius_m = 0.0;         // radius of the sphere of equal volume
+};
+
+struct BreakageOutcome {
+  std::vector<Fragment> fragments;  // largest first; may be empty (all fines)
+  FinesRecord fines;
+  double t10_pct = 0.0;
+  double tessellation_fit_error = 0.0;
+};
+
+// Breaks a sphere of `parent_diameter_m` and `parent_mass_kg` hit at `contact_direction` (unit,
+// centre -> contact point) with breakage probability P (t10 = A P). Guarantees
+// sum(fragment mass) + fines mass = parent mass to 1e-12 relative (the rounding residual goes to
+// the largest fragment). Deterministic for the same generator state.
+BreakageOutcome fragmentParticle(const BreakageParams& p, double d_min_m, double parent_diameter_m,
+                                 double parent_mass_kg, const Eigen::Vector3d& contact_direction,
+                                 double breakage_probability, std::mt19937_64& rng);
+
+}  // namespace rocksweep::engine::breakage

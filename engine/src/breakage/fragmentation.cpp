@@ -1,0 +1,74 @@
+#include <rocksweep/engine/breakage/fragmentation.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <nlohmann/json.hpp>
+
+namespace rocksweep::engine::breakage {
+
+BreakageParams parseBreakageParams(const nlohmann::json& block) {
+  BreakageParams p;
+  p.rule.d_ref_m = block.at("d_ref_m").get<double>();
+  p.rule.e_min_ref_J_kg = block.at("e_min_ref_J_kg").get<double>();
+  p.rule.selection_S_kg_J = block.at("selection_S_kg_J").get<double>();
+  p.rule.t10_max_pct = block.at("t10_max_pct").get<double>();
+  p.d_min_m = block.value("d_min_m", p.d_min_m);
+  p.d_min_fraction = block.value("d_min_fraction", 0.0);
+  if (block.contains("tn_alpha")) p.family.alpha = block.at("tn_alpha").get<std::array<double, 5>>();
+  if (block.contains("tn_beta")) p.family.beta = block.at("tn_beta").get<std::array<double, 5>>();
+  p.laguerre_iterations = block.value("laguerre_iterations", p.laguerre_iterations);
+  p.max_fragments_per_event = block.value("max_fragments_per_event", p.max_fragments_per_event);
+  return p;
+}
+
+double effectiveMinSize(const BreakageParams& p, double initial_block_diameter_m) {
+  return std::max(p.d_min_m, p.d_min_fraction * initial_block_diameter_m);
+}
+
+BreakageOutcome fragmentParticle(const BreakageParams& p, double d_min_m, double parent_diameter_m,
+                                 double parent_mass_kg, const Eigen::Vector3d& contact_direction,
+                                 double breakage_probability, std::mt19937_64& rng) {
+  BreakageOutcome out;
+  out.t10_pct = t10Percent(p.rule, breakage_probability);
+  const ProgenyCurve curve(out.t10_pct, p.family);
+  const SampledVolumes sampled =
+      sampleFragmentVolumes(curve, parent_diameter_m, d_min_m, p.max_fragments_per_event, rng);
+  const double radius = 0.5 * parent_diameter_m;
+  const double v_parent = 4.0 / 3.0 * std::numbers::pi * radius * radius * radius;
+  const double density = parent_mass_kg / v_parent;
+
+  out.fines.parent_diameter_m = parent_diameter_m;
+  out.fines.t10_pct = out.t10_pct;
+  out.fines.cutoff_ratio = sampled.fines_cutoff_ratio;
+  out.fines.mass_kg = parent_mass_kg * std::clamp(sampled.fines_volume_m3 / v_parent, 0.0, 1.0);
+  if (sampled.volumes_m3.empty()) {
+    out.fines.mass_kg = parent_mass_kg;
+    return out;
+  }
+  const double fragment_mass = parent_mass_kg - out.fines.mass_kg;
+  LaguerreOptions options;
+  options.iterations = p.laguerre_iterations;
+  const LaguerreResult cells =
+      tessellateSphere(radius, sampled.volumes_m3, contact_direction, fragment_mass / density, options, rng);
+  out.tessellation_fit_error = cells.fit_error;
+  for (const FragmentCell& c : cells.cells) {
+    Fragment f;
+    f.mass_kg = c.volume_m3 * density;
+    f.offset_m = c.centroid_m;
+    f.inertia_kg_m2 = c.inertia_per_density_m5 * density;
+    out.fragments.push_back(f);
+  }
+  // Exact mass: the rounding residual of sum(fragments) + fines goes to the largest fragment.
+  double sum = 0.0;
+  for (const Fragment& f : out.fragments) sum += f.mass_kg;
+  out.fragments.front().mass_kg += fragment_mass - sum;
+  for (Fragment& f : out.fragments) {
+    f.volume_m3 = f.mass_kg / density;
+    f.equivalent_radius_m = std::cbrt(3.0 * f.volume_m3 / (4.0 * std::numbers::pi));
+  }
+  return out;
+}
+
+}  // namespace rocksweep::engine::breakage
