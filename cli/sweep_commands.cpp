@@ -1,4 +1,178 @@
+// rocksweep plan | run | status | export | check: option parsing only; the work is in rocksweep_sweep.
 #include "commands.hpp"
+
+#include <rocksweep/sweep/hdf5_export.hpp>
+#include <rocksweep/sweep/run_sweep.hpp>
+#include <rocksweep/sweep/status.hpp>
+#include <rocksweep/sweep/store.hpp>
+#include <rocksweep/sweep/store_check.hpp>
+#include <rocksweep/sweep/sweep_spec.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
 namespace rocksweep::cli {
-void registerSweepCommands(CLI::App&) {}
+namespace {
+
+std::string cell(const nlohmann::json& v) {
+  if (v.is_number_float()) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", v.get<double>());
+    return buf;
+  }
+  return v.is_string() ? v.get<std::string>() : v.dump();
+}
+
+void printPlan(const sweep::SweepPlan& plan, const std::string& db_arg, bool as_json, std::size_t limit) {
+  const auto db = db_arg.empty() ? sweep::defaultStorePath(plan.name) : std::filesystem::path(db_arg);
+  std::map<std::string, std::string> states;
+  std::vector<std::string> ids;
+  for (const auto& j : plan.jobs) ids.push_back(j.job_id);
+  const bool have_store = std::filesystem::exists(db);
+  if (have_store) {
+    sweep::Store store(db, sweep::Store::Mode::ReadOnly);  // plan never writes
+    states = store.statesOf(ids);
+  }
+  std::map<std::string, std::size_t> by_state;
+  for (const auto& id : ids) ++by_state[states.count(id) ? states[id] : "new"];
+  if (as_json) {
+    nlohmann::json j = {{"name", plan.name}, {"store", db.string()}, {"jobs", plan.jobs.size()}, {"grid_jobs", plan.grid_jobs},
+                        {"states", by_state}, {"table", nlohmann::json::array()}};
+    for (const auto& job : plan.jobs)
+      j["table"].push_back({{"job_id", job.job_id}, {"params", job.params}, {"derived", job.derived}, {"seed", job.seed},
+                            {"state", states.count(job.job_id) ? states[job.job_id] : "new"}});
+    std::cout << j.dump(2) << "\n";
+    return;
+  }
+  std::cout << "sweep " << plan.name << ": " << plan.jobs.size() << " jobs";
+  if (plan.grid_jobs != plan.jobs.size()) std::cout << " (" << plan.grid_jobs - plan.jobs.size() << " of " << plan.grid_jobs << " grid jobs excluded by constraints)";
+  std::cout << "\nstore " << db.string() << ": ";
+  if (!have_store) std::cout << "does not exist yet (0 done)\n";
+  else std::cout << by_state["done"] << " done, " << by_state["failed"] << " failed, " << by_state["pending"] + by_state["running"]
+                 << " pending, " << by_state["new"] << " new\n";
+  // Columns: job id prefix, every swept key, every derived quantity, state.
+  std::vector<std::string> cols;
+  if (!plan.jobs.empty()) {
+    for (auto it = plan.jobs.front().params.begin(); it != plan.jobs.front().params.end(); ++it) cols.push_back(it.key());
+  }
+  std::vector<std::string> dcols;
+  if (!plan.jobs.empty())
+    for (auto it = plan.jobs.front().derived.begin(); it != plan.jobs.front().derived.end(); ++it) dcols.push_back(it.key());
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> header{"#", "job_id"};
+  header.insert(header.end(), cols.begin(), cols.end());
+  header.insert(header.end(), dcols.begin(), dcols.end());
+  header.push_back("state");
+  for (std::size_t i = 0; i < plan.jobs.size() && i < limit; ++i) {
+    const auto& job = plan.jobs[i];
+    std::vector<std::string> r{std::to_string(i + 1), job.job_id.substr(0, 12)};
+    for (const auto& c : cols) r.push_back(job.params.contains(c) ? cell(job.params[c]) : "");
+    for (const auto& c : dcols) r.push_back(cell(job.derived[c]));
+    r.push_back(states.count(job.job_id) ? states[job.job_id] : "new");
+    rows.push_back(std::move(r));
+  }
+  std::vector<std::size_t> width(header.size());
+  for (std::size_t c = 0; c < header.size(); ++c) {
+    width[c] = header[c].size();
+    for (const auto& r : rows) width[c] = std::max(width[c], r[c].size());
+  }
+  auto line = [&](const std::vector<std::string>& r) {
+    for (std::size_t c = 0; c < r.size(); ++c) std::cout << (c ? "  " : "") << std::left << std::setw(static_cast<int>(width[c])) << r[c];
+    std::cout << "\n";
+  };
+  line(header);
+  for (const auto& r : rows) line(r);
+  if (plan.jobs.size() > limit) std::cout << "... " << plan.jobs.size() - limit << " more (--limit)\n";
+}
+
+}  // namespace
+
+void registerSweepCommands(CLI::App& app) {
+  {
+    struct Opts {
+      std::string spec, db;
+      bool json = false;
+      std::size_t limit = 50;
+    };
+    auto o = std::make_shared<Opts>();
+    auto* cmd = app.add_subcommand("plan", "Validate a sweep spec and list its jobs (and how many are done) without running anything");
+    cmd->add_option("spec", o->spec, "sweep spec (JSON)")->required();
+    cmd->add_option("--db", o->db, "store to compare with (default results/<name>.db)");
+    cmd->add_flag("--json", o->json, "machine-readable output");
+    cmd->add_option("--limit", o->limit, "table rows to print");
+    cmd->callback([o] { printPlan(sweep::planSweepFile(o->spec), o->db, o->json, o->limit); });
+  }
+  {
+    struct Opts {
+      std::string spec, db;
+      int workers = 0;
+      bool retry_failed = false, quiet = false;
+    };
+    auto o = std::make_shared<Opts>();
+    auto* cmd = app.add_subcommand("run", "Run (or resume) a sweep into its store; under mpirun: rank 0 schedules, the other ranks run jobs");
+    cmd->add_option("spec", o->spec, "sweep spec (JSON)")->required();
+    cmd->add_option("--db", o->db, "store (default results/<name>.db)");
+    cmd->add_option("--workers", o->workers, "worker threads (default: all cores; ignored under mpirun)")->check(CLI::Range(1, 4096));
+    cmd->add_flag("--retry-failed", o->retry_failed, "also re-run jobs that failed before");
+    cmd->add_flag("--quiet", o->quiet, "no progress output");
+    cmd->callback([o] {
+      sweep::RunSweepOptions ro;
+      ro.spec_path = o->spec;
+      if (!o->db.empty()) ro.db_path = o->db;
+      ro.workers = o->workers;
+      ro.retry_failed = o->retry_failed;
+      ro.quiet = o->quiet;
+      const int rc = sweep::runSweep(ro, std::cout, std::cerr);
+      std::cout.flush();
+      if (rc != 0) std::exit(rc);
+    });
+  }
+  {
+    struct Opts {
+      std::string db;
+      bool json = false;
+    };
+    auto o = std::make_shared<Opts>();
+    auto* cmd = app.add_subcommand("status", "Counts by state, throughput, ETA and recent failures of a store (works during a run)");
+    cmd->add_option("--db", o->db, "store")->required();
+    cmd->add_flag("--json", o->json, "machine-readable output");
+    cmd->callback([o] {
+      const auto s = sweep::storeStatus(o->db);
+      std::cout << (o->json ? s.dump(2) + "\n" : sweep::formatStatus(s));
+    });
+  }
+  {
+    struct Opts {
+      std::string db, out;
+    };
+    auto o = std::make_shared<Opts>();
+    auto* cmd = app.add_subcommand("export", "Export every done job's parameters, summary, PSD and fragments to HDF5 (layout: sweep/STORE.md)");
+    cmd->add_option("--db", o->db, "store")->required();
+    cmd->add_option("--hdf5", o->out, "output HDF5 file")->required();
+    cmd->callback([o] {
+      const auto n = sweep::exportHdf5(o->db, o->out);
+      std::cout << "exported " << n << " jobs to " << o->out << "\n";
+    });
+  }
+  {
+    struct Opts {
+      std::string db;
+      bool json = false;
+    };
+    auto o = std::make_shared<Opts>();
+    auto* cmd = app.add_subcommand("check", "Verify a store: SQLite integrity, every done job has a complete result, ids match their scenes");
+    cmd->add_option("--db", o->db, "store")->required();
+    cmd->add_flag("--json", o->json, "machine-readable output");
+    cmd->callback([o] {
+      const auto report = sweep::checkStore(o->db);
+      std::cout << (o->json ? report.dump(2) + "\n" : sweep::formatCheck(report));
+      if (!report["ok"].get<bool>()) std::exit(1);
+    });
+  }
+}
+
 }  // namespace rocksweep::cli

@@ -1,1 +1,35 @@
 # rocksweep_sweep: specs, job ids, the SQLite store, local and MPI execution. Uses engine only.
+# MPI calls live only in src/mpi_*.cpp, behind the MasterTransport interface (transport.hpp).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 job ids (Debian libssl-dev)
+find_package(Threads REQUIRED)
+
+add_library(rocksweep_sweep
+  src/canonical_json.cpp
+  src/job_id.cpp
+  src/json_path.cpp
+  src/expression.cpp
+  src/sweep_spec.cpp
+  src/store.cpp
+  src/store_lock.cpp
+  src/execute_job.cpp
+  src/local_transport.cpp
+  src/scheduler.cpp
+  src/status.cpp
+  src/run_sweep.cpp
+  src/hdf5_export.cpp
+  src/store_check.cpp
+)
+add_library(rocksweep::sweep ALIAS rocksweep_sweep)
+target_include_directories(rocksweep_sweep PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(rocksweep_sweep
+  PUBLIC rocksweep_engine nlohmann_json::nlohmann_json SQLiteCpp SQLite::SQLite3
+  PRIVATE OpenSSL::Crypto Threads::Threads HDF5::HDF5)
+if(ROCKSWEEP_ENABLE_MPI)
+  target_sources(rocksweep_sweep PRIVATE src/mpi_transport.cpp)
+  target_link_libraries(rocksweep_sweep PRIVATE MPI::MPI_C)
+  # C API only: keep Open MPI's deprecated C++ bindings out of this C++ file.
+  set_source_files_properties(src/mpi_transport.cpp PROPERTIES COMPILE_DEFINITIONS "OMPI_SKIP_MPICXX=1;MPICH_SKIP_MPICXX=1")
+else()
+  target_sources(rocksweep_sweep PRIVATE src/mpi_disabled.cpp)
+endif()
+rocksweep_set_warnings(rocksweep_sweep)

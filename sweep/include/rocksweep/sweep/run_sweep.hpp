@@ -1,0 +1,28 @@
+#pragma once
+#include <filesystem>
+#include <iosfwd>
+#include <optional>
+
+#include <rocksweep/sweep/transport.hpp>
+
+namespace rocksweep::sweep {
+
+struct RunSweepOptions {
+  std::filesystem::path spec_path;
+  std::optional<std::filesystem::path> db_path;  // default: results/<spec name>.db
+  int workers = 0;                               // local threads; 0 = hardware cores
+  bool retry_failed = false;
+  bool quiet = false;                            // no progress output
+  JobFunction job;                               // empty = engine::runScene
+};
+
+// `rocksweep run`: plan (full validation first: a bad spec throws InputError before any file is
+// touched), lock the store, register the sweep, re-queue jobs left running, run what is missing
+// locally or, under mpirun with >= 2 ranks, master-worker over MPI. SIGINT/SIGTERM stop cleanly.
+// Returns the process exit code: 0 finished (failed jobs are reported, not fatal), 130 interrupted.
+int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& err);
+
+// Default store of a sweep: results/<name>.db.
+std::filesystem::path defaultStorePath(const std::string& sweep_name);
+
+}  // namespace rocksweep::sweep

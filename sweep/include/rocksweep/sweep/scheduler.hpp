@@ -1,0 +1,49 @@
+#pragma once
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <vector>
+
+#include <rocksweep/sweep/store.hpp>
+#include <rocksweep/sweep/transport.hpp>
+
+namespace rocksweep::sweep {
+
+struct Progress {
+  std::size_t total = 0;    // jobs queued for this run
+  std::size_t done = 0;     // finished ok in this run
+  std::size_t failed = 0;   // finished failed in this run
+  std::size_t running = 0;  // assigned, not yet reported
+  double elapsed_s = 0;
+};
+
+struct SchedulerOptions {
+  // Incremented by the SIGINT/SIGTERM handler. 1: stop assigning, let running jobs finish and
+  // store them. 2 or more: return at once (running jobs stay `running` in the store and are
+  // re-queued by the next run).
+  const std::atomic<int>* stop_signals = nullptr;
+  std::function<void(const Progress&)> on_progress;  // called from the scheduler thread
+  std::chrono::milliseconds progress_every{250};
+};
+
+struct RunSummary {
+  Progress progress;
+  bool interrupted = false;  // a stop signal arrived
+  bool abandoned = false;    // returned with jobs still running (second signal)
+};
+
+// Dynamic self-scheduling over `transport`: each worker that reports gets the next job in
+// order. One writer thread owns `store` for the duration and applies Started/Finished events
+// in batches (one BEGIN IMMEDIATE transaction per batch, result + state together). Returns when
+// every worker has been stopped (or when abandoned). Rethrows a store error after stopping
+// the workers.
+RunSummary runScheduler(Store& store, const std::vector<QueuedJob>& jobs, MasterTransport& transport,
+                        const SchedulerOptions& options);
+
+}  // namespace rocksweep::sweep
+
+namespace rocksweep::sweep {
+// Answers every worker's next message with a stop (used when rank 0 fails before scheduling,
+// e.g. on a bad spec, so that the worker ranks end instead of waiting forever).
+void stopAllWorkers(MasterTransport& transport);
+}  // namespace rocksweep::sweep

@@ -1,0 +1,75 @@
+#pragma once
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <SQLiteCpp/Database.h>
+
+#include <rocksweep/sweep/job_event.hpp>
+#include <rocksweep/sweep/sweep_spec.hpp>
+
+namespace rocksweep::sweep {
+
+// The SQLite store (schema documented in sweep/STORE.md; PRAGMA user_version = kStoreSchemaVersion).
+// WAL journal, synchronous=NORMAL: a crash of the process (kill -9) loses nothing committed; a power
+// loss can lose the last few commits, which only sends those jobs back to pending (they are
+// recomputed bit-identically), never a half-written result read as done. Every write is one
+// BEGIN IMMEDIATE transaction, and a job's result and its `done` state share one.
+// Not thread-safe: one thread owns a Store (the writer thread during a run).
+inline constexpr int kStoreSchemaVersion = 1;
+
+struct QueuedJob {
+  std::string job_id;
+  std::string scene_json;
+};
+
+struct RecentFailure {
+  std::string job_id, worker, finished_at, reason;
+  int attempts = 0;
+};
+
+class Store {
+ public:
+  enum class Mode { ReadOnly, ReadWrite };
+  // ReadWrite creates the file if needed and migrates it to kStoreSchemaVersion; ReadOnly throws
+  // std::runtime_error if the file is missing. Both refuse a store of a newer schema version.
+  Store(const std::filesystem::path& path, Mode mode);
+  ~Store();
+  Store(const Store&) = delete;
+  Store& operator=(const Store&) = delete;
+
+  // Records the sweep and its jobs (new jobs as pending); returns sweep_id. Idempotent.
+  std::int64_t registerSweep(const SweepPlan& plan);
+  // Jobs left `running` by a killed run go back to `pending`; returns how many.
+  int requeueRunning();
+  // The sweep's jobs still to run, in plan order: pending (and failed when retry_failed).
+  std::vector<QueuedJob> jobsToRun(std::int64_t sweep_id, bool retry_failed);
+  // Applies events in one transaction (group commit).
+  void apply(const std::vector<JobEvent>& events);
+
+  std::int64_t beginRun(std::int64_t sweep_id, const std::string& mode, int workers);
+  void endRun(std::int64_t run_id, const std::string& outcome, int done, int failed);
+
+  // State of each job id that is in the store (absent ids are not returned).
+  std::map<std::string, std::string> statesOf(const std::vector<std::string>& job_ids);
+  std::map<std::string, std::int64_t> countsByState(std::optional<std::int64_t> sweep_id = std::nullopt);
+  std::vector<RecentFailure> recentFailures(int limit);
+  int schemaVersion();
+
+  SQLite::Database& database() noexcept { return *db_; }
+
+ private:
+  void migrate();
+  struct Statements;
+  std::unique_ptr<SQLite::Database> db_;
+  std::unique_ptr<Statements> stmts_;
+};
+
+// Current UTC time as ISO 8601 with milliseconds, "2026-12-12T05:00:00.123Z" (julianday() reads it).
+std::string utcNow();
+
+}  // namespace rocksweep::sweep

@@ -1,0 +1,37 @@
+#pragma once
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace rocksweep::sweep {
+
+// One job of a sweep: a fully resolved scene (seed included) and where it sits in the sweep.
+struct PlannedJob {
+  std::string job_id;       // jobId(scene, kModelVersion), 64 hex digits
+  nlohmann::json scene;     // canonical (see canonical_json.hpp), validated against scene.schema.json
+  std::string scene_json;   // canonicalDump(scene): the exact text stored and hashed
+  std::uint64_t seed = 0;   // == scene["seed"]
+  nlohmann::json params;    // swept values, e.g. {"block.diameter_m":1,"drop_height_m":20,"replicate":0}
+  nlohmann::json derived;   // derived quantities of this job, e.g. {"froude":40}
+};
+
+// A validated, expanded sweep spec. Building one touches no file other than reading the spec
+// and its base scene, so a bad spec leaves every store untouched.
+struct SweepPlan {
+  std::string name;
+  nlohmann::json spec;           // the spec with its base scene inlined (self-contained)
+  std::string spec_json;         // canonicalDump(spec)
+  std::string spec_hash;         // SHA-256 of spec_json + model version
+  std::vector<PlannedJob> jobs;  // in grid order (first axis slowest), replicates innermost
+  std::size_t grid_jobs = 0;     // jobs before constraints
+};
+
+// Validates (schema, then semantic rules) and expands. Throws engine::InputError naming the JSON
+// path of the spec ("$.parameters[1].range.num") and the rule broken.
+SweepPlan planSweep(const nlohmann::json& spec, const std::filesystem::path& spec_dir);
+SweepPlan planSweepFile(const std::filesystem::path& spec_path);
+
+}  // namespace rocksweep::sweep

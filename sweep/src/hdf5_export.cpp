@@ -1,0 +1,177 @@
+#include <rocksweep/sweep/hdf5_export.hpp>
+#include <rocksweep/sweep/store.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <SQLiteCpp/Statement.h>
+#include <hdf5.h>
+#include <nlohmann/json.hpp>
+
+namespace rocksweep::sweep {
+namespace {
+
+// RAII for HDF5 identifiers.
+class Handle {
+ public:
+  Handle(hid_t id, herr_t (*close)(hid_t), const std::string& what) : id_(id), close_(close) {
+    if (id_ < 0) throw std::runtime_error("HDF5: cannot create " + what);
+  }
+  ~Handle() {
+    if (id_ >= 0) close_(id_);
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  hid_t get() const noexcept { return id_; }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+Handle group(hid_t parent, const std::string& name) {
+  return Handle(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "group " + name);
+}
+
+template <typename T>
+void writeArray(hid_t parent, const std::string& name, const std::vector<T>& data, hid_t type) {
+  const hsize_t dims[1] = {data.size()};
+  Handle space(H5Screate_simple(1, dims, nullptr), H5Sclose, "dataspace");
+  Handle set(H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose, "dataset " + name);
+  if (!data.empty() && H5Dwrite(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
+    throw std::runtime_error("HDF5: cannot write " + name);
+}
+
+void writeStrings(hid_t parent, const std::string& name, const std::vector<std::string>& data) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
+  H5Tset_size(type.get(), H5T_VARIABLE);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  std::vector<const char*> ptrs;
+  for (const auto& s : data) ptrs.push_back(s.c_str());
+  writeArray(parent, name, ptrs, type.get());
+}
+
+void writeAttr(hid_t obj, const std::string& name, const std::string& value) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
+  H5Tset_size(type.get(), value.size() + 1);
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose, "dataspace");
+  Handle attr(H5Acreate2(obj, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose, "attribute " + name);
+  H5Awrite(attr.get(), type.get(), value.c_str());
+}
+
+double numberOr(const nlohmann::json& j, const char* key) {
+  if (j.is_object() && j.contains(key) && j[key].is_number()) return j[key].get<double>();
+  return std::nan("");
+}
+
+// A table of named double columns, NaN where a job lacks the value.
+struct Columns {
+  std::map<std::string, std::vector<double>> cols;
+  void set(const std::string& key, std::size_t row, std::size_t rows, double v) {
+    auto& c = cols[key];
+    c.resize(rows, std::nan(""));
+    c[row] = v;
+  }
+  void write(hid_t parent, const std::string& name, std::size_t rows) {
+    Handle g = group(parent, name);
+    for (auto& [k, v] : cols) {
+      v.resize(rows, std::nan(""));
+      writeArray(g.get(), k, v, H5T_NATIVE_DOUBLE);
+    }
+  }
+};
+
+}  // namespace
+
+std::size_t exportHdf5(const std::filesystem::path& store_path, const std::filesystem::path& out_path) {
+  Store store(store_path, Store::Mode::ReadOnly);
+  SQLite::Statement q(store.database(),
+                      "SELECT j.job_id, j.seed, coalesce(j.wall_time_s, 0), j.scene_json, r.result_json, coalesce(s.sweep_id, 0), "
+                      "coalesce(s.params_json, '{}'), coalesce(s.derived_json, '{}'), j.model_version "
+                      "FROM jobs j JOIN results r USING(job_id) "
+                      "LEFT JOIN sweep_jobs s ON s.job_id = j.job_id AND s.sweep_id = (SELECT max(sweep_id) FROM sweep_jobs x WHERE x.job_id = j.job_id) "
+                      "WHERE j.state = 'done' ORDER BY s.sweep_id, s.ordinal, j.job_id");
+  std::vector<std::string> ids, scenes, params_text, versions;
+  std::vector<std::int64_t> seeds, sweep_ids;
+  std::vector<double> wall;
+  Columns params, derived, summary;
+  std::vector<std::uint64_t> psd_off{0}, frag_off{0};
+  std::vector<double> psd_size, psd_pass, frag_v, frag_m, frag_d;
+  std::size_t n = 0;
+  while (q.executeStep()) ++n;  // first pass: row count so every column gets its final length
+  q.reset();
+  for (std::size_t row = 0; q.executeStep(); ++row) {
+    ids.push_back(q.getColumn(0).getString());
+    seeds.push_back(q.getColumn(1).getInt64());
+    wall.push_back(q.getColumn(2).getDouble());
+    scenes.push_back(q.getColumn(3).getString());
+    const auto result = nlohmann::json::parse(q.getColumn(4).getString());
+    sweep_ids.push_back(q.getColumn(5).getInt64());
+    params_text.push_back(q.getColumn(6).getString());
+    versions.push_back(q.getColumn(8).getString());
+    const auto p = nlohmann::json::parse(params_text.back());
+    for (auto it = p.begin(); it != p.end(); ++it)
+      params.set(it.key(), row, n, it->is_number() ? it->get<double>() : std::nan(""));
+    const auto d = nlohmann::json::parse(q.getColumn(7).getString());
+    for (auto it = d.begin(); it != d.end(); ++it)
+      derived.set(it.key(), row, n, it->is_number() ? it->get<double>() : std::nan(""));
+    // Scalars at the top level and one level down (energy.*, numerics.*).
+    for (auto it = result.begin(); it != result.end(); ++it) {
+      if (it->is_number()) summary.set(it.key(), row, n, it->get<double>());
+      else if (it->is_object())
+        for (auto it2 = it->begin(); it2 != it->end(); ++it2)
+          if (it2->is_number()) summary.set(it.key() + "." + it2.key(), row, n, it2->get<double>());
+    }
+    if (result.contains("psd") && result["psd"].is_array())
+      for (const auto& p : result["psd"]) {
+        psd_size.push_back(numberOr(p, "size_m"));
+        psd_pass.push_back(numberOr(p, "passing"));
+      }
+    psd_off.push_back(psd_size.size());
+    if (result.contains("fragments") && result["fragments"].is_array())
+      for (const auto& f : result["fragments"]) {
+        frag_v.push_back(numberOr(f, "volume_m3"));
+        frag_m.push_back(numberOr(f, "mass_kg"));
+        frag_d.push_back(numberOr(f, "diameter_m"));
+      }
+    frag_off.push_back(frag_v.size());
+  }
+
+  Handle file(H5Fcreate(out_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose, out_path.string());
+  writeAttr(file.get(), "rocksweep_layout", "rocksweep sweep export 1 (see sweep/STORE.md)");
+  writeAttr(file.get(), "source_store", store_path.string());
+  {
+    Handle g = group(file.get(), "jobs");
+    writeStrings(g.get(), "job_id", ids);
+    writeArray(g.get(), "seed", seeds, H5T_NATIVE_INT64);
+    writeArray(g.get(), "sweep_id", sweep_ids, H5T_NATIVE_INT64);
+    writeArray(g.get(), "wall_time_s", wall, H5T_NATIVE_DOUBLE);
+    writeStrings(g.get(), "params_json", params_text);
+    writeStrings(g.get(), "scene_json", scenes);
+    writeStrings(g.get(), "model_version", versions);
+  }
+  params.write(file.get(), "parameters", n);
+  derived.write(file.get(), "derived", n);
+  summary.write(file.get(), "summary", n);
+  {
+    Handle g = group(file.get(), "psd");
+    writeArray(g.get(), "offsets", psd_off, H5T_NATIVE_UINT64);
+    writeArray(g.get(), "size_m", psd_size, H5T_NATIVE_DOUBLE);
+    writeArray(g.get(), "passing", psd_pass, H5T_NATIVE_DOUBLE);
+  }
+  {
+    Handle g = group(file.get(), "fragments");
+    writeArray(g.get(), "offsets", frag_off, H5T_NATIVE_UINT64);
+    writeArray(g.get(), "volume_m3", frag_v, H5T_NATIVE_DOUBLE);
+    writeArray(g.get(), "mass_kg", frag_m, H5T_NATIVE_DOUBLE);
+    writeArray(g.get(), "diameter_m", frag_d, H5T_NATIVE_DOUBLE);
+  }
+  return n;
+}
+
+}  // namespace rocksweep::sweep

@@ -1,0 +1,170 @@
+#include <rocksweep/sweep/local_transport.hpp>
+#include <rocksweep/sweep/mpi_transport.hpp>
+#include <rocksweep/sweep/run_sweep.hpp>
+#include <rocksweep/sweep/scheduler.hpp>
+#include <rocksweep/sweep/store.hpp>
+#include <rocksweep/sweep/store_lock.hpp>
+#include <rocksweep/sweep/sweep_spec.hpp>
+
+#include <rocksweep/engine/simulate.hpp>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <thread>
+
+#include <unistd.h>
+
+namespace rocksweep::sweep {
+namespace {
+
+std::atomic<int> g_stop_signals{0};
+extern "C" void onStopSignal(int) { g_stop_signals.fetch_add(1); }
+
+// Installs the SIGINT/SIGTERM handlers for the scope of a run and restores the old ones.
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signals = 0;
+    struct sigaction sa {};
+    sa.sa_handler = onStopSignal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+std::string clock(double s) {
+  if (!(s >= 0) || s > 1e8) return "--:--";
+  const auto t = static_cast<long long>(s + 0.5);
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%lld:%02lld:%02lld", t / 3600, (t / 60) % 60, t % 60);
+  return buf;
+}
+
+// Progress on stderr: a redrawn bar on a terminal, a plain line every 10 s otherwise (logs).
+class ProgressPrinter {
+ public:
+  ProgressPrinter(std::ostream& err, bool quiet, std::size_t already_done)
+      : err_(err), quiet_(quiet), tty_(isatty(STDERR_FILENO) == 1), already_done_(already_done) {}
+  std::chrono::milliseconds every() const { return tty_ ? std::chrono::milliseconds(250) : std::chrono::milliseconds(10000); }
+  void operator()(const Progress& p) {
+    if (quiet_) return;
+    const int sig = g_stop_signals.load();
+    if (sig != seen_signals_) {
+      seen_signals_ = sig;
+      if (tty_) err_ << "\n";
+      err_ << (sig == 1 ? "stopping: no new jobs; waiting for running jobs (Ctrl-C again to quit now; they re-run next time)\n"
+                        : "quitting now; running jobs will re-run next time\n");
+    }
+    const std::size_t finished = p.done + p.failed;
+    const double rate = p.elapsed_s > 0 ? static_cast<double>(finished) / p.elapsed_s : 0;
+    const double eta = rate > 0 ? static_cast<double>(p.total - finished) / rate : -1;
+    char line[256];
+    std::snprintf(line, sizeof line, "%zu/%zu done, %zu failed, %zu running, %.3g jobs/s, elapsed %s, ETA %s", finished,
+                  p.total, p.failed, p.running, rate, clock(p.elapsed_s).c_str(), clock(eta).c_str());
+    if (tty_) {
+      constexpr int kWidth = 30;
+      const int fill = p.total ? static_cast<int>(kWidth * finished / p.total) : kWidth;
+      err_ << "\r[" << std::string(static_cast<std::size_t>(fill), '#') << std::string(static_cast<std::size_t>(kWidth - fill), '.')
+           << "] " << line << "\033[K" << std::flush;
+    } else {
+      err_ << "progress: " << line << " (" << already_done_ << " done before this run)\n" << std::flush;
+    }
+  }
+  void finish() {
+    if (!quiet_ && tty_) err_ << "\n";
+  }
+
+ private:
+  std::ostream& err_;
+  bool quiet_, tty_;
+  std::size_t already_done_;
+  int seen_signals_ = 0;
+};
+
+}  // namespace
+
+std::filesystem::path defaultStorePath(const std::string& sweep_name) {
+  return std::filesystem::path("results") / (sweep_name + ".db");
+}
+
+int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& err) {
+  const JobFunction job = options.job ? options.job : JobFunction(engine::runScene);
+  std::optional<mpi::Session> session;
+  std::unique_ptr<MasterTransport> transport;
+  std::string mode = "local";
+  if (mpi::launchedByMpi() && mpi::available()) {
+    session.emplace();
+    if (session->size() > 1) {
+      if (session->rank() != 0) {
+        mpi::serveAsWorker(*session, job);
+        return 0;
+      }
+      transport = mpi::makeMasterTransport(*session);
+      mode = "mpi";
+    }
+  }
+  bool workers_released = false;  // runScheduler stops every worker itself
+  try {
+    const SweepPlan plan = planSweepFile(options.spec_path);
+    const auto db = options.db_path.value_or(defaultStorePath(plan.name));
+    if (db.has_parent_path()) std::filesystem::create_directories(db.parent_path());
+    StoreLock lock(db);
+    Store store(db, Store::Mode::ReadWrite);
+    const auto sweep_id = store.registerSweep(plan);
+    const int requeued = store.requeueRunning();
+    const auto jobs = store.jobsToRun(sweep_id, options.retry_failed);
+    const auto counts = store.countsByState(sweep_id);
+    int workers = options.workers > 0 ? options.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    if (!transport) transport = makeLocalTransport(workers, job);
+    workers = transport->workerCount();
+    if (!options.quiet) {
+      out << "sweep " << plan.name << ": " << plan.jobs.size() << " jobs in " << db.string() << " (" << counts.at("done")
+          << " done, " << counts.at("failed") << " failed" << (requeued ? ", " + std::to_string(requeued) + " re-queued from an interrupted run" : "")
+          << "); running " << jobs.size() << " on " << workers << (mode == "mpi" ? " MPI worker ranks" : " worker threads") << "\n"
+          << std::flush;
+    }
+    const auto run_id = store.beginRun(sweep_id, mode, workers);
+    StopSignals signals;
+    ProgressPrinter printer(err, options.quiet, static_cast<std::size_t>(counts.at("done")));
+    SchedulerOptions so;
+    so.stop_signals = &g_stop_signals;
+    so.on_progress = [&printer](const Progress& p) { printer(p); };
+    so.progress_every = printer.every();
+    workers_released = true;
+    const RunSummary summary = runScheduler(store, jobs, *transport, so);
+    printer.finish();
+    const auto& p = summary.progress;
+    store.endRun(run_id, summary.interrupted ? "interrupted" : "finished", static_cast<int>(p.done), static_cast<int>(p.failed));
+    if (summary.abandoned) {
+      err << "rocksweep: quit with " << p.running << " jobs running; they re-run next time\n" << std::flush;
+      std::_Exit(130);  // worker threads cannot be cancelled mid-job; the store is consistent
+    }
+    const auto after = store.countsByState(sweep_id);
+    if (!options.quiet)
+      out << "sweep " << plan.name << ": " << after.at("done") << "/" << plan.jobs.size() << " done, " << after.at("failed")
+          << " failed, " << after.at("pending") << " pending (this run: " << p.done << " done, " << p.failed << " failed in "
+          << clock(p.elapsed_s) << ")\n";
+    if (after.at("failed") > 0 && !options.quiet)
+      err << "rocksweep: " << after.at("failed") << " jobs failed; `rocksweep status --db " << db.string()
+          << "` shows why, `rocksweep run --retry-failed` re-runs them\n";
+    return summary.interrupted ? 130 : 0;
+  } catch (...) {
+    if (transport && mode == "mpi" && !workers_released) stopAllWorkers(*transport);  // worker ranks must not wait forever
+    throw;
+  }
+}
+
+}  // namespace rocksweep::sweep

@@ -1,0 +1,126 @@
+#include <rocksweep/sweep/status.hpp>
+#include <rocksweep/sweep/store.hpp>
+#include <rocksweep/sweep/store_lock.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include <SQLiteCpp/Statement.h>
+
+namespace rocksweep::sweep {
+namespace {
+
+nlohmann::json countsJson(const std::map<std::string, std::int64_t>& c) {
+  nlohmann::json j = nlohmann::json::object();
+  std::int64_t total = 0;
+  for (const auto& [state, n] : c) {
+    j[state] = n;
+    total += n;
+  }
+  j["total"] = total;
+  return j;
+}
+
+std::string duration(double s) {
+  if (!std::isfinite(s)) return "unknown";
+  const auto t = static_cast<long long>(std::llround(s));
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%lld:%02lld:%02lld", t / 3600, (t / 60) % 60, t % 60);
+  return buf;
+}
+
+}  // namespace
+
+nlohmann::json storeStatus(const std::filesystem::path& store_path, int recent_failures) {
+  Store store(store_path, Store::Mode::ReadOnly);
+  auto& db = store.database();
+  nlohmann::json s;
+  s["store"] = store_path.string();
+  s["schema_version"] = store.schemaVersion();
+  const auto counts = store.countsByState();
+  s["counts"] = countsJson(counts);
+  s["sweeps"] = nlohmann::json::array();
+  {
+    SQLite::Statement q(db, "SELECT sweep_id, coalesce(name,''), coalesce(created_at,'') FROM sweeps ORDER BY sweep_id");
+    while (q.executeStep()) {
+      const auto id = q.getColumn(0).getInt64();
+      s["sweeps"].push_back({{"sweep_id", id}, {"name", q.getColumn(1).getString()},
+                             {"created_at", q.getColumn(2).getString()}, {"counts", countsJson(store.countsByState(id))}});
+    }
+  }
+  nlohmann::json run = {{"in_progress", false}};
+  if (auto who = StoreLock::holder(store_path)) {
+    run["in_progress"] = true;
+    run["holder"] = *who;
+  }
+  {
+    // Rate over the latest run: jobs finished since it started / its duration so far.
+    SQLite::Statement q(db,
+                        "SELECT run_id, mode, workers, started_at, coalesce(finished_at,''), outcome, "
+                        "(julianday(coalesce(finished_at, strftime('%Y-%m-%dT%H:%M:%fZ','now'))) - julianday(started_at)) * 86400.0, "
+                        "(SELECT count(*) FROM jobs WHERE finished_at >= r.started_at) "
+                        "FROM runs r ORDER BY run_id DESC LIMIT 1");
+    if (q.executeStep()) {
+      run["run_id"] = q.getColumn(0).getInt64();
+      run["mode"] = q.getColumn(1).getString();
+      run["workers"] = q.getColumn(2).getInt();
+      run["started_at"] = q.getColumn(3).getString();
+      run["finished_at"] = q.getColumn(4).getString();
+      // A run row still saying 'running' without a lock holder was killed.
+      std::string outcome = q.getColumn(5).getString();
+      if (outcome == "running" && !run["in_progress"].get<bool>()) outcome = "killed";
+      run["outcome"] = outcome;
+      const double elapsed = q.getColumn(6).getDouble();
+      const auto n = q.getColumn(7).getInt64();
+      run["done_in_run"] = n;
+      const double rate = elapsed > 0 ? static_cast<double>(n) / elapsed : 0.0;
+      run["rate_jobs_per_s"] = rate;
+      const double left = static_cast<double>(counts.at("pending") + counts.at("running"));
+      if (left == 0) run["eta_s"] = 0.0;
+      else if (rate > 0 && run["in_progress"].get<bool>()) run["eta_s"] = left / rate;
+      else run["eta_s"] = nullptr;
+    }
+  }
+  s["run"] = run;
+  s["recent_failures"] = nlohmann::json::array();
+  for (const auto& f : store.recentFailures(recent_failures))
+    s["recent_failures"].push_back({{"job_id", f.job_id}, {"worker", f.worker}, {"finished_at", f.finished_at},
+                                    {"attempts", f.attempts}, {"reason", f.reason}});
+  return s;
+}
+
+std::string formatStatus(const nlohmann::json& s) {
+  std::ostringstream o;
+  const auto& c = s["counts"];
+  o << "store " << s["store"].get<std::string>() << " (schema " << s["schema_version"] << "): " << c["total"] << " jobs: "
+    << c["done"] << " done, " << c["running"] << " running, " << c["pending"] << " pending, " << c["failed"] << " failed\n";
+  for (const auto& sw : s["sweeps"]) {
+    const auto& sc = sw["counts"];
+    o << "  sweep " << sw["sweep_id"] << " " << sw["name"].get<std::string>() << ": " << sc["done"] << "/" << sc["total"]
+      << " done, " << sc["failed"] << " failed\n";
+  }
+  const auto& r = s["run"];
+  if (r["in_progress"].get<bool>()) o << "run in progress: " << r["holder"].get<std::string>() << "\n";
+  if (r.contains("run_id")) {
+    o << (r["in_progress"].get<bool>() ? "current" : "last") << " run " << r["run_id"] << " (" << r["mode"].get<std::string>()
+      << ", " << r["workers"] << " workers) started " << r["started_at"].get<std::string>();
+    if (!r["in_progress"].get<bool>()) o << ", " << r["outcome"].get<std::string>();
+    char rate[64];
+    std::snprintf(rate, sizeof rate, "%.3g", r["rate_jobs_per_s"].get<double>());
+    o << ": " << r["done_in_run"] << " jobs finished, " << rate << " jobs/s";
+    if (r["in_progress"].get<bool>()) o << ", ETA " << (r["eta_s"].is_null() ? std::string("unknown") : duration(r["eta_s"].get<double>()));
+    o << "\n";
+  } else {
+    o << "no run yet\n";
+  }
+  if (!s["recent_failures"].empty()) {
+    o << "recent failures:\n";
+    for (const auto& f : s["recent_failures"])
+      o << "  " << f["job_id"].get<std::string>().substr(0, 12) << " attempts " << f["attempts"] << " at "
+        << f["finished_at"].get<std::string>() << ": " << f["reason"].get<std::string>() << "\n";
+  }
+  return o.str();
+}
+
+}  // namespace rocksweep::sweep

@@ -1,0 +1,274 @@
+#include <rocksweep/sweep/job_id.hpp>
+#include <rocksweep/sweep/store.hpp>
+
+#include <rocksweep/engine/version.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <stdexcept>
+
+#include <unistd.h>
+
+#include <SQLiteCpp/Statement.h>
+#include <SQLiteCpp/Transaction.h>
+
+namespace rocksweep::sweep {
+namespace {
+
+// Schema migrations: kMigrations[v] takes a store from user_version v to v + 1. Append only.
+const char* const kMigrations[] = {
+    R"sql(
+CREATE TABLE sweeps(sweep_id INTEGER PRIMARY KEY, name TEXT, spec_json TEXT NOT NULL, spec_hash TEXT UNIQUE,
+  created_at TEXT);
+CREATE TABLE jobs(job_id TEXT PRIMARY KEY, scene_json TEXT NOT NULL, model_version TEXT NOT NULL,
+  seed INTEGER NOT NULL,
+  state TEXT NOT NULL CHECK(state IN ('pending','running','done','failed')),
+  attempts INTEGER NOT NULL DEFAULT 0, worker TEXT, started_at TEXT, finished_at TEXT, wall_time_s REAL,
+  failure_reason TEXT);
+CREATE TABLE sweep_jobs(sweep_id INTEGER NOT NULL REFERENCES sweeps(sweep_id), job_id TEXT NOT NULL REFERENCES jobs(job_id),
+  params_json TEXT NOT NULL, derived_json TEXT NOT NULL DEFAULT '{}', ordinal INTEGER NOT NULL DEFAULT 0,
+  PRIMARY KEY(sweep_id, job_id));
+CREATE TABLE results(job_id TEXT PRIMARY KEY REFERENCES jobs(job_id), result_json TEXT NOT NULL, result_sha256 TEXT);
+CREATE TABLE runs(run_id INTEGER PRIMARY KEY, sweep_id INTEGER REFERENCES sweeps(sweep_id), pid INTEGER, host TEXT,
+  mode TEXT, workers INTEGER, started_at TEXT, finished_at TEXT, outcome TEXT, jobs_done INTEGER NOT NULL DEFAULT 0,
+  jobs_failed INTEGER NOT NULL DEFAULT 0);
+CREATE INDEX jobs_by_state ON jobs(state);
+CREATE INDEX jobs_by_finished_at ON jobs(finished_at);
+CREATE INDEX sweep_jobs_by_job ON sweep_jobs(job_id);
+)sql",
+};
+constexpr int kMigrationCount = static_cast<int>(sizeof(kMigrations) / sizeof(kMigrations[0]));
+static_assert(kMigrationCount == kStoreSchemaVersion);
+
+std::string hostName() {
+  char buf[256] = {};
+  if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
+  return buf;
+}
+
+}  // namespace
+
+std::string utcNow() {
+  const auto now = std::chrono::system_clock::now();
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count();
+  const std::time_t secs = static_cast<std::time_t>(ms / 1000);
+  std::tm tm{};
+  gmtime_r(&secs, &tm);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday,
+                tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms % 1000));
+  return buf;
+}
+
+// Prepared once per store: a run of 10,000 tiny jobs must not re-parse SQL per event.
+struct Store::Statements {
+  explicit Statements(SQLite::Database& db)
+      : started(db, "UPDATE jobs SET state='running', attempts=attempts+1, worker=?, started_at=?, finished_at=NULL, "
+                    "wall_time_s=NULL WHERE job_id=?"),
+        finished(db, "UPDATE jobs SET state=?, worker=?, finished_at=?, wall_time_s=?, failure_reason=? WHERE job_id=?"),
+        put_result(db, "INSERT OR REPLACE INTO results(job_id, result_json, result_sha256) VALUES(?, ?, ?)"),
+        drop_result(db, "DELETE FROM results WHERE job_id=?") {}
+  SQLite::Statement started, finished, put_result, drop_result;
+};
+
+Store::Store(const std::filesystem::path& path, Mode mode) {
+  if (mode == Mode::ReadOnly && !std::filesystem::exists(path))
+    throw std::runtime_error("no store at " + path.string());
+  const int flags = mode == Mode::ReadOnly ? SQLite::OPEN_READONLY : (SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
+  db_ = std::make_unique<SQLite::Database>(path, flags, 10000);  // busy_timeout: readers wait for a commit
+  int version = schemaVersion();
+  if (version > kStoreSchemaVersion)
+    throw std::runtime_error(path.string() + " has store schema version " + std::to_string(version) +
+                             ", newer than this rocksweep (" + std::to_string(kStoreSchemaVersion) + "); upgrade rocksweep");
+  if (mode == Mode::ReadWrite) {
+    db_->exec("PRAGMA journal_mode=WAL");
+    db_->exec("PRAGMA synchronous=NORMAL");
+    db_->exec("PRAGMA foreign_keys=ON");
+    migrate();
+    stmts_ = std::make_unique<Statements>(*db_);
+  } else if (version < kStoreSchemaVersion) {
+    throw std::runtime_error(path.string() + " is not a rocksweep store of schema version " +
+                             std::to_string(kStoreSchemaVersion) + " (user_version " + std::to_string(version) + ")");
+  }
+}
+
+Store::~Store() = default;
+
+int Store::schemaVersion() { return db_->execAndGet("PRAGMA user_version").getInt(); }
+
+void Store::migrate() {
+  SQLite::Transaction tx(*db_, SQLite::TransactionBehavior::IMMEDIATE);
+  int version = schemaVersion();
+  if (version == 0) {
+    // A non-empty file with user_version 0 is someone else's database: do not add our tables to it.
+    if (db_->execAndGet("SELECT count(*) FROM sqlite_master").getInt() != 0)
+      throw std::runtime_error(db_->getFilename() + " is an SQLite file that is not a rocksweep store");
+  }
+  for (; version < kStoreSchemaVersion; ++version) {
+    db_->exec(kMigrations[version]);
+    db_->exec("PRAGMA user_version=" + std::to_string(version + 1));
+  }
+  tx.commit();
+}
+
+std::int64_t Store::registerSweep(const SweepPlan& plan) {
+  SQLite::Transaction tx(*db_, SQLite::TransactionBehavior::IMMEDIATE);
+  {
+    SQLite::Statement ins(*db_, "INSERT OR IGNORE INTO sweeps(name, spec_json, spec_hash, created_at) VALUES(?, ?, ?, ?)");
+    ins.bind(1, plan.name);
+    ins.bind(2, plan.spec_json);
+    ins.bind(3, plan.spec_hash);
+    ins.bind(4, utcNow());
+    ins.exec();
+  }
+  SQLite::Statement get(*db_, "SELECT sweep_id FROM sweeps WHERE spec_hash=?");
+  get.bind(1, plan.spec_hash);
+  if (!get.executeStep()) throw std::logic_error("sweep row vanished");
+  const std::int64_t sweep_id = get.getColumn(0).getInt64();
+
+  SQLite::Statement job(*db_, "INSERT OR IGNORE INTO jobs(job_id, scene_json, model_version, seed, state) VALUES(?, ?, ?, ?, 'pending')");
+  SQLite::Statement existing(*db_, "SELECT scene_json FROM jobs WHERE job_id=?");
+  SQLite::Statement link(*db_, "INSERT OR IGNORE INTO sweep_jobs(sweep_id, job_id, params_json, derived_json, ordinal) VALUES(?, ?, ?, ?, ?)");
+  std::int64_t ordinal = 0;
+  for (const auto& j : plan.jobs) {
+    job.bind(1, j.job_id);
+    job.bind(2, j.scene_json);
+    job.bind(3, engine::kModelVersion);
+    job.bind(4, static_cast<std::int64_t>(j.seed));
+    if (job.exec() == 0) {
+      // Same id already stored: it must be the same scene, or the store is corrupt.
+      existing.bind(1, j.job_id);
+      existing.executeStep();
+      const std::string stored = existing.getColumn(0).getString();
+      existing.reset();
+      if (stored != j.scene_json)
+        throw std::runtime_error("store holds job " + j.job_id + " with a different scene; run `rocksweep check`");
+    }
+    job.reset();
+    link.bind(1, sweep_id);
+    link.bind(2, j.job_id);
+    link.bind(3, j.params.dump());
+    link.bind(4, j.derived.dump());
+    link.bind(5, ordinal++);
+    link.exec();
+    link.reset();
+  }
+  tx.commit();
+  return sweep_id;
+}
+
+int Store::requeueRunning() {
+  SQLite::Transaction tx(*db_, SQLite::TransactionBehavior::IMMEDIATE);
+  const int n = db_->exec("UPDATE jobs SET state='pending' WHERE state='running'");
+  tx.commit();
+  return n;
+}
+
+std::vector<QueuedJob> Store::jobsToRun(std::int64_t sweep_id, bool retry_failed) {
+  SQLite::Statement q(*db_, std::string("SELECT j.job_id, j.scene_json FROM sweep_jobs s JOIN jobs j USING(job_id) "
+                                        "WHERE s.sweep_id=? AND j.state IN ('pending'") +
+                                (retry_failed ? ",'failed'" : "") + ") ORDER BY s.ordinal");
+  q.bind(1, sweep_id);
+  std::vector<QueuedJob> out;
+  while (q.executeStep()) out.push_back({q.getColumn(0).getString(), q.getColumn(1).getString()});
+  return out;
+}
+
+void Store::apply(const std::vector<JobEvent>& events) {
+  if (events.empty()) return;
+  SQLite::Transaction tx(*db_, SQLite::TransactionBehavior::IMMEDIATE);
+  auto& s = *stmts_;
+  for (const auto& e : events) {
+    if (e.kind == JobEvent::Kind::Started) {
+      s.started.bind(1, e.worker);
+      s.started.bind(2, e.at_utc);
+      s.started.bind(3, e.job_id);
+      s.started.exec();
+      s.started.reset();
+      continue;
+    }
+    const JobOutcome& o = e.outcome;
+    if (!o.result_json.empty()) {
+      s.put_result.bind(1, e.job_id);
+      s.put_result.bind(2, o.result_json);
+      s.put_result.bind(3, sha256Hex(o.result_json));
+      s.put_result.exec();
+      s.put_result.reset();
+    } else {
+      s.drop_result.bind(1, e.job_id);
+      s.drop_result.exec();
+      s.drop_result.reset();
+    }
+    s.finished.bind(1, o.failed ? "failed" : "done");
+    s.finished.bind(2, o.worker);
+    s.finished.bind(3, e.at_utc);
+    s.finished.bind(4, o.wall_time_s);
+    if (o.failed) s.finished.bind(5, o.failure_reason);
+    else s.finished.bind(5);
+    s.finished.bind(6, e.job_id);
+    s.finished.exec();
+    s.finished.reset();
+  }
+  tx.commit();
+}
+
+std::int64_t Store::beginRun(std::int64_t sweep_id, const std::string& mode, int workers) {
+  SQLite::Transaction tx(*db_, SQLite::TransactionBehavior::IMMEDIATE);
+  SQLite::Statement ins(*db_, "INSERT INTO runs(sweep_id, pid, host, mode, workers, started_at, outcome) VALUES(?, ?, ?, ?, ?, ?, 'running')");
+  ins.bind(1, sweep_id);
+  ins.bind(2, static_cast<std::int64_t>(getpid()));
+  ins.bind(3, hostName());
+  ins.bind(4, mode);
+  ins.bind(5, workers);
+  ins.bind(6, utcNow());
+  ins.exec();
+  const std::int64_t id = db_->getLastInsertRowid();
+  tx.commit();
+  return id;
+}
+
+void Store::endRun(std::int64_t run_id, const std::string& outcome, int done, int failed) {
+  SQLite::Transaction tx(*db_, SQLite::TransactionBehavior::IMMEDIATE);
+  SQLite::Statement up(*db_, "UPDATE runs SET finished_at=?, outcome=?, jobs_done=?, jobs_failed=? WHERE run_id=?");
+  up.bind(1, utcNow());
+  up.bind(2, outcome);
+  up.bind(3, done);
+  up.bind(4, failed);
+  up.bind(5, run_id);
+  up.exec();
+  tx.commit();
+}
+
+std::map<std::string, std::string> Store::statesOf(const std::vector<std::string>& job_ids) {
+  std::map<std::string, std::string> out;
+  SQLite::Statement q(*db_, "SELECT state FROM jobs WHERE job_id=?");
+  for (const auto& id : job_ids) {
+    q.bind(1, id);
+    if (q.executeStep()) out[id] = q.getColumn(0).getString();
+    q.reset();
+  }
+  return out;
+}
+
+std::map<std::string, std::int64_t> Store::countsByState(std::optional<std::int64_t> sweep_id) {
+  std::map<std::string, std::int64_t> out{{"pending", 0}, {"running", 0}, {"done", 0}, {"failed", 0}};
+  SQLite::Statement q(*db_, sweep_id ? "SELECT j.state, count(*) FROM sweep_jobs s JOIN jobs j USING(job_id) WHERE s.sweep_id=? GROUP BY j.state"
+                                     : "SELECT state, count(*) FROM jobs GROUP BY state");
+  if (sweep_id) q.bind(1, *sweep_id);
+  while (q.executeStep()) out[q.getColumn(0).getString()] = q.getColumn(1).getInt64();
+  return out;
+}
+
+std::vector<RecentFailure> Store::recentFailures(int limit) {
+  SQLite::Statement q(*db_, "SELECT job_id, coalesce(worker,''), coalesce(finished_at,''), coalesce(failure_reason,''), attempts "
+                            "FROM jobs WHERE state='failed' ORDER BY finished_at DESC LIMIT ?");
+  q.bind(1, limit);
+  std::vector<RecentFailure> out;
+  while (q.executeStep())
+    out.push_back({q.getColumn(0).getString(), q.getColumn(1).getString(), q.getColumn(2).getString(),
+                   q.getColumn(3).getString(), q.getColumn(4).getInt()});
+  return out;
+}
+
+}  // namespace rocksweep::sweep

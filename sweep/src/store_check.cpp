@@ -1,0 +1,97 @@
+#include <rocksweep/sweep/job_id.hpp>
+#include <rocksweep/sweep/store.hpp>
+#include <rocksweep/sweep/store_check.hpp>
+#include <rocksweep/sweep/store_lock.hpp>
+
+#include <sstream>
+
+#include <SQLiteCpp/Statement.h>
+
+namespace rocksweep::sweep {
+namespace {
+
+struct Check {
+  std::string name;
+  std::int64_t problems = 0;
+  nlohmann::json examples = nlohmann::json::array();
+  void fail(const std::string& what) {
+    if (problems++ < 5) examples.push_back(what);
+  }
+  nlohmann::json toJson() const { return {{"name", name}, {"ok", problems == 0}, {"problems", problems}, {"examples", examples}}; }
+};
+
+}  // namespace
+
+nlohmann::json checkStore(const std::filesystem::path& store_path) {
+  nlohmann::json report = {{"store", store_path.string()}, {"checks", nlohmann::json::array()}};
+  Store store(store_path, Store::Mode::ReadOnly);
+  auto& db = store.database();
+
+  Check integrity{"sqlite integrity_check"};
+  {
+    SQLite::Statement q(db, "PRAGMA integrity_check");
+    while (q.executeStep())
+      if (q.getColumn(0).getString() != "ok") integrity.fail(q.getColumn(0).getString());
+  }
+  Check results{"done jobs have a complete result"};
+  Check ids{"job ids match their scenes"};
+  Check links{"sweep_jobs rows name stored jobs"};
+  Check running{"no job left running without a live run"};
+  {
+    SQLite::Statement q(db, "SELECT j.job_id, j.scene_json, j.model_version, j.seed, j.state, r.result_json, r.result_sha256 "
+                            "FROM jobs j LEFT JOIN results r USING(job_id)");
+    while (q.executeStep()) {
+      const std::string id = q.getColumn(0).getString();
+      const std::string state = q.getColumn(4).getString();
+      try {
+        const auto scene = nlohmann::json::parse(q.getColumn(1).getString());
+        if (jobId(scene, q.getColumn(2).getString()) != id) ids.fail(id + ": id is not the hash of its scene");
+        else if (!scene.contains("seed") || scene["seed"] != q.getColumn(3).getInt64()) ids.fail(id + ": seed column differs from the scene's seed");
+      } catch (const nlohmann::json::exception&) {
+        ids.fail(id + ": scene_json is not valid JSON");
+      }
+      if (state == "done") {
+        if (q.getColumn(5).isNull()) {
+          results.fail(id + ": done without a result");
+          continue;
+        }
+        const std::string text = q.getColumn(5).getString();
+        if (!q.getColumn(6).isNull() && sha256Hex(text) != q.getColumn(6).getString()) results.fail(id + ": result_sha256 mismatch");
+        try {
+          if (!nlohmann::json::parse(text).is_object()) results.fail(id + ": result is not a JSON object");
+        } catch (const nlohmann::json::exception&) {
+          results.fail(id + ": result_json is not valid JSON");
+        }
+      }
+      if (state == "running" && !StoreLock::holder(store_path)) running.fail(id + ": running (next `run` re-queues it)");
+    }
+  }
+  {
+    SQLite::Statement q(db, "SELECT s.sweep_id, s.job_id FROM sweep_jobs s LEFT JOIN jobs j USING(job_id) WHERE j.job_id IS NULL");
+    while (q.executeStep()) links.fail("sweep " + q.getColumn(0).getString() + ": " + q.getColumn(1).getString());
+  }
+  bool ok = true;
+  for (const Check* c : {&integrity, &results, &ids, &links}) {
+    report["checks"].push_back(c->toJson());
+    ok = ok && c->problems == 0;
+  }
+  auto r = running.toJson();
+  r["warning_only"] = true;  // a killed run leaves these; resuming fixes them, nothing is lost
+  report["checks"].push_back(r);
+  report["ok"] = ok;
+  return report;
+}
+
+std::string formatCheck(const nlohmann::json& report) {
+  std::ostringstream o;
+  o << "store " << report["store"].get<std::string>() << ": " << (report["ok"].get<bool>() ? "OK" : "PROBLEMS FOUND") << "\n";
+  for (const auto& c : report["checks"]) {
+    o << "  [" << (c["ok"].get<bool>() ? "ok" : (c.value("warning_only", false) ? "warn" : "FAIL")) << "] " << c["name"].get<std::string>();
+    if (!c["ok"].get<bool>()) o << ": " << c["problems"] << " problem(s)";
+    o << "\n";
+    for (const auto& e : c["examples"]) o << "      " << e.get<std::string>() << "\n";
+  }
+  return o.str();
+}
+
+}  // namespace rocksweep::sweep
