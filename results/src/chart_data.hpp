@@ -9,7 +9,7 @@ namespace rocksweep::results::detail {
 // One curve of Fig. 5: the replicates' PSDs of one (d_i, H_i) at common sizes.
 struct PsdSeries {
   std::size_t panel = 0;    // 1-based index of d_i among the swept block sizes
-  std::size_t series = 0;   // 1-based index of H_i among all swept heights (stable colours)
+  std::size_t series = 0;   // 1-based index of H_i among all swept heights (selects the CSV rows)
   const GroupSummary* group = nullptr;
   std::vector<double> sizes_m;
   std::vector<double> passing_mean;  // fractions in [0, 1]

@@ -135,9 +135,15 @@ ChartReport writeCharts(const std::filesystem::path& db_path, const std::filesys
   const std::vector<detail::PsdSeries> series = detail::buildPsdSeries(a.jobs, a.groups);
   const std::size_t max_reps = std::max_element(a.groups.begin(), a.groups.end(),
       [](const auto& x, const auto& y) { return x.members.size() < y.members.size(); })->members.size();
+  const UltimateCurve& u = options.ultimate;
+  const std::string fu =
+      u.kind == UltimateCurve::Kind::kPaperBand
+          ? "F_u: all mass in " + formatNumber(u.band_lower_fraction) + "-" +
+                formatNumber(u.band_upper_fraction) + " d_i"
+          : "F_u = (d/d_i)^{" + formatNumber(3.0 - u.fractal_dimension) + "}, d_m = " +
+                formatNumber(u.fractal_lower_fraction) + " d_i";
   const std::string subtitle = std::to_string(a.jobs.size()) + " simulations, up to " +
-                               std::to_string(max_reps) + " replicates per point; F_u: " +
-                               options.ultimate.describe();
+                               std::to_string(max_reps) + " replicates per point (spread: min-max); " + fu;
 
   ChartReport report;
   report.n_jobs = a.jobs.size();

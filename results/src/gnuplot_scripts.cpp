@@ -3,6 +3,7 @@
 #include "csv_format.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <sstream>
 
@@ -14,6 +15,26 @@ const char* colour(std::size_t one_based) {
   static const char* kPalette[] = {"#0072B2", "#E69F00", "#009E73", "#D55E00",
                                    "#CC79A7", "#56B4E9", "#000000", "#F0E442"};
   return kPalette[(one_based - 1) % 8];
+}
+
+// Sequential ramp (viridis, its light-yellow end cut for contrast on white) for ordered series
+// such as drop heights: position (one_based - 1) / (n - 1) along the ramp.
+std::string ramp(std::size_t one_based, std::size_t n) {
+  static const int kStops[][3] = {{0x44, 0x01, 0x54}, {0x48, 0x28, 0x78}, {0x3E, 0x4A, 0x89},
+                                  {0x31, 0x68, 0x8E}, {0x26, 0x82, 0x8E}, {0x1F, 0x9E, 0x89},
+                                  {0x35, 0xB7, 0x79}, {0x6D, 0xCD, 0x59}, {0xB4, 0xDE, 0x2C}};
+  constexpr std::size_t kLast = 8;
+  const double t = n <= 1 ? 0.0 : static_cast<double>(one_based - 1) / static_cast<double>(n - 1);
+  const double x = t * kLast;
+  const std::size_t i = std::min<std::size_t>(kLast - 1, static_cast<std::size_t>(x));
+  const double f = x - static_cast<double>(i);
+  char buf[8];
+  int rgb[3];
+  for (int c = 0; c < 3; ++c) {
+    rgb[c] = static_cast<int>(std::lround(kStops[i][c] + f * (kStops[i + 1][c] - kStops[i][c])));
+  }
+  std::snprintf(buf, sizeof buf, "#%02X%02X%02X", rgb[0], rgb[1], rgb[2]);
+  return buf;
 }
 
 std::string lengthLabel(double metres) { return formatNumber(metres) + " m"; }
@@ -71,14 +92,18 @@ std::string fig5Script(const std::vector<PsdSeries>& series, const std::vector<d
     const double x_lo = std::pow(10.0, std::floor(std::log10(lo) + 1e-9));
     s << "  set title \"(" << static_cast<char>('a' + (p - 1) % 26) << ") d_i = " << lengthLabel(d_i)
       << "\"\n  set xrange [" << formatNumber(x_lo) << ":" << formatNumber(d_i * 1.15) << "]\n  plot \\\n";
+    // Colours run along the ramp within each panel, so every panel's curves stay distinct.
+    std::size_t n_in_panel = 0, rank = 0;
+    for (const auto& ps : series) n_in_panel += ps.panel == p ? 1 : 0;
     bool first = true;
     for (const auto& ps : series) {
       if (ps.panel != p) continue;
+      const std::string rgb = ramp(++rank, n_in_panel);
       const std::string sel = "($1==" + std::to_string(p) + " && $2==" + std::to_string(ps.series) + " ? $6 : NaN)";
       s << (first ? "" : ", \\\n") << "    \"fig5_psd.csv\" skip 1 using " << sel
-        << ":(100*$8):(100*$9) with filledcurves lc rgb \"" << colour(ps.series) << "\" notitle, \\\n"
+        << ":(100*$8):(100*$9) with filledcurves lc rgb \"" << rgb << "\" notitle, \\\n"
         << "    \"fig5_psd.csv\" skip 1 using " << sel << ":(100*$7) with lines lw 2.2 lc rgb \""
-        << colour(ps.series) << "\" title \"H_i = " << lengthLabel(ps.group->drop_height_m)
+        << rgb << "\" title \"H_i = " << lengthLabel(ps.group->drop_height_m)
         << "  (Fr = " << formatNumber(std::round(ps.group->froude * 100.0) / 100.0) << ")\"";
       first = false;
     }

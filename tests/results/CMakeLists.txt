@@ -1,0 +1,16 @@
+rocksweep_add_gtest(results_tests
+  SOURCES
+    synthetic_store.cpp
+    test_psd.cpp
+    test_relative_breakage.cpp
+    test_charts.cpp
+    test_predict.cpp
+  LIBS rocksweep_results SQLiteCpp SQLite::SQLite3
+  LABELS unit)
+
+# Drives the real `rocksweep` executable (charts, predict; and run on the smoke sweep).
+rocksweep_add_gtest(results_cli_tests
+  SOURCES synthetic_store.cpp test_results_cli.cpp
+  LIBS SQLiteCpp SQLite::SQLite3 nlohmann_json::nlohmann_json
+  LABELS integration)
+add_dependencies(results_cli_tests rocksweep)

@@ -1,0 +1,40 @@
+#pragma once
+// Test helper: builds a store with the sweep/results contract schema, filled with synthetic but
+// physically shaped rockfall results (Gaudin-Schumann fragment gradations that get finer with
+// the drop height; exact mass bookkeeping; PSD ending at 1 at d_i). No engine involved.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace rocksweep::results::testing {
+
+struct SyntheticPoint {
+  double block_diameter_m;
+  double drop_height_m;
+  int replicates;
+};
+
+// One synthetic result: fragments from a mass pool over log size classes (largest first), the
+// remainder below d_min booked as fines, psd sampled at `psd_points` log sizes d_min..d_i.
+nlohmann::json syntheticResult(double block_diameter_m, double drop_height_m, std::uint64_t seed,
+                               double d_min_fraction, int psd_points = 40);
+
+// A scene_json in the contract's shape.
+nlohmann::json syntheticScene(double block_diameter_m, double drop_height_m, std::uint64_t seed,
+                              double d_min_fraction);
+
+// The contract's DDL (PRAGMA user_version = 1, WAL).
+void createContractSchema(const std::filesystem::path& db);
+
+// Creates `db` with one sweep holding every point x replicate (state 'done'); adds one failed
+// job and one pending job that readers must ignore. Returns the number of done jobs.
+int buildSyntheticStore(const std::filesystem::path& db, const std::vector<SyntheticPoint>& points,
+                        double d_min_fraction = 0.05);
+
+// A fresh, empty temporary folder unique to the calling test.
+std::filesystem::path freshTempDir(const std::string& name);
+
+}  // namespace rocksweep::results::testing

@@ -1,0 +1,245 @@
+// Charts and CSVs from a small store built here with the contract schema.
+#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/results/charts.hpp>
+
+#include "csv_read.hpp"
+#include "synthetic_store.hpp"
+
+#include <SQLiteCpp/SQLiteCpp.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+
+namespace rocksweep::results {
+namespace {
+
+using testing::buildSyntheticStore;
+using testing::freshTempDir;
+using testing::readCsv;
+
+// Table 4 shape, small: 3 sizes x 3 heights with 2.5 <= Fr <= 100, 3 replicates.
+std::vector<testing::SyntheticPoint> smallSweep() {
+  std::vector<testing::SyntheticPoint> pts;
+  for (const double d : {0.5, 1.0, 2.0}) {
+    for (const double h : {5.0, 20.0, 50.0}) {
+      const double fr = 2.0 * h / d;
+      if (fr >= 2.5 && fr <= 100.0) pts.push_back({d, h, 3});
+    }
+  }
+  return pts;
+}
+
+// Independent B_r of a stored result: exact integral of the fragment step CDF over
+// [0.05 d_i, d_i] (fines lumped at the scene's d_min = 0.05 d_i), divided by the band's B_p.
+double independentBr(const nlohmann::json& result, double d_i) {
+  std::vector<std::pair<double, double>> pieces;
+  double total = result["fines_mass_kg"].get<double>();
+  for (const auto& f : result["fragments"]) {
+    pieces.emplace_back(std::min(d_i, f["diameter_m"].get<double>()), f["mass_kg"].get<double>());
+    total += f["mass_kg"].get<double>();
+  }
+  std::sort(pieces.begin(), pieces.end());
+  const double lo = 0.05 * d_i;
+  double b = 0.0, cum = result["fines_mass_kg"].get<double>(), at = lo;
+  for (const auto& [d, m] : pieces) {
+    if (d > at) {
+      b += (cum / total) * std::log(d / at);
+      at = d;
+    }
+    cum += m;
+  }
+  b += (cum / total) * std::log(d_i / at);
+  return b / (std::log(1.0 / 0.15) + 0.5 * std::log(3.0));
+}
+
+class ChartsFromStore : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = freshTempDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
+    db_ = dir_ / "store.db";
+    n_done_ = buildSyntheticStore(db_, smallSweep());
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::map<std::string, nlohmann::json> storedResults() const {
+    SQLite::Database db(db_.string());
+    SQLite::Statement q(db, "SELECT job_id, result_json FROM results JOIN jobs USING(job_id) WHERE state='done'");
+    std::map<std::string, nlohmann::json> out;
+    while (q.executeStep()) out[q.getColumn(0).getString()] = nlohmann::json::parse(q.getColumn(1).getString());
+    return out;
+  }
+  std::filesystem::path dir_, db_;
+  int n_done_ = 0;
+};
+
+TEST_F(ChartsFromStore, CsvValuesEqualTheStore) {
+  ChartOptions o;
+  o.render = false;
+  const auto report = writeCharts(db_, dir_ / "charts", o);
+  EXPECT_EQ(report.n_jobs, static_cast<std::size_t>(n_done_));  // failed and pending skipped
+  EXPECT_EQ(report.n_groups, smallSweep().size());
+  const auto stored = storedResults();
+
+  const auto jobs = readCsv(dir_ / "charts" / "jobs.csv");
+  ASSERT_EQ(jobs.rows.size(), static_cast<std::size_t>(n_done_));
+  for (std::size_t i = 0; i < jobs.rows.size(); ++i) {
+    const nlohmann::json& r = stored.at(jobs.str(i, "job_id"));
+    EXPECT_EQ(jobs.num(i, "n_fragments"), r["n_fragments"].get<double>());
+    EXPECT_EQ(jobs.num(i, "largest_fragment_fraction"), r["largest_fragment_fraction"].get<double>());
+    const double d_i = jobs.num(i, "block_diameter_m");
+    EXPECT_DOUBLE_EQ(jobs.num(i, "froude"), 2.0 * jobs.num(i, "drop_height_m") / d_i);
+    EXPECT_NEAR(jobs.num(i, "relative_breakage"), independentBr(r, d_i), 1e-9);
+    EXPECT_DOUBLE_EQ(jobs.num(i, "characteristic_length"),
+                     jobs.num(i, "drop_height_m") / jobs.num(i, "d50_m"));
+  }
+
+  // Fig. 5: replicates share the stored psd sizes, so sizes are the stored ones and the mean is
+  // the mean of the stored passing values.
+  std::map<std::pair<double, double>, std::vector<const nlohmann::json*>> by_point;
+  for (std::size_t i = 0; i < jobs.rows.size(); ++i) {
+    by_point[{jobs.num(i, "block_diameter_m"), jobs.num(i, "drop_height_m")}].push_back(
+        &stored.at(jobs.str(i, "job_id")));
+  }
+  const auto fig5 = readCsv(dir_ / "charts" / "fig5_psd.csv");
+  std::map<std::pair<double, double>, std::size_t> k_of;
+  for (std::size_t row = 0; row < fig5.rows.size(); ++row) {
+    const std::pair<double, double> key{fig5.num(row, "block_diameter_m"), fig5.num(row, "drop_height_m")};
+    const auto& reps = by_point.at(key);
+    const std::size_t k = k_of[key]++;
+    double sum = 0.0, lo = 2.0, hi = -1.0;
+    for (const auto* r : reps) {
+      ASSERT_EQ(fig5.num(row, "size_m"), (*r)["psd"][k]["size_m"].get<double>());
+      const double p = (*r)["psd"][k]["passing"].get<double>();
+      sum += p;
+      lo = std::min(lo, p);
+      hi = std::max(hi, p);
+    }
+    EXPECT_NEAR(fig5.num(row, "passing_mean"), sum / static_cast<double>(reps.size()), 1e-15);
+    EXPECT_EQ(fig5.num(row, "passing_min"), lo);
+    EXPECT_EQ(fig5.num(row, "passing_max"), hi);
+    EXPECT_EQ(fig5.num(row, "n_replicates"), static_cast<double>(reps.size()));
+  }
+  EXPECT_EQ(fig5.rows.size(), smallSweep().size() * 40);
+
+  // Fig. 6: replicate mean/min/max of the per-job values; B_r grows with H for every size.
+  const auto fig6 = readCsv(dir_ / "charts" / "fig6_relative_breakage.csv");
+  ASSERT_EQ(fig6.rows.size(), smallSweep().size());
+  std::map<double, double> last_br;
+  for (std::size_t row = 0; row < fig6.rows.size(); ++row) {
+    const double d = fig6.num(row, "block_diameter_m"), h = fig6.num(row, "drop_height_m");
+    double sum = 0.0, n = 0.0, lo = 9.0, hi = -9.0;
+    for (std::size_t i = 0; i < jobs.rows.size(); ++i) {
+      if (jobs.num(i, "block_diameter_m") != d || jobs.num(i, "drop_height_m") != h) continue;
+      const double br = jobs.num(i, "relative_breakage");
+      sum += br;
+      n += 1.0;
+      lo = std::min(lo, br);
+      hi = std::max(hi, br);
+    }
+    EXPECT_NEAR(fig6.num(row, "br_mean"), sum / n, 1e-14);
+    EXPECT_EQ(fig6.num(row, "br_min"), lo);
+    EXPECT_EQ(fig6.num(row, "br_max"), hi);
+    EXPECT_DOUBLE_EQ(fig6.num(row, "froude"), 2.0 * h / d);
+    if (last_br.count(d)) {
+      EXPECT_GT(fig6.num(row, "br_mean"), last_br[d]) << "d " << d << " h " << h;
+    }
+    last_br[d] = fig6.num(row, "br_mean");
+  }
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "charts" / "fig5_psd.gp"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "charts" / "fig5_psd.png"));  // not rendered
+}
+
+TEST_F(ChartsFromStore, RendersPngSvgPdfWithGnuplot) {
+  if (std::system("gnuplot --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "gnuplot not installed";
+  const auto report = writeCharts(db_, dir_ / "charts", ChartOptions{});
+  for (const char* stem : {"fig5_psd", "fig6a_br_froude", "fig6b_br_length"}) {
+    for (const char* ext : {".png", ".svg", ".pdf"}) {
+      const auto f = dir_ / "charts" / (std::string(stem) + ext);
+      ASSERT_TRUE(std::filesystem::exists(f)) << f;
+      EXPECT_GT(std::filesystem::file_size(f), 5000u) << f;
+    }
+  }
+  std::ifstream png(dir_ / "charts" / "fig5_psd.png", std::ios::binary);
+  char sig[8] = {};
+  png.read(sig, 8);
+  EXPECT_EQ(std::string(sig + 1, 3), "PNG");
+  EXPECT_EQ(report.files.size(), 7u + 9u);
+}
+
+TEST_F(ChartsFromStore, MissingGnuplotFailsClearlyAfterNothing) {
+  ::setenv("ROCKSWEEP_GNUPLOT", (dir_ / "no-such-gnuplot").c_str(), 1);
+  try {
+    writeCharts(db_, dir_ / "charts", ChartOptions{});
+    ADD_FAILURE() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("ROCKSWEEP_GNUPLOT"), std::string::npos) << e.what();
+  }
+  ::unsetenv("ROCKSWEEP_GNUPLOT");
+  const std::string path = std::getenv("PATH") ? std::getenv("PATH") : "";
+  ::setenv("PATH", dir_.c_str(), 1);
+  try {
+    writeCharts(db_, dir_ / "charts", ChartOptions{});
+    ADD_FAILURE() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("gnuplot not found"), std::string::npos) << e.what();
+  }
+  ::setenv("PATH", path.c_str(), 1);
+}
+
+TEST_F(ChartsFromStore, FractalUltimateCurveIsSelectable) {
+  UltimateCurve u;
+  u.kind = UltimateCurve::Kind::kFractal;
+  const StoreAnalysis paper = analyseStore(db_, UltimateCurve{});
+  const StoreAnalysis frac = analyseStore(db_, u);
+  ASSERT_EQ(paper.jobs.size(), frac.jobs.size());
+  EXPECT_NEAR(frac.jobs[0].breakage.breakage_potential, (1.0 - std::pow(0.05, 0.5)) / 0.5, 1e-6);
+  EXPECT_DOUBLE_EQ(frac.jobs[0].breakage.breakage, paper.jobs[0].breakage.breakage);  // same [d_m, d_M]
+}
+
+TEST(StoreReader, BadStoresAreInputErrors) {
+  const auto dir = freshTempDir("bad-stores");
+  EXPECT_THROW(analyseStore(dir / "missing.db", UltimateCurve{}), engine::InputError);
+  {
+    std::ofstream(dir / "garbage.db") << "this is not sqlite";
+  }
+  EXPECT_THROW(analyseStore(dir / "garbage.db", UltimateCurve{}), engine::InputError);
+  testing::createContractSchema(dir / "empty.db");
+  EXPECT_THROW(analyseStore(dir / "empty.db", UltimateCurve{}), engine::InputError);  // no jobs
+  {
+    SQLite::Database db((dir / "v2.db").string(), SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
+    db.exec("PRAGMA user_version = 2");
+  }
+  try {
+    analyseStore(dir / "v2.db", UltimateCurve{});
+    ADD_FAILURE();
+  } catch (const engine::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("schema version 2"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(StoreReader, VolumeBlocksAndSweepFilter) {
+  const auto dir = freshTempDir("volume-blocks");
+  testing::createContractSchema(dir / "s.db");
+  {
+    SQLite::Database db((dir / "s.db").string(), SQLite::OPEN_READWRITE);
+    nlohmann::json scene = testing::syntheticScene(1.0, 10.0, 3, 0.05);
+    scene["block"] = {{"volume_m3", 4.0}};
+    const double d = std::cbrt(6.0 * 4.0 / M_PI);
+    db.exec("INSERT INTO jobs(job_id,scene_json,model_version,seed,state) VALUES('a','" + scene.dump() + "','v',3,'done')");
+    db.exec("INSERT INTO results VALUES('a','" + testing::syntheticResult(d, 10.0, 3, 0.05).dump() + "')");
+    db.exec("INSERT INTO sweep_jobs VALUES(5,'a','{}')");
+    db.exec("INSERT INTO sweep_jobs VALUES(6,'a','{}')");  // same job in two sweeps: read once
+  }
+  const auto all = analyseStore(dir / "s.db", UltimateCurve{});
+  ASSERT_EQ(all.jobs.size(), 1u);
+  EXPECT_NEAR(all.jobs[0].block_diameter_m, std::cbrt(24.0 / M_PI), 1e-12);
+  EXPECT_EQ(analyseStore(dir / "s.db", UltimateCurve{}, 6).jobs.size(), 1u);
+  EXPECT_THROW(analyseStore(dir / "s.db", UltimateCurve{}, 7), engine::InputError);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace rocksweep::results

@@ -1,0 +1,71 @@
+// PSD curves: exact fragment CDFs, sampled curves, d50 interpolated in log size.
+#include <rocksweep/results/psd.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace rocksweep::results {
+namespace {
+
+TEST(Psd, FragmentStepCurveIsTheMassCdf) {
+  // 3 kg at 0.8 m, 1 kg at 0.4 m, 1 kg twice at 0.1 m, 1 kg fines lumped at 0.05 m.
+  const PsdCurve c = PsdCurve::fromFragments({0.4, 0.8, 0.1, 0.1}, {1, 3, 1, 1}, 1.0, 0.05, 1.0);
+  EXPECT_EQ(c.shape(), PsdCurve::Shape::kStep);
+  EXPECT_DOUBLE_EQ(c.passingAt(0.01), 0.0);
+  EXPECT_DOUBLE_EQ(c.passingAt(0.05), 1.0 / 7.0);
+  EXPECT_DOUBLE_EQ(c.passingAt(0.1), 3.0 / 7.0);
+  EXPECT_DOUBLE_EQ(c.passingAt(0.3), 3.0 / 7.0);
+  EXPECT_DOUBLE_EQ(c.passingAt(0.4), 4.0 / 7.0);
+  EXPECT_DOUBLE_EQ(c.passingAt(0.8), 1.0);
+  EXPECT_DOUBLE_EQ(c.passingAt(5.0), 1.0);
+  // d50: between (0.1, 3/7) and (0.4, 4/7), linear in ln d.
+  const double t = (0.5 - 3.0 / 7.0) / (1.0 / 7.0);
+  EXPECT_NEAR(c.sizeAtPassing(0.5), 0.1 * std::pow(4.0, t), 1e-12);
+}
+
+TEST(Psd, FinesWithoutSizePassEverySize) {
+  const PsdCurve c = PsdCurve::fromFragments({1.0}, {3.0}, 1.0, 0.0, 1.0);
+  EXPECT_DOUBLE_EQ(c.passingAt(1e-6), 0.25);
+  EXPECT_DOUBLE_EQ(c.passingAt(1.0), 1.0);
+}
+
+TEST(Psd, UnbrokenBlockD50IsTheBlock) {
+  const PsdCurve c = PsdCurve::fromFragments({2.0}, {1000.0}, 0.0, 0.1, 2.0);
+  EXPECT_DOUBLE_EQ(c.sizeAtPassing(0.5), 2.0);
+  EXPECT_DOUBLE_EQ(c.passingAt(1.999), 0.0);
+}
+
+TEST(Psd, SampledCurveInterpolatesInLogSize) {
+  const PsdCurve c = PsdCurve::fromSamples({1.0, 0.1}, {0.8, 0.2});  // unsorted on purpose
+  EXPECT_EQ(c.shape(), PsdCurve::Shape::kLogLinear);
+  EXPECT_NEAR(c.sizeAtPassing(0.5), std::sqrt(0.1), 1e-12);
+  EXPECT_NEAR(c.passingAt(std::sqrt(0.1)), 0.5, 1e-12);
+  EXPECT_DOUBLE_EQ(c.passingAt(0.1), 0.2);  // a stored point returns its stored value exactly
+  EXPECT_DOUBLE_EQ(c.passingAt(0.01), 0.2);
+}
+
+TEST(Psd, SampledCurveIsMadeMonotoneAndClipped) {
+  const PsdCurve c = PsdCurve::fromSamples({0.1, 0.2, 0.3, 0.4}, {0.3, 0.2, 1.2, 1.0});
+  EXPECT_DOUBLE_EQ(c.passing()[1], 0.3);
+  EXPECT_DOUBLE_EQ(c.passing()[2], 1.0);
+  EXPECT_DOUBLE_EQ(c.passing()[3], 1.0);
+}
+
+TEST(Psd, RejectsBadInput) {
+  EXPECT_THROW(PsdCurve::fromSamples({}, {}), std::invalid_argument);
+  EXPECT_THROW(PsdCurve::fromSamples({-1.0}, {0.5}), std::invalid_argument);
+  EXPECT_THROW(PsdCurve::fromFragments({1.0}, {-1.0}, 0.0, 0.0, 1.0), std::invalid_argument);
+  EXPECT_THROW(PsdCurve::fromFragments({}, {}, 0.0, 0.0, 1.0), std::invalid_argument);
+}
+
+TEST(Psd, LogSpacedSizesHitBothEnds) {
+  const auto s = logSpacedSizes(0.01, 4.0, 9);
+  ASSERT_EQ(s.size(), 9u);
+  EXPECT_DOUBLE_EQ(s.front(), 0.01);
+  EXPECT_DOUBLE_EQ(s.back(), 4.0);
+  EXPECT_NEAR(s[1] / s[0], s[8] / s[7], 1e-12);
+}
+
+}  // namespace
+}  // namespace rocksweep::results

@@ -1,0 +1,99 @@
+// Integration: the real `rocksweep` executable, on a synthetic store and on a real smoke sweep.
+#include "csv_read.hpp"
+#include "synthetic_store.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace rocksweep::results {
+namespace {
+
+using testing::freshTempDir;
+using testing::readCsv;
+
+struct Run {
+  int exit_code;
+  std::string output;
+};
+
+// Runs the rocksweep binary with `args` (already shell-quoted), stdout+stderr captured.
+Run rocksweep(const std::string& args, const std::filesystem::path& log) {
+  const std::string cmd = std::string("'") + ROCKSWEEP_BINARY + "' " + args + " > '" + log.string() + "' 2>&1";
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(log);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+}
+
+std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+
+TEST(ResultsCli, ChartsAndPredictOnAStore) {
+  const auto dir = freshTempDir("cli-synthetic");
+  testing::buildSyntheticStore(dir / "s.db", {{0.5, 5, 2}, {0.5, 20, 2}, {1, 5, 2}, {1, 20, 2}, {1, 50, 2}});
+  const auto charts = rocksweep("charts --db " + q(dir / "s.db") + " --out " + q(dir / "out") + " --no-render", dir / "log1");
+  ASSERT_EQ(charts.exit_code, 0) << charts.output;
+  EXPECT_NE(charts.output.find("10 jobs, 5 (d_i, H_i) points"), std::string::npos) << charts.output;
+  EXPECT_TRUE(std::filesystem::exists(dir / "out" / "fig6_relative_breakage.csv"));
+
+  const auto pred = rocksweep("predict --db " + q(dir / "s.db") + " --block-diameter-m 0.7 --drop-height-m 10 --json", dir / "log2");
+  ASSERT_EQ(pred.exit_code, 0) << pred.output;
+  const auto j = nlohmann::json::parse(pred.output);
+  EXPECT_GT(j["relative_breakage"].get<double>(), 0.0);
+  EXPECT_GT(j["d50_m"].get<double>(), 0.0);
+  EXPECT_EQ(j["support"].size(), 4u);
+
+  const auto outside = rocksweep("predict --db " + q(dir / "s.db") + " --block-diameter-m 0.7 --drop-height-m 40", dir / "log3");
+  EXPECT_EQ(outside.exit_code, 2) << outside.output;
+  EXPECT_NE(outside.output.find("outside the swept heights"), std::string::npos) << outside.output;
+
+  const auto missing = rocksweep("charts --db " + q(dir / "nope.db") + " --out " + q(dir / "o2"), dir / "log4");
+  EXPECT_EQ(missing.exit_code, 2) << missing.output;
+  EXPECT_NE(missing.output.find("no store at"), std::string::npos) << missing.output;
+  std::filesystem::remove_all(dir);
+}
+
+// The real chain: sweep the smoke example with the engine, then charts and predict from its store.
+TEST(ResultsCli, RelativeBreakageGrowsWithHeightOnTheSmokeSweep) {
+  const std::filesystem::path spec = std::filesystem::path(ROCKSWEEP_SOURCE_DIR) / "schemas/examples/smoke.json";
+  if (!std::filesystem::exists(spec)) GTEST_SKIP() << "pending: " << spec << " is not in the tree yet";
+  const auto dir = freshTempDir("cli-smoke");
+  const auto run = rocksweep("run " + q(spec) + " --db " + q(dir / "smoke.db"), dir / "run.log");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto charts = rocksweep("charts --db " + q(dir / "smoke.db") + " --out " + q(dir / "charts") + " --formats png", dir / "charts.log");
+  ASSERT_EQ(charts.exit_code, 0) << charts.output;
+  EXPECT_TRUE(std::filesystem::exists(dir / "charts" / "fig6a_br_froude.png"));
+
+  const auto fig6 = readCsv(dir / "charts" / "fig6_relative_breakage.csv");
+  std::map<double, std::vector<std::pair<double, double>>> by_size;  // d -> (H, B_r mean)
+  for (std::size_t r = 0; r < fig6.rows.size(); ++r) {
+    by_size[fig6.num(r, "block_diameter_m")].emplace_back(fig6.num(r, "drop_height_m"), fig6.num(r, "br_mean"));
+  }
+  int checked = 0;
+  for (auto& [d, pts] : by_size) {
+    if (pts.size() < 2) continue;
+    std::sort(pts.begin(), pts.end());
+    EXPECT_GT(pts.back().second, pts.front().second)
+        << "d_i = " << d << " m: B_r at H = " << pts.back().first << " m is not above H = " << pts.front().first << " m";
+    ++checked;
+    const auto pred = rocksweep("predict --db " + q(dir / "smoke.db") + " --block-diameter-m " + std::to_string(d) +
+                                    " --drop-height-m " + std::to_string(std::sqrt(pts.front().first * pts.back().first)) + " --json",
+                                dir / "predict.log");
+    ASSERT_EQ(pred.exit_code, 0) << pred.output;
+    const double br = nlohmann::json::parse(pred.output)["relative_breakage"].get<double>();
+    EXPECT_GE(br, std::min(pts.front().second, pts.back().second) - 1e-12);
+    EXPECT_LE(br, std::max(pts.front().second, pts.back().second) + 1e-12);
+  }
+  EXPECT_GT(checked, 0) << "the smoke sweep has no block size with two heights";
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace rocksweep::results
