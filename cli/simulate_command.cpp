@@ -1,4 +1,42 @@
 #include "commands.hpp"
+
+#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/engine/json_validation.hpp>
+#include <rocksweep/engine/simulate.hpp>
+
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
 namespace rocksweep::cli {
-void registerSimulateCommand(CLI::App&) {}
+
+namespace {
+struct SimulateOptions {
+  std::string scene;
+  std::string out;
+};
+}  // namespace
+
+// rocksweep simulate SCENE.json [--out RESULT.json]: one scene, result JSON to stdout or a file.
+// Exit 0 also for a diverged run (status "failed" in the result); bad input exits 2.
+void registerSimulateCommand(CLI::App& app) {
+  auto opts = std::make_shared<SimulateOptions>();
+  auto* cmd = app.add_subcommand("simulate", "Run one DEM scene (schemas/scene.schema.json) and print its result");
+  cmd->add_option("scene", opts->scene, "Scene JSON file")->required();
+  cmd->add_option("--out", opts->out, "Write the result JSON here instead of stdout");
+  cmd->callback([opts]() {
+    const auto scene = engine::readJsonFile(opts->scene);
+    const auto result = engine::runScene(scene);
+    const std::string text = result.dump(2) + "\n";
+    if (opts->out.empty()) {
+      std::cout << text;
+    } else {
+      std::ofstream f(opts->out);
+      if (!f || !(f << text)) throw std::runtime_error("cannot write " + opts->out);
+    }
+  });
+}
+
 }  // namespace rocksweep::cli

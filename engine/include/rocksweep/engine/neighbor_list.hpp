@@ -1,0 +1,63 @@
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <rocksweep/engine/particle_store.hpp>
+
+namespace rocksweep::engine {
+
+// Per-contact state carried from step to step (zero = not in contact).
+struct PairState {
+  Vec3 spring_m = Vec3::Zero();         // tangential spring displacement (Mindlin, with history)
+  Vec3 damping_force_N = Vec3::Zero();  // last step's damping force on the second particle; lets
+                                        // the ledger book damping work with the trapezoid rule
+                                        // (second order, consistent with velocity Verlet)
+};
+
+// Verlet half neighbour list in CSR form with per-pair tangential contact history.
+//
+// Pairs (i, j), i < j (current indices), with |x_i - x_j| < r_i + r_j + skin. Row i holds its
+// partners j in ascending order, so history is carried over a rebuild by a sorted merge.
+// Search: a multi-level cell grid. Particles are binned by size class (level k holds radii within
+// a factor 2), each level has its own grid with cells >= 2 r_max(level) + skin; a particle looks
+// for partners in its own level and in every coarser level (27 cells each), so pairs of any size
+// ratio are found without the cost of a single grid sized for the largest particle.
+class NeighborList {
+ public:
+  // Rebuilds the list for the current positions; history of pairs present before and after is kept.
+  void build(std::span<const Vec3> x, std::span<const double> r, double skin_m);
+
+  // Re-indexes after ParticleStore::remove() (map: old -> new, -1 removed). Pairs with a removed
+  // particle are dropped. The list is only valid again after the next build().
+  void remap(std::span<const std::int64_t> map, std::size_t new_size);
+
+  std::size_t rows() const { return offsets_.empty() ? 0 : offsets_.size() - 1; }
+  std::size_t pairs() const { return partners_.size(); }
+  std::span<const std::uint32_t> offsets() const { return offsets_; }
+  std::span<const std::uint32_t> partners() const { return partners_; }
+  std::span<PairState> history() { return history_; }
+  std::span<const PairState> history() const { return history_; }
+  std::uint64_t builds() const { return builds_; }
+
+ private:
+  std::vector<std::uint32_t> offsets_;   // rows + 1
+  std::vector<std::uint32_t> partners_;  // ascending within a row
+  std::vector<PairState> history_;
+  std::uint64_t builds_ = 0;
+
+  // Scratch reused across builds (no allocation once warmed up).
+  std::vector<std::uint32_t> pair_i_, pair_j_, tmp_i_, tmp_j_, count_;
+  std::vector<std::uint32_t> cell_start_, cell_items_, cell_of_;
+  std::vector<int> level_of_;
+  std::vector<std::uint32_t> new_offsets_, new_partners_;
+  std::vector<PairState> new_history_;
+};
+
+// Brute-force O(N^2) list of the same pairs, sorted (i < j, lexicographic): for tests.
+std::vector<std::pair<std::uint32_t, std::uint32_t>> bruteForcePairs(std::span<const Vec3> x,
+                                                                     std::span<const double> r,
+                                                                     double skin_m);
+
+}  // namespace rocksweep::engine

@@ -1,0 +1,71 @@
+#pragma once
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include <rocksweep/engine/material.hpp>
+#include <rocksweep/engine/particle_store.hpp>
+
+namespace rocksweep::engine {
+
+struct NumericsConfig {
+  double dt_fraction = 0.2;            // of min(Rayleigh step, Hertz time)
+  std::optional<double> dt_s;          // fixed step, s (overrides dt_fraction)
+  std::optional<double> end_time_s;    // time cap, s
+  std::optional<std::uint64_t> max_steps;
+  double skin_fraction = 0.1;          // Verlet skin / largest initial radius
+  double stiffness_scale = 1.0;        // already applied to the materials
+  double energy_tolerance = 0.01;      // relative energy growth that fails the run
+  double max_overlap_fraction = 0.2;   // overlap / smaller radius that fails the run
+};
+
+struct SnapshotConfig {
+  std::string path;     // HDF5 file; XDMF is written next to it (same stem, .xdmf)
+  double every_s = 0.0; // 0: one snapshot at the start and one at the end
+};
+
+// Rockfall set-up facts reported in the result (issue 4).
+struct RockfallInfo {
+  double block_diameter_m = 0.0;
+  double block_volume_m3 = 0.0;
+  double block_mass_kg = 0.0;
+  double drop_height_m = 0.0;
+  double impact_speed_m_s = 0.0;  // sqrt(2 g H)
+  double impact_angle_deg = 0.0;
+  std::size_t bed_grains = 0;
+  double bed_top_z_m = 0.0;
+};
+
+// A validated, resolved scene: names replaced by indices, defaults filled in, the rockfall block
+// (and bed) already turned into particles. Built by parseScene(); consumed by Simulation.
+struct SceneConfig {
+  std::vector<Material> materials;
+  PairTable pairs;  // (n_materials x n_materials)
+  bool has_ground = true;
+  double ground_z_m = 0.0;
+  int ground_material = 0;
+  double gravity_m_s2 = 9.81;
+  std::vector<ParticleInit> particles;
+  NumericsConfig numerics;
+  bool output_particles = true;
+  std::optional<SnapshotConfig> snapshots;
+  std::uint64_t seed = 0;
+  bool rockfall = false;
+  RockfallInfo rockfall_info;
+  double initial_block_diameter_m = 0.0;
+  bool rolling_resistance = false;     // any pair with rolling_friction > 0
+  double rest_speed_m_s = 0.0;         // "at rest" below this speed (rockfall stop rule); 0 = never
+  nlohmann::json breakage;             // the scene's `breakage` block, null if absent
+};
+
+// Validates (schema + semantic checks) and resolves a scene document. Throws InputError with the
+// JSON path of the offending value.
+SceneConfig parseScene(const nlohmann::json& scene);
+
+// Turns `block` + `drop_height_m` (+ `ground.bed`) into particles of `config` (rockfall set-up).
+void setUpRockfall(const nlohmann::json& scene, SceneConfig& config);
+
+}  // namespace rocksweep::engine

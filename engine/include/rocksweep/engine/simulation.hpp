@@ -1,0 +1,121 @@
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <rocksweep/engine/breakage_hook.hpp>
+#include <rocksweep/engine/energy_ledger.hpp>
+#include <rocksweep/engine/neighbor_list.hpp>
+#include <rocksweep/engine/particle_store.hpp>
+#include <rocksweep/engine/scene_config.hpp>
+
+namespace rocksweep::engine {
+
+class SnapshotWriter;
+
+// Why a run stopped.
+enum class StopReason { kNone, kEndTime, kMaxSteps, kAtRest, kNoFurtherBreakage, kFailed };
+const char* toString(StopReason r);
+
+// Time-step bounds, s (breakage-model.md §4.2).
+struct TimeStepBounds {
+  double rayleigh_s = 0.0;  // min over particles of pi r sqrt(rho/G) / (0.1631 nu + 0.8766)
+  double hertz_s = 0.0;     // 2.87 (m*^2 / (R* E*^2 v))^0.2 at the largest approach speed (inf at rest)
+};
+
+// One DEM simulation of spheres on a ground plane: Hertz-Mindlin (no slip) normal + tangential
+// with history and Coulomb cap, restitution-calibrated damping, optional rolling resistance,
+// gravity, velocity Verlet. Single-threaded; deterministic for a given SceneConfig.
+class Simulation final : public BreakageHost {
+ public:
+  explicit Simulation(SceneConfig config);
+  ~Simulation() override;
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  // Installs a breakage hook (before run()/the first step); calls hook->initialize(*this).
+  void setBreakageHook(std::unique_ptr<BreakageHook> hook);
+
+  // Runs until a stop rule fires; returns why. Never throws for divergence (status failed).
+  StopReason run();
+  // Advances one step (for tests). Divergence is recorded, see failed().
+  void step();
+
+  bool failed() const { return !failure_.empty(); }
+  const std::string& failure() const { return failure_; }
+  StopReason stopReason() const { return stop_reason_; }
+
+  // Current ledger (stored terms evaluated now).
+  EnergyLedger energy() const;
+  TimeStepBounds timeStepBounds() const;
+  double dt_s() const { return dt_; }
+  std::uint64_t steps() const { return steps_; }
+  double wallTime_s() const { return wall_time_s_; }
+  std::uint64_t neighborBuilds() const { return nl_.builds(); }
+  double maxOverlapFraction() const { return max_overlap_fraction_seen_; }
+  std::size_t contactCount() const;
+  const SceneConfig& config() const { return config_; }
+  const NeighborList& neighborList() const { return nl_; }
+  bool hasBreakageHook() const { return hook_ != nullptr; }
+  const BreakageHook* breakageHook() const { return hook_.get(); }
+  std::mt19937_64& rng() { return rng_; }
+
+  // BreakageHost
+  ParticleStore& particles() override { return store_; }
+  const ParticleStore& particles() const override { return store_; }
+  const std::vector<Material>& materials() const override { return config_.materials; }
+  std::vector<std::vector<std::size_t>> replace(std::span<const Replacement> replacements) override;
+  double kineticEnergy_J(std::span<const std::size_t> indices) const override;
+  double elasticEnergy_J(std::span<const std::size_t> indices) const override;
+  std::vector<std::size_t> contactPartners(std::size_t i) const override;
+  bool touchesGround(std::size_t i) const override;
+  void addBreakageEnergy(double joules) override { breakage_J_ += joules; }
+  double gravity_m_s2() const override { return config_.gravity_m_s2; }
+  double groundZ_m() const override { return config_.ground_z_m; }
+  double time_s() const override { return time_; }
+
+ private:
+  void rebuildNeighbors();
+  void updateTimeStep(bool full);
+  void computeForces(bool commit);
+  template <bool kRolling, bool kBreakage, bool kCommit>
+  void computeForcesT();
+  bool periodicChecks();  // true = stop
+  bool checkStopRules();
+  double elasticEnergyAll() const;
+  void fail(std::string reason);
+
+  SceneConfig config_;
+  ParticleStore store_;
+  NeighborList nl_;
+  std::vector<Vec3> x_at_build_;
+  std::vector<PairState> ground_history_;  // contact state vs the ground, per particle
+  std::vector<double> loading_work_, max_contact_work_;
+  std::vector<Vec3> max_contact_point_;
+  std::unique_ptr<BreakageHook> hook_;
+  std::unique_ptr<SnapshotWriter> snapshots_;
+  std::mt19937_64 rng_;
+
+  double skin_ = 0.0;
+  double dt_ = 0.0;
+  bool fixed_dt_ = false;
+  double dt_speed_ref_ = 0.0;  // speed used for the current Hertz bound
+  double time_ = 0.0;
+  std::uint64_t steps_ = 0;
+  double end_time_ = 0.0;
+  std::uint64_t max_steps_ = 0;
+  double next_snapshot_time_ = 0.0;
+
+  double initial_energy_ = 0.0;
+  double damping_J_ = 0.0, friction_J_ = 0.0, breakage_J_ = 0.0;
+  double max_overlap_fraction_seen_ = 0.0;
+  bool overlap_exceeded_ = false;
+  std::string failure_;
+  StopReason stop_reason_ = StopReason::kNone;
+  double wall_time_s_ = 0.0;
+};
+
+}  // namespace rocksweep::engine

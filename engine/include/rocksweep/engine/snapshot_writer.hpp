@@ -1,0 +1,39 @@
+#pragma once
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <rocksweep/engine/particle_store.hpp>
+
+namespace rocksweep::engine {
+
+// Particle snapshots as HDF5 (one group per snapshot: position_m [N x 3], velocity_m_s [N x 3],
+// radius_m [N], generation [N], id [N]; attribute time_s) plus an XDMF file beside it (same stem,
+// .xdmf) that ParaView opens directly as a temporal point collection. Written only when a scene
+// asks for `output.snapshots`. Throws std::runtime_error on I/O failure.
+class SnapshotWriter {
+ public:
+  explicit SnapshotWriter(std::filesystem::path h5_path);
+  ~SnapshotWriter();
+  SnapshotWriter(const SnapshotWriter&) = delete;
+  SnapshotWriter& operator=(const SnapshotWriter&) = delete;
+
+  void write(const ParticleStore& particles, double time_s);
+  // Closes the HDF5 file and writes the XDMF index (idempotent).
+  void finish();
+  std::size_t count() const { return frames_.size(); }
+  std::filesystem::path xdmfPath() const;
+
+ private:
+  struct Frame {
+    std::string group;
+    double time_s;
+    std::size_t n;
+  };
+  std::filesystem::path path_;
+  std::int64_t file_ = -1;  // hid_t
+  std::vector<Frame> frames_;
+};
+
+}  // namespace rocksweep::engine

@@ -1,0 +1,255 @@
+// Contact force kernel: Hertz-Mindlin (no slip) with tangential history, Coulomb cap, damping
+// calibrated from restitution, optional rolling resistance, optional breakage loading work.
+// Compile-time switches keep the common path free of options a scene does not use.
+#include <rocksweep/engine/simulation.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace rocksweep::engine {
+
+namespace {
+
+// Projects the stored tangential displacement onto the current tangent plane, keeping its length
+// (the contact frame rotates with the pair).
+inline Vec3 rotateHistory(const Vec3& h, const Vec3& n) {
+  const double h2 = h.squaredNorm();
+  if (h2 == 0.0) return h;
+  Vec3 p = h - h.dot(n) * n;
+  const double p2 = p.squaredNorm();
+  if (p2 > 0.0) p *= std::sqrt(h2 / p2);
+  return p;
+}
+
+}  // namespace
+
+template <bool kRolling, bool kBreakage, bool kCommit>
+void Simulation::computeForcesT() {
+  const std::size_t n = store_.size();
+  const Vec3* x = store_.position().data();
+  const Vec3* v = store_.velocity().data();
+  const Vec3* w = store_.angularVelocity().data();
+  const double* r = store_.radius().data();
+  const double* m = store_.mass().data();
+  const int* mat = store_.material().data();
+  Vec3* f = store_.force().data();
+  Vec3* tq = store_.torque().data();
+  const std::uint32_t* off = nl_.offsets().data();
+  const std::uint32_t* part = nl_.partners().data();
+  PairState* hist = nl_.history().data();
+  const PairCoefficients* pairs = config_.pairs.table.data();
+  const int nm = config_.pairs.n;
+  const double dt = dt_;
+  const double g = config_.gravity_m_s2;
+  const double overlap_limit = config_.numerics.max_overlap_fraction;
+
+  double damp_J = 0.0, fric_J = 0.0, max_ov = 0.0;
+  double* load = kBreakage ? loading_work_.data() : nullptr;
+  double* maxw = kBreakage ? max_contact_work_.data() : nullptr;
+  Vec3* maxp = kBreakage ? max_contact_point_.data() : nullptr;
+
+  for (std::size_t i = 0; i < n; ++i) {
+    f[i] = Vec3(0.0, 0.0, -m[i] * g);
+    tq[i].setZero();
+  }
+  if constexpr (kBreakage && kCommit) {
+    std::fill(loading_work_.begin(), loading_work_.end(), 0.0);
+    std::fill(max_contact_work_.begin(), max_contact_work_.end(), 0.0);
+  }
+
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 xi = x[i];
+    const double ri = r[i];
+    const double mi = m[i];
+    const PairCoefficients* prow = pairs + mat[i] * nm;
+    Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
+    for (std::uint32_t e = off[i]; e < off[i + 1]; ++e) {
+      const std::uint32_t j = part[e];
+      const Vec3 d = x[j] - xi;
+      const double rsum = ri + r[j];
+      const double dist2 = d.squaredNorm();
+      if (dist2 >= rsum * rsum) {
+        if constexpr (kCommit) {
+          if (hist[e].damping_force_N.squaredNorm() > 0.0) {
+            // Contact just ended: book the second half of the last damping force's trapezoid.
+            const Vec3 nrm = d.normalized();
+            const Vec3 vrel = v[j] - v[i] - (r[j] * w[j] + ri * w[i]).cross(nrm);
+            damp_J -= 0.5 * dt * hist[e].damping_force_N.dot(vrel);
+          }
+          hist[e] = PairState{};  // history ends with the contact
+        }
+        continue;
+      }
+      const PairCoefficients& pc = prow[mat[j]];
+      const double dist = std::sqrt(dist2);
+      const Vec3 nrm = d / dist;  // from i to j
+      const double delta = rsum - dist;
+      const double rj = r[j];
+      const double r_eff = ri * rj / rsum;
+      const double m_eff = mi * m[j] / (mi + m[j]);
+      const double sqrt_rd = std::sqrt(r_eff * delta);
+      const double sn = 2.0 * pc.e_star_Pa * sqrt_rd;        // normal tangent stiffness, N/m
+      const double f_el = (2.0 / 3.0) * sn * delta;          // (4/3) E* sqrt(R*) delta^1.5
+      const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
+      // Velocity of j's contact point relative to i's.
+      const Vec3 vrel = v[j] - v[i] - (aj * w[j] + ai * w[i]).cross(nrm);
+      const double vn = vrel.dot(nrm);  // < 0: approaching
+      const double cn = pc.damping_factor * std::sqrt(sn * m_eff);
+      const double fn = f_el - cn * vn;  // on j along +n
+      const Vec3 vt = vrel - vn * nrm;
+      const double st = 8.0 * pc.g_star_Pa * sqrt_rd;
+      const double ct = pc.damping_factor * std::sqrt(st * m_eff);
+      Vec3 ht = rotateHistory(hist[e].spring_m, nrm);
+      if constexpr (kCommit) ht += vt * dt;
+      Vec3 fd = (-cn * vn) * nrm;  // damping force on j
+      Vec3 ft;
+      const double ft_max = pc.friction * std::abs(fn);
+      const double fs2 = st * st * ht.squaredNorm();
+      if (fs2 > ft_max * ft_max) {
+        // Sliding: cap the spring at mu |Fn| (no tangential damping while sliding).
+        const double scale = ft_max / std::sqrt(fs2);
+        if constexpr (kCommit) fric_J += 0.5 * st * ht.squaredNorm() * (1.0 - scale * scale);
+        ht *= scale;
+        ft = -st * ht;
+      } else {
+        ft = -st * ht - ct * vt;
+        fd -= ct * vt;
+      }
+      if constexpr (kCommit) {
+        // Trapezoid rule over the step: (F_d(n) + F_d(n+1))/2 . v(n+1/2) dt.
+        damp_J -= 0.5 * dt * (fd + hist[e].damping_force_N).dot(vrel);
+        hist[e].spring_m = ht;
+        hist[e].damping_force_N = fd;
+        if (delta > max_ov * std::min(ri, rj)) max_ov = delta / std::min(ri, rj);
+      }
+      const Vec3 fj = fn * nrm + ft;
+      f[j] += fj;
+      fi -= fj;
+      const Vec3 nxft = nrm.cross(ft);
+      ti -= ai * nxft;
+      tq[j] -= aj * nxft;
+      if constexpr (kRolling) {
+        if (pc.rolling_friction > 0.0) {
+          const Vec3 wrel = w[i] - w[j];
+          const double wn = wrel.norm();
+          if (wn > 0.0) {
+            const double mr = pc.rolling_friction * r_eff * std::abs(fn);
+            const Vec3 tr = (mr / wn) * wrel;
+            ti -= tr;
+            tq[j] += tr;
+            if constexpr (kCommit) fric_J += mr * wn * dt;
+          }
+        }
+      }
+      if constexpr (kBreakage && kCommit) {
+        if (vn < 0.0 && fn > 0.0) {
+          const double work = fn * (-vn) * dt;  // F_n d(delta) while loading
+          const double wi = work * pc.load_share_first, wj = work - wi;
+          load[i] += wi;
+          load[j] += wj;
+          if (wi > maxw[i]) { maxw[i] = wi; maxp[i] = xi + ai * nrm; }
+          if (wj > maxw[j]) { maxw[j] = wj; maxp[j] = xi + ai * nrm; }
+        }
+      }
+    }
+    f[i] += fi;
+    tq[i] += ti;
+  }
+
+  if (config_.has_ground) {
+    const double zg = config_.ground_z_m;
+    const PairCoefficients* gcol = pairs + config_.ground_material;  // at(mat, ground) = mat*nm + g
+    PairState* gh = ground_history_.data();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double delta = zg - (x[i].z() - r[i]);
+      if (delta <= 0.0) {
+        if constexpr (kCommit) {
+          if (gh[i].damping_force_N.squaredNorm() > 0.0) {
+            const Vec3 vc = v[i] + w[i].cross(Vec3(0.0, 0.0, -r[i]));
+            damp_J -= 0.5 * dt * gh[i].damping_force_N.dot(vc);
+          }
+          gh[i] = PairState{};
+        }
+        continue;
+      }
+      const PairCoefficients& pc = gcol[mat[i] * nm];
+      const double ri = r[i];
+      const double sqrt_rd = std::sqrt(ri * delta);
+      const double sn = 2.0 * pc.e_star_Pa * sqrt_rd;
+      const double f_el = (2.0 / 3.0) * sn * delta;
+      const double a = ri - delta;  // lever arm to the contact point on the plane
+      const Vec3 nrm(0.0, 0.0, 1.0);  // from the ground into the particle
+      // Velocity of the particle's contact point (the ground is at rest).
+      const Vec3 vc = v[i] + w[i].cross(-a * nrm);
+      const double vn = vc.z();  // < 0: approaching
+      const double cn = pc.damping_factor * std::sqrt(sn * m[i]);
+      const double fn = f_el - cn * vn;
+      const Vec3 vt(vc.x(), vc.y(), 0.0);
+      const double st = 8.0 * pc.g_star_Pa * sqrt_rd;
+      const double ct = pc.damping_factor * std::sqrt(st * m[i]);
+      Vec3 ht(gh[i].spring_m.x(), gh[i].spring_m.y(), 0.0);
+      if constexpr (kCommit) ht += vt * dt;
+      Vec3 fd = (-cn * vn) * nrm;  // damping force on the particle
+      Vec3 ft;
+      const double ft_max = pc.friction * std::abs(fn);
+      const double fs2 = st * st * ht.squaredNorm();
+      if (fs2 > ft_max * ft_max) {
+        const double scale = ft_max / std::sqrt(fs2);
+        if constexpr (kCommit) fric_J += 0.5 * st * ht.squaredNorm() * (1.0 - scale * scale);
+        ht *= scale;
+        ft = -st * ht;
+      } else {
+        ft = -st * ht - ct * vt;
+        fd -= ct * vt;
+      }
+      if constexpr (kCommit) {
+        damp_J -= 0.5 * dt * (fd + gh[i].damping_force_N).dot(vc);
+        gh[i].spring_m = ht;
+        gh[i].damping_force_N = fd;
+        if (delta > max_ov * ri) max_ov = delta / ri;
+      }
+      f[i] += fn * nrm + ft;
+      tq[i] += (-a * nrm).cross(ft);
+      if constexpr (kRolling) {
+        if (pc.rolling_friction > 0.0) {
+          const double wn = w[i].norm();
+          if (wn > 0.0) {
+            const double mr = pc.rolling_friction * ri * std::abs(fn);
+            tq[i] -= (mr / wn) * w[i];
+            if constexpr (kCommit) fric_J += mr * wn * dt;
+          }
+        }
+      }
+      if constexpr (kBreakage && kCommit) {
+        if (vn < 0.0 && fn > 0.0) {
+          const double work = fn * (-vn) * dt;  // the ground takes no share
+          load[i] += work;
+          if (work > maxw[i]) { maxw[i] = work; maxp[i] = x[i] - a * nrm; }
+        }
+      }
+    }
+  }
+
+  if constexpr (kCommit) {
+    damping_J_ += damp_J;
+    friction_J_ += fric_J;
+    max_overlap_fraction_seen_ = std::max(max_overlap_fraction_seen_, max_ov);
+    if (max_ov > overlap_limit) overlap_exceeded_ = true;
+  }
+}
+
+void Simulation::computeForces(bool commit) {
+  const bool rolling = config_.rolling_resistance;
+  const bool breakage = hook_ != nullptr;
+  if (commit) {
+    if (rolling) {
+      breakage ? computeForcesT<true, true, true>() : computeForcesT<true, false, true>();
+    } else {
+      breakage ? computeForcesT<false, true, true>() : computeForcesT<false, false, true>();
+    }
+  } else {
+    rolling ? computeForcesT<true, false, false>() : computeForcesT<false, false, false>();
+  }
+}
+
+}  // namespace rocksweep::engine

@@ -1,0 +1,201 @@
+// Scene document -> SceneConfig: schema validation, then the checks a schema cannot express
+// (names that must exist, required combinations), each reported with its JSON path.
+#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/engine/json_validation.hpp>
+#include <rocksweep/engine/scene_config.hpp>
+
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <string>
+
+namespace rocksweep::engine {
+
+namespace {
+
+using nlohmann::json;
+
+Vec3 vec3(const json& a) { return Vec3(a.at(0).get<double>(), a.at(1).get<double>(), a.at(2).get<double>()); }
+
+class MaterialIndex {
+ public:
+  explicit MaterialIndex(const std::vector<Material>& m) {
+    for (std::size_t i = 0; i < m.size(); ++i) index_[m[i].name] = static_cast<int>(i);
+    only_ = m.size() == 1;
+  }
+  // Resolves `obj[key]` (a material name) at `path`; the key may be omitted when one material exists.
+  int resolve(const json& obj, const char* key, const std::string& path, int fallback = -1) const {
+    if (obj.is_object() && obj.contains(key)) {
+      const auto name = obj.at(key).get<std::string>();
+      const auto it = index_.find(name);
+      if (it == index_.end()) throw InputError(path + "." + key, "unknown material \"" + name + "\"" + known());
+      return it->second;
+    }
+    if (fallback >= 0) return fallback;
+    if (only_) return 0;
+    throw InputError(path + "." + key, "required when more than one material is defined" + known());
+  }
+  int byName(const std::string& name, const std::string& path) const {
+    const auto it = index_.find(name);
+    if (it == index_.end()) throw InputError(path, "unknown material \"" + name + "\"" + known());
+    return it->second;
+  }
+
+ private:
+  std::string known() const {
+    std::string s = " (defined:";
+    for (const auto& [k, v] : index_) s += " " + k;
+    return s + ")";
+  }
+  std::map<std::string, int> index_;
+  bool only_ = false;
+};
+
+void parseNumerics(const json& scene, SceneConfig& c) {
+  if (!scene.contains("numerics")) return;
+  const json& n = scene.at("numerics");
+  NumericsConfig& o = c.numerics;
+  o.dt_fraction = n.value("dt_fraction", o.dt_fraction);
+  if (n.contains("dt_s")) o.dt_s = n.at("dt_s").get<double>();
+  if (n.contains("end_time_s")) o.end_time_s = n.at("end_time_s").get<double>();
+  if (n.contains("max_steps")) o.max_steps = n.at("max_steps").get<std::uint64_t>();
+  o.skin_fraction = n.value("skin_fraction", o.skin_fraction);
+  o.stiffness_scale = n.value("stiffness_scale", o.stiffness_scale);
+  o.energy_tolerance = n.value("energy_tolerance", o.energy_tolerance);
+}
+
+}  // namespace
+
+SceneConfig parseScene(const json& scene) {
+  validateAgainstSchema(scene, "scene");
+  SceneConfig c;
+  parseNumerics(scene, c);
+
+  for (const auto& [name, m] : scene.at("materials").items()) {
+    Material mt;
+    mt.name = name;
+    mt.unscaled_youngs_modulus_Pa = m.at("youngs_modulus_Pa").get<double>();
+    mt.youngs_modulus_Pa = mt.unscaled_youngs_modulus_Pa * c.numerics.stiffness_scale;
+    mt.poisson_ratio = m.at("poisson_ratio").get<double>();
+    mt.density_kg_m3 = m.at("density_kg_m3").get<double>();
+    mt.friction = m.value("friction", 0.5);
+    mt.restitution = m.value("restitution", 0.5);
+    mt.rolling_friction = m.value("rolling_friction", 0.0);
+    c.materials.push_back(mt);
+  }
+  const MaterialIndex mats(c.materials);
+  const int nm = static_cast<int>(c.materials.size());
+
+  // Pair defaults: mean friction, smaller restitution; then explicit overrides.
+  struct PairChoice { double e, mu, mur; };
+  std::vector<PairChoice> choice(static_cast<std::size_t>(nm * nm));
+  for (int a = 0; a < nm; ++a) {
+    for (int b = 0; b < nm; ++b) {
+      const Material& ma = c.materials[static_cast<std::size_t>(a)];
+      const Material& mb = c.materials[static_cast<std::size_t>(b)];
+      choice[static_cast<std::size_t>(a * nm + b)] = {std::min(ma.restitution, mb.restitution),
+                                                      0.5 * (ma.friction + mb.friction),
+                                                      0.5 * (ma.rolling_friction + mb.rolling_friction)};
+    }
+  }
+  if (scene.contains("interactions")) {
+    const json& list = scene.at("interactions");
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const std::string path = "$.interactions[" + std::to_string(k) + "]";
+      const json& it = list[k];
+      const int a = mats.byName(it.at("materials")[0].get<std::string>(), path + ".materials[0]");
+      const int b = mats.byName(it.at("materials")[1].get<std::string>(), path + ".materials[1]");
+      for (auto [p, q] : {std::pair{a, b}, std::pair{b, a}}) {
+        auto& ch = choice[static_cast<std::size_t>(p * nm + q)];
+        ch.e = it.value("restitution", ch.e);
+        ch.mu = it.value("friction", ch.mu);
+        ch.mur = it.value("rolling_friction", ch.mur);
+      }
+    }
+  }
+  c.pairs.n = nm;
+  c.pairs.table.resize(static_cast<std::size_t>(nm * nm));
+  for (int a = 0; a < nm; ++a) {
+    for (int b = 0; b < nm; ++b) {
+      const auto& ch = choice[static_cast<std::size_t>(a * nm + b)];
+      c.pairs.at(a, b) = makePairCoefficients(c.materials[static_cast<std::size_t>(a)],
+                                              c.materials[static_cast<std::size_t>(b)], ch.e, ch.mu, ch.mur);
+      if (ch.mur > 0.0) c.rolling_resistance = true;
+    }
+  }
+
+  c.gravity_m_s2 = scene.value("gravity_m_s2", 9.81);
+  c.seed = scene.value("seed", std::uint64_t{0});
+  c.rockfall = scene.contains("block");
+  const bool has_particles = scene.contains("particles");
+  if (c.rockfall && has_particles) {
+    throw InputError("$.particles", "a rockfall scene (`block`) cannot also list `particles`");
+  }
+  if (!c.rockfall && !has_particles) {
+    throw InputError("$", "a scene needs either `particles` (free scene) or `block` + `drop_height_m` (rockfall scene)");
+  }
+  if (c.rockfall && !scene.contains("drop_height_m")) {
+    throw InputError("$.drop_height_m", "required with `block`");
+  }
+  if (!c.rockfall && scene.contains("drop_height_m")) {
+    throw InputError("$.drop_height_m", "only allowed with `block`");
+  }
+
+  const json ground = scene.value("ground", json::object());
+  c.has_ground = ground.value("type", std::string("plane")) == "plane";
+  c.ground_z_m = ground.value("z_m", 0.0);
+  const int block_material = c.rockfall ? mats.resolve(scene.at("block"), "material", "$.block") : -1;
+  c.ground_material = c.has_ground ? mats.resolve(ground, "material", "$.ground", block_material) : 0;
+  if (ground.contains("bed") && !c.rockfall) {
+    throw InputError("$.ground.bed", "a granular bed is only available in rockfall scenes (`block`)");
+  }
+
+  if (has_particles) {
+    const json& list = scene.at("particles");
+    c.particles.reserve(list.size());
+    double r_max = 0.0;
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const std::string path = "$.particles[" + std::to_string(k) + "]";
+      const json& p = list[k];
+      ParticleInit pi;
+      pi.material = mats.resolve(p, "material", path);
+      pi.position_m = vec3(p.at("position_m"));
+      if (p.contains("velocity_m_s")) pi.velocity_m_s = vec3(p.at("velocity_m_s"));
+      if (p.contains("angular_velocity_rad_s")) pi.angular_velocity_rad_s = vec3(p.at("angular_velocity_rad_s"));
+      pi.radius_m = p.at("radius_m").get<double>();
+      pi.mass_kg = c.materials[static_cast<std::size_t>(pi.material)].density_kg_m3 * 4.0 / 3.0 *
+                   std::numbers::pi * pi.radius_m * pi.radius_m * pi.radius_m;
+      pi.breakable = p.value("breakable", true);
+      if (c.has_ground) {
+        const double pen = c.ground_z_m - (pi.position_m.z() - pi.radius_m);
+        if (pen > c.numerics.max_overlap_fraction * pi.radius_m) {
+          throw InputError(path + ".position_m", "particle starts " + std::to_string(pen) +
+                                                     " m inside the ground (at most " +
+                                                     std::to_string(c.numerics.max_overlap_fraction) +
+                                                     " of its radius allowed)");
+        }
+      }
+      r_max = std::max(r_max, pi.radius_m);
+      c.particles.push_back(pi);
+    }
+    c.initial_block_diameter_m = 2.0 * r_max;
+    if (!c.numerics.end_time_s && !c.numerics.max_steps) {
+      throw InputError("$.numerics", "a particles scene needs `end_time_s` or `max_steps`");
+    }
+  } else {
+    setUpRockfall(scene, c);
+  }
+
+  const json output = scene.value("output", json::object());
+  c.output_particles = output.value("particles", !c.rockfall);
+  if (output.contains("snapshots")) {
+    SnapshotConfig s;
+    s.path = output.at("snapshots").at("path").get<std::string>();
+    s.every_s = output.at("snapshots").value("every_s", 0.0);
+    c.snapshots = s;
+  }
+  if (scene.contains("breakage")) c.breakage = scene.at("breakage");
+  return c;
+}
+
+}  // namespace rocksweep::engine

@@ -1,0 +1,417 @@
+#include <rocksweep/engine/simulation.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include <rocksweep/engine/snapshot_writer.hpp>
+
+namespace rocksweep::engine {
+
+namespace {
+constexpr std::uint64_t kCheckInterval = 50;  // steps between energy / stability / stop checks
+
+template <class T>
+void compactVector(std::vector<T>& v, std::span<const std::int64_t> map, std::size_t kept) {
+  for (std::size_t i = 0; i < map.size(); ++i) {
+    if (map[i] >= 0) v[static_cast<std::size_t>(map[i])] = v[i];
+  }
+  v.resize(kept);
+}
+}  // namespace
+
+const char* toString(StopReason r) {
+  switch (r) {
+    case StopReason::kNone: return "none";
+    case StopReason::kEndTime: return "end_time";
+    case StopReason::kMaxSteps: return "max_steps";
+    case StopReason::kAtRest: return "at_rest";
+    case StopReason::kNoFurtherBreakage: return "no_further_breakage";
+    case StopReason::kFailed: return "failed";
+  }
+  return "none";
+}
+
+Simulation::Simulation(SceneConfig config) : config_(std::move(config)), rng_(config_.seed) {
+  store_.reserve(config_.particles.size());
+  double r_max = 0.0;
+  for (const auto& p : config_.particles) {
+    store_.append(p);
+    r_max = std::max(r_max, p.radius_m);
+  }
+  config_.particles.clear();  // the store owns the particles now
+  config_.particles.shrink_to_fit();
+  ground_history_.assign(store_.size(), PairState{});
+  skin_ = config_.numerics.skin_fraction * r_max;
+  fixed_dt_ = config_.numerics.dt_s.has_value();
+  end_time_ = config_.numerics.end_time_s.value_or(std::numeric_limits<double>::infinity());
+  max_steps_ = config_.numerics.max_steps.value_or(std::numeric_limits<std::uint64_t>::max());
+  updateTimeStep(true);
+  rebuildNeighbors();
+  computeForces(false);
+  initial_energy_ = energy().stored_J();
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::setBreakageHook(std::unique_ptr<BreakageHook> hook) {
+  hook_ = std::move(hook);
+  if (!hook_) return;
+  loading_work_.assign(store_.size(), 0.0);
+  max_contact_work_.assign(store_.size(), 0.0);
+  max_contact_point_.assign(store_.size(), Vec3::Zero());
+  hook_->initialize(*this);
+}
+
+void Simulation::fail(std::string reason) {
+  if (failure_.empty()) failure_ = std::move(reason);
+  stop_reason_ = StopReason::kFailed;
+}
+
+void Simulation::rebuildNeighbors() {
+  nl_.build(store_.position(), store_.radius(), skin_);
+  const auto x = store_.position();
+  x_at_build_.assign(x.begin(), x.end());
+}
+
+TimeStepBounds Simulation::timeStepBounds() const {
+  TimeStepBounds b;
+  b.rayleigh_s = std::numeric_limits<double>::infinity();
+  b.hertz_s = std::numeric_limits<double>::infinity();
+  const std::size_t n = store_.size();
+  const auto r = store_.radius();
+  const auto m = store_.mass();
+  const auto mat = store_.material();
+  const auto v = store_.velocity();
+  const auto w = store_.angularVelocity();
+  double speed = 0.0;
+  for (std::size_t i = 0; i < n; ++i) speed = std::max(speed, v[i].norm() + w[i].norm() * r[i]);
+  const double v_rel = (n >= 2 ? 2.0 : 1.0) * speed;  // two particles meeting head-on
+  for (std::size_t i = 0; i < n; ++i) {
+    const Material& mt = config_.materials[static_cast<std::size_t>(mat[i])];
+    // Density from the actual mass: a fragment's mass need not be its proxy sphere's.
+    const double rho = m[i] / (4.0 / 3.0 * std::numbers::pi * r[i] * r[i] * r[i]);
+    const double tr = std::numbers::pi * r[i] * std::sqrt(rho / mt.shearModulus_Pa()) /
+                      (0.1631 * mt.poisson_ratio + 0.8766);
+    b.rayleigh_s = std::min(b.rayleigh_s, tr);
+    if (v_rel > 0.0) {
+      const double es = config_.pairs.at(mat[i], mat[i]).e_star_Pa;
+      const double ms = 0.5 * m[i], rs = 0.5 * r[i];
+      b.hertz_s = std::min(b.hertz_s, 2.87 * std::pow(ms * ms / (rs * es * es * v_rel), 0.2));
+      if (config_.has_ground) {
+        const double eg = config_.pairs.at(mat[i], config_.ground_material).e_star_Pa;
+        b.hertz_s = std::min(b.hertz_s, 2.87 * std::pow(m[i] * m[i] / (r[i] * eg * eg * speed), 0.2));
+      }
+    }
+  }
+  return b;
+}
+
+void Simulation::updateTimeStep(bool full) {
+  if (fixed_dt_) {
+    dt_ = *config_.numerics.dt_s;
+    return;
+  }
+  const auto v = store_.velocity();
+  double speed = 0.0;
+  for (const auto& vi : v) speed = std::max(speed, vi.norm());
+  if (!full && speed <= 1.05 * dt_speed_ref_) return;
+  const TimeStepBounds b = timeStepBounds();
+  const double bound = std::min(b.rayleigh_s, b.hertz_s);
+  const double next = config_.numerics.dt_fraction * bound;
+  // Speed growth only ever shrinks the step; particle changes recompute it from scratch.
+  dt_ = (full || dt_ == 0.0) ? next : std::min(dt_, next);
+  dt_speed_ref_ = speed;
+}
+
+void Simulation::step() {
+  const std::size_t n = store_.size();
+  const double dt = dt_;
+  const double half = 0.5 * dt;
+  Vec3* x = store_.position().data();
+  Vec3* v = store_.velocity().data();
+  Vec3* w = store_.angularVelocity().data();
+  const Vec3* f = store_.force().data();
+  const Vec3* tq = store_.torque().data();
+  const double* im = store_.invMass().data();
+  const double* ii = store_.invInertia().data();
+  const Vec3* x0 = x_at_build_.data();
+  double max_disp2 = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    v[i] += (half * im[i]) * f[i];
+    w[i] += (half * ii[i]) * tq[i];
+    x[i] += dt * v[i];
+    max_disp2 = std::max(max_disp2, (x[i] - x0[i]).squaredNorm());
+  }
+  if (4.0 * max_disp2 > skin_ * skin_) rebuildNeighbors();
+  computeForces(true);
+  for (std::size_t i = 0; i < n; ++i) {
+    v[i] += (half * im[i]) * f[i];
+    w[i] += (half * ii[i]) * tq[i];
+  }
+  time_ += dt;
+  ++steps_;
+  if (overlap_exceeded_) {
+    std::ostringstream os;
+    os << "overlap exceeded " << config_.numerics.max_overlap_fraction
+       << " of the smaller radius (max " << max_overlap_fraction_seen_ << ") at t = " << time_ << " s";
+    fail(os.str());
+    return;
+  }
+  if (hook_) {
+    BreakageStepData data;
+    data.time_s = time_;
+    data.dt_s = dt;
+    data.step = steps_;
+    data.loading_work_J = loading_work_;
+    data.max_contact_work_J = max_contact_work_;
+    data.max_contact_point_m = max_contact_point_;
+    hook_->afterStep(*this, data);
+  }
+  if (snapshots_ && time_ >= next_snapshot_time_) {
+    snapshots_->write(store_, time_);
+    next_snapshot_time_ += config_.snapshots->every_s;
+  }
+}
+
+bool Simulation::periodicChecks() {
+  const auto x = store_.position();
+  const auto v = store_.velocity();
+  const auto w = store_.angularVelocity();
+  for (std::size_t i = 0; i < store_.size(); ++i) {
+    if (!x[i].allFinite() || !v[i].allFinite() || !w[i].allFinite()) {
+      std::ostringstream os;
+      os << "non-finite state of particle " << store_.id()[i] << " at t = " << time_ << " s";
+      fail(os.str());
+      return true;
+    }
+  }
+  const EnergyLedger e = energy();
+  if (e.signedError() > config_.numerics.energy_tolerance) {
+    std::ostringstream os;
+    os << "energy grew by " << e.signedError() << " of the initial energy (tolerance "
+       << config_.numerics.energy_tolerance << ") at t = " << time_ << " s";
+    fail(os.str());
+    return true;
+  }
+  updateTimeStep(false);
+  return checkStopRules();
+}
+
+bool Simulation::checkStopRules() {
+  if (!config_.rockfall) return false;
+  const auto v = store_.velocity();
+  const auto w = store_.angularVelocity();
+  const auto r = store_.radius();
+  const double rest = config_.rest_speed_m_s;
+  bool at_rest = rest > 0.0;
+  bool toward_ground = false;
+  for (std::size_t i = 0; i < store_.size() && (at_rest || !toward_ground); ++i) {
+    const double s = v[i].norm() + w[i].norm() * r[i];
+    if (s >= rest) at_rest = false;
+    if (v[i].z() < -rest) toward_ground = true;
+  }
+  if (at_rest) {
+    stop_reason_ = StopReason::kAtRest;
+    return true;
+  }
+  if (hook_ && !toward_ground) {
+    for (std::size_t i = 0; i < store_.size(); ++i) {
+      if (hook_->mayStillBreak(i, *this)) return false;
+    }
+    stop_reason_ = StopReason::kNoFurtherBreakage;
+    return true;
+  }
+  return false;
+}
+
+StopReason Simulation::run() {
+  const auto t0 = std::chrono::steady_clock::now();
+  stop_reason_ = StopReason::kNone;
+  if (config_.snapshots && !snapshots_) {
+    // Created here, not in the constructor: nothing is written before the scene is fully accepted.
+    snapshots_ = std::make_unique<SnapshotWriter>(config_.snapshots->path);
+    snapshots_->write(store_, time_);
+    next_snapshot_time_ = time_ + (config_.snapshots->every_s > 0.0 ? config_.snapshots->every_s
+                                                                     : std::numeric_limits<double>::infinity());
+  }
+  while (true) {
+    if (time_ >= end_time_ * (1.0 - 1e-12)) {
+      stop_reason_ = StopReason::kEndTime;
+      break;
+    }
+    if (steps_ >= max_steps_) {
+      stop_reason_ = StopReason::kMaxSteps;
+      break;
+    }
+    step();
+    if (failed()) break;
+    if (steps_ % kCheckInterval == 0 && periodicChecks()) break;
+  }
+  if (!failed() && stop_reason_ != StopReason::kFailed) {
+    // A last check so that the final state is verified even between check intervals.
+    const auto reason = stop_reason_;
+    periodicChecks();
+    if (!failed()) stop_reason_ = reason;
+  }
+  if (snapshots_) {
+    snapshots_->write(store_, time_);
+    snapshots_->finish();
+  }
+  wall_time_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return stop_reason_;
+}
+
+double Simulation::elasticEnergyAll() const {
+  std::vector<std::size_t> all(store_.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  return elasticEnergy_J(all);
+}
+
+EnergyLedger Simulation::energy() const {
+  EnergyLedger e;
+  e.initial_J = initial_energy_;
+  const auto v = store_.velocity();
+  const auto w = store_.angularVelocity();
+  const auto m = store_.mass();
+  const auto ii = store_.invInertia();
+  const auto x = store_.position();
+  const double zg = config_.has_ground ? config_.ground_z_m : 0.0;
+  for (std::size_t i = 0; i < store_.size(); ++i) {
+    e.kinetic_translational_J += 0.5 * m[i] * v[i].squaredNorm();
+    e.kinetic_rotational_J += 0.5 * w[i].squaredNorm() / ii[i];
+    e.potential_J += m[i] * config_.gravity_m_s2 * (x[i].z() - zg);
+  }
+  e.elastic_J = elasticEnergyAll();
+  e.damping_J = damping_J_;
+  e.friction_J = friction_J_;
+  e.breakage_J = breakage_J_;
+  return e;
+}
+
+double Simulation::kineticEnergy_J(std::span<const std::size_t> indices) const {
+  const auto v = store_.velocity();
+  const auto w = store_.angularVelocity();
+  const auto m = store_.mass();
+  const auto ii = store_.invInertia();
+  double k = 0.0;
+  for (std::size_t i : indices) k += 0.5 * m[i] * v[i].squaredNorm() + 0.5 * w[i].squaredNorm() / ii[i];
+  return k;
+}
+
+double Simulation::elasticEnergy_J(std::span<const std::size_t> indices) const {
+  const std::size_t n = store_.size();
+  std::vector<std::uint8_t> sel(n, 0);
+  for (std::size_t i : indices) sel[i] = 1;
+  const auto x = store_.position();
+  const auto r = store_.radius();
+  const auto mat = store_.material();
+  const auto off = nl_.offsets();
+  const auto part = nl_.partners();
+  const auto hist = nl_.history();
+  double u = 0.0;
+  for (std::size_t i = 0; i < n && i + 1 < off.size(); ++i) {
+    for (std::uint32_t e = off[i]; e < off[i + 1]; ++e) {
+      const std::uint32_t j = part[e];
+      if (!sel[i] && !sel[j]) continue;
+      const double rsum = r[i] + r[j];
+      const double dist = (x[j] - x[i]).norm();
+      if (dist >= rsum) continue;
+      const double delta = rsum - dist;
+      const PairCoefficients& pc = config_.pairs.at(mat[i], mat[j]);
+      const double sqrt_rd = std::sqrt(r[i] * r[j] / rsum * delta);
+      u += (8.0 / 15.0) * pc.e_star_Pa * sqrt_rd * delta * delta;  // (2/5) F_el delta
+      u += 0.5 * 8.0 * pc.g_star_Pa * sqrt_rd * hist[e].spring_m.squaredNorm();
+    }
+  }
+  if (config_.has_ground) {
+    for (std::size_t i : indices) {
+      const double delta = config_.ground_z_m - (x[i].z() - r[i]);
+      if (delta <= 0.0) continue;
+      const PairCoefficients& pc = config_.pairs.at(mat[i], config_.ground_material);
+      const double sqrt_rd = std::sqrt(r[i] * delta);
+      u += (8.0 / 15.0) * pc.e_star_Pa * sqrt_rd * delta * delta;
+      u += 0.5 * 8.0 * pc.g_star_Pa * sqrt_rd * ground_history_[i].spring_m.squaredNorm();
+    }
+  }
+  return u;
+}
+
+std::vector<std::size_t> Simulation::contactPartners(std::size_t i) const {
+  std::vector<std::size_t> out;
+  const auto x = store_.position();
+  const auto r = store_.radius();
+  const auto off = nl_.offsets();
+  const auto part = nl_.partners();
+  for (std::size_t a = 0; a + 1 < off.size(); ++a) {
+    for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
+      const std::size_t b = part[e];
+      if (a != i && b != i) continue;
+      const double rsum = r[a] + r[b];
+      if ((x[b] - x[a]).squaredNorm() < rsum * rsum) out.push_back(a == i ? b : a);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+bool Simulation::touchesGround(std::size_t i) const {
+  return config_.has_ground && store_.position()[i].z() - store_.radius()[i] < config_.ground_z_m;
+}
+
+std::size_t Simulation::contactCount() const {
+  const auto x = store_.position();
+  const auto r = store_.radius();
+  const auto off = nl_.offsets();
+  const auto part = nl_.partners();
+  std::size_t c = 0;
+  for (std::size_t a = 0; a + 1 < off.size(); ++a) {
+    for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
+      const std::size_t b = part[e];
+      const double rsum = r[a] + r[b];
+      if ((x[b] - x[a]).squaredNorm() < rsum * rsum) ++c;
+    }
+  }
+  for (std::size_t i = 0; i < store_.size(); ++i) c += touchesGround(i) ? 1 : 0;
+  return c;
+}
+
+std::vector<std::vector<std::size_t>> Simulation::replace(std::span<const Replacement> replacements) {
+  std::vector<std::size_t> parents;
+  std::size_t n_new = 0;
+  for (const auto& rep : replacements) {
+    if (rep.parent >= store_.size()) throw std::out_of_range("Simulation::replace: parent index out of range");
+    parents.push_back(rep.parent);
+    n_new += rep.fragments.size();
+  }
+  std::sort(parents.begin(), parents.end());
+  if (std::adjacent_find(parents.begin(), parents.end()) != parents.end()) {
+    throw std::invalid_argument("Simulation::replace: a parent appears twice");
+  }
+  const auto map = store_.remove(parents);
+  const std::size_t kept = store_.size();
+  compactVector(ground_history_, map, kept);
+  nl_.remap(map, kept + n_new);
+  std::vector<std::vector<std::size_t>> out;
+  out.reserve(replacements.size());
+  for (const auto& rep : replacements) {
+    auto& idx = out.emplace_back();
+    for (const auto& frag : rep.fragments) idx.push_back(store_.append(frag));
+  }
+  ground_history_.resize(store_.size(), PairState{});
+  if (hook_) {
+    loading_work_.assign(store_.size(), 0.0);
+    max_contact_work_.assign(store_.size(), 0.0);
+    max_contact_point_.assign(store_.size(), Vec3::Zero());
+  }
+  rebuildNeighbors();
+  updateTimeStep(true);
+  computeForces(false);  // forces of the new configuration for the next half kick
+  return out;
+}
+
+}  // namespace rocksweep::engine
