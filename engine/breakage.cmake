@@ -5,4 +5,7 @@ target_sources(rocksweep_engine PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/fragment_sizes.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/laguerre_fragmenter.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/fragmentation.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/fragment_placement.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/psd.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/ab_t10_hook.cpp
 )

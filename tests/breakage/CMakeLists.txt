@@ -4,5 +4,6 @@ rocksweep_add_gtest(breakage_tests
     test_progeny_curve.cpp
     test_fragment_sizes.cpp
     test_laguerre.cpp
+    test_breakage_engine.cpp
   LIBS rocksweep_engine Eigen3::Eigen ${VOROPP_LIBRARY}
   LABELS unit physics)

@@ -1,0 +1,52 @@
+#include <rocksweep/engine/breakage/fragment_placement.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace rocksweep::engine::breakage {
+
+ProxyPlacement placeProxies(const std::vector<Eigen::Vector3d>& centroids_m,
+                            const std::vector<double>& equivalent_radii_m,
+                            const std::vector<SphereObstacle>& obstacles, std::optional<double> ground_z_m,
+                            double min_radius_fraction) {
+  ProxyPlacement out;
+  out.position_m = centroids_m;
+  const std::size_t n = centroids_m.size();
+  out.radius_m.assign(n, 0.0);
+  for (std::size_t k = 0; k < n; ++k) {
+    Eigen::Vector3d& x = out.position_m[k];
+    const double r_eq = equivalent_radii_m[k];
+    const double clearance = min_radius_fraction * r_eq;
+    const Eigen::Vector3d start = x;
+    if (ground_z_m && x.z() - *ground_z_m < clearance) x.z() = *ground_z_m + clearance;
+    for (const SphereObstacle& o : obstacles) {
+      Eigen::Vector3d d = x - o.center_m;
+      const double dist = d.norm();
+      if (dist - o.radius_m >= clearance) continue;
+      const Eigen::Vector3d dir = dist > 0.0 ? Eigen::Vector3d(d / dist) : Eigen::Vector3d::UnitZ();
+      x = o.center_m + (o.radius_m + clearance) * dir;
+    }
+    out.max_push_m = std::max(out.max_push_m, (x - start).norm());
+    double r = r_eq;
+    if (ground_z_m) r = std::min(r, x.z() - *ground_z_m);
+    for (const SphereObstacle& o : obstacles) r = std::min(r, (x - o.center_m).norm() - o.radius_m);
+    // A push out of one obstacle into another leaves no clearance: keep a small proxy and let
+    // the engine's energy audit account for any residual overlap.
+    out.radius_m[k] = std::max(r, 0.05 * r_eq);
+  }
+  // Siblings: shrink both radii of any overlapping pair. Radii only decrease, so one pass leaves
+  // every pair separated.
+  for (std::size_t a = 0; a < n; ++a) {
+    for (std::size_t b = a + 1; b < n; ++b) {
+      const double sum = out.radius_m[a] + out.radius_m[b];
+      const double dist = (out.position_m[a] - out.position_m[b]).norm();
+      if (dist >= sum) continue;
+      const double s = std::max(dist, 1e-12 * sum) / sum * (1.0 - 1e-12);
+      out.radius_m[a] *= s;
+      out.radius_m[b] *= s;
+    }
+  }
+  return out;
+}
+
+}  // namespace rocksweep::engine::breakage

@@ -1,0 +1,129 @@
+// The breakage hook inside the engine (runScene): events, cascades, the per-event energy audit,
+// exact mass bookkeeping, result keys, determinism, and no cost without a breakage block.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <nlohmann/json.hpp>
+
+#include <rocksweep/engine/breakage/fragment_placement.hpp>
+#include <rocksweep/engine/breakage/psd.hpp>
+#include <rocksweep/engine/simulate.hpp>
+
+using nlohmann::json;
+using namespace rocksweep::engine;
+
+namespace {
+
+json rockfallScene(double diameter_m, double height_m, double d_min_fraction, std::uint64_t seed) {
+  json scene = json::parse(R"({
+    "materials": {"rock": {"youngs_modulus_Pa": 52e9, "poisson_ratio": 0.25, "density_kg_m3": 2930,
+                           "restitution": 0.5, "friction": 0.5}},
+    "numerics": {"stiffness_scale": 0.01, "dt_fraction": 0.05, "end_time_s": 0.15},
+    "output": {"particles": false, "counts_above_volume_m3": [1e-4, 1e-3]}
+  })");
+  scene["block"] = {{"diameter_m", diameter_m}};
+  scene["drop_height_m"] = height_m;
+  scene["seed"] = seed;
+  scene["breakage"] = {{"d_ref_m", 0.005}, {"e_min_ref_J_kg", 100}, {"selection_S_kg_J", 0.002},
+                       {"t10_max_pct", 47.5}, {"d_min_fraction", d_min_fraction}};
+  return scene;
+}
+
+}  // namespace
+
+TEST(BreakageEngine, RockfallBreaksConservesMassAndCreatesNoEnergy) {
+  const json r = runScene(rockfallScene(0.5, 5.0, 0.15, 3));
+  ASSERT_EQ(r.at("status"), "ok") << r.value("failure", "");
+  EXPECT_GE(r.at("breakage_events").get<int>(), 1);
+  const json& b = r.at("breakage");
+  EXPECT_LE(b.at("mass_balance_error").get<double>(), 1e-12);
+  EXPECT_EQ(b.at("audit_violations").get<int>(), 0);
+  EXPECT_LE(b.at("audit_max_excess_rel").get<double>(), 1e-6);
+  EXPECT_GE(b.at("cascade_generations").get<int>(), 2) << "fragments should break again (cascade)";
+  EXPECT_GT(r.at("energy").at("breakage_J").get<double>(), 0.0);
+  // Result keys.
+  const json& frags = r.at("fragments");
+  EXPECT_EQ(frags.size(), r.at("n_fragments").get<std::size_t>());
+  double mass = r.at("fines_mass_kg").get<double>();
+  for (std::size_t i = 0; i < frags.size(); ++i) {
+    mass += frags[i].at("mass_kg").get<double>();
+    if (i > 0) {
+      EXPECT_LE(frags[i].at("mass_kg").get<double>(), frags[i - 1].at("mass_kg").get<double>());
+    }
+    EXPECT_NEAR(frags[i].at("diameter_m").get<double>(),
+                std::cbrt(6.0 * frags[i].at("volume_m3").get<double>() / M_PI), 1e-12);
+  }
+  const double block_mass = r.at("rockfall").at("block_mass_kg").get<double>();
+  EXPECT_NEAR(mass / block_mass, 1.0, 1e-12);
+  const json& psd = r.at("psd");
+  ASSERT_GE(psd.size(), 10u);
+  EXPECT_DOUBLE_EQ(psd.back().at("passing").get<double>(), 1.0);
+  EXPECT_NEAR(psd.back().at("size_m").get<double>(), 0.5, 1e-12);
+  for (std::size_t i = 1; i < psd.size(); ++i) EXPECT_GE(psd[i].at("passing"), psd[i - 1].at("passing"));
+  EXPECT_GT(psd.front().at("passing").get<double>(), 0.0);  // fines spread below d_min
+  EXPECT_EQ(r.at("counts_above_volume").size(), 2u);
+  EXPECT_LE(r.at("largest_fragment_fraction").get<double>(), 1.0);
+}
+
+TEST(BreakageEngine, SameSeedSameFragmentsOtherSeedOtherFragments) {
+  const json a = runScene(rockfallScene(0.3, 5.0, 0.2, 11));
+  const json b = runScene(rockfallScene(0.3, 5.0, 0.2, 11));
+  const json c = runScene(rockfallScene(0.3, 5.0, 0.2, 12));
+  EXPECT_EQ(a.at("fragments"), b.at("fragments"));
+  EXPECT_EQ(a.at("psd"), b.at("psd"));
+  EXPECT_NE(a.at("fragments"), c.at("fragments"));
+}
+
+TEST(BreakageEngine, BelowThresholdNothingBreaks) {
+  // 5 cm grain from 0.5 m: E = 4.9 J/kg < E_min(5 cm) = 10 J/kg.
+  const json r = runScene(rockfallScene(0.05, 0.5, 0.1, 1));
+  ASSERT_EQ(r.at("status"), "ok") << r.value("failure", "");
+  EXPECT_EQ(r.at("breakage_events").get<int>(), 0);
+  EXPECT_EQ(r.at("n_fragments").get<int>(), 1);
+  EXPECT_DOUBLE_EQ(r.at("largest_fragment_fraction").get<double>(), 1.0);
+  EXPECT_EQ(r.at("energy").at("breakage_J").get<double>(), 0.0);
+}
+
+TEST(BreakageEngine, NoBreakageBlockNoBreakageKeys) {
+  json scene = rockfallScene(0.5, 5.0, 0.15, 3);
+  scene.erase("breakage");
+  const json r = runScene(scene);
+  EXPECT_FALSE(r.contains("fragments"));
+  EXPECT_FALSE(r.contains("psd"));
+  EXPECT_FALSE(r.at("features").at("breakage").get<bool>());
+}
+
+TEST(FragmentPlacement, ProxiesOverlapNothing) {
+  using namespace rocksweep::engine::breakage;
+  std::vector<Eigen::Vector3d> c{{0, 0, 0.01}, {0.05, 0, 0.05}, {0.0, 0.04, 0.06}, {0.3, 0, 0.3}};
+  std::vector<double> r_eq{0.03, 0.04, 0.04, 0.05};
+  std::vector<SphereObstacle> obs{{{0.3, 0.0, 0.38}, 0.05}};
+  const ProxyPlacement p = placeProxies(c, r_eq, obs, 0.0);
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    EXPECT_GT(p.radius_m[i], 0.0);
+    EXPECT_LE(p.radius_m[i], r_eq[i]);
+    EXPECT_GE(p.position_m[i].z() - p.radius_m[i], -1e-15);  // ground
+    EXPECT_GE((p.position_m[i] - obs[0].center_m).norm(), obs[0].radius_m + p.radius_m[i] - 1e-15);
+    for (std::size_t j = i + 1; j < c.size(); ++j)
+      EXPECT_GE((p.position_m[i] - p.position_m[j]).norm(), p.radius_m[i] + p.radius_m[j] - 1e-15);
+  }
+  // The first centroid was closer to the ground than half its radius: pushed up.
+  EXPECT_NEAR(p.position_m[0].z(), 0.015, 1e-15);
+}
+
+TEST(Psd, FragmentsAndFinesCloseAtTheBlockSize) {
+  using namespace rocksweep::engine::breakage;
+  const std::vector<SizedMass> frags{{0.5, 3.0}, {0.2, 1.0}};
+  const std::vector<FinesRecord> fines{{1.0, 1.0, 47.5, 0.05}};
+  const auto q = massPassingCurve(frags, fines, TnFamily{}, 1e-3, 1.0, 31);
+  EXPECT_DOUBLE_EQ(q.back().passing, 1.0);
+  EXPECT_NEAR(q.front().passing, 0.2 * ProgenyCurve(47.5, TnFamily{}).passing(1e-3) /
+                                     ProgenyCurve(47.5, TnFamily{}).passing(0.05), 1e-12);
+  // Just above 0.2 m: fines + the 0.2 m fragment = 2/5.
+  for (const auto& p : q) {
+    if (p.size_m > 0.21 && p.size_m < 0.49) {
+      EXPECT_NEAR(p.passing, 0.4, 1e-12);
+    }
+  }
+}
