@@ -78,6 +78,13 @@ void registerCharts(CLI::App& app) {
     std::cout << "charts: " << r.n_jobs << " jobs, " << r.n_groups << " (d_i, H_i) points -> " << *out
               << " in " << std::fixed << std::setprecision(2) << r.seconds << " s\n"
               << "F_u: " << o.ultimate.describe() << "\n";
+    for (const char* state : {"pending", "running", "failed"}) {
+      const auto it = r.jobs_by_state.find(state);
+      if (it != r.jobs_by_state.end() && it->second > 0) {
+        std::cout << "note: the store also holds " << it->second << " " << state
+                  << " job(s); the charts show finished jobs only\n";
+      }
+    }
     if (r.scene_variants > 1) {
       std::cout << "warning: the jobs hold " << r.scene_variants
                 << " different scene variants besides d_i/H_i/seed; they are pooled as replicates"

@@ -91,11 +91,16 @@ StoreAnalysis analyseStore(const std::filesystem::path& db_path, const UltimateC
   StoreAnalysis a;
   a.skipped_failed = contents.skipped_failed;
   a.skipped_not_rockfall = contents.skipped_not_rockfall;
+  a.jobs_by_state = contents.jobs_by_state;
   if (contents.jobs.empty()) {
-    throw InputError("--db", "'" + db_path.string() + "' holds no finished rockfall job (" +
-                                 std::to_string(contents.skipped_failed) + " failed, " +
-                                 std::to_string(contents.skipped_not_rockfall) +
-                                 " not rockfall scenes)");
+    std::string states;
+    for (const auto& [state, n] : contents.jobs_by_state) {
+      states += (states.empty() ? "" : ", ") + state + " " + std::to_string(n);
+    }
+    throw InputError("--db", "'" + db_path.string() + "' holds no finished rockfall job (jobs: " +
+                                 (states.empty() ? std::string("none") : states) + "; done but not ok: " +
+                                 std::to_string(contents.skipped_failed) + ", not rockfall: " +
+                                 std::to_string(contents.skipped_not_rockfall) + ")");
   }
   std::set<std::string> variants;
   a.jobs.reserve(contents.jobs.size());
@@ -149,6 +154,7 @@ ChartReport writeCharts(const std::filesystem::path& db_path, const std::filesys
   report.n_jobs = a.jobs.size();
   report.n_groups = a.groups.size();
   report.scene_variants = a.scene_variants;
+  report.jobs_by_state = a.jobs_by_state;
   auto emit = [&](const std::string& name, const std::string& text) {
     writeText(out_dir / name, text);
     report.files.emplace_back(name);
@@ -167,6 +173,7 @@ ChartReport writeCharts(const std::filesystem::path& db_path, const std::filesys
       {"skipped_failed", a.skipped_failed},
       {"skipped_not_rockfall", a.skipped_not_rockfall},
       {"scene_variants", a.scene_variants},
+      {"jobs_by_state", a.jobs_by_state},
       {"ultimate_curve", options.ultimate.describe()},
       {"psd_size", "equivalent-sphere diameter d = (6V/pi)^(1/3), m"},
       {"analysis_psd", "exact mass CDF of the stored fragments; fines lumped at the scene's minimum fragment size"},

@@ -64,7 +64,12 @@ JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate
       }
       const double fines = r.value("fines_mass_kg", 0.0);
       total_mass += fines;
-      m.analysis_psd = PsdCurve::fromFragments(diameters, masses, fines, job.min_fragment_size_m,
+      // The engine reports the minimum fragment size it applied; the scene's is the fallback.
+      double fines_size_m = job.min_fragment_size_m;
+      if (const auto b = r.find("breakage"); b != r.end() && b->is_object() && b->contains("d_min_m")) {
+        fines_size_m = b->at("d_min_m").get<double>();
+      }
+      m.analysis_psd = PsdCurve::fromFragments(diameters, masses, fines, fines_size_m,
                                                job.block_diameter_m);
     }
     m.plot_psd = has_psd ? storedPsd(r.at("psd")) : m.analysis_psd;

@@ -82,6 +82,11 @@ StoreContents readStore(const std::filesystem::path& db_path,
                                    std::to_string(version) + ", this rocksweep reads version " +
                                    std::to_string(kStoreSchemaVersion));
     }
+    SQLite::Statement states(db, "SELECT state, COUNT(*) FROM jobs GROUP BY state");
+    while (states.executeStep()) {
+      out.jobs_by_state[states.getColumn(0).getString()] =
+          static_cast<std::size_t>(states.getColumn(1).getInt64());
+    }
     SQLite::Statement q(db, kDoneJobsQuery);
     std::unordered_set<std::string> seen;  // a job in several sweeps appears once per sweep
     while (q.executeStep()) {

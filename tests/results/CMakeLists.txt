@@ -14,3 +14,5 @@ rocksweep_add_gtest(results_cli_tests
   LIBS SQLiteCpp SQLite::SQLite3 nlohmann_json::nlohmann_json
   LABELS integration)
 add_dependencies(results_cli_tests rocksweep)
+# GCC 12 reports a false -Wrestrict inside inlined std::string concatenation (GCC bug 105329).
+set_source_files_properties(test_results_cli.cpp PROPERTIES COMPILE_OPTIONS "-Wno-restrict")

@@ -168,7 +168,7 @@ TEST_F(ChartsFromStore, RendersPngSvgPdfWithGnuplot) {
   EXPECT_EQ(report.files.size(), 7u + 9u);
 }
 
-TEST_F(ChartsFromStore, MissingGnuplotFailsClearlyAfterNothing) {
+TEST_F(ChartsFromStore, MissingGnuplotFailsFastWithAClearMessage) {
   ::setenv("ROCKSWEEP_GNUPLOT", (dir_ / "no-such-gnuplot").c_str(), 1);
   try {
     writeCharts(db_, dir_ / "charts", ChartOptions{});
@@ -186,6 +186,7 @@ TEST_F(ChartsFromStore, MissingGnuplotFailsClearlyAfterNothing) {
     EXPECT_NE(std::string(e.what()).find("gnuplot not found"), std::string::npos) << e.what();
   }
   ::setenv("PATH", path.c_str(), 1);
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "charts"));  // failed before writing anything
 }
 
 TEST_F(ChartsFromStore, FractalUltimateCurveIsSelectable) {

@@ -7,6 +7,7 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <map>
@@ -83,13 +84,14 @@ TEST(ResultsCli, RelativeBreakageGrowsWithHeightOnTheSmokeSweep) {
     EXPECT_GT(pts.back().second, pts.front().second)
         << "d_i = " << d << " m: B_r at H = " << pts.back().first << " m is not above H = " << pts.front().first << " m";
     ++checked;
-    const auto pred = rocksweep("predict --db " + q(dir / "smoke.db") + " --block-diameter-m " + std::to_string(d) +
-                                    " --drop-height-m " + std::to_string(std::sqrt(pts.front().first * pts.back().first)) + " --json",
-                                dir / "predict.log");
+    // predict at a swept point returns that point's replicate mean.
+    std::ostringstream args;
+    args.precision(17);
+    args << "predict --db " << q(dir / "smoke.db") << " --block-diameter-m " << d << " --drop-height-m "
+         << pts.back().first << " --json";
+    const auto pred = rocksweep(args.str(), dir / "predict.log");
     ASSERT_EQ(pred.exit_code, 0) << pred.output;
-    const double br = nlohmann::json::parse(pred.output)["relative_breakage"].get<double>();
-    EXPECT_GE(br, std::min(pts.front().second, pts.back().second) - 1e-12);
-    EXPECT_LE(br, std::max(pts.front().second, pts.back().second) + 1e-12);
+    EXPECT_NEAR(nlohmann::json::parse(pred.output)["relative_breakage"].get<double>(), pts.back().second, 1e-9);
   }
   EXPECT_GT(checked, 0) << "the smoke sweep has no block size with two heights";
   std::filesystem::remove_all(dir);

@@ -1,6 +1,7 @@
 #pragma once
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -17,6 +18,7 @@ struct StoreAnalysis {
   std::size_t skipped_failed = 0;
   std::size_t skipped_not_rockfall = 0;
   std::size_t scene_variants = 0;     // distinct scenes besides size/height/seed (1 = clean sweep)
+  std::map<std::string, std::size_t> jobs_by_state;  // the whole store (pending jobs = incomplete)
 };
 
 // Reads the store and computes every job's metrics. Throws InputError for a bad store and when
@@ -35,6 +37,7 @@ struct ChartReport {
   std::size_t n_jobs = 0;
   std::size_t n_groups = 0;
   std::size_t scene_variants = 0;
+  std::map<std::string, std::size_t> jobs_by_state;
   std::vector<std::filesystem::path> files;  // everything written, relative to the out dir
   double seconds = 0.0;                      // wall time of the whole call
 };

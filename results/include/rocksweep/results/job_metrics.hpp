@@ -25,10 +25,11 @@ struct JobMetrics {
   PsdCurve plot_psd;      // the engine's stored `psd` (else analysis_psd), drawn in Fig. 5
 };
 
-// Derives the metrics of one job. The analysis PSD is the exact one of the stored fragment list
-// (fines lumped at the scene's minimum fragment size); only results without `fragments` fall
-// back to the sampled `psd`. Throws rocksweep::engine::InputError (path "--db", names the job)
-// when the result has neither, or holds inconsistent data.
+// Derives the metrics of one job. The analysis PSD is the exact one of the stored fragment list,
+// fines lumped at the result's breakage.d_min_m (else the scene's minimum fragment size); only
+// results without `fragments` fall back to the sampled `psd`. Throws
+// rocksweep::engine::InputError (path "--db", names the job) when the result has neither, or
+// holds inconsistent data.
 JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate);
 
 // Mean, sample standard deviation (0 for one value), min and max.

@@ -1,6 +1,7 @@
 #pragma once
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -31,6 +32,7 @@ struct StoreContents {
   std::vector<JobRecord> jobs;        // state 'done', result status "ok", rockfall scenes
   std::size_t skipped_failed = 0;     // done but result status != "ok"
   std::size_t skipped_not_rockfall = 0;  // scenes without block + drop_height_m
+  std::map<std::string, std::size_t> jobs_by_state;  // every job of the store, by state
 };
 
 // Reads every finished job of the store (read-only; never writes, never runs a simulation).
