@@ -21,6 +21,27 @@ inline Vec3 rotateHistory(const Vec3& h, const Vec3& n) {
   return p;
 }
 
+// Tangential force: spring -st*ht plus damping -ct*vt, capped at ft_max (Coulomb). Sliding (the
+// spring alone exceeds the cap) shortens the spring to the cap and drops the damping; otherwise a
+// total above the cap is scaled down (the damping alone must not exceed friction either).
+inline void coulomb(Vec3& ht, const Vec3& vt, double st, double ct, double ft_max, Vec3& fs, Vec3& ftd) {
+  const double fs2 = st * st * ht.squaredNorm();
+  if (fs2 > ft_max * ft_max) {
+    ht *= ft_max / std::sqrt(fs2);
+    fs = -st * ht;
+    ftd.setZero();
+    return;
+  }
+  fs = -st * ht;
+  ftd = -ct * vt;
+  const double f2 = (fs + ftd).squaredNorm();
+  if (f2 > ft_max * ft_max) {
+    const double scale = ft_max / std::sqrt(f2);
+    fs *= scale;
+    ftd *= scale;
+  }
+}
+
 }  // namespace
 
 template <bool kRolling, bool kBreakage, bool kCommit>
@@ -70,11 +91,13 @@ void Simulation::computeForcesT() {
       const double dist2 = d.squaredNorm();
       if (dist2 >= rsum * rsum) {
         if constexpr (kCommit) {
-          if (hist[e].damping_force_N.squaredNorm() > 0.0) {
-            // Contact just ended: book the second half of the last damping force's trapezoid.
+          if (hist[e].damping_force_N.squaredNorm() > 0.0 || hist[e].spring_energy_J > 0.0) {
+            // Contact just ended: book the second half of the last forces' trapezoids; the
+            // spring energy left in the contact is lost with it.
             const Vec3 nrm = d.normalized();
             const Vec3 vrel = v[j] - v[i] - (r[j] * w[j] + ri * w[i]).cross(nrm);
             damp_J -= 0.5 * dt * hist[e].damping_force_N.dot(vrel);
+            fric_J += -0.5 * dt * hist[e].spring_force_N.dot(vrel) + hist[e].spring_energy_J;
           }
           hist[e] = PairState{};  // history ends with the contact
         }
@@ -101,25 +124,25 @@ void Simulation::computeForcesT() {
       const double ct = pc.damping_factor * std::sqrt(st * m_eff);
       Vec3 ht = rotateHistory(hist[e].spring_m, nrm);
       if constexpr (kCommit) ht += vt * dt;
-      Vec3 fd = (-cn * vn) * nrm;  // damping force on j
-      Vec3 ft;
-      const double ft_max = pc.friction * std::abs(fn);
-      const double fs2 = st * st * ht.squaredNorm();
-      if (fs2 > ft_max * ft_max) {
-        // Sliding: cap the spring at mu |Fn| (no tangential damping while sliding).
-        const double scale = ft_max / std::sqrt(fs2);
-        if constexpr (kCommit) fric_J += 0.5 * st * ht.squaredNorm() * (1.0 - scale * scale);
-        ht *= scale;
-        ft = -st * ht;
-      } else {
-        ft = -st * ht - ct * vt;
-        fd -= ct * vt;
+      const double ft_max = pc.friction * std::max(fn, 0.0);  // no friction under (damping) tension
+      Vec3 fs, ftd;
+      coulomb(ht, vt, st, ct, ft_max, fs, ftd);
+      const Vec3 ft = fs + ftd;
+      const Vec3 fd = (-cn * vn) * nrm + ftd;  // damping force on j
+      if constexpr (!kCommit) {
+        hist[e].damping_force_N = fd;  // these forces drive the next half kick: trapezoid start
+        hist[e].spring_force_N = fs;
       }
       if constexpr (kCommit) {
-        // Trapezoid rule over the step: (F_d(n) + F_d(n+1))/2 . v(n+1/2) dt.
+        // Damping: trapezoid work. Friction: spring work not stored in the spring (sliding, and
+        // the Mindlin stiffness change with overlap, which makes the spring non-conservative).
+        const double us = 0.5 * st * ht.squaredNorm();
         damp_J -= 0.5 * dt * (fd + hist[e].damping_force_N).dot(vrel);
+        fric_J += -0.5 * dt * (fs + hist[e].spring_force_N).dot(vrel) - (us - hist[e].spring_energy_J);
         hist[e].spring_m = ht;
         hist[e].damping_force_N = fd;
+        hist[e].spring_force_N = fs;
+        hist[e].spring_energy_J = us;
         if (delta > max_ov * std::min(ri, rj)) max_ov = delta / std::min(ri, rj);
       }
       const Vec3 fj = fn * nrm + ft;
@@ -164,9 +187,10 @@ void Simulation::computeForcesT() {
       const double delta = zg - (x[i].z() - r[i]);
       if (delta <= 0.0) {
         if constexpr (kCommit) {
-          if (gh[i].damping_force_N.squaredNorm() > 0.0) {
+          if (gh[i].damping_force_N.squaredNorm() > 0.0 || gh[i].spring_energy_J > 0.0) {
             const Vec3 vc = v[i] + w[i].cross(Vec3(0.0, 0.0, -r[i]));
             damp_J -= 0.5 * dt * gh[i].damping_force_N.dot(vc);
+            fric_J += -0.5 * dt * gh[i].spring_force_N.dot(vc) + gh[i].spring_energy_J;
           }
           gh[i] = PairState{};
         }
@@ -189,23 +213,23 @@ void Simulation::computeForcesT() {
       const double ct = pc.damping_factor * std::sqrt(st * m[i]);
       Vec3 ht(gh[i].spring_m.x(), gh[i].spring_m.y(), 0.0);
       if constexpr (kCommit) ht += vt * dt;
-      Vec3 fd = (-cn * vn) * nrm;  // damping force on the particle
-      Vec3 ft;
-      const double ft_max = pc.friction * std::abs(fn);
-      const double fs2 = st * st * ht.squaredNorm();
-      if (fs2 > ft_max * ft_max) {
-        const double scale = ft_max / std::sqrt(fs2);
-        if constexpr (kCommit) fric_J += 0.5 * st * ht.squaredNorm() * (1.0 - scale * scale);
-        ht *= scale;
-        ft = -st * ht;
-      } else {
-        ft = -st * ht - ct * vt;
-        fd -= ct * vt;
+      const double ft_max = pc.friction * std::max(fn, 0.0);
+      Vec3 fs, ftd;
+      coulomb(ht, vt, st, ct, ft_max, fs, ftd);
+      const Vec3 ft = fs + ftd;
+      const Vec3 fd = (-cn * vn) * nrm + ftd;  // damping force on the particle
+      if constexpr (!kCommit) {
+        gh[i].damping_force_N = fd;
+        gh[i].spring_force_N = fs;
       }
       if constexpr (kCommit) {
+        const double us = 0.5 * st * ht.squaredNorm();
         damp_J -= 0.5 * dt * (fd + gh[i].damping_force_N).dot(vc);
+        fric_J += -0.5 * dt * (fs + gh[i].spring_force_N).dot(vc) - (us - gh[i].spring_energy_J);
         gh[i].spring_m = ht;
         gh[i].damping_force_N = fd;
+        gh[i].spring_force_N = fs;
+        gh[i].spring_energy_J = us;
         if (delta > max_ov * ri) max_ov = delta / ri;
       }
       f[i] += fn * nrm + ft;

@@ -114,14 +114,27 @@ Oblique obliqueImpact(double mu, double e, double vt0, double vn0) {
 }  // namespace
 
 TEST(Friction, SlidingLimitGivesCoulombImpulse) {
-  // Large tangential speed, small mu: the contact slides throughout, dv_t = mu (1 + e) v_n.
+  // Large tangential speed, small mu: the contact slides throughout, dv_t = mu J_n / m. Without
+  // damping (e = 1) the normal force never pulls, so J_n = m (1 + e) v_n exactly.
+  const double mu = 0.1;
+  const Oblique o = obliqueImpact(mu, 1.0, 5.0, 1.0);
+  EXPECT_NEAR(o.vn, o.vn0, 1e-3 * o.vn0);
+  const double dvt = o.vt0 - o.vt;
+  EXPECT_NEAR(dvt, mu * 2.0 * o.vn0, 0.005 * mu * 2.0 * o.vn0);
+  // Spin from the friction torque: dw = m r dv_t / I = 2.5 dv_t / r (rolling along +x is w_y > 0).
+  EXPECT_NEAR(o.w, 2.5 * dvt / 0.05, 0.01 * 2.5 * dvt / 0.05);
+}
+
+TEST(Friction, SlidingWithDampingStaysAtOrAboveCoulombImpulse) {
+  // With damping the normal force turns tensile near separation (the price of a speed-independent
+  // restitution); friction acts only while it pushes, so dv_t >= mu (1 + e) v_n, within ~15 %.
   const double mu = 0.1, e = 0.5;
   const Oblique o = obliqueImpact(mu, e, 5.0, 1.0);
   EXPECT_NEAR(o.vn, e * o.vn0, 0.01 * e * o.vn0);
   const double dvt = o.vt0 - o.vt;
-  EXPECT_NEAR(dvt, mu * (1.0 + e) * o.vn0, 0.01 * mu * (1.0 + e) * o.vn0);
-  // Spin from the friction torque: dw = m r dv_t / I = 2.5 dv_t / r (sign: rolling along +x is w_y > 0).
-  EXPECT_NEAR(o.w, 2.5 * dvt / 0.05, 0.02 * 2.5 * dvt / 0.05);
+  EXPECT_GE(dvt, mu * (1.0 + e) * o.vn0);
+  EXPECT_LT(dvt, 1.15 * mu * (1.0 + e) * o.vn0);
+  EXPECT_NEAR(o.w, 2.5 * dvt / 0.05, 0.01 * 2.5 * dvt / 0.05);
 }
 
 TEST(Friction, StickingLimitApproachesRolling) {
@@ -146,10 +159,13 @@ TEST(StiffContact, SteelBallOnRockAt63MetresPerSecondIsStable) {
   s["ground"] = {{"material", "rock"}};
   s["particles"] = {{{"position_m", {0, 0, 0.025}}, {"radius_m", 0.025}, {"velocity_m_s", {3.0, 0, -63.0}},
                      {"material", "steel"}}};
-  s["numerics"] = {{"end_time_s", 2e-3}};
+  // dt_fraction 0.1: ~40 steps per contact keeps the ledger within 1e-3 (the default 0.2 gives
+  // 2.6e-3, inside the default energy_tolerance of 1e-2).
+  s["numerics"] = {{"end_time_s", 2e-3}, {"dt_fraction", 0.1}};
   Simulation sim(parseScene(s));
   sim.run();
   ASSERT_FALSE(sim.failed()) << sim.failure();
+  EXPECT_EQ(sim.stopReason(), StopReason::kEndTime);
   const EnergyLedger e = sim.energy();
   EXPECT_LT(e.balanceError(), 1e-3);
   EXPECT_GT(sim.particles().velocity()[0].z(), 0.0);  // rebounded

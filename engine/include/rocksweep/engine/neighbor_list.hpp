@@ -9,11 +9,13 @@
 namespace rocksweep::engine {
 
 // Per-contact state carried from step to step (zero = not in contact).
+// The last step's forces let the ledger book work with the trapezoid rule over each step (second
+// order, consistent with velocity Verlet): W = -dt/2 (F(n) + F(n+1)) . v_rel(n+1/2).
 struct PairState {
   Vec3 spring_m = Vec3::Zero();         // tangential spring displacement (Mindlin, with history)
-  Vec3 damping_force_N = Vec3::Zero();  // last step's damping force on the second particle; lets
-                                        // the ledger book damping work with the trapezoid rule
-                                        // (second order, consistent with velocity Verlet)
+  Vec3 damping_force_N = Vec3::Zero();  // normal + tangential damping force on the second particle
+  Vec3 spring_force_N = Vec3::Zero();   // tangential spring force (after the Coulomb cap), same
+  double spring_energy_J = 0.0;         // 1/2 k_t |spring|^2 at the end of the last step
 };
 
 // Verlet half neighbour list in CSR form with per-pair tangential contact history.

@@ -1,0 +1,104 @@
+// Particle insertion and removal: stable ids, stable compaction, extra columns, and the
+// simulation-level replace() used by breakage.
+#include <rocksweep/engine/particle_store.hpp>
+#include <rocksweep/engine/scene_config.hpp>
+#include <rocksweep/engine/simulation.hpp>
+
+#include <gtest/gtest.h>
+
+#include "scene_helpers.hpp"
+
+using namespace rocksweep::engine;
+using namespace rocksweep::test;
+
+namespace {
+ParticleInit ball(double x, double r = 0.1) {
+  ParticleInit p;
+  p.position_m = Vec3(x, 0, 0);
+  p.radius_m = r;
+  p.mass_kg = 1.0;
+  return p;
+}
+}  // namespace
+
+TEST(ParticleStore, AppendRemoveKeepsIdsOrderAndColumns) {
+  ParticleStore s;
+  const auto strength = s.addColumn("strength", -1.0);
+  for (int i = 0; i < 6; ++i) {
+    const auto k = s.append(ball(i));
+    s.column(strength)[k] = 10.0 * i;
+  }
+  EXPECT_EQ(s.addColumn("strength"), strength);  // idempotent
+  EXPECT_EQ(s.findColumn("none"), -1);
+  const std::vector<std::size_t> gone{4, 1, 4};
+  const auto map = s.remove(gone);
+  ASSERT_EQ(s.size(), 4u);
+  EXPECT_EQ(map, (std::vector<std::int64_t>{0, -1, 1, 2, -1, 3}));
+  EXPECT_EQ(std::vector<std::uint64_t>(s.id().begin(), s.id().end()), (std::vector<std::uint64_t>{0, 2, 3, 5}));
+  EXPECT_EQ(s.position()[3].x(), 5.0);
+  EXPECT_EQ(s.column(strength)[1], 20.0);
+  const auto k = s.append(ball(9.0, 0.2));
+  EXPECT_EQ(s.id()[k], 6u);  // ids are never reused
+  EXPECT_EQ(s.column(strength)[k], -1.0);
+  EXPECT_DOUBLE_EQ(s.invInertia()[k], 1.0 / (0.4 * 1.0 * 0.04));
+  EXPECT_EQ(s.indexOf(5), 3);
+  EXPECT_EQ(s.indexOf(1), -1);
+  EXPECT_THROW(s.append(ball(0, 0.0)), std::invalid_argument);
+}
+
+TEST(SimulationReplace, SwapsParticlesRebuildsContactsAndKeepsOthersHistory) {
+  // Spheres on the ground, 0 and 1 touching and sliding; replace sphere 2 by two smaller ones.
+  nlohmann::json s;
+  s["materials"]["rock"] = rock(0.5, 0.5, 52e6);
+  s["particles"] = nlohmann::json::array();
+  for (double x : {0.0, 0.0995, 0.4, 0.7, 1.0}) s["particles"].push_back(particle(x, 0, 0.0499, 0.05, 0.2));
+  s["particles"][1]["velocity_m_s"] = {0.2, 0.05, 0.0};
+  s["numerics"] = {{"end_time_s", 1.0}};
+  Simulation sim(parseScene(s));
+  for (int k = 0; k < 5; ++k) sim.step();
+  ASSERT_FALSE(sim.failed());
+  ASSERT_EQ(sim.contactPartners(0), (std::vector<std::size_t>{1}));
+  const std::size_t n0 = sim.particles().size();
+  const double m0 = sim.particles().mass()[2];
+  const Vec3 x0 = sim.particles().position()[2];
+  const Vec3 v0 = sim.particles().velocity()[2];
+  const auto hist_before = sim.neighborList().history()[sim.neighborList().offsets()[0]].spring_m;
+  ASSERT_GT(hist_before.norm(), 0.0);
+  Replacement rep;
+  rep.parent = 2;
+  const double rf = 0.05 / std::cbrt(2.0);  // two halves of the parent's volume
+  for (double dx : {-0.041, 0.041}) {
+    ParticleInit f;
+    f.position_m = Vec3(x0.x() + dx, x0.y(), rf - 1e-4);
+    f.velocity_m_s = v0;
+    f.radius_m = rf;
+    f.mass_kg = 0.5 * m0;
+    f.generation = 1;
+    rep.fragments.push_back(f);
+  }
+  const double dt_before = sim.dt_s();
+  const double stored_before = sim.energy().stored_J();
+  const auto idx = sim.replace(std::span<const Replacement>(&rep, 1));
+  // What the breakage model would book: the stored energy the replacement removed.
+  sim.addBreakageEnergy(stored_before - sim.energy().stored_J());
+  EXPECT_GT(sim.energy().breakage_J, 0.0);  // the halves sit lower: potential energy released
+  ASSERT_EQ(idx.size(), 1u);
+  ASSERT_EQ(idx[0].size(), 2u);
+  EXPECT_EQ(sim.particles().size(), n0 + 1);
+  EXPECT_EQ(idx[0][0], n0 - 1);  // fragments appended after the survivors
+  EXPECT_EQ(sim.particles().generation()[idx[0][1]], 1);
+  EXPECT_EQ(sim.particles().indexOf(2), -1);
+  EXPECT_LT(sim.dt_s(), dt_before);  // smaller particles, smaller Rayleigh step
+  EXPECT_EQ(sim.neighborList().history()[sim.neighborList().offsets()[0]].spring_m, hist_before);
+  EXPECT_EQ(sim.contactPartners(0), (std::vector<std::size_t>{1}));
+  EXPECT_TRUE(sim.contactPartners(idx[0][0]).empty());  // siblings do not touch
+  EXPECT_TRUE(sim.touchesGround(idx[0][0]));
+  double mass = 0.0;
+  for (double m : sim.particles().mass()) mass += m;
+  EXPECT_NEAR(mass, n0 * m0, 1e-12 * n0 * m0);
+  // The fragments feel the ground right away (forces re-evaluated by replace()).
+  EXPECT_GT(sim.particles().force()[idx[0][0]].z(), -sim.particles().mass()[idx[0][0]] * 9.81);
+  for (int k = 0; k < 200; ++k) sim.step();
+  EXPECT_FALSE(sim.failed()) << sim.failure();
+  EXPECT_LT(sim.energy().balanceError(), 1e-3);
+}
