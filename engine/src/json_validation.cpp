@@ -166,7 +166,7 @@ nlohmann::json parseJsonText(const std::string& text, const std::string& what) {
   nlohmann::json doc;
   try {
     doc = nlohmann::json::parse(text, callback);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for 1e999
     throw InputError("$", what + " is not valid JSON: " + e.what());
   }
   if (too_deep || depthOf(doc, 0) > kMaxJsonDepth)
