@@ -72,24 +72,25 @@ class Parser {
     }
   }
   NodePtr term() {
-    NodePtr lhs = power();
+    NodePtr lhs = unary();
     for (;;) {
-      if (eat('*')) lhs = make(Kind::Binary, "*", {lhs, power()});
-      else if (eat('/')) lhs = make(Kind::Binary, "/", {lhs, power()});
+      if (eat('*')) lhs = make(Kind::Binary, "*", {lhs, unary()});
+      else if (eat('/')) lhs = make(Kind::Binary, "/", {lhs, unary()});
       else return lhs;
     }
   }
-  NodePtr power() {
-    DepthGuard g(*this);
-    NodePtr base = unary();
-    if (eat('^')) return make(Kind::Binary, "^", {base, power()});
-    return base;
-  }
+  // Unary minus binds looser than ^ (-2^2 = -4), and an exponent may be signed (2^-1).
   NodePtr unary() {
     DepthGuard g(*this);
     if (eat('-')) return make(Kind::Unary, "-", {unary()});
     if (eat('+')) return unary();
-    return primary();
+    return power();
+  }
+  NodePtr power() {
+    DepthGuard g(*this);
+    NodePtr base = primary();
+    if (eat('^')) return make(Kind::Binary, "^", {base, unary()});
+    return base;
   }
   NodePtr primary() {
     skip();

@@ -1,0 +1,23 @@
+# Unit tests of the sweep module: the job function is injected, so they do not depend on the engine.
+rocksweep_add_gtest(sweep_tests
+  SOURCES
+    test_canonical_json.cpp
+    test_job_id.cpp
+    test_json_path.cpp
+    test_expression.cpp
+    test_sweep_spec.cpp
+    test_store.cpp
+    test_scheduler.cpp
+  LIBS rocksweep_sweep SQLiteCpp
+  LABELS unit)
+
+# Integration tests: the real `rocksweep` executable on real small sweeps (engine included).
+rocksweep_add_gtest(sweep_cli_tests
+  SOURCES
+    cli_harness.cpp
+    test_cli_malformed_specs.cpp
+    test_cli_resume.cpp
+    test_cli_examples.cpp
+  LIBS rocksweep_sweep SQLiteCpp HDF5::HDF5
+  LABELS integration)
+add_dependencies(sweep_cli_tests rocksweep)

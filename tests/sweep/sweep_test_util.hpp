@@ -1,0 +1,57 @@
+#pragma once
+// Helpers shared by the sweep unit tests: a temporary directory and a small plan.
+#include <rocksweep/sweep/sweep_spec.hpp>
+
+#include <atomic>
+#include <filesystem>
+#include <random>
+#include <string>
+
+#include <unistd.h>
+
+namespace rocksweep::sweep::testing {
+
+class TempDir {
+ public:
+  TempDir() {
+    static std::atomic<int> counter{0};
+    path_ = std::filesystem::temp_directory_path() /
+            ("rocksweep-sweep-test-" + std::to_string(getpid()) + "-" + std::to_string(counter++));
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// `points` drop heights x `replicates` of a rockfall scene (never run by the engine here).
+inline SweepPlan smallPlan(int points, int replicates, const std::string& name = "unit") {
+  nlohmann::json values = nlohmann::json::array();
+  for (int i = 0; i < points; ++i) values.push_back(1.0 + i);
+  nlohmann::json spec = {
+      {"name", name},
+      {"base_scene", nlohmann::json::parse(R"({"materials": {"rock": {"youngs_modulus_Pa": 5.2e10, "poisson_ratio": 0.25,
+                                               "density_kg_m3": 2930}}, "block": {"diameter_m": 1}})")},
+      {"parameters", nlohmann::json::array({{{"path", "drop_height_m"}, {"values", values}}})},
+      {"replicates", replicates}};
+  return planSweep(spec, ".");
+}
+
+// A deterministic stand-in for the engine: the result depends only on the scene.
+inline nlohmann::json fakeResult(const nlohmann::json& scene) {
+  const double h = scene.value("drop_height_m", 0.0);
+  std::mt19937_64 rng(scene.at("seed").get<std::uint64_t>());
+  return {{"status", "ok"}, {"n_fragments", static_cast<int>(h) + 1}, {"noise", static_cast<double>(rng() >> 11) / 9007199254740992.0},
+          {"numerics", {{"steps", 10}, {"wall_time_s", 0.123}}}};
+}
+
+}  // namespace rocksweep::sweep::testing

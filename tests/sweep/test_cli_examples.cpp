@@ -1,0 +1,60 @@
+// Every sweep in schemas/examples/ validates and expands; smoke.json runs for real.
+#include "cli_harness.hpp"
+#include "sweep_test_util.hpp"
+
+#include <rocksweep/engine/json_validation.hpp>
+#include <rocksweep/sweep/sweep_spec.hpp>
+
+#include <gtest/gtest.h>
+
+using namespace rocksweep::sweep::testing;
+
+namespace {
+const std::filesystem::path kExamples = std::filesystem::path(ROCKSWEEP_SOURCE_DIR) / "schemas" / "examples";
+bool isSweep(const std::filesystem::path& p) {
+  const auto name = p.filename().string();
+  return p.extension() == ".json" && name.rfind("scene_", 0) != 0 && name.rfind("calibrate_", 0) != 0;
+}
+}  // namespace
+
+TEST(SweepExamples, EverySweepExampleValidates) {
+  int n = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(kExamples)) {
+    if (!isSweep(entry.path())) continue;
+    SCOPED_TRACE(entry.path().string());
+    const auto plan = rocksweep::sweep::planSweepFile(entry.path());
+    EXPECT_FALSE(plan.jobs.empty());
+    ++n;
+  }
+  EXPECT_GE(n, 2);  // smoke.json and default.json at least
+}
+
+TEST(SweepExamples, SmokeIsAboutTwentyJobsAndDefaultFollowsTable4) {
+  const auto smoke = rocksweep::sweep::planSweepFile(kExamples / "smoke.json");
+  EXPECT_GE(smoke.jobs.size(), 16u);
+  EXPECT_LE(smoke.jobs.size(), 24u);
+  const auto def = rocksweep::sweep::planSweepFile(kExamples / "default.json");
+  for (const auto& j : def.jobs) {
+    const double d = j.params["block.diameter_m"].get<double>(), h = j.params["drop_height_m"].get<double>();
+    EXPECT_GE(d, 0.5);
+    EXPECT_LE(d, 4);
+    EXPECT_GE(h, 5);
+    EXPECT_LE(h, 200);
+    EXPECT_GE(2 * h / d, 2.5);
+    EXPECT_LE(2 * h / d, 100);
+  }
+}
+
+TEST(SweepExamples, SmokeSweepRunsExportsAndChecks) {
+  TempDir dir;
+  const auto db = dir / "smoke.db";
+  const auto r = runCli({"run", (kExamples / "smoke.json").string(), "--db", db.string(), "--workers", "2"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(countRows(db, "SELECT count(*) FROM jobs WHERE state IN ('pending','running')"), 0);
+  EXPECT_EQ(countRows(db, "SELECT count(*) FROM jobs"), 20);
+  const auto check = runCli({"check", "--db", db.string()});
+  EXPECT_EQ(check.exit_code, 0) << check.output;
+  const auto status = runCli({"status", "--db", db.string(), "--json"});
+  EXPECT_EQ(status.exit_code, 0) << status.output;
+  EXPECT_NE(status.output.find("\"total\": 20"), std::string::npos) << status.output;
+}
