@@ -142,6 +142,11 @@ int buildSyntheticStore(const std::filesystem::path& db_path, const std::vector<
           syntheticScene(p0.block_diameter_m, p0.drop_height_m, 7, d_min_fraction).dump() +
           "','synthetic',7,'failed','diverged')");
   db.exec("INSERT INTO results VALUES('failed1','{\"status\":\"failed\"}')");
+  // A job the engine finished with a failed result (state 'done', status "failed").
+  db.exec("INSERT INTO jobs(job_id,scene_json,model_version,seed,state) VALUES('donefailed1','" +
+          syntheticScene(p0.block_diameter_m, p0.drop_height_m, 9, d_min_fraction).dump() +
+          "','synthetic',9,'done')");
+  db.exec("INSERT INTO results VALUES('donefailed1','{\"status\":\"failed\",\"failure\":\"diverged\"}')");
   db.exec("INSERT INTO jobs(job_id,scene_json,model_version,seed,state) VALUES('pending1','" +
           syntheticScene(p0.block_diameter_m, p0.drop_height_m, 8, d_min_fraction).dump() +
           "','synthetic',8,'pending')");

@@ -30,7 +30,7 @@ nlohmann::json syntheticScene(double block_diameter_m, double drop_height_m, std
 void createContractSchema(const std::filesystem::path& db);
 
 // Creates `db` with one sweep holding every point x replicate (state 'done'); adds one failed
-// job and one pending job that readers must ignore. Returns the number of done jobs.
+// job, one done job whose result failed, and one pending job, which readers must skip. Returns the number of done jobs.
 int buildSyntheticStore(const std::filesystem::path& db, const std::vector<SyntheticPoint>& points,
                         double d_min_fraction = 0.05);
 

@@ -189,6 +189,16 @@ TEST_F(ChartsFromStore, MissingGnuplotFailsFastWithAClearMessage) {
   EXPECT_FALSE(std::filesystem::exists(dir_ / "charts"));  // failed before writing anything
 }
 
+TEST_F(ChartsFromStore, SkipsUnfinishedAndFailedJobs) {
+  const StoreAnalysis a = analyseStore(db_, UltimateCurve{});
+  EXPECT_EQ(a.jobs.size(), static_cast<std::size_t>(n_done_));
+  EXPECT_EQ(a.skipped_failed, 1u);  // done, result status "failed"
+  EXPECT_EQ(a.jobs_by_state.at("done"), static_cast<std::size_t>(n_done_) + 1);
+  EXPECT_EQ(a.jobs_by_state.at("failed"), 1u);
+  EXPECT_EQ(a.jobs_by_state.at("pending"), 1u);
+  EXPECT_EQ(a.scene_variants, 1u);
+}
+
 TEST_F(ChartsFromStore, FractalUltimateCurveIsSelectable) {
   UltimateCurve u;
   u.kind = UltimateCurve::Kind::kFractal;
