@@ -33,3 +33,8 @@ else()
   target_sources(rocksweep_sweep PRIVATE src/mpi_disabled.cpp)
 endif()
 rocksweep_set_warnings(rocksweep_sweep)
+
+# Scheduler overhead benchmark (bench/sweep_overhead.cpp): 10,000 tiny jobs through the store.
+add_executable(sweep_overhead_bench ${PROJECT_SOURCE_DIR}/bench/sweep_overhead.cpp)
+target_link_libraries(sweep_overhead_bench PRIVATE rocksweep_sweep)
+rocksweep_set_warnings(sweep_overhead_bench)
