@@ -70,6 +70,13 @@ struct Store::Statements {
         put_result(db, "INSERT OR REPLACE INTO results(job_id, result_json, result_sha256) VALUES(?, ?, ?)"),
         drop_result(db, "DELETE FROM results WHERE job_id=?") {}
   SQLite::Statement started, finished, put_result, drop_result;
+  // After a failed step (disk full, I/O error) a statement must be reset before its next use.
+  void resetAll() noexcept {
+    started.tryReset();
+    finished.tryReset();
+    put_result.tryReset();
+    drop_result.tryReset();
+  }
 };
 
 Store::Store(const std::filesystem::path& path, Mode mode) {
@@ -177,8 +184,9 @@ std::vector<QueuedJob> Store::jobsToRun(std::int64_t sweep_id, bool retry_failed
 
 void Store::apply(const std::vector<JobEvent>& events) {
   if (events.empty()) return;
-  SQLite::Transaction tx(*db_, SQLite::TransactionBehavior::IMMEDIATE);
   auto& s = *stmts_;
+  s.resetAll();
+  SQLite::Transaction tx(*db_, SQLite::TransactionBehavior::IMMEDIATE);
   for (const auto& e : events) {
     if (e.kind == JobEvent::Kind::Started) {
       s.started.bind(1, e.worker);

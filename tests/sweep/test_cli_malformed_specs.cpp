@@ -84,6 +84,7 @@ std::vector<BadSpec> badSpecs() {
        }),
        "$.parameters"},
       {"replicates_and_seeds", edit([](json& s) { s["seeds"] = json::array({1, 2}); }), "$.seeds"},
+      {"deeply_nested", raw(std::string(100000, '[') + std::string(100000, ']')), "$"},
       {"huge_number", raw(R"({"name": "x", "base_scene": {}, "parameters": [], "replicates": 1e999})"), "$"},
   };
 }

@@ -110,3 +110,29 @@ TEST(Scheduler, MoreWorkersThanJobsAndNoJobs) {
   auto transport = makeLocalTransport(3, fakeResult);
   EXPECT_EQ(runScheduler(store, {}, *transport, {}).progress.total, 0u);
 }
+
+TEST(Scheduler, StoreWriteFailureStopsTheRunAndLosesNothing) {
+  TempDir dir;
+  const auto plan = smallPlan(30, 1);
+  Store store(dir / "s.db", Store::Mode::ReadWrite);
+  const auto sweep = store.registerSweep(plan);
+  // Simulate the disk filling up after a few results: every later result insert fails.
+  store.database().exec(
+      "CREATE TRIGGER full BEFORE INSERT ON results WHEN (SELECT count(*) FROM results) >= 5 "
+      "BEGIN SELECT RAISE(ABORT, 'database or disk is full (simulated)'); END");
+  auto slow = [](const nlohmann::json& scene) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    return fakeResult(scene);
+  };
+  auto transport = makeLocalTransport(2, slow);
+  EXPECT_THROW(runScheduler(store, store.jobsToRun(sweep, false), *transport, {}), std::exception);
+  // The failed batch was rolled back as a whole: no job is done without its result.
+  EXPECT_EQ(store.database().execAndGet("SELECT count(*) FROM jobs WHERE state='done' AND job_id NOT IN (SELECT job_id FROM results)").getInt(), 0);
+  EXPECT_LT(store.countsByState().at("done"), 30);
+  store.database().exec("DROP TRIGGER full");
+  // The next run (after freeing space) re-queues and finishes everything.
+  store.requeueRunning();
+  auto t2 = makeLocalTransport(2, fakeResult);
+  runScheduler(store, store.jobsToRun(sweep, false), *t2, {});
+  EXPECT_EQ(store.countsByState().at("done"), 30);
+}
