@@ -5,5 +5,8 @@ rocksweep_add_gtest(breakage_tests
     test_fragment_sizes.cpp
     test_laguerre.cpp
     test_breakage_engine.cpp
+    test_calibrate_cli.cpp
   LIBS rocksweep_engine Eigen3::Eigen ${VOROPP_LIBRARY}
   LABELS unit physics)
+# The calibrate test drives the CLI.
+add_dependencies(breakage_tests rocksweep)

@@ -77,7 +77,9 @@ class AbT10Hook final : public BreakageHook {
       e_cum[i] = state.e_cum_J_kg, e_max[i] = state.e_max_J_kg, e_prev[i] = state.e_prev_J_kg;
       if (s.generation()[i] == 0 && breakable[i]) max_initial_e_cum_ = std::max(max_initial_e_cum_, e_cum[i]);
       if (!grew || !breakable[i] || !canBreak(d, d_min_)) continue;
-      const double prob = breakageProbability(p_.rule, d, e_cum[i]);
+      // e_cum holds the excess over E_min summed over loading episodes (Vogel-Peukert k (E - E_min)),
+      // so P = 1 - exp(-S (d/d_ref) e_cum): add E_min back before the rule subtracts it.
+      const double prob = breakageProbability(p_.rule, d, e_cum[i] + minSpecificEnergy(p_.rule, d));
       if (prob > strength[i]) candidates.push_back(i), probability.push_back(prob);
     }
     if (candidates.empty()) return;

@@ -27,6 +27,8 @@ double t10Percent(const AbT10Params& p, double breakage_probability);
 // contacts per unit mass), if e_c > max(e_min, e_max) then
 //   e_cum += e_c - max(e_c_prev, e_max, e_min) and e_max = e_c;
 // if e_c < e_min then e_max = 0 (the particle was unloaded; the next loading counts afresh).
+// So e_cum is the excess over e_min summed over loading episodes, sum_k (E_k - E_min) (Vogel &
+// Peukert's k (E - E_min)); the probability after them is breakageProbability(d, e_cum + E_min(d)).
 // Invariant: e_cum never decreases.
 struct CumulativeEnergy {
   double e_cum_J_kg = 0.0;
