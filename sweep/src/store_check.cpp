@@ -1,4 +1,6 @@
+#include <rocksweep/sweep/canonical_json.hpp>
 #include <rocksweep/sweep/job_id.hpp>
+#include <rocksweep/sweep/json_path.hpp>
 #include <rocksweep/sweep/store.hpp>
 #include <rocksweep/sweep/store_check.hpp>
 #include <rocksweep/sweep/store_lock.hpp>
@@ -66,12 +68,32 @@ nlohmann::json checkStore(const std::filesystem::path& store_path) {
       if (state == "running" && !StoreLock::holder(store_path)) running.fail(id + ": running (next `run` re-queues it)");
     }
   }
+  Check params{"swept values match the stored scenes"};
   {
-    SQLite::Statement q(db, "SELECT s.sweep_id, s.job_id FROM sweep_jobs s LEFT JOIN jobs j USING(job_id) WHERE j.job_id IS NULL");
-    while (q.executeStep()) links.fail("sweep " + q.getColumn(0).getString() + ": " + q.getColumn(1).getString());
+    SQLite::Statement q(db, "SELECT s.sweep_id, s.job_id, s.params_json, j.scene_json FROM sweep_jobs s LEFT JOIN jobs j USING(job_id)");
+    while (q.executeStep()) {
+      const std::string where = "sweep " + q.getColumn(0).getString() + ", job " + q.getColumn(1).getString();
+      if (q.getColumn(3).isNull()) {
+        links.fail(where + ": no such job");
+        continue;
+      }
+      try {
+        const auto p = nlohmann::json::parse(q.getColumn(2).getString());
+        const auto scene = nlohmann::json::parse(q.getColumn(3).getString());
+        for (auto it = p.begin(); it != p.end(); ++it) {
+          if (it.key() == "replicate") continue;
+          std::string error;
+          auto path = JsonPath::parse(it.key(), error);
+          const nlohmann::json* v = path ? path->find(scene) : nullptr;
+          if (!v || canonicalDump(*v) != canonicalDump(it.value())) params.fail(where + ": " + it.key() + " differs from the scene");
+        }
+      } catch (const nlohmann::json::exception&) {
+        params.fail(where + ": params_json or scene_json is not valid JSON");
+      }
+    }
   }
   bool ok = true;
-  for (const Check* c : {&integrity, &results, &ids, &links}) {
+  for (const Check* c : {&integrity, &results, &ids, &links, &params}) {
     report["checks"].push_back(c->toJson());
     ok = ok && c->problems == 0;
   }

@@ -115,6 +115,7 @@ TEST(Store, CheckFindsTamperedRows) {
   EXPECT_FALSE(report["ok"].get<bool>());
   EXPECT_EQ(report["checks"][1]["problems"], 2);  // sha mismatch + done without result
   EXPECT_EQ(report["checks"][2]["problems"], 1);  // id no longer the scene's hash
+  EXPECT_EQ(report["checks"][4]["problems"], 1);  // drop_height_m 9 in the scene, 2 in params_json
 }
 
 TEST(StoreLock, SecondHolderRefusedAndReleased) {
