@@ -19,7 +19,7 @@ json rockfallScene(double diameter_m, double height_m, double d_min_fraction, st
   json scene = json::parse(R"({
     "materials": {"rock": {"youngs_modulus_Pa": 52e9, "poisson_ratio": 0.25, "density_kg_m3": 2930,
                            "restitution": 0.5, "friction": 0.5}},
-    "numerics": {"stiffness_scale": 0.01, "dt_fraction": 0.05, "end_time_s": 0.15},
+    "numerics": {"stiffness_scale": 0.1, "dt_fraction": 0.1, "end_time_s": 0.15},
     "output": {"particles": false, "counts_above_volume_m3": [1e-4, 1e-3]}
   })");
   scene["block"] = {{"diameter_m", diameter_m}};
@@ -33,7 +33,7 @@ json rockfallScene(double diameter_m, double height_m, double d_min_fraction, st
 }  // namespace
 
 TEST(BreakageEngine, RockfallBreaksConservesMassAndCreatesNoEnergy) {
-  const json r = runScene(rockfallScene(0.5, 5.0, 0.15, 3));
+  const json r = runScene(rockfallScene(0.5, 5.0, 0.1, 3));
   ASSERT_EQ(r.at("status"), "ok") << r.value("failure", "");
   EXPECT_GE(r.at("breakage_events").get<int>(), 1);
   const json& b = r.at("breakage");

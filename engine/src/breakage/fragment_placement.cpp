@@ -34,17 +34,33 @@ ProxyPlacement placeProxies(const std::vector<Eigen::Vector3d>& centroids_m,
     // the engine's energy audit account for any residual overlap.
     out.radius_m[k] = std::max(r, 0.05 * r_eq);
   }
-  // Siblings: shrink both radii of any overlapping pair. Radii only decrease, so one pass leaves
-  // every pair separated.
+  // Siblings. Equal-volume spheres of cells that tile the parent must overlap (a sphere packing
+  // fills at most ~64 %), so radii shrink; done pairwise-independently so that a fragment shrinks
+  // only by its worst pair, not by the product of all of them:
+  // (1) each pair's centre distance is split in proportion to the radii: r_a <= d r_a / (r_a + r_b);
+  //     every pair then satisfies r_a + r_b <= d at once;
+  // (2) the slack this leaves is handed back, smallest-first order not needed since radii only grow
+  //     up to r_a <= min(r_eq, d_ab - r_b) against the current neighbours (one sweep).
+  // O(n^2) over the fragments of one event (n <= max_fragments_per_event).
+  std::vector<double> limit = out.radius_m;
   for (std::size_t a = 0; a < n; ++a) {
     for (std::size_t b = a + 1; b < n; ++b) {
-      const double sum = out.radius_m[a] + out.radius_m[b];
+      const double ra = out.radius_m[a], rb = out.radius_m[b];
       const double dist = (out.position_m[a] - out.position_m[b]).norm();
-      if (dist >= sum) continue;
-      const double s = std::max(dist, 1e-12 * sum) / sum * (1.0 - 1e-12);
-      out.radius_m[a] *= s;
-      out.radius_m[b] *= s;
+      if (dist >= ra + rb) continue;
+      limit[a] = std::min(limit[a], dist * ra / (ra + rb));
+      limit[b] = std::min(limit[b], dist * rb / (ra + rb));
     }
+  }
+  std::vector<double> cap = out.radius_m;  // obstacle / equal-volume bound
+  out.radius_m = limit;
+  for (std::size_t a = 0; a < n; ++a) {
+    double r = cap[a];
+    for (std::size_t b = 0; b < n; ++b) {
+      if (b == a) continue;
+      r = std::min(r, (out.position_m[a] - out.position_m[b]).norm() - out.radius_m[b]);
+    }
+    out.radius_m[a] = std::max(out.radius_m[a], r * (1.0 - 1e-12));
   }
   return out;
 }
