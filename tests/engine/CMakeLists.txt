@@ -5,5 +5,12 @@ rocksweep_add_gtest(engine_tests
           test_particle_store.cpp
           test_scene_input.cpp
           test_rockfall_scene.cpp
+          test_breakage_hook_contract.cpp
   LIBS rocksweep_engine
   LABELS unit)
+
+# Runs the `rocksweep` executable (built by the default target).
+rocksweep_add_gtest(engine_cli_tests
+  SOURCES test_cli_simulate.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LABELS integration)
