@@ -13,6 +13,7 @@ option(ROCKSWEEP_WERROR "Treat warnings as errors" ON)
 option(ROCKSWEEP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ROCKSWEEP_ENABLE_MPI "Build the Open MPI master-worker transport" ON)
 option(ROCKSWEEP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(ROCKSWEEP_FUZZ "Build the libFuzzer harnesses in fuzz/ (needs clang)" OFF)
 
 include(cmake/warnings.cmake)
 include(cmake/embed_schemas.cmake)
@@ -33,6 +34,13 @@ endif()
 
 if(ROCKSWEEP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # GCC 12 + ASan reports false -Wmaybe-uninitialized inside std::regex/std::function (valijson).
+  add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(ROCKSWEEP_FUZZ)
+  # Coverage instrumentation for every library the harnesses reach (docs/HARDENING.md).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -42,6 +50,10 @@ add_subdirectory(engine)
 add_subdirectory(sweep)
 add_subdirectory(results)
 add_subdirectory(cli)
+add_subdirectory(bench)  # benchmark driver (bench/run_vs_liggghts.sh)
+if(ROCKSWEEP_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(ROCKSWEEP_BUILD_TESTS)
   enable_testing()

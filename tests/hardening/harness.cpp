@@ -1,0 +1,167 @@
+#include "harness.hpp"
+
+#include <SQLiteCpp/Database.h>
+#include <SQLiteCpp/Statement.h>
+
+#include <atomic>
+#include <csignal>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace rocksweep::hardening {
+
+TempDir::TempDir() {
+  static std::atomic<int> counter{0};
+  path_ = std::filesystem::temp_directory_path() /
+          ("rocksweep-hardening-" + std::to_string(getpid()) + "-" + std::to_string(counter++));
+  std::filesystem::remove_all(path_);
+  std::filesystem::create_directories(path_);
+  std::filesystem::permissions(path_, std::filesystem::perms::all);  // a dropped-privilege child writes here too
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  std::filesystem::remove_all(path_, ec);
+}
+
+namespace {
+
+// In the child between fork and exec: limits, identity, output, then exec. Never returns.
+[[noreturn]] void execChild(const std::string& program, const std::vector<std::string>& args, const RunLimits& limits, int out_fd) {
+  if (out_fd >= 0) {
+    dup2(out_fd, 1);
+    dup2(out_fd, 2);
+  }
+  if (limits.cwd && chdir(limits.cwd->c_str()) != 0) _exit(126);
+  if (limits.file_size_bytes) {
+    signal(SIGXFSZ, SIG_IGN);  // survives exec: a write past the limit fails with EFBIG, like a full disk
+    const rlimit r{static_cast<rlim_t>(*limits.file_size_bytes), static_cast<rlim_t>(*limits.file_size_bytes)};
+    if (setrlimit(RLIMIT_FSIZE, &r) != 0) _exit(126);
+  }
+  if (limits.run_as_uid) {
+    if (setgid(*limits.run_as_uid) != 0 || setuid(*limits.run_as_uid) != 0) _exit(126);
+  }
+  for (const auto& e : limits.env) putenv(const_cast<char*>(e.c_str()));
+  std::vector<std::string> argv_s{program.empty() ? std::string(ROCKSWEEP_BINARY) : program};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  execvp(argv[0], argv.data());
+  _exit(127);
+}
+
+int decode(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status); }
+
+}  // namespace
+
+CliResult runProgram(const std::string& program, const std::vector<std::string>& args, const RunLimits& limits) {
+  char tmpl[] = "/tmp/rocksweep-hardening-out-XXXXXX";
+  const int fd = mkstemp(tmpl);
+  if (fd < 0) throw std::runtime_error("mkstemp failed");
+  const auto t0 = std::chrono::steady_clock::now();
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) execChild(program, args, limits, fd);
+  close(fd);
+  CliResult r;
+  int status = 0;
+  rusage usage{};
+  for (;;) {
+    const pid_t w = wait4(pid, &status, WNOHANG, &usage);
+    if (w == pid) break;
+    if (std::chrono::steady_clock::now() - t0 > limits.timeout && !r.timed_out) {
+      r.timed_out = true;
+      kill(pid, SIGKILL);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.exit_code = decode(status);
+  r.peak_rss_kib = usage.ru_maxrss;
+  r.output = readFile(tmpl);
+  std::filesystem::remove(tmpl);
+  return r;
+}
+
+pid_t startCli(const std::vector<std::string>& args, const std::filesystem::path& log, const RunLimits& limits) {
+  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) execChild("", args, limits, fd);
+  if (fd >= 0) close(fd);
+  return pid;
+}
+
+int waitCli(pid_t pid) {
+  int status = 0;
+  if (waitpid(pid, &status, 0) != pid) return -1;
+  return decode(status);
+}
+
+std::vector<std::string> storeRows(const std::filesystem::path& db) {
+  SQLite::Database d(db.string(), SQLite::OPEN_READONLY);
+  SQLite::Statement q(d, "SELECT j.job_id, j.state, coalesce(r.result_json, '-') FROM jobs j LEFT JOIN results r USING(job_id) ORDER BY j.job_id");
+  std::vector<std::string> out;
+  while (q.executeStep()) out.push_back(q.getColumn(0).getString() + " " + q.getColumn(1).getString() + " " + q.getColumn(2).getString());
+  return out;
+}
+
+long long countRows(const std::filesystem::path& db, const std::string& sql) {
+  SQLite::Database d(db.string(), SQLite::OPEN_READONLY);
+  return d.execAndGet(sql).getInt64();
+}
+
+long long tryCountRows(const std::filesystem::path& db, const std::string& sql) {
+  try {
+    return std::filesystem::exists(db) ? countRows(db, sql) : -1;
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+void execSql(const std::filesystem::path& db, const std::string& sql) {
+  SQLite::Database d(db.string(), SQLite::OPEN_READWRITE);
+  d.exec(sql);
+}
+
+void writeFile(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+std::string readFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string twoSphereSpec(const std::string& name, int velocities, int replicates, double end_time_s) {
+  std::string values;
+  for (int i = 0; i < velocities; ++i) values += (i ? ", " : "") + std::string("[") + std::to_string(0.5 + 0.25 * i) + ", 0, 0]";
+  return R"({
+  "name": ")" + name + R"(",
+  "base_scene": {
+    "materials": {"rock": {"youngs_modulus_Pa": 1e9, "poisson_ratio": 0.25, "density_kg_m3": 2600, "restitution": 0.9}},
+    "ground": {"type": "none"},
+    "gravity_m_s2": 0,
+    "particles": [
+      {"position_m": [0, 0, 0], "radius_m": 0.01, "velocity_m_s": [1, 0, 0]},
+      {"position_m": [0.03, 0, 0], "radius_m": 0.01, "velocity_m_s": [-1, 0, 0]}
+    ],
+    "numerics": {"end_time_s": )" + std::to_string(end_time_s) + R"(, "dt_s": 1e-6, "energy_tolerance": 0.5}
+  },
+  "parameters": [ {"path": "particles[0].velocity_m_s", "values": [)" + values + R"(]} ],
+  "replicates": )" + std::to_string(replicates) + R"(
+})";
+}
+
+}  // namespace rocksweep::hardening

@@ -1,0 +1,72 @@
+// SIGKILL at many random points of a real run, resuming after each: the final store must equal an
+// uninterrupted run's (job ids, states, result_json bytes), and after every kill `rocksweep check`
+// passes (no done job without its complete result) and the done count never goes down.
+#include "harness.hpp"
+
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <random>
+#include <thread>
+
+#include <unistd.h>
+
+using namespace rocksweep::hardening;
+
+namespace {
+
+// Uniform in [0, 1) from the raw bits (bit-identical everywhere, unlike std::uniform_real_distribution).
+double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+}  // namespace
+
+TEST(KillResume, SigkillAtRandomPointsThenResumeEqualsUninterruptedRun) {
+  TempDir dir;
+  const auto spec = dir / "spec.json";
+  writeFile(spec, twoSphereSpec("killed", 10, 3, 0.2));  // 30 jobs of 200k steps
+  const auto clean = dir / "clean.db", killed = dir / "killed.db";
+  const auto c = runCli({"run", spec.string(), "--db", clean.string(), "--workers", "2", "--quiet"});
+  ASSERT_EQ(c.exit_code, 0) << c.output;
+  const auto expected = storeRows(clean);
+  ASSERT_EQ(expected.size(), 30u);
+
+  // Kill points uniform over [0, 1.2 x a clean run): early ones land in start-up, schema creation
+  // and registration, the rest between and inside commits.
+  std::mt19937_64 rng(20261212);
+  long long done_before = 0;
+  int kills = 0, finished_early = 0;
+  constexpr int kKills = 12;
+  for (int k = 0; k < kKills; ++k) {
+    const auto delay = std::chrono::microseconds(static_cast<long long>(uniform01(rng) * 1.2e6 * c.wall_s));
+    const pid_t pid = startCli({"run", spec.string(), "--db", killed.string(), "--workers", "2", "--quiet"}, dir / "run.log");
+    std::this_thread::sleep_for(delay);
+    ASSERT_EQ(kill(pid, SIGKILL), 0);
+    const int rc = waitCli(pid);
+    if (rc == 0) ++finished_early;
+    else ASSERT_EQ(rc, 128 + SIGKILL) << readFile(dir / "run.log");
+    ++kills;
+    if (!std::filesystem::exists(killed)) continue;  // killed before the store was created
+    const auto check = runCli({"check", "--db", killed.string()});
+    // A store killed before its schema commit has no tables yet: `check` refuses it (exit 1) and
+    // the next run creates them; any other store must pass.
+    if (countRows(killed, "SELECT count(*) FROM sqlite_master WHERE name='jobs'") == 1) {
+      EXPECT_EQ(check.exit_code, 0) << "after kill " << k << " at " << delay.count() << " us:\n" << check.output;
+      EXPECT_EQ(countRows(killed, "SELECT count(*) FROM jobs j LEFT JOIN results r USING(job_id) "
+                                  "WHERE j.state='done' AND r.job_id IS NULL"), 0);
+      const long long done = countRows(killed, "SELECT count(*) FROM jobs WHERE state='done'");
+      EXPECT_GE(done, done_before) << "a kill lost committed results";
+      done_before = done;
+    }
+  }
+  const auto resumed = runCli({"run", spec.string(), "--db", killed.string(), "--workers", "1", "--quiet"});
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_EQ(storeRows(killed), expected);  // identical ids, states and result bytes: nothing lost
+  EXPECT_EQ(countRows(killed, "SELECT count(*) FROM results"), 30);
+  EXPECT_EQ(runCli({"check", "--db", killed.string()}).exit_code, 0);
+  // Every start of a job counts as an attempt; killed attempts show up there, never as results.
+  EXPECT_GE(countRows(killed, "SELECT sum(attempts) FROM jobs"), 30);
+  RecordProperty("kills", kills);
+  RecordProperty("runs_finished_before_their_kill", finished_early);
+  std::printf("[kill-resume] %d kills (%d runs finished before their kill), clean run %.3f s, done before final resume %lld/30\n",
+              kills, finished_early, c.wall_s, done_before);
+}
