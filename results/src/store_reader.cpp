@@ -22,11 +22,22 @@ constexpr const char* kDoneJobsQuery =
 
 nlohmann::json parseColumn(const SQLite::Column& c, const std::string& what) {
   if (c.isNull()) return nullptr;
+  // Depth-limited like every other JSON input: a damaged store's 10^5-deep scene would overflow
+  // the stack in the recursive dump below.
+  constexpr int kMaxDepth = 64;
+  bool too_deep = false;
+  const auto limit = [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+    too_deep = too_deep || depth > kMaxDepth;
+    return !too_deep;
+  };
+  nlohmann::json doc;
   try {
-    return nlohmann::json::parse(c.getString());
-  } catch (const nlohmann::json::parse_error& e) {
+    doc = nlohmann::json::parse(c.getString(), limit);
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for 1e999
     throw InputError("--db", what + " is not valid JSON: " + e.what());
   }
+  if (too_deep) throw InputError("--db", what + " nests deeper than " + std::to_string(kMaxDepth) + " levels");
+  return doc;
 }
 
 double number(const nlohmann::json& j, const char* key, double fallback) {

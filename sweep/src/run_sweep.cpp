@@ -125,6 +125,9 @@ int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& er
     Store store(db, Store::Mode::ReadWrite);
     const auto sweep_id = store.registerSweep(plan);
     const int requeued = store.requeueRunning();
+    if (const auto damaged = store.requeueDamagedResults(sweep_id); !damaged.empty())
+      err << "rocksweep: warning: " << damaged.size() << " done job(s) had a missing or damaged result (first " << damaged.front()
+          << "); re-queued to be recomputed. `rocksweep check --db " << db.string() << "` reports store damage\n" << std::flush;
     const auto jobs = store.jobsToRun(sweep_id, options.retry_failed);
     const auto counts = store.countsByState(sweep_id);
     int workers = options.workers > 0 ? options.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));

@@ -172,6 +172,32 @@ int Store::requeueRunning() {
   return n;
 }
 
+std::vector<std::string> Store::requeueDamagedResults(std::int64_t sweep_id) {
+  SQLite::Transaction tx(*db_, SQLite::TransactionBehavior::IMMEDIATE);
+  std::vector<std::string> damaged;
+  {
+    SQLite::Statement q(*db_, "SELECT j.job_id, r.result_json, r.result_sha256 FROM sweep_jobs s JOIN jobs j USING(job_id) "
+                              "LEFT JOIN results r USING(job_id) WHERE s.sweep_id=? AND j.state='done'");
+    q.bind(1, sweep_id);
+    while (q.executeStep()) {
+      const bool missing = q.getColumn(1).isNull();
+      if (missing || q.getColumn(2).isNull() || sha256Hex(q.getColumn(1).getString()) != q.getColumn(2).getString())
+        damaged.push_back(q.getColumn(0).getString());
+    }
+  }
+  SQLite::Statement drop(*db_, "DELETE FROM results WHERE job_id=?");
+  SQLite::Statement pend(*db_, "UPDATE jobs SET state='pending' WHERE job_id=?");
+  for (const auto& id : damaged) {
+    for (auto* st : {&drop, &pend}) {
+      st->bind(1, id);
+      st->exec();
+      st->reset();
+    }
+  }
+  tx.commit();
+  return damaged;
+}
+
 std::vector<QueuedJob> Store::jobsToRun(std::int64_t sweep_id, bool retry_failed) {
   SQLite::Statement q(*db_, std::string("SELECT j.job_id, j.scene_json FROM sweep_jobs s JOIN jobs j USING(job_id) "
                                         "WHERE s.sweep_id=? AND j.state IN ('pending'") +

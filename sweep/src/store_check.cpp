@@ -5,6 +5,9 @@
 #include <rocksweep/sweep/store_check.hpp>
 #include <rocksweep/sweep/store_lock.hpp>
 
+#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/engine/json_validation.hpp>
+
 #include <sstream>
 
 #include <SQLiteCpp/Statement.h>
@@ -21,6 +24,16 @@ struct Check {
   }
   nlohmann::json toJson() const { return {{"name", name}, {"ok", problems == 0}, {"problems", problems}, {"examples", examples}}; }
 };
+
+// Stored JSON under the CLI's input limits (64 MiB, 64 levels): a damaged store holding a
+// 10^5-deep document is a reported problem, not a stack overflow in the recursive hash / dump.
+nlohmann::json parseStored(const std::string& text) {
+  try {
+    return engine::parseJsonText(text, "stored JSON");
+  } catch (const engine::InputError& e) {
+    throw nlohmann::json::other_error::create(599, e.what(), nullptr);
+  }
+}
 
 }  // namespace
 
@@ -46,7 +59,7 @@ nlohmann::json checkStore(const std::filesystem::path& store_path) {
       const std::string id = q.getColumn(0).getString();
       const std::string state = q.getColumn(4).getString();
       try {
-        const auto scene = nlohmann::json::parse(q.getColumn(1).getString());
+        const auto scene = parseStored(q.getColumn(1).getString());
         if (jobId(scene, q.getColumn(2).getString()) != id) ids.fail(id + ": id is not the hash of its scene");
         else if (!scene.contains("seed") || scene["seed"] != q.getColumn(3).getInt64()) ids.fail(id + ": seed column differs from the scene's seed");
       } catch (const nlohmann::json::exception&) {
@@ -60,7 +73,7 @@ nlohmann::json checkStore(const std::filesystem::path& store_path) {
         const std::string text = q.getColumn(5).getString();
         if (!q.getColumn(6).isNull() && sha256Hex(text) != q.getColumn(6).getString()) results.fail(id + ": result_sha256 mismatch");
         try {
-          if (!nlohmann::json::parse(text).is_object()) results.fail(id + ": result is not a JSON object");
+          if (!parseStored(text).is_object()) results.fail(id + ": result is not a JSON object");
         } catch (const nlohmann::json::exception&) {
           results.fail(id + ": result_json is not valid JSON");
         }
@@ -78,8 +91,8 @@ nlohmann::json checkStore(const std::filesystem::path& store_path) {
         continue;
       }
       try {
-        const auto p = nlohmann::json::parse(q.getColumn(2).getString());
-        const auto scene = nlohmann::json::parse(q.getColumn(3).getString());
+        const auto p = parseStored(q.getColumn(2).getString());
+        const auto scene = parseStored(q.getColumn(3).getString());
         for (auto it = p.begin(); it != p.end(); ++it) {
           if (it.key() == "replicate") continue;
           std::string error;

@@ -46,6 +46,10 @@ class Store {
   std::int64_t registerSweep(const SweepPlan& plan);
   // Jobs left `running` by a killed run go back to `pending`; returns how many.
   int requeueRunning();
+  // Done jobs of the sweep whose result is missing or no longer matches its result_sha256 (a
+  // damaged store) lose that result and go back to `pending`, so a damaged result is never read
+  // as done; returns their ids. Costs one SHA-256 per done result.
+  std::vector<std::string> requeueDamagedResults(std::int64_t sweep_id);
   // The sweep's jobs still to run, in plan order: pending (and failed when retry_failed).
   std::vector<QueuedJob> jobsToRun(std::int64_t sweep_id, bool retry_failed);
   // Applies events in one transaction (group commit).
