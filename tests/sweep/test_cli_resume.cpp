@@ -168,3 +168,20 @@ TEST(SweepCli, ExportWritesOneTablePerQuantity) {
   H5Fclose(f);
   for (double x : radius) EXPECT_TRUE(x == 0.01 || x == 0.012) << x;
 }
+
+TEST(SweepCli, SecondCtrlCQuitsAtOnceAndTheNextRunFinishes) {
+  TempDir dir;
+  writeFile(dir / "spec.json", twoSphereSpec("quit", 3.0));
+  const auto db = dir / "s.db";
+  const pid_t pid = startCli({"run", (dir / "spec.json").string(), "--db", db.string(), "--workers", "2"}, dir / "run.log");
+  ASSERT_TRUE(waitForDone(db, 1, std::chrono::seconds(60)));
+  ASSERT_EQ(kill(pid, SIGINT), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_EQ(kill(pid, SIGINT), 0);
+  EXPECT_EQ(waitCli(pid), 130);
+  EXPECT_EQ(countRows(db, "SELECT count(*) FROM jobs WHERE state='done' AND job_id NOT IN (SELECT job_id FROM results)"), 0);
+  const auto resumed = runCli({"run", (dir / "spec.json").string(), "--db", db.string(), "--workers", "2", "--quiet"});
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_EQ(countRows(db, "SELECT count(*) FROM jobs WHERE state='done'"), 24);
+  EXPECT_EQ(runCli({"check", "--db", db.string()}).exit_code, 0);
+}

@@ -6,7 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <set>
+
+#include "sweep_test_util.hpp"
 
 using nlohmann::json;
 using rocksweep::engine::InputError;
@@ -140,4 +143,25 @@ TEST(SweepSpec, SemanticErrorsNameThePath) {
   s["parameters"] = json::parse(R"([{"path": "drop_height_m", "range": {"start": 1, "stop": 2, "num": 100000}},
                                    {"path": "block.diameter_m", "range": {"start": 1, "stop": 2, "num": 100000}}])");
   EXPECT_EQ(errorPath(s), "$.parameters");  // 10^10 jobs refused before expansion
+}
+
+TEST(SweepSpec, BaseSceneFileRelativeToSpecIsInlined) {
+  rocksweep::sweep::testing::TempDir dir;
+  auto spec = rockfallSpec();
+  std::filesystem::create_directories(dir / "scenes");
+  {
+    std::ofstream out(dir / "scenes" / "rock.json");
+    out << spec["base_scene"].dump();
+  }
+  spec["base_scene"] = "scenes/rock.json";
+  {
+    std::ofstream out(dir / "spec.json");
+    out << spec.dump();
+  }
+  const auto from_file = planSweepFile(dir / "spec.json");
+  const auto inline_plan = planSweep(rockfallSpec(), ".");
+  EXPECT_TRUE(from_file.spec["base_scene"].is_object());
+  EXPECT_EQ(from_file.spec_hash, inline_plan.spec_hash);  // the stored spec is self-contained
+  ASSERT_EQ(from_file.jobs.size(), inline_plan.jobs.size());
+  EXPECT_EQ(from_file.jobs[5].job_id, inline_plan.jobs[5].job_id);
 }
