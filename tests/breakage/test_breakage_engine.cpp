@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include <rocksweep/engine/breakage/fragment_placement.hpp>
+#include <rocksweep/engine/breakage/fragmentation.hpp>
 #include <rocksweep/engine/breakage/psd.hpp>
 #include <rocksweep/engine/simulate.hpp>
 
@@ -126,4 +127,28 @@ TEST(Psd, FragmentsAndFinesCloseAtTheBlockSize) {
       EXPECT_NEAR(p.passing, 0.4, 1e-12);
     }
   }
+}
+
+TEST(FragmentPlacement, RelaxationKeepsProxiesLargerAndStillSeparated) {
+  using namespace rocksweep::engine::breakage;
+  BreakageParams params;
+  std::mt19937_64 rng(5);
+  const BreakageOutcome out = fragmentParticle(params, 0.05, 1.0, 1000.0, {0, 0, -1}, 0.99, rng);
+  std::vector<Eigen::Vector3d> c;
+  std::vector<double> r_eq;
+  for (const auto& f : out.fragments) c.push_back(f.offset_m), r_eq.push_back(f.equivalent_radius_m);
+  PlacementOptions relaxed;
+  relaxed.relax_iterations = 20;
+  relaxed.container = SphereObstacle{{0, 0, 0}, 0.5};
+  const ProxyPlacement plain = placeProxies(c, r_eq, {}, std::nullopt);
+  const ProxyPlacement relax = placeProxies(c, r_eq, {}, std::nullopt, relaxed);
+  double v_plain = 0.0, v_relax = 0.0, v_eq = 0.0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    v_plain += std::pow(plain.radius_m[i], 3), v_relax += std::pow(relax.radius_m[i], 3), v_eq += std::pow(r_eq[i], 3);
+    EXPECT_LE(relax.position_m[i].norm(), 0.5);
+    for (std::size_t j = i + 1; j < c.size(); ++j)
+      ASSERT_GE((relax.position_m[i] - relax.position_m[j]).norm(), relax.radius_m[i] + relax.radius_m[j] - 1e-12);
+  }
+  EXPECT_GT(v_relax, 1.3 * v_plain);  // proxies keep more of their volume
+  EXPECT_GT(v_relax / v_eq, 0.5);
 }

@@ -205,8 +205,12 @@ class AbT10Hook final : public BreakageHook {
         if (j == i) continue;
         if ((x[j] - x[i]).norm() < 0.5 * d + rad[j] + rad[i]) obstacles.push_back({x[j], rad[j]});
       }
-      const ProxyPlacement place =
-          placeProxies(centroids, r_eq, obstacles, has_ground_ ? std::optional<double>(ground_z_) : std::nullopt);
+      PlacementOptions popt;
+      popt.relax_iterations = 20;
+      popt.relax_target = 0.9;
+      popt.container = SphereObstacle{x[i], 0.5 * d};
+      const ProxyPlacement place = placeProxies(
+          centroids, r_eq, obstacles, has_ground_ ? std::optional<double>(ground_z_) : std::nullopt, popt);
       max_push_ = std::max(max_push_, place.max_push_m);
       Event e;
       const std::size_t idx[1] = {i};
@@ -221,7 +225,8 @@ class AbT10Hook final : public BreakageHook {
       for (std::size_t f = 0; f < out.fragments.size(); ++f) {
         ParticleInit pi;
         pi.position_m = place.position_m[f];
-        const Eigen::Vector3d arm = centroids[f] - x[i];
+        // Rigid-body velocity of the parent where the proxy's mass now sits.
+        const Eigen::Vector3d arm = place.position_m[f] - x[i];
         pi.velocity_m_s = v[i] + w[i].cross(arm);
         pi.angular_velocity_rad_s = w[i];
         pi.radius_m = place.radius_m[f];

@@ -8,11 +8,39 @@ namespace rocksweep::engine::breakage {
 ProxyPlacement placeProxies(const std::vector<Eigen::Vector3d>& centroids_m,
                             const std::vector<double>& equivalent_radii_m,
                             const std::vector<SphereObstacle>& obstacles, std::optional<double> ground_z_m,
-                            double min_radius_fraction) {
+                            const PlacementOptions& options) {
   ProxyPlacement out;
   out.position_m = centroids_m;
   const std::size_t n = centroids_m.size();
   out.radius_m.assign(n, 0.0);
+  const double min_radius_fraction = options.min_radius_fraction;
+  // Sibling relaxation (see PlacementOptions): pairwise push-apart weighted by volume.
+  for (int it = 0; it < options.relax_iterations; ++it) {
+    bool moved = false;
+    for (std::size_t a = 0; a < n; ++a) {
+      for (std::size_t b = a + 1; b < n; ++b) {
+        const double ra = options.relax_target * equivalent_radii_m[a], rb = options.relax_target * equivalent_radii_m[b];
+        Eigen::Vector3d d = out.position_m[b] - out.position_m[a];
+        const double dist = d.norm();
+        const double overlap = ra + rb - dist;
+        if (overlap <= 0.0 || dist <= 0.0) continue;
+        const double va = ra * ra * ra, vb = rb * rb * rb;
+        d /= dist;
+        out.position_m[a] -= (0.5 * overlap * vb / (va + vb)) * d;
+        out.position_m[b] += (0.5 * overlap * va / (va + vb)) * d;
+        moved = true;
+      }
+    }
+    if (options.container) {
+      const SphereObstacle& c = *options.container;
+      for (std::size_t a = 0; a < n; ++a) {
+        const Eigen::Vector3d d = out.position_m[a] - c.center_m;
+        const double lim = std::max(0.0, c.radius_m - options.relax_target * equivalent_radii_m[a]);
+        if (d.norm() > lim) out.position_m[a] = c.center_m + d * (lim / d.norm());
+      }
+    }
+    if (!moved) break;
+  }
   for (std::size_t k = 0; k < n; ++k) {
     Eigen::Vector3d& x = out.position_m[k];
     const double r_eq = equivalent_radii_m[k];

@@ -28,10 +28,21 @@ struct ProxyPlacement {
   double max_push_m = 0.0;                  // largest push-out distance applied
 };
 
+struct PlacementOptions {
+  double min_radius_fraction = 0.5;  // clearance a pushed-out proxy gets, x its equal-volume radius
+  // Sibling relaxation before shrinking: proxies at `relax_target` x their equal-volume radius
+  // push each other apart (small ones move more) for `relax_iterations` sweeps, staying inside
+  // `container` (the parent sphere). Cells tile the parent but spheres cannot, so without it the
+  // proxies shrink to ~0.7 r_eq (2.9x effective density); with it they keep more of their size.
+  int relax_iterations = 0;
+  double relax_target = 0.9;
+  std::optional<SphereObstacle> container;
+};
+
 // `ground_z_m`: the plane z = ground (bodies occupy z < ground), if any.
 ProxyPlacement placeProxies(const std::vector<Eigen::Vector3d>& centroids_m,
                             const std::vector<double>& equivalent_radii_m,
                             const std::vector<SphereObstacle>& obstacles, std::optional<double> ground_z_m,
-                            double min_radius_fraction = 0.5);
+                            const PlacementOptions& options = {});
 
 }  // namespace rocksweep::engine::breakage
