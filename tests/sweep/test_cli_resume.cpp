@@ -3,6 +3,7 @@
 #include "cli_harness.hpp"
 #include "sweep_test_util.hpp"
 
+#include <rocksweep/sweep/mpi_transport.hpp>
 #include <rocksweep/sweep/store_lock.hpp>
 
 #include <gtest/gtest.h>
@@ -64,6 +65,7 @@ TEST(SweepCli, SigkillMidSweepThenResumeEqualsUninterruptedRun) {
 }
 
 TEST(SweepCli, OneWorkerManyWorkersAndMpiStoreIdenticalResults) {
+  if (!rocksweep::sweep::mpi::available()) GTEST_SKIP() << "built with ROCKSWEEP_ENABLE_MPI=OFF";
   TempDir dir;
   writeFile(dir / "spec.json", twoSphereSpec("same", 0.2));
   const auto spec = (dir / "spec.json").string();
@@ -81,6 +83,7 @@ TEST(SweepCli, OneWorkerManyWorkersAndMpiStoreIdenticalResults) {
 }
 
 TEST(SweepCli, MpiBadSpecExitsTwoOnEveryRank) {
+  if (!rocksweep::sweep::mpi::available()) GTEST_SKIP() << "built with ROCKSWEEP_ENABLE_MPI=OFF";
   TempDir dir;
   writeFile(dir / "bad.json", R"({"name": "bad", "base_scene": {}, "parameters": [], "replicates": 0})");
   const auto r = runMpi(2, {"run", (dir / "bad.json").string(), "--db", (dir / "b.db").string()});
