@@ -21,6 +21,8 @@ inline Vec3 rotateHistory(const Vec3& h, const Vec3& n) {
   return p;
 }
 
+const PairState kNoState{};
+
 // Tangential force: spring -st*ht plus damping -ct*vt, capped at ft_max (Coulomb). Sliding (the
 // spring alone exceeds the cap) shortens the spring to the cap and drops the damping; otherwise a
 // total above the cap is scaled down (the damping alone must not exceed friction either).
@@ -58,6 +60,7 @@ void Simulation::computeForcesT() {
   const std::uint32_t* off = nl_.offsets().data();
   const std::uint32_t* part = nl_.partners().data();
   PairState* hist = nl_.history().data();
+  std::uint8_t* active = nl_.active().data();
   const PairCoefficients* pairs = config_.pairs.table.data();
   const int nm = config_.pairs.n;
   const double dt = dt_;
@@ -91,15 +94,16 @@ void Simulation::computeForcesT() {
       const double dist2 = d.squaredNorm();
       if (dist2 >= rsum * rsum) {
         if constexpr (kCommit) {
-          if (hist[e].damping_force_N.squaredNorm() > 0.0 || hist[e].spring_energy_J > 0.0) {
+          if (active[e]) {
             // Contact just ended: book the second half of the last forces' trapezoids; the
-            // spring energy left in the contact is lost with it.
+            // spring energy left in the contact is lost with it. History ends with the contact.
             const Vec3 nrm = d.normalized();
             const Vec3 vrel = v[j] - v[i] - (r[j] * w[j] + ri * w[i]).cross(nrm);
             damp_J -= 0.5 * dt * hist[e].damping_force_N.dot(vrel);
             fric_J += -0.5 * dt * hist[e].spring_force_N.dot(vrel) + hist[e].spring_energy_J;
+            hist[e] = PairState{};
+            active[e] = 0;
           }
-          hist[e] = PairState{};  // history ends with the contact
         }
         continue;
       }
@@ -121,8 +125,8 @@ void Simulation::computeForcesT() {
       const double fn = f_el - cn * vn;  // on j along +n
       const Vec3 vt = vrel - vn * nrm;
       const double st = 8.0 * pc.g_star_Pa * sqrt_rd;
-      const double ct = pc.damping_factor * std::sqrt(st * m_eff);
-      Vec3 ht = rotateHistory(hist[e].spring_m, nrm);
+      const double ct = cn * pc.tangential_damping_ratio;  // sqrt(st/sn) = sqrt(4 G*/E*)
+      Vec3 ht = active[e] ? rotateHistory(hist[e].spring_m, nrm) : Vec3::Zero();
       if constexpr (kCommit) ht += vt * dt;
       const double ft_max = pc.friction * std::max(fn, 0.0);  // no friction under (damping) tension
       Vec3 fs, ftd;
@@ -132,17 +136,20 @@ void Simulation::computeForcesT() {
       if constexpr (!kCommit) {
         hist[e].damping_force_N = fd;  // these forces drive the next half kick: trapezoid start
         hist[e].spring_force_N = fs;
+        active[e] = 1;
       }
       if constexpr (kCommit) {
         // Damping: trapezoid work. Friction: spring work not stored in the spring (sliding, and
         // the Mindlin stiffness change with overlap, which makes the spring non-conservative).
         const double us = 0.5 * st * ht.squaredNorm();
-        damp_J -= 0.5 * dt * (fd + hist[e].damping_force_N).dot(vrel);
-        fric_J += -0.5 * dt * (fs + hist[e].spring_force_N).dot(vrel) - (us - hist[e].spring_energy_J);
+        const PairState& old = active[e] ? hist[e] : kNoState;
+        damp_J -= 0.5 * dt * (fd + old.damping_force_N).dot(vrel);
+        fric_J += -0.5 * dt * (fs + old.spring_force_N).dot(vrel) - (us - old.spring_energy_J);
         hist[e].spring_m = ht;
         hist[e].damping_force_N = fd;
         hist[e].spring_force_N = fs;
         hist[e].spring_energy_J = us;
+        active[e] = 1;
         if (delta > max_ov * std::min(ri, rj)) max_ov = delta / std::min(ri, rj);
       }
       const Vec3 fj = fn * nrm + ft;
@@ -210,7 +217,7 @@ void Simulation::computeForcesT() {
       const double fn = f_el - cn * vn;
       const Vec3 vt(vc.x(), vc.y(), 0.0);
       const double st = 8.0 * pc.g_star_Pa * sqrt_rd;
-      const double ct = pc.damping_factor * std::sqrt(st * m[i]);
+      const double ct = cn * pc.tangential_damping_ratio;
       Vec3 ht(gh[i].spring_m.x(), gh[i].spring_m.y(), 0.0);
       if constexpr (kCommit) ht += vt * dt;
       const double ft_max = pc.friction * std::max(fn, 0.0);

@@ -18,6 +18,7 @@ PairCoefficients makePairCoefficients(const Material& a, const Material& b, doub
   const double ln_e = std::log(restitution);
   const double beta = ln_e / std::sqrt(ln_e * ln_e + std::numbers::pi * std::numbers::pi);
   c.damping_factor = -2.0 * std::sqrt(5.0 / 6.0) * beta;
+  c.tangential_damping_ratio = std::sqrt(4.0 * c.g_star_Pa / c.e_star_Pa);
   c.friction = friction;
   c.rolling_friction = rolling_friction;
   c.restitution = restitution;

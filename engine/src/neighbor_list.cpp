@@ -56,6 +56,7 @@ void NeighborList::build(std::span<const Vec3> x, std::span<const double> r, dou
   ++builds_;
   pair_i_.clear();
   pair_j_.clear();
+  bool single_level = true;
   if (n > 0) {
     double r_min = std::numeric_limits<double>::infinity();
     double r_max = 0.0;
@@ -67,6 +68,7 @@ void NeighborList::build(std::span<const Vec3> x, std::span<const double> r, dou
       hi = hi.cwiseMax(x[i]);
     }
     const int levels = std::clamp(static_cast<int>(std::floor(std::log2(r_max / r_min))) + 1, 1, kMaxLevels);
+    single_level = levels == 1;
     std::array<Grid, kMaxLevels> grid{};
     level_of_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
@@ -141,15 +143,26 @@ void NeighborList::build(std::span<const Vec3> x, std::span<const double> r, dou
       }
     }
   }
-  // Sort pairs by (i, j): by j first, then stably by i.
-  countingSort(pair_j_, pair_i_, tmp_j_, tmp_i_, count_, n);
-  countingSort(tmp_i_, tmp_j_, pair_i_, pair_j_, count_, n);
-
-  new_offsets_.assign(n + 1, 0);
-  for (std::uint32_t i : pair_i_) ++new_offsets_[i + 1];
-  for (std::size_t i = 0; i < n; ++i) new_offsets_[i + 1] += new_offsets_[i];
-  new_partners_.assign(pair_j_.begin(), pair_j_.end());
+  if (single_level) {
+    // One level: pairs were emitted row by row (i ascending); only sort within each row.
+    new_offsets_.assign(n + 1, 0);
+    for (std::uint32_t i : pair_i_) ++new_offsets_[i + 1];
+    for (std::size_t i = 0; i < n; ++i) new_offsets_[i + 1] += new_offsets_[i];
+    new_partners_.assign(pair_j_.begin(), pair_j_.end());
+    for (std::size_t i = 0; i < n; ++i) {
+      std::sort(new_partners_.begin() + new_offsets_[i], new_partners_.begin() + new_offsets_[i + 1]);
+    }
+  } else {
+    // Sort pairs by (i, j): by j first, then stably by i.
+    countingSort(pair_j_, pair_i_, tmp_j_, tmp_i_, count_, n);
+    countingSort(tmp_i_, tmp_j_, pair_i_, pair_j_, count_, n);
+    new_offsets_.assign(n + 1, 0);
+    for (std::uint32_t i : pair_i_) ++new_offsets_[i + 1];
+    for (std::size_t i = 0; i < n; ++i) new_offsets_[i + 1] += new_offsets_[i];
+    new_partners_.assign(pair_j_.begin(), pair_j_.end());
+  }
   new_history_.assign(new_partners_.size(), PairState{});
+  new_active_.assign(new_partners_.size(), 0);
 
   // Carry tangential history over: sorted merge of the old and new rows.
   const std::size_t old_rows = std::min(rows(), n);
@@ -164,6 +177,7 @@ void NeighborList::build(std::span<const Vec3> x, std::span<const double> r, dou
       } else if (partners_[a] > new_partners_[b]) {
         ++b;
       } else {
+        new_active_[b] = active_[a];
         new_history_[b++] = history_[a++];
       }
     }
@@ -171,12 +185,14 @@ void NeighborList::build(std::span<const Vec3> x, std::span<const double> r, dou
   offsets_.swap(new_offsets_);
   partners_.swap(new_partners_);
   history_.swap(new_history_);
+  active_.swap(new_active_);
 }
 
 void NeighborList::remap(std::span<const std::int64_t> map, std::size_t new_size) {
   new_offsets_.assign(new_size + 1, 0);
   new_partners_.clear();
   new_history_.clear();
+  new_active_.clear();
   const std::size_t old_rows = std::min(rows(), map.size());
   // Compaction is stable (map is increasing on survivors), so rows stay sorted.
   for (std::size_t i = 0; i < old_rows; ++i) {
@@ -187,6 +203,7 @@ void NeighborList::remap(std::span<const std::int64_t> map, std::size_t new_size
       if (nj < 0) continue;
       new_partners_.push_back(static_cast<std::uint32_t>(nj));
       new_history_.push_back(history_[e]);
+      new_active_.push_back(active_[e]);
       ++new_offsets_[ni + 1];
     }
   }
@@ -194,6 +211,7 @@ void NeighborList::remap(std::span<const std::int64_t> map, std::size_t new_size
   offsets_.swap(new_offsets_);
   partners_.swap(new_partners_);
   history_.swap(new_history_);
+  active_.swap(new_active_);
 }
 
 std::vector<std::pair<std::uint32_t, std::uint32_t>> bruteForcePairs(std::span<const Vec3> x,

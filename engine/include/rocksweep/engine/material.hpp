@@ -25,6 +25,7 @@ struct PairCoefficients {
   double e_star_Pa = 0.0;       // 1/E* = (1-nu1^2)/E1 + (1-nu2^2)/E2
   double g_star_Pa = 0.0;       // 1/G* = 2(2-nu1)(1+nu1)/E1 + 2(2-nu2)(1+nu2)/E2
   double damping_factor = 0.0;  // -2 sqrt(5/6) beta, beta = ln e / sqrt(ln^2 e + pi^2); >= 0
+  double tangential_damping_ratio = 0.0;  // c_t / c_n = sqrt(S_t / S_n) = sqrt(4 G* / E*)
   double friction = 0.0;
   double rolling_friction = 0.0;
   double restitution = 0.0;

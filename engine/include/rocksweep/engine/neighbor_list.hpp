@@ -41,12 +41,17 @@ class NeighborList {
   std::span<const std::uint32_t> partners() const { return partners_; }
   std::span<PairState> history() { return history_; }
   std::span<const PairState> history() const { return history_; }
+  // 1 where the pair's state is not all zero (in contact at the last step): lets the force loop
+  // skip the state of the many non-touching pairs with a one-byte read.
+  std::span<std::uint8_t> active() { return active_; }
+  std::span<const std::uint8_t> active() const { return active_; }
   std::uint64_t builds() const { return builds_; }
 
  private:
   std::vector<std::uint32_t> offsets_;   // rows + 1
   std::vector<std::uint32_t> partners_;  // ascending within a row
   std::vector<PairState> history_;
+  std::vector<std::uint8_t> active_;
   std::uint64_t builds_ = 0;
 
   // Scratch reused across builds (no allocation once warmed up).
@@ -55,6 +60,7 @@ class NeighborList {
   std::vector<int> level_of_;
   std::vector<std::uint32_t> new_offsets_, new_partners_;
   std::vector<PairState> new_history_;
+  std::vector<std::uint8_t> new_active_;
 };
 
 // Brute-force O(N^2) list of the same pairs, sorted (i < j, lexicographic): for tests.
