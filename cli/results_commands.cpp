@@ -85,6 +85,11 @@ void registerCharts(CLI::App& app) {
                   << " job(s); the charts show finished jobs only\n";
       }
     }
+    if (r.points_above_ultimate > 0) {
+      std::cout << "note: " << r.points_above_ultimate << " of " << r.n_groups
+                << " points have B_r > 1: their PSD is finer than the ultimate curve F_u (mostly "
+                   "mass below the minimum fragment size); B_r is reported unclipped\n";
+    }
     if (r.scene_variants > 1) {
       std::cout << "warning: the jobs hold " << r.scene_variants
                 << " different scene variants besides d_i/H_i/seed; they are pooled as replicates"

@@ -42,7 +42,7 @@ std::vector<PsdSeries> buildPsdSeries(const std::vector<JobMetrics>& jobs,
     const bool shared = std::all_of(g.members.begin(), g.members.end(), [&](std::size_t i) {
       return jobs[i].plot_psd.sizes_m() == first.sizes_m();
     });
-    if (shared && first.shape() == PsdCurve::Shape::kLogLinear) {
+    if (shared && !first.isStep()) {
       s.sizes_m = first.sizes_m();
     } else {
       double lo = std::numeric_limits<double>::max();

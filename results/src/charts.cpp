@@ -155,6 +155,7 @@ ChartReport writeCharts(const std::filesystem::path& db_path, const std::filesys
   report.n_groups = a.groups.size();
   report.scene_variants = a.scene_variants;
   report.jobs_by_state = a.jobs_by_state;
+  for (const auto& g : a.groups) report.points_above_ultimate += g.relative_breakage.mean > 1.0 ? 1 : 0;
   auto emit = [&](const std::string& name, const std::string& text) {
     writeText(out_dir / name, text);
     report.files.emplace_back(name);
@@ -174,6 +175,7 @@ ChartReport writeCharts(const std::filesystem::path& db_path, const std::filesys
       {"skipped_not_rockfall", a.skipped_not_rockfall},
       {"scene_variants", a.scene_variants},
       {"jobs_by_state", a.jobs_by_state},
+      {"points_with_br_above_1", report.points_above_ultimate},
       {"ultimate_curve", options.ultimate.describe()},
       {"psd_size", "equivalent-sphere diameter d = (6V/pi)^(1/3), m"},
       {"analysis_psd", "exact mass CDF of the stored fragments; fines lumped at the scene's minimum fragment size"},

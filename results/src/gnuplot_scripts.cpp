@@ -129,7 +129,7 @@ std::string fig6Script(bool froude_axis, const std::vector<double>& block_sizes_
     << "\\n{/*0.8 " << subtitle << "}\"\n"
     << "  set logscale x\n  set format x \"%g\"\n  set mxtics 10\n"
     << "  set grid xtics ytics mxtics lc rgb \"#d9d9d9\" lw 0.6\n"
-    << "  set yrange [0:*]\n  set offsets 0, 0, graph 0.05, 0\n"
+    << "  set yrange [0:*]\n  set offsets graph 0.03, graph 0.03, graph 0.05, 0\n"
     << "  set xlabel \""
     << (froude_axis ? "Froude number Fr = v^2/(g d_i) = 2H_i/d_i (-)" : "Characteristic length H_i/d_{50} (-)")
     << "\"\n  set ylabel \"Relative breakage B_r (-)\"\n"
@@ -142,6 +142,8 @@ std::string fig6Script(bool froude_axis, const std::vector<double>& block_sizes_
       << " lw 2 pt 7 ps 1.1 lc rgb \"" << colour(k) << "\" title \"d_i = "
       << lengthLabel(block_sizes_m[k - 1]) << "\"";
   }
+  // Reference: B_r = 1 is a PSD equal to the ultimate curve F_u.
+  s << ", \\\n    1 with lines dt 2 lw 1.5 lc rgb \"#777777\" title \"B_r = 1 (F = F_u)\"";
   s << "\n  unset output\n}\n";
   return s.str();
 }

@@ -69,11 +69,19 @@ JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate
       if (const auto b = r.find("breakage"); b != r.end() && b->is_object() && b->contains("d_min_m")) {
         fines_size_m = b->at("d_min_m").get<double>();
       }
-      m.analysis_psd = PsdCurve::fromFragments(diameters, masses, fines, fines_size_m,
-                                               job.block_diameter_m);
+      if (has_psd) {
+        m.plot_psd = storedPsd(r.at("psd"));
+        m.analysis_psd = PsdCurve::fromFragmentsWithFinesShape(
+            diameters, masses, fines, fines_size_m, job.block_diameter_m, m.plot_psd);
+      } else {
+        m.analysis_psd = PsdCurve::fromFragments(diameters, masses, fines, fines_size_m,
+                                                 job.block_diameter_m);
+        m.plot_psd = m.analysis_psd;
+      }
+    } else {
+      m.plot_psd = storedPsd(r.at("psd"));
+      m.analysis_psd = m.plot_psd;
     }
-    m.plot_psd = has_psd ? storedPsd(r.at("psd")) : m.analysis_psd;
-    if (!has_fragments) m.analysis_psd = m.plot_psd;
 
     m.breakage = relativeBreakage(m.analysis_psd, job.block_diameter_m, ultimate);
     m.d50_m = m.analysis_psd.sizeAtPassing(0.5);

@@ -8,14 +8,17 @@
 
 namespace rocksweep::results {
 
-PsdCurve PsdCurve::fromFragments(const std::vector<double>& diameters_m,
-                                 const std::vector<double>& masses_kg, double fines_mass_kg,
-                                 double fines_size_m, double block_diameter_m) {
+namespace {
+
+// (size, mass) pieces sorted by size, sizes clamped to the block; returns the total mass.
+double sortedPieces(const std::vector<double>& diameters_m, const std::vector<double>& masses_kg,
+                    double fines_mass_kg, double block_diameter_m,
+                    std::vector<std::pair<double, double>>& pieces) {
   if (diameters_m.size() != masses_kg.size()) {
     throw std::invalid_argument("fragment diameters and masses differ in length");
   }
   if (!(fines_mass_kg >= 0.0)) throw std::invalid_argument("negative fines mass");
-  std::vector<std::pair<double, double>> pieces;  // (size, mass)
+  pieces.clear();
   pieces.reserve(diameters_m.size());
   double total = fines_mass_kg;
   for (std::size_t i = 0; i < diameters_m.size(); ++i) {
@@ -27,9 +30,18 @@ PsdCurve PsdCurve::fromFragments(const std::vector<double>& diameters_m,
   }
   if (!(total > 0.0)) throw std::invalid_argument("fragments and fines have zero total mass");
   std::sort(pieces.begin(), pieces.end());
+  return total;
+}
 
+}  // namespace
+
+PsdCurve PsdCurve::fromFragments(const std::vector<double>& diameters_m,
+                                 const std::vector<double>& masses_kg, double fines_mass_kg,
+                                 double fines_size_m, double block_diameter_m) {
+  std::vector<std::pair<double, double>> pieces;
+  const double total =
+      sortedPieces(diameters_m, masses_kg, fines_mass_kg, block_diameter_m, pieces);
   PsdCurve c;
-  c.shape_ = Shape::kStep;
   const double fines_fraction = fines_mass_kg / total;
   const bool fines_have_size = fines_size_m > 0.0 && fines_mass_kg > 0.0 &&
                                (pieces.empty() || fines_size_m < pieces.front().first);
@@ -47,8 +59,42 @@ PsdCurve PsdCurve::fromFragments(const std::vector<double>& diameters_m,
     c.sizes_m_.push_back(pieces[i].first);
     c.passing_.push_back(std::min(1.0, cumulative / total));
   }
-  if (c.sizes_m_.empty()) {  // only fines: everything passes any size
-    c.passing_below_ = 1.0;
+  if (c.sizes_m_.empty()) c.passing_below_ = 1.0;  // only fines: everything passes any size
+  c.hold_.assign(c.sizes_m_.empty() ? 0 : c.sizes_m_.size() - 1, true);
+  return c;
+}
+
+PsdCurve PsdCurve::fromFragmentsWithFinesShape(const std::vector<double>& diameters_m,
+                                               const std::vector<double>& masses_kg,
+                                               double fines_mass_kg, double fines_size_m,
+                                               double block_diameter_m, const PsdCurve& below) {
+  if (!(fines_size_m > 0.0 && fines_size_m < block_diameter_m) || below.sizes_m().empty()) {
+    return fromFragments(diameters_m, masses_kg, fines_mass_kg, fines_size_m, block_diameter_m);
+  }
+  std::vector<std::pair<double, double>> pieces;
+  const double total =
+      sortedPieces(diameters_m, masses_kg, fines_mass_kg, block_diameter_m, pieces);
+  // Exact at d_min: every fines record lies below it, plus the fragments not larger than it.
+  double cumulative = fines_mass_kg;
+  std::size_t i = 0;
+  for (; i < pieces.size() && pieces[i].first <= fines_size_m; ++i) cumulative += pieces[i].second;
+  const double at_d_min = std::min(1.0, cumulative / total);
+
+  PsdCurve c;
+  c.passing_below_ = std::min(below.passingBelow(), at_d_min);
+  for (std::size_t k = 0; k < below.sizes_m().size() && below.sizes_m()[k] < fines_size_m; ++k) {
+    c.sizes_m_.push_back(below.sizes_m()[k]);
+    c.passing_.push_back(std::min(below.passing()[k], at_d_min));
+    c.hold_.push_back(false);  // sampled shape up to (and into) d_min
+  }
+  c.sizes_m_.push_back(fines_size_m);
+  c.passing_.push_back(at_d_min);
+  for (; i < pieces.size(); ++i) {
+    cumulative += pieces[i].second;
+    if (i + 1 < pieces.size() && pieces[i + 1].first == pieces[i].first) continue;
+    c.hold_.push_back(true);  // exact steps from d_min up
+    c.sizes_m_.push_back(pieces[i].first);
+    c.passing_.push_back(std::min(1.0, cumulative / total));
   }
   return c;
 }
@@ -67,7 +113,6 @@ PsdCurve PsdCurve::fromSamples(std::vector<double> sizes_m, std::vector<double> 
   std::stable_sort(pts.begin(), pts.end(),
                    [](const auto& a, const auto& b) { return a.first < b.first; });
   PsdCurve c;
-  c.shape_ = Shape::kLogLinear;
   double running_max = 0.0;
   for (const auto& [d, f] : pts) {
     running_max = std::max(running_max, f);  // a CDF cannot decrease
@@ -78,18 +123,21 @@ PsdCurve PsdCurve::fromSamples(std::vector<double> sizes_m, std::vector<double> 
       c.passing_.push_back(running_max);
     }
   }
+  c.passing_below_ = c.passing_.front();  // nothing known below the first sample: hold it
+  c.hold_.assign(c.sizes_m_.size() - 1, false);
   return c;
 }
 
+bool PsdCurve::isStep() const {
+  return std::all_of(hold_.begin(), hold_.end(), [](bool h) { return h; });
+}
+
 double PsdCurve::passingAt(double size_m) const {
-  if (sizes_m_.empty()) return passing_below_;
   // First point with size > d.
   const auto it = std::upper_bound(sizes_m_.begin(), sizes_m_.end(), size_m);
-  if (it == sizes_m_.begin()) {
-    return shape_ == Shape::kStep ? passing_below_ : passing_.front();
-  }
+  if (it == sizes_m_.begin()) return passing_below_;
   const std::size_t k = static_cast<std::size_t>(it - sizes_m_.begin()) - 1;  // sizes[k] <= d
-  if (shape_ == Shape::kStep || k + 1 == sizes_m_.size()) return passing_[k];
+  if (k + 1 == sizes_m_.size() || hold_[k]) return passing_[k];
   const double t = std::log(size_m / sizes_m_[k]) / std::log(sizes_m_[k + 1] / sizes_m_[k]);
   return passing_[k] + t * (passing_[k + 1] - passing_[k]);
 }

@@ -64,10 +64,11 @@ BreakageIntegrals relativeBreakage(const PsdCurve& current, double initial_size_
     nodes.push_back(ultimate.band_upper_fraction * initial_size_m);
   }
   constexpr double kLeftLimit = 1.0 - 1e-12;
-  for (const double s : current.sizes_m()) {
+  for (std::size_t k = 0; k < current.sizes_m().size(); ++k) {
+    const double s = current.sizes_m()[k];
     if (s > d_m && s <= d_M) {
       nodes.push_back(s);
-      if (current.shape() == PsdCurve::Shape::kStep) nodes.push_back(std::max(d_m, s * kLeftLimit));
+      if (current.jumpsAt(k)) nodes.push_back(std::max(d_m, s * kLeftLimit));
     }
   }
   std::sort(nodes.begin(), nodes.end());

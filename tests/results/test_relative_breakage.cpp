@@ -73,6 +73,17 @@ TEST(RelativeBreakage, UnbrokenBlockIsZero) {
   }
 }
 
+TEST(RelativeBreakage, UnbrokenBlockWithSampledPsdIsZero) {
+  // The engine's psd of an unbroken block: 0 up to the last sample, 1 at d_i.
+  std::vector<double> sizes = logSpacedSizes(0.001, 1.0, 41), passing(41, 0.0);
+  passing.back() = 1.0;
+  const PsdCurve below = PsdCurve::fromSamples(sizes, passing);
+  const PsdCurve c = PsdCurve::fromFragmentsWithFinesShape({1.0}, {1000.0}, 0.0, 0.1, 1.0, below);
+  EXPECT_NEAR(relativeBreakage(c, 1.0, UltimateCurve{}).relative_breakage, 0.0, 1e-9);
+  // The sampled psd alone smears the final jump over one sample interval: not exactly 0.
+  EXPECT_GT(relativeBreakage(below, 1.0, UltimateCurve{}).relative_breakage, 0.01);
+}
+
 TEST(RelativeBreakage, UltimateCurveItselfIsOne) {
   const double d_i = 2.0;
   // Paper band: F_u is log-linear from (0.05 d_i, 0) to (0.15 d_i, 1).

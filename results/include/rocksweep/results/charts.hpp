@@ -38,6 +38,7 @@ struct ChartReport {
   std::size_t n_groups = 0;
   std::size_t scene_variants = 0;
   std::map<std::string, std::size_t> jobs_by_state;
+  std::size_t points_above_ultimate = 0;     // points whose mean B_r > 1 (PSD finer than F_u)
   std::vector<std::filesystem::path> files;  // everything written, relative to the out dir
   double seconds = 0.0;                      // wall time of the whole call
 };

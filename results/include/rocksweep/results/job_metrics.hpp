@@ -21,13 +21,15 @@ struct JobMetrics {
   double characteristic_length = 0.0;    // H_i / d50 (dimensionless)
   std::int64_t n_fragments = 0;          // result n_fragments (else fragment list length)
   double largest_fragment_fraction = 0.0;  // V_max / V_0
-  PsdCurve analysis_psd;  // exact step CDF of fragments + fines (else the stored psd)
+  PsdCurve analysis_psd;  // exact above d_min, the stored psd below (see computeJobMetrics)
   PsdCurve plot_psd;      // the engine's stored `psd` (else analysis_psd), drawn in Fig. 5
 };
 
-// Derives the metrics of one job. The analysis PSD is the exact one of the stored fragment list,
-// fines lumped at the result's breakage.d_min_m (else the scene's minimum fragment size); only
-// results without `fragments` fall back to the sampled `psd`. Throws
+// Derives the metrics of one job. The analysis PSD is exact at and above the minimum fragment
+// size d_min (the result's breakage.d_min_m, else the scene's): the step CDF of the stored
+// fragments with all fines below d_min. Below d_min, where the engine spreads the fines along
+// their progeny curves, it follows the stored `psd` (without a psd: fines lumped at d_min).
+// Results without `fragments` use the stored `psd` throughout. Throws
 // rocksweep::engine::InputError (path "--db", names the job) when the result has neither, or
 // holds inconsistent data.
 JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate);

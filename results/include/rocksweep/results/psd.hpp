@@ -7,13 +7,11 @@ namespace rocksweep::results {
 // Mass-based cumulative particle size distribution F(d): the fraction of the block's mass held
 // in pieces of size <= d. Sizes are equivalent-sphere diameters in metres (the engine's `psd`
 // and `fragments[].diameter_m` use the same definition). Invariants: sizes strictly ascending
-// and > 0; passing non-decreasing, within [0, 1].
+// and > 0; passing non-decreasing, within [0, 1]. Between points a curve either holds its value
+// (a step: the exact distribution of a finite fragment list) or runs straight in (ln d, F) (a
+// sampled curve, as drawn on a semi-log chart); a curve may mix both.
 class PsdCurve {
  public:
-  // kStep: the exact distribution of a finite fragment list (F jumps at every fragment size).
-  // kLogLinear: sampled points joined by straight lines in (ln d, F), as on a semi-log chart.
-  enum class Shape { kStep, kLogLinear };
-
   PsdCurve() = default;
 
   // Exact step CDF of a fragment list. Mass is normalised by the total (fragments + fines).
@@ -24,11 +22,20 @@ class PsdCurve {
                                 const std::vector<double>& masses_kg, double fines_mass_kg,
                                 double fines_size_m, double block_diameter_m);
 
+  // Exact step CDF at and above `fines_size_m` (= d_min; all fines are finer), and below it the
+  // sampled `below` curve (the engine's psd, which spreads the fines below d_min along their
+  // progeny curves), joined linearly in ln d up to the exact value at d_min and capped by it.
+  static PsdCurve fromFragmentsWithFinesShape(const std::vector<double>& diameters_m,
+                                              const std::vector<double>& masses_kg,
+                                              double fines_mass_kg, double fines_size_m,
+                                              double block_diameter_m, const PsdCurve& below);
+
   // Sampled curve (the engine's `psd`): points sorted by size, duplicates merged, passing
-  // clipped to [0, 1] and made non-decreasing. Throws std::invalid_argument if empty.
+  // clipped to [0, 1] and made non-decreasing; joined linearly in ln d. Throws
+  // std::invalid_argument if empty.
   static PsdCurve fromSamples(std::vector<double> sizes_m, std::vector<double> passing);
 
-  // F(d). Below the first point: `passing_below` (step) or the first value (log-linear).
+  // F(d). Below the first point: passingBelow().
   double passingAt(double size_m) const;
 
   // Size at which F reaches `fraction` (d50 = sizeAtPassing(0.5)), interpolated linearly in
@@ -36,16 +43,20 @@ class PsdCurve {
   // size when F already reaches `fraction` there.
   double sizeAtPassing(double fraction) const;
 
-  Shape shape() const noexcept { return shape_; }
   const std::vector<double>& sizes_m() const noexcept { return sizes_m_; }
   const std::vector<double>& passing() const noexcept { return passing_; }
   double passingBelow() const noexcept { return passing_below_; }
+  // True when F jumps at point k (the segment from k-1 holds F[k-1] up to d[k]); false when the
+  // segment is a straight line in ln d. For k = 0: F jumps from passingBelow().
+  bool jumpsAt(std::size_t k) const { return k == 0 || hold_[k - 1]; }
+  // True when every segment is a step (an exact fragment CDF).
+  bool isStep() const;
 
  private:
-  Shape shape_ = Shape::kLogLinear;
   std::vector<double> sizes_m_;
   std::vector<double> passing_;
-  double passing_below_ = 0.0;  // step curves: F for d < sizes_m_.front()
+  std::vector<bool> hold_;       // per segment k -> k+1: true = step, false = log-linear
+  double passing_below_ = 0.0;   // F for d < sizes_m_.front()
 };
 
 // n >= 2 sizes from lo_m to hi_m (both included), equally spaced in ln d. Requires 0 < lo <= hi.
