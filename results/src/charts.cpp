@@ -164,8 +164,10 @@ ChartReport writeCharts(const std::filesystem::path& db_path, const std::filesys
   emit("fig5_psd.csv", fig5Csv(series));
   emit("fig6_relative_breakage.csv", fig6Csv(a.groups, panel_sizes));
   emit("fig5_psd.gp", detail::fig5Script(series, panel_sizes, subtitle));
-  emit("fig6a_br_froude.gp", detail::fig6Script(true, panel_sizes, subtitle));
-  emit("fig6b_br_length.gp", detail::fig6Script(false, panel_sizes, subtitle));
+  double br_max = 0.0;
+  for (const auto& g : a.groups) br_max = std::max(br_max, g.relative_breakage.max);
+  emit("fig6a_br_froude.gp", detail::fig6Script(true, panel_sizes, subtitle, br_max));
+  emit("fig6b_br_length.gp", detail::fig6Script(false, panel_sizes, subtitle, br_max));
 
   nlohmann::json meta = {
       {"store", std::filesystem::absolute(db_path).string()},

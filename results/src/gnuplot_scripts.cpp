@@ -114,7 +114,7 @@ std::string fig5Script(const std::vector<PsdSeries>& series, const std::vector<d
 }
 
 std::string fig6Script(bool froude_axis, const std::vector<double>& block_sizes_m,
-                       const std::string& subtitle) {
+                       const std::string& subtitle, double br_max) {
   const std::string stem = froude_axis ? "fig6a_br_froude" : "fig6b_br_length";
   std::ostringstream s;
   s << head(froude_axis ? "Fig. 6a: relative breakage B_r against the Froude number Fr = v^2/(g d_i) = 2 H_i/d_i, "
@@ -129,7 +129,11 @@ std::string fig6Script(bool froude_axis, const std::vector<double>& block_sizes_
     << "\\n{/*0.8 " << subtitle << "}\"\n"
     << "  set logscale x\n  set format x \"%g\"\n  set mxtics 10\n"
     << "  set grid xtics ytics mxtics lc rgb \"#d9d9d9\" lw 0.6\n"
-    << "  set yrange [0:*]\n  set offsets graph 0.03, graph 0.03, graph 0.05, 0\n"
+    << "  set yrange [0:" << formatNumber(std::ceil(std::max(1.0, br_max) * 10.0 + 0.5) / 10.0)
+    << "]\n  set offsets graph 0.03, graph 0.03, 0, 0\n"
+    // B_r = 1: a PSD equal to the ultimate curve F_u (kept in range by the y limit above).
+    << "  set arrow 1 from graph 0, first 1 to graph 1, first 1 nohead dt 2 lw 1.5 lc rgb \"#777777\"\n"
+    << "  set label 1 \"B_r = 1 (F = F_u)\" at graph 0.01, first 1 left offset 0, 0.6 textcolor rgb \"#555555\" font \",10\"\n"
     << "  set xlabel \""
     << (froude_axis ? "Froude number Fr = v^2/(g d_i) = 2H_i/d_i (-)" : "Characteristic length H_i/d_{50} (-)")
     << "\"\n  set ylabel \"Relative breakage B_r (-)\"\n"
@@ -142,8 +146,6 @@ std::string fig6Script(bool froude_axis, const std::vector<double>& block_sizes_
       << " lw 2 pt 7 ps 1.1 lc rgb \"" << colour(k) << "\" title \"d_i = "
       << lengthLabel(block_sizes_m[k - 1]) << "\"";
   }
-  // Reference: B_r = 1 is a PSD equal to the ultimate curve F_u.
-  s << ", \\\n    1 with lines dt 2 lw 1.5 lc rgb \"#777777\" title \"B_r = 1 (F = F_u)\"";
   s << "\n  unset output\n}\n";
   return s.str();
 }

@@ -11,8 +11,9 @@ namespace rocksweep::results::detail {
 //   gnuplot -e 'formats="png"' fig5_psd.gp
 std::string fig5Script(const std::vector<PsdSeries>& series, const std::vector<double>& panel_sizes_m,
                        const std::string& subtitle);
-// `x_column` = "froude" (Fig. 6a) or "length" (Fig. 6b); rows of fig6_relative_breakage.csv.
+// Fig. 6a (froude_axis) or 6b (H_i/d50 axis) from fig6_relative_breakage.csv; the y axis runs
+// from 0 to above max(1, br_max), the largest replicate B_r.
 std::string fig6Script(bool froude_axis, const std::vector<double>& block_sizes_m,
-                       const std::string& subtitle);
+                       const std::string& subtitle, double br_max);
 
 }  // namespace rocksweep::results::detail
