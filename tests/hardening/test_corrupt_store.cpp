@@ -125,9 +125,7 @@ TEST_F(CorruptStore, JobIdNotMatchingItsSceneIsDetectedAndTheJobRecomputed) {
 TEST_F(CorruptStore, DeeplyNestedSceneJsonIsReportedNotACrash) {
   // A hostile store: one scene_json nested 100,000 deep (recursion in hash/dump would overflow the stack).
   const auto db = copy("deep");
-  execSql(db, std::string("UPDATE jobs SET scene_json = (WITH RECURSIVE n(i, s) AS (SELECT 0, '') UNION ALL SELECT i + 1, s || '[' FROM n WHERE i < 100000) "
-                          "SELECT s FROM n WHERE i = 100000) || (WITH RECURSIVE n(i, s) AS (SELECT 0, '') UNION ALL SELECT i + 1, s || ']' FROM n WHERE i < 100000) "
-                          "SELECT s FROM n WHERE i = 100000) WHERE job_id = ") + kFirstDone);
+  execSql(db, "UPDATE jobs SET scene_json = '" + std::string(100000, '[') + std::string(100000, ']') + "' WHERE job_id = " + kFirstDone);
   const auto c = check(db);
   EXPECT_EQ(c.exit_code, 1) << c.output;
   const auto s = runCli({"status", "--db", db.string()});
@@ -138,21 +136,50 @@ TEST_F(CorruptStore, DeeplyNestedSceneJsonIsReportedNotACrash) {
   EXPECT_LT(r.exit_code, 128) << r.output;
 }
 
-TEST_F(CorruptStore, OverwrittenPageIsDetectedAndEveryCommandRefusesOrReports) {
+// Where the first stored result's text sits in the file, and the size of a page.
+struct ResultLocation {
+  std::size_t offset = 0, page_size = 0;
+};
+ResultLocation locateResult(const std::filesystem::path& db) {
+  const std::string bytes = readFile(db);
+  ResultLocation loc;
+  loc.offset = bytes.find("{\"energy\"");
+  loc.page_size = (static_cast<unsigned char>(bytes[16]) << 8) | static_cast<unsigned char>(bytes[17]);
+  if (loc.page_size == 1) loc.page_size = 65536;
+  return loc;
+}
+void overwrite(const std::filesystem::path& db, std::size_t offset, std::size_t n) {
+  std::fstream f(db, std::ios::in | std::ios::out | std::ios::binary);
+  f.seekp(static_cast<std::streamoff>(offset));
+  const std::string junk(n, '\xA5');
+  f.write(junk.data(), static_cast<std::streamsize>(junk.size()));
+}
+
+TEST_F(CorruptStore, OverwrittenResultBytesAreDetectedAndRecomputed) {
+  // Bit rot inside a stored result (the b-tree stays valid): only the SHA-256 can tell.
   const auto db = copy("bytes");
-  const auto size = std::filesystem::file_size(db);
-  ASSERT_GT(size, 8192u);
-  {
-    std::fstream f(db, std::ios::in | std::ios::out | std::ios::binary);
-    f.seekp(static_cast<std::streamoff>(size / 2));
-    const std::string junk(1024, '\xA5');
-    f.write(junk.data(), static_cast<std::streamsize>(junk.size()));
-  }
+  const auto loc = locateResult(db);
+  ASSERT_NE(loc.offset, std::string::npos);
+  overwrite(db, loc.offset + 20, 200);
   const auto c = check(db);
   EXPECT_EQ(c.exit_code, 1) << c.output;
-  std::printf("[corrupt bytes] check: %s\n", c.output.substr(0, 300).c_str());
+  EXPECT_NE(c.output.find("result_sha256 mismatch"), std::string::npos) << c.output;
+  expectResumed(db);
+}
+
+TEST_F(CorruptStore, OverwrittenPageHeaderIsDetectedAndNoCommandCrashes) {
+  // Structural damage: the b-tree header of the page holding a result.
+  const auto db = copy("page");
+  const auto loc = locateResult(db);
+  ASSERT_NE(loc.offset, std::string::npos);
+  ASSERT_GT(loc.page_size, 0u);
+  overwrite(db, loc.offset / loc.page_size * loc.page_size, 12);
+  const auto c = check(db);
+  EXPECT_EQ(c.exit_code, 1) << c.output;
+  std::printf("[corrupt page header] check: %s\n", c.output.substr(0, 300).c_str());
   for (const auto& r : {run(db), runCli({"status", "--db", db.string()}), charts(db)}) {
     EXPECT_LT(r.exit_code, 128) << "crashed: " << r.output;
+    std::printf("[corrupt page header] exit %d: %s\n", r.exit_code, r.output.substr(0, 160).c_str());
   }
 }
 

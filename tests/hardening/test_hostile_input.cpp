@@ -116,12 +116,12 @@ TEST(HostileInput, SpecsWithAbsurdGridsAreRefusedInBoundedTimeAndMemory) {
 
 TEST(HostileInput, DivergingSimulationIsAFailedJobWithItsReason) {
   TempDir dir;
-  // dt = 100 us for a Hertz contact time of ~50 us at 50 m/s: the collision blows up.
+  // dt = 100-200 us, far above the stable step of this contact at 50 m/s: the collision blows up.
   writeFile(dir / "spec.json", R"({"name": "diverge", "base_scene": {)" + kMaterials + R"(, "ground": {"type": "none"}, "gravity_m_s2": 0,
       "particles": [{"position_m": [0, 0, 0], "radius_m": 0.01, "velocity_m_s": [50, 0, 0]},
                     {"position_m": [0.03, 0, 0], "radius_m": 0.01, "velocity_m_s": [-50, 0, 0]}],
       "numerics": {"end_time_s": 0.01, "dt_s": 1e-4}},
-    "parameters": [{"path": "particles[1].radius_m", "values": [0.01, 0.011]}]})");
+    "parameters": [{"path": "numerics.dt_s", "values": [1e-4, 2e-4]}]})");
   const auto db = dir / "d.db";
   const auto r = runCli({"run", (dir / "spec.json").string(), "--db", db.string(), "--workers", "1", "--quiet"});
   EXPECT_EQ(r.exit_code, 0) << r.output;  // failed jobs are reported, not fatal

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <csignal>
 #include <random>
 #include <thread>
@@ -30,14 +31,20 @@ TEST(KillResume, SigkillAtRandomPointsThenResumeEqualsUninterruptedRun) {
   const auto expected = storeRows(clean);
   ASSERT_EQ(expected.size(), 30u);
 
-  // Kill points uniform over [0, 1.2 x a clean run): early ones land in start-up, schema creation
-  // and registration, the rest between and inside commits.
+  // Start-up cost of a run with nothing left to do (plan, open, register).
+  const auto noop = runCli({"run", spec.string(), "--db", clean.string(), "--workers", "2", "--quiet"});
+  ASSERT_EQ(noop.exit_code, 0) << noop.output;
+  // Kill points uniform over [0, 1.1 x the expected length of this run): start-up + the jobs still
+  // to do. Early ones land in start-up, schema creation and registration, the rest between and
+  // inside commits.
   std::mt19937_64 rng(20261212);
   long long done_before = 0;
   int kills = 0, finished_early = 0;
-  constexpr int kKills = 12;
+  constexpr int kKills = 20;
   for (int k = 0; k < kKills; ++k) {
-    const auto delay = std::chrono::microseconds(static_cast<long long>(uniform01(rng) * 1.2e6 * c.wall_s));
+    const double left = 1.0 - static_cast<double>(done_before) / 30.0;
+    const double expected_s = noop.wall_s + std::max(0.0, c.wall_s - noop.wall_s) * left;
+    const auto delay = std::chrono::microseconds(static_cast<long long>(uniform01(rng) * 1.1e6 * expected_s));
     const pid_t pid = startCli({"run", spec.string(), "--db", killed.string(), "--workers", "2", "--quiet"}, dir / "run.log");
     std::this_thread::sleep_for(delay);
     ASSERT_EQ(kill(pid, SIGKILL), 0);
@@ -67,6 +74,7 @@ TEST(KillResume, SigkillAtRandomPointsThenResumeEqualsUninterruptedRun) {
   EXPECT_GE(countRows(killed, "SELECT sum(attempts) FROM jobs"), 30);
   RecordProperty("kills", kills);
   RecordProperty("runs_finished_before_their_kill", finished_early);
-  std::printf("[kill-resume] %d kills (%d runs finished before their kill), clean run %.3f s, done before final resume %lld/30\n",
-              kills, finished_early, c.wall_s, done_before);
+  std::printf("[kill-resume] %d kills (%d runs finished before their kill), clean run %.3f s, no-op run %.3f s, "
+              "done before the final resume %lld/30, job starts %lld\n",
+              kills, finished_early, c.wall_s, noop.wall_s, done_before, countRows(killed, "SELECT sum(attempts) FROM jobs"));
 }

@@ -54,15 +54,16 @@ TEST(StoreFaults, FileSizeLimitMidRunStopsCleanlyAndResumes) {
   Sweep s;
   ASSERT_EQ(s.expected.size(), static_cast<std::size_t>(kJobs));
   const auto db = s.dir / "limited.db";
-  // The empty store (schema + 24 pending jobs) needs ~100 KiB of file (store + WAL); 24 results
-  // need ~35 KiB more, so the limit bites after a few results.
+  // The WAL grows ~25 KiB per job at one worker (two commits of a few 4 KiB pages each) until its
+  // checkpoint, so a 300 KiB cap per file bites after about 6 of the 24 results.
   RunLimits lim;
-  lim.file_size_bytes = 112 * 1024;
+  lim.file_size_bytes = 300 * 1024;
   const auto r = runCli({"run", s.spec.string(), "--db", db.string(), "--workers", "1", "--quiet"}, lim);
   std::printf("[disk-full rlimit] exit %d, %lld/%d done when the limit bit; message: %s\n", r.exit_code,
               std::filesystem::exists(db) ? countRows(db, "SELECT count(*) FROM jobs WHERE state='done'") : -1LL, kJobs,
               r.output.substr(0, 300).c_str());
   ASSERT_NE(r.exit_code, 0) << "the limit did not bite; lower it\n" << r.output;
+  EXPECT_LT(countRows(db, "SELECT count(*) FROM jobs WHERE state='done'"), kJobs);
   EXPECT_LT(r.exit_code, 128) << "crashed instead of stopping: " << r.output;
   EXPECT_TRUE(mentionsFullDisk(r.output)) << r.output;
   ASSERT_TRUE(std::filesystem::exists(db));
@@ -70,12 +71,12 @@ TEST(StoreFaults, FileSizeLimitMidRunStopsCleanlyAndResumes) {
   s.expectResumesToClean(db);
 }
 
-// A real full file system: a 160 KiB tmpfs (needs root / CAP_SYS_ADMIN; skipped otherwise).
+// A real full file system: a 320 KiB tmpfs (needs root / CAP_SYS_ADMIN; skipped otherwise).
 TEST(StoreFaults, FullTmpfsMidRunStopsCleanlyAndResumes) {
   Sweep s;
   const auto mnt = s.dir / "small";
   std::filesystem::create_directories(mnt);
-  if (mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=160k") != 0) GTEST_SKIP() << "cannot mount a tmpfs (not root?)";
+  if (mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=320k") != 0) GTEST_SKIP() << "cannot mount a tmpfs (not root?)";
   struct Unmount {
     std::filesystem::path p;
     ~Unmount() { umount2(p.c_str(), MNT_DETACH); }
@@ -119,7 +120,9 @@ TEST(StoreFaults, ReadOnlyStoreIsRefusedClearlyAndResumesWhenWritable) {
   std::printf("[read-only] run on a read-only store: exit %d: %s\n", r.exit_code, r.output.substr(0, 300).c_str());
   EXPECT_NE(r.exit_code, 0) << r.output;
   EXPECT_LT(r.exit_code, 128) << r.output;
-  EXPECT_NE(r.output.find("read"), std::string::npos) << "message should say the store is read-only: " << r.output;
+  EXPECT_TRUE(r.output.find("Permission denied") != std::string::npos || r.output.find("readonly") != std::string::npos ||
+              r.output.find("read-only") != std::string::npos)
+      << "message should say the store cannot be written: " << r.output;
   EXPECT_EQ(storeRows(db), before);
   const auto check = runCli({"check", "--db", db.string()}, user);
   std::printf("[read-only] check on the read-only store: exit %d\n", check.exit_code);
