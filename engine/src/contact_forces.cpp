@@ -101,7 +101,6 @@ void Simulation::computeForcesT() {
             const Vec3 vrel = v[j] - v[i] - (r[j] * w[j] + ri * w[i]).cross(nrm);
             damp_J -= 0.5 * dt * hist[e].damping_force_N.dot(vrel);
             fric_J += -0.5 * dt * hist[e].spring_force_N.dot(vrel) + hist[e].spring_energy_J;
-            hist[e] = PairState{};
             active[e] = 0;
           }
         }
@@ -134,6 +133,7 @@ void Simulation::computeForcesT() {
       const Vec3 ft = fs + ftd;
       const Vec3 fd = (-cn * vn) * nrm + ftd;  // damping force on j
       if constexpr (!kCommit) {
+        if (!active[e]) hist[e] = PairState{};
         hist[e].damping_force_N = fd;  // these forces drive the next half kick: trapezoid start
         hist[e].spring_force_N = fs;
         active[e] = 1;
@@ -190,16 +190,17 @@ void Simulation::computeForcesT() {
     const double zg = config_.ground_z_m;
     const PairCoefficients* gcol = pairs + config_.ground_material;  // at(mat, ground) = mat*nm + g
     PairState* gh = ground_history_.data();
+    std::uint8_t* gactive = ground_active_.data();
     for (std::size_t i = 0; i < n; ++i) {
       const double delta = zg - (x[i].z() - r[i]);
       if (delta <= 0.0) {
         if constexpr (kCommit) {
-          if (gh[i].damping_force_N.squaredNorm() > 0.0 || gh[i].spring_energy_J > 0.0) {
+          if (gactive[i]) {
             const Vec3 vc = v[i] + w[i].cross(Vec3(0.0, 0.0, -r[i]));
             damp_J -= 0.5 * dt * gh[i].damping_force_N.dot(vc);
             fric_J += -0.5 * dt * gh[i].spring_force_N.dot(vc) + gh[i].spring_energy_J;
+            gactive[i] = 0;
           }
-          gh[i] = PairState{};
         }
         continue;
       }
@@ -218,7 +219,7 @@ void Simulation::computeForcesT() {
       const Vec3 vt(vc.x(), vc.y(), 0.0);
       const double st = 8.0 * pc.g_star_Pa * sqrt_rd;
       const double ct = cn * pc.tangential_damping_ratio;
-      Vec3 ht(gh[i].spring_m.x(), gh[i].spring_m.y(), 0.0);
+      Vec3 ht = gactive[i] ? Vec3(gh[i].spring_m.x(), gh[i].spring_m.y(), 0.0) : Vec3::Zero();
       if constexpr (kCommit) ht += vt * dt;
       const double ft_max = pc.friction * std::max(fn, 0.0);
       Vec3 fs, ftd;
@@ -226,17 +227,21 @@ void Simulation::computeForcesT() {
       const Vec3 ft = fs + ftd;
       const Vec3 fd = (-cn * vn) * nrm + ftd;  // damping force on the particle
       if constexpr (!kCommit) {
+        if (!gactive[i]) gh[i] = PairState{};
         gh[i].damping_force_N = fd;
         gh[i].spring_force_N = fs;
+        gactive[i] = 1;
       }
       if constexpr (kCommit) {
         const double us = 0.5 * st * ht.squaredNorm();
-        damp_J -= 0.5 * dt * (fd + gh[i].damping_force_N).dot(vc);
-        fric_J += -0.5 * dt * (fs + gh[i].spring_force_N).dot(vc) - (us - gh[i].spring_energy_J);
+        const PairState& old = gactive[i] ? gh[i] : kNoState;
+        damp_J -= 0.5 * dt * (fd + old.damping_force_N).dot(vc);
+        fric_J += -0.5 * dt * (fs + old.spring_force_N).dot(vc) - (us - old.spring_energy_J);
         gh[i].spring_m = ht;
         gh[i].damping_force_N = fd;
         gh[i].spring_force_N = fs;
         gh[i].spring_energy_J = us;
+        gactive[i] = 1;
         if (delta > max_ov * ri) max_ov = delta / ri;
       }
       f[i] += fn * nrm + ft;

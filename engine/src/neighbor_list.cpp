@@ -161,7 +161,8 @@ void NeighborList::build(std::span<const Vec3> x, std::span<const double> r, dou
     for (std::size_t i = 0; i < n; ++i) new_offsets_[i + 1] += new_offsets_[i];
     new_partners_.assign(pair_j_.begin(), pair_j_.end());
   }
-  new_history_.assign(new_partners_.size(), PairState{});
+  // History entries are only meaningful where active (no need to clear the rest).
+  new_history_.resize(new_partners_.size());
   new_active_.assign(new_partners_.size(), 0);
 
   // Carry tangential history over: sorted merge of the old and new rows.
@@ -177,8 +178,12 @@ void NeighborList::build(std::span<const Vec3> x, std::span<const double> r, dou
       } else if (partners_[a] > new_partners_[b]) {
         ++b;
       } else {
-        new_active_[b] = active_[a];
-        new_history_[b++] = history_[a++];
+        if (active_[a]) {
+          new_active_[b] = 1;
+          new_history_[b] = history_[a];
+        }
+        ++a;
+        ++b;
       }
     }
   }
@@ -208,6 +213,44 @@ void NeighborList::remap(std::span<const std::int64_t> map, std::size_t new_size
     }
   }
   for (std::size_t i = 0; i < new_size; ++i) new_offsets_[i + 1] += new_offsets_[i];
+  offsets_.swap(new_offsets_);
+  partners_.swap(new_partners_);
+  history_.swap(new_history_);
+  active_.swap(new_active_);
+}
+
+void NeighborList::permute(std::span<const std::uint32_t> inverse) {
+  const std::size_t n = inverse.size();
+  const std::size_t p = partners_.size();
+  // Re-index every entry e, then counting-sort the entries by (row, partner) again.
+  pair_i_.resize(p);
+  pair_j_.resize(p);
+  tmp_i_.resize(p);
+  for (std::size_t i = 0; i + 1 < offsets_.size(); ++i) {
+    for (std::uint32_t e = offsets_[i]; e < offsets_[i + 1]; ++e) {
+      const std::uint32_t a = inverse[i], b = inverse[partners_[e]];
+      pair_i_[e] = std::min(a, b);
+      pair_j_[e] = std::max(a, b);
+      tmp_i_[e] = e;
+    }
+  }
+  std::vector<std::uint32_t> by_partner_key, by_partner_entry, row_of, sorted_row, sorted_entry;
+  countingSort(pair_j_, tmp_i_, by_partner_key, by_partner_entry, count_, n);
+  row_of.resize(p);
+  for (std::size_t k = 0; k < p; ++k) row_of[k] = pair_i_[by_partner_entry[k]];
+  countingSort(row_of, by_partner_entry, sorted_row, sorted_entry, count_, n);
+  new_offsets_.assign(n + 1, 0);
+  for (std::uint32_t i : sorted_row) ++new_offsets_[i + 1];
+  for (std::size_t i = 0; i < n; ++i) new_offsets_[i + 1] += new_offsets_[i];
+  new_partners_.resize(p);
+  new_history_.resize(p);
+  new_active_.resize(p);
+  for (std::size_t k = 0; k < p; ++k) {
+    const std::uint32_t e = sorted_entry[k];
+    new_partners_[k] = pair_j_[e];
+    new_history_[k] = history_[e];
+    new_active_[k] = active_[e];
+  }
   offsets_.swap(new_offsets_);
   partners_.swap(new_partners_);
   history_.swap(new_history_);

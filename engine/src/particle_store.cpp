@@ -65,6 +65,38 @@ std::vector<std::int64_t> ParticleStore::remove(std::span<const std::size_t> ind
   return map;
 }
 
+namespace {
+template <class T>
+void permuteVector(std::vector<T>& v, std::span<const std::uint32_t> order, std::vector<T>& scratch) {
+  scratch.resize(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) scratch[k] = v[order[k]];
+  v.swap(scratch);
+}
+}  // namespace
+
+void ParticleStore::permute(std::span<const std::uint32_t> order) {
+  if (order.size() != size()) throw std::invalid_argument("ParticleStore::permute: wrong size");
+  std::vector<std::uint64_t> su;
+  std::vector<Vec3> sv;
+  std::vector<double> sd;
+  std::vector<int> si;
+  std::vector<std::uint8_t> sb;
+  permuteVector(id_, order, su);
+  permuteVector(position_, order, sv);
+  permuteVector(velocity_, order, sv);
+  permuteVector(angular_velocity_, order, sv);
+  permuteVector(force_, order, sv);
+  permuteVector(torque_, order, sv);
+  permuteVector(radius_, order, sd);
+  permuteVector(mass_, order, sd);
+  permuteVector(inv_mass_, order, sd);
+  permuteVector(inv_inertia_, order, sd);
+  permuteVector(material_, order, si);
+  permuteVector(generation_, order, si);
+  permuteVector(breakable_, order, sb);
+  for (auto& column : extra_) permuteVector(column, order, sd);
+}
+
 void ParticleStore::reserve(std::size_t n) {
   id_.reserve(n);
   position_.reserve(n);

@@ -1,6 +1,7 @@
 #include <rocksweep/engine/simulation.hpp>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -46,6 +47,7 @@ Simulation::Simulation(SceneConfig config) : config_(std::move(config)), rng_(co
   config_.particles.clear();  // the store owns the particles now
   config_.particles.shrink_to_fit();
   ground_history_.assign(store_.size(), PairState{});
+  ground_active_.assign(store_.size(), 0);
   skin_ = config_.numerics.skin_fraction * r_max;
   fixed_dt_ = config_.numerics.dt_s.has_value();
   end_time_ = config_.numerics.end_time_s.value_or(std::numeric_limits<double>::infinity());
@@ -72,7 +74,62 @@ void Simulation::fail(std::string reason) {
   stop_reason_ = StopReason::kFailed;
 }
 
+void Simulation::spatialSort() {
+  // Reorders particles along cells of a coarse grid (z, y, x order) so that neighbours sit close
+  // in memory. Only without a breakage hook: a hook may hold indices between steps.
+  const std::size_t n = store_.size();
+  if (hook_ || n < 1024) return;
+  const auto x = store_.position();
+  const auto r = store_.radius();
+  Vec3 lo = x[0], hi = x[0];
+  double r_max = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    lo = lo.cwiseMin(x[i]);
+    hi = hi.cwiseMax(x[i]);
+    r_max = std::max(r_max, r[i]);
+  }
+  double cell = 2.0 * r_max + skin_;
+  std::array<std::size_t, 3> dims{};
+  for (;;) {
+    double cells = 1.0;
+    for (int a = 0; a < 3; ++a) cells *= std::floor((hi[a] - lo[a]) / cell) + 1.0;
+    if (cells <= 4.0 * static_cast<double>(n)) break;
+    cell *= 1.25;
+  }
+  for (int a = 0; a < 3; ++a) dims[static_cast<std::size_t>(a)] = static_cast<std::size_t>(std::floor((hi[a] - lo[a]) / cell)) + 1;
+  const std::size_t n_cells = dims[0] * dims[1] * dims[2];
+  sort_key_.resize(n);
+  sort_count_.assign(n_cells + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::array<std::size_t, 3> c{};
+    for (int a = 0; a < 3; ++a) {
+      c[static_cast<std::size_t>(a)] = std::min(dims[static_cast<std::size_t>(a)] - 1,
+                                                static_cast<std::size_t>((x[i][a] - lo[a]) / cell));
+    }
+    sort_key_[i] = static_cast<std::uint32_t>((c[2] * dims[1] + c[1]) * dims[0] + c[0]);
+    ++sort_count_[sort_key_[i] + 1];
+  }
+  for (std::size_t c = 0; c < n_cells; ++c) sort_count_[c + 1] += sort_count_[c];
+  sort_order_.resize(n);
+  sort_inverse_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t k = sort_count_[sort_key_[i]]++;
+    sort_order_[k] = static_cast<std::uint32_t>(i);
+    sort_inverse_[i] = k;
+  }
+  store_.permute(sort_order_);
+  std::vector<PairState> g(n);
+  for (std::size_t k = 0; k < n; ++k) g[k] = ground_history_[sort_order_[k]];
+  ground_history_.swap(g);
+  std::vector<std::uint8_t> ga(n);
+  for (std::size_t k = 0; k < n; ++k) ga[k] = ground_active_[sort_order_[k]];
+  ground_active_.swap(ga);
+  nl_.permute(sort_inverse_);
+}
+
 void Simulation::rebuildNeighbors() {
+  // Every 20th rebuild re-sorts the particles in space first (cache locality).
+  if (nl_.builds() % 20 == 0) spatialSort();
   nl_.build(store_.position(), store_.radius(), skin_);
   const auto x = store_.position();
   x_at_build_.assign(x.begin(), x.end());
@@ -325,7 +382,7 @@ double Simulation::elasticEnergy_J(std::span<const std::size_t> indices) const {
       const PairCoefficients& pc = config_.pairs.at(mat[i], mat[j]);
       const double sqrt_rd = std::sqrt(r[i] * r[j] / rsum * delta);
       u += (8.0 / 15.0) * pc.e_star_Pa * sqrt_rd * delta * delta;  // (2/5) F_el delta
-      u += 0.5 * 8.0 * pc.g_star_Pa * sqrt_rd * hist[e].spring_m.squaredNorm();
+      if (nl_.active()[e]) u += 0.5 * 8.0 * pc.g_star_Pa * sqrt_rd * hist[e].spring_m.squaredNorm();
     }
   }
   if (config_.has_ground) {
@@ -335,7 +392,7 @@ double Simulation::elasticEnergy_J(std::span<const std::size_t> indices) const {
       const PairCoefficients& pc = config_.pairs.at(mat[i], config_.ground_material);
       const double sqrt_rd = std::sqrt(r[i] * delta);
       u += (8.0 / 15.0) * pc.e_star_Pa * sqrt_rd * delta * delta;
-      u += 0.5 * 8.0 * pc.g_star_Pa * sqrt_rd * ground_history_[i].spring_m.squaredNorm();
+      if (ground_active_[i]) u += 0.5 * 8.0 * pc.g_star_Pa * sqrt_rd * ground_history_[i].spring_m.squaredNorm();
     }
   }
   return u;
@@ -395,6 +452,7 @@ std::vector<std::vector<std::size_t>> Simulation::replace(std::span<const Replac
   const auto map = store_.remove(parents);
   const std::size_t kept = store_.size();
   compactVector(ground_history_, map, kept);
+  compactVector(ground_active_, map, kept);
   nl_.remap(map, kept + n_new);
   std::vector<std::vector<std::size_t>> out;
   out.reserve(replacements.size());
@@ -403,6 +461,7 @@ std::vector<std::vector<std::size_t>> Simulation::replace(std::span<const Replac
     for (const auto& frag : rep.fragments) idx.push_back(store_.append(frag));
   }
   ground_history_.resize(store_.size(), PairState{});
+  ground_active_.resize(store_.size(), 0);
   if (hook_) {
     loading_work_.assign(store_.size(), 0.0);
     max_contact_work_.assign(store_.size(), 0.0);

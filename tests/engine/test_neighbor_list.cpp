@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <random>
 
 using namespace rocksweep::engine;
@@ -67,7 +68,10 @@ TEST(NeighborList, HistorySurvivesRebuildAndRemoval) {
   auto tag = [](std::uint32_t i, std::uint32_t j) { return Vec3(i, j, 1.0); };
   for (std::size_t i = 0; i < nl.rows(); ++i)
     for (std::uint32_t e = nl.offsets()[i]; e < nl.offsets()[i + 1]; ++e)
+    {
       nl.history()[e].spring_m = tag(static_cast<std::uint32_t>(i), nl.partners()[e]);
+      nl.active()[e] = 1;
+    }
   // Move a little and rebuild: pairs present before and after keep their tags; new pairs are zero.
   std::mt19937_64 g(3);
   for (auto& p : c.x) p += 0.003 * Vec3(u01(g) - 0.5, u01(g) - 0.5, u01(g) - 0.5);
@@ -76,7 +80,7 @@ TEST(NeighborList, HistorySurvivesRebuildAndRemoval) {
   for (std::size_t i = 0; i < nl.rows(); ++i) {
     for (std::uint32_t e = nl.offsets()[i]; e < nl.offsets()[i + 1]; ++e) {
       const Vec3 h = nl.history()[e].spring_m;
-      if (h.z() != 0.0) {
+      if (nl.active()[e]) {
         EXPECT_EQ(h, tag(static_cast<std::uint32_t>(i), nl.partners()[e]));
         ++kept;
       }
@@ -105,11 +109,47 @@ TEST(NeighborList, HistorySurvivesRebuildAndRemoval) {
   for (std::size_t i = 0; i < nl.rows(); ++i) {
     for (std::uint32_t e = nl.offsets()[i]; e < nl.offsets()[i + 1]; ++e) {
       const Vec3 h = nl.history()[e].spring_m;
-      if (h.z() != 0.0) {
+      if (nl.active()[e]) {
         EXPECT_EQ(h, tag(old_of[i], old_of[nl.partners()[e]]));
         ++kept2;
       }
     }
   }
   EXPECT_GT(kept2, 0u);
+}
+
+TEST(NeighborList, PermuteKeepsPairsAndHistory) {
+  Cloud c = randomCloud(600, 30.0, 0.3, 9);
+  NeighborList nl;
+  nl.build(c.x, c.r, 0.01);
+  for (std::size_t i = 0; i < nl.rows(); ++i)
+    for (std::uint32_t e = nl.offsets()[i]; e < nl.offsets()[i + 1]; ++e) {
+      nl.history()[e].spring_m = Vec3(static_cast<double>(i), nl.partners()[e], 0.0);
+      nl.active()[e] = e % 2;
+    }
+  // Reverse-interleave the particles.
+  const std::size_t n = c.x.size();
+  std::vector<std::uint32_t> order(n), inverse(n);
+  for (std::size_t k = 0; k < n; ++k) order[k] = static_cast<std::uint32_t>((k * 7919) % n);
+  for (std::size_t k = 0; k < n; ++k) inverse[order[k]] = static_cast<std::uint32_t>(k);
+  Cloud p;
+  for (std::size_t k = 0; k < n; ++k) {
+    p.x.push_back(c.x[order[k]]);
+    p.r.push_back(c.r[order[k]]);
+  }
+  const std::size_t active_before = std::count(nl.active().begin(), nl.active().end(), 1);
+  nl.permute(inverse);
+  nl.build(p.x, p.r, 0.01);
+  EXPECT_EQ(pairsOf(nl), bruteForcePairs(p.x, p.r, 0.01));
+  std::size_t active_after = 0;
+  for (std::size_t i = 0; i < nl.rows(); ++i)
+    for (std::uint32_t e = nl.offsets()[i]; e < nl.offsets()[i + 1]; ++e) {
+      if (!nl.active()[e]) continue;
+      ++active_after;
+      const Vec3 h = nl.history()[e].spring_m;  // original (i, j) of this pair, either order
+      const std::uint32_t a = order[i], b = order[nl.partners()[e]];
+      EXPECT_EQ(std::min(a, b), h.x());
+      EXPECT_EQ(std::max(a, b), h.y());
+    }
+  EXPECT_EQ(active_after, active_before);
 }

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "scene_helpers.hpp"
 
 using namespace rocksweep::engine;
@@ -44,6 +46,35 @@ TEST(ParticleStore, AppendRemoveKeepsIdsOrderAndColumns) {
   EXPECT_EQ(s.indexOf(5), 3);
   EXPECT_EQ(s.indexOf(1), -1);
   EXPECT_THROW(s.append(ball(0, 0.0)), std::invalid_argument);
+  // Permutation moves every column together.
+  const std::vector<std::uint32_t> order{4, 0, 3, 1, 2};
+  const auto ids_before = std::vector<std::uint64_t>(s.id().begin(), s.id().end());
+  const double strength3 = s.column(strength)[3];
+  s.permute(order);
+  for (std::size_t k = 0; k < order.size(); ++k) EXPECT_EQ(s.id()[k], ids_before[order[k]]);
+  EXPECT_EQ(s.column(strength)[2], strength3);
+  EXPECT_EQ(s.radius()[0], 0.2);
+}
+
+TEST(SimulationSort, LargeSceneIsSortedInSpaceWithoutChangingThePhysics) {
+  // 1200 particles in a shuffled order: the engine re-sorts them (cache locality); the ledger and
+  // the set of ids must not notice.
+  nlohmann::json s;
+  s["materials"]["rock"] = rock(0.5, 0.5, 52e6);
+  s["particles"] = nlohmann::json::array();
+  for (int k = 0; k < 1200; ++k) {
+    const int i = (k * 577) % 1200;
+    s["particles"].push_back(particle(0.105 * (i % 10), 0.105 * ((i / 10) % 10), 0.06 + 0.105 * (i / 100), 0.05));
+  }
+  s["numerics"] = {{"end_time_s", 0.2}};
+  Simulation sim(parseScene(s));
+  sim.run();
+  ASSERT_FALSE(sim.failed()) << sim.failure();
+  EXPECT_LT(sim.energy().balanceError(), 1e-3);
+  std::vector<std::uint64_t> ids(sim.particles().id().begin(), sim.particles().id().end());
+  EXPECT_FALSE(std::is_sorted(ids.begin(), ids.end()));  // it was reordered
+  std::sort(ids.begin(), ids.end());
+  for (std::size_t k = 0; k < ids.size(); ++k) EXPECT_EQ(ids[k], k);
 }
 
 TEST(SimulationReplace, SwapsParticlesRebuildsContactsAndKeepsOthersHistory) {

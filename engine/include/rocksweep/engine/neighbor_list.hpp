@@ -8,7 +8,7 @@
 
 namespace rocksweep::engine {
 
-// Per-contact state carried from step to step (zero = not in contact).
+// Per-contact state carried from step to step (valid where NeighborList::active() is 1).
 // The last step's forces let the ledger book work with the trapezoid rule over each step (second
 // order, consistent with velocity Verlet): W = -dt/2 (F(n) + F(n+1)) . v_rel(n+1/2).
 struct PairState {
@@ -35,14 +35,18 @@ class NeighborList {
   // particle are dropped. The list is only valid again after the next build().
   void remap(std::span<const std::int64_t> map, std::size_t new_size);
 
+  // Re-indexes after ParticleStore::permute() (inverse[old] = new). Valid again after build().
+  void permute(std::span<const std::uint32_t> inverse);
+
   std::size_t rows() const { return offsets_.empty() ? 0 : offsets_.size() - 1; }
   std::size_t pairs() const { return partners_.size(); }
   std::span<const std::uint32_t> offsets() const { return offsets_; }
   std::span<const std::uint32_t> partners() const { return partners_; }
   std::span<PairState> history() { return history_; }
   std::span<const PairState> history() const { return history_; }
-  // 1 where the pair's state is not all zero (in contact at the last step): lets the force loop
-  // skip the state of the many non-touching pairs with a one-byte read.
+  // 1 where the pair has contact state (in contact at the last step). history()[e] is only
+  // meaningful where active()[e] is 1: the force loop skips the state of the many non-touching
+  // pairs with a one-byte read, and rebuilds never clear inactive entries.
   std::span<std::uint8_t> active() { return active_; }
   std::span<const std::uint8_t> active() const { return active_; }
   std::uint64_t builds() const { return builds_; }

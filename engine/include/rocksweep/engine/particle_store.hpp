@@ -24,7 +24,8 @@ struct ParticleInit {
 };
 
 // Structure-of-arrays particle storage. Every column has size() entries; index i refers to the
-// same particle in every column until the next remove() (append() never moves existing entries).
+// same particle in every column until the next remove() or permute() (append() never moves
+// existing entries).
 // Stable ids (never reused within a run) identify particles across removals.
 //
 // Extra columns: named per-particle doubles that other modules (breakage) register once with
@@ -45,6 +46,10 @@ class ParticleStore {
   // relative order (compaction is stable). Returns the map old index -> new index (-1 = removed),
   // with one entry per particle before the call.
   std::vector<std::int64_t> remove(std::span<const std::size_t> indices);
+
+  // Reorders the particles: new index k holds the particle that was at order[k] (order is a
+  // permutation of 0..size()-1). Used for spatial sorting (cache locality).
+  void permute(std::span<const std::uint32_t> order);
 
   void reserve(std::size_t n);
 

@@ -79,6 +79,7 @@ class Simulation final : public BreakageHost {
 
  private:
   void rebuildNeighbors();
+  void spatialSort();
   void updateTimeStep(bool full);
   void computeForces(bool commit);
   template <bool kRolling, bool kBreakage, bool kCommit>
@@ -93,8 +94,10 @@ class Simulation final : public BreakageHost {
   NeighborList nl_;
   std::vector<Vec3> x_at_build_;
   std::vector<PairState> ground_history_;  // contact state vs the ground, per particle
+  std::vector<std::uint8_t> ground_active_;  // 1 where ground_history_ is meaningful
   std::vector<double> loading_work_, max_contact_work_;
   std::vector<Vec3> max_contact_point_;
+  std::vector<std::uint32_t> sort_order_, sort_inverse_, sort_key_, sort_count_;
   std::unique_ptr<BreakageHook> hook_;
   std::unique_ptr<SnapshotWriter> snapshots_;
   std::mt19937_64 rng_;
