@@ -21,9 +21,10 @@ target_link_libraries(rocksweep_engine
   PRIVATE rocksweep_schemas valijson ${VOROPP_LIBRARY} Boost::boost ${HDF5_C_LIBRARIES})
 rocksweep_set_warnings(rocksweep_engine)
 # The step loop is the hot path: full optimisation even when the project builds RelWithDebInfo.
-# (No -march=native / -ffast-math: results must be bit-identical across machines.)
+# (No -march=native / -ffast-math: results must be bit-identical across machines;
+# -fno-math-errno only lets sqrt compile to the bare instruction, results are unchanged.)
 set_source_files_properties(src/contact_forces.cpp src/simulation.cpp src/neighbor_list.cpp
-  PROPERTIES COMPILE_OPTIONS "-O3")
+  PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
 # GCC 12 reports a false -Wrestrict inside valijson's inlined std::string code (GCC bug 105329).
 set_source_files_properties(src/json_validation.cpp PROPERTIES COMPILE_OPTIONS "-Wno-restrict")
 include(${CMAKE_CURRENT_SOURCE_DIR}/breakage.cmake)

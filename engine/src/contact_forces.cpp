@@ -54,6 +54,7 @@ void Simulation::computeForcesT() {
   const Vec3* w = store_.angularVelocity().data();
   const double* r = store_.radius().data();
   const double* m = store_.mass().data();
+  const double* im = store_.invMass().data();
   const int* mat = store_.material().data();
   Vec3* f = store_.force().data();
   Vec3* tq = store_.torque().data();
@@ -84,7 +85,6 @@ void Simulation::computeForcesT() {
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 xi = x[i];
     const double ri = r[i];
-    const double mi = m[i];
     const PairCoefficients* prow = pairs + mat[i] * nm;
     Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
     for (std::uint32_t e = off[i]; e < off[i + 1]; ++e) {
@@ -108,11 +108,11 @@ void Simulation::computeForcesT() {
       }
       const PairCoefficients& pc = prow[mat[j]];
       const double dist = std::sqrt(dist2);
-      const Vec3 nrm = d / dist;  // from i to j
+      const Vec3 nrm = d * (1.0 / dist);  // from i to j (one division, not three)
       const double delta = rsum - dist;
       const double rj = r[j];
       const double r_eff = ri * rj / rsum;
-      const double m_eff = mi * m[j] / (mi + m[j]);
+      const double m_eff = 1.0 / (im[i] + im[j]);
       const double sqrt_rd = std::sqrt(r_eff * delta);
       const double sn = 2.0 * pc.e_star_Pa * sqrt_rd;        // normal tangent stiffness, N/m
       const double f_el = (2.0 / 3.0) * sn * delta;          // (4/3) E* sqrt(R*) delta^1.5

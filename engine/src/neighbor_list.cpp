@@ -23,8 +23,9 @@ struct Grid {
   std::array<std::int64_t, 3> coords(const Vec3& p) const {
     std::array<std::int64_t, 3> c{};
     for (int a = 0; a < 3; ++a) {
-      auto v = static_cast<std::int64_t>(std::floor((p[a] - lo[a]) * inv_cell));
-      c[a] = std::clamp<std::int64_t>(v, 0, dims[a] - 1);
+      // p >= lo for every particle (lo is their bounding box), so truncation is floor.
+      const double t = std::max(0.0, (p[a] - lo[a]) * inv_cell);
+      c[a] = std::min<std::int64_t>(static_cast<std::int64_t>(t), dims[a] - 1);
     }
     return c;
   }
