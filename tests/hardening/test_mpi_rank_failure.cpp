@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <csignal>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -58,8 +59,10 @@ TEST(MpiRankFailure, KilledWorkerRankAbortsTheJobAndTheNextRunResumesWithNothing
   ASSERT_EQ(runCli({"run", spec.string(), "--db", clean.string(), "--workers", "2", "--quiet"}).exit_code, 0);
   const auto expected = storeRows(clean);
 
-  const std::vector<std::string> env = {"OMPI_ALLOW_RUN_AS_ROOT=1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1", "OMPI_MCA_rmaps_base_oversubscribe=1"};
-  for (const auto& e : env) putenv(const_cast<char*>(e.c_str()));  // inherited by mpirun below
+  // Inherited by both mpirun calls below (CI runs as root).
+  setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
+  setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+  setenv("OMPI_MCA_rmaps_base_oversubscribe", "1", 1);
   const std::string cmd = "mpirun -n 3 --oversubscribe '" + std::string(ROCKSWEEP_BINARY) + "' run '" + spec.string() + "' --db '" + db.string() +
                           "' --quiet > '" + (dir / "mpi.log").string() + "' 2>&1";
   const auto t0 = std::chrono::steady_clock::now();
