@@ -1,4 +1,4 @@
-// SIGKILL at many random points of a real run, resuming after each: the final store must equal an
+// SIGKILL at many random points of a real run (start-up, between and inside commits), resuming after each: the final store must equal an
 // uninterrupted run's (job ids, states, result_json bytes), and after every kill `rocksweep check`
 // passes (no done job without its complete result) and the done count never goes down.
 #include "harness.hpp"
@@ -34,18 +34,25 @@ TEST(KillResume, SigkillAtRandomPointsThenResumeEqualsUninterruptedRun) {
   // Start-up cost of a run with nothing left to do (plan, open, register).
   const auto noop = runCli({"run", spec.string(), "--db", clean.string(), "--workers", "2", "--quiet"});
   ASSERT_EQ(noop.exit_code, 0) << noop.output;
-  // Kill points uniform over [0, 1.1 x the expected length of this run): start-up + the jobs still
-  // to do. Early ones land in start-up, schema creation and registration, the rest between and
-  // inside commits.
+  const double job_s = std::max(1e-3, (c.wall_s - noop.wall_s) / 15.0);  // one job on one of 2 workers
+  // Every 4th kill lands at a uniform time in start-up (schema creation, registration, re-queue);
+  // the others wait until 1-3 more jobs are done, then kill at a uniform time within the next job
+  // (between or inside commits). Seeded, so the kill schedule is the same on every run.
   std::mt19937_64 rng(20261212);
   long long done_before = 0;
-  int kills = 0, finished_early = 0;
+  int kills = 0, finished_early = 0, startup_kills = 0;
   constexpr int kKills = 20;
   for (int k = 0; k < kKills; ++k) {
-    const double left = 1.0 - static_cast<double>(done_before) / 30.0;
-    const double expected_s = noop.wall_s + std::max(0.0, c.wall_s - noop.wall_s) * left;
-    const auto delay = std::chrono::microseconds(static_cast<long long>(uniform01(rng) * 1.1e6 * expected_s));
+    const bool startup = k % 4 == 0 || done_before >= 28;
+    const long long target = done_before + 1 + static_cast<long long>(uniform01(rng) * 3.0);
+    const auto delay = std::chrono::microseconds(static_cast<long long>(uniform01(rng) * 1e6 * (startup ? noop.wall_s : job_s)));
     const pid_t pid = startCli({"run", spec.string(), "--db", killed.string(), "--workers", "2", "--quiet"}, dir / "run.log");
+    if (!startup) {
+      const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+      while (tryCountRows(killed, "SELECT count(*) FROM jobs WHERE state='done'") < target && std::chrono::steady_clock::now() < until)
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    startup_kills += startup;
     std::this_thread::sleep_for(delay);
     ASSERT_EQ(kill(pid, SIGKILL), 0);
     const int rc = waitCli(pid);
@@ -74,7 +81,7 @@ TEST(KillResume, SigkillAtRandomPointsThenResumeEqualsUninterruptedRun) {
   EXPECT_GE(countRows(killed, "SELECT sum(attempts) FROM jobs"), 30);
   RecordProperty("kills", kills);
   RecordProperty("runs_finished_before_their_kill", finished_early);
-  std::printf("[kill-resume] %d kills (%d runs finished before their kill), clean run %.3f s, no-op run %.3f s, "
+  std::printf("[kill-resume] %d kills (%d in start-up, %d runs finished before their kill), clean run %.3f s, no-op run %.3f s, "
               "done before the final resume %lld/30, job starts %lld\n",
-              kills, finished_early, c.wall_s, noop.wall_s, done_before, countRows(killed, "SELECT sum(attempts) FROM jobs"));
+              kills, startup_kills, finished_early, c.wall_s, noop.wall_s, done_before, countRows(killed, "SELECT sum(attempts) FROM jobs"));
 }
