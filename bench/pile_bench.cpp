@@ -1,7 +1,9 @@
 // Reference benchmark driver (../shared/bench/README.md): monodisperse spheres (d = 0.1 m) from a
 // lattice file falling onto the ground, Hertz-Mindlin with history, fixed dt, N steps, one core.
 // Builds the scene in memory (no JSON) so that peak memory is the engine's own.
-// usage: rocksweep_bench LATTICE.xyz soft|stiff STEPS
+// usage: rocksweep_bench LATTICE.xyz soft|stiff STEPS [plain]
+//   plain: rebuild on the classic "any particle moved > skin/2" rule only (as the peers do);
+//   default: also skip rebuilds while the displacement box is smaller than the skin.
 #include <rocksweep/engine/scene_config.hpp>
 #include <rocksweep/engine/simulation.hpp>
 
@@ -15,8 +17,8 @@
 using namespace rocksweep::engine;
 
 int main(int argc, char** argv) {
-  if (argc != 4) {
-    std::cerr << "usage: rocksweep_bench LATTICE.xyz soft|stiff STEPS\n";
+  if (argc != 4 && argc != 5) {
+    std::cerr << "usage: rocksweep_bench LATTICE.xyz soft|stiff STEPS [plain]\n";
     return 2;
   }
   const std::string kind = argv[2];
@@ -39,6 +41,7 @@ int main(int argc, char** argv) {
   c.numerics.dt_s = soft ? 4.064481e-04 : 1.285302e-05;  // 0.2 x Rayleigh, as for the peers
   c.numerics.max_steps = std::stoull(argv[3]);
   c.numerics.skin_fraction = 0.5;  // skin 0.025 m = d/4, rebuild at skin/2 displacement
+  c.numerics.galilean_rebuild = !(argc == 5 && std::string(argv[4]) == "plain");
   c.output_particles = false;
   std::ifstream in(argv[1]);
   double x, y, z, r;

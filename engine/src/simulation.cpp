@@ -198,13 +198,23 @@ void Simulation::step() {
   const double* ii = store_.invInertia().data();
   const Vec3* x0 = x_at_build_.data();
   double max_disp2 = 0.0;
+  Vec3 d_lo = Vec3::Constant(std::numeric_limits<double>::infinity()), d_hi = -d_lo;
   for (std::size_t i = 0; i < n; ++i) {
     v[i] += (half * im[i]) * f[i];
     w[i] += (half * ii[i]) * tq[i];
     x[i] += dt * v[i];
-    max_disp2 = std::max(max_disp2, (x[i] - x0[i]).squaredNorm());
+    const Vec3 d = x[i] - x0[i];
+    max_disp2 = std::max(max_disp2, d.squaredNorm());
+    d_lo = d_lo.cwiseMin(d);
+    d_hi = d_hi.cwiseMax(d);
   }
-  if (4.0 * max_disp2 > skin_ * skin_) rebuildNeighbors();
+  // A pair's separation changed by |d_i - d_j|, bounded both by 2 max|d| (the classic skin/2
+  // rule) and by the extent of the displacement box |d_hi - d_lo| (Galilean invariant: a group
+  // moving together, e.g. in free fall, needs no rebuild). The list is stale only when both
+  // bounds exceed the skin. Ground contacts do not use the list.
+  const bool moved = 4.0 * max_disp2 > skin_ * skin_ &&
+                     (!config_.numerics.galilean_rebuild || n == 0 || (d_hi - d_lo).squaredNorm() > skin_ * skin_);
+  if (moved) rebuildNeighbors();
   computeForces(true);
   for (std::size_t i = 0; i < n; ++i) {
     v[i] += (half * im[i]) * f[i];

@@ -133,3 +133,34 @@ TEST(SimulationReplace, SwapsParticlesRebuildsContactsAndKeepsOthersHistory) {
   EXPECT_FALSE(sim.failed()) << sim.failure();
   EXPECT_LT(sim.energy().balanceError(), 1e-3);
 }
+
+TEST(SimulationRebuild, GalileanCriterionSkipsRebuildsButMissesNoContact) {
+  // A loose cluster (some spheres touching) flying and falling fast, no ground: the pair list
+  // only needs rebuilding for relative motion. Same contacts, same summation order: identical
+  // physics with far fewer rebuilds.
+  auto make = [](bool galilean) {
+    nlohmann::json s;
+    s["materials"]["rock"] = rock(0.5, 0.5, 52e6);
+    s["ground"] = {{"type", "none"}};
+    s["particles"] = nlohmann::json::array();
+    for (int i = 0; i < 400; ++i) {
+      const double jig = 0.02 * ((i * 37) % 11 - 5) / 5.0;
+      s["particles"].push_back(particle(0.101 * (i % 8), 0.101 * ((i / 8) % 8), 0.101 * (i / 64), 0.05,
+                                        20.0 + jig, -5.0, 3.0 - jig));
+    }
+    s["numerics"] = {{"end_time_s", 0.3}};
+    SceneConfig c = parseScene(s);
+    c.numerics.galilean_rebuild = galilean;
+    auto sim = std::make_unique<Simulation>(std::move(c));
+    sim->run();
+    return sim;
+  };
+  const auto a = make(true), b = make(false);
+  ASSERT_FALSE(a->failed());
+  EXPECT_LT(a->neighborBuilds() * 3, b->neighborBuilds());
+  for (std::size_t i = 0; i < a->particles().size(); ++i) {
+    EXPECT_EQ(a->particles().position()[i], b->particles().position()[i]);
+    EXPECT_EQ(a->particles().velocity()[i], b->particles().velocity()[i]);
+  }
+  EXPECT_GT(a->energy().damping_J, 0.0);  // there were contacts
+}

@@ -20,6 +20,7 @@ struct NumericsConfig {
   double stiffness_scale = 1.0;        // already applied to the materials
   double energy_tolerance = 0.01;      // relative energy growth that fails the run
   double max_overlap_fraction = 0.2;   // overlap / smaller radius that fails the run
+  bool galilean_rebuild = true;        // also skip rebuilds while particles move together
 };
 
 struct SnapshotConfig {
