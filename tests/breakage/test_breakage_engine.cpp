@@ -41,6 +41,10 @@ TEST(BreakageEngine, RockfallBreaksConservesMassAndCreatesNoEnergy) {
   EXPECT_LE(b.at("mass_balance_error").get<double>(), 1e-12);
   EXPECT_EQ(b.at("audit_violations").get<int>(), 0);
   EXPECT_LE(b.at("audit_max_excess_rel").get<double>(), 1e-6);
+  // The placement itself (rigid-body velocities, non-overlapping proxies) creates no energy: the
+  // velocity correction never had to act.
+  EXPECT_LE(b.at("audit_max_excess_before_correction_rel").get<double>(), 1e-6);
+  EXPECT_EQ(b.at("audit_corrections").get<int>(), 0);
   EXPECT_GE(b.at("cascade_generations").get<int>(), 2) << "fragments should break again (cascade)";
   EXPECT_GT(r.at("energy").at("breakage_J").get<double>(), 0.0);
   // Result keys.
@@ -151,4 +155,36 @@ TEST(FragmentPlacement, RelaxationKeepsProxiesLargerAndStillSeparated) {
   }
   EXPECT_GT(v_relax, 1.3 * v_plain);  // proxies keep more of their volume
   EXPECT_GT(v_relax / v_eq, 0.5);
+}
+
+TEST(BreakageEngine, BreakingOnNeighboursAuditsFragmentsAndNeighbours) {
+  // A 0.3 m rock hits four unbreakable grains resting on the ground: its fragments are inserted
+  // next to (and kept clear of) the neighbours it was pressing on.
+  const json scene = json::parse(R"({
+    "materials": {"rock": {"youngs_modulus_Pa": 52e9, "poisson_ratio": 0.25, "density_kg_m3": 2930,
+                           "restitution": 0.5, "friction": 0.5}},
+    "particles": [
+      {"position_m": [0.06, 0.06, 0.05], "radius_m": 0.05, "breakable": false},
+      {"position_m": [-0.06, 0.06, 0.05], "radius_m": 0.05, "breakable": false},
+      {"position_m": [0.06, -0.06, 0.05], "radius_m": 0.05, "breakable": false},
+      {"position_m": [-0.06, -0.06, 0.05], "radius_m": 0.05, "breakable": false},
+      {"position_m": [0.0, 0.0, 0.233], "radius_m": 0.15, "velocity_m_s": [0, 0, -10]}
+    ],
+    "breakage": {"d_ref_m": 0.005, "e_min_ref_J_kg": 100, "selection_S_kg_J": 0.002, "t10_max_pct": 47.5,
+                 "d_min_fraction": 0.15},
+    "numerics": {"stiffness_scale": 0.1, "dt_fraction": 0.1, "end_time_s": 0.02},
+    "output": {"particles": false},
+    "seed": 4
+  })");
+  const json r = runScene(scene);
+  ASSERT_EQ(r.at("status"), "ok") << r.value("failure", "");
+  EXPECT_GE(r.at("breakage_events").get<int>(), 1);
+  EXPECT_EQ(r.at("n_particles").get<int>(), r.at("n_fragments").get<int>() + 4);  // the grains are not fragments
+  EXPECT_EQ(r.at("breakage").at("audit_violations").get<int>(), 0);
+  EXPECT_LE(r.at("breakage").at("audit_max_excess_rel").get<double>(), 1e-6);
+  EXPECT_LE(r.at("breakage").at("audit_max_excess_before_correction_rel").get<double>(), 1e-6);
+  EXPECT_LE(r.at("breakage").at("mass_balance_error").get<double>(), 1e-12);
+  // The ledger stays closed with breakage_J booked.
+  EXPECT_LT(r.at("energy").at("balance_error").get<double>(), 1e-3);
+  EXPECT_GT(r.at("energy").at("breakage_J").get<double>(), 0.0);
 }

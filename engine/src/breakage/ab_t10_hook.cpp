@@ -144,6 +144,8 @@ class AbT10Hook final : public BreakageHook {
                           {"mass_balance_error", mass_error},
                           {"audit_max_excess_rel", audit_max_excess_},
                           {"audit_violations", audit_violations_},
+                          {"audit_corrections", corrections_},
+                          {"audit_max_excess_before_correction_rel", pre_max_excess_},
                           {"max_push_out_m", max_push_},
                           {"mean_tessellation_fit_error", events_ ? fit_error_sum_ / static_cast<double>(events_) : 0.0},
                           {"cascade_generations", max_generation_},
@@ -261,7 +263,9 @@ class AbT10Hook final : public BreakageHook {
       const double budget = e.e_before - std::max(0.0, e.push_pe);
       double ke = host.kineticEnergy_J(idx[k]);
       const double el = host.elasticEnergy_J(idx[k]);
+      pre_max_excess_ = std::max(pre_max_excess_, (ke + el + std::max(0.0, e.push_pe) - e.e_before) / std::max(e.ke_before, 1e-300));
       if (ke + el > budget && ke > 0.0) {
+        ++corrections_;
         const double lambda = std::sqrt(std::max(0.0, budget - el) / ke);
         for (std::size_t j : idx[k]) vel[j] *= lambda, spin[j] *= lambda;
         ke = host.kineticEnergy_J(idx[k]);
@@ -287,9 +291,10 @@ class AbT10Hook final : public BreakageHook {
   std::size_t col_strength_ = 0, col_e_cum_ = 0, col_e_max_ = 0, col_e_prev_ = 0, col_origin_ = 0;
   double initial_mass_ = 0.0;
   std::vector<FinesRecord> fines_;
-  std::size_t events_ = 0, audit_violations_ = 0;
+  std::size_t events_ = 0, audit_violations_ = 0, corrections_ = 0;
   double audit_max_excess_ = 0.0, max_push_ = 0.0, fit_error_sum_ = 0.0;
-  double max_initial_e_cum_ = 0.0;  // largest e_cum an initial particle reached (calibration)
+  double max_initial_e_cum_ = 0.0;
+  double pre_max_excess_ = -std::numeric_limits<double>::infinity();  // before the velocity correction  // largest e_cum an initial particle reached (calibration)
   int max_generation_ = 0;
 };
 

@@ -234,6 +234,7 @@ LaguerreResult tessellateSphere(double radius_m, const std::vector<double>& targ
     } else {
       relax *= 0.5;
     }
+    if (best_err < options.target_error) break;  // good enough: stop paying for tessellations
   }
   weight = best_weight;
   std::vector<CellGeometry> geometry;

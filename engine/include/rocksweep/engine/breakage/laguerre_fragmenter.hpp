@@ -22,6 +22,7 @@ struct FragmentCell {
 struct LaguerreOptions {
   int iterations = 20;            // weight-fitting iterations (0: initial weights only)
   double relaxation = 0.8;        // eta of the diagonal Newton step w_k += eta (V_target - V_k) / (dV_k/dw_k)
+  double target_error = 0.01;     // stop iterating once sum|V_k - V_target,k| / V falls below this
   double sphere_tolerance = 1e-3; // cells are clipped by tangent planes until their farthest
                                   // vertex is within R (1 + tolerance) of the centre
 };
