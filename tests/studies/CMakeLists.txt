@@ -1,0 +1,6 @@
+rocksweep_add_gtest(studies_tests
+  SOURCES
+    test_stability_quick.cpp
+    test_convergence.cpp
+  LIBS rocksweep_studies rocksweep_results
+  LABELS studies)
