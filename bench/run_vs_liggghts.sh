@@ -17,7 +17,11 @@ work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 
 peak_mib() { awk '/Maximum resident/ {printf "%.1f", $6/1024}' "$1"; }
 
-printf '%-11s %12s %9s %12s %9s %7s %7s  %s\n' case lig_PTS/s lig_MiB rs_PTS/s rs_MiB speedup mem "rocksweep check"
+# PTS/s from each engine's loop timer (wall). The CPU columns use user+sys time of the whole
+# process instead: steadier when the machine is shared. "plain" reruns rocksweep with the peers'
+# rebuild rule only (any particle moved > skin/2), for an exact like-for-like neighbour cost.
+printf '%-11s %11s %8s %11s %8s %7s %6s %9s %11s  %s\n' case lig_PTS/s lig_MiB rs_PTS/s rs_MiB speedup mem cpu_ratio plain_PTS/s "rocksweep check"
+cpu_s() { awk '/User time/ {u=$4} /System time/ {s=$4} END {print u+s}' "$1"; }
 for c in $cases; do
   size=${c%%:*}; kind=${c##*:}
   case $size in
@@ -42,8 +46,12 @@ for c in $cases; do
   rs_pts=$(sed -n 's/.*PTS\/s=\([^ ]*\).*/\1/p' "$work/rs.log")
   rs_mem=$(peak_mib "$work/rs.time")
   check=$(sed -n 's/.*\(contacts=[^ ]* rebuilds=[^ ]* zmax=[^ ]* balance=[^ ]*\).*/\1/p' "$work/rs.log")
-  lig_zmax=$(awk '/^Step/ {f=1; next} f && $1 ~ /^[0-9]+$/ {z=$5} /^Loop time/ {f=0} END {print z}' "$work/lig.log")
+  taskset -c 0 "$bench_exe" "$work/scene.xyz" "$kind" "$steps" plain >"$work/rs_plain.log"
+  plain_pts=$(sed -n 's/.*PTS\/s=\([^ ]*\).*/\1/p' "$work/rs_plain.log")
+  plain_rebuilds=$(sed -n 's/.*rebuilds=\([^ ]*\).*/\1/p' "$work/rs_plain.log")
+  lig_cpu=$(cpu_s "$work/lig.time"); rs_cpu=$(cpu_s "$work/rs.time")
+  lig_zmax=$(awk '$1 == "Step" {f=1; next} f && $1 ~ /^[0-9]+$/ {z=$5} /^Loop time/ {f=0} END {print z}' "$work/lig.log")
   python3 -c "
 lp, rp, lm, rm = float('$lig_pts'), float('$rs_pts'), float('$lig_mem'), float('$rs_mem')
-print('%-11s %12.3g %9.1f %12.3g %9.1f %6.2fx %6.2fx  %s lig_zmax=%s' % ('$size-$kind', lp, lm, rp, rm, rp/lp, rm/lm, '$check', '$lig_zmax'))"
+print('%-11s %11.3g %8.1f %11.3g %8.1f %6.2fx %5.2fx %8.2fx %11.3g  %s plain_rebuilds=%s lig_zmax=%s' % ('$size-$kind', lp, lm, rp, rm, rp/lp, rm/lm, float('$lig_cpu')/float('$rs_cpu'), float('$plain_pts'), '$check', '$plain_rebuilds', '$lig_zmax'))"
 done
