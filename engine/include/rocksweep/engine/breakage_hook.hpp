@@ -16,6 +16,8 @@
 // (host.particles().addColumn("strength"), ...). Extra columns are carried through every removal
 // and set to their default for new particles; after host.replace() returns, the hook writes the
 // fragments' values at the returned indices. Stable ids (particles().id()) are never reused.
+// Particle indices change only inside host.replace() (stable compaction, fragments appended):
+// the engine's periodic spatial re-sorting is switched off while a hook is installed.
 #include <cstddef>
 #include <cstdint>
 #include <memory>

@@ -29,6 +29,12 @@ struct TimeStepBounds {
 // One DEM simulation of spheres on a ground plane: Hertz-Mindlin (no slip) normal + tangential
 // with history and Coulomb cap, restitution-calibrated damping, optional rolling resistance,
 // gravity, velocity Verlet. Single-threaded; deterministic for a given SceneConfig.
+//
+// Performance notes: the half neighbour list is rebuilt only when relative displacements may
+// exceed the skin (classic skin/2 rule AND the Galilean displacement-box rule); every 20th
+// rebuild first re-sorts the particles in space (scenes of >= 1024 particles without a breakage
+// hook), so particle indices change then; stable ids do not.
+// Energy checks, NaN/overlap checks, time-step updates and stop rules run every 50 steps.
 class Simulation final : public BreakageHost {
  public:
   explicit Simulation(SceneConfig config);
