@@ -85,7 +85,7 @@ TEST(Convergence, TinyLadderErrorsParetoAndFiles) {
   EXPECT_TRUE(rep.settings[*rep.cheapest_meeting].meets_tolerance);
   for (const auto& s : rep.settings) {
     if (s.meets_tolerance) {
-      EXPECT_GE(s.wall_time_s.mean, rep.settings[*rep.cheapest_meeting].wall_time_s.mean);
+      EXPECT_GE(s.cpu_time_s.mean, rep.settings[*rep.cheapest_meeting].cpu_time_s.mean);
     }
   }
   // The most accurate and the cheapest settings are always on the Pareto front.

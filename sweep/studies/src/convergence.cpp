@@ -132,11 +132,12 @@ ConvergenceReport runConvergence(const ConvergenceOptions& o) {
   for (std::size_t s = 0; s < n_set; ++s) {
     SettingSummary sum;
     sum.setting = o.ladder[s];
-    std::vector<double> wall, steps, br, d50, nf;
+    std::vector<double> wall, cpu, steps, br, d50, nf;
     for (std::size_t k = 0; k < n_seed; ++k) {
       const RunMetrics& m = metrics[s * n_seed + k];
       ++sum.runs;
       wall.push_back(m.wall_time_s);
+      cpu.push_back(m.cpu_time_s);
       steps.push_back(m.steps);
       if (!m.ok) {
         if (sum.failed++ == 0) sum.first_failure = m.failure;
@@ -148,6 +149,7 @@ ConvergenceReport runConvergence(const ConvergenceOptions& o) {
       nf.push_back(m.n_fragments);
     }
     sum.wall_time_s = meanStd(wall);
+    sum.cpu_time_s = meanStd(cpu);
     sum.steps = meanStd(steps);
     sum.relative_breakage = meanStd(br);
     sum.d50_m = meanStd(d50);
@@ -194,15 +196,15 @@ ConvergenceReport runConvergence(const ConvergenceOptions& o) {
     for (std::size_t b = 0; b < n_set && !dominated; ++b) {
       const SettingSummary& y = rep.settings[b];
       if (b == a || y.failed > 0) continue;
-      const bool no_worse = y.wall_time_s.mean <= x.wall_time_s.mean && y.combined_error <= x.combined_error;
-      const bool better = y.wall_time_s.mean < x.wall_time_s.mean || y.combined_error < x.combined_error;
+      const bool no_worse = y.cpu_time_s.mean <= x.cpu_time_s.mean && y.combined_error <= x.combined_error;
+      const bool better = y.cpu_time_s.mean < x.cpu_time_s.mean || y.combined_error < x.combined_error;
       dominated = no_worse && better;
     }
     x.pareto = !dominated;
   }
   for (std::size_t s = 0; s < n_set; ++s) {
     if (!rep.settings[s].meets_tolerance) continue;
-    if (!rep.cheapest_meeting || rep.settings[s].wall_time_s.mean < rep.settings[*rep.cheapest_meeting].wall_time_s.mean) {
+    if (!rep.cheapest_meeting || rep.settings[s].cpu_time_s.mean < rep.settings[*rep.cheapest_meeting].cpu_time_s.mean) {
       rep.cheapest_meeting = s;
     }
   }

@@ -12,7 +12,7 @@ namespace {
 
 std::string csvText(const ConvergenceReport& rep) {
   std::string out = csvRow({"setting", "dt_fraction", "stiffness_scale", "d_min_fraction", "laguerre_iterations",
-                            "skin_fraction", "runs", "failed", "wall_time_mean_s", "wall_time_std_s", "steps_mean",
+                            "skin_fraction", "runs", "failed", "cpu_time_mean_s", "cpu_time_std_s", "wall_time_mean_s", "wall_time_std_s", "steps_mean",
                             "br_mean", "br_std", "br_abs_error", "br_rel_error", "br_z", "d50_mean_m", "d50_std_m",
                             "d50_rel_error", "n_fragments_mean", "n_fragments_std", "n_fragments_rel_error", "psd_l1",
                             "combined_error", "meets_tolerance", "pareto", "first_failure"});
@@ -20,7 +20,8 @@ std::string csvText(const ConvergenceReport& rep) {
     const NumericalSetting& n = s.setting;
     auto opt = [](const auto& v) { return v ? num(static_cast<double>(*v)) : std::string(); };
     out += csvRow({n.label, opt(n.dt_fraction), opt(n.stiffness_scale), opt(n.d_min_fraction), opt(n.laguerre_iterations),
-                   opt(n.skin_fraction), std::to_string(s.runs), std::to_string(s.failed), num(s.wall_time_s.mean),
+                   opt(n.skin_fraction), std::to_string(s.runs), std::to_string(s.failed), num(s.cpu_time_s.mean),
+                   num(s.cpu_time_s.stddev), num(s.wall_time_s.mean),
                    num(s.wall_time_s.stddev), num(s.steps.mean), num(s.relative_breakage.mean),
                    num(s.relative_breakage.stddev), num(s.br_abs_error), num(s.br_rel_error), num(s.br_z),
                    num(s.d50_m.mean), num(s.d50_m.stddev), num(s.d50_rel_error), num(s.n_fragments.mean),
@@ -32,11 +33,11 @@ std::string csvText(const ConvergenceReport& rep) {
 
 std::string tableText(const ConvergenceReport& rep) {
   std::ostringstream os;
-  os << "| setting | runs (failed) | wall s | steps | B_r mean ± std | B_r err (z) | d50 m | d50 err | "
+  os << "| setting | runs (failed) | CPU s | wall s | steps | B_r mean ± std | B_r err (z) | d50 m | d50 err | "
         "fragments | frag err | PSD L1 | error | tol | Pareto |\n";
-  os << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  os << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const SettingSummary& s : rep.settings) {
-    os << "| " << s.setting.label << " | " << s.runs << " (" << s.failed << ") | " << sig(s.wall_time_s.mean) << " | "
+    os << "| " << s.setting.label << " | " << s.runs << " (" << s.failed << ") | " << sig(s.cpu_time_s.mean) << " | " << sig(s.wall_time_s.mean) << " | "
        << sig(s.steps.mean, 4) << " | " << sig(s.relative_breakage.mean) << " ± " << sig(s.relative_breakage.stddev)
        << " | " << sig(s.br_rel_error, 2) << " (" << sig(s.br_z, 2) << ") | " << sig(s.d50_m.mean) << " | "
        << sig(s.d50_rel_error, 2) << " | " << sig(s.n_fragments.mean, 4) << " ± " << sig(s.n_fragments.stddev, 3)
@@ -58,8 +59,8 @@ std::string summaryText(const ConvergenceReport& rep) {
   if (rep.cheapest_meeting) {
     const SettingSummary& c = rep.settings[*rep.cheapest_meeting];
     os << "Cheapest setting within tolerance " << rep.tolerance << ": " << c.setting.label << " ("
-       << c.setting.describe() << "), error " << sig(c.combined_error, 2) << ", " << sig(c.wall_time_s.mean)
-       << " s per run\n";
+       << c.setting.describe() << "), error " << sig(c.combined_error, 2) << ", " << sig(c.cpu_time_s.mean)
+       << " s CPU per run\n";
   } else {
     os << "No setting meets tolerance " << rep.tolerance << "\n";
   }
@@ -67,18 +68,18 @@ std::string summaryText(const ConvergenceReport& rep) {
 }
 
 std::string chartData(const ConvergenceReport& rep) {
-  // Columns: wall time, error (floored so log axes can show an exact 0), pareto flag, label.
+  // Columns: CPU time, error (floored so log axes can show an exact 0), pareto flag, label.
   std::vector<const SettingSummary*> rows;
   for (const SettingSummary& s : rep.settings) {
     if (s.failed == 0) rows.push_back(&s);
   }
   // Sorted by cost so the Pareto points join into a front.
-  std::stable_sort(rows.begin(), rows.end(), [](auto* a, auto* b) { return a->wall_time_s.mean < b->wall_time_s.mean; });
+  std::stable_sort(rows.begin(), rows.end(), [](auto* a, auto* b) { return a->cpu_time_s.mean < b->cpu_time_s.mean; });
   std::ostringstream os;
-  os << "# wall_time_s combined_error pareto label\n";
+  os << "# cpu_time_s combined_error pareto label\n";
   for (const SettingSummary* p : rows) {
     const SettingSummary& s = *p;
-    os << num(s.wall_time_s.mean) << ' ' << num(std::max(s.combined_error, 1e-4)) << ' ' << (s.pareto ? 1 : 0) << " \""
+    os << num(s.cpu_time_s.mean) << ' ' << num(std::max(s.combined_error, 1e-4)) << ' ' << (s.pareto ? 1 : 0) << " \""
        << s.setting.label << "\"\n";
   }
   return os.str();
@@ -87,7 +88,7 @@ std::string chartData(const ConvergenceReport& rep) {
 std::string chartScript(const ConvergenceReport& rep, const std::filesystem::path& dir) {
   std::ostringstream os;
   os << "set terminal pngcairo size 1000,700\nset output '" << (dir / "convergence.png").string() << "'\n"
-     << "set logscale xy\nset xlabel 'wall time per run (s)'\nset ylabel 'error vs reference (max of B_r rel, d50 rel, PSD L1)'\n"
+     << "set logscale xy\nset xlabel 'CPU time per run (s, one thread)'\nset ylabel 'error vs reference (max of B_r rel, d50 rel, PSD L1)'\n"
      << "set title 'rocksweep convergence: error against run time (" << rep.seeds << " seeds; errors < 1e-4 drawn at 1e-4)'\n"
      << "set grid\nset key top right\n"
      << "set arrow from graph 0, first " << num(rep.tolerance) << " to graph 1, first " << num(rep.tolerance)

@@ -1,6 +1,7 @@
 #include <rocksweep/studies/run_metrics.hpp>
 
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <stdexcept>
 
@@ -10,11 +11,21 @@
 
 namespace rocksweep::studies {
 
+namespace {
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+}  // namespace
+
 TimedRun runTimed(const nlohmann::json& scene) {
   TimedRun run;
+  const double c0 = threadCpuSeconds();
   const auto t0 = std::chrono::steady_clock::now();
   run.result = engine::runScene(scene);
   run.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  run.cpu_time_s = threadCpuSeconds() - c0;
   return run;
 }
 
@@ -26,6 +37,7 @@ RunMetrics metricsOf(const nlohmann::json& scene, const TimedRun& run) {
   RunMetrics m;
   const nlohmann::json& r = run.result;
   m.wall_time_s = run.wall_time_s;
+  m.cpu_time_s = run.cpu_time_s;
   m.steps = r.at("numerics").at("steps").get<double>();
   m.ok = r.value("status", "") == "ok";
   if (!m.ok) {

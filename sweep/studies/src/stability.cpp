@@ -192,6 +192,7 @@ StabilityOutcome runStabilityCase(const StabilityCase& c) {
   const TimedRun alone = runTimed(scene);
   StabilityOutcome o = checkStabilityResult(c, scene, alone.result);
   o.wall_time_s = alone.wall_time_s;
+  o.cpu_time_s = alone.cpu_time_s;
   // The same scene twice at once on two threads: shared state or thread-dependent order would show.
   json a, b;
   {
@@ -213,18 +214,18 @@ StabilityOutcome runStabilityCase(const StabilityCase& c) {
 
 std::string writeStabilityReport(const std::vector<StabilityOutcome>& outcomes, bool quick,
                                  const std::filesystem::path& dir) {
-  std::string csv = csvRow({"case", "status", "dt_s", "steps", "wall_time_s", "max_overlap_fraction", "energy_error",
+  std::string csv = csvRow({"case", "status", "dt_s", "steps", "wall_time_s", "cpu_time_s", "max_overlap_fraction", "energy_error",
                             "energy_tolerance", "mass_error", "n_fragments", "pass", "failed_criteria"});
   std::ostringstream md;
-  md << "| case | dt s | steps | wall s | max overlap / radius | energy error | mass error | fragments | result |\n"
-     << "|---|---|---|---|---|---|---|---|---|\n";
+  md << "| case | dt s | steps | wall s | CPU s | max overlap / radius | energy error | mass error | fragments | result |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|\n";
   std::ostringstream details;
   for (const StabilityOutcome& o : outcomes) {
-    csv += csvRow({o.name, o.status, num(o.dt_s), num(o.steps), num(o.wall_time_s), num(o.max_overlap_fraction),
+    csv += csvRow({o.name, o.status, num(o.dt_s), num(o.steps), num(o.wall_time_s), num(o.cpu_time_s), num(o.max_overlap_fraction),
                    num(o.energy_error), num(o.energy_tolerance), num(o.mass_error), num(o.n_fragments),
                    o.passed ? "pass" : "fail", o.failed_criteria});
     md << "| " << o.name << " | " << sig(o.dt_s) << " | " << sig(o.steps, 6) << " | " << sig(o.wall_time_s) << " | "
-       << sig(o.max_overlap_fraction) << " | " << sig(o.energy_error, 2) << " | " << sig(o.mass_error, 2) << " | "
+       << sig(o.cpu_time_s) << " | " << sig(o.max_overlap_fraction) << " | " << sig(o.energy_error, 2) << " | " << sig(o.mass_error, 2) << " | "
        << sig(o.n_fragments, 6) << " | " << (o.passed ? "pass" : "FAIL: " + o.failed_criteria) << " |\n";
     details << "\n### " << o.name << "\n\n";
     for (const CriterionResult& k : o.criteria) {

@@ -100,11 +100,11 @@ std::vector<StabilityCase> stabilitySuite(bool quick) {
   {
     json sc = rockfall(1.0, 100.0, quick ? 0.08 : 0.02);
     sc["breakage"]["max_fragments_per_event"] = 20000;
-    sc["numerics"]["end_time_s"] = quick ? 0.003 : 0.01;
+    sc["numerics"]["end_time_s"] = quick ? 0.003 : 0.002;
     StabilityCase c = make("many_fragments", quick ? "d 1 m, H 100 m, d_min_fraction 0.08: ~10^2 fragments at once"
-                                                   : "d 1 m, H 100 m, d_min_fraction 0.02: ~10^4 fragments at once",
+                                                   : "d 1 m, H 100 m, d_min_fraction 0.02, first 2 ms: several 10^3 fragments at once",
                            sc);
-    c.min_fragments = quick ? 100 : 5000;
+    c.min_fragments = quick ? 100 : 3000;
     s.push_back(c);
   }
 

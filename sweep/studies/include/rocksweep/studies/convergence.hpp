@@ -48,6 +48,7 @@ struct SettingSummary {
   int failed = 0;                 // runs whose result status is not "ok"
   std::string first_failure;      // the first failure reason, if any
   MeanStd wall_time_s;
+  MeanStd cpu_time_s;             // the run's thread CPU time: the cost used below (load-proof)
   MeanStd steps;
   MeanStd relative_breakage;
   MeanStd d50_m;
@@ -66,7 +67,7 @@ struct SettingSummary {
   // it is set by the smallest fragment allowed (a model choice) rather than by the numerics.
   double combined_error = 0.0;
   bool meets_tolerance = false;   // no failed run and combined_error <= tolerance
-  bool pareto = false;            // no other setting is both cheaper and more accurate
+  bool pareto = false;            // no other setting is both cheaper (CPU time) and more accurate
 };
 
 struct ConvergenceReport {
@@ -78,7 +79,7 @@ struct ConvergenceReport {
   // ensemble-mean PSD (the noise floor under which PSD differences mean nothing).
   double reference_br_std = 0.0;
   double reference_psd_l1_spread = 0.0;
-  std::optional<std::size_t> cheapest_meeting;  // index of the cheapest setting within tolerance
+  std::optional<std::size_t> cheapest_meeting;  // least mean CPU time within tolerance
 };
 
 // Runs every setting over every seed. Throws engine::InputError when the scene is not a

@@ -8,10 +8,12 @@
 namespace rocksweep::studies {
 
 // A scene run once through engine::runScene, timed from outside (scene parsing and breakage
-// set-up included).
+// set-up included). The engine runs a scene on the calling thread, so that thread's CPU time is
+// the run's cost even on a loaded machine, where wall time also counts time waiting for a core.
 struct TimedRun {
   nlohmann::json result;
   double wall_time_s = 0.0;
+  double cpu_time_s = 0.0;  // CLOCK_THREAD_CPUTIME_ID of the calling thread
 };
 TimedRun runTimed(const nlohmann::json& scene);
 
@@ -21,6 +23,7 @@ struct RunMetrics {
   bool ok = false;            // result status "ok"
   std::string failure;        // engine failure reason when !ok
   double wall_time_s = 0.0;
+  double cpu_time_s = 0.0;
   double steps = 0.0;
   double relative_breakage = 0.0;   // Einav B_r (dimensionless)
   double d50_m = 0.0;               // mass median size, m

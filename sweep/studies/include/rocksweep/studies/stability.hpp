@@ -41,6 +41,7 @@ struct StabilityOutcome {
   double dt_s = 0.0;
   double steps = 0.0;
   double wall_time_s = 0.0;      // the single-threaded run
+  double cpu_time_s = 0.0;       // its thread CPU time (wall time on a loaded machine is not cost)
   double max_overlap_fraction = 0.0;
   double energy_error = 0.0;     // |energy.balance_error|
   double energy_tolerance = 0.0;
