@@ -2,6 +2,7 @@
 #include "cli_harness.hpp"
 #include "sweep_test_util.hpp"
 
+#include <rocksweep/engine/embedded_schemas.hpp>
 #include <rocksweep/engine/json_validation.hpp>
 #include <rocksweep/sweep/sweep_spec.hpp>
 
@@ -11,9 +12,19 @@ using namespace rocksweep::sweep::testing;
 
 namespace {
 const std::filesystem::path kExamples = std::filesystem::path(ROCKSWEEP_SOURCE_DIR) / "schemas" / "examples";
+// Examples of other documents are named <schema>_*.json (scene_, calibrate_, validation_); every
+// other example is a sweep spec.
 bool isSweep(const std::filesystem::path& p) {
+  if (p.extension() != ".json") return false;
   const auto name = p.filename().string();
-  return p.extension() == ".json" && name.rfind("scene_", 0) != 0 && name.rfind("calibrate_", 0) != 0;
+  const auto prefix = name.substr(0, name.find('_'));
+  if (prefix == name || prefix == "sweep") return true;
+  try {
+    rocksweep::engine::schemaText(prefix);
+    return false;
+  } catch (const std::logic_error&) {
+    return true;
+  }
 }
 }  // namespace
 
