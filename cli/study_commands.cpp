@@ -34,6 +34,8 @@ struct StabilityArgs {
 void runConvergenceCommand(const ConvergenceArgs& a) {
   studies::ConvergenceOptions o;
   o.scene = engine::readJsonFile(a.scene);
+  // A sweep spec stands for its base scene, so the default sweep can be studied as it is.
+  if (o.scene.is_object() && o.scene.contains("base_scene")) o.scene = o.scene.at("base_scene");
   engine::validateAgainstSchema(o.scene, "scene");
   o.seeds = a.seeds;
   o.tolerance = a.tolerance;
@@ -65,7 +67,8 @@ int runStabilityCommand(const StabilityArgs& a) {
 void registerStudyCommands(CLI::App& app) {
   auto conv = std::make_shared<ConvergenceArgs>();
   CLI::App* c = app.add_subcommand("convergence", "Error against run time over a ladder of numerical settings");
-  c->add_option("scene", conv->scene, "Rockfall scene JSON (block + drop_height_m + breakage)")->required();
+  c->add_option("scene", conv->scene, "Rockfall scene JSON (block + drop_height_m + breakage), or a sweep spec: its base_scene")
+      ->required();
   c->add_option("--out", conv->out, "Output directory (CSV, Markdown, gnuplot chart)")->required();
   c->add_option("--seeds", conv->seeds, "Seeds per setting")->check(CLI::Range(1, 1000));
   c->add_option("--tolerance", conv->tolerance, "Largest acceptable error (relative B_r, d50; PSD L1 in ln d)")
