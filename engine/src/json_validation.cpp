@@ -126,6 +126,27 @@ int depthOf(const nlohmann::json& j, int depth) {
   return deepest;
 }
 
+// Deepest [ / { nesting of JSON text, skipping strings. Linear; builds nothing. On malformed text
+// the count may be off, and the parser then reports the syntax error.
+int nestingDepth(const std::string& text) {
+  int depth = 0, deepest = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char ch = text[i];
+    if (in_string) {
+      if (ch == '\\') ++i;
+      else if (ch == '"') in_string = false;
+    } else if (ch == '"') {
+      in_string = true;
+    } else if (ch == '[' || ch == '{') {
+      deepest = std::max(deepest, ++depth);
+    } else if (ch == ']' || ch == '}') {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
 }  // namespace
 
 void validateAgainstSchema(const nlohmann::json& document, const std::string& schema_name) {
@@ -153,25 +174,19 @@ void validateAgainstSchema(const nlohmann::json& document, const std::string& sc
 
 nlohmann::json parseJsonText(const std::string& text, const std::string& what) {
   if (text.size() > kMaxJsonBytes) throw InputError("$", what + " is larger than 64 MiB");
-  // Depth is checked during parsing (callback) so a 10^6-deep "[[[[..." never builds a tree.
-  int depth = 0;
-  bool too_deep = false;
-  auto callback = [&](int d, nlohmann::json::parse_event_t event, nlohmann::json&) {
-    if (event == nlohmann::json::parse_event_t::object_start || event == nlohmann::json::parse_event_t::array_start) {
-      depth = d;
-      if (d >= kMaxJsonDepth) too_deep = true;
-    }
-    return !too_deep;
-  };
+  // Depth is checked on the text before parsing, so a 10^6-deep "[[[[..." never builds a tree.
+  // (Not with a parser callback: nlohmann's callback parser rescans the parent container at every
+  // closing brace, quadratic in the length of an array of objects: 10^5 particles took 55 s.)
+  if (nestingDepth(text) > kMaxJsonDepth)
+    throw InputError("$", what + " nests deeper than " + std::to_string(kMaxJsonDepth) + " levels");
   nlohmann::json doc;
   try {
-    doc = nlohmann::json::parse(text, callback);
+    doc = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for 1e999
     throw InputError("$", what + " is not valid JSON: " + e.what());
   }
-  if (too_deep || depthOf(doc, 0) > kMaxJsonDepth)
+  if (depthOf(doc, 0) > kMaxJsonDepth)
     throw InputError("$", what + " nests deeper than " + std::to_string(kMaxJsonDepth) + " levels");
-  (void)depth;
   return doc;
 }
 

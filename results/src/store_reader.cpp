@@ -20,24 +20,39 @@ constexpr const char* kDoneJobsQuery =
     "JOIN results r USING(job_id) LEFT JOIN sweep_jobs s USING(job_id) WHERE j.state='done' "
     "ORDER BY j.job_id";
 
+// Deepest [ / { nesting of JSON text, skipping strings (linear, builds nothing).
+int nestingDepth(const std::string& text) {
+  int depth = 0, deepest = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char ch = text[i];
+    if (in_string) {
+      if (ch == '\\') ++i;
+      else if (ch == '"') in_string = false;
+    } else if (ch == '"') {
+      in_string = true;
+    } else if (ch == '[' || ch == '{') {
+      deepest = std::max(deepest, ++depth);
+    } else if (ch == ']' || ch == '}') {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
 nlohmann::json parseColumn(const SQLite::Column& c, const std::string& what) {
   if (c.isNull()) return nullptr;
   // Depth-limited like every other JSON input: a damaged store's 10^5-deep scene would overflow
-  // the stack in the recursive dump below.
+  // the stack in the recursive dump below. Checked on the text (nlohmann's callback parser is
+  // quadratic in the length of an array of objects).
   constexpr int kMaxDepth = 64;
-  bool too_deep = false;
-  const auto limit = [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
-    too_deep = too_deep || depth > kMaxDepth;
-    return !too_deep;
-  };
-  nlohmann::json doc;
+  const std::string text = c.getString();
+  if (nestingDepth(text) > kMaxDepth) throw InputError("--db", what + " nests deeper than " + std::to_string(kMaxDepth) + " levels");
   try {
-    doc = nlohmann::json::parse(c.getString(), limit);
+    return nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for 1e999
     throw InputError("--db", what + " is not valid JSON: " + e.what());
   }
-  if (too_deep) throw InputError("--db", what + " nests deeper than " + std::to_string(kMaxDepth) + " levels");
-  return doc;
 }
 
 double number(const nlohmann::json& j, const char* key, double fallback) {

@@ -130,3 +130,25 @@ TEST(HostileInput, DivergingSimulationIsAFailedJobWithItsReason) {
   EXPECT_NE(status.output.find("overlap"), std::string::npos) << status.output;
   EXPECT_EQ(runCli({"check", "--db", db.string()}).exit_code, 0);
 }
+
+TEST(HostileInput, LargeLegalSceneParsesInBoundedTime) {
+  // 10^5 particles (4.6 MB of JSON), one step. nlohmann's callback parser, used before for the
+  // depth limit, rescanned the particle array at every closing brace: 55 s to parse this scene
+  // (Release), ~35 min for 10^6. The guard below is a hang guard, not a timing assertion.
+  TempDir dir;
+  std::string particles = "[";
+  for (int i = 0; i < 46; ++i)
+    for (int j = 0; j < 46; ++j)
+      for (int k = 0; k < 46; ++k)
+        particles += (particles.size() > 1 ? "," : "") + std::string(R"({"position_m":[)") + std::to_string(0.03 * i) + "," +
+                     std::to_string(0.03 * j) + "," + std::to_string(0.03 * k) + R"(],"radius_m":0.01})";
+  particles += "]";
+  writeFile(dir / "big.json", "{" + kMaterials + R"(, "ground": {"type": "none"}, "gravity_m_s2": 0, "output": {"particles": false},
+    "numerics": {"max_steps": 1}, "particles": )" + particles + "}");
+  RunLimits lim;
+  lim.timeout = std::chrono::seconds(240);
+  const auto r = runCli({"simulate", (dir / "big.json").string(), "--out", (dir / "result.json").string()}, lim);
+  std::printf("[hostile] %-28s exit %d, peak RSS %ld KiB, %.3f s\n", "97336-particle scene", r.exit_code, r.peak_rss_kib, r.wall_s);
+  EXPECT_FALSE(r.timed_out);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+}
