@@ -188,3 +188,23 @@ TEST(SweepCli, SecondCtrlCQuitsAtOnceAndTheNextRunFinishes) {
   EXPECT_EQ(countRows(db, "SELECT count(*) FROM jobs WHERE state='done'"), 24);
   EXPECT_EQ(runCli({"check", "--db", db.string()}).exit_code, 0);
 }
+
+TEST(SweepCli, FailedJobsKeepReasonAndRetryFailedRunsThemAgain) {
+  TempDir dir;
+  auto spec = json::parse(twoSphereSpec("fail", 0.02));
+  spec["base_scene"]["numerics"]["energy_tolerance"] = 1e-12;  // any energy error is a divergence
+  writeFile(dir / "spec.json", spec.dump());
+  const auto db = (dir / "s.db").string();
+  const auto first = runCli({"run", (dir / "spec.json").string(), "--db", db});
+  ASSERT_EQ(first.exit_code, 0) << first.output;  // failed jobs are reported, not fatal
+  EXPECT_NE(first.output.find("24 jobs failed"), std::string::npos) << first.output;
+  EXPECT_EQ(countRows(db, "SELECT count(*) FROM jobs WHERE state='failed' AND attempts=1 AND failure_reason LIKE 'energy%'"), 24);
+  // Without --retry-failed nothing runs again; with it every failed job runs once more.
+  EXPECT_NE(runCli({"run", (dir / "spec.json").string(), "--db", db}).output.find("running 0 on"), std::string::npos);
+  const auto retry = runCli({"run", (dir / "spec.json").string(), "--db", db, "--retry-failed"});
+  EXPECT_NE(retry.output.find("running 24 on"), std::string::npos) << retry.output;
+  EXPECT_EQ(countRows(db, "SELECT count(*) FROM jobs WHERE state='failed' AND attempts=2 AND failure_reason LIKE 'energy%'"), 24);
+  const auto status = runCli({"status", "--db", db});
+  EXPECT_NE(status.output.find("recent failures:"), std::string::npos) << status.output;
+  EXPECT_NE(status.output.find("attempts 2"), std::string::npos) << status.output;
+}
