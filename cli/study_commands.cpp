@@ -23,6 +23,7 @@ struct ConvergenceArgs {
   int seeds = 4;
   double tolerance = 0.05;
   unsigned jobs = 1;
+  double reference_d_min = 0.075;
 };
 
 struct StabilityArgs {
@@ -40,6 +41,7 @@ void runConvergenceCommand(const ConvergenceArgs& a) {
   o.seeds = a.seeds;
   o.tolerance = a.tolerance;
   o.workers = a.jobs;
+  o.ladder = studies::defaultLadder(a.reference_d_min);
   const auto report = studies::runConvergence(o);
   std::cout << studies::writeConvergenceReport(report, a.out);
   std::cout << "Wrote " << (std::filesystem::path(a.out) / "convergence.csv").string() << "\n";
@@ -73,6 +75,9 @@ void registerStudyCommands(CLI::App& app) {
   c->add_option("--seeds", conv->seeds, "Seeds per setting")->check(CLI::Range(1, 1000));
   c->add_option("--tolerance", conv->tolerance, "Largest acceptable error (relative B_r, d50; PSD L1 in ln d)")
       ->check(CLI::PositiveNumber);
+  c->add_option("--reference-d-min", conv->reference_d_min,
+                 "breakage.d_min_fraction of the reference and of the one-knob rungs (default 0.075)")
+      ->check(CLI::Range(0.001, 0.9));
   c->add_option("--jobs", conv->jobs, "Runs at once (threads)")->check(CLI::Range(1u, 256u));
   c->callback([conv] { runConvergenceCommand(*conv); });
 

@@ -39,8 +39,11 @@ std::string NumericalSetting::describe() const {
   return os.str();
 }
 
-std::vector<NumericalSetting> defaultLadder() {
-  const NumericalSetting ref{"reference", 0.1, 1.0, 0.05, 40, 0.2};
+std::vector<NumericalSetting> defaultLadder(double reference_d_min_fraction) {
+  // d_min_fraction 0.075 by default rather than the paper's 0.05 keeps the ladder affordable
+  // (the run cost grows ~20x from 0.1 to 0.05); the rung at 2/3 of it measures what it leaves out.
+  const double dm = reference_d_min_fraction;
+  const NumericalSetting ref{"reference", 0.1, 1.0, dm, 40, 0.2};
   std::vector<NumericalSetting> l{ref};
   auto from = [&](std::string label, const NumericalSetting& base, auto edit) {
     NumericalSetting s = base;
@@ -48,10 +51,12 @@ std::vector<NumericalSetting> defaultLadder() {
     edit(s);
     l.push_back(s);
   };
-  from("dt 0.05 (check)", ref, [](auto& s) { s.dt_fraction = 0.05; });
-  for (double v : {0.2, 0.4, 0.8}) from("dt " + num(v), ref, [v](auto& s) { s.dt_fraction = v; });
+  for (double v : {0.05, 0.2, 0.4, 0.8}) from("dt " + num(v), ref, [v](auto& s) { s.dt_fraction = v; });
   for (double v : {0.3, 0.1, 0.01}) from("stiffness " + num(v), ref, [v](auto& s) { s.stiffness_scale = v; });
-  for (double v : {0.075, 0.1, 0.15}) from("d_min " + num(v), ref, [v](auto& s) { s.d_min_fraction = v; });
+  for (double f : {2.0 / 3.0, 4.0 / 3.0, 2.0}) {
+    const double v = std::round(dm * f * 1e4) / 1e4;  // 4 decimals: readable labels
+    from("d_min " + num(v), ref, [v](auto& s) { s.d_min_fraction = v; });
+  }
   for (int v : {0, 5, 20}) from("laguerre " + std::to_string(v), ref, [v](auto& s) { s.laguerre_iterations = v; });
   for (double v : {0.05, 0.1, 0.5}) from("skin " + num(v), ref, [v](auto& s) { s.skin_fraction = v; });
   // The defaults the rockfall examples use today (schema defaults + d_min_fraction 0.1).

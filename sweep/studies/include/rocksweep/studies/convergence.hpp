@@ -24,10 +24,12 @@ struct NumericalSetting {
 };
 
 // The default ladder: setting 0 is the reference (the finest of every knob: dt_fraction 0.1,
-// stiffness 1, d_min_fraction 0.05, 40 Laguerre iterations, skin 0.2); then each knob coarsened
-// alone from the reference, one finer time step as a check of the reference itself, and the
-// current scene/sweep default with cheaper variants of it.
-std::vector<NumericalSetting> defaultLadder();
+// stiffness 1, d_min_fraction `reference_d_min_fraction`, 40 Laguerre iterations, skin 0.2);
+// then each knob changed alone from the reference (dt_fraction also finer, 0.05, and
+// d_min_fraction at 2/3, 4/3 and 2 times the reference's, as checks of the reference itself),
+// and the current scene/sweep default (dt 0.2, stiffness 1, d_min 0.1, 20 iterations, skin 0.1)
+// with cheaper variants of it.
+std::vector<NumericalSetting> defaultLadder(double reference_d_min_fraction = 0.075);
 
 struct ConvergenceOptions {
   nlohmann::json scene;        // a rockfall scene with a breakage block
