@@ -67,11 +67,11 @@ std::string summaryText(const ConvergenceReport& rep) {
   return os.str();
 }
 
-std::string chartData(const ConvergenceReport& rep) {
+std::string chartData(const ConvergenceReport& rep, bool pareto_only) {
   // Columns: CPU time, error (floored so log axes can show an exact 0), pareto flag, label.
   std::vector<const SettingSummary*> rows;
   for (const SettingSummary& s : rep.settings) {
-    if (s.failed == 0) rows.push_back(&s);
+    if (s.failed == 0 && (!pareto_only || s.pareto)) rows.push_back(&s);
   }
   // Sorted by cost so the Pareto points join into a front.
   std::stable_sort(rows.begin(), rows.end(), [](auto* a, auto* b) { return a->cpu_time_s.mean < b->cpu_time_s.mean; });
@@ -90,12 +90,14 @@ std::string chartScript(const ConvergenceReport& rep, const std::filesystem::pat
   os << "set terminal pngcairo size 1000,700\nset output '" << (dir / "convergence.png").string() << "'\n"
      << "set logscale xy\nset xlabel 'CPU time per run (s, one thread)'\nset ylabel 'error vs reference (max of B_r rel, d50 rel, PSD L1)'\n"
      << "set title 'rocksweep convergence: error against run time (" << rep.seeds << " seeds; errors < 1e-4 drawn at 1e-4)'\n"
-     << "set grid\nset key top right\n"
+     << "set grid\nset key top right noenhanced\n"
      << "set arrow from graph 0, first " << num(rep.tolerance) << " to graph 1, first " << num(rep.tolerance)
      << " nohead dt 2 lc rgb 'gray40'\n"
      << "plot '" << (dir / "convergence_data.dat").string() << "' using 1:2 with points pt 7 ps 1.2 lc rgb '#4477aa' title 'setting', \\\n"
-     << "     '' using 1:($3 > 0 ? $2 : 1/0) with linespoints pt 6 ps 2.2 lw 2 lc rgb '#cc3311' title 'Pareto front', \\\n"
-     << "     '' using 1:2:4 with labels offset 0.8,0.6 left font ',8' notitle\n";
+     << "     '" << (dir / "convergence_pareto.dat").string()
+     << "' using 1:2 with linespoints pt 6 ps 2.2 lw 2 lc rgb '#cc3311' title 'Pareto front', \\\n"
+     << "     '" << (dir / "convergence_data.dat").string()
+     << "' using 1:2:4 with labels noenhanced offset 0.8,0.6 left font ',8' notitle\n";
   return os.str();
 }
 
@@ -106,7 +108,8 @@ std::string writeConvergenceReport(const ConvergenceReport& rep, const std::file
   const std::string summary = summaryText(rep);
   writeTextFile(dir / "convergence.csv", csvText(rep));
   writeTextFile(dir / "convergence.md", "# Convergence study\n\n" + summary + "\n" + table);
-  writeTextFile(dir / "convergence_data.dat", chartData(rep));
+  writeTextFile(dir / "convergence_data.dat", chartData(rep, false));
+  writeTextFile(dir / "convergence_pareto.dat", chartData(rep, true));
   const std::filesystem::path abs = std::filesystem::absolute(dir);
   writeTextFile(dir / "convergence.gp", chartScript(rep, abs));
   const bool drawn = runGnuplot(abs / "convergence.gp");

@@ -89,7 +89,7 @@ struct ConvergenceReport {
 ConvergenceReport runConvergence(const ConvergenceOptions& options);
 
 // Writes convergence.csv, convergence.md, convergence.gp (+ convergence.png via gnuplot when
-// installed) and convergence_data.dat into `dir`; returns the printed table.
+// installed), convergence_data.dat and convergence_pareto.dat into `dir`; returns the printed table.
 std::string writeConvergenceReport(const ConvergenceReport& report, const std::filesystem::path& dir);
 
 }  // namespace rocksweep::studies
