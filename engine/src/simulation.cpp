@@ -477,6 +477,10 @@ std::vector<std::vector<std::size_t>> Simulation::replace(std::span<const Replac
     max_contact_work_.assign(store_.size(), 0.0);
     max_contact_point_.assign(store_.size(), Vec3::Zero());
   }
+  // The skin follows the largest particle now present (fragments are smaller than the block).
+  double r_max = 0.0;
+  for (double r : store_.radius()) r_max = std::max(r_max, r);
+  skin_ = config_.numerics.skin_fraction * r_max;
   rebuildNeighbors();
   updateTimeStep(true);
   computeForces(false);  // forces of the new configuration for the next half kick

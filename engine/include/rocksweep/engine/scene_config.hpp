@@ -16,7 +16,7 @@ struct NumericsConfig {
   std::optional<double> dt_s;          // fixed step, s (overrides dt_fraction)
   std::optional<double> end_time_s;    // time cap, s
   std::optional<std::uint64_t> max_steps;
-  double skin_fraction = 0.1;          // Verlet skin / largest initial radius
+  double skin_fraction = 0.1;          // Verlet skin / largest radius (initial; updated by replace())
   double stiffness_scale = 1.0;        // already applied to the materials
   double energy_tolerance = 0.01;      // relative energy growth that fails the run
   double max_overlap_fraction = 0.2;   // overlap / smaller radius that fails the run
