@@ -35,6 +35,7 @@ namespace {
 
 // In the child between fork and exec: limits, identity, output, then exec. Never returns.
 [[noreturn]] void execChild(const std::string& program, const std::vector<std::string>& args, const RunLimits& limits, int out_fd) {
+  setpgid(0, 0);  // own process group: a timeout kills the program and /usr/bin/time together
   if (out_fd >= 0) {
     dup2(out_fd, 1);
     dup2(out_fd, 2);
@@ -49,7 +50,9 @@ namespace {
     if (setgid(*limits.run_as_uid) != 0 || setuid(*limits.run_as_uid) != 0) _exit(126);
   }
   for (const auto& e : limits.env) putenv(const_cast<char*>(e.c_str()));
-  std::vector<std::string> argv_s{program.empty() ? std::string(ROCKSWEEP_BINARY) : program};
+  std::vector<std::string> argv_s;
+  if (limits.rss_file) argv_s = {"/usr/bin/time", "-f", "%M", "-o", limits.rss_file->string()};
+  argv_s.push_back(program.empty() ? std::string(ROCKSWEEP_BINARY) : program);
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (auto& a : argv_s) argv.push_back(a.data());
@@ -62,7 +65,20 @@ int decode(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + 
 
 }  // namespace
 
-CliResult runProgram(const std::string& program, const std::vector<std::string>& args, const RunLimits& limits) {
+CliResult runProgram(const std::string& program, const std::vector<std::string>& args, const RunLimits& limits_in) {
+  // Peak RSS through /usr/bin/time when present: a fresh small process forks the program, so the
+  // figure is the program's own. (wait4's ru_maxrss would include this test process's footprint,
+  // which the child shares until exec: ~350 MiB under ASan.)
+  RunLimits limits = limits_in;
+  char rss_tmpl[] = "/tmp/rocksweep-hardening-rss-XXXXXX";
+  const bool use_time = !limits.run_as_uid && ::access("/usr/bin/time", X_OK) == 0;  // a dropped uid cannot write the -o file
+  if (use_time) {
+    const int rfd = mkstemp(rss_tmpl);
+    if (rfd >= 0) {
+      close(rfd);
+      limits.rss_file = rss_tmpl;
+    }
+  }
   char tmpl[] = "/tmp/rocksweep-hardening-out-XXXXXX";
   const int fd = mkstemp(tmpl);
   if (fd < 0) throw std::runtime_error("mkstemp failed");
@@ -79,7 +95,7 @@ CliResult runProgram(const std::string& program, const std::vector<std::string>&
     if (w == pid) break;
     if (std::chrono::steady_clock::now() - t0 > limits.timeout && !r.timed_out) {
       r.timed_out = true;
-      kill(pid, SIGKILL);
+      kill(-pid, SIGKILL);
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
@@ -88,6 +104,16 @@ CliResult runProgram(const std::string& program, const std::vector<std::string>&
   r.peak_rss_kib = usage.ru_maxrss;
   r.output = readFile(tmpl);
   std::filesystem::remove(tmpl);
+  if (limits.rss_file) {
+    // /usr/bin/time writes "Command exited with non-zero status N" before %M when N != 0.
+    const std::string text = readFile(*limits.rss_file);
+    const auto last = text.find_last_of("0123456789");
+    if (last != std::string::npos) {
+      const auto first = text.find_last_not_of("0123456789", last);
+      r.peak_rss_kib = std::stol(text.substr(first == std::string::npos ? 0 : first + 1, last - (first == std::string::npos ? 0 : first + 1) + 1));
+    }
+    std::filesystem::remove(*limits.rss_file);
+  }
   return r;
 }
 

@@ -30,12 +30,13 @@ struct RunLimits {
   std::chrono::seconds timeout{120};         // SIGKILL after this; timed_out is set
   std::vector<std::string> env;              // extra NAME=value
   std::optional<std::filesystem::path> cwd;
+  std::optional<std::filesystem::path> rss_file;  // set by runProgram: /usr/bin/time -o target
 };
 
 struct CliResult {
   int exit_code = -1;       // 128 + signal when killed
   std::string output;       // stdout + stderr
-  long peak_rss_kib = 0;    // ru_maxrss of the child
+  long peak_rss_kib = 0;    // peak RSS of the program (via /usr/bin/time when installed)
   double wall_s = 0.0;
   bool timed_out = false;
 };

@@ -12,9 +12,13 @@ using namespace rocksweep::hardening;
 
 namespace {
 
-// Peak RSS allowed for refusing bad input: the executable alone is ~15 MiB (Release) and
-// ~60 MiB under ASan; a refusal must not build anything in proportion to the request.
-constexpr long kRefusalRssKib = 200 * 1024;
+// Peak RSS allowed for refusing bad input: the executable's own footprint (measured once with
+// `--version`: ~13 MiB Release, ~350 MiB under ASan) plus 64 MiB. A refusal must not build
+// anything in proportion to the request.
+long refusalRssKib() {
+  static const long kib = runCli({"--version"}).peak_rss_kib + 64 * 1024;
+  return kib;
+}
 
 const std::string kMaterials = R"("materials": {"rock": {"youngs_modulus_Pa": 1e9, "poisson_ratio": 0.25, "density_kg_m3": 2600}})";
 
@@ -37,7 +41,7 @@ void expectRefused(const TempDir& dir, const Refusal& c) {
   EXPECT_FALSE(r.timed_out) << c.name;
   EXPECT_EQ(r.exit_code, 2) << c.name << ": " << r.output;
   EXPECT_NE(r.output.find(c.expect_in_message), std::string::npos) << c.name << ": " << r.output;
-  EXPECT_LT(r.peak_rss_kib, kRefusalRssKib) << c.name;
+  EXPECT_LT(r.peak_rss_kib, refusalRssKib()) << c.name;
 }
 
 std::string spec(const std::string& parameters, const std::string& extra = "") {
@@ -92,7 +96,7 @@ TEST(HostileInput, FilesOverTheSizeLimitAreRefusedBeforeReading) {
     std::printf("[hostile] %-28s exit %d, peak RSS %ld KiB, %.3f s\n", file.filename().c_str(), r.exit_code, r.peak_rss_kib, r.wall_s);
     EXPECT_EQ(r.exit_code, 2) << r.output;
     EXPECT_NE(r.output.find("larger than 64 MiB"), std::string::npos) << r.output;
-    EXPECT_LT(r.peak_rss_kib, kRefusalRssKib);
+    EXPECT_LT(r.peak_rss_kib, refusalRssKib());
   }
 }
 
