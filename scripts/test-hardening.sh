@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Hardening checks (issue 8; docs/HARDENING.md):
-#  1. ASan + UBSan build (build-asan, -DROCKSWEEP_SANITIZE=ON) running the fast test subset:
+#  1. ASan + UBSan build (build-asan, -DROCKSWEEP_SANITIZE=ON, -O1) running the fast test subset:
 #     every unit test and the hardening tests (fault injection, corrupt stores, hostile input, MPI).
+#     The first build dominates the time (~20 min on 2 cores); later runs are incremental.
 #  2. libFuzzer harnesses (build-fuzz, clang, -DROCKSWEEP_FUZZ=ON), each for FUZZ_SECONDS
 #     (default 45) from the seed corpora in fuzz/corpus/. A crash fails the script; its reproducer
 #     is left in build-fuzz/findings/<harness>/.
@@ -18,12 +19,13 @@ export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 
 if [[ "${SKIP_ASAN:-0}" != 1 ]]; then
   echo "== ASan + UBSan build (build-asan)"
-  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DROCKSWEEP_SANITIZE=ON >/dev/null
-  cmake --build build-asan -j "$jobs"
+  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DROCKSWEEP_SANITIZE=ON \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" >/dev/null
+  # Fast subset: every unit-test executable and the hardening tests (which drive the sanitized
+  # CLI through faults and hostile input). The long integration suites run in the ordinary build.
+  cmake --build build-asan -j "$jobs" --target rocksweep engine_tests breakage_tests sweep_tests results_tests hardening_tests
   echo "== ASan + UBSan tests"
-  # Fast subset: unit tests, hardening tests and the sweep CLI tests; the long physics and
-  # example-sweep integration tests run in the ordinary suite.
-  (cd build-asan && ctest --output-on-failure -j "$jobs" --timeout 600 -R "${ASAN_TESTS:-.}" -E "${ASAN_EXCLUDE:-SweepExamples|ResultsCli.*Smoke|Calibrate}")
+  (cd build-asan && ctest --output-on-failure -j "$jobs" --timeout 600 -L "unit|hardening" -R "${ASAN_TESTS:-.}")
 fi
 
 if [[ "${SKIP_FUZZ:-0}" != 1 ]]; then
