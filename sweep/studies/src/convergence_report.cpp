@@ -87,7 +87,7 @@ std::string chartData(const ConvergenceReport& rep, bool pareto_only) {
 
 std::string chartScript(const ConvergenceReport& rep, const std::filesystem::path& dir) {
   std::ostringstream os;
-  os << "set terminal pngcairo size 1000,700\nset output '" << (dir / "convergence.png").string() << "'\n"
+  os << "set terminal pngcairo size 1000,700 noenhanced\nset output '" << (dir / "convergence.png").string() << "'\n"
      << "set logscale xy\nset xlabel 'CPU time per run (s, one thread)'\nset ylabel 'error vs reference (max of B_r rel, d50 rel, PSD L1)'\n"
      << "set title 'rocksweep convergence: error against run time (" << rep.seeds << " seeds; errors < 1e-4 drawn at 1e-4)'\n"
      << "set grid\nset key top right noenhanced\n"
