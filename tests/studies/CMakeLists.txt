@@ -2,5 +2,6 @@ rocksweep_add_gtest(studies_tests
   SOURCES
     test_stability_quick.cpp
     test_convergence.cpp
+    test_study_cli.cpp
   LIBS rocksweep_studies rocksweep_results
   LABELS studies)
