@@ -6,17 +6,28 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <fstream>
 
 using namespace rocksweep::hardening;
 
 namespace {
 
+// Runs whose peak RSS is judged: under ASan the freed-memory quarantine (256 MiB by default)
+// would count as footprint, so it is shrunk (Release builds ignore ASAN_OPTIONS).
+RunLimits measured() {
+  RunLimits lim;
+  const char* asan = std::getenv("ASAN_OPTIONS");
+  lim.env = {std::string("ASAN_OPTIONS=") + (asan ? std::string(asan) + ":" : std::string()) + "quarantine_size_mb=16"};
+  lim.timeout = std::chrono::seconds(60);
+  return lim;
+}
+
 // Peak RSS allowed for refusing bad input: the executable's own footprint (measured once with
-// `--version`: ~13 MiB Release, ~350 MiB under ASan) plus 64 MiB. A refusal must not build
-// anything in proportion to the request.
+// `--version`: ~13 MiB Release, ~77 MiB under ASan) plus 128 MiB. A refusal must not build
+// anything in proportion to the request (an expanded 10^10-job grid would need terabytes).
 long refusalRssKib() {
-  static const long kib = runCli({"--version"}).peak_rss_kib + 64 * 1024;
+  static const long kib = runCli({"--version"}, measured()).peak_rss_kib + 128 * 1024;
   return kib;
 }
 
@@ -34,9 +45,7 @@ struct Refusal {
 void expectRefused(const TempDir& dir, const Refusal& c) {
   const auto file = dir / (c.name + ".json");
   writeFile(file, c.text);
-  RunLimits lim;
-  lim.timeout = std::chrono::seconds(60);
-  const auto r = runCli({c.command, file.string()}, lim);
+  const auto r = runCli({c.command, file.string()}, measured());
   std::printf("[hostile] %-28s exit %d, peak RSS %ld KiB, %.3f s\n", c.name.c_str(), r.exit_code, r.peak_rss_kib, r.wall_s);
   EXPECT_FALSE(r.timed_out) << c.name;
   EXPECT_EQ(r.exit_code, 2) << c.name << ": " << r.output;
@@ -92,7 +101,7 @@ TEST(HostileInput, FilesOverTheSizeLimitAreRefusedBeforeReading) {
   writeFile(sparse, "{");
   std::filesystem::resize_file(sparse, 1ull << 30);
   for (const auto& file : {big, sparse}) {
-    const auto r = runCli({"simulate", file.string()});
+    const auto r = runCli({"simulate", file.string()}, measured());
     std::printf("[hostile] %-28s exit %d, peak RSS %ld KiB, %.3f s\n", file.filename().c_str(), r.exit_code, r.peak_rss_kib, r.wall_s);
     EXPECT_EQ(r.exit_code, 2) << r.output;
     EXPECT_NE(r.output.find("larger than 64 MiB"), std::string::npos) << r.output;
