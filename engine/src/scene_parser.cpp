@@ -186,6 +186,15 @@ SceneConfig parseScene(const json& scene) {
     setUpRockfall(scene, c);
   }
 
+  // A fixed step with a long end time could ask for 10^14 steps: refuse it rather than run for days.
+  constexpr double kMaxImpliedSteps = 1e9;  // the schema's own max_steps ceiling
+  if (c.numerics.dt_s && c.numerics.end_time_s && !c.numerics.max_steps &&
+      *c.numerics.end_time_s / *c.numerics.dt_s > kMaxImpliedSteps) {
+    throw InputError("$.numerics.end_time_s", "end_time_s / dt_s asks for " +
+                                                   std::to_string(*c.numerics.end_time_s / *c.numerics.dt_s) +
+                                                   " steps (at most 1e9 allowed; set max_steps to cap a run)");
+  }
+
   const json output = scene.value("output", json::object());
   c.output_particles = output.value("particles", !c.rockfall);
   if (output.contains("snapshots")) {

@@ -104,6 +104,15 @@ TEST(SceneInput, CombinationRules) {
   EXPECT_EQ(pathOf(empty), "$");
 }
 
+TEST(SceneInput, FixedStepAskingForMoreThanABillionStepsIsRefused) {
+  json s = smallPile(1, 5);
+  s["numerics"]["dt_s"] = 1e-9;
+  s["numerics"]["end_time_s"] = 1e5;  // 10^14 steps: would run for days
+  EXPECT_EQ(pathOf(s), "$.numerics.end_time_s");
+  s["numerics"]["max_steps"] = 10;  // an explicit cap makes it a bounded run
+  EXPECT_EQ(pathOf(s), "<no error>");
+}
+
 TEST(SceneResult, HasTheDocumentedKeys) {
   const json r = runScene(smallPile(3, 20));
   EXPECT_EQ(r.at("status"), "ok");
