@@ -15,3 +15,9 @@ rocksweep_add_gtest(engine_cli_tests
   SOURCES test_cli_simulate.cpp
   LIBS nlohmann_json::nlohmann_json
   LABELS integration)
+
+# Breakage insertion must not place fragments inside other bodies (runs a breakage scene: voro++).
+rocksweep_add_gtest(overlap_regression_tests
+  SOURCES test_overlap_regression.cpp
+  LIBS rocksweep_engine Eigen3::Eigen ${VOROPP_LIBRARY}
+  LABELS unit)

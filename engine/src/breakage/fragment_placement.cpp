@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace rocksweep::engine::breakage {
 
@@ -41,26 +42,57 @@ ProxyPlacement placeProxies(const std::vector<Eigen::Vector3d>& centroids_m,
     }
     if (!moved) break;
   }
+  // Free room around a point: distance to the nearest obstacle surface or the ground plane.
+  const auto clearanceAt = [&](const Eigen::Vector3d& p) {
+    double c = std::numeric_limits<double>::infinity();
+    if (ground_z_m) c = std::min(c, p.z() - *ground_z_m);
+    for (const SphereObstacle& o : obstacles) c = std::min(c, (p - o.center_m).norm() - o.radius_m);
+    return c;
+  };
+  // Where a proxy finds no room after the push-outs, it is moved toward this point (the parent's
+  // centre: the parent occupied that space, so it is free of other bodies up to its own overlaps).
+  Eigen::Vector3d anchor = Eigen::Vector3d::Zero();
+  if (options.container) {
+    anchor = options.container->center_m;
+  } else {
+    for (const auto& c : centroids_m) anchor += c / static_cast<double>(std::max<std::size_t>(n, 1));
+  }
+  constexpr int kPushSweeps = 8;    // a push out of one obstacle can end in another or below ground
+  constexpr int kAnchorSteps = 20;  // points tried on the segment proxy -> anchor
   for (std::size_t k = 0; k < n; ++k) {
     Eigen::Vector3d& x = out.position_m[k];
     const double r_eq = equivalent_radii_m[k];
     const double clearance = min_radius_fraction * r_eq;
+    const double min_room = 0.05 * r_eq;  // smallest proxy accepted without moving to the anchor
     const Eigen::Vector3d start = x;
-    if (ground_z_m && x.z() - *ground_z_m < clearance) x.z() = *ground_z_m + clearance;
-    for (const SphereObstacle& o : obstacles) {
-      Eigen::Vector3d d = x - o.center_m;
-      const double dist = d.norm();
-      if (dist - o.radius_m >= clearance) continue;
-      const Eigen::Vector3d dir = dist > 0.0 ? Eigen::Vector3d(d / dist) : Eigen::Vector3d::UnitZ();
-      x = o.center_m + (o.radius_m + clearance) * dir;
+    for (int sweep = 0; sweep < kPushSweeps && clearanceAt(x) < clearance * (1.0 - 1e-9); ++sweep) {
+      if (ground_z_m && x.z() - *ground_z_m < clearance) x.z() = *ground_z_m + clearance;
+      for (const SphereObstacle& o : obstacles) {
+        Eigen::Vector3d d = x - o.center_m;
+        const double dist = d.norm();
+        if (dist - o.radius_m >= clearance) continue;
+        const Eigen::Vector3d dir = dist > 0.0 ? Eigen::Vector3d(d / dist) : Eigen::Vector3d::UnitZ();
+        x = o.center_m + (o.radius_m + clearance) * dir;
+      }
+    }
+    if (clearanceAt(x) < min_room) {
+      // Trapped between obstacles / the ground: a proxy left there would be inserted inside another
+      // body (overlaps of several radii). Take the first point toward the anchor with room enough,
+      // else the roomiest one.
+      const Eigen::Vector3d from = x;
+      double best = clearanceAt(x);
+      for (int s = 1; s <= kAnchorSteps; ++s) {
+        const Eigen::Vector3d p = from + (static_cast<double>(s) / kAnchorSteps) * (anchor - from);
+        const double c = clearanceAt(p);
+        if (c > best) best = c, x = p;
+        if (c >= clearance) break;
+      }
     }
     out.max_push_m = std::max(out.max_push_m, (x - start).norm());
-    double r = r_eq;
-    if (ground_z_m) r = std::min(r, x.z() - *ground_z_m);
-    for (const SphereObstacle& o : obstacles) r = std::min(r, (x - o.center_m).norm() - o.radius_m);
-    // A push out of one obstacle into another leaves no clearance: keep a small proxy and let
-    // the engine's energy audit account for any residual overlap.
-    out.radius_m[k] = std::max(r, 0.05 * r_eq);
+    const double r = std::min(r_eq, clearanceAt(x));
+    // Only if no point had room (the parent itself was pressed deeper than its radius) does a small
+    // proxy keep a residual overlap, which the engine's energy audit accounts for.
+    out.radius_m[k] = r > 0.0 ? r : min_room;
   }
   // Siblings. Equal-volume spheres of cells that tile the parent must overlap (a sphere packing
   // fills at most ~64 %), so radii shrink; done pairwise-independently so that a fragment shrinks
