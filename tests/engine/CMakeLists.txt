@@ -13,6 +13,7 @@ rocksweep_add_gtest(engine_tests
 # Runs the `rocksweep` executable (built by the default target).
 rocksweep_add_gtest(engine_cli_tests
   SOURCES test_cli_simulate.cpp
+          test_cli_validate.cpp
   LIBS nlohmann_json::nlohmann_json
   LABELS integration)
 
