@@ -188,3 +188,38 @@ TEST(BreakageEngine, BreakingOnNeighboursAuditsFragmentsAndNeighbours) {
   EXPECT_LT(r.at("energy").at("balance_error").get<double>(), 1e-3);
   EXPECT_GT(r.at("energy").at("breakage_J").get<double>(), 0.0);
 }
+
+namespace {
+// d50 from the result's mass-passing curve, interpolated in log size.
+double d50Of(const json& result) {
+  const json& psd = result.at("psd");
+  for (std::size_t i = 1; i < psd.size(); ++i) {
+    const double p0 = psd[i - 1].at("passing"), p1 = psd[i].at("passing");
+    if (p1 >= 0.5 && p0 < 0.5) {
+      const double s0 = psd[i - 1].at("size_m"), s1 = psd[i].at("size_m");
+      return s0 * std::pow(s1 / s0, (0.5 - p0) / (p1 - p0));
+    }
+  }
+  return psd.back().at("size_m");
+}
+}  // namespace
+
+// Issue 4: for the same block, a higher drop gives a finer PSD (lower d50), over a few seeds, at
+// the real rock stiffness and the default sweep's numerics.
+TEST(RockfallBreakage, HigherDropGivesLowerD50) {
+  auto meanD50 = [](double height_m) {
+    double sum = 0;
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      json scene = rockfallScene(0.5, height_m, 0.1, seed);
+      scene["numerics"] = {{"stiffness_scale", 1.0}};
+      scene["breakage"]["laguerre_iterations"] = 5;
+      const json r = runScene(scene);
+      EXPECT_EQ(r.at("status"), "ok") << r.value("failure", "");
+      EXPECT_NEAR(r.at("psd").back().at("passing").get<double>(), 1.0, 1e-12);
+      sum += d50Of(r);
+    }
+    return sum / 3;
+  };
+  const double low = meanD50(5.0), high = meanD50(40.0);
+  EXPECT_LT(high, low) << "d50 at 40 m " << high << " m, at 5 m " << low << " m";
+}
