@@ -1,6 +1,7 @@
 #include <rocksweep/results/store_reader.hpp>
 
 #include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/engine/json_validation.hpp>
 
 #include <SQLiteCpp/SQLiteCpp.h>
 
@@ -20,38 +21,14 @@ constexpr const char* kDoneJobsQuery =
     "JOIN results r USING(job_id) LEFT JOIN sweep_jobs s USING(job_id) WHERE j.state='done' "
     "ORDER BY j.job_id";
 
-// Deepest [ / { nesting of JSON text, skipping strings (linear, builds nothing).
-int nestingDepth(const std::string& text) {
-  int depth = 0, deepest = 0;
-  bool in_string = false;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const char ch = text[i];
-    if (in_string) {
-      if (ch == '\\') ++i;
-      else if (ch == '"') in_string = false;
-    } else if (ch == '"') {
-      in_string = true;
-    } else if (ch == '[' || ch == '{') {
-      deepest = std::max(deepest, ++depth);
-    } else if (ch == ']' || ch == '}') {
-      --depth;
-    }
-  }
-  return deepest;
-}
-
 nlohmann::json parseColumn(const SQLite::Column& c, const std::string& what) {
   if (c.isNull()) return nullptr;
-  // Depth-limited like every other JSON input: a damaged store's 10^5-deep scene would overflow
-  // the stack in the recursive dump below. Checked on the text (nlohmann's callback parser is
-  // quadratic in the length of an array of objects).
-  constexpr int kMaxDepth = 64;
-  const std::string text = c.getString();
-  if (nestingDepth(text) > kMaxDepth) throw InputError("--db", what + " nests deeper than " + std::to_string(kMaxDepth) + " levels");
+  // The same size/depth limits as every other JSON input (a damaged store's 10^5-deep scene would
+  // overflow the stack later); the error names the store option.
   try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for 1e999
-    throw InputError("--db", what + " is not valid JSON: " + e.what());
+    return rocksweep::engine::parseJsonText(c.getString(), what);
+  } catch (const InputError& e) {
+    throw InputError("--db", e.what());
   }
 }
 
