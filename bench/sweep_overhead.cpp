@@ -60,20 +60,10 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--workers")) workers = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--db")) db_arg = argv[i + 1];
   }
-  std::optional<mpi::Session> session;
-  std::unique_ptr<MasterTransport> transport;
-  std::string mode = "local";
-  if (mpi::launchedByMpi() && mpi::available()) {
-    session.emplace();
-    if (session->size() > 1) {
-      if (session->rank() != 0) {
-        mpi::serveAsWorker(*session, tinyJob);
-        return 0;
-      }
-      transport = mpi::makeMasterTransport(*session);
-      mode = "mpi";
-    }
-  }
+  mpi::Role role;
+  if (mpi::joinMpiIfLaunched(role, tinyJob)) return 0;
+  auto& transport = role.transport;
+  const std::string& mode = role.mode;
 
   const auto db = db_arg.value_or(std::filesystem::temp_directory_path() / ("rocksweep-bench-" + std::to_string(getpid()) + ".db"));
   std::filesystem::remove(db);

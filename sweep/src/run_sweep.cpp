@@ -102,20 +102,10 @@ std::filesystem::path defaultStorePath(const std::string& sweep_name) {
 
 int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& err) {
   const JobFunction job = options.job ? options.job : JobFunction(engine::runScene);
-  std::optional<mpi::Session> session;
-  std::unique_ptr<MasterTransport> transport;
-  std::string mode = "local";
-  if (mpi::launchedByMpi() && mpi::available()) {
-    session.emplace();
-    if (session->size() > 1) {
-      if (session->rank() != 0) {
-        mpi::serveAsWorker(*session, job);
-        return 0;
-      }
-      transport = mpi::makeMasterTransport(*session);
-      mode = "mpi";
-    }
-  }
+  mpi::Role role;
+  if (mpi::joinMpiIfLaunched(role, job)) return 0;  // a worker rank, released by the master
+  auto& transport = role.transport;
+  const std::string& mode = role.mode;
   bool workers_released = false;  // runScheduler stops every worker itself
   try {
     const SweepPlan plan = planSweepFile(options.spec_path);

@@ -1,5 +1,7 @@
 #pragma once
 #include <memory>
+#include <optional>
+#include <string>
 
 #include <rocksweep/sweep/transport.hpp>
 
@@ -31,5 +33,27 @@ class Session {
 std::unique_ptr<MasterTransport> makeMasterTransport(Session& session);
 // Ranks >= 1: asks rank 0 for jobs and runs them with `fn` until told to stop.
 void serveAsWorker(Session& session, const JobFunction& fn);
+
+// How this process takes part in a run, decided once at start.
+struct Role {
+  std::optional<Session> session;              // held for the whole run when launched by MPI
+  std::unique_ptr<MasterTransport> transport;  // rank 0 of several: the MPI master; else null (local)
+  std::string mode = "local";                  // "local" or "mpi"
+};
+// Under mpirun with more than one rank, ranks >= 1 serve jobs with `fn` until released and this
+// returns true (the caller then exits); rank 0 gets the master transport in `role`. Otherwise
+// (no launcher, one rank, or a build without MPI) `role` stays local and this returns false.
+inline bool joinMpiIfLaunched(Role& role, const JobFunction& fn) {
+  if (!launchedByMpi() || !available()) return false;
+  role.session.emplace();
+  if (role.session->size() <= 1) return false;
+  if (role.session->rank() != 0) {
+    serveAsWorker(*role.session, fn);
+    return true;
+  }
+  role.transport = makeMasterTransport(*role.session);
+  role.mode = "mpi";
+  return false;
+}
 
 }  // namespace rocksweep::sweep::mpi
