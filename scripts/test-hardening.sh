@@ -1,51 +1,96 @@
 #!/usr/bin/env bash
-# Hardening checks (issue 8; docs/HARDENING.md):
-#  1. ASan + UBSan build (build-asan, -DROCKSWEEP_SANITIZE=ON, -O1) running the fast test subset:
-#     every unit test and the hardening tests (fault injection, corrupt stores, hostile input, MPI).
-#     The first build dominates the time (~20 min on 2 cores); later runs are incremental.
-#  2. libFuzzer harnesses (build-fuzz, clang, -DROCKSWEEP_FUZZ=ON), each for FUZZ_SECONDS
-#     (default 45) from the seed corpora in fuzz/corpus/. A crash fails the script; its reproducer
-#     is left in build-fuzz/findings/<harness>/.
-# Env: FUZZ_SECONDS, JOBS (default 2), SKIP_ASAN=1, SKIP_FUZZ=1, ASAN_TESTS (ctest -R regex).
+# Hardening checks (issue 8; docs/HARDENING.md). scripts/test.sh runs this after the Release suite
+# (with FUZZ_SECONDS=15), so CI runs it too.
+#  1. ASan + UBSan build running the unit and hardening tests (ctest -L "unit|hardening": every unit
+#     test, fault injection, corrupt stores, hostile input, MPI rank failure) on the sanitized CLI.
+#  2. libFuzzer harnesses, each for FUZZ_SECONDS (default 45) from the seed corpora in fuzz/corpus/.
+#     A crash fails the script; its reproducer is left in <build dir>/findings/<harness>/.
+# HARDENING_COMPILER picks how the two are built:
+#   gcc (default): step 1 in build-asan (GCC, -DROCKSWEEP_SANITIZE=ON), step 2 in build-fuzz
+#     (clang, -DROCKSWEEP_FUZZ=ON, libraries and harnesses only).
+#   clang: one tree, build-hardening (clang, -DROCKSWEEP_FUZZ=ON: ASan + UBSan + fuzzer coverage on
+#     every target), builds the tests and the harnesses once; about 3x faster to build than the two.
+# Both use -O1 -g1 and build only the targets the selected tests and harnesses need.
+# Env: FUZZ_SECONDS, JOBS (default nproc), SKIP_ASAN=1, SKIP_FUZZ=1, HARDENING_COMPILER,
+#      ASAN_LABELS (ctest -L regex, default "unit|hardening"; "." builds and runs the whole suite),
+#      ASAN_TESTS (ctest -R regex).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
-jobs=${JOBS:-2}
+jobs=${JOBS:-$(nproc)}
 fuzz_seconds=${FUZZ_SECONDS:-45}
+compiler=${HARDENING_COMPILER:-gcc}
+labels=${ASAN_LABELS:-unit|hardening}
+run_asan=1 run_fuzz=1
+[[ "${SKIP_ASAN:-0}" == 1 ]] && run_asan=0
+[[ "${SKIP_FUZZ:-0}" == 1 ]] && run_fuzz=0
 
 # Leaks in third-party one-time initialisation (Open MPI, HDF5) are not ours; everything else aborts.
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 
-if [[ "${SKIP_ASAN:-0}" != 1 ]]; then
-  echo "== ASan + UBSan build (build-asan)"
-  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DROCKSWEEP_SANITIZE=ON \
-    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" >/dev/null
-  # Fast subset: every unit-test executable and the hardening tests (which drive the sanitized
-  # CLI through faults and hostile input). The long integration suites run in the ordinary build.
-  cmake --build build-asan -j "$jobs" --target rocksweep engine_tests breakage_tests sweep_tests results_tests hardening_tests
-  echo "== ASan + UBSan tests"
-  (cd build-asan && ctest --output-on-failure -j "$jobs" --timeout 600 -L "unit|hardening" -R "${ASAN_TESTS:-.}")
+flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG")
+# The sanitized tests run 2-10x slower than Release: raise the per-test limit (default 300 s).
+test_flags=(-DROCKSWEEP_TEST_TIMEOUT=900)
+# What the fast subset needs: the sanitized CLI (the hardening tests drive it) and every
+# executable holding unit or hardening tests. ASAN_LABELS=. builds everything.
+test_targets=(rocksweep engine_tests overlap_regression_tests breakage_tests sweep_tests results_tests hardening_tests)
+[[ "$labels" == "." ]] && test_targets=(all)
+fuzz_targets=(fuzz_scene fuzz_sweep_spec fuzz_store)
+
+case "$compiler" in
+  clang)
+    asan_dir=build-hardening fuzz_dir=build-hardening
+    targets=()
+    ((run_asan)) && targets+=("${test_targets[@]}")
+    ((run_fuzz)) && targets+=("${fuzz_targets[@]}")
+    if ((${#targets[@]})); then
+      echo "== ASan + UBSan + libFuzzer build (build-hardening, clang): ${targets[*]}"
+      CC=clang CXX=clang++ cmake -S . -B build-hardening -G Ninja "${flags[@]}" "${test_flags[@]}" \
+        -DROCKSWEEP_FUZZ=ON -DROCKSWEEP_WERROR=OFF >/dev/null
+      cmake --build build-hardening -j "$jobs" --target "${targets[@]}"
+    fi
+    ;;
+  gcc)
+    asan_dir=build-asan fuzz_dir=build-fuzz
+    if ((run_asan)); then
+      echo "== ASan + UBSan build (build-asan, gcc): ${test_targets[*]}"
+      cmake -S . -B build-asan -G Ninja "${flags[@]}" "${test_flags[@]}" -DROCKSWEEP_SANITIZE=ON >/dev/null
+      cmake --build build-asan -j "$jobs" --target "${test_targets[@]}"
+    fi
+    if ((run_fuzz)); then
+      echo "== libFuzzer build (build-fuzz, clang)"
+      CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja "${flags[@]}" -DROCKSWEEP_FUZZ=ON \
+        -DROCKSWEEP_WERROR=OFF -DROCKSWEEP_BUILD_TESTS=OFF -DROCKSWEEP_ENABLE_MPI=OFF >/dev/null
+      cmake --build build-fuzz -j "$jobs" --target "${fuzz_targets[@]}"
+    fi
+    ;;
+  *) echo "HARDENING_COMPILER must be gcc or clang, not '$compiler'" >&2; exit 2 ;;
+esac
+
+status=0
+if ((run_asan)); then
+  echo "== ASan + UBSan tests ($asan_dir, ctest -L \"$labels\")"
+  if ! (cd "$asan_dir" && ctest --output-on-failure -j "$jobs" -L "$labels" -R "${ASAN_TESTS:-.}"); then
+    echo "ASan + UBSan tests: FAILED"; status=1
+  fi
 fi
 
-if [[ "${SKIP_FUZZ:-0}" != 1 ]]; then
-  echo "== libFuzzer build (build-fuzz, clang)"
-  CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DROCKSWEEP_FUZZ=ON \
-    -DROCKSWEEP_WERROR=OFF -DROCKSWEEP_BUILD_TESTS=OFF -DROCKSWEEP_ENABLE_MPI=OFF >/dev/null
-  cmake --build build-fuzz -j "$jobs" --target fuzz_scene fuzz_sweep_spec fuzz_store
-  status=0
+if ((run_fuzz)); then
   for h in scene sweep_spec store; do
-    work="$root/build-fuzz/corpus/$h" findings="$root/build-fuzz/findings/$h"
+    work="$root/$fuzz_dir/corpus/$h" findings="$root/$fuzz_dir/findings/$h" log="$root/$fuzz_dir/fuzz_$h.log"
     mkdir -p "$work" "$findings"
     max_len=8192
     [[ $h == store ]] && max_len=32768
     echo "== fuzz_$h for ${fuzz_seconds} s"
-    # New inputs go to build-fuzz/corpus/<h>; fuzz/corpus/<h> (the seeds) is only read.
-    if ! "$root/build-fuzz/fuzz/fuzz_$h" "$work" "$root/fuzz/corpus/$h" -max_total_time="$fuzz_seconds" -max_len=$max_len \
-        -timeout=10 -rss_limit_mb=2048 -artifact_prefix="$findings/" -print_final_stats=1 2>"$root/build-fuzz/fuzz_$h.log"; then
-      echo "fuzz_$h: FINDING (reproducer in $findings/)"; tail -n 40 "$root/build-fuzz/fuzz_$h.log"; status=1
+    # New inputs go to <build dir>/corpus/<h>; fuzz/corpus/<h> (the seeds) is only read.
+    if ! "$root/$fuzz_dir/fuzz/fuzz_$h" "$work" "$root/fuzz/corpus/$h" -max_total_time="$fuzz_seconds" \
+        -max_len=$max_len -timeout=10 -rss_limit_mb=2048 -artifact_prefix="$findings/" \
+        -print_final_stats=1 2>"$log"; then
+      echo "fuzz_$h: FINDING (reproducer in $findings/)"; tail -n 40 "$log"; status=1
     fi
-    grep -E "^stat::number_of_executed_units|^stat::peak_rss_mb|^#[0-9]+.*DONE" "$root/build-fuzz/fuzz_$h.log" || true
+    grep -E "^stat::number_of_executed_units|^stat::peak_rss_mb|^#[0-9]+.*DONE" "$log" || true
   done
-  exit $status
 fi
+exit $status

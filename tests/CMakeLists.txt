@@ -1,5 +1,7 @@
 # One test executable per module, every case visible to ctest (gtest_discover_tests).
 # rocksweep_add_gtest(NAME SOURCES... LIBS... LABELS...)
+# Per-test time limit in seconds; the sanitizer build (scripts/test-hardening.sh) raises it.
+set(ROCKSWEEP_TEST_TIMEOUT 300 CACHE STRING "ctest TIMEOUT of every GoogleTest case")
 function(rocksweep_add_gtest name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
@@ -8,7 +10,15 @@ function(rocksweep_add_gtest name)
     ROCKSWEEP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     ROCKSWEEP_BINARY="$<TARGET_FILE:rocksweep>")
   rocksweep_set_warnings(${name})
-  gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" TIMEOUT 300 DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} TEST_LIST ${name}_TESTS
+    PROPERTIES TIMEOUT ${ROCKSWEEP_TEST_TIMEOUT} DISCOVERY_TIMEOUT 60)
+  # Labels are set by a second include file run after the discovered tests are added:
+  # gtest_discover_tests(PROPERTIES LABELS "a;b") splits the list into extra property names
+  # (CMake 3.25), which kept only the first label and dropped the TIMEOUT after it.
+  set(labels_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake")
+  file(WRITE "${labels_file}"
+    "if(DEFINED ${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${T_LABELS}\")\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${labels_file}")
 endfunction()
 
 add_subdirectory(engine)
