@@ -69,6 +69,7 @@ void Simulation::computeForcesT() {
   const double overlap_limit = config_.numerics.max_overlap_fraction;
 
   double damp_J = 0.0, fric_J = 0.0, max_ov = 0.0;
+  std::int64_t ov_i = -1, ov_j = -1;  // the worst pair (j = -1: the ground), for the failure message
   double* load = kBreakage ? loading_work_.data() : nullptr;
   double* maxw = kBreakage ? max_contact_work_.data() : nullptr;
   Vec3* maxp = kBreakage ? max_contact_point_.data() : nullptr;
@@ -92,6 +93,10 @@ void Simulation::computeForcesT() {
       const Vec3 d = x[j] - xi;
       const double rsum = ri + r[j];
       const double dist2 = d.squaredNorm();
+      if (active[e] == NeighborList::kPassThrough) [[unlikely]] {
+        if (dist2 >= rsum * rsum) active[e] = 0;  // separated: an ordinary pair from now on
+        continue;
+      }
       if (dist2 >= rsum * rsum) {
         if constexpr (kCommit) {
           if (active[e]) {
@@ -150,7 +155,10 @@ void Simulation::computeForcesT() {
         hist[e].spring_force_N = fs;
         hist[e].spring_energy_J = us;
         active[e] = 1;
-        if (delta > max_ov * std::min(ri, rj)) max_ov = delta / std::min(ri, rj);
+        if (delta > max_ov * std::min(ri, rj)) {
+          max_ov = delta / std::min(ri, rj);
+          ov_i = static_cast<std::int64_t>(i), ov_j = j;
+        }
       }
       const Vec3 fj = fn * nrm + ft;
       f[j] += fj;
@@ -242,7 +250,7 @@ void Simulation::computeForcesT() {
         gh[i].spring_force_N = fs;
         gh[i].spring_energy_J = us;
         gactive[i] = 1;
-        if (delta > max_ov * ri) max_ov = delta / ri;
+        if (delta > max_ov * ri) max_ov = delta / ri, ov_i = static_cast<std::int64_t>(i), ov_j = -1;
       }
       f[i] += fn * nrm + ft;
       tq[i] += (-a * nrm).cross(ft);
@@ -270,7 +278,10 @@ void Simulation::computeForcesT() {
     damping_J_ += damp_J;
     friction_J_ += fric_J;
     max_overlap_fraction_seen_ = std::max(max_overlap_fraction_seen_, max_ov);
-    if (max_ov > overlap_limit) overlap_exceeded_ = true;
+    if (max_ov > overlap_limit && !overlap_exceeded_) {
+      overlap_exceeded_ = true;
+      overlap_pair_ = {ov_i, ov_j};
+    }
   }
 }
 

@@ -180,7 +180,7 @@ void NeighborList::build(std::span<const Vec3> x, std::span<const double> r, dou
         ++b;
       } else {
         if (active_[a]) {
-          new_active_[b] = 1;
+          new_active_[b] = active_[a];
           new_history_[b] = history_[a];
         }
         ++a;
@@ -192,6 +192,14 @@ void NeighborList::build(std::span<const Vec3> x, std::span<const double> r, dou
   partners_.swap(new_partners_);
   history_.swap(new_history_);
   active_.swap(new_active_);
+}
+
+std::int64_t NeighborList::find(std::size_t i, std::size_t j) const {
+  if (i > j) std::swap(i, j);
+  if (i + 1 >= offsets_.size()) return -1;
+  const auto first = partners_.begin() + offsets_[i], last = partners_.begin() + offsets_[i + 1];
+  const auto it = std::lower_bound(first, last, static_cast<std::uint32_t>(j));
+  return it != last && *it == j ? static_cast<std::int64_t>(it - partners_.begin()) : -1;
 }
 
 void NeighborList::remap(std::span<const std::int64_t> map, std::size_t new_size) {

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
+#include <unordered_map>
 
 #include <rocksweep/engine/snapshot_writer.hpp>
 
@@ -179,6 +180,7 @@ void Simulation::updateTimeStep(bool full) {
   if (!full && speed <= 1.05 * dt_speed_ref_) return;
   const TimeStepBounds b = timeStepBounds();
   const double bound = std::min(b.rayleigh_s, b.hertz_s);
+  if (!std::isfinite(bound)) return;  // no particles left (all crushed to fines): keep the step
   const double next = config_.numerics.dt_fraction * bound;
   // Speed growth only ever shrinks the step; particle changes recompute it from scratch.
   dt_ = (full || dt_ == 0.0) ? next : std::min(dt_, next);
@@ -226,6 +228,18 @@ void Simulation::step() {
     std::ostringstream os;
     os << "overlap exceeded " << config_.numerics.max_overlap_fraction
        << " of the smaller radius (max " << max_overlap_fraction_seen_ << ") at t = " << time_ << " s";
+    const auto describe = [&](std::int64_t k) {
+      const auto u = static_cast<std::size_t>(k);
+      os << "particle " << store_.id()[u] << " (radius " << store_.radius()[u] << " m, mass " << store_.mass()[u]
+         << " kg, generation " << store_.generation()[u] << ", speed " << store_.velocity()[u].norm() << " m/s)";
+    };
+    if (overlap_pair_[0] >= 0 && static_cast<std::size_t>(overlap_pair_[0]) < store_.size()) {
+      os << " between ";
+      describe(overlap_pair_[0]);
+      os << " and ";
+      if (overlap_pair_[1] >= 0 && static_cast<std::size_t>(overlap_pair_[1]) < store_.size()) describe(overlap_pair_[1]);
+      else os << "the ground";
+    }
     fail(os.str());
     return;
   }
@@ -385,6 +399,7 @@ double Simulation::elasticEnergy_J(std::span<const std::size_t> indices) const {
     for (std::uint32_t e = off[i]; e < off[i + 1]; ++e) {
       const std::uint32_t j = part[e];
       if (!sel[i] && !sel[j]) continue;
+      if (nl_.active()[e] == NeighborList::kPassThrough) continue;  // no force, no stored energy
       const double rsum = r[i] + r[j];
       const double dist = (x[j] - x[i]).norm();
       if (dist >= rsum) continue;
@@ -418,8 +433,25 @@ std::vector<std::size_t> Simulation::contactPartners(std::size_t i) const {
     for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
       const std::size_t b = part[e];
       if (a != i && b != i) continue;
+      if (nl_.active()[e] == NeighborList::kPassThrough) continue;
       const double rsum = r[a] + r[b];
       if ((x[b] - x[a]).squaredNorm() < rsum * rsum) out.push_back(a == i ? b : a);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::vector<std::size_t> Simulation::passThroughPartners(std::size_t i) const {
+  std::vector<std::size_t> out;
+  const auto off = nl_.offsets();
+  const auto part = nl_.partners();
+  const auto act = nl_.active();
+  for (std::size_t a = 0; a + 1 < off.size(); ++a) {
+    for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
+      if (act[e] != NeighborList::kPassThrough) continue;
+      if (a == i) out.push_back(part[e]);
+      else if (part[e] == i) out.push_back(a);
     }
   }
   std::sort(out.begin(), out.end());
@@ -439,12 +471,44 @@ std::size_t Simulation::contactCount() const {
   for (std::size_t a = 0; a + 1 < off.size(); ++a) {
     for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
       const std::size_t b = part[e];
+      if (nl_.active()[e] == NeighborList::kPassThrough) continue;
       const double rsum = r[a] + r[b];
       if ((x[b] - x[a]).squaredNorm() < rsum * rsum) ++c;
     }
   }
   for (std::size_t i = 0; i < store_.size(); ++i) c += touchesGround(i) ? 1 : 0;
   return c;
+}
+
+void Simulation::markPassThrough(std::span<const Replacement> replacements,
+                                 const std::vector<std::vector<std::size_t>>& fragments,
+                                 const std::vector<std::vector<std::uint64_t>>& through_ids) {
+  const auto x = store_.position();
+  const auto r = store_.radius();
+  const auto ids = store_.id();
+  const auto overlapping = [&](std::size_t a, std::size_t b) {
+    const double rs = r[a] + r[b];
+    return (x[a] - x[b]).squaredNorm() < rs * rs;
+  };
+  std::unordered_map<std::uint64_t, std::size_t> index_of;  // stable id -> index, built on demand
+  const auto mark = [&](std::size_t a, std::size_t b) {
+    const std::int64_t e = nl_.find(a, b);
+    if (e >= 0 && overlapping(a, b)) nl_.active()[static_cast<std::size_t>(e)] = NeighborList::kPassThrough;
+  };
+  for (std::size_t k = 0; k < replacements.size(); ++k) {
+    if (!replacements[k].siblings_pass_through) continue;
+    const auto& frag = fragments[k];
+    for (std::size_t a = 0; a < frag.size(); ++a)
+      for (std::size_t b = a + 1; b < frag.size(); ++b) mark(frag[a], frag[b]);
+    if (through_ids[k].empty()) continue;
+    if (index_of.empty())
+      for (std::size_t j = 0; j < ids.size(); ++j) index_of.emplace(ids[j], j);
+    for (std::uint64_t id : through_ids[k]) {
+      const auto it = index_of.find(id);
+      if (it == index_of.end()) continue;  // that body broke in this same step
+      for (std::size_t a : frag) mark(a, it->second);
+    }
+  }
 }
 
 std::vector<std::vector<std::size_t>> Simulation::replace(std::span<const Replacement> replacements) {
@@ -458,6 +522,12 @@ std::vector<std::vector<std::size_t>> Simulation::replace(std::span<const Replac
   std::sort(parents.begin(), parents.end());
   if (std::adjacent_find(parents.begin(), parents.end()) != parents.end()) {
     throw std::invalid_argument("Simulation::replace: a parent appears twice");
+  }
+  // Bodies each parent passes through, as stable ids (indices change in the removal).
+  std::vector<std::vector<std::uint64_t>> through(replacements.size());
+  for (std::size_t k = 0; k < replacements.size(); ++k) {
+    if (!replacements[k].siblings_pass_through) continue;
+    for (std::size_t j : passThroughPartners(replacements[k].parent)) through[k].push_back(store_.id()[j]);
   }
   const auto map = store_.remove(parents);
   const std::size_t kept = store_.size();
@@ -482,6 +552,7 @@ std::vector<std::vector<std::size_t>> Simulation::replace(std::span<const Replac
   for (double r : store_.radius()) r_max = std::max(r_max, r);
   skin_ = config_.numerics.skin_fraction * r_max;
   rebuildNeighbors();
+  markPassThrough(replacements, out, through);
   updateTimeStep(true);
   computeForces(false);  // forces of the new configuration for the next half kick
   return out;

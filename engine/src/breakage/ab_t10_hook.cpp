@@ -76,7 +76,10 @@ class AbT10Hook final : public BreakageHook {
       const bool grew = state.e_cum_J_kg > e_cum[i];
       e_cum[i] = state.e_cum_J_kg, e_max[i] = state.e_max_J_kg, e_prev[i] = state.e_prev_J_kg;
       if (s.generation()[i] == 0 && breakable[i]) max_initial_e_cum_ = std::max(max_initial_e_cum_, e_cum[i]);
-      if (!grew || !breakable[i] || !canBreak(d, d_min_)) continue;
+      // A particle too small for two resolved fragments still breaks: it is crushed to fines
+      // (breakCandidates). Otherwise a piece at the resolution limit wedged under a large one
+      // could only be squeezed, without limit, until the overlap guard ends the run.
+      if (!grew || !breakable[i]) continue;
       // e_cum holds the excess over E_min summed over loading episodes (Vogel-Peukert k (E - E_min)),
       // so P = 1 - exp(-S (d/d_ref) e_cum): add E_min back before the rule subtracts it.
       const double prob = breakageProbability(p_.rule, d, e_cum[i] + minSpecificEnergy(p_.rule, d));
@@ -90,7 +93,6 @@ class AbT10Hook final : public BreakageHook {
     const ParticleStore& s = host.particles();
     if (!s.breakable()[i]) return false;
     const double d = breakageDiameter(s, i);
-    if (!canBreak(d, d_min_)) return false;
     const double m = s.mass()[i];
     double e = 0.5 * s.velocity()[i].squaredNorm() + 0.5 * s.angularVelocity()[i].squaredNorm() / (s.invInertia()[i] * m);
     if (has_ground_) e += gravity_ * std::max(0.0, s.position()[i].z() - s.radius()[i] - ground_z_);
@@ -124,6 +126,8 @@ class AbT10Hook final : public BreakageHook {
     result["n_fragments"] = vm.size();
     result["fines_mass_kg"] = fines_mass;
     result["breakage_events"] = events_;
+    result["crushed_to_fines"] = crushed_;
+    result["fines_mass_by_cause_kg"] = {{"below_d_min", curve_fines_mass_}, {"crushed", crushed_mass_}, {"trapped", trapped_mass_}};
     result["largest_fragment_fraction"] = initial_mass_ > 0.0 ? largest / initial_mass_ : 0.0;
     nlohmann::json counts = nlohmann::json::array();
     for (double v : counts_above_) {
@@ -147,6 +151,8 @@ class AbT10Hook final : public BreakageHook {
                           {"audit_corrections", corrections_},
                           {"audit_max_excess_before_correction_rel", pre_max_excess_},
                           {"max_push_out_m", max_push_},
+                          {"trapped_fragments_to_fines", trapped_},
+                          {"min_proxy_radius_fraction", min_proxy_fraction_},
                           {"mean_tessellation_fit_error", events_ ? fit_error_sum_ / static_cast<double>(events_) : 0.0},
                           {"cascade_generations", max_generation_},
                           {"max_initial_e_cum_J_kg", max_initial_e_cum_}};
@@ -162,20 +168,31 @@ class AbT10Hook final : public BreakageHook {
   double density(const BreakageHost& host, std::size_t i) const {
     return host.materials()[static_cast<std::size_t>(host.particles().material()[i])].density_kg_m3;
   }
+  // Below 2^{1/3} d_min no two fragments fit above d_min: all of the mass goes to fines, spread
+  // with the event's progeny curve.
+  BreakageOutcome crushToFines(double d, double mass, double probability) const {
+    BreakageOutcome out;
+    out.t10_pct = t10Percent(p_.rule, probability);
+    out.fines = {mass, d, out.t10_pct, 1.0};
+    return out;
+  }
   double potential(double mass, double z) const { return mass * gravity_ * (z - (has_ground_ ? ground_z_ : 0.0)); }
 
   void breakCandidates(BreakageHost& host, const BreakageStepData& step, const std::vector<std::size_t>& all,
                        const std::vector<double>& all_prob) {
     ParticleStore& s = host.particles();
-    // Two touching candidates share a contact whose elastic energy would enter both audits: the
-    // second waits for the next step (it is still loaded then).
+    // Two candidates within reach of each other's fragments (equal-volume spheres at the cells'
+    // centroids poke out of the parent by up to their radius) would be placed blind to each other,
+    // and a shared contact would enter both audits: the second waits for the next step (it is
+    // still loaded then).
     std::vector<std::size_t> cand;
     std::vector<double> prob;
+    const auto pos = s.position();
     for (std::size_t k = 0; k < all.size(); ++k) {
       bool clash = false;
-      if (all.size() > 1)
-        for (std::size_t j : host.contactPartners(all[k]))
-          clash = clash || std::find(cand.begin(), cand.end(), j) != cand.end();
+      const double dk = breakageDiameter(s, all[k]);
+      for (std::size_t c : cand)
+        clash = clash || (pos[all[k]] - pos[c]).norm() < dk + breakageDiameter(s, c);
       if (!clash) cand.push_back(all[k]), prob.push_back(all_prob[k]);
     }
     struct Event {
@@ -194,7 +211,9 @@ class AbT10Hook final : public BreakageHook {
       const double d = breakageDiameter(s, i);
       Eigen::Vector3d dir = step.max_contact_point_m[i] - x[i];
       dir = dir.norm() > 0.0 ? Eigen::Vector3d(dir.normalized()) : Eigen::Vector3d(0, 0, -1);
-      const BreakageOutcome out = fragmentParticle(p_, d_min_, d, s.mass()[i], dir, prob[k], *rng_);
+      const BreakageOutcome out = canBreak(d, d_min_) ? fragmentParticle(p_, d_min_, d, s.mass()[i], dir, prob[k], *rng_)
+                                                      : crushToFines(d, s.mass()[i], prob[k]);
+      if (!canBreak(d, d_min_)) ++crushed_;
       fit_error_sum_ += out.tessellation_fit_error;
       std::vector<Eigen::Vector3d> centroids;
       std::vector<double> r_eq;
@@ -202,15 +221,21 @@ class AbT10Hook final : public BreakageHook {
         centroids.push_back(x[i] + f.offset_m);
         r_eq.push_back(f.equivalent_radius_m);
       }
+      // Bodies the parent passes through (its own siblings from an earlier event) are no obstacles:
+      // its fragments pass through them too (BreakageHost::replace).
+      const std::vector<std::size_t> through = host.passThroughPartners(i);
       std::vector<SphereObstacle> obstacles;
       for (std::size_t j = 0; j < s.size(); ++j) {
-        if (j == i) continue;
+        if (j == i || std::binary_search(through.begin(), through.end(), j)) continue;
         if ((x[j] - x[i]).norm() < 0.5 * d + rad[j] + rad[i]) obstacles.push_back({x[j], rad[j]});
       }
       PlacementOptions popt;
-      popt.relax_iterations = 20;
-      popt.relax_target = 0.9;
+      // Proxies at their cells' centroids with their equal-volume radii (true size and density),
+      // overlapping siblings allowed; pushed out of other bodies by a full radius.
+      popt.siblings_pass_through = true;
+      popt.min_radius_fraction = 1.0;
       popt.container = SphereObstacle{x[i], 0.5 * d};
+      popt.trapped_fraction = kTrappedFraction;
       const ProxyPlacement place = placeProxies(
           centroids, r_eq, obstacles, has_ground_ ? std::optional<double>(ground_z_) : std::nullopt, popt);
       max_push_ = std::max(max_push_, place.max_push_m);
@@ -223,14 +248,26 @@ class AbT10Hook final : public BreakageHook {
       e.generation = s.generation()[i] + 1;
       Replacement rep;
       rep.parent = i;
+      rep.siblings_pass_through = true;
       std::vector<double> masses;
       for (std::size_t f = 0; f < out.fragments.size(); ++f) {
+        if (place.trapped[f]) {
+          // Pressed between the parent's remnant and an obstacle with no room for a proxy of
+          // trapped_fraction r_eq: crushed where it sits (such a proxy would be many times denser
+          // than rock and squeeze through its neighbours).
+          if (e.parent_origin == 1.0)
+            fines_.push_back({out.fragments[f].mass_kg, 2.0 * r_eq[f], out.t10_pct, 1.0}),
+                trapped_mass_ += out.fragments[f].mass_kg;
+          ++trapped_;
+          continue;
+        }
+        min_proxy_fraction_ = std::min(min_proxy_fraction_, place.radius_m[f] / r_eq[f]);
         ParticleInit pi;
         pi.position_m = place.position_m[f];
         // Rigid-body velocity of the parent where the proxy's mass now sits.
         const Eigen::Vector3d arm = place.position_m[f] - x[i];
-        pi.velocity_m_s = v[i] + w[i].cross(arm);
-        pi.angular_velocity_rad_s = w[i];
+        pi.velocity_m_s = p_.fragment_velocity_factor * (v[i] + w[i].cross(arm));
+        pi.angular_velocity_rad_s = p_.fragment_velocity_factor * w[i];
         pi.radius_m = place.radius_m[f];
         pi.mass_kg = out.fragments[f].mass_kg;
         pi.material = s.material()[i];
@@ -240,7 +277,10 @@ class AbT10Hook final : public BreakageHook {
         masses.push_back(pi.mass_kg);
         rep.fragments.push_back(pi);
       }
-      if (e.parent_origin == 1.0) fines_.push_back(out.fines);
+      if (e.parent_origin == 1.0) {
+        fines_.push_back(out.fines);
+        (canBreak(d, d_min_) ? curve_fines_mass_ : crushed_mass_) += out.fines.mass_kg;
+      }
       reps.push_back(std::move(rep));
       ev.push_back(e);
       fragment_masses.push_back(std::move(masses));
@@ -291,7 +331,9 @@ class AbT10Hook final : public BreakageHook {
   std::size_t col_strength_ = 0, col_e_cum_ = 0, col_e_max_ = 0, col_e_prev_ = 0, col_origin_ = 0;
   double initial_mass_ = 0.0;
   std::vector<FinesRecord> fines_;
-  std::size_t events_ = 0, audit_violations_ = 0, corrections_ = 0;
+  static constexpr double kTrappedFraction = 0.5;
+  std::size_t events_ = 0, audit_violations_ = 0, corrections_ = 0, crushed_ = 0, trapped_ = 0;
+  double min_proxy_fraction_ = 1.0, trapped_mass_ = 0.0, crushed_mass_ = 0.0, curve_fines_mass_ = 0.0;
   double audit_max_excess_ = 0.0, max_push_ = 0.0, fit_error_sum_ = 0.0;
   double max_initial_e_cum_ = 0.0;
   double pre_max_excess_ = -std::numeric_limits<double>::infinity();  // before the velocity correction  // largest e_cum an initial particle reached (calibration)

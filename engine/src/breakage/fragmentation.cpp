@@ -20,6 +20,7 @@ BreakageParams parseBreakageParams(const nlohmann::json& block) {
   if (block.contains("tn_beta")) p.family.beta = block.at("tn_beta").get<std::array<double, 5>>();
   p.laguerre_iterations = block.value("laguerre_iterations", p.laguerre_iterations);
   p.max_fragments_per_event = block.value("max_fragments_per_event", p.max_fragments_per_event);
+  p.fragment_velocity_factor = block.value("fragment_velocity_factor", p.fragment_velocity_factor);
   return p;
 }
 

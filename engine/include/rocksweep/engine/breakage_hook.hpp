@@ -68,6 +68,11 @@ struct BreakageStepData {
 struct Replacement {
   std::size_t parent = 0;
   std::vector<ParticleInit> fragments;
+  // Fragments that overlap each other at insertion, or overlap a body the parent was passing
+  // through, exert no contact force on each other until that pair first separates (sphere proxies
+  // of cells that tile the parent must overlap; shrinking them instead makes them denser than
+  // rock). Such pairs store no elastic energy and are not counted as contacts.
+  bool siblings_pass_through = false;
 };
 
 // The engine side the hook talks to (implemented by the Simulation).
@@ -93,6 +98,8 @@ class BreakageHost {
   virtual double elasticEnergy_J(std::span<const std::size_t> indices) const = 0;
   // Indices of the particles currently in contact with particle i (overlap > 0).
   virtual std::vector<std::size_t> contactPartners(std::size_t i) const = 0;
+  // Ascending indices of the particles i currently passes through (Replacement::siblings_pass_through).
+  virtual std::vector<std::size_t> passThroughPartners(std::size_t i) const = 0;
   // True if particle i currently touches the ground.
   virtual bool touchesGround(std::size_t i) const = 0;
 

@@ -47,9 +47,14 @@ class NeighborList {
   // 1 where the pair has contact state (in contact at the last step). history()[e] is only
   // meaningful where active()[e] is 1: the force loop skips the state of the many non-touching
   // pairs with a one-byte read, and rebuilds never clear inactive entries.
+  // kPassThrough: the pair overlaps since one of them was inserted and exerts no force until it
+  // first separates (fragments of one parent, BreakageHost::replace). Rebuilds keep the state.
   std::span<std::uint8_t> active() { return active_; }
   std::span<const std::uint8_t> active() const { return active_; }
   std::uint64_t builds() const { return builds_; }
+  static constexpr std::uint8_t kPassThrough = 2;
+  // Entry of pair (i, j) (either order), or -1 if the pair is not in the list.
+  std::int64_t find(std::size_t i, std::size_t j) const;
 
  private:
   std::vector<std::uint32_t> offsets_;   // rows + 1

@@ -1,4 +1,5 @@
 #pragma once
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <random>
@@ -77,6 +78,7 @@ class Simulation final : public BreakageHost {
   double kineticEnergy_J(std::span<const std::size_t> indices) const override;
   double elasticEnergy_J(std::span<const std::size_t> indices) const override;
   std::vector<std::size_t> contactPartners(std::size_t i) const override;
+  std::vector<std::size_t> passThroughPartners(std::size_t i) const override;
   bool touchesGround(std::size_t i) const override;
   void addBreakageEnergy(double joules) override { breakage_J_ += joules; }
   double gravity_m_s2() const override { return config_.gravity_m_s2; }
@@ -85,6 +87,10 @@ class Simulation final : public BreakageHost {
 
  private:
   void rebuildNeighbors();
+  // After replace(): pairs of one replacement's fragments, and fragments with the bodies their
+  // parent passed through (stable ids), that overlap become NeighborList::kPassThrough.
+  void markPassThrough(std::span<const Replacement> replacements, const std::vector<std::vector<std::size_t>>& fragments,
+                       const std::vector<std::vector<std::uint64_t>>& through_ids);
   void spatialSort();
   void updateTimeStep(bool full);
   void computeForces(bool commit);
@@ -122,6 +128,7 @@ class Simulation final : public BreakageHost {
   double damping_J_ = 0.0, friction_J_ = 0.0, breakage_J_ = 0.0;
   double max_overlap_fraction_seen_ = 0.0;
   bool overlap_exceeded_ = false;
+  std::array<std::int64_t, 2> overlap_pair_{-1, -1};  // indices of the first pair past the limit
   std::string failure_;
   StopReason stop_reason_ = StopReason::kNone;
   double wall_time_s_ = 0.0;

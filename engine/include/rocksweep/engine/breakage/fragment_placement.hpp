@@ -26,6 +26,10 @@ struct ProxyPlacement {
   std::vector<Eigen::Vector3d> position_m;  // possibly pushed out of obstacles
   std::vector<double> radius_m;             // contact radii, 0 < r <= equal-volume radius
   double max_push_m = 0.0;                  // largest push-out distance applied
+  // Proxies that found less room than `trapped_fraction` x r_eq even after the push-outs and the
+  // move toward the parent's centre: pressed between the parent's remnant and an obstacle. The
+  // caller crushes them to fines; they take no part in the sibling shrinking.
+  std::vector<bool> trapped;
 };
 
 struct PlacementOptions {
@@ -36,6 +40,11 @@ struct PlacementOptions {
   // proxies shrink to ~0.7 r_eq (2.9x effective density); with it they keep more of their size.
   int relax_iterations = 0;
   double relax_target = 0.9;
+  double trapped_fraction = 0.0;  // 0: never trapped (the proxy shrinks to whatever room it has)
+  // Siblings may overlap: no sibling shrinking (the caller makes the engine exempt overlapping
+  // siblings from contact until they separate, BreakageHost::replace). Obstacles must then exclude
+  // the bodies the parent itself was exempt with.
+  bool siblings_pass_through = false;
   std::optional<SphereObstacle> container;
 };
 

@@ -23,6 +23,7 @@ struct BreakageParams {
   double d_min_fraction = 0.0;   // relative to the initial block; 0 = not given
   int laguerre_iterations = 20;
   std::size_t max_fragments_per_event = 2000;
+  double fragment_velocity_factor = 0.485;  // fragments' share of the parent's velocity and spin (LIGGGHTS-PFM eMF)
 };
 
 // Reads an already schema-validated breakage block.
