@@ -223,3 +223,70 @@ TEST(RockfallBreakage, HigherDropGivesLowerD50) {
   const double low = meanD50(5.0), high = meanD50(40.0);
   EXPECT_LT(high, low) << "d50 at 40 m " << high << " m, at 5 m " << low << " m";
 }
+
+TEST(BreakageEngine, APieceTooSmallForTwoFragmentsIsCrushedToFines) {
+  // d = 4 cm with d_min = 3.5 cm (> 2^(-1/3) d): no two fragments fit above d_min. Driven into the
+  // ground at 30 m/s (450 J/kg >> E_min(4 cm) = 12.5 J/kg) it still breaks, all into fines.
+  json scene = json::parse(R"({
+    "materials": {"rock": {"youngs_modulus_Pa": 52e9, "poisson_ratio": 0.25, "density_kg_m3": 2930,
+                           "restitution": 0.5, "friction": 0.5}},
+    "gravity_m_s2": 0.0,
+    "particles": [{"position_m": [0, 0, 0.0201], "radius_m": 0.02, "velocity_m_s": [0, 0, -30]}],
+    "numerics": {"end_time_s": 0.002, "dt_fraction": 0.1},
+    "breakage": {"d_ref_m": 0.005, "e_min_ref_J_kg": 100, "selection_S_kg_J": 0.002, "t10_max_pct": 47.5,
+                 "d_min_m": 0.035}
+  })");
+  const double mass = 2930.0 * 4.0 / 3.0 * M_PI * 0.02 * 0.02 * 0.02;
+  int crushed = 0;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    scene["seed"] = seed;
+    const json r = runScene(scene);
+    ASSERT_EQ(r.at("status"), "ok") << r.value("failure", "");
+    EXPECT_LE(r.at("breakage").at("mass_balance_error").get<double>(), 1e-12);
+    if (r.at("crushed_to_fines").get<int>() == 0) continue;
+    ++crushed;
+    EXPECT_EQ(r.at("n_fragments").get<int>(), 0);
+    EXPECT_NEAR(r.at("fines_mass_kg").get<double>(), mass, 1e-12 * mass);
+    EXPECT_NEAR(r.at("fines_mass_by_cause_kg").at("crushed").get<double>(), mass, 1e-12 * mass);
+    EXPECT_GT(r.at("energy").at("breakage_J").get<double>(), 0.0);
+  }
+  // P = 1 - exp(-S (d/d_ref) (E - E_min)) = 1 - exp(-0.016 * 437) ~ 0.999: every seed breaks.
+  EXPECT_EQ(crushed, 5);
+}
+
+TEST(FragmentPlacement, AProxyWithNoRoomForHalfItsRadiusIsTrapped) {
+  using namespace rocksweep::engine::breakage;
+  // A centroid in the 1 cm gap between the ground and a resting body (centre 6 cm, radius 5 cm):
+  // a proxy of r_eq = 2 cm has no room for 1 cm there. The second one is free.
+  const std::vector<Eigen::Vector3d> c{{0, 0, 0.005}, {0.5, 0, 0.1}};
+  const std::vector<double> r_eq{0.02, 0.02};
+  const std::vector<SphereObstacle> obs{{{0, 0, 0.06}, 0.05}};
+  PlacementOptions opt;
+  opt.container = SphereObstacle{{0, 0, 0.005}, 0.03};  // the parent sat in the gap: no room at its centre either
+  opt.trapped_fraction = 0.5;
+  opt.siblings_pass_through = true;
+  const ProxyPlacement p = placeProxies(c, r_eq, obs, 0.0, opt);
+  EXPECT_TRUE(p.trapped[0]);
+  EXPECT_FALSE(p.trapped[1]);
+  EXPECT_DOUBLE_EQ(p.radius_m[1], 0.02);  // full size, no sibling shrinking
+  opt.trapped_fraction = 0.0;             // the old behaviour: a tiny proxy, never trapped
+  const ProxyPlacement q = placeProxies(c, r_eq, obs, 0.0, opt);
+  EXPECT_FALSE(q.trapped[0]);
+  EXPECT_LT(q.radius_m[0], 0.01);
+}
+
+TEST(BreakageEngine, FragmentsStartWithTheVelocityFactorAndTheLedgerStillCloses) {
+  // Same drop, eMF 1 vs the default 0.485: slower fragments lose more energy to breakage, and the
+  // ledger closes either way.
+  json a = rockfallScene(0.5, 10.0, 0.1, 2);
+  json b = a;
+  a["breakage"]["fragment_velocity_factor"] = 1.0;
+  const json ra = runScene(a), rb = runScene(b);
+  ASSERT_EQ(ra.at("status"), "ok") << ra.value("failure", "");
+  ASSERT_EQ(rb.at("status"), "ok") << rb.value("failure", "");
+  EXPECT_LE(std::abs(ra.at("energy").at("balance_error").get<double>()), 1e-2);
+  EXPECT_LE(std::abs(rb.at("energy").at("balance_error").get<double>()), 1e-2);
+  const double per_event_a = ra.at("energy").at("breakage_J").get<double>() / ra.at("breakage_events").get<double>();
+  const double per_event_b = rb.at("energy").at("breakage_J").get<double>() / rb.at("breakage_events").get<double>();
+  EXPECT_GT(per_event_b, per_event_a);
+}

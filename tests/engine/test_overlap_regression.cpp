@@ -71,3 +71,22 @@ TEST(OverlapRegression, RockfallReproducerAtSmallStepRunsWithoutOverlapFailure) 
 }
 
 }  // namespace
+
+namespace {
+TEST(OverlapRegression, FieldScaleCaseIRunsWithProxiesOfTrueSize) {
+  // docs/numerics/repro_field_case_I_overlap.json: Table 3 case I (0.5 m3 from 16.5 m) at
+  // d_min = 2.5 % of the block. In engine 0.2.0 it failed at t = 3.7 ms: a proxy shrunk to 0.06 of
+  // its equal-volume radius (mass 75 g, radius 1 mm) was driven through its neighbours.
+  std::ifstream in(std::string(ROCKSWEEP_SOURCE_DIR) + "/docs/numerics/repro_field_case_I_overlap.json");
+  ASSERT_TRUE(in.good());
+  nlohmann::json scene = nlohmann::json::parse(in);
+  scene["numerics"]["end_time_s"] = 0.02;  // the impact and the cascade; keeps the test short
+  const nlohmann::json r = rocksweep::engine::runScene(scene);
+  EXPECT_EQ(r.at("status").get<std::string>(), "ok") << r.value("failure", std::string{});
+  EXPECT_LT(r.at("numerics").at("max_overlap_fraction").get<double>(), 0.2);
+  EXPECT_GE(r.at("breakage").at("min_proxy_radius_fraction").get<double>(), 0.5 * (1 - 1e-6));
+  EXPECT_GT(r.at("breakage_events").get<std::size_t>(), 10u);
+  EXPECT_LE(r.at("breakage").at("mass_balance_error").get<double>(), 1e-12);
+  EXPECT_EQ(r.at("breakage").at("audit_violations").get<int>(), 0);
+}
+}  // namespace
