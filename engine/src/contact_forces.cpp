@@ -70,6 +70,8 @@ void Simulation::computeForcesT() {
 
   double damp_J = 0.0, fric_J = 0.0, max_ov = 0.0;
   std::int64_t ov_i = -1, ov_j = -1;  // the worst pair (j = -1: the ground), for the failure message
+  std::uint8_t* zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;  // sleeping flags, if sleeping is on
+  const double wake_speed = sleep_speed_;
   double* load = kBreakage ? loading_work_.data() : nullptr;
   double* maxw = kBreakage ? max_contact_work_.data() : nullptr;
   Vec3* maxp = kBreakage ? max_contact_point_.data() : nullptr;
@@ -90,6 +92,7 @@ void Simulation::computeForcesT() {
     Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
     for (std::uint32_t e = off[i]; e < off[i + 1]; ++e) {
       const std::uint32_t j = part[e];
+      if (zz && zz[i] && zz[j]) continue;  // two sleepers: nothing moves, nothing changes
       const Vec3 d = x[j] - xi;
       const double rsum = ri + r[j];
       const double dist2 = d.squaredNorm();
@@ -125,6 +128,10 @@ void Simulation::computeForcesT() {
       // Velocity of j's contact point relative to i's.
       const Vec3 vrel = v[j] - v[i] - (aj * w[j] + ai * w[i]).cross(nrm);
       const double vn = vrel.dot(nrm);  // < 0: approaching
+      if constexpr (kCommit) {
+        // A body hitting a sleeper, or leaving one it held up, wakes it.
+        if (zz && (zz[i] | zz[j]) && std::abs(vn) > wake_speed) zz[i] = zz[j] = 0, ++wake_ups_;
+      }
       const double cn = pc.damping_factor * std::sqrt(sn * m_eff);
       const double fn = f_el - cn * vn;  // on j along +n
       const Vec3 vt = vrel - vn * nrm;
@@ -200,6 +207,7 @@ void Simulation::computeForcesT() {
     PairState* gh = ground_history_.data();
     std::uint8_t* gactive = ground_active_.data();
     for (std::size_t i = 0; i < n; ++i) {
+      if (zz && zz[i]) continue;  // a sleeper's ground contact keeps its state
       const double delta = zg - (x[i].z() - r[i]);
       if (delta <= 0.0) {
         if constexpr (kCommit) {

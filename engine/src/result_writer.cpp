@@ -49,7 +49,11 @@ json makeResult(const Simulation& sim) {
                      {"neighbor_builds", sim.neighborBuilds()},
                      {"contacts", sim.contactCount()},
                      {"max_overlap_fraction", sim.maxOverlapFraction()},
-                     {"stiffness_scale", c.numerics.stiffness_scale}};
+                     {"stiffness_scale", c.numerics.stiffness_scale},
+                     {"sleep_speed_m_s", sim.sleepSpeed_m_s()},
+                     {"sleeping_particles", sim.sleepingCount()},
+                     {"sleeping_particle_steps", sim.sleepingParticleSteps()},
+                     {"wake_ups", sim.wakeUps()}};
 
   out["features"] = {{"contact_model", "hertz_mindlin_no_slip"},
                      {"damping", "restitution_calibrated"},
@@ -57,6 +61,7 @@ json makeResult(const Simulation& sim) {
                      {"rolling_resistance", c.rolling_resistance},
                      {"ground", c.has_ground},
                      {"breakage", sim.hasBreakageHook()},
+                     {"sleeping", sim.sleepSpeed_m_s() > 0.0},
                      {"ballistic_start", c.rockfall},
                      {"granular_bed", c.rockfall_info.bed_grains > 0},
                      {"snapshots", c.snapshots.has_value()},

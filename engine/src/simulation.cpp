@@ -53,6 +53,12 @@ Simulation::Simulation(SceneConfig config) : config_(std::move(config)), rng_(co
   fixed_dt_ = config_.numerics.dt_s.has_value();
   end_time_ = config_.numerics.end_time_s.value_or(std::numeric_limits<double>::infinity());
   max_steps_ = config_.numerics.max_steps.value_or(std::numeric_limits<std::uint64_t>::max());
+  sleep_speed_ = config_.numerics.sleep_speed_m_s.value_or(
+      config_.rockfall ? 5e-3 * config_.rockfall_info.impact_speed_m_s : 0.0);
+  if (sleep_speed_ > 0.0) {
+    asleep_.assign(store_.size(), 0);
+    calm_.assign(store_.size(), 0);
+  }
   updateTimeStep(true);
   rebuildNeighbors();
   computeForces(false);
@@ -125,6 +131,11 @@ void Simulation::spatialSort() {
   std::vector<std::uint8_t> ga(n);
   for (std::size_t k = 0; k < n; ++k) ga[k] = ground_active_[sort_order_[k]];
   ground_active_.swap(ga);
+  for (auto* flags : {&asleep_, &calm_}) {
+    if (sleep_speed_ <= 0.0) break;
+    for (std::size_t k = 0; k < n; ++k) ga[k] = (*flags)[sort_order_[k]];
+    flags->swap(ga);
+  }
   nl_.permute(sort_inverse_);
 }
 
@@ -201,10 +212,16 @@ void Simulation::step() {
   const Vec3* x0 = x_at_build_.data();
   double max_disp2 = 0.0;
   Vec3 d_lo = Vec3::Constant(std::numeric_limits<double>::infinity()), d_hi = -d_lo;
+  const std::uint8_t* zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;
   for (std::size_t i = 0; i < n; ++i) {
-    v[i] += (half * im[i]) * f[i];
-    w[i] += (half * ii[i]) * tq[i];
-    x[i] += dt * v[i];
+    if (zz && zz[i]) {
+      ++sleeping_particle_steps_;
+    } else {
+      v[i] += (half * im[i]) * f[i];
+      w[i] += (half * ii[i]) * tq[i];
+      x[i] += dt * v[i];
+    }
+    // Sleepers too: the displacement box must see that they stay behind.
     const Vec3 d = x[i] - x0[i];
     max_disp2 = std::max(max_disp2, d.squaredNorm());
     d_lo = d_lo.cwiseMin(d);
@@ -218,7 +235,9 @@ void Simulation::step() {
                      (!config_.numerics.galilean_rebuild || n == 0 || (d_hi - d_lo).squaredNorm() > skin_ * skin_);
   if (moved) rebuildNeighbors();
   computeForces(true);
+  zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;  // the force loop may have woken some
   for (std::size_t i = 0; i < n; ++i) {
+    if (zz && zz[i]) continue;
     v[i] += (half * im[i]) * f[i];
     w[i] += (half * ii[i]) * tq[i];
   }
@@ -280,7 +299,48 @@ bool Simulation::periodicChecks() {
     return true;
   }
   updateTimeStep(false);
+  if (sleep_speed_ > 0.0) updateSleep();
   return checkStopRules();
+}
+
+void Simulation::updateSleep() {
+  const std::size_t n = store_.size();
+  // Touching anything (ground or a real contact; pass-through pairs do not hold a particle up).
+  std::vector<std::uint8_t> touching(n, 0);
+  const auto x = store_.position();
+  const auto r = store_.radius();
+  const auto off = nl_.offsets();
+  const auto part = nl_.partners();
+  const auto act = nl_.active();
+  for (std::size_t a = 0; a + 1 < off.size(); ++a) {
+    for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
+      if (act[e] == NeighborList::kPassThrough) continue;
+      const std::size_t b = part[e];
+      const double rsum = r[a] + r[b];
+      if ((x[b] - x[a]).squaredNorm() < rsum * rsum) touching[a] = touching[b] = 1;
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) touching[i] |= touchesGround(i) ? 1 : 0;
+  auto v = store_.velocity();
+  auto w = store_.angularVelocity();
+  const auto m = store_.mass();
+  const auto ii = store_.invInertia();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (asleep_[i]) continue;
+    const bool calm = v[i].norm() + w[i].norm() * r[i] < sleep_speed_ && touching[i] &&
+                      !(hook_ && hook_->mayStillBreak(i, *this));
+    calm_[i] = calm ? static_cast<std::uint8_t>(std::min(calm_[i] + 1, 2)) : 0;
+    if (calm_[i] < 2) continue;
+    // The little kinetic energy left is taken out as dissipation (the ledger stays closed).
+    damping_J_ += 0.5 * m[i] * v[i].squaredNorm() + 0.5 * w[i].squaredNorm() / ii[i];
+    v[i].setZero();
+    w[i].setZero();
+    asleep_[i] = 1;
+  }
+}
+
+std::size_t Simulation::sleepingCount() const {
+  return static_cast<std::size_t>(std::count(asleep_.begin(), asleep_.end(), std::uint8_t{1}));
 }
 
 bool Simulation::checkStopRules() {
@@ -533,6 +593,10 @@ std::vector<std::vector<std::size_t>> Simulation::replace(std::span<const Replac
   const std::size_t kept = store_.size();
   compactVector(ground_history_, map, kept);
   compactVector(ground_active_, map, kept);
+  if (sleep_speed_ > 0.0) {  // (not asleep_.empty(): replacing the only particle empties it)
+    compactVector(asleep_, map, kept);
+    compactVector(calm_, map, kept);
+  }
   nl_.remap(map, kept + n_new);
   std::vector<std::vector<std::size_t>> out;
   out.reserve(replacements.size());
@@ -542,6 +606,10 @@ std::vector<std::vector<std::size_t>> Simulation::replace(std::span<const Replac
   }
   ground_history_.resize(store_.size(), PairState{});
   ground_active_.resize(store_.size(), 0);
+  if (sleep_speed_ > 0.0) {
+    asleep_.resize(store_.size(), 0);  // fragments start awake
+    calm_.resize(store_.size(), 0);
+  }
   if (hook_) {
     loading_work_.assign(store_.size(), 0.0);
     max_contact_work_.assign(store_.size(), 0.0);

@@ -64,6 +64,10 @@ class Simulation final : public BreakageHost {
   std::uint64_t neighborBuilds() const { return nl_.builds(); }
   double maxOverlapFraction() const { return max_overlap_fraction_seen_; }
   std::size_t contactCount() const;
+  std::size_t sleepingCount() const;
+  std::uint64_t sleepingParticleSteps() const { return sleeping_particle_steps_; }
+  std::uint64_t wakeUps() const { return wake_ups_; }
+  double sleepSpeed_m_s() const { return sleep_speed_; }
   const SceneConfig& config() const { return config_; }
   const NeighborList& neighborList() const { return nl_; }
   bool hasBreakageHook() const { return hook_ != nullptr; }
@@ -98,6 +102,7 @@ class Simulation final : public BreakageHost {
   void computeForcesT();
   bool periodicChecks();  // true = stop
   bool checkStopRules();
+  void updateSleep();  // at stop checks: puts calm, unbreakable, touching particles to sleep
   double elasticEnergyAll() const;
   void fail(std::string reason);
 
@@ -107,6 +112,12 @@ class Simulation final : public BreakageHost {
   std::vector<Vec3> x_at_build_;
   std::vector<PairState> ground_history_;  // contact state vs the ground, per particle
   std::vector<std::uint8_t> ground_active_;  // 1 where ground_history_ is meaningful
+  // Sleeping (NumericsConfig::sleep_speed_m_s): 1 = frozen; calm_ counts checks in a row below the
+  // sleep speed. Both are empty when sleeping is off.
+  std::vector<std::uint8_t> asleep_, calm_;
+  double sleep_speed_ = 0.0;
+  std::uint64_t sleeping_particle_steps_ = 0;  // particle-steps not integrated (the saving)
+  std::uint64_t wake_ups_ = 0;
   std::vector<double> loading_work_, max_contact_work_;
   std::vector<Vec3> max_contact_point_;
   std::vector<std::uint32_t> sort_order_, sort_inverse_, sort_key_, sort_count_;
