@@ -1,18 +1,22 @@
 #!/usr/bin/env bash
 # Hardening checks (issue 8; docs/HARDENING.md). scripts/test.sh runs this after the Release suite
 # (with FUZZ_SECONDS=15), so CI runs it too.
-#  1. ASan + UBSan build running the unit and hardening tests (ctest -L "unit|hardening": every unit
-#     test, fault injection, corrupt stores, hostile input, MPI rank failure) on the sanitized CLI.
+#  1. ASan + UBSan build running the whole GoogleTest suite (all labels: unit, hardening, the CLI
+#     integration suites, studies) on the sanitized libraries and CLI. ASAN_LABELS="unit|hardening"
+#     runs the fast subset (every unit test, fault injection, corrupt stores, hostile input, MPI).
 #  2. libFuzzer harnesses, each for FUZZ_SECONDS (default 45) from the seed corpora in fuzz/corpus/.
 #     A crash fails the script; its reproducer is left in <build dir>/findings/<harness>/.
 # HARDENING_COMPILER picks how the two are built:
 #   gcc (default): step 1 in build-asan (GCC, -DROCKSWEEP_SANITIZE=ON), step 2 in build-fuzz
 #     (clang, -DROCKSWEEP_FUZZ=ON, libraries and harnesses only).
 #   clang: one tree, build-hardening (clang, -DROCKSWEEP_FUZZ=ON: ASan + UBSan + fuzzer coverage on
-#     every target), builds the tests and the harnesses once; about 3x faster to build than the two.
+#     every target), builds the tests and the harnesses once; about 2x faster to build than the two.
 # Both use -O1 -g1 and build only the targets the selected tests and harnesses need.
+# Measured (2-core VM, GCC): the whole suite costs ~2 min more build and ~1 min more ctest than the
+# subset (docs/HARDENING.md).
 # Env: FUZZ_SECONDS, JOBS (default nproc), SKIP_ASAN=1, SKIP_FUZZ=1, HARDENING_COMPILER,
-#      ASAN_LABELS (ctest -L regex, default "unit|hardening"; "." builds and runs the whole suite),
+#      ASAN_LABELS (ctest -L regex, default "." = the whole suite; "unit|hardening" builds and runs
+#      only the fast subset),
 #      ASAN_TESTS (ctest -R regex).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,7 +24,7 @@ root=$(pwd)
 jobs=${JOBS:-$(nproc)}
 fuzz_seconds=${FUZZ_SECONDS:-45}
 compiler=${HARDENING_COMPILER:-gcc}
-labels=${ASAN_LABELS:-unit|hardening}
+labels=${ASAN_LABELS:-.}
 run_asan=1 run_fuzz=1
 [[ "${SKIP_ASAN:-0}" == 1 ]] && run_asan=0
 [[ "${SKIP_FUZZ:-0}" == 1 ]] && run_fuzz=0
@@ -33,8 +37,8 @@ flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG")
 # The sanitized tests run 2-10x slower than Release: raise the per-test limit (default 300 s).
 test_flags=(-DROCKSWEEP_TEST_TIMEOUT=900)
-# What the fast subset needs: the sanitized CLI (the hardening tests drive it) and every
-# executable holding unit or hardening tests. ASAN_LABELS=. builds everything.
+# The whole suite needs every target; the fast subset needs the sanitized CLI (the hardening tests
+# drive it) and every executable holding unit or hardening tests.
 test_targets=(rocksweep engine_tests overlap_regression_tests breakage_tests sweep_tests results_tests hardening_tests)
 [[ "$labels" == "." ]] && test_targets=(all)
 fuzz_targets=(fuzz_scene fuzz_sweep_spec fuzz_store)

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite (README command 2; .ci/run runs it):
 #  1. every GoogleTest case of the Release build in build/ under ctest (extra args go to this ctest);
-#  2. scripts/test-hardening.sh: the ASan + UBSan build running the unit and hardening tests, then
-#     each of the three libFuzzer harnesses for FUZZ_SECONDS (15 s here unless set).
+#  2. scripts/test-hardening.sh: the ASan + UBSan build running the whole suite again, then each of
+#     the three libFuzzer harnesses for FUZZ_SECONDS (15 s here unless set).
 # ROCKSWEEP_SKIP_HARDENING=1 runs step 1 only (a quick local check; CI runs both).
 # Step 2 takes its settings from the environment: see scripts/test-hardening.sh.
 set -euo pipefail
