@@ -132,8 +132,10 @@ int waitCli(pid_t pid) {
   return decode(status);
 }
 
+// Inspection right after a SIGKILL: a read-only connection cannot recover a hot WAL ("attempt to
+// write a readonly database"), so inspect read-write, as the next rocksweep run would open it.
 std::vector<std::string> storeRows(const std::filesystem::path& db) {
-  SQLite::Database d(db.string(), SQLite::OPEN_READONLY);
+  SQLite::Database d(db.string(), SQLite::OPEN_READWRITE);
   SQLite::Statement q(d, "SELECT j.job_id, j.state, coalesce(r.result_json, '-') FROM jobs j LEFT JOIN results r USING(job_id) ORDER BY j.job_id");
   std::vector<std::string> out;
   while (q.executeStep()) out.push_back(q.getColumn(0).getString() + " " + q.getColumn(1).getString() + " " + q.getColumn(2).getString());
@@ -141,7 +143,7 @@ std::vector<std::string> storeRows(const std::filesystem::path& db) {
 }
 
 long long countRows(const std::filesystem::path& db, const std::string& sql) {
-  SQLite::Database d(db.string(), SQLite::OPEN_READONLY);
+  SQLite::Database d(db.string(), SQLite::OPEN_READWRITE);
   return d.execAndGet(sql).getInt64();
 }
 

@@ -54,17 +54,32 @@ BreakageOutcome fragmentParticle(const BreakageParams& p, double d_min_m, double
   const LaguerreResult cells =
       tessellateSphere(radius, sampled.volumes_m3, contact_direction, fragment_mass / density, options, rng);
   out.tessellation_fit_error = cells.fit_error;
+  // A cell the weight fit left smaller than d_min (the target was >= d_min) is fines too: no
+  // simulated piece is ever below d_min (such a speck would set the time step and be squeezed).
+  const double v_min = std::numbers::pi / 6.0 * d_min_m * d_min_m * d_min_m * (1.0 - 1e-9);
+  double fines_from_cells = 0.0;
   for (const FragmentCell& c : cells.cells) {
+    if (c.volume_m3 < v_min) {
+      fines_from_cells += c.volume_m3 * density;
+      continue;
+    }
     Fragment f;
     f.mass_kg = c.volume_m3 * density;
     f.offset_m = c.centroid_m;
     f.inertia_kg_m2 = c.inertia_per_density_m5 * density;
     out.fragments.push_back(f);
   }
+  if (out.fragments.empty()) {
+    out.fines.mass_kg = parent_mass_kg;
+    return out;
+  }
+  std::sort(out.fragments.begin(), out.fragments.end(),
+            [](const Fragment& a, const Fragment& b) { return a.mass_kg > b.mass_kg; });
+  out.fines.mass_kg += fines_from_cells;
   // Exact mass: the rounding residual of sum(fragments) + fines goes to the largest fragment.
   double sum = 0.0;
   for (const Fragment& f : out.fragments) sum += f.mass_kg;
-  out.fragments.front().mass_kg += fragment_mass - sum;
+  out.fragments.front().mass_kg += parent_mass_kg - out.fines.mass_kg - sum;
   for (Fragment& f : out.fragments) {
     f.volume_m3 = f.mass_kg / density;
     f.equivalent_radius_m = std::cbrt(3.0 * f.volume_m3 / (4.0 * std::numbers::pi));
