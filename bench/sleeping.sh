@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Sleeping benchmark (issue 4: "particles that are settled and can no longer break cost nearly
 # nothing"). A 0.5 m block dropped 5 m onto a granular bed of 4 cm grains (about 8,000 grains),
-# with breakage; the same scene with sleeping on (default) and off (numerics.sleep_speed_m_s = 0),
+# with breakage, END_TIME_S (default 0.3 s) simulated; the same scene with sleeping on (default) and off (numerics.sleep_speed_m_s = 0),
 # interleaved, REPS times each, on one core. Prints wall times, their ratio and the result keys
 # that must agree. Usage: bench/sleeping.sh [build dir] (default build).
 set -euo pipefail
@@ -10,7 +10,7 @@ bin=${1:-build}/cli/rocksweep
 reps=${REPS:-3}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-python3 - "$tmp" <<'PY'
+python3 - "$tmp" "${END_TIME_S:-0.3}" <<'PY'
 import json, sys
 tmp = sys.argv[1]
 scene = {
@@ -20,7 +20,7 @@ scene = {
   "ground": {"type": "plane", "z_m": 0, "bed": {"thickness_m": 0.16, "grain_diameter_m": 0.04, "extent_factor": 1.5}},
   "breakage": {"d_ref_m": 0.005, "e_min_ref_J_kg": 100, "selection_S_kg_J": 0.002, "t10_max_pct": 47.5,
                "d_min_fraction": 0.1, "laguerre_iterations": 5},
-  "numerics": {"end_time_s": 0.05}, "output": {"particles": False}, "seed": 1}
+  "numerics": {"end_time_s": float(sys.argv[2])}, "output": {"particles": False}, "seed": 1}
 json.dump(scene, open(f"{tmp}/on.json", "w"))
 scene["numerics"]["sleep_speed_m_s"] = 0.0
 json.dump(scene, open(f"{tmp}/off.json", "w"))
