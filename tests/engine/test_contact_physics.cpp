@@ -78,7 +78,7 @@ TEST(HertzContact, SphereOnGroundMaxOverlap) {
     nlohmann::json s;
     s["materials"]["rock"] = rock(1.0);
     s["gravity_m_s2"] = 0.0;
-    s["particles"] = {particle(0, 0, 0.05, 0.05, 0, 0, -v)};
+    s["particles"] = nlohmann::json::array({particle(0, 0, 0.05, 0.05, 0, 0, -v)});
     s["numerics"] = {{"end_time_s", 1.0}, {"dt_fraction", 0.02}};
     Simulation sim(parseScene(s));
     double max_ov = 0.0;
@@ -101,7 +101,7 @@ Oblique obliqueImpact(double mu, double e, double vt0, double vn0) {
   nlohmann::json s;
   s["materials"]["rock"] = rock(e, mu);
   s["gravity_m_s2"] = 0.0;
-  s["particles"] = {particle(0, 0, 0.05, 0.05, vt0, 0, -vn0)};
+  s["particles"] = nlohmann::json::array({particle(0, 0, 0.05, 0.05, vt0, 0, -vn0)});
   s["numerics"] = {{"end_time_s", 1.0}, {"dt_fraction", 0.02}};
   Simulation sim(parseScene(s));
   for (int k = 0; k < 200000; ++k) {
@@ -177,7 +177,7 @@ TEST(Gravity, FreeFallFollowsBallisticsExactly) {
   nlohmann::json s;
   s["materials"]["rock"] = rock();
   s["ground"] = {{"type", "none"}};
-  s["particles"] = {particle(0, 0, 10.0, 0.05, 1.0, 0, 2.0)};
+  s["particles"] = nlohmann::json::array({particle(0, 0, 10.0, 0.05, 1.0, 0, 2.0)});
   s["numerics"] = {{"dt_s", 1e-3}, {"end_time_s", 0.5}};
   Simulation sim(parseScene(s));
   sim.run();

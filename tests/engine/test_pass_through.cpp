@@ -67,7 +67,7 @@ json freeScene() {
   s["materials"]["rock"] = rock(0.5, 0.5);
   s["ground"] = {{"type", "none"}};
   s["gravity_m_s2"] = 0.0;
-  s["particles"] = {particle(0, 0, 0, 2 * kR)};
+  s["particles"] = nlohmann::json::array({particle(0, 0, 0, 2 * kR)});
   s["numerics"] = {{"end_time_s", 1.0}, {"dt_fraction", 0.1}};
   return s;
 }

@@ -149,7 +149,7 @@ TEST(SceneResult, RollingResistanceIsOptInAndDissipates) {
     if (mu_r > 0) s["materials"]["rock"]["rolling_friction"] = mu_r;
     json p = particle(0, 0, 0.0499, 0.05, 1.0);
     p["angular_velocity_rad_s"] = {0.0, 20.0, 0.0};  // rolling without slip: w r = v
-    s["particles"] = {p};
+    s["particles"] = nlohmann::json::array({p});
     s["numerics"] = {{"end_time_s", 1.0}};
     return runScene(s);
   };

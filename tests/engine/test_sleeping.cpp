@@ -19,7 +19,7 @@ namespace {
 json droppedSpheres(double sleep_speed_m_s, bool second_arrives) {
   json s;
   s["materials"]["rock"] = rock(0.3, 0.5, 52e9 * 1e-3);
-  s["particles"] = {particle(0, 0, 0.06, 0.05, 0, 0, -1.0)};
+  s["particles"] = nlohmann::json::array({particle(0, 0, 0.06, 0.05, 0, 0, -1.0)});
   // A second sphere falls onto the first one after the first has settled.
   if (second_arrives) s["particles"].push_back(particle(0.01, 0, 1.5, 0.05));
   s["numerics"] = {{"end_time_s", 0.8}, {"dt_fraction", 0.1}, {"sleep_speed_m_s", sleep_speed_m_s}};
