@@ -83,7 +83,10 @@ class AbT10Hook final : public BreakageHook {
       // e_cum holds the excess over E_min summed over loading episodes (Vogel-Peukert k (E - E_min)),
       // so P = 1 - exp(-S (d/d_ref) e_cum): add E_min back before the rule subtracts it.
       const double prob = breakageProbability(p_.rule, d, e_cum[i] + minSpecificEnergy(p_.rule, d));
-      if (prob > strength[i]) candidates.push_back(i), probability.push_back(prob);
+      // The particle breaks when P reaches its strength U, so t10 = A U: the P after this step
+      // overshoots U by up to one step's loading (at dt_fraction 0.2 the block's first step already
+      // takes P from 0 to near 1), which made the progeny depend on the time step.
+      if (prob > strength[i]) candidates.push_back(i), probability.push_back(strength[i]);
     }
     if (candidates.empty()) return;
     breakCandidates(host, step, candidates, probability);
