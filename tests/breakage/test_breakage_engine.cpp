@@ -290,3 +290,28 @@ TEST(BreakageEngine, FragmentsStartWithTheVelocityFactorAndTheLedgerStillCloses)
   const double per_event_b = rb.at("energy").at("breakage_J").get<double>() / rb.at("breakage_events").get<double>();
   EXPECT_GT(per_event_b, per_event_a);
 }
+
+TEST(BreakageEngine, ProgenyDoesNotDependOnTheTimeStep) {
+  // t10 = A U at the moment P reaches the strength U. Taking the P after the step instead made the
+  // fines fraction of this scene 0.43 at dt_fraction 0.05 and 0.50 at 0.2 (6 seeds, model 0.3.0);
+  // with t10 = A U it is 0.40 and 0.41.
+  json scene = json::parse(R"({
+    "materials": {"rock": {"youngs_modulus_Pa": 52e9, "poisson_ratio": 0.25, "density_kg_m3": 2930,
+                           "restitution": 0.5, "friction": 0.5}},
+    "block": {"diameter_m": 1.0}, "drop_height_m": 10,
+    "breakage": {"d_ref_m": 0.005, "e_min_ref_J_kg": 100, "selection_S_kg_J": 0.002, "t10_max_pct": 47.5,
+                 "d_min_fraction": 0.075, "laguerre_iterations": 5}
+  })");
+  double fines[2] = {0.0, 0.0};
+  const double dt_fraction[2] = {0.05, 0.2};
+  for (int k = 0; k < 2; ++k) {
+    scene["numerics"]["dt_fraction"] = dt_fraction[k];
+    for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+      scene["seed"] = seed;
+      const json r = runScene(scene);
+      ASSERT_EQ(r.at("status"), "ok") << r.value("failure", "");
+      fines[k] += r.at("fines_mass_kg").get<double>() / r.at("rockfall").at("block_mass_kg").get<double>() / 6.0;
+    }
+  }
+  EXPECT_NEAR(fines[0], fines[1], 0.035) << "fines fraction at dt_fraction 0.05 vs 0.2";
+}
