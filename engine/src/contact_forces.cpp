@@ -9,6 +9,12 @@
 namespace rocksweep::engine {
 
 namespace {
+// A sleeper wakes only for a touching body this many times faster than the sleep speed (hysteresis:
+// neighbours still settling at about the sleep speed would otherwise keep waking it).
+constexpr double kWakeFactor = 4.0;
+}  // namespace
+
+namespace {
 
 // Projects the stored tangential displacement onto the current tangent plane, keeping its length
 // (the contact frame rotates with the pair).
@@ -71,7 +77,7 @@ void Simulation::computeForcesT() {
   double damp_J = 0.0, fric_J = 0.0, max_ov = 0.0;
   std::int64_t ov_i = -1, ov_j = -1;  // the worst pair (j = -1: the ground), for the failure message
   std::uint8_t* zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;  // sleeping flags, if sleeping is on
-  const double wake_speed = sleep_speed_;
+  const double wake_speed = kWakeFactor * sleep_speed_;
   double* load = kBreakage ? loading_work_.data() : nullptr;
   double* maxw = kBreakage ? max_contact_work_.data() : nullptr;
   Vec3* maxp = kBreakage ? max_contact_point_.data() : nullptr;

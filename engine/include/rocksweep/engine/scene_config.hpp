@@ -22,7 +22,7 @@ struct NumericsConfig {
   double max_overlap_fraction = 0.2;   // overlap / smaller radius that fails the run
   bool galilean_rebuild = true;        // also skip rebuilds while particles move together
   // Sleeping: a particle slower than this (|v| + |w| r, m/s) that touches something and can no
-  // longer break, at two stop checks in a row, is frozen until an approaching body touches it.
+  // longer break, at two stop checks in a row, is frozen until a touching body moves 4x faster.
   // Unset: 5e-3 x the impact speed in rockfall scenes, off (0) otherwise.
   std::optional<double> sleep_speed_m_s;
 };
