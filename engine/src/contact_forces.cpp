@@ -12,9 +12,6 @@ namespace {
 // A sleeper wakes only for a touching body this many times faster than the sleep speed (hysteresis:
 // neighbours still settling at about the sleep speed would otherwise keep waking it).
 constexpr double kWakeFactor = 4.0;
-}  // namespace
-
-namespace {
 
 // Projects the stored tangential displacement onto the current tangent plane, keeping its length
 // (the contact frame rotates with the pair).

@@ -234,8 +234,7 @@ void Simulation::step() {
   const bool moved = 4.0 * max_disp2 > skin_ * skin_ &&
                      (!config_.numerics.galilean_rebuild || n == 0 || (d_hi - d_lo).squaredNorm() > skin_ * skin_);
   if (moved) rebuildNeighbors();
-  computeForces(true);
-  zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;  // the force loop may have woken some
+  computeForces(true);  // may wake sleepers: zz reads the flags as they are now
   for (std::size_t i = 0; i < n; ++i) {
     if (zz && zz[i]) continue;
     v[i] += (half * im[i]) * f[i];
@@ -583,11 +582,25 @@ std::vector<std::vector<std::size_t>> Simulation::replace(std::span<const Replac
   if (std::adjacent_find(parents.begin(), parents.end()) != parents.end()) {
     throw std::invalid_argument("Simulation::replace: a parent appears twice");
   }
-  // Bodies each parent passes through, as stable ids (indices change in the removal).
+  // Bodies each parent passes through, as stable ids (indices change in the removal): one scan of
+  // the list for all replacements.
   std::vector<std::vector<std::uint64_t>> through(replacements.size());
-  for (std::size_t k = 0; k < replacements.size(); ++k) {
-    if (!replacements[k].siblings_pass_through) continue;
-    for (std::size_t j : passThroughPartners(replacements[k].parent)) through[k].push_back(store_.id()[j]);
+  {
+    std::vector<std::int64_t> slot(store_.size(), -1);  // particle -> its replacement, if a parent
+    for (std::size_t k = 0; k < replacements.size(); ++k)
+      if (replacements[k].siblings_pass_through) slot[replacements[k].parent] = static_cast<std::int64_t>(k);
+    const auto off = nl_.offsets();
+    const auto part = nl_.partners();
+    const auto act = nl_.active();
+    const auto ids = store_.id();
+    for (std::size_t a = 0; a + 1 < off.size(); ++a) {
+      for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
+        if (act[e] != NeighborList::kPassThrough) continue;
+        const std::size_t b = part[e];
+        if (slot[a] >= 0) through[static_cast<std::size_t>(slot[a])].push_back(ids[b]);
+        if (slot[b] >= 0) through[static_cast<std::size_t>(slot[b])].push_back(ids[a]);
+      }
+    }
   }
   const auto map = store_.remove(parents);
   const std::size_t kept = store_.size();

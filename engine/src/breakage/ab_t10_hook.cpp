@@ -214,9 +214,10 @@ class AbT10Hook final : public BreakageHook {
       const double d = breakageDiameter(s, i);
       Eigen::Vector3d dir = step.max_contact_point_m[i] - x[i];
       dir = dir.norm() > 0.0 ? Eigen::Vector3d(dir.normalized()) : Eigen::Vector3d(0, 0, -1);
-      const BreakageOutcome out = canBreak(d, d_min_) ? fragmentParticle(p_, d_min_, d, s.mass()[i], dir, prob[k], *rng_)
-                                                      : crushToFines(d, s.mass()[i], prob[k]);
-      if (!canBreak(d, d_min_)) ++crushed_;
+      const bool resolvable = canBreak(d, d_min_);
+      const BreakageOutcome out = resolvable ? fragmentParticle(p_, d_min_, d, s.mass()[i], dir, prob[k], *rng_)
+                                             : crushToFines(d, s.mass()[i], prob[k]);
+      if (!resolvable) ++crushed_;
       fit_error_sum_ += out.tessellation_fit_error;
       std::vector<Eigen::Vector3d> centroids;
       std::vector<double> r_eq;
@@ -258,9 +259,10 @@ class AbT10Hook final : public BreakageHook {
           // Pressed between the parent's remnant and an obstacle with no room for a proxy of
           // trapped_fraction r_eq: crushed where it sits (such a proxy would be many times denser
           // than rock and squeeze through its neighbours).
-          if (e.parent_origin == 1.0)
-            fines_.push_back({out.fragments[f].mass_kg, 2.0 * r_eq[f], out.t10_pct, 1.0}),
-                trapped_mass_ += out.fragments[f].mass_kg;
+          if (e.parent_origin == 1.0) {
+            fines_.push_back({out.fragments[f].mass_kg, 2.0 * r_eq[f], out.t10_pct, 1.0});
+            trapped_mass_ += out.fragments[f].mass_kg;
+          }
           ++trapped_;
           continue;
         }
@@ -282,7 +284,7 @@ class AbT10Hook final : public BreakageHook {
       }
       if (e.parent_origin == 1.0) {
         fines_.push_back(out.fines);
-        (canBreak(d, d_min_) ? curve_fines_mass_ : crushed_mass_) += out.fines.mass_kg;
+        (resolvable ? curve_fines_mass_ : crushed_mass_) += out.fines.mass_kg;
       }
       reps.push_back(std::move(rep));
       ev.push_back(e);
@@ -338,8 +340,8 @@ class AbT10Hook final : public BreakageHook {
   std::size_t events_ = 0, audit_violations_ = 0, corrections_ = 0, crushed_ = 0, trapped_ = 0;
   double min_proxy_fraction_ = 1.0, trapped_mass_ = 0.0, crushed_mass_ = 0.0, curve_fines_mass_ = 0.0;
   double audit_max_excess_ = 0.0, max_push_ = 0.0, fit_error_sum_ = 0.0;
-  double max_initial_e_cum_ = 0.0;
-  double pre_max_excess_ = -std::numeric_limits<double>::infinity();  // before the velocity correction  // largest e_cum an initial particle reached (calibration)
+  double max_initial_e_cum_ = 0.0;  // largest e_cum an initial particle reached (calibration)
+  double pre_max_excess_ = -std::numeric_limits<double>::infinity();  // audit excess before the velocity correction
   int max_generation_ = 0;
 };
 
