@@ -12,6 +12,7 @@ add_library(rocksweep_engine
   src/result_writer.cpp
   src/snapshot_writer.cpp
 )
+include(${CMAKE_CURRENT_SOURCE_DIR}/shape.cmake)
 add_library(rocksweep::engine ALIAS rocksweep_engine)
 target_include_directories(rocksweep_engine PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -23,6 +23,7 @@ endfunction()
 
 add_subdirectory(engine)
 add_subdirectory(breakage)
+add_subdirectory(shape)
 add_subdirectory(sweep)
 add_subdirectory(results)
 add_subdirectory(hardening)

@@ -1,0 +1,7 @@
+# Polyhedral building blocks (engine/src/shape), standalone: shapes, rotation, narrow phase,
+# contact law, fragmenter, and a test-only integrator that drops and stacks polyhedra.
+rocksweep_add_gtest(shape_tests
+  SOURCES
+    test_convex_polyhedron.cpp
+  LIBS rocksweep_engine Eigen3::Eigen ${VOROPP_LIBRARY}
+  LABELS unit physics)
