@@ -4,5 +4,9 @@ find_package(Qhull REQUIRED CONFIG)
 target_sources(rocksweep_engine PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/src/shape/mass_properties.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/shape/convex_polyhedron.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/shape/rigid_rotation.cpp
 )
 target_link_libraries(rocksweep_engine PRIVATE Qhull::qhull_r)
+# The contact kernels run in the step loop (see engine/CMakeLists.txt for why these flags).
+set_source_files_properties(src/shape/rigid_rotation.cpp
+  PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")

@@ -3,5 +3,6 @@
 rocksweep_add_gtest(shape_tests
   SOURCES
     test_convex_polyhedron.cpp
+    test_rigid_rotation.cpp
   LIBS rocksweep_engine Eigen3::Eigen ${VOROPP_LIBRARY}
   LABELS unit physics)
