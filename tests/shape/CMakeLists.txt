@@ -4,5 +4,6 @@ rocksweep_add_gtest(shape_tests
   SOURCES
     test_convex_polyhedron.cpp
     test_rigid_rotation.cpp
+    test_narrow_phase.cpp
   LIBS rocksweep_engine Eigen3::Eigen ${VOROPP_LIBRARY}
   LABELS unit physics)

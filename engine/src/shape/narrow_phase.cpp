@@ -1,0 +1,320 @@
+#include <rocksweep/engine/shape/narrow_phase.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace rocksweep::engine::shape {
+namespace {
+
+// Points within this fraction of the pair's size from a cutting plane count as on it: siblings
+// that share a face then overlap by exactly nothing, and cuts never make slivers below rounding.
+constexpr double kOnPlane = 1e-12;
+
+// Smallest signed distance of the body's vertices (offset by `shift`) to the plane, stopping as
+// soon as one vertex is inside: > 0 means the plane separates the body from the plane's owner.
+double minDistance(std::span<const Vec3> arms, const Vec3& shift, const Plane& p) {
+  double lo = std::numeric_limits<double>::infinity();
+  for (const Vec3& a : arms) {
+    lo = std::min(lo, p.signedDistance(a + shift));
+    if (lo <= 0.0) break;
+  }
+  return lo;
+}
+
+}  // namespace
+
+void WorldPolyhedron::set(const ConvexPolyhedron& shape, const Vec3& centre_m, const Quat& orientation) {
+  shape_ = &shape;
+  centre_ = centre_m;
+  const Eigen::Matrix3d r = orientation.toRotationMatrix();
+  const auto v = shape.vertices();
+  arms_.resize(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) arms_[i] = r * v[i];
+  const auto p = shape.planes();
+  normals_.resize(p.size());
+  for (std::size_t f = 0; f < p.size(); ++f) normals_[f] = r * p[f].normal;
+}
+
+void NarrowPhase::load(const WorldPolyhedron& body) {
+  pts_.clear();
+  polys_.clear();
+  const ConvexPolyhedron& s = body.shape();
+  const auto arms = body.arms();
+  for (std::size_t f = 0; f < s.faceCount(); ++f) {
+    const auto loop = s.face(f);
+    polys_.push_back({static_cast<std::uint32_t>(pts_.size()), static_cast<std::uint32_t>(loop.size()), 0});
+    for (int i : loop) pts_.push_back(arms[static_cast<std::size_t>(i)]);
+  }
+}
+
+// Sutherland-Hodgman on every polygon of the soup, keeping {p.signedDistance <= 0}; the points on
+// the plane (kept vertices on it and edge crossings) close the cut with one new polygon.
+bool NarrowPhase::clip(const Plane& p, double eps) {
+  const std::size_t n = pts_.size();
+  dist_.resize(n);
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (std::size_t k = 0; k < n; ++k) {
+    dist_[k] = p.signedDistance(pts_[k]);
+    lo = std::min(lo, dist_[k]), hi = std::max(hi, dist_[k]);
+  }
+  if (lo >= -eps) return false;  // nothing strictly inside: at most a film of zero volume
+  if (hi <= eps) return true;    // nothing outside: the plane does not cut
+  next_pts_.clear();
+  next_polys_.clear();
+  cap_.clear();
+  for (const Poly& poly : polys_) {
+    const auto begin = static_cast<std::uint32_t>(next_pts_.size());
+    for (std::uint32_t k = 0; k < poly.count; ++k) {
+      const std::uint32_t a = poly.begin + k, b = poly.begin + (k + 1) % poly.count;
+      const double da = dist_[a], db = dist_[b];
+      if (da <= eps) {
+        next_pts_.push_back(pts_[a]);
+        if (da >= -eps) cap_.push_back(pts_[a]);
+      }
+      if ((da < -eps && db > eps) || (da > eps && db < -eps)) {
+        const Vec3 x = pts_[a] + (da / (da - db)) * (pts_[b] - pts_[a]);
+        next_pts_.push_back(x);
+        cap_.push_back(x);
+      }
+    }
+    const auto count = static_cast<std::uint32_t>(next_pts_.size()) - begin;
+    if (count >= 3) next_polys_.push_back({begin, count, poly.owner});
+    else next_pts_.resize(begin);
+  }
+  // The cut polygon: its points sorted by angle about their mean, counter-clockwise about the
+  // outward normal p.normal; duplicates (a crossing found from both faces of an edge) dropped.
+  if (cap_.size() >= 3) {
+    Vec3 c = Vec3::Zero();
+    for (const Vec3& x : cap_) c += x;
+    c /= static_cast<double>(cap_.size());
+    const Vec3 u = p.normal.unitOrthogonal(), w = p.normal.cross(u);
+    order_.clear();
+    for (std::size_t k = 0; k < cap_.size(); ++k) {
+      const Vec3 r = cap_[k] - c;
+      order_.emplace_back(std::atan2(r.dot(w), r.dot(u)), static_cast<int>(k));
+    }
+    std::sort(order_.begin(), order_.end());
+    const auto begin = static_cast<std::uint32_t>(next_pts_.size());
+    const double merge2 = 100.0 * eps * eps;
+    for (const auto& o : order_) {
+      const Vec3& x = cap_[static_cast<std::size_t>(o.second)];
+      if (next_pts_.size() > begin && (next_pts_.back() - x).squaredNorm() <= merge2) continue;
+      next_pts_.push_back(x);
+    }
+    while (next_pts_.size() > begin + 1 && (next_pts_.back() - next_pts_[begin]).squaredNorm() <= merge2) next_pts_.pop_back();
+    const auto count = static_cast<std::uint32_t>(next_pts_.size()) - begin;
+    if (count >= 3) next_polys_.push_back({begin, count, 1});
+    else next_pts_.resize(begin);
+  }
+  pts_.swap(next_pts_);
+  polys_.swap(next_polys_);
+  return polys_.size() >= 4;
+}
+
+// Volume, first moment and vector areas of the closed soup by the divergence theorem (tetrahedral
+// fan from its first point, as in mass_properties.cpp).
+NarrowPhase::Integrals NarrowPhase::integrate() {
+  Integrals out;
+  poly_area_.clear();
+  if (pts_.empty()) return out;
+  const Vec3 o = pts_[0];
+  for (const Poly& poly : polys_) {
+    const Vec3 a = pts_[poly.begin] - o;
+    Vec3 area = Vec3::Zero();
+    for (std::uint32_t j = 1; j + 1 < poly.count; ++j) {
+      const Vec3 b = pts_[poly.begin + j] - o, c = pts_[poly.begin + j + 1] - o;
+      const Vec3 bxc = (b - a).cross(c - a);
+      area += bxc;
+      const double vt = a.dot(b.cross(c)) / 6.0;
+      out.volume += vt;
+      out.first += vt * (a + b + c) / 4.0;
+    }
+    out.area[poly.owner] += 0.5 * area;
+    poly_area_.push_back(0.5 * area);
+  }
+  out.first += out.volume * o;
+  return out;
+}
+
+ContactGeometry NarrowPhase::finish(const Integrals& in, const Vec3& fallback, const Vec3& origin) const {
+  ContactGeometry g;
+  if (!(in.volume > 0.0)) return g;
+  g.touching = true;
+  g.volume_m3 = in.volume;
+  g.point_m = origin + in.first / in.volume;
+  const Vec3 s = in.area[0] - in.area[1];  // both estimate the clipped body's side: 2 S
+  const double sn = s.norm();
+  g.area_m2 = 0.5 * sn;
+  auto thickness = [&](const Vec3& n) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const Vec3& x : pts_) {
+      const double t = n.dot(x);
+      lo = std::min(lo, t), hi = std::max(hi, t);
+    }
+    return hi - lo;
+  };
+  // A vector area below 1e-9 of the overlap's own surface scale: one body is inside the other.
+  const double scale2 = std::cbrt(in.volume * in.volume);
+  if (sn > 1e-9 * scale2) {
+    g.normal = s / sn;
+  } else {
+    g.normal = fallback;
+    g.deep = true;
+  }
+  // S alone tilts by O(depth/size) when the faces are offset (the overlap's side walls all add to
+  // it), and the thickness along a tilted normal picks up the lateral extent: so the thinnest of S
+  // and I's own face normals is taken.
+  g.depth_m = thickness(g.normal);
+  double total = 0.0;
+  for (const Vec3& a : poly_area_) total += a.norm();
+  for (const Vec3& a : poly_area_) {
+    const double an = a.norm();
+    if (!(an > 1e-6 * total)) continue;
+    const Vec3 n = a / an;
+    const double t = thickness(n);
+    if (t < g.depth_m) g.depth_m = t, g.normal = n.dot(g.normal) >= 0.0 ? n : Vec3(-n);
+  }
+  g.setSinglePoint(g.depth_m);
+  return g;
+}
+
+ContactGeometry NarrowPhase::polyhedronHalfSpace(const WorldPolyhedron& a, const Plane& solid) {
+  const Vec3& c = a.centre_m();
+  const Plane local{solid.normal, solid.offset_m - solid.normal.dot(c)};  // frame at A's centre
+  if (local.signedDistance(Vec3::Zero()) >= a.boundingRadius_m()) return {};
+  ContactGeometry g;
+  Vec3 moment = Vec3::Zero();
+  for (const Vec3& x : a.arms()) {
+    const double d = -local.signedDistance(x);
+    if (d <= 0.0) continue;
+    const double r = std::sqrt(d), d32 = d * r;
+    g.sum_depth_1_2 += r, g.sum_depth_3_2 += d32, g.sum_depth_5_2 += d * d32;
+    moment += d32 * (x + 0.5 * d * solid.normal);
+    g.depth_m = std::max(g.depth_m, d);
+  }
+  if (!(g.sum_depth_3_2 > 0.0)) return {};
+  g.touching = true;
+  g.normal = -solid.normal;
+  g.point_m = c + moment / g.sum_depth_3_2;
+  return g;
+}
+
+ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, const WorldPolyhedron& b,
+                                                  SeparationCache& cache) {
+  const Vec3 ab = b.centre_m() - a.centre_m();
+  const double ra = a.boundingRadius_m(), rb = b.boundingRadius_m();
+  if (ab.squaredNorm() >= (ra + rb) * (ra + rb)) return {};
+  // The last separating face, tried first with the other body's vertices.
+  if (cache.kind == SeparationCache::kFaceOfA && static_cast<std::size_t>(cache.face) < a.normals().size()) {
+    if (minDistance(b.arms(), ab, a.planeAt(static_cast<std::size_t>(cache.face), a.centre_m())) > 0.0) return {};
+  } else if (cache.kind == SeparationCache::kFaceOfB && static_cast<std::size_t>(cache.face) < b.normals().size()) {
+    if (minDistance(a.arms(), -ab, b.planeAt(static_cast<std::size_t>(cache.face), b.centre_m())) > 0.0) return {};
+  }
+  cache.kind = SeparationCache::kNone;
+  // The smaller body is clipped by the larger one's planes (fewer points, and the large body's
+  // planes are few compared with the small body's size: 100:1 pairs stay exact).
+  const bool a_small = ra <= rb;
+  const WorldPolyhedron& small = a_small ? a : b;
+  const WorldPolyhedron& large = a_small ? b : a;
+  const Vec3 origin = small.centre_m();
+  const Vec3 to_large = large.centre_m() - origin;
+  const double rs = small.boundingRadius_m(), rl = large.boundingRadius_m();
+  const auto small_kind = a_small ? SeparationCache::kFaceOfA : SeparationCache::kFaceOfB;
+  const auto large_kind = a_small ? SeparationCache::kFaceOfB : SeparationCache::kFaceOfA;
+  // Faces of the small body against the large body's vertices (bounding sphere first).
+  for (std::size_t f = 0; f < small.normals().size(); ++f) {
+    const Plane p = small.planeAt(f, origin);
+    const double dc = p.signedDistance(to_large);
+    if (dc - rl > 0.0 || (dc + rl > 0.0 && minDistance(large.arms(), to_large, p) > 0.0)) {
+      cache = {small_kind, static_cast<std::int32_t>(f)};
+      return {};
+    }
+  }
+  // The large body's faces that cut the small body's bounding sphere, deepest cut first.
+  cuts_.clear();
+  for (std::size_t f = 0; f < large.normals().size(); ++f) {
+    const double dc = large.planeAt(f, origin).signedDistance(Vec3::Zero());
+    if (dc >= rs) {
+      cache = {large_kind, static_cast<std::int32_t>(f)};
+      return {};
+    }
+    if (dc > -rs) cuts_.emplace_back(-dc, static_cast<int>(f));
+  }
+  std::sort(cuts_.begin(), cuts_.end());
+  load(small);
+  const double eps = kOnPlane * (rs + rl);
+  for (const auto& o : cuts_) {
+    if (!clip(large.planeAt(static_cast<std::size_t>(o.second), origin), eps)) {
+      cache = {large_kind, o.second};
+      return {};
+    }
+  }
+  const Vec3 fallback = ab.squaredNorm() > 0.0 ? Vec3(ab.normalized()) : Vec3::UnitZ();
+  ContactGeometry g = finish(integrate(), a_small ? fallback : Vec3(-fallback), origin);
+  if (!a_small) g.normal = -g.normal;
+  return g;
+}
+
+ContactGeometry NarrowPhase::polyhedronSphere(const WorldPolyhedron& a, const Vec3& centre_m, double radius_m) {
+  const Vec3 c = centre_m - a.centre_m();  // sphere centre in A's local frame
+  const double ra = a.boundingRadius_m();
+  if (c.squaredNorm() >= (ra + radius_m) * (ra + radius_m)) return {};
+  const ConvexPolyhedron& s = a.shape();
+  const auto arms = a.arms();
+  const auto normals = a.normals();
+  std::size_t f_max = 0;
+  double d_max = -std::numeric_limits<double>::infinity();
+  for (std::size_t f = 0; f < normals.size(); ++f) {
+    const double d = normals[f].dot(c) - s.planes()[f].offset_m;
+    if (d > d_max) d_max = d, f_max = f;
+  }
+  if (d_max >= radius_m) return {};
+  Vec3 surface = c;  // closest point of A's surface (local frame)
+  Vec3 n = Vec3::UnitZ();  // from A to the sphere
+  double dist;   // signed distance of the centre to A (< 0 inside)
+  if (d_max <= 0.0) {
+    n = normals[f_max];
+    dist = d_max;
+    surface = c - d_max * n;
+  } else {
+    // Outside: a face whose plane the centre is above and whose polygon holds the projection is
+    // the closest feature of a convex body; otherwise the closest point lies on an edge.
+    dist = std::numeric_limits<double>::infinity();
+    bool on_face = false;
+    for (std::size_t f = 0; f < normals.size() && !on_face; ++f) {
+      const double d = normals[f].dot(c) - s.planes()[f].offset_m;
+      if (d <= 0.0) continue;
+      const Vec3 p = c - d * normals[f];
+      const auto loop = s.face(f);
+      bool inside = true;
+      for (std::size_t k = 0; k < loop.size() && inside; ++k) {
+        const Vec3& u = arms[static_cast<std::size_t>(loop[k])];
+        const Vec3& v = arms[static_cast<std::size_t>(loop[(k + 1) % loop.size()])];
+        inside = (v - u).cross(p - u).dot(normals[f]) >= 0.0;
+      }
+      if (inside) on_face = true, dist = d, surface = p;
+    }
+    if (!on_face) {
+      for (const auto& e : s.edges()) {
+        const Vec3& u = arms[static_cast<std::size_t>(e[0])];
+        const Vec3 uv = arms[static_cast<std::size_t>(e[1])] - u;
+        const double t = std::clamp((c - u).dot(uv) / uv.squaredNorm(), 0.0, 1.0);
+        const Vec3 p = u + t * uv;
+        const double d = (c - p).norm();
+        if (d < dist) dist = d, surface = p;
+      }
+    }
+    if (dist >= radius_m) return {};
+    n = (c - surface) / dist;
+  }
+  ContactGeometry g;
+  g.touching = true;
+  g.normal = n;
+  g.depth_m = radius_m - dist;
+  g.point_m = a.centre_m() + 0.5 * (surface + (c - radius_m * n));
+  g.setSinglePoint(g.depth_m);
+  return g;
+}
+
+}  // namespace rocksweep::engine::shape

@@ -1,0 +1,101 @@
+#include <rocksweep/engine/shape/polyhedral_contact_law.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace rocksweep::engine::shape {
+namespace {
+
+// The stored spring turned onto the current tangent plane, keeping its length (as for spheres).
+Vec3 rotateHistory(const Vec3& h, const Vec3& n) {
+  const double h2 = h.squaredNorm();
+  if (h2 == 0.0) return h;
+  Vec3 p = h - h.dot(n) * n;
+  const double p2 = p.squaredNorm();
+  if (p2 > 0.0) p *= std::sqrt(h2 / p2);
+  return p;
+}
+
+}  // namespace
+
+double PolyhedralHertzLaw::equivalentRadius(double r_a_m, double r_b_m) {
+  if (std::isinf(r_b_m)) return r_a_m;
+  if (std::isinf(r_a_m)) return r_b_m;
+  return r_a_m * r_b_m / (r_a_m + r_b_m);
+}
+
+double PolyhedralHertzLaw::effectiveMass(const ContactGeometry& g, const BodyState& a, const BodyState& b) {
+  const Vec3 ca = (g.point_m - a.centre_m).cross(g.normal);
+  const Vec3 cb = (g.point_m - b.centre_m).cross(g.normal);
+  const double inv = a.inv_mass_1_kg + b.inv_mass_1_kg + ca.dot(a.inv_inertia_world * ca) + cb.dot(b.inv_inertia_world * cb);
+  return inv > 0.0 ? 1.0 / inv : std::numeric_limits<double>::infinity();
+}
+
+double PolyhedralHertzLaw::elasticForce_N(double depth_m, double r_star_m) const {
+  return depth_m > 0.0 ? 4.0 / 3.0 * pc_.e_star_Pa * std::sqrt(r_star_m) * depth_m * std::sqrt(depth_m) : 0.0;
+}
+
+double PolyhedralHertzLaw::elasticEnergy_J(double depth_m, double r_star_m) const {
+  return depth_m > 0.0 ? 8.0 / 15.0 * pc_.e_star_Pa * std::sqrt(r_star_m) * depth_m * depth_m * std::sqrt(depth_m) : 0.0;
+}
+
+double PolyhedralHertzLaw::collisionTime_s(double effective_mass_kg, double r_star_m, double impact_speed_m_s) const {
+  const double m = effective_mass_kg, e = pc_.e_star_Pa;
+  return 2.868 * std::pow(m * m / (r_star_m * e * e * impact_speed_m_s), 0.2);
+}
+
+ContactResponse PolyhedralHertzLaw::respond(const ContactGeometry& g, double r_star_m, const BodyState& a,
+                                            const BodyState& b, const Vec3& spring_m, double dt_s, bool advance) const {
+  ContactResponse out;
+  const Vec3& n = g.normal;
+  // Sums over the Hertz points (one for a pair): F = (4/3) E* sqrt(R*) sum d^{3/2}, normal
+  // stiffness dF/dz = 2 E* sqrt(R*) sum d^{1/2} (every point approaches together), Mindlin alike.
+  const double sqrt_r = std::sqrt(r_star_m);
+  const double sqrt_rd = sqrt_r * g.sum_depth_1_2;
+  const double sn = 2.0 * pc_.e_star_Pa * sqrt_rd;
+  const double f_el = 4.0 / 3.0 * pc_.e_star_Pa * sqrt_r * g.sum_depth_3_2;
+  const Vec3 ra = g.point_m - a.centre_m, rb = g.point_m - b.centre_m;
+  const Vec3 vrel = b.velocity_m_s + b.angular_velocity_rad_s.cross(rb) - a.velocity_m_s - a.angular_velocity_rad_s.cross(ra);
+  const double vn = vrel.dot(n);
+  const double m_eff = effectiveMass(g, a, b);
+  const double cn = pc_.damping_factor * std::sqrt(sn * m_eff);
+  const double fn = f_el - cn * vn;
+  const Vec3 vt = vrel - vn * n;
+  const double st = 8.0 * pc_.g_star_Pa * sqrt_rd;
+  const double ct = cn * pc_.tangential_damping_ratio;
+  Vec3 ht = rotateHistory(spring_m, n);
+  if (advance) ht += vt * dt_s;
+  // Coulomb, as the sphere law: sliding shortens the spring to the cap and drops the damping;
+  // otherwise a total above the cap is scaled down.
+  const double ft_max = pc_.friction * std::max(fn, 0.0);
+  Vec3 fs = -st * ht, ftd = -ct * vt;
+  if (fs.squaredNorm() > ft_max * ft_max) {
+    const double len = fs.norm();
+    ht *= ft_max / len;
+    fs = -st * ht;
+    ftd.setZero();
+  } else {
+    const double f2 = (fs + ftd).squaredNorm();
+    if (f2 > ft_max * ft_max) {
+      const double scale = ft_max / std::sqrt(f2);
+      fs *= scale;
+      ftd *= scale;
+    }
+  }
+  out.force_on_b_N = fn * n + fs + ftd;
+  out.torque_on_b_N_m = rb.cross(out.force_on_b_N);
+  out.torque_on_a_N_m = -ra.cross(out.force_on_b_N);
+  out.normal_force_N = fn;
+  out.normal_velocity_m_s = vn;
+  out.relative_velocity_m_s = vrel;
+  out.damping_force_N = (-cn * vn) * n + ftd;
+  out.spring_force_N = fs;
+  out.spring_m = ht;
+  out.spring_energy_J = 0.5 * st * ht.squaredNorm();
+  out.elastic_energy_J = 8.0 / 15.0 * pc_.e_star_Pa * sqrt_r * g.sum_depth_5_2;
+  out.effective_mass_kg = m_eff;
+  return out;
+}
+
+}  // namespace rocksweep::engine::shape
