@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include <rocksweep/engine/contact_law.hpp>
 #include <rocksweep/engine/snapshot_writer.hpp>
 
 namespace rocksweep::engine {
@@ -170,10 +171,10 @@ TimeStepBounds Simulation::timeStepBounds() const {
     if (v_rel > 0.0) {
       const double es = config_.pairs.at(mat[i], mat[i]).e_star_Pa;
       const double ms = 0.5 * m[i], rs = 0.5 * r[i];
-      b.hertz_s = std::min(b.hertz_s, 2.87 * std::pow(ms * ms / (rs * es * es * v_rel), 0.2));
+      b.hertz_s = std::min(b.hertz_s, hertzCollisionTime_s(ms, rs, es, v_rel));
       if (config_.has_ground) {
         const double eg = config_.pairs.at(mat[i], config_.ground_material).e_star_Pa;
-        b.hertz_s = std::min(b.hertz_s, 2.87 * std::pow(m[i] * m[i] / (r[i] * eg * eg * speed), 0.2));
+        b.hertz_s = std::min(b.hertz_s, hertzCollisionTime_s(m[i], r[i], eg, speed));
       }
     }
   }
