@@ -5,6 +5,7 @@ add_executable(rocksweep
   calibrate_command.cpp
   validate_command.cpp
   sweep_commands.cpp
+  merge_command.cpp
   results_commands.cpp
   study_commands.cpp
 )

@@ -8,6 +8,7 @@ void registerSimulateCommand(CLI::App& app);     // simulate
 void registerCalibrateCommand(CLI::App& app);    // calibrate (drop-weight test)
 void registerValidateCommand(CLI::App& app);     // validate (paper Table 3)
 void registerSweepCommands(CLI::App& app);       // plan, run, status, export, check
+void registerMergeCommand(CLI::App& app);        // merge (shard stores)
 void registerResultsCommands(CLI::App& app);     // charts, predict
 void registerStudyCommands(CLI::App& app);       // convergence, stability
 }  // namespace rocksweep::cli

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   rocksweep::cli::registerCalibrateCommand(app);
   rocksweep::cli::registerValidateCommand(app);
   rocksweep::cli::registerSweepCommands(app);
+  rocksweep::cli::registerMergeCommand(app);
   rocksweep::cli::registerResultsCommands(app);
   rocksweep::cli::registerStudyCommands(app);
   try {

@@ -108,9 +108,9 @@ void registerSweepCommands(CLI::App& app) {
   }
   {
     struct Opts {
-      std::string spec, db;
+      std::string spec, db, shard;
       int workers = 0;
-      bool retry_failed = false, quiet = false;
+      bool retry_failed = false, quiet = false, allow_network_fs = false;
     };
     auto o = std::make_shared<Opts>();
     auto* cmd = app.add_subcommand("run", "Run (or resume) a sweep into its store; under mpirun: rank 0 schedules, the other ranks run jobs");
@@ -119,8 +119,13 @@ void registerSweepCommands(CLI::App& app) {
     cmd->add_option("--workers", o->workers, "worker threads (default: all cores; ignored under mpirun)")->check(CLI::Range(1, 4096));
     cmd->add_flag("--retry-failed", o->retry_failed, "also re-run jobs that failed before");
     cmd->add_flag("--quiet", o->quiet, "no progress output");
+    cmd->add_option("--shard", o->shard, "run only shard K of N (K/N, e.g. $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT) into its own "
+                                         "store (default results/<name>.shard-K-of-N.db); `rocksweep merge` combines them");
+    cmd->add_flag("--allow-network-fs", o->allow_network_fs, "write the store on NFS/Lustre/GPFS/CIFS anyway (not safe for SQLite)");
     cmd->callback([o] {
       sweep::RunSweepOptions ro;
+      if (!o->shard.empty()) ro.shard = sweep::Shard::parse(o->shard);
+      ro.allow_network_fs = o->allow_network_fs;
       ro.spec_path = o->spec;
       if (!o->db.empty()) ro.db_path = o->db;
       ro.workers = o->workers;

@@ -18,6 +18,10 @@ add_library(rocksweep_sweep
   src/run_sweep.cpp
   src/hdf5_export.cpp
   src/store_check.cpp
+  src/store_import.cpp
+  src/store_merge.cpp
+  src/shard.cpp
+  src/network_fs.cpp
 )
 add_library(rocksweep::sweep ALIAS rocksweep_sweep)
 target_include_directories(rocksweep_sweep PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

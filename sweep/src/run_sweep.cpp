@@ -1,5 +1,6 @@
 #include <rocksweep/sweep/local_transport.hpp>
 #include <rocksweep/sweep/mpi_transport.hpp>
+#include <rocksweep/sweep/network_fs.hpp>
 #include <rocksweep/sweep/run_sweep.hpp>
 #include <rocksweep/sweep/scheduler.hpp>
 #include <rocksweep/sweep/store.hpp>
@@ -14,6 +15,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <thread>
+#include <unordered_set>
 
 #include <unistd.h>
 
@@ -22,12 +24,35 @@ namespace {
 
 std::atomic<int> g_stop_signals{0};
 extern "C" void onStopSignal(int) { g_stop_signals.fetch_add(1); }
+// The warning only ever asks for the graceful stop: 0 -> 1, never on to "quit now".
+extern "C" void onWarningSignal(int) {
+  int none = 0;
+  g_stop_signals.compare_exchange_strong(none, 1);
+}
+
+// SIGUSR1 for the whole of runSweep, before MPI starts: a worker rank that gets the warning
+// (srun and mpirun pass it to every rank) must not die of its default action; only the master
+// reads the flag it sets.
+class WarningSignal {
+ public:
+  WarningSignal() {
+    struct sigaction sa {};
+    sa.sa_handler = onWarningSignal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGUSR1, &sa, &old_);
+  }
+  ~WarningSignal() { sigaction(SIGUSR1, &old_, nullptr); }
+  WarningSignal(const WarningSignal&) = delete;
+  WarningSignal& operator=(const WarningSignal&) = delete;
+
+ private:
+  struct sigaction old_ {};
+};
 
 // Installs the SIGINT/SIGTERM handlers for the scope of a run and restores the old ones.
 class StopSignals {
  public:
   StopSignals() {
-    g_stop_signals = 0;
     struct sigaction sa {};
     sa.sa_handler = onStopSignal;
     sigemptyset(&sa.sa_mask);
@@ -102,14 +127,18 @@ std::filesystem::path defaultStorePath(const std::string& sweep_name) {
 
 int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& err) {
   const JobFunction job = options.job ? options.job : JobFunction(engine::runScene);
+  g_stop_signals = 0;
+  WarningSignal warning;
   mpi::Role role;
   if (mpi::joinMpiIfLaunched(role, job)) return 0;  // a worker rank, released by the master
   auto& transport = role.transport;
   const std::string& mode = role.mode;
   bool workers_released = false;  // runScheduler stops every worker itself
   try {
-    const SweepPlan plan = planSweepFile(options.spec_path);
-    const auto db = options.db_path.value_or(defaultStorePath(plan.name));
+    const SweepPlan full_plan = planSweepFile(options.spec_path);
+    const SweepPlan plan = options.shard ? shardOf(full_plan, *options.shard) : full_plan;
+    const auto db = options.db_path.value_or(options.shard ? defaultShardStorePath(plan.name, *options.shard) : defaultStorePath(plan.name));
+    err << checkStoreFilesystem(db, options.allow_network_fs, "--db") << std::flush;
     if (db.has_parent_path()) std::filesystem::create_directories(db.parent_path());
     StoreLock lock(db);
     Store store(db, Store::Mode::ReadWrite);
@@ -118,13 +147,22 @@ int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& er
     if (const auto damaged = store.requeueDamagedResults(sweep_id); !damaged.empty())
       err << "rocksweep: warning: " << damaged.size() << " done job(s) had a missing or damaged result (first " << damaged.front()
           << "); re-queued to be recomputed. `rocksweep check --db " << db.string() << "` reports store damage\n" << std::flush;
-    const auto jobs = store.jobsToRun(sweep_id, options.retry_failed);
+    auto jobs = store.jobsToRun(sweep_id, options.retry_failed);
+    if (options.shard) {
+      // A store that also holds the whole sweep (or other shards) runs only this shard's jobs.
+      std::unordered_set<std::string> mine;
+      for (const auto& j : plan.jobs) mine.insert(j.job_id);
+      std::erase_if(jobs, [&](const QueuedJob& q) { return !mine.count(q.job_id); });
+    }
     const auto counts = store.countsByState(sweep_id);
     int workers = options.workers > 0 ? options.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     if (!transport) transport = makeLocalTransport(workers, job);
     workers = transport->workerCount();
     if (!options.quiet) {
-      out << "sweep " << plan.name << ": " << plan.jobs.size() << " jobs in " << db.string() << " (" << counts.at("done")
+      out << "sweep " << plan.name;
+      if (options.shard) out << " shard " << options.shard->text() << ": " << plan.jobs.size() << " of " << full_plan.jobs.size();
+      else out << ": " << plan.jobs.size();
+      out << " jobs in " << db.string() << " (" << counts.at("done")
           << " done, " << counts.at("failed") << " failed" << (requeued ? ", " + std::to_string(requeued) + " re-queued from an interrupted run" : "")
           << "); running " << jobs.size() << " on " << workers << (mode == "mpi" ? " MPI worker ranks" : " worker threads") << "\n"
           << std::flush;

@@ -258,6 +258,7 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
   plan.grid_jobs = static_cast<std::size_t>(count);
   std::unordered_map<std::string, json> seen_ids;
   std::vector<std::size_t> index(axes.size(), 0);
+  std::size_t points = 0;  // parameter points that kept at least one job
   for (bool more = true; more;) {
     json point = base;
     point.erase("seed");
@@ -270,8 +271,10 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
         params[m.path.text()] = v;
       }
     const json point_canonical = canonicalize(point);
+    const std::size_t jobs_before = plan.jobs.size();
     for (std::int64_t r = 0; r < replicates; ++r) {
       PlannedJob job;
+      job.point = points;
       job.scene = point_canonical;
       job.params = params;
       std::optional<std::int64_t> replicate;
@@ -309,6 +312,7 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
         throw InputError("$.parameters", "jobs " + it->second.dump() + " and " + job.params.dump() + " resolve to the same scene");
       plan.jobs.push_back(std::move(job));
     }
+    if (plan.jobs.size() > jobs_before) ++points;
     // Odometer: last axis fastest.
     more = false;
     for (std::size_t a = axes.size(); a-- > 0;) {

@@ -8,6 +8,7 @@ rocksweep_add_gtest(sweep_tests
     test_sweep_spec.cpp
     test_store.cpp
     test_scheduler.cpp
+    test_shard_merge.cpp
   LIBS rocksweep_sweep SQLiteCpp
   LABELS unit)
 
@@ -18,6 +19,7 @@ rocksweep_add_gtest(sweep_cli_tests
     test_cli_malformed_specs.cpp
     test_cli_resume.cpp
     test_cli_examples.cpp
+    test_cli_shards.cpp
   LIBS rocksweep_sweep SQLiteCpp HDF5::HDF5
   LABELS integration)
 add_dependencies(sweep_cli_tests rocksweep)

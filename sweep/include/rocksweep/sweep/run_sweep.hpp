@@ -3,6 +3,7 @@
 #include <iosfwd>
 #include <optional>
 
+#include <rocksweep/sweep/shard.hpp>
 #include <rocksweep/sweep/transport.hpp>
 
 namespace rocksweep::sweep {
@@ -13,12 +14,16 @@ struct RunSweepOptions {
   int workers = 0;                               // local threads; 0 = hardware cores
   bool retry_failed = false;
   bool quiet = false;                            // no progress output
+  std::optional<Shard> shard;                    // run only this shard's points (default store: its own file)
+  bool allow_network_fs = false;                 // write a store on NFS/Lustre/... anyway (network_fs.hpp)
   JobFunction job;                               // empty = engine::runScene
 };
 
 // `rocksweep run`: plan (full validation first: a bad spec throws InputError before any file is
 // touched), lock the store, register the sweep, re-queue jobs left running, run what is missing
-// locally or, under mpirun with >= 2 ranks, master-worker over MPI. SIGINT/SIGTERM stop cleanly.
+// locally or, under mpirun with >= 2 ranks, master-worker over MPI. SIGINT/SIGTERM stop cleanly;
+// SIGUSR1 (a batch system's "time is nearly up" warning, e.g. Slurm's --signal) stops taking jobs
+// like a first SIGINT, on the master only (worker ranks ignore it), and never quits at once.
 // Returns the process exit code: 0 finished (failed jobs are reported, not fatal), 130 interrupted.
 int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& err);
 

@@ -27,6 +27,30 @@ struct QueuedJob {
   std::string scene_json;
 };
 
+// A sweeps row.
+struct StoredSweep {
+  std::int64_t sweep_id = 0;
+  std::string name, spec_json, spec_hash;
+};
+
+// Everything a store holds about one job of a sweep (jobs + sweep_jobs + results rows): what
+// `rocksweep merge` moves between stores. Optional fields are SQL NULLs.
+struct StoredJob {
+  std::string job_id, scene_json, model_version, state, params_json, derived_json;
+  std::int64_t seed = 0, ordinal = 0;
+  int attempts = 0;
+  std::optional<std::string> worker, started_at, finished_at, failure_reason, result_json, result_sha256;
+  std::optional<double> wall_time_s;
+};
+
+// A runs row (its run_id is renumbered when imported).
+struct StoredRun {
+  std::optional<std::int64_t> pid;
+  std::optional<int> workers;
+  std::int64_t jobs_done = 0, jobs_failed = 0;
+  std::optional<std::string> host, mode, started_at, finished_at, outcome;
+};
+
 struct RecentFailure {
   std::string job_id, worker, finished_at, reason;
   int attempts = 0;
@@ -62,6 +86,15 @@ class Store {
   std::map<std::string, std::string> statesOf(const std::vector<std::string>& job_ids);
   std::map<std::string, std::int64_t> countsByState(std::optional<std::int64_t> sweep_id = std::nullopt);
   std::vector<RecentFailure> recentFailures(int limit);
+
+  // For `rocksweep merge` (sweep/src/store_import.cpp).
+  std::vector<StoredSweep> sweeps();
+  std::vector<StoredJob> sweepJobs(std::int64_t sweep_id);  // by ordinal
+  std::vector<StoredRun> sweepRuns(std::int64_t sweep_id);
+  // Adds jobs the sweep's plan does not list (adaptive replicates) to the sweep as pending, then
+  // sets the state, bookkeeping and result of every job in `jobs` as given; one transaction.
+  void importJobs(std::int64_t sweep_id, const std::vector<StoredJob>& jobs);
+  void importRuns(std::int64_t sweep_id, const std::vector<StoredRun>& runs);
   int schemaVersion();
 
   SQLite::Database& database() noexcept { return *db_; }

@@ -16,6 +16,7 @@ struct PlannedJob {
   std::uint64_t seed = 0;   // == scene["seed"]
   nlohmann::json params;    // swept values, e.g. {"block.diameter_m":1,"drop_height_m":20,"replicate":0}
   nlohmann::json derived;   // derived quantities of this job, e.g. {"froude":40}
+  std::size_t point = 0;    // parameter point (all replicates share it), numbered 0.. in plan order
 };
 
 // A validated, expanded sweep spec. Building one touches no file other than reading the spec

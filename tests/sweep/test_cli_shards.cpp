@@ -1,0 +1,79 @@
+// The real executable: `run --shard K/N` into per-shard stores, a shard killed and resumed, and
+// `rocksweep merge` giving the uninterrupted run's store; a refused merge exits 2.
+#include "cli_harness.hpp"
+#include "sweep_test_util.hpp"
+
+#include <SQLiteCpp/Database.h>
+#include <SQLiteCpp/Statement.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <csignal>
+#include <thread>
+
+using namespace rocksweep::sweep::testing;
+
+namespace {
+
+std::vector<std::string> rows(const std::filesystem::path& db) {
+  SQLite::Database d(db.string(), SQLite::OPEN_READONLY);
+  SQLite::Statement q(d, "SELECT j.job_id, j.state, coalesce(r.result_json, '-') FROM jobs j LEFT JOIN results r USING(job_id) ORDER BY j.job_id");
+  std::vector<std::string> out;
+  while (q.executeStep()) out.push_back(q.getColumn(0).getString() + " " + q.getColumn(1).getString() + " " + q.getColumn(2).getString());
+  return out;
+}
+
+long long doneIn(const std::filesystem::path& db) {
+  try {
+    if (std::filesystem::exists(db)) return countRows(db, "SELECT count(*) FROM jobs WHERE state='done'");
+  } catch (const std::exception&) {
+  }
+  return 0;
+}
+
+}  // namespace
+
+TEST(SweepCli, ShardsKilledResumedAndMergedEqualTheUninterruptedRun) {
+  TempDir dir;
+  writeFile(dir / "spec.json", twoSphereSpec("shards", 0.3));  // 24 jobs, 8 points of 3 replicates
+  const auto spec = (dir / "spec.json").string();
+  ASSERT_EQ(runCli({"run", spec, "--db", (dir / "full.db").string(), "--workers", "2", "--quiet"}).exit_code, 0);
+
+  const auto s1 = dir / "s1.db", s2 = dir / "s2.db", s3 = dir / "s3.db";
+  const auto r1 = runCli({"run", spec, "--shard", "1/3", "--db", s1.string(), "--workers", "2"});
+  ASSERT_EQ(r1.exit_code, 0) << r1.output;
+  EXPECT_NE(r1.output.find("shard 1/3: 9 of 24 jobs"), std::string::npos) << r1.output;  // points 0, 3, 6
+  // Shard 2 is killed mid-run and resumed, as a Slurm array task cut off at its time limit.
+  const pid_t pid = startCli({"run", spec, "--shard", "2/3", "--db", s2.string(), "--workers", "1"}, dir / "s2.log");
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (doneIn(s2) < 2 && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_EQ(kill(pid, SIGKILL), 0);
+  EXPECT_EQ(waitCli(pid), 128 + SIGKILL);
+  EXPECT_LT(doneIn(s2), 9) << "shard 2 finished before the kill; make the jobs slower";
+  const auto resumed = runCli({"run", spec, "--shard", "2/3", "--db", s2.string(), "--workers", "2"});
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  ASSERT_EQ(runCli({"run", spec, "--shard", "3/3", "--db", s3.string(), "--workers", "2", "--quiet"}).exit_code, 0);
+
+  const auto merged = dir / "merged.db";
+  const auto m = runCli({"merge", merged.string(), s1.string(), s2.string(), s3.string()});
+  ASSERT_EQ(m.exit_code, 0) << m.output;
+  EXPECT_NE(m.output.find("24 jobs: 24 done, 0 failed, 0 pending"), std::string::npos) << m.output;
+  EXPECT_EQ(rows(merged), rows(dir / "full.db"));  // job ids, states and result bytes
+  EXPECT_EQ(runCli({"check", "--db", merged.string()}).exit_code, 0);
+  EXPECT_EQ(runCli({"run", spec, "--db", merged.string()}).output.find("running 0 on") != std::string::npos, true);
+
+  // Another spec's shard: refused with exit 2 naming it, the merged store untouched.
+  auto other = nlohmann::json::parse(twoSphereSpec("shards", 0.01));
+  writeFile(dir / "other.json", other.dump());
+  const auto o1 = dir / "o1.db";
+  ASSERT_EQ(runCli({"run", (dir / "other.json").string(), "--shard", "1/3", "--db", o1.string(), "--quiet"}).exit_code, 0);
+  const auto before = fileHash(merged);
+  const auto bad = runCli({"merge", merged.string(), s1.string(), o1.string()});
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find(o1.string() + ": is a store of sweep 'shards' with spec_hash"), std::string::npos) << bad.output;
+  EXPECT_EQ(fileHash(merged), before);
+  const auto malformed = runCli({"run", spec, "--shard", "4/3", "--db", (dir / "x.db").string()});
+  EXPECT_EQ(malformed.exit_code, 2);
+  EXPECT_NE(malformed.output.find("--shard: '4/3': need 1 <= K <= N"), std::string::npos) << malformed.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.db"));
+}
