@@ -6,7 +6,8 @@ packages=(build-essential cmake ninja-build pkg-config
   libeigen3-dev nlohmann-json3-dev libvalijson-dev libsqlite3-dev sqlite3 libsqlitecpp-dev
   libhdf5-dev hdf5-tools libopenmpi-dev openmpi-bin voro++-dev libboost-dev libboost-math-dev
   libqhull-dev libcli11-dev libgtest-dev libgmock-dev gnuplot-nox libssl-dev
-  clang libclang-rt-14-dev)  # clang + its ASan/UBSan/libFuzzer runtimes: scripts/test-hardening.sh
+  clang libclang-rt-14-dev  # clang + its ASan/UBSan/libFuzzer runtimes: scripts/test-hardening.sh
+  slurm-wlm munge)          # a single-node Slurm for scripts/test-slurm.sh
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite (README command 2; .ci/run runs it):
 #  1. every GoogleTest case of the Release build in build/ under ctest (extra args go to this ctest);
+#  1b. scripts/test-slurm.sh: sweeps as Slurm batches on a single-node Slurm it starts itself
+#     (ROCKSWEEP_SKIP_SLURM=1 skips it);
 #  2. scripts/test-hardening.sh: the ASan + UBSan build running the whole suite again, then each of
 #     the three libFuzzer harnesses for FUZZ_SECONDS (15 s here unless set).
 # ROCKSWEEP_SKIP_HARDENING=1 runs step 1 only (a quick local check; CI runs both).
@@ -9,6 +11,10 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 echo "== Release tests (build)"
 (cd "$root/build" && ctest --output-on-failure -j "$(nproc)" "$@")
+if [[ "${ROCKSWEEP_SKIP_SLURM:-0}" != 1 ]]; then
+  echo "== Slurm batches (scripts/test-slurm.sh)"
+  bash "$root/scripts/test-slurm.sh"
+fi
 if [[ "${ROCKSWEEP_SKIP_HARDENING:-0}" == 1 ]]; then
   echo "== hardening skipped (ROCKSWEEP_SKIP_HARDENING=1)"
   exit 0

@@ -28,3 +28,12 @@ add_subdirectory(sweep)
 add_subdirectory(results)
 add_subdirectory(hardening)
 add_subdirectory(studies)
+
+# The Slurm batch test (tests/slurm/slurm_batches.sh, 2-4 min, needs root) is run by scripts/test.sh
+# through scripts/test-slurm.sh; -DROCKSWEEP_SLURM_TEST=ON also lists it for `ctest -L slurm`.
+option(ROCKSWEEP_SLURM_TEST "List the Slurm batch test in ctest (label slurm)" OFF)
+if(ROCKSWEEP_SLURM_TEST)
+  add_test(NAME SlurmBatches COMMAND bash ${CMAKE_SOURCE_DIR}/tests/slurm/slurm_batches.sh)
+  set_tests_properties(SlurmBatches PROPERTIES LABELS slurm TIMEOUT 900 SKIP_RETURN_CODE 77
+    ENVIRONMENT "ROCKSWEEP_BINARY=$<TARGET_FILE:rocksweep>")
+endif()
