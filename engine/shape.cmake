@@ -7,8 +7,10 @@ target_sources(rocksweep_engine PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/src/shape/rigid_rotation.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/shape/narrow_phase.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/shape/polyhedral_contact_law.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/shape/power_weight_fit.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/shape/polyhedral_fragmenter.cpp
 )
 target_link_libraries(rocksweep_engine PRIVATE Qhull::qhull_r)
 # The contact kernels run in the step loop (see engine/CMakeLists.txt for why these flags).
-set_source_files_properties(src/shape/rigid_rotation.cpp src/shape/narrow_phase.cpp src/shape/polyhedral_contact_law.cpp
+set_source_files_properties(src/shape/narrow_phase.cpp src/shape/polyhedral_contact_law.cpp src/shape/rigid_rotation.cpp
   PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")

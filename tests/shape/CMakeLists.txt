@@ -5,5 +5,8 @@ rocksweep_add_gtest(shape_tests
     test_convex_polyhedron.cpp
     test_rigid_rotation.cpp
     test_narrow_phase.cpp
+    mini_integrator.cpp
+    test_polyhedra_dynamics.cpp
+    test_polyhedral_fragmenter.cpp
   LIBS rocksweep_engine Eigen3::Eigen ${VOROPP_LIBRARY}
   LABELS unit physics)

@@ -1,0 +1,131 @@
+// Laguerre tessellation of a convex polyhedral parent into polyhedral fragments.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include <rocksweep/engine/shape/narrow_phase.hpp>
+#include <rocksweep/engine/shape/polyhedral_fragmenter.hpp>
+
+using namespace rocksweep::engine::shape;
+
+namespace {
+// Power-law-ish target volumes: many small, few large (like a progeny curve).
+std::vector<double> targets(std::size_t n, double total, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<double> t(n);
+  double sum = 0.0;
+  for (double& x : t) sum += (x = std::pow(u(rng) + 0.02, 3.0));
+  for (double& x : t) x *= total / sum;
+  return t;
+}
+
+ConvexPolyhedron irregularHull() {
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<Vec3> pts;
+  for (int i = 0; i < 30; ++i) pts.push_back(Vec3(0.8 * g(rng), 0.5 * g(rng), 0.3 * g(rng)));
+  return ConvexPolyhedron::fromPoints(pts).shape;
+}
+
+// The checks every tessellation must pass: volumes, mass properties and no sibling overlap.
+void expectTiling(const ConvexPolyhedron& parent, const PolyhedralFragmentation& res) {
+  ASSERT_GT(res.fragments.size(), 5u);
+  const double v = parent.volume_m3();
+  double vol = 0.0;
+  Vec3 first = Vec3::Zero();
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
+  for (const PolyhedralFragment& f : res.fragments) {
+    const double vk = f.cell.shape.volume_m3();
+    const Vec3& c = f.cell.position_m;
+    // The fragment polyhedron is the voro++ cell: same volume and centroid.
+    EXPECT_NEAR(vk, f.voro_volume_m3, 1e-12 * vk);
+    EXPECT_LT((c - f.voro_centroid_m).norm(), 1e-12 * parent.boundingRadius_m());
+    vol += vk;
+    first += vk * c;
+    // Parallel axes: the fragment's principal inertia, turned to the parent frame, moved to the
+    // parent's centroid.
+    const Eigen::Matrix3d r = f.cell.orientation.toRotationMatrix();
+    inertia += r * f.cell.shape.principalInertiaPerDensity_m5().asDiagonal() * r.transpose() +
+               vk * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+  }
+  EXPECT_NEAR(vol / v, 1.0, 1e-12);
+  EXPECT_LT(first.norm() / (v * parent.boundingRadius_m()), 1e-12);
+  const Eigen::Matrix3d ip = parent.principalInertiaPerDensity_m5().asDiagonal();
+  EXPECT_LT((inertia - ip).norm() / ip.norm(), 1e-12);
+  // Siblings touch but do not overlap: overlap volume below 1e-6 of the smaller one.
+  NarrowPhase np;
+  double worst = 0.0;
+  std::vector<WorldPolyhedron> w;
+  for (const PolyhedralFragment& f : res.fragments) w.emplace_back(f.cell.shape, f.cell.position_m, f.cell.orientation);
+  for (std::size_t i = 0; i < w.size(); ++i)
+    for (std::size_t j = i + 1; j < w.size(); ++j) {
+      SeparationCache cache;
+      const ContactGeometry g = np.polyhedronPolyhedron(w[i], w[j], cache);
+      if (!g.touching) continue;
+      worst = std::max(worst, g.volume_m3 / std::min(w[i].shape().volume_m3(), w[j].shape().volume_m3()));
+    }
+  EXPECT_LT(worst, 1e-6);
+  // Every fragment lies inside the parent.
+  for (const PolyhedralFragment& f : res.fragments)
+    for (const Vec3& x : f.cell.shape.vertices())
+      for (const Plane& p : parent.planes()) EXPECT_LE(p.signedDistance(f.cell.toInput(x)), 1e-10);
+}
+}  // namespace
+
+TEST(PolyhedralFragmenter, BoxParentIsTiledExactly) {
+  const ConvexPolyhedron box = ConvexPolyhedron::box(Vec3(1.0, 0.6, 0.4));
+  std::mt19937_64 rng(5);
+  const auto t = targets(40, box.volume_m3(), 6);
+  const PolyhedralFragmentation res = tessellatePolyhedron(box, t, Vec3(0, 0, -0.2), PowerFitOptions{}, rng);
+  EXPECT_EQ(res.fragments.size() + res.dropped_cells, t.size());
+  expectTiling(box, res);
+  EXPECT_LT(res.fit_error, 0.3);
+}
+
+TEST(PolyhedralFragmenter, IrregularHullParentIsTiledExactly) {
+  const ConvexPolyhedron hull = irregularHull();
+  std::mt19937_64 rng(8);
+  const auto t = targets(30, hull.volume_m3(), 9);
+  const Vec3 contact = hull.vertices()[0];
+  const PolyhedralFragmentation res = tessellatePolyhedron(hull, t, contact, PowerFitOptions{}, rng);
+  expectTiling(hull, res);
+}
+
+TEST(PolyhedralFragmenter, SmallCellsLieNearTheContactAndFittingHelps) {
+  const ConvexPolyhedron box = ConvexPolyhedron::box(Vec3(1, 1, 1));
+  const auto t = targets(60, 1.0, 12);
+  const Vec3 contact(0, 0, -0.5);
+  std::mt19937_64 a(13), b(13);
+  PowerFitOptions none;
+  none.iterations = 0;
+  const PolyhedralFragmentation raw = tessellatePolyhedron(box, t, contact, none, a);
+  const PolyhedralFragmentation fit = tessellatePolyhedron(box, t, contact, PowerFitOptions{}, b);
+  EXPECT_LE(fit.fit_error, raw.fit_error);
+  double near_v = 0.0, far_v = 0.0;
+  int near_n = 0, far_n = 0;
+  for (const PolyhedralFragment& f : fit.fragments) {
+    const bool near = (f.cell.position_m - contact).norm() < 0.5;
+    (near ? near_v : far_v) += f.cell.shape.volume_m3();
+    ++(near ? near_n : far_n);
+  }
+  ASSERT_GT(near_n, 0);
+  ASSERT_GT(far_n, 0);
+  EXPECT_LT(near_v / near_n, 0.5 * far_v / far_n);
+  // Same seed, same fragments.
+  std::mt19937_64 c(13);
+  const PolyhedralFragmentation again = tessellatePolyhedron(box, t, contact, PowerFitOptions{}, c);
+  ASSERT_EQ(again.fragments.size(), fit.fragments.size());
+  for (std::size_t k = 0; k < fit.fragments.size(); ++k)
+    EXPECT_EQ(again.fragments[k].cell.position_m, fit.fragments[k].cell.position_m);
+}
+
+TEST(PolyhedralFragmenter, OneTargetIsTheWholeParent) {
+  const ConvexPolyhedron box = ConvexPolyhedron::box(Vec3(1, 2, 3));
+  std::mt19937_64 rng(1);
+  const std::vector<double> one{0.5};
+  const PolyhedralFragmentation res = tessellatePolyhedron(box, one, Vec3::Zero(), PowerFitOptions{}, rng);
+  ASSERT_EQ(res.fragments.size(), 1u);
+  EXPECT_EQ(res.fragments[0].cell.shape.volume_m3(), box.volume_m3());
+}
