@@ -2,3 +2,15 @@
 add_executable(rocksweep_bench pile_bench.cpp)
 target_link_libraries(rocksweep_bench PRIVATE rocksweep_engine)
 rocksweep_set_warnings(rocksweep_bench)
+
+# Polyhedral contact kernels against a sphere pair (bench/polyhedra_bench.cpp). libccd, if
+# installed, adds its MPR and GJK+EPA on the same pairs for comparison (it is not a dependency).
+add_executable(rocksweep_polyhedra_bench polyhedra_bench.cpp)
+target_link_libraries(rocksweep_polyhedra_bench PRIVATE rocksweep_engine ${VOROPP_LIBRARY})
+find_library(CCD_LIBRARY NAMES ccd)
+find_path(CCD_INCLUDE_DIR NAMES ccd/ccd.h)
+if(CCD_LIBRARY AND CCD_INCLUDE_DIR)
+  target_compile_definitions(rocksweep_polyhedra_bench PRIVATE ROCKSWEEP_BENCH_LIBCCD)
+  target_link_libraries(rocksweep_polyhedra_bench PRIVATE ${CCD_LIBRARY})
+endif()
+rocksweep_set_warnings(rocksweep_polyhedra_bench)

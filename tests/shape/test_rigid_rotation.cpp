@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include <rocksweep/engine/shape/convex_polyhedron.hpp>
@@ -69,7 +70,9 @@ TEST(RigidRotation, DzhanibekovFlipConservesMomentumAndEnergy) {
   EXPECT_LT(r.max_energy_error, 1e-6);
   EXPECT_LT(r.max_l_error, 1e-12);
   RecordProperty("flip_1_s", std::to_string(r.flips[0]));
-  RecordProperty("max_energy_error", std::to_string(r.max_energy_error));
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", r.max_energy_error);
+  RecordProperty("max_energy_error", buf);
 }
 
 TEST(RigidRotation, EnergyErrorIsSecondOrderWithoutDrift) {

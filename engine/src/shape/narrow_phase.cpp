@@ -22,6 +22,23 @@ double minDistance(std::span<const Vec3> arms, const Vec3& shift, const Plane& p
   return lo;
 }
 
+// Support interval of a body along n (vertices offset by `shift`).
+std::pair<double, double> projection(std::span<const Vec3> arms, const Vec3& shift, const Vec3& n) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const Vec3& a : arms) {
+    const double t = n.dot(a + shift);
+    lo = std::min(lo, t), hi = std::max(hi, t);
+  }
+  return {lo, hi};
+}
+
+// Whether the projections of A (at the origin) and B (at ab) on n are apart.
+bool separates(std::span<const Vec3> a, std::span<const Vec3> b, const Vec3& ab, const Vec3& n) {
+  const auto pa = projection(a, Vec3::Zero(), n);
+  const auto pb = projection(b, ab, n);
+  return pa.second < pb.first || pb.second < pa.first;
+}
+
 }  // namespace
 
 void WorldPolyhedron::set(const ConvexPolyhedron& shape, const Vec3& centre_m, const Quat& orientation) {
@@ -166,11 +183,13 @@ ContactGeometry NarrowPhase::finish(const Integrals& in, const Vec3& fallback, c
   // it), and the thickness along a tilted normal picks up the lateral extent: so the thinnest of S
   // and I's own face normals is taken.
   g.depth_m = thickness(g.normal);
-  double total = 0.0;
-  for (const Vec3& a : poly_area_) total += a.norm();
+  // Candidates: the faces of I with at least 5 % of its largest face's area (the side walls of a
+  // face-on-face slab are thin and never the thinnest direction).
+  double largest = 0.0;
+  for (const Vec3& a : poly_area_) largest = std::max(largest, a.squaredNorm());
   for (const Vec3& a : poly_area_) {
     const double an = a.norm();
-    if (!(an > 1e-6 * total)) continue;
+    if (!(an * an > 0.0025 * largest)) continue;
     const Vec3 n = a / an;
     const double t = thickness(n);
     if (t < g.depth_m) g.depth_m = t, g.normal = n.dot(g.normal) >= 0.0 ? n : Vec3(-n);
@@ -210,6 +229,8 @@ ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, cons
     if (minDistance(b.arms(), ab, a.planeAt(static_cast<std::size_t>(cache.face), a.centre_m())) > 0.0) return {};
   } else if (cache.kind == SeparationCache::kFaceOfB && static_cast<std::size_t>(cache.face) < b.normals().size()) {
     if (minDistance(a.arms(), -ab, b.planeAt(static_cast<std::size_t>(cache.face), b.centre_m())) > 0.0) return {};
+  } else if (cache.kind == SeparationCache::kAxis) {
+    if (separates(a.arms(), b.arms(), ab, cache.axis)) return {};
   }
   cache.kind = SeparationCache::kNone;
   // The smaller body is clipped by the larger one's planes (fewer points, and the large body's
@@ -229,6 +250,43 @@ ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, cons
     if (dc - rl > 0.0 || (dc + rl > 0.0 && minDistance(large.arms(), to_large, p) > 0.0)) {
       cache = {small_kind, static_cast<std::int32_t>(f)};
       return {};
+    }
+  }
+  // Edge against edge: the cross products of the edges at each body's vertices closest to the
+  // other (within 2 % of r_b of its support along the centre line, at most 8 edges each): a few axes that catch most
+  // pairs no face separates before paying for a clip, and are cached like a face.
+  {
+    const Vec3 u = ab.normalized();
+    auto nearEdges = [](const WorldPolyhedron& w, const Vec3& dir, double tol, std::vector<int>& out) {
+      const auto arms = w.arms();
+      double best = -std::numeric_limits<double>::infinity();
+      for (const Vec3& x : arms) best = std::max(best, dir.dot(x));
+      out.clear();
+      const auto edges = w.shape().edges();
+      for (std::size_t e = 0; e < edges.size() && out.size() < 8; ++e)
+        if (dir.dot(arms[static_cast<std::size_t>(edges[e][0])]) >= best - tol ||
+            dir.dot(arms[static_cast<std::size_t>(edges[e][1])]) >= best - tol)
+          out.push_back(static_cast<int>(e));
+    };
+    nearEdges(a, u, 0.02 * ra, near_a_);
+    nearEdges(b, -u, 0.02 * rb, near_b_);
+    auto edgeVec = [](const WorldPolyhedron& w, int e) {
+      const auto& ed = w.shape().edges()[static_cast<std::size_t>(e)];
+      return Vec3(w.arms()[static_cast<std::size_t>(ed[1])] - w.arms()[static_cast<std::size_t>(ed[0])]);
+    };
+    for (int ea : near_a_) {
+      const Vec3 da = edgeVec(a, ea);
+      for (int eb : near_b_) {
+        const Vec3 db = edgeVec(b, eb);
+        const Vec3 n = da.cross(db);
+        const double nn = n.norm();
+        if (!(nn > 1e-12 * da.norm() * db.norm())) continue;
+        if (separates(a.arms(), b.arms(), ab, n / nn)) {
+          cache.kind = SeparationCache::kAxis;
+          cache.axis = n / nn;
+          return {};
+        }
+      }
     }
   }
   // The large body's faces that cut the small body's bounding sphere, deepest cut first.

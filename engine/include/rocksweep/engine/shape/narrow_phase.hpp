@@ -64,9 +64,10 @@ struct ContactGeometry {
 // same feature is tried first, so a separated pair in the skin costs one pass over one body's
 // vertices instead of a full test.
 struct SeparationCache {
-  enum Kind : std::int8_t { kNone = 0, kFaceOfA = 1, kFaceOfB = 2 };
+  enum Kind : std::int8_t { kNone = 0, kFaceOfA = 1, kFaceOfB = 2, kAxis = 3 };
   std::int8_t kind = kNone;
   std::int32_t face = 0;
+  Vec3 axis = Vec3::Zero();  // kAxis: a world direction along which A's and B's projections are apart
 };
 
 // Holds the scratch of the clipping (reused: no allocation once warmed up). Not thread-safe: one
@@ -106,6 +107,7 @@ class NarrowPhase {
   std::vector<Poly> polys_, next_polys_;
   std::vector<double> dist_;
   std::vector<std::pair<double, int>> order_, cuts_;
+  std::vector<int> near_a_, near_b_;
 };
 
 }  // namespace rocksweep::engine::shape
