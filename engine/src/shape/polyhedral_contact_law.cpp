@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <rocksweep/engine/contact_law.hpp>
+
 namespace rocksweep::engine::shape {
 namespace {
 
@@ -41,8 +43,7 @@ double PolyhedralHertzLaw::elasticEnergy_J(double depth_m, double r_star_m) cons
 }
 
 double PolyhedralHertzLaw::collisionTime_s(double effective_mass_kg, double r_star_m, double impact_speed_m_s) const {
-  const double m = effective_mass_kg, e = pc_.e_star_Pa;
-  return 2.868 * std::pow(m * m / (r_star_m * e * e * impact_speed_m_s), 0.2);
+  return hertzCollisionTime_s(effective_mass_kg, r_star_m, pc_.e_star_Pa, impact_speed_m_s);
 }
 
 ContactResponse PolyhedralHertzLaw::respond(const ContactGeometry& g, double r_star_m, const BodyState& a,

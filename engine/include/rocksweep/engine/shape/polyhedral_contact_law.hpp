@@ -67,9 +67,9 @@ class PolyhedralHertzLaw {
 
   double elasticForce_N(double depth_m, double r_star_m) const;
   double elasticEnergy_J(double depth_m, double r_star_m) const;
-  // Duration of a central Hertz impact at speed v (Johnson 1985, eq. 11.24):
-  // t_c = 2.868 (m*^2 / (R* E*^2 v))^{1/5}. With m* = m / beta (ConvexPolyhedron::
-  // rotationalMassFactor) it bounds every eccentric impact of that body too.
+  // Duration of a central Hertz impact at speed v: the sphere law's hertzCollisionTime_s
+  // (contact_law.hpp). With m* = m / beta (ConvexPolyhedron::rotationalMassFactor) it bounds every
+  // eccentric impact of that body too.
   double collisionTime_s(double effective_mass_kg, double r_star_m, double impact_speed_m_s) const;
 
  private:
