@@ -44,8 +44,9 @@ if(ROCKSWEEP_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-rocksweep_embed_schemas(rocksweep_schemas ${CMAKE_CURRENT_SOURCE_DIR}/schemas)
+rocksweep_embed_schemas(${CMAKE_CURRENT_SOURCE_DIR}/schemas)
 
+add_subdirectory(common)
 add_subdirectory(engine)
 add_subdirectory(sweep)
 add_subdirectory(results)

@@ -1,6 +1,6 @@
 #include "commands.hpp"
 
-#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/common/input_error.hpp>
 #include <rocksweep/engine/version.hpp>
 
 #include <iostream>
@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     app.exit(e);
     return 2;  // bad command line is bad input
-  } catch (const rocksweep::engine::InputError& e) {
+  } catch (const rocksweep::common::InputError& e) {
     std::cerr << "rocksweep: error: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {

@@ -1,6 +1,6 @@
 #include "commands.hpp"
 
-#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/common/input_error.hpp>
 #include <rocksweep/results/charts.hpp>
 #include <rocksweep/results/predict.hpp>
 

@@ -1,7 +1,7 @@
 #include "commands.hpp"
 
-#include <rocksweep/engine/input_error.hpp>
-#include <rocksweep/engine/json_validation.hpp>
+#include <rocksweep/common/input_error.hpp>
+#include <rocksweep/common/json_validation.hpp>
 #include <rocksweep/engine/simulate.hpp>
 
 #include <fstream>
@@ -27,7 +27,7 @@ void registerSimulateCommand(CLI::App& app) {
   cmd->add_option("scene", opts->scene, "Scene JSON file")->required();
   cmd->add_option("--out", opts->out, "Write the result JSON here instead of stdout");
   cmd->callback([opts]() {
-    const auto scene = engine::readJsonFile(opts->scene);
+    const auto scene = common::readJsonFile(opts->scene);
     const auto result = engine::runScene(scene);
     const std::string text = result.dump(2) + "\n";
     if (opts->out.empty()) {

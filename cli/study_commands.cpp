@@ -9,8 +9,8 @@
 #include <stdexcept>
 #include <string>
 
-#include <rocksweep/engine/input_error.hpp>
-#include <rocksweep/engine/json_validation.hpp>
+#include <rocksweep/common/input_error.hpp>
+#include <rocksweep/common/json_validation.hpp>
 #include <rocksweep/studies/convergence.hpp>
 #include <rocksweep/studies/stability.hpp>
 
@@ -34,10 +34,10 @@ struct StabilityArgs {
 
 void runConvergenceCommand(const ConvergenceArgs& a) {
   studies::ConvergenceOptions o;
-  o.scene = engine::readJsonFile(a.scene);
+  o.scene = common::readJsonFile(a.scene);
   // A sweep spec stands for its base scene, so the default sweep can be studied as it is.
   if (o.scene.is_object() && o.scene.contains("base_scene")) o.scene = o.scene.at("base_scene");
-  engine::validateAgainstSchema(o.scene, "scene");
+  common::validateAgainstSchema(o.scene, "scene");
   o.seeds = a.seeds;
   o.tolerance = a.tolerance;
   o.workers = a.jobs;
@@ -55,7 +55,7 @@ int runStabilityCommand(const StabilityArgs& a) {
     outcomes.push_back(studies::runStabilityCase(c));
     std::cerr << (outcomes.back().passed ? " pass" : " FAIL " + outcomes.back().failed_criteria) << "\n";
   }
-  if (outcomes.empty()) throw engine::InputError("--case", "no case named '" + a.only + "'");
+  if (outcomes.empty()) throw common::InputError("--case", "no case named '" + a.only + "'");
   std::cout << studies::writeStabilityReport(outcomes, a.quick, a.out);
   std::size_t failed = 0;
   for (const auto& o : outcomes) failed += o.passed ? 0 : 1;

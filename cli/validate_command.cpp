@@ -4,8 +4,8 @@
 // the measured count and the paper's own estimate.
 #include "commands.hpp"
 
-#include <rocksweep/engine/input_error.hpp>
-#include <rocksweep/engine/json_validation.hpp>
+#include <rocksweep/common/input_error.hpp>
+#include <rocksweep/common/json_validation.hpp>
 #include <rocksweep/engine/simulate.hpp>
 
 #include <algorithm>
@@ -66,24 +66,24 @@ void checkMinimumSize(const json& base, const json& c, std::size_t i) {
   const double d_min = std::max(b.value("d_min_m", 0.00025), b.value("d_min_fraction", 0.0) * d_block);
   const double d_count = equivalentDiameter(c.at("min_measured_volume_m3").get<double>());
   if (d_min > d_count)
-    throw engine::InputError("$.cases[" + std::to_string(i) + "].min_measured_volume_m3",
+    throw common::InputError("$.cases[" + std::to_string(i) + "].min_measured_volume_m3",
                              "counting threshold (equivalent diameter " + std::to_string(d_count) +
                                  " m) is below the simulated minimum fragment size " + std::to_string(d_min) +
                                  " m; lower $.base_scene.breakage.d_min_fraction");
 }
 
 void runValidate(const std::string& file, const std::string& out_dir, int workers) {
-  const json spec = engine::readJsonFile(file);
-  engine::validateAgainstSchema(spec, "validation");
+  const json spec = common::readJsonFile(file);
+  common::validateAgainstSchema(spec, "validation");
   const json& cases = spec.at("cases");
   const int seeds = spec.value("seeds", 10);
   const double goal = spec.value("goal_relative_error", 0.1);
   for (std::size_t i = 0; i < cases.size(); ++i) {
     checkMinimumSize(spec.at("base_scene"), cases[i], i);
     try {
-      engine::validateAgainstSchema(caseScene(spec.at("base_scene"), cases[i], i, 0), "scene");
-    } catch (const engine::InputError& e) {
-      throw engine::InputError("$.base_scene", std::string("case ") + std::to_string(i) + ": " + e.what());
+      common::validateAgainstSchema(caseScene(spec.at("base_scene"), cases[i], i, 0), "scene");
+    } catch (const common::InputError& e) {
+      throw common::InputError("$.base_scene", std::string("case ") + std::to_string(i) + ": " + e.what());
     }
   }
 

@@ -1,6 +1,5 @@
 # rocksweep_engine: the DEM + breakage library. Knows nothing of sweeps, SQLite, MPI or charts.
 add_library(rocksweep_engine
-  src/json_validation.cpp
   src/simulate.cpp
   src/particle_store.cpp
   src/material.cpp
@@ -18,15 +17,13 @@ target_include_directories(rocksweep_engine PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${VOROPP_INCLUDE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(rocksweep_engine
-  PUBLIC nlohmann_json::nlohmann_json Eigen3::Eigen
-  PRIVATE rocksweep_schemas valijson ${VOROPP_LIBRARY} Boost::boost ${HDF5_C_LIBRARIES})
+  PUBLIC rocksweep_common nlohmann_json::nlohmann_json Eigen3::Eigen
+  PRIVATE ${VOROPP_LIBRARY} Boost::boost ${HDF5_C_LIBRARIES})
 rocksweep_set_warnings(rocksweep_engine)
 # The step loop is the hot path: full optimisation even when the project builds RelWithDebInfo.
 # (No -march=native / -ffast-math: results must be bit-identical across machines;
 # -fno-math-errno only lets sqrt compile to the bare instruction, results are unchanged.)
 set_source_files_properties(src/contact_forces.cpp src/simulation.cpp src/neighbor_list.cpp
   PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
-# GCC 12 reports a false -Wrestrict inside valijson's inlined std::string code (GCC bug 105329).
-set_source_files_properties(src/json_validation.cpp PROPERTIES COMPILE_OPTIONS "-Wno-restrict")
 include(${CMAKE_CURRENT_SOURCE_DIR}/breakage.cmake)
 # Breakage sources (engine/src/breakage/*.cpp) are added to rocksweep_engine here.

@@ -1,11 +1,11 @@
 #pragma once
 // Shared by the libFuzzer harnesses: what counts as a finding.
 //
-// Bad input must surface as engine::InputError (CLI exit 2) or, for a damaged store, as a
+// Bad input must surface as common::InputError (CLI exit 2) or, for a damaged store, as a
 // std::exception with a message (exit 1). A crash, a sanitizer report, a timeout, an out-of-memory
 // or any other exception type is a finding. Harnesses that want the stricter rule (only
 // InputError) call requireInputError().
-#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/common/input_error.hpp>
 
 #include <cstdio>
 #include <cstdlib>

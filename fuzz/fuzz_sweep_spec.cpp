@@ -6,7 +6,7 @@
 // Finding: anything but InputError escaping, a crash, a sanitizer report, a timeout, an OOM.
 #include "fuzz_common.hpp"
 
-#include <rocksweep/engine/json_validation.hpp>
+#include <rocksweep/common/json_validation.hpp>
 #include <rocksweep/sweep/sweep_spec.hpp>
 
 #include <cstddef>
@@ -33,7 +33,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   constexpr std::int64_t kMaxJobs = 64;
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
-    auto spec = engine::parseJsonText(text, "fuzz input");
+    auto spec = common::parseJsonText(text, "fuzz input");
     if (spec.is_object()) {
       const auto it = spec.find("max_jobs");
       if (it == spec.end() || !it->is_number_integer() || it->get<std::int64_t>() > kMaxJobs) spec["max_jobs"] = kMaxJobs;
@@ -43,7 +43,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       fuzz::finding("plan size", std::to_string(plan.jobs.size()) + " jobs");
     for (const auto& j : plan.jobs)
       if (j.job_id.size() != 64) fuzz::finding("job id", j.job_id);
-  } catch (const engine::InputError&) {
+  } catch (const common::InputError&) {
     // Expected: bad spec, reported with its JSON path.
   } catch (const std::exception& e) {
     fuzz::finding("non-InputError exception from planSweep", e.what());

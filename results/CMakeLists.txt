@@ -14,10 +14,9 @@ add_library(rocksweep_results
 add_library(rocksweep::results ALIAS rocksweep_results)
 target_include_directories(rocksweep_results
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  # InputError and the bounded JSON parser; nothing that runs a simulation is used.
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/engine/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# InputError and the bounded JSON parser come from rocksweep_common; results never links the engine.
 target_link_libraries(rocksweep_results
-  PUBLIC nlohmann_json::nlohmann_json
-  PRIVATE rocksweep_engine SQLiteCpp SQLite::SQLite3)
+  PUBLIC rocksweep_common nlohmann_json::nlohmann_json
+  PRIVATE SQLiteCpp SQLite::SQLite3)
 rocksweep_set_warnings(rocksweep_results)

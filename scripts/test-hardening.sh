@@ -39,7 +39,7 @@ flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo
 test_flags=(-DROCKSWEEP_TEST_TIMEOUT=900)
 # The whole suite needs every target; the fast subset needs the sanitized CLI (the hardening tests
 # drive it) and every executable holding unit or hardening tests.
-test_targets=(rocksweep engine_tests overlap_regression_tests breakage_tests sweep_tests results_tests hardening_tests)
+test_targets=(rocksweep common_tests engine_tests overlap_regression_tests breakage_tests sweep_tests results_tests hardening_tests)
 [[ "$labels" == "." ]] && test_targets=(all)
 fuzz_targets=(fuzz_scene fuzz_sweep_spec fuzz_store)
 

@@ -21,6 +21,7 @@ function(rocksweep_add_gtest name)
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${labels_file}")
 endfunction()
 
+add_subdirectory(common)
 add_subdirectory(engine)
 add_subdirectory(breakage)
 add_subdirectory(shape)

@@ -266,19 +266,4 @@ void NeighborList::permute(std::span<const std::uint32_t> inverse) {
   active_.swap(new_active_);
 }
 
-std::vector<std::pair<std::uint32_t, std::uint32_t>> bruteForcePairs(std::span<const Vec3> x,
-                                                                     std::span<const double> r,
-                                                                     double skin_m) {
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> out;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    for (std::size_t j = i + 1; j < x.size(); ++j) {
-      const double cut = r[i] + r[j] + skin_m;
-      if ((x[j] - x[i]).squaredNorm() < cut * cut) {
-        out.emplace_back(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j));
-      }
-    }
-  }
-  return out;
-}
-
 }  // namespace rocksweep::engine

@@ -34,7 +34,7 @@ void setUpRockfall(const nlohmann::json& scene, SceneConfig& c) {
     info.block_diameter_m = block.at("diameter_m").get<double>();
   } else {
     const double vol = block.at("volume_m3").get<double>();
-    info.block_diameter_m = std::cbrt(6.0 * vol / std::numbers::pi);  // equivalent sphere
+    info.block_diameter_m = common::equivalentDiameter_m(vol);
   }
   const double rb = 0.5 * info.block_diameter_m;
   info.block_volume_m3 = 4.0 / 3.0 * std::numbers::pi * rb * rb * rb;
@@ -119,7 +119,7 @@ void setUpRockfall(const nlohmann::json& scene, SceneConfig& c) {
     // About ten Hertz contact durations of the block on the ground, within [0.05, 0.2] s.
     const PairCoefficients& pc = c.pairs.at(block_material, c.ground_material);
     const double v = std::max(info.impact_speed_m_s, 1e-6);
-    const double tc = 2.87 * std::pow(info.block_mass_kg * info.block_mass_kg / (rb * pc.e_star_Pa * pc.e_star_Pa * v), 0.2);
+    const double tc = hertzCollisionTime_s(info.block_mass_kg, rb, pc.e_star_Pa, v);
     c.numerics.end_time_s = std::clamp(10.0 * tc, 0.05, 0.2);
   }
   c.rest_speed_m_s = 1e-3 * info.impact_speed_m_s;

@@ -125,7 +125,7 @@ SceneConfig parseScene(const json& scene) {
     }
   }
 
-  c.gravity_m_s2 = scene.value("gravity_m_s2", 9.81);
+  c.gravity_m_s2 = scene.value("gravity_m_s2", common::defaultGravity_m_s2());
   c.seed = scene.value("seed", std::uint64_t{0});
   c.rockfall = scene.contains("block");
   const bool has_particles = scene.contains("particles");

@@ -1,6 +1,6 @@
 #include <rocksweep/results/charts.hpp>
 
-#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/common/input_error.hpp>
 
 #include "chart_data.hpp"
 #include "csv_format.hpp"
@@ -18,7 +18,7 @@ namespace {
 
 using detail::csvLine;
 using detail::formatNumber;
-using rocksweep::engine::InputError;
+using rocksweep::common::InputError;
 
 void writeText(const std::filesystem::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);

@@ -1,11 +1,11 @@
 #include <rocksweep/results/job_metrics.hpp>
 
-#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/common/input_error.hpp>
+#include <rocksweep/common/scene_facts.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <numbers>
 #include <numeric>
 #include <stdexcept>
 #include <utility>
@@ -13,7 +13,7 @@
 namespace rocksweep::results {
 namespace {
 
-using rocksweep::engine::InputError;
+using rocksweep::common::InputError;
 
 bool hasArray(const nlohmann::json& j, const char* key) {
   const auto it = j.find(key);
@@ -53,8 +53,7 @@ JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate
       std::vector<double> masses;
       for (const auto& f : r.at("fragments")) {
         const double volume = f.value("volume_m3", 0.0);
-        const double d = f.contains("diameter_m") ? f.at("diameter_m").get<double>()
-                                                  : std::cbrt(6.0 * volume / std::numbers::pi);
+        const double d = f.contains("diameter_m") ? f.at("diameter_m").get<double>() : common::equivalentDiameter_m(volume);
         // One material per block: volume fractions equal mass fractions when mass is absent.
         const double mass = f.contains("mass_kg") ? f.at("mass_kg").get<double>() : volume;
         diameters.push_back(d);
@@ -64,8 +63,9 @@ JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate
       }
       const double fines = r.value("fines_mass_kg", 0.0);
       total_mass += fines;
-      // The engine reports the minimum fragment size it applied; the scene's is the fallback.
-      double fines_size_m = job.min_fragment_size_m;
+      // The engine reports the minimum fragment size it applied (breakage.d_min_m); without it
+      // the fines have no known size and count as finer than anything.
+      double fines_size_m = 0.0;
       if (const auto b = r.find("breakage"); b != r.end() && b->is_object() && b->contains("d_min_m")) {
         fines_size_m = b->at("d_min_m").get<double>();
       }

@@ -1,6 +1,6 @@
 #include <rocksweep/results/predict.hpp>
 
-#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/common/input_error.hpp>
 
 #include "chart_data.hpp"
 #include "csv_format.hpp"
@@ -13,7 +13,7 @@ namespace rocksweep::results {
 namespace {
 
 using detail::formatNumber;
-using rocksweep::engine::InputError;
+using rocksweep::common::InputError;
 
 constexpr double kTol = 1e-9;
 

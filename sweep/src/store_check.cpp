@@ -5,8 +5,8 @@
 #include <rocksweep/sweep/store_check.hpp>
 #include <rocksweep/sweep/store_lock.hpp>
 
-#include <rocksweep/engine/input_error.hpp>
-#include <rocksweep/engine/json_validation.hpp>
+#include <rocksweep/common/input_error.hpp>
+#include <rocksweep/common/json_validation.hpp>
 
 #include <sstream>
 
@@ -29,8 +29,8 @@ struct Check {
 // 10^5-deep document is a reported problem, not a stack overflow in the recursive hash / dump.
 nlohmann::json parseStored(const std::string& text) {
   try {
-    return engine::parseJsonText(text, "stored JSON");
-  } catch (const engine::InputError& e) {
+    return common::parseJsonText(text, "stored JSON");
+  } catch (const common::InputError& e) {
     throw nlohmann::json::other_error::create(599, e.what(), nullptr);
   }
 }

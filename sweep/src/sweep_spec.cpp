@@ -4,13 +4,13 @@
 #include <rocksweep/sweep/json_path.hpp>
 #include <rocksweep/sweep/sweep_spec.hpp>
 
-#include <rocksweep/engine/input_error.hpp>
-#include <rocksweep/engine/json_validation.hpp>
+#include <rocksweep/common/input_error.hpp>
+#include <rocksweep/common/json_validation.hpp>
+#include <rocksweep/common/scene_facts.hpp>
 #include <rocksweep/engine/version.hpp>
 
 #include <cmath>
 #include <map>
-#include <numbers>
 #include <optional>
 #include <set>
 #include <unordered_map>
@@ -18,7 +18,7 @@
 namespace rocksweep::sweep {
 namespace {
 
-using engine::InputError;
+using common::InputError;
 using nlohmann::json;
 
 // One member of an axis: a path and its list of values.
@@ -118,7 +118,7 @@ json loadBaseScene(const json& spec, const std::filesystem::path& spec_dir) {
   const std::filesystem::path file = spec_dir / base.get<std::string>();
   json scene;
   try {
-    scene = engine::readJsonFile(file);
+    scene = common::readJsonFile(file);
   } catch (const InputError& e) {
     throw InputError("$.base_scene", std::string("cannot load the base scene: ") + e.what());
   }
@@ -174,15 +174,8 @@ class QuantityResolver {
       return v;
     }
     if (name == "replicate") return replicate_ ? std::optional<double>(static_cast<double>(*replicate_)) : std::nullopt;
-    if (name == "gravity_m_s2") return scene_.contains("gravity_m_s2") ? scene_["gravity_m_s2"].get<double>() : 9.81;
-    if (name == "block_diameter_m") {
-      if (!scene_.contains("block")) return std::nullopt;
-      const auto& b = scene_["block"];
-      if (b.contains("diameter_m") && b["diameter_m"].is_number()) return b["diameter_m"].get<double>();
-      if (b.contains("volume_m3") && b["volume_m3"].is_number())
-        return std::cbrt(6.0 * b["volume_m3"].get<double>() / std::numbers::pi);  // equivalent-sphere diameter
-      return std::nullopt;
-    }
+    if (name == "gravity_m_s2") return scene_.contains("gravity_m_s2") ? scene_["gravity_m_s2"].get<double>() : common::defaultGravity_m_s2();
+    if (name == "block_diameter_m") return common::blockDiameter_m(scene_);
     std::string error;
     auto path = JsonPath::parse(name, error);
     if (!path) return std::nullopt;
@@ -217,7 +210,7 @@ class QuantityResolver {
 
 SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) {
   if (!spec_in.is_object()) throw InputError("$", "a sweep spec is a JSON object");
-  engine::validateAgainstSchema(spec_in, "sweep");
+  common::validateAgainstSchema(spec_in, "sweep");
   json spec = spec_in;
   json base = loadBaseScene(spec, spec_dir);
   spec["base_scene"] = base;
@@ -302,7 +295,7 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
       }
       if (!keep) continue;
       try {
-        engine::validateAgainstSchema(job.scene, "scene");
+        common::validateAgainstSchema(job.scene, "scene");
       } catch (const InputError& e) {
         rethrowSceneError(e, axes, job.params);
       }
@@ -334,7 +327,7 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
 }
 
 SweepPlan planSweepFile(const std::filesystem::path& spec_path) {
-  const json spec = engine::readJsonFile(spec_path);
+  const json spec = common::readJsonFile(spec_path);
   return planSweep(spec, spec_path.parent_path());
 }
 

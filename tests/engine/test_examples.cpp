@@ -1,5 +1,5 @@
 // Every schemas/examples/scene_*.json runs, and its result follows schemas/result.schema.json.
-#include <rocksweep/engine/json_validation.hpp>
+#include <rocksweep/common/json_validation.hpp>
 #include <rocksweep/engine/simulate.hpp>
 
 #include <gtest/gtest.h>
@@ -8,6 +8,7 @@
 
 namespace fs = std::filesystem;
 using namespace rocksweep::engine;
+using namespace rocksweep::common;
 
 TEST(Examples, SceneExamplesRunAndResultsValidate) {
   std::size_t n = 0;

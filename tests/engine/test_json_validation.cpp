@@ -1,10 +1,10 @@
-#include <rocksweep/engine/input_error.hpp>
-#include <rocksweep/engine/json_validation.hpp>
+#include <rocksweep/common/input_error.hpp>
+#include <rocksweep/common/json_validation.hpp>
 
 #include <gtest/gtest.h>
 
-using rocksweep::engine::InputError;
-using rocksweep::engine::parseJsonText;
+using rocksweep::common::InputError;
+using rocksweep::common::parseJsonText;
 
 TEST(JsonText, SyntaxErrorIsInputError) {
   EXPECT_THROW(parseJsonText("{\"a\": ", "test"), InputError);

@@ -10,6 +10,19 @@
 using namespace rocksweep::engine;
 
 namespace {
+// The oracle: every pair closer than r_i + r_j + skin, sorted (i < j, lexicographic), O(N^2).
+std::vector<std::pair<std::uint32_t, std::uint32_t>> bruteForcePairs(std::span<const Vec3> x, std::span<const double> r,
+                                                                     double skin_m) {
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> out;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    for (std::size_t j = i + 1; j < x.size(); ++j) {
+      const double cut = r[i] + r[j] + skin_m;
+      if ((x[j] - x[i]).squaredNorm() < cut * cut) out.emplace_back(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j));
+    }
+  }
+  return out;
+}
+
 double u01(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * 0x1.0p-53; }
 
 struct Cloud {

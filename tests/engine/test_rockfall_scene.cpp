@@ -1,5 +1,5 @@
 // Rockfall scene set-up (issue 4, engine side): ballistic start, bed, stop rules, snapshots.
-#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/common/input_error.hpp>
 #include <rocksweep/engine/scene_config.hpp>
 #include <rocksweep/engine/simulate.hpp>
 #include <rocksweep/engine/simulation.hpp>
@@ -15,6 +15,7 @@
 #include "scene_helpers.hpp"
 
 using namespace rocksweep::engine;
+using namespace rocksweep::common;
 using namespace rocksweep::test;
 using nlohmann::json;
 

@@ -1,6 +1,6 @@
 // runScene: bad input is an InputError naming the JSON path; good input gives a complete,
 // deterministic result.
-#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/common/input_error.hpp>
 #include <rocksweep/engine/simulate.hpp>
 #include <rocksweep/engine/version.hpp>
 
@@ -11,6 +11,7 @@
 #include "scene_helpers.hpp"
 
 using namespace rocksweep::engine;
+using namespace rocksweep::common;
 using namespace rocksweep::test;
 using nlohmann::json;
 

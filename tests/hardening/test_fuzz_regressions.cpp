@@ -2,8 +2,8 @@
 // library function that failed, with the input that made it fail.
 #include "harness.hpp"
 
-#include <rocksweep/engine/input_error.hpp>
-#include <rocksweep/engine/json_validation.hpp>
+#include <rocksweep/common/input_error.hpp>
+#include <rocksweep/common/json_validation.hpp>
 #include <rocksweep/sweep/store_check.hpp>
 
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // Charts and CSVs from a small store built here with the contract schema.
-#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/common/input_error.hpp>
 #include <rocksweep/results/charts.hpp>
 
 #include "csv_read.hpp"
@@ -211,13 +211,13 @@ TEST_F(ChartsFromStore, FractalUltimateCurveIsSelectable) {
 
 TEST(StoreReader, BadStoresAreInputErrors) {
   const auto dir = freshTempDir("bad-stores");
-  EXPECT_THROW(analyseStore(dir / "missing.db", UltimateCurve{}), engine::InputError);
+  EXPECT_THROW(analyseStore(dir / "missing.db", UltimateCurve{}), common::InputError);
   {
     std::ofstream(dir / "garbage.db") << "this is not sqlite";
   }
-  EXPECT_THROW(analyseStore(dir / "garbage.db", UltimateCurve{}), engine::InputError);
+  EXPECT_THROW(analyseStore(dir / "garbage.db", UltimateCurve{}), common::InputError);
   testing::createContractSchema(dir / "empty.db");
-  EXPECT_THROW(analyseStore(dir / "empty.db", UltimateCurve{}), engine::InputError);  // no jobs
+  EXPECT_THROW(analyseStore(dir / "empty.db", UltimateCurve{}), common::InputError);  // no jobs
   {
     SQLite::Database db((dir / "v2.db").string(), SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
     db.exec("PRAGMA user_version = 2");
@@ -225,7 +225,7 @@ TEST(StoreReader, BadStoresAreInputErrors) {
   try {
     analyseStore(dir / "v2.db", UltimateCurve{});
     ADD_FAILURE();
-  } catch (const engine::InputError& e) {
+  } catch (const common::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("schema version 2"), std::string::npos) << e.what();
   }
   std::filesystem::remove_all(dir);
@@ -248,7 +248,7 @@ TEST(StoreReader, VolumeBlocksAndSweepFilter) {
   ASSERT_EQ(all.jobs.size(), 1u);
   EXPECT_NEAR(all.jobs[0].block_diameter_m, std::cbrt(24.0 / M_PI), 1e-12);
   EXPECT_EQ(analyseStore(dir / "s.db", UltimateCurve{}, 6).jobs.size(), 1u);
-  EXPECT_THROW(analyseStore(dir / "s.db", UltimateCurve{}, 7), engine::InputError);
+  EXPECT_THROW(analyseStore(dir / "s.db", UltimateCurve{}, 7), common::InputError);
   std::filesystem::remove_all(dir);
 }
 

@@ -1,5 +1,5 @@
 // predict: bilinear in (ln d_i, ln H) over replicate means, clear errors outside the sweep.
-#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/common/input_error.hpp>
 #include <rocksweep/results/predict.hpp>
 
 #include <gtest/gtest.h>
@@ -57,20 +57,20 @@ TEST(Predict, OutsideTheSweepIsAnInputError) {
   try {
     predict(gs, 3.0, 10.0);
     ADD_FAILURE();
-  } catch (const engine::InputError& e) {
+  } catch (const common::InputError& e) {
     EXPECT_EQ(e.jsonPath(), "--block-diameter-m");
     EXPECT_NE(std::string(e.what()).find("[1, 2] m"), std::string::npos) << e.what();
   }
   try {
     predict(gs, 1.5, 50.0);  // d = 2 reaches 80 m, d = 1 only 20 m
     ADD_FAILURE();
-  } catch (const engine::InputError& e) {
+  } catch (const common::InputError& e) {
     EXPECT_EQ(e.jsonPath(), "--drop-height-m");
     EXPECT_NE(std::string(e.what()).find("for block size 1 m"), std::string::npos) << e.what();
   }
   EXPECT_NO_THROW(predict(gs, 2.0, 50.0));  // fine at d = 2 alone
-  EXPECT_THROW(predict(gs, 1.0, 4.0), engine::InputError);
-  EXPECT_THROW(predict(gs, -1.0, 4.0), engine::InputError);
+  EXPECT_THROW(predict(gs, 1.0, 4.0), common::InputError);
+  EXPECT_THROW(predict(gs, -1.0, 4.0), common::InputError);
 }
 
 }  // namespace

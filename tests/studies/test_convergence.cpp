@@ -8,7 +8,7 @@
 #include <sstream>
 #include <vector>
 
-#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/common/input_error.hpp>
 #include <rocksweep/studies/convergence.hpp>
 #include <rocksweep/studies/parallel_runs.hpp>
 #include <rocksweep/studies/run_metrics.hpp>
@@ -109,10 +109,10 @@ TEST(Convergence, RejectsNonRockfallScenes) {
   rs::ConvergenceOptions o;
   o.scene = cheapScene();
   o.scene.erase("block");
-  EXPECT_THROW(rs::runConvergence(o), rocksweep::engine::InputError);
+  EXPECT_THROW(rs::runConvergence(o), rocksweep::common::InputError);
   o.scene = cheapScene();
   o.seeds = 0;
-  EXPECT_THROW(rs::runConvergence(o), rocksweep::engine::InputError);
+  EXPECT_THROW(rs::runConvergence(o), rocksweep::common::InputError);
 }
 
 }  // namespace

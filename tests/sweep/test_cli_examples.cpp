@@ -2,8 +2,8 @@
 #include "cli_harness.hpp"
 #include "sweep_test_util.hpp"
 
-#include <rocksweep/engine/embedded_schemas.hpp>
-#include <rocksweep/engine/json_validation.hpp>
+#include <rocksweep/common/embedded_schemas.hpp>
+#include <rocksweep/common/json_validation.hpp>
 #include <rocksweep/sweep/sweep_spec.hpp>
 
 #include <gtest/gtest.h>
@@ -20,7 +20,7 @@ bool isSweep(const std::filesystem::path& p) {
   const auto prefix = name.substr(0, name.find('_'));
   if (prefix == name || prefix == "sweep") return true;
   try {
-    rocksweep::engine::schemaText(prefix);
+    rocksweep::common::schemaText(prefix);
     return false;
   } catch (const std::logic_error&) {
     return true;

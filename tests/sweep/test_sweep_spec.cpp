@@ -1,6 +1,6 @@
 #include <rocksweep/sweep/sweep_spec.hpp>
 
-#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/common/input_error.hpp>
 #include <rocksweep/engine/version.hpp>
 #include <rocksweep/sweep/job_id.hpp>
 
@@ -12,7 +12,7 @@
 #include "sweep_test_util.hpp"
 
 using nlohmann::json;
-using rocksweep::engine::InputError;
+using rocksweep::common::InputError;
 using namespace rocksweep::sweep;
 
 namespace {

@@ -5,14 +5,14 @@
 #include <limits>
 #include <sstream>
 
-#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/common/input_error.hpp>
 #include <rocksweep/studies/parallel_runs.hpp>
 #include <rocksweep/studies/report_files.hpp>
 #include <rocksweep/studies/run_metrics.hpp>
 
 namespace rocksweep::studies {
 
-using engine::InputError;
+using common::InputError;
 
 nlohmann::json NumericalSetting::applyTo(const nlohmann::json& scene) const {
   nlohmann::json s = scene;

@@ -5,9 +5,10 @@
 #include <cmath>
 #include <stdexcept>
 
-#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/common/input_error.hpp>
 #include <rocksweep/engine/simulate.hpp>
 #include <rocksweep/results/job_metrics.hpp>
+#include <rocksweep/results/store_reader.hpp>
 
 namespace rocksweep::studies {
 
@@ -44,20 +45,15 @@ RunMetrics metricsOf(const nlohmann::json& scene, const TimedRun& run) {
     m.failure = r.value("failure", "failed");
     return m;
   }
-  if (!r.contains("rockfall")) throw engine::InputError("$", "the convergence study needs a rockfall scene (block + drop_height_m)");
-  results::JobRecord job;
-  job.job_id = "seed " + std::to_string(scene.value("seed", 0));
-  job.block_diameter_m = r.at("rockfall").at("block_diameter_m").get<double>();
-  job.drop_height_m = r.at("rockfall").at("drop_height_m").get<double>();
-  job.gravity_m_s2 = scene.value("gravity_m_s2", 9.81);
-  job.seed = scene.value("seed", std::uint64_t{0});
-  job.result = r;
-  const results::JobMetrics jm = results::computeJobMetrics(job, results::UltimateCurve{});
+  if (!r.contains("rockfall")) throw common::InputError("$", "the convergence study needs a rockfall scene (block + drop_height_m)");
+  const auto job = results::makeJobRecord("seed " + std::to_string(scene.value("seed", 0)), scene, nullptr, r);
+  if (!job) throw common::InputError("$", "the convergence study needs a rockfall scene (block + drop_height_m)");
+  const results::JobMetrics jm = results::computeJobMetrics(*job, results::UltimateCurve{});
   m.relative_breakage = jm.breakage.relative_breakage;
   m.d50_m = jm.d50_m;
   m.n_fragments = static_cast<double>(jm.n_fragments);
-  m.block_diameter_m = job.block_diameter_m;
-  for (double d : psdGrid(job.block_diameter_m)) m.passing.push_back(jm.analysis_psd.passingAt(d));
+  m.block_diameter_m = job->block_diameter_m;
+  for (double d : psdGrid(job->block_diameter_m)) m.passing.push_back(jm.analysis_psd.passingAt(d));
   return m;
 }
 

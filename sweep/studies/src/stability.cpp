@@ -1,5 +1,7 @@
 #include <rocksweep/studies/stability.hpp>
 
+#include <rocksweep/common/scene_facts.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -120,7 +122,7 @@ StabilityOutcome checkStabilityResult(const StabilityCase& c, const json& scene,
 
   const bool has_ground = !(scene.contains("ground") && scene["ground"].value("type", "plane") == "none");
   const double z_ground = scene.contains("ground") ? scene["ground"].value("z_m", 0.0) : 0.0;
-  const double g = scene.value("gravity_m_s2", 9.81);
+  const double g = scene.value("gravity_m_s2", common::defaultGravity_m_s2());
   if (has_ground) {
     double worst = 0.0;
     bool centre_below = false;

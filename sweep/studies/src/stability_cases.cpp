@@ -1,5 +1,7 @@
 #include <rocksweep/studies/stability.hpp>
 
+#include <rocksweep/common/scene_facts.hpp>
+
 #include <cmath>
 #include <numbers>
 
@@ -83,7 +85,7 @@ std::vector<StabilityCase> stabilitySuite(bool quick) {
       const std::string hn = h < 10.0 ? "5" : "200";
       s.push_back(make("corner_d" + dn + "_H" + hn,
                        "Table 4 corner d " + dn + " m, H " + hn + " m (v = " +
-                           std::to_string(static_cast<int>(std::lround(std::sqrt(2.0 * 9.81 * h)))) + " m/s)",
+                           std::to_string(static_cast<int>(std::lround(std::sqrt(2.0 * common::defaultGravity_m_s2() * h)))) + " m/s)",
                        rockfall(d, h, dmin)));
     }
   }

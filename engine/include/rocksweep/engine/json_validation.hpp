@@ -1,22 +1,12 @@
 #pragma once
-#include <filesystem>
-#include <string>
-
-#include <nlohmann/json.hpp>
+// JSON reading and schema validation live in the common library
+// (common/include/rocksweep/common/json_validation.hpp); these names keep engine-namespace callers
+// compiling.
+#include <rocksweep/common/json_validation.hpp>
+#include <rocksweep/engine/input_error.hpp>
 
 namespace rocksweep::engine {
-
-// Validates `document` against the embedded schema `schema_name` (e.g. "scene", "sweep").
-// Throws InputError naming the JSON path ("$.materials.rock.poisson_ratio") and the rule broken
-// (including the allowed range, taken from the schema's minimum/maximum). Thread-safe.
-void validateAgainstSchema(const nlohmann::json& document, const std::string& schema_name);
-
-// Reads and parses a JSON file; throws InputError on an unreadable file or a syntax error
-// (the message names the file, line and column). Rejects files larger than 64 MiB and nesting
-// deeper than 64 levels so hostile input cannot exhaust memory or stack.
-nlohmann::json readJsonFile(const std::filesystem::path& path);
-
-// Parses JSON text with the same limits as readJsonFile; `what` names the source in messages.
-nlohmann::json parseJsonText(const std::string& text, const std::string& what);
-
+using common::parseJsonText;
+using common::readJsonFile;
+using common::validateAgainstSchema;
 }  // namespace rocksweep::engine

@@ -72,9 +72,4 @@ class NeighborList {
   std::vector<std::uint8_t> new_active_;
 };
 
-// Brute-force O(N^2) list of the same pairs, sorted (i < j, lexicographic): for tests.
-std::vector<std::pair<std::uint32_t, std::uint32_t>> bruteForcePairs(std::span<const Vec3> x,
-                                                                     std::span<const double> r,
-                                                                     double skin_m);
-
 }  // namespace rocksweep::engine

@@ -6,6 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <rocksweep/common/scene_facts.hpp>
+#include <rocksweep/engine/contact_law.hpp>
 #include <rocksweep/engine/material.hpp>
 #include <rocksweep/engine/particle_store.hpp>
 
@@ -52,7 +54,7 @@ struct SceneConfig {
   bool has_ground = true;
   double ground_z_m = 0.0;
   int ground_material = 0;
-  double gravity_m_s2 = 9.81;
+  double gravity_m_s2 = common::defaultGravity_m_s2();
   std::vector<ParticleInit> particles;
   NumericsConfig numerics;
   bool output_particles = true;

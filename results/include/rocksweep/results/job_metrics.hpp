@@ -30,7 +30,7 @@ struct JobMetrics {
 // fragments with all fines below d_min. Below d_min, where the engine spreads the fines along
 // their progeny curves, it follows the stored `psd` (without a psd: fines lumped at d_min).
 // Results without `fragments` use the stored `psd` throughout. Throws
-// rocksweep::engine::InputError (path "--db", names the job) when the result has neither, or
+// rocksweep::common::InputError (path "--db", names the job) when the result has neither, or
 // holds inconsistent data.
 JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate);
 

@@ -32,7 +32,7 @@ struct Prediction {
 // (the swept heights may differ per block size, e.g. under a Froude constraint). A swept value
 // is hit exactly within 1e-9 relative. Uncertainty: the replicates' standard deviations
 // interpolated with the same weights (0 when every support has one replicate).
-// Throws rocksweep::engine::InputError ("--block-diameter-m" / "--drop-height-m") when D or H
+// Throws rocksweep::common::InputError ("--block-diameter-m" / "--drop-height-m") when D or H
 // lies outside the swept range, naming the range.
 Prediction predict(const std::vector<GroupSummary>& groups, double block_diameter_m,
                    double drop_height_m);

@@ -16,17 +16,20 @@ inline constexpr int kStoreSchemaVersion = 1;
 // One finished rockfall job as read from the store (scene + result), nothing derived yet.
 struct JobRecord {
   std::string job_id;
-  double block_diameter_m = 0.0;   // block.diameter_m, or (6 V / pi)^(1/3) from block.volume_m3
-  double drop_height_m = 0.0;      // drop_height_m
-  double gravity_m_s2 = 9.81;      // gravity_m_s2 (schema default 9.81)
-  // Scene minimum fragment size max(d_min_m, d_min_fraction * d_i); 0 when the scene has no
-  // breakage block. Fines (finer mass) are lumped at this size.
-  double min_fragment_size_m = 0.0;
+  double block_diameter_m = 0.0;   // the result's rockfall.block_diameter_m (else the scene's block)
+  double drop_height_m = 0.0;      // the result's rockfall.drop_height_m (else the scene's)
   std::uint64_t seed = 0;
   nlohmann::json params;           // sweep_jobs.params_json (null when the job is in no sweep)
   nlohmann::json result;           // results.result_json
   std::string scene_variant;       // canonical scene without seed, size, height: groups variants
 };
+
+// The record of one job from its scene and result: the block size and drop height the engine
+// reports in the result's `rockfall` section (the scene's block and drop_height_m for results
+// without one). nullopt when the job is not a rockfall scene. Throws nlohmann::json::exception
+// on a malformed scene.
+std::optional<JobRecord> makeJobRecord(std::string job_id, const nlohmann::json& scene, nlohmann::json params,
+                                       nlohmann::json result);
 
 struct StoreContents {
   std::vector<JobRecord> jobs;        // state 'done', result status "ok", rockfall scenes
@@ -36,7 +39,7 @@ struct StoreContents {
 };
 
 // Reads every finished job of the store (read-only; never writes, never runs a simulation).
-// `sweep_id` restricts to one sweep. Throws rocksweep::engine::InputError (path "--db") when the
+// `sweep_id` restricts to one sweep. Throws rocksweep::common::InputError (path "--db") when the
 // file is missing, is not a rocksweep store, has another schema version, or holds malformed JSON.
 StoreContents readStore(const std::filesystem::path& db_path,
                         std::optional<std::int64_t> sweep_id = std::nullopt);

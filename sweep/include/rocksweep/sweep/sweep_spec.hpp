@@ -30,7 +30,7 @@ struct SweepPlan {
   std::size_t grid_jobs = 0;     // jobs before constraints
 };
 
-// Validates (schema, then semantic rules) and expands. Throws engine::InputError naming the JSON
+// Validates (schema, then semantic rules) and expands. Throws common::InputError naming the JSON
 // path of the spec ("$.parameters[1].range.num") and the rule broken.
 SweepPlan planSweep(const nlohmann::json& spec, const std::filesystem::path& spec_dir);
 SweepPlan planSweepFile(const std::filesystem::path& spec_path);

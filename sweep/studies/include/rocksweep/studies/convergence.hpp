@@ -84,7 +84,7 @@ struct ConvergenceReport {
   std::optional<std::size_t> cheapest_meeting;  // least mean CPU time within tolerance
 };
 
-// Runs every setting over every seed. Throws engine::InputError when the scene is not a
+// Runs every setting over every seed. Throws common::InputError when the scene is not a
 // rockfall breakage scene, when seeds < 1, or when the reference itself fails.
 ConvergenceReport runConvergence(const ConvergenceOptions& options);
 

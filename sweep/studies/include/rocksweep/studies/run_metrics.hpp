@@ -37,7 +37,7 @@ struct RunMetrics {
 std::vector<double> psdGrid(double block_diameter_m, double lo_fraction = 1e-3, std::size_t n = 400);
 
 // Metrics of a finished rockfall result. A failed result gives ok = false and no metrics.
-// Throws rocksweep::engine::InputError when an ok result lacks what the metrics need.
+// Throws rocksweep::common::InputError when an ok result lacks what the metrics need.
 RunMetrics metricsOf(const nlohmann::json& scene, const TimedRun& run);
 
 // L1 distance between two mass-passing curves on the same log-spaced grid, integrated in ln d

@@ -1,6 +1,7 @@
-#include <rocksweep/engine/embedded_schemas.hpp>
-#include <rocksweep/engine/input_error.hpp>
-#include <rocksweep/engine/json_validation.hpp>
+#include <rocksweep/common/embedded_schemas.hpp>
+#include <rocksweep/common/input_error.hpp>
+#include <rocksweep/common/json_validation.hpp>
+#include <rocksweep/common/suggest.hpp>
 
 #include <fstream>
 #include <map>
@@ -14,7 +15,7 @@
 #include <valijson/validation_results.hpp>
 #include <valijson/validator.hpp>
 
-namespace rocksweep::engine {
+namespace rocksweep::common {
 namespace {
 
 constexpr std::size_t kMaxJsonBytes = 64u << 20;
@@ -37,9 +38,21 @@ std::string toJsonPath(const std::vector<std::string>& context) {
   return path;
 }
 
-// Walks the schema along a JSON path to find the allowed range / description, so the message
-// says what *is* allowed and not only what failed.
-std::string allowedHint(const nlohmann::json& schema, const nlohmann::json& document, const std::vector<std::string>& context) {
+std::string unquoted(const std::string& c) {
+  std::string key = c;
+  if (key.size() >= 2 && key.front() == '[' && key.back() == ']') key = key.substr(1, key.size() - 2);
+  if (key.size() >= 2 && key.front() == '"' && key.back() == '"') key = key.substr(1, key.size() - 2);
+  return key;
+}
+
+// The schema node and the document node at a valijson context (either null where the walk
+// leaves what it can follow).
+struct Located {
+  const nlohmann::json* schema = nullptr;
+  const nlohmann::json* doc = nullptr;
+};
+
+Located locate(const nlohmann::json& schema, const nlohmann::json& document, const std::vector<std::string>& context) {
   const nlohmann::json* node = &schema;
   const nlohmann::json* doc = &document;
   auto resolve = [&](const nlohmann::json* n) {
@@ -54,13 +67,12 @@ std::string allowedHint(const nlohmann::json& schema, const nlohmann::json& docu
   };
   for (const auto& c : context) {
     if (c == "<root>") continue;
-    std::string key = c;
-    if (key.size() >= 2 && key.front() == '[' && key.back() == ']') key = key.substr(1, key.size() - 2);
-    if (key.size() >= 2 && key.front() == '"' && key.back() == '"') key = key.substr(1, key.size() - 2);
+    const std::string key = unquoted(c);
     node = resolve(node);
     if (!node->is_object()) return {};
     if (doc && doc->is_array()) {
-      doc = nullptr;
+      const bool index = !key.empty() && key.find_first_not_of("0123456789") == std::string::npos;
+      doc = index && std::stoull(key) < doc->size() ? &(*doc)[std::stoull(key)] : nullptr;
       if (node->contains("items")) node = &(*node)["items"]; else return {};
       continue;
     }
@@ -74,27 +86,51 @@ std::string allowedHint(const nlohmann::json& schema, const nlohmann::json& docu
     }
   }
   node = resolve(node);
-  if (!node->is_object()) return {};
+  return {node->is_object() ? node : nullptr, doc};
+}
+
+std::vector<std::string> allowedKeys(const nlohmann::json& node) {
+  std::vector<std::string> keys;
+  if (node.contains("properties"))
+    for (auto it = node["properties"].begin(); it != node["properties"].end(); ++it) keys.push_back(it.key());
+  return keys;
+}
+
+// Says what *is* allowed at a failing node (range, values, keys), not only what failed.
+std::string allowedHint(const Located& at) {
+  if (!at.schema) return {};
+  const nlohmann::json& node = *at.schema;
   std::ostringstream hint;
-  bool has_min = node->contains("minimum") || node->contains("exclusiveMinimum");
-  bool has_max = node->contains("maximum") || node->contains("exclusiveMaximum");
+  bool has_min = node.contains("minimum") || node.contains("exclusiveMinimum");
+  bool has_max = node.contains("maximum") || node.contains("exclusiveMaximum");
   if (has_min || has_max) {
     hint << "allowed range: ";
-    if (node->contains("exclusiveMinimum")) hint << "(" << (*node)["exclusiveMinimum"].dump();
-    else if (node->contains("minimum")) hint << "[" << (*node)["minimum"].dump();
+    if (node.contains("exclusiveMinimum")) hint << "(" << node["exclusiveMinimum"].dump();
+    else if (node.contains("minimum")) hint << "[" << node["minimum"].dump();
     else hint << "(-inf";
     hint << ", ";
-    if (node->contains("exclusiveMaximum")) hint << (*node)["exclusiveMaximum"].dump() << ")";
-    else if (node->contains("maximum")) hint << (*node)["maximum"].dump() << "]";
+    if (node.contains("exclusiveMaximum")) hint << node["exclusiveMaximum"].dump() << ")";
+    else if (node.contains("maximum")) hint << node["maximum"].dump() << "]";
     else hint << "inf)";
   }
-  if (node->contains("enum")) hint << (hint.tellp() > 0 ? "; " : "") << "allowed values: " << (*node)["enum"].dump();
-  if (node->contains("properties") && node->value("additionalProperties", true) == false) {
+  if (node.contains("enum")) hint << (hint.tellp() > 0 ? "; " : "") << "allowed values: " << node["enum"].dump();
+  if (node.contains("properties") && node.value("additionalProperties", true) == false) {
     std::string keys;
-    for (auto it = (*node)["properties"].begin(); it != (*node)["properties"].end(); ++it) keys += (keys.empty() ? "" : ", ") + it.key();
+    for (const auto& k : allowedKeys(node)) keys += (keys.empty() ? "" : ", ") + k;
     hint << (hint.tellp() > 0 ? "; " : "") << "allowed keys: " << keys;
   }
   return hint.str();
+}
+
+// The first key of the document object that its schema does not allow (additionalProperties
+// false), or "" when there is none.
+std::string unknownKey(const Located& at) {
+  if (!at.schema || !at.doc || !at.doc->is_object()) return {};
+  const nlohmann::json& node = *at.schema;
+  if (!node.contains("properties") || node.value("additionalProperties", true) != false) return {};
+  for (auto it = at.doc->begin(); it != at.doc->end(); ++it)
+    if (!node["properties"].contains(it.key())) return it.key();
+  return {};
 }
 
 struct CompiledSchema {
@@ -166,10 +202,28 @@ void validateAgainstSchema(const nlohmann::json& document, const std::string& sc
       first = false;
     }
   }
+  const Located at = locate(c.text, document, best.context);
+  const std::string path = toJsonPath(best.context);
+  if (const std::string key = unknownKey(at); !key.empty()) {
+    const std::vector<std::string> keys = allowedKeys(*at.schema);
+    const std::string near = nearestName(key, keys);
+    std::string allowed;
+    for (const auto& k : keys) allowed += (allowed.empty() ? "" : ", ") + k;
+    throw InputError(path + "." + key, "unknown key '" + key + "' at " + path +
+                                           (near.empty() ? "" : "; did you mean '" + near + "'?") + " (allowed keys: " + allowed +
+                                           ") [" + schema_name + " schema]");
+  }
   std::string message = best.description;
-  std::string hint = allowedHint(c.text, document, best.context);
+  const std::string hint = allowedHint(at);
   if (!hint.empty()) message += " (" + hint + ")";
-  throw InputError(toJsonPath(best.context), message + " [" + schema_name + " schema]");
+  throw InputError(path, message + " [" + schema_name + " schema]");
+}
+
+const nlohmann::json& schemaDefault(const std::string& schema_name, const std::string& pointer) {
+  const nlohmann::json& schema = compiled(schema_name).text;
+  const nlohmann::json::json_pointer at(pointer + "/default");
+  if (!schema.contains(at)) throw std::logic_error(schema_name + " schema states no default at " + pointer);
+  return schema.at(at);
 }
 
 nlohmann::json parseJsonText(const std::string& text, const std::string& what) {
@@ -202,4 +256,4 @@ nlohmann::json readJsonFile(const std::filesystem::path& path) {
   return parseJsonText(buf.str(), path.string());
 }
 
-}  // namespace rocksweep::engine
+}  // namespace rocksweep::common

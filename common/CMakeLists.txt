@@ -1,0 +1,15 @@
+# rocksweep_common: what every module needs and nothing else - bounded JSON reading, schema
+# validation against the embedded schemas (and their defaults), InputError, name suggestions, and
+# the few scene facts (equivalent diameter, default gravity) read by more than one module.
+add_library(rocksweep_common
+  src/json_validation.cpp
+  src/scene_facts.cpp
+  src/suggest.cpp
+  ${ROCKSWEEP_EMBEDDED_SCHEMAS_CPP}
+)
+add_library(rocksweep::common ALIAS rocksweep_common)
+target_include_directories(rocksweep_common PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(rocksweep_common PUBLIC nlohmann_json::nlohmann_json PRIVATE valijson)
+rocksweep_set_warnings(rocksweep_common)
+# GCC 12 reports a false -Wrestrict inside valijson's inlined std::string code (GCC bug 105329).
+set_source_files_properties(src/json_validation.cpp PROPERTIES COMPILE_OPTIONS "-Wno-restrict")

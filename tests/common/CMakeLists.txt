@@ -1,0 +1,4 @@
+rocksweep_add_gtest(common_tests
+  SOURCES test_suggest.cpp test_schema_facts.cpp
+  LIBS rocksweep_common
+  LABELS unit)
