@@ -1,4 +1,4 @@
-# rocksweep_sweep: specs, job ids, the SQLite store, local and MPI execution. Uses engine only.
+# rocksweep_sweep: specs, job ids, the SQLite store, local and MPI execution. Uses engine and results.
 # MPI calls live only in src/mpi_*.cpp, behind the MasterTransport interface (transport.hpp).
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 job ids (Debian libssl-dev)
 find_package(Threads REQUIRED)
@@ -22,11 +22,14 @@ add_library(rocksweep_sweep
   src/store_merge.cpp
   src/shard.cpp
   src/network_fs.cpp
+  src/adaptive_replicates.cpp
 )
 add_library(rocksweep::sweep ALIAS rocksweep_sweep)
 target_include_directories(rocksweep_sweep PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(rocksweep_sweep
   PUBLIC rocksweep_engine nlohmann_json::nlohmann_json SQLiteCpp SQLite::SQLite3
+  # B_r and the other per-job quantities of replicates by precision (adaptive_replicates.cpp)
+  PRIVATE rocksweep_results
   PRIVATE OpenSSL::Crypto Threads::Threads HDF5::HDF5)
 if(ROCKSWEEP_ENABLE_MPI)
   target_sources(rocksweep_sweep PRIVATE src/mpi_transport.cpp)

@@ -1,3 +1,4 @@
+#include <rocksweep/sweep/adaptive_replicates.hpp>
 #include <rocksweep/sweep/local_transport.hpp>
 #include <rocksweep/sweep/mpi_transport.hpp>
 #include <rocksweep/sweep/network_fs.hpp>
@@ -154,6 +155,11 @@ int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& er
       for (const auto& j : plan.jobs) mine.insert(j.job_id);
       std::erase_if(jobs, [&](const QueuedJob& q) { return !mine.count(q.job_id); });
     }
+    // Replicates by precision: the source replays each point's decisions from the store and
+    // queues what is missing (it registers replicates decided before a kill); else the pending list.
+    std::unique_ptr<JobSource> source;
+    if (plan.adaptive) source = std::make_unique<AdaptiveJobSource>(plan, store, sweep_id, options.retry_failed);
+    else source = std::make_unique<JobList>(jobs);
     const auto counts = store.countsByState(sweep_id);
     int workers = options.workers > 0 ? options.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     if (!transport) transport = makeLocalTransport(workers, job);
@@ -164,7 +170,7 @@ int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& er
       else out << ": " << plan.jobs.size();
       out << " jobs in " << db.string() << " (" << counts.at("done")
           << " done, " << counts.at("failed") << " failed" << (requeued ? ", " + std::to_string(requeued) + " re-queued from an interrupted run" : "")
-          << "); running " << jobs.size() << " on " << workers << (mode == "mpi" ? " MPI worker ranks" : " worker threads") << "\n"
+          << "); running " << source->queued() << (plan.adaptive ? " (more as points need them)" : "") << " on " << workers << (mode == "mpi" ? " MPI worker ranks" : " worker threads") << "\n"
           << std::flush;
     }
     const auto run_id = store.beginRun(sweep_id, mode, workers);
@@ -175,7 +181,7 @@ int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& er
     so.on_progress = [&printer](const Progress& p) { printer(p); };
     so.progress_every = printer.every();
     workers_released = true;
-    const RunSummary summary = runScheduler(store, jobs, *transport, so);
+    const RunSummary summary = runScheduler(store, *source, *transport, so);
     printer.finish();
     const auto& p = summary.progress;
     store.endRun(run_id, summary.interrupted ? "interrupted" : "finished", static_cast<int>(p.done), static_cast<int>(p.failed));
@@ -185,7 +191,7 @@ int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& er
     }
     const auto after = store.countsByState(sweep_id);
     if (!options.quiet)
-      out << "sweep " << plan.name << ": " << after.at("done") << "/" << plan.jobs.size() << " done, " << after.at("failed")
+      out << "sweep " << plan.name << ": " << after.at("done") << "/" << (after.at("done") + after.at("failed") + after.at("pending") + after.at("running")) << " done, " << after.at("failed")
           << " failed, " << after.at("pending") << " pending (this run: " << p.done << " done, " << p.failed << " failed in "
           << clock(p.elapsed_s) << ")\n";
     if (after.at("failed") > 0 && !options.quiet)

@@ -5,6 +5,7 @@
 #include <mutex>
 #include <set>
 #include <thread>
+#include <utility>
 
 namespace rocksweep::sweep {
 namespace {
@@ -79,18 +80,35 @@ class StoreWriter {
 
 }  // namespace
 
-RunSummary runScheduler(Store& store, const std::vector<QueuedJob>& jobs, MasterTransport& transport,
-                        const SchedulerOptions& options) {
+RunSummary runScheduler(Store& store, JobSource& jobs, MasterTransport& transport, const SchedulerOptions& options) {
   RunSummary summary;
   Progress& p = summary.progress;
-  p.total = jobs.size();
+  p.total = jobs.queued();
   const auto t0 = std::chrono::steady_clock::now();
   auto last_report = t0;
   auto signals = [&] { return options.stop_signals ? options.stop_signals->load() : 0; };
 
   StoreWriter writer(store);
-  std::size_t next = 0;
   int active = transport.workerCount();
+  std::vector<int> waiting;  // workers with nothing to do until a running job adds more
+  // Gives `worker` the next job, or stops it when there is none and none can come; else it waits.
+  auto serve = [&](int worker) {
+    if (signals() == 0 && !writer.failed()) {
+      if (auto job = jobs.next()) {
+        // Started goes into the writer queue before the job can finish: the FIFO keeps the order.
+        writer.push({JobEvent::Kind::Started, job->job_id, transport.workerName(worker), utcNow(), {}, {}});
+        transport.assign(worker, {job->job_id, job->scene_json});
+        ++p.running;
+        return;
+      }
+      if (!jobs.exhausted()) {
+        waiting.push_back(worker);
+        return;
+      }
+    }
+    transport.stop(worker);
+    --active;
+  };
   while (active > 0) {
     if (signals() >= 2) {
       summary.abandoned = true;
@@ -103,29 +121,31 @@ RunSummary runScheduler(Store& store, const std::vector<QueuedJob>& jobs, Master
       options.on_progress(p);
       last_report = now;
     }
-    if (!msg) continue;
-    if (msg->outcome) {
-      --p.running;
-      (msg->outcome->failed ? p.failed : p.done) += 1;
-      JobEvent e;
-      e.kind = JobEvent::Kind::Finished;
-      e.job_id = msg->outcome->job_id;
-      e.worker = msg->outcome->worker;
-      e.at_utc = utcNow();
-      e.outcome = std::move(*msg->outcome);
-      writer.push(std::move(e));
+    if (msg) {
+      if (msg->outcome) {
+        --p.running;
+        (msg->outcome->failed ? p.failed : p.done) += 1;
+        auto added = jobs.finished(*msg->outcome);
+        p.total = jobs.queued();
+        JobEvent e;
+        e.kind = JobEvent::Kind::Finished;
+        e.job_id = msg->outcome->job_id;
+        e.worker = msg->outcome->worker;
+        e.at_utc = utcNow();
+        e.outcome = std::move(*msg->outcome);
+        writer.push(std::move(e));
+        for (auto& job : added) {
+          JobEvent a;
+          a.kind = JobEvent::Kind::Added;
+          a.job_id = job.job_id;
+          a.added = std::move(job);
+          writer.push(std::move(a));
+        }
+      }
+      serve(msg->worker);
     }
-    const bool stopping = signals() > 0 || writer.failed();
-    if (!stopping && next < jobs.size()) {
-      const QueuedJob& job = jobs[next++];
-      // Started goes into the writer queue before the job can finish: the FIFO keeps the order.
-      writer.push({JobEvent::Kind::Started, job.job_id, transport.workerName(msg->worker), utcNow(), {}});
-      transport.assign(msg->worker, {job.job_id, job.scene_json});
-      ++p.running;
-    } else {
-      transport.stop(msg->worker);
-      --active;
-    }
+    // Jobs added by a finished job, a stop signal or the end of the work: serve the waiting.
+    for (auto pending = std::exchange(waiting, {}); !pending.empty(); pending.pop_back()) serve(pending.back());
   }
   summary.interrupted = signals() > 0;
   p.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -33,6 +33,9 @@ SweepPlan shardOf(const SweepPlan& plan, const Shard& shard) {
   out.spec_json = plan.spec_json;
   out.spec_hash = plan.spec_hash;
   out.grid_jobs = plan.grid_jobs;
+  out.adaptive = plan.adaptive;
+  out.points = plan.points;
+  out.make_replicate = plan.make_replicate;
   for (const auto& j : plan.jobs)
     if (shard.holds(j.point)) out.jobs.push_back(j);
   if (out.jobs.empty()) {

@@ -1,3 +1,4 @@
+#include <rocksweep/sweep/adaptive_replicates.hpp>
 #include <rocksweep/sweep/status.hpp>
 #include <rocksweep/sweep/store.hpp>
 #include <rocksweep/sweep/store_lock.hpp>
@@ -42,11 +43,13 @@ nlohmann::json storeStatus(const std::filesystem::path& store_path, int recent_f
   s["counts"] = countsJson(counts);
   s["sweeps"] = nlohmann::json::array();
   {
-    SQLite::Statement q(db, "SELECT sweep_id, coalesce(name,''), coalesce(created_at,'') FROM sweeps ORDER BY sweep_id");
+    SQLite::Statement q(db, "SELECT sweep_id, coalesce(name,''), coalesce(created_at,''), spec_json FROM sweeps ORDER BY sweep_id");
     while (q.executeStep()) {
       const auto id = q.getColumn(0).getInt64();
-      s["sweeps"].push_back({{"sweep_id", id}, {"name", q.getColumn(1).getString()},
-                             {"created_at", q.getColumn(2).getString()}, {"counts", countsJson(store.countsByState(id))}});
+      nlohmann::json sw = {{"sweep_id", id}, {"name", q.getColumn(1).getString()},
+                           {"created_at", q.getColumn(2).getString()}, {"counts", countsJson(store.countsByState(id))}};
+      if (auto precision = replicatePrecision(store, id, q.getColumn(3).getString()); !precision.is_null()) sw["replicates"] = precision;
+      s["sweeps"].push_back(std::move(sw));
     }
   }
   nlohmann::json run = {{"in_progress", false}};
@@ -99,6 +102,23 @@ std::string formatStatus(const nlohmann::json& s) {
     const auto& sc = sw["counts"];
     o << "  sweep " << sw["sweep_id"] << " " << sw["name"].get<std::string>() << ": " << sc["done"] << "/" << sc["total"]
       << " done, " << sc["failed"] << " failed\n";
+    if (sw.contains("replicates")) {
+      const auto& r = sw["replicates"];
+      std::size_t at_max = 0;
+      for (const auto& p : r["short"]) at_max += p["at_max"].get<bool>();
+      o << "    replicates by precision (" << r["quantity"].get<std::string>() << ": standard error <= " << r["standard_error"] << ", "
+        << r["min"] << "-" << r["max"] << " per point): " << r["points"] << " points, " << r["met"] << " met, " << at_max
+        << " at the maximum without meeting it, " << r["short"].size() - at_max << " still short\n";
+      std::size_t shown = 0;
+      for (const auto& p : r["short"]) {
+        if (++shown > 10) {
+          o << "      ... " << r["short"].size() - 10 << " more (--json)\n";
+          break;
+        }
+        o << "      short: " << p["params"].dump() << ": " << p["finished"] << "/" << p["replicates"] << " replicates finished, standard error "
+          << (p["standard_error"].is_null() ? std::string("-") : p["standard_error"].dump()) << (p["at_max"].get<bool>() ? " (at max)" : "") << "\n";
+      }
+    }
   }
   const auto& r = s["run"];
   if (r["in_progress"].get<bool>()) o << "run in progress: " << r["holder"].get<std::string>() << "\n";

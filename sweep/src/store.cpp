@@ -68,14 +68,19 @@ struct Store::Statements {
                     "wall_time_s=NULL WHERE job_id=?"),
         finished(db, "UPDATE jobs SET state=?, worker=?, finished_at=?, wall_time_s=?, failure_reason=? WHERE job_id=?"),
         put_result(db, "INSERT OR REPLACE INTO results(job_id, result_json, result_sha256) VALUES(?, ?, ?)"),
-        drop_result(db, "DELETE FROM results WHERE job_id=?") {}
-  SQLite::Statement started, finished, put_result, drop_result;
+        drop_result(db, "DELETE FROM results WHERE job_id=?"),
+        add_job(db, "INSERT OR IGNORE INTO jobs(job_id, scene_json, model_version, seed, state) VALUES(?, ?, ?, ?, 'pending')"),
+        add_link(db, "INSERT OR IGNORE INTO sweep_jobs(sweep_id, job_id, params_json, derived_json, ordinal) "
+                     "VALUES(?, ?, ?, ?, (SELECT coalesce(max(ordinal), -1) + 1 FROM sweep_jobs WHERE sweep_id=?))") {}
+  SQLite::Statement started, finished, put_result, drop_result, add_job, add_link;
   // After a failed step (disk full, I/O error) a statement must be reset before its next use.
   void resetAll() noexcept {
     started.tryReset();
     finished.tryReset();
     put_result.tryReset();
     drop_result.tryReset();
+    add_job.tryReset();
+    add_link.tryReset();
   }
 };
 
@@ -214,6 +219,23 @@ void Store::apply(const std::vector<JobEvent>& events) {
   s.resetAll();
   SQLite::Transaction tx(*db_, SQLite::TransactionBehavior::IMMEDIATE);
   for (const auto& e : events) {
+    if (e.kind == JobEvent::Kind::Added) {
+      const NewJob& n = e.added;
+      s.add_job.bind(1, n.job_id);
+      s.add_job.bind(2, n.scene_json);
+      s.add_job.bind(3, engine::kModelVersion);
+      s.add_job.bind(4, static_cast<std::int64_t>(n.seed));
+      s.add_job.exec();
+      s.add_job.reset();
+      s.add_link.bind(1, n.sweep_id);
+      s.add_link.bind(2, n.job_id);
+      s.add_link.bind(3, n.params_json);
+      s.add_link.bind(4, n.derived_json);
+      s.add_link.bind(5, n.sweep_id);
+      s.add_link.exec();
+      s.add_link.reset();
+      continue;
+    }
     if (e.kind == JobEvent::Kind::Started) {
       s.started.bind(1, e.worker);
       s.started.bind(2, e.at_utc);

@@ -1,5 +1,5 @@
-// The Store's queries for `rocksweep merge`: reading a sweep's rows whole and writing them into
-// another store. Kept apart from store.cpp, which serves a running sweep.
+// The Store's queries for `rocksweep merge` (reading a sweep's rows whole and writing them into
+// another store) and for replicates by precision (what the store holds of a list of jobs).
 #include <rocksweep/sweep/store.hpp>
 
 #include <SQLiteCpp/Statement.h>
@@ -141,6 +141,17 @@ void Store::importRuns(std::int64_t sweep_id, const std::vector<StoredRun>& runs
     ins.reset();
   }
   tx.commit();
+}
+
+std::map<std::string, std::pair<std::string, std::optional<std::string>>> Store::statesAndResults(const std::vector<std::string>& job_ids) {
+  std::map<std::string, std::pair<std::string, std::optional<std::string>>> out;
+  SQLite::Statement q(*db_, "SELECT j.state, r.result_json FROM jobs j LEFT JOIN results r USING(job_id) WHERE j.job_id=?");
+  for (const auto& id : job_ids) {
+    q.bind(1, id);
+    if (q.executeStep()) out[id] = {q.getColumn(0).getString(), text(q.getColumn(1))};
+    q.reset();
+  }
+  return out;
 }
 
 }  // namespace rocksweep::sweep

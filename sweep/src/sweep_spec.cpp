@@ -234,11 +234,33 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
   if ((has_replicates || has_seeds) && base.contains("seed"))
     throw InputError("$.base_scene.seed", "the sweep sets each job's seed (\"replicates\"/\"seeds\"); remove it from the base scene");
   const bool fixed_seed = base.contains("seed") && !has_replicates && !has_seeds;
-  const std::int64_t replicates = has_seeds ? static_cast<std::int64_t>(spec["seeds"].size()) : spec.value("replicates", std::int64_t{1});
+  std::optional<ReplicateTarget> adaptive;
+  if (has_replicates && spec["replicates"].is_object()) {
+    const json& r = spec["replicates"];
+    adaptive = ReplicateTarget{r["min"].get<std::int64_t>(), r["max"].get<std::int64_t>(), r["target"]["quantity"].get<std::string>(),
+                               r["target"]["standard_error"].get<double>()};
+    if (adaptive->max < adaptive->min)
+      throw InputError("$.replicates.max", "max " + std::to_string(adaptive->max) + " < min " + std::to_string(adaptive->min));
+    // Replicates are added one by one later; a derived quantity or constraint that depends on
+    // the replicate index would make what is added depend on when.
+    for (const auto& [name, expr] : derived)
+      for (const auto& v : expr.variables())
+        if (v == "replicate" || v == "seed")
+          throw InputError("$.derived." + name, "reads \"" + v + "\", which replicates by precision (an object \"replicates\") do not allow");
+    for (const auto& c : constraints)
+      if (c.quantity == "replicate" || c.quantity == "seed")
+        throw InputError(c.at + ".quantity", "\"" + c.quantity + "\" cannot be constrained with replicates by precision");
+    if (adaptive->quantity.rfind("result.", 0) != 0 && !(base.contains("block") && base.contains("drop_height_m")))
+      throw InputError("$.replicates.target.quantity", "\"" + adaptive->quantity + "\" is a rockfall quantity (needs block and drop_height_m "
+                                                       "in the scene); use result.KEY for other scenes");
+  }
+  const std::int64_t replicates = has_seeds ? static_cast<std::int64_t>(spec["seeds"].size())
+                                  : adaptive ? adaptive->min
+                                             : spec.value("replicates", std::int64_t{1});
 
   // Count before expanding so a 10^9-point grid is refused in microseconds and bounded memory.
   const auto max_jobs = spec.value("max_jobs", std::int64_t{100000});
-  std::int64_t count = replicates;
+  std::int64_t count = adaptive ? adaptive->max : replicates;  // the most jobs it can come to
   for (const auto& a : axes) {
     count *= static_cast<std::int64_t>(a.size());
     if (count > max_jobs)
@@ -248,7 +270,7 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
 
   SweepPlan plan;
   plan.name = spec["name"].get<std::string>();
-  plan.grid_jobs = static_cast<std::size_t>(count);
+  plan.grid_jobs = static_cast<std::size_t>(count / (adaptive ? adaptive->max : replicates) * replicates);
   std::unordered_map<std::string, json> seen_ids;
   std::vector<std::size_t> index(axes.size(), 0);
   std::size_t points = 0;  // parameter points that kept at least one job
@@ -305,7 +327,11 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
         throw InputError("$.parameters", "jobs " + it->second.dump() + " and " + job.params.dump() + " resolve to the same scene");
       plan.jobs.push_back(std::move(job));
     }
-    if (plan.jobs.size() > jobs_before) ++points;
+    if (plan.jobs.size() > jobs_before) {
+      json point_params = params;
+      plan.points.push_back({point_canonical, canonicalize(point_params)});
+      ++points;
+    }
     // Odometer: last axis fastest.
     more = false;
     for (std::size_t a = axes.size(); a-- > 0;) {
@@ -320,6 +346,27 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
     throw InputError(constraints.empty() ? "$.parameters" : "$.constraints",
                      "no job of the " + std::to_string(plan.grid_jobs) + "-job grid satisfies the constraints");
 
+  if (adaptive) {
+    plan.adaptive = adaptive;
+    // Replicate r of a point is the point's scene with seed replicateSeed(scene, r): the same job
+    // an integer "replicates" > r would have, so stores and shards of both kinds share jobs.
+    plan.make_replicate = [points = plan.points, derived](std::size_t p, std::int64_t r) {
+      PlannedJob job;
+      job.point = p;
+      job.scene = points.at(p).scene;
+      job.seed = replicateSeed(job.scene, r);
+      job.scene["seed"] = job.seed;
+      job.params = points.at(p).params;
+      job.params["replicate"] = r;
+      job.params = canonicalize(job.params);
+      QuantityResolver q(derived, job.scene, r);
+      job.derived = json::object();
+      for (const auto& [name, expr] : derived) job.derived[name] = *q.value(name);
+      job.scene_json = job.scene.dump();
+      job.job_id = jobId(job.scene, engine::kModelVersion);
+      return job;
+    };
+  }
   plan.spec = canonicalize(spec);
   plan.spec_json = plan.spec.dump();
   plan.spec_hash = sha256Hex(plan.spec_json + "\n#model_version=" + engine::kModelVersion);

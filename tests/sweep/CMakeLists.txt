@@ -9,6 +9,7 @@ rocksweep_add_gtest(sweep_tests
     test_store.cpp
     test_scheduler.cpp
     test_shard_merge.cpp
+    test_adaptive_replicates.cpp
   LIBS rocksweep_sweep SQLiteCpp
   LABELS unit)
 

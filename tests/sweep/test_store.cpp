@@ -12,9 +12,9 @@ using rocksweep::sweep::testing::smallPlan;
 using rocksweep::sweep::testing::TempDir;
 
 namespace {
-JobEvent started(const std::string& id) { return {JobEvent::Kind::Started, id, "w0", utcNow(), {}}; }
+JobEvent started(const std::string& id) { return {JobEvent::Kind::Started, id, "w0", utcNow(), {}, {}}; }
 JobEvent finished(const std::string& id, bool failed, const std::string& result) {
-  JobEvent e{JobEvent::Kind::Finished, id, "w0", utcNow(), {}};
+  JobEvent e{JobEvent::Kind::Finished, id, "w0", utcNow(), {}, {}};
   e.outcome = {id, "w0", failed, failed ? "diverged" : "", result, 0.5};
   return e;
 }

@@ -2,6 +2,7 @@
 #include <atomic>
 #include <chrono>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include <rocksweep/sweep/store.hpp>
@@ -32,13 +33,47 @@ struct RunSummary {
   bool abandoned = false;    // returned with jobs still running (second signal)
 };
 
+// What the scheduler hands out. A source may add jobs when others finish (replicates by
+// precision, adaptive_replicates.hpp); a worker that asks while none is ready but more may come
+// waits for them.
+class JobSource {
+ public:
+  virtual ~JobSource() = default;
+  virtual std::optional<QueuedJob> next() = 0;
+  // Nothing to hand out and nothing can come any more (no job whose finishing may add one).
+  virtual bool exhausted() const = 0;
+  // A job finished; returns jobs to register in the store, which next() then hands out.
+  virtual std::vector<NewJob> finished(const JobOutcome&) { return {}; }
+  virtual std::size_t queued() const = 0;  // jobs queued so far (the progress total)
+};
+
+// A fixed list, in order.
+class JobList final : public JobSource {
+ public:
+  explicit JobList(const std::vector<QueuedJob>& jobs) : jobs_(jobs) {}
+  std::optional<QueuedJob> next() override {
+    if (next_ >= jobs_.size()) return std::nullopt;
+    return jobs_[next_++];
+  }
+  bool exhausted() const override { return next_ >= jobs_.size(); }
+  std::size_t queued() const override { return jobs_.size(); }
+
+ private:
+  const std::vector<QueuedJob>& jobs_;
+  std::size_t next_ = 0;
+};
+
 // Dynamic self-scheduling over `transport`: each worker that reports gets the next job in
 // order. One writer thread owns `store` for the duration and applies Started/Finished events
 // in batches (one BEGIN IMMEDIATE transaction per batch, result + state together). Returns when
 // every worker has been stopped (or when abandoned). Rethrows a store error after stopping
 // the workers.
-RunSummary runScheduler(Store& store, const std::vector<QueuedJob>& jobs, MasterTransport& transport,
-                        const SchedulerOptions& options);
+RunSummary runScheduler(Store& store, JobSource& jobs, MasterTransport& transport, const SchedulerOptions& options);
+inline RunSummary runScheduler(Store& store, const std::vector<QueuedJob>& jobs, MasterTransport& transport,
+                               const SchedulerOptions& options) {
+  JobList list(jobs);
+  return runScheduler(store, list, transport, options);
+}
 
 }  // namespace rocksweep::sweep
 

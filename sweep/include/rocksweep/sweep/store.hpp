@@ -95,6 +95,8 @@ class Store {
   // sets the state, bookkeeping and result of every job in `jobs` as given; one transaction.
   void importJobs(std::int64_t sweep_id, const std::vector<StoredJob>& jobs);
   void importRuns(std::int64_t sweep_id, const std::vector<StoredRun>& runs);
+  // State and result_json (if any) of each job id in the store (absent ids are not returned).
+  std::map<std::string, std::pair<std::string, std::optional<std::string>>> statesAndResults(const std::vector<std::string>& job_ids);
   int schemaVersion();
 
   SQLite::Database& database() noexcept { return *db_; }

@@ -1,6 +1,8 @@
 #pragma once
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +21,20 @@ struct PlannedJob {
   std::size_t point = 0;    // parameter point (all replicates share it), numbered 0.. in plan order
 };
 
+// Replicates by precision (spec "replicates": {"min", "max", "target": {"quantity",
+// "standard_error"}}); the rule is in adaptive_replicates.hpp.
+struct ReplicateTarget {
+  std::int64_t min = 3, max = 3;
+  std::string quantity;        // br | d50_m | h_over_d50 | n_fragments | largest_fragment_fraction | result.KEY
+  double standard_error = 0;   // of the mean over a point's replicates, in the quantity's unit
+};
+
+// A parameter point of the plan: its scene without seed (what replicate seeds derive from).
+struct PlanPoint {
+  nlohmann::json scene;   // canonical, no "seed"
+  nlohmann::json params;  // swept values without "replicate"
+};
+
 // A validated, expanded sweep spec. Building one touches no file other than reading the spec
 // and its base scene, so a bad spec leaves every store untouched.
 struct SweepPlan {
@@ -28,6 +44,11 @@ struct SweepPlan {
   std::string spec_hash;         // SHA-256 of spec_json + model version
   std::vector<PlannedJob> jobs;  // in grid order (first axis slowest), replicates innermost
   std::size_t grid_jobs = 0;     // jobs before constraints
+  // Replicates by precision: `jobs` holds each point's first `min` replicates; make_replicate
+  // builds replicate r of point p exactly as planSweep would (seed, params, derived, job id).
+  std::optional<ReplicateTarget> adaptive;
+  std::vector<PlanPoint> points;  // index = PlannedJob::point
+  std::function<PlannedJob(std::size_t point, std::int64_t replicate)> make_replicate;
 };
 
 // Validates (schema, then semantic rules) and expands. Throws common::InputError naming the JSON
