@@ -2,6 +2,7 @@
 
 #include <rocksweep/common/input_error.hpp>
 #include <rocksweep/results/charts.hpp>
+#include <rocksweep/results/design_fit.hpp>
 #include <rocksweep/results/predict.hpp>
 
 #include <nlohmann/json.hpp>
@@ -112,6 +113,24 @@ void registerPredict(CLI::App& app) {
   cmd->callback([opts, d, h, as_json] {
     const res::StoreAnalysis a = res::analyseStore(opts->db, opts->curve(), opts->sweep());
     const res::Prediction p = res::predict(a.groups, *d, *h);
+    // The design equation at the same point, beside the interpolation (results/design_fit.hpp).
+    const auto interval = res::meanInterval(p.relative_breakage, p.relative_breakage_uncertainty, p.min_replicates);
+    nlohmann::json fits = nlohmann::json::object();
+    for (const bool froude : {true, false}) {
+      const char* name = froude ? "fit_froude" : "fit_h_over_d50";
+      const double x = froude ? p.froude : p.drop_height_m / p.d50_m;
+      try {
+        const auto fit = res::fitDesignEquation(res::designPoints(a.groups, froude), froude ? "froude" : "h_over_d50");
+        if (!fit.inRange(x)) {
+          fits[name] = {{"x", x}, {"error", "outside the fit's range [" + std::to_string(fit.x_min) + ", " + std::to_string(fit.x_max) + "]"}};
+          continue;
+        }
+        const auto band = fit.band(x);
+        fits[name] = {{"x", x}, {"relative_breakage", fit.value(x)}, {"band_95", {band.low, band.high}}, {"x0", fit.x0}, {"k", fit.k}};
+      } catch (const std::invalid_argument& e) {
+        fits[name] = {{"x", x}, {"error", e.what()}};
+      }
+    }
     if (*as_json) {
       nlohmann::json support = nlohmann::json::array();
       for (const auto& s : p.support) {
@@ -127,9 +146,12 @@ void registerPredict(CLI::App& app) {
                                 {"d50_m", p.d50_m},
                                 {"d50_uncertainty_m", p.d50_uncertainty_m},
                                 {"min_replicates", p.min_replicates},
+                                {"relative_breakage_interval_95", interval ? nlohmann::json{interval->low, interval->high} : nlohmann::json(nullptr)},
                                 {"ultimate_curve", opts->curve().describe()},
                                 {"support", support}};
-      std::cout << j.dump(2) << "\n";
+      nlohmann::json out = j;
+      out.update(fits);
+      std::cout << out.dump(2) << "\n";
       return;
     }
     std::ostringstream s;
@@ -138,7 +160,15 @@ void registerPredict(CLI::App& app) {
       << "B_r = " << p.relative_breakage << " +/- " << p.relative_breakage_uncertainty
       << "   (replicate standard deviation, interpolated; fewest replicates at a support point: "
       << p.min_replicates << ")\n"
-      << "d50 = " << p.d50_m << " m +/- " << p.d50_uncertainty_m << " m\n"
+      << "d50 = " << p.d50_m << " m +/- " << p.d50_uncertainty_m << " m\n";
+    if (interval) s << "B_r 95 % interval of the interpolated mean: [" << interval->low << ", " << interval->high << "]\n";
+    for (const auto& [name, f] : fits.items()) {
+      s << "design fit B_r = 1 - exp(-(x/x0)^k), x = " << (name == "fit_froude" ? "Fr" : "H/d50") << " = " << f["x"].get<double>() << ": ";
+      if (f.contains("error")) s << f["error"].get<std::string>() << "\n";
+      else s << f["relative_breakage"].get<double>() << ", 95 % band [" << f["band_95"][0].get<double>() << ", " << f["band_95"][1].get<double>()
+             << "] (x0 = " << f["x0"].get<double>() << ", k = " << f["k"].get<double>() << ")\n";
+    }
+    s
       << "interpolated between " << p.support.size() << " swept point(s):\n";
     for (const auto& sp : p.support) {
       s << "  d_i = " << sp.block_diameter_m << " m, H_i = " << sp.drop_height_m << " m, weight "

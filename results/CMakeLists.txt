@@ -10,6 +10,7 @@ add_library(rocksweep_results
   src/gnuplot_runner.cpp
   src/charts.cpp
   src/predict.cpp
+  src/design_fit.cpp
 )
 add_library(rocksweep::results ALIAS rocksweep_results)
 target_include_directories(rocksweep_results
@@ -18,5 +19,5 @@ target_include_directories(rocksweep_results
 # InputError and the bounded JSON parser come from rocksweep_common; results never links the engine.
 target_link_libraries(rocksweep_results
   PUBLIC rocksweep_common nlohmann_json::nlohmann_json
-  PRIVATE SQLiteCpp SQLite::SQLite3)
+  PRIVATE SQLiteCpp SQLite::SQLite3 Eigen3::Eigen Boost::boost)
 rocksweep_set_warnings(rocksweep_results)

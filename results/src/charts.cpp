@@ -1,4 +1,5 @@
 #include <rocksweep/results/charts.hpp>
+#include <rocksweep/results/design_fit.hpp>
 
 #include <rocksweep/common/input_error.hpp>
 
@@ -184,6 +185,7 @@ ChartReport writeCharts(const std::filesystem::path& db_path, const std::filesys
       {"spread", "replicate min-max (bars and bands); br_stddev is the sample standard deviation"},
   };
   if (options.sweep_id) meta["sweep_id"] = *options.sweep_id;
+  meta["design_fit"] = designFitsJson(a.groups);  // results/design_fit.hpp
   emit("charts.json", meta.dump(2) + "\n");
 
   if (options.render) {

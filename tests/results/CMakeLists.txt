@@ -5,6 +5,7 @@ rocksweep_add_gtest(results_tests
     test_relative_breakage.cpp
     test_charts.cpp
     test_predict.cpp
+    test_design_fit.cpp
   LIBS rocksweep_results SQLiteCpp SQLite::SQLite3
   LABELS unit)
 

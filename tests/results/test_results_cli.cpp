@@ -50,6 +50,15 @@ TEST(ResultsCli, ChartsAndPredictOnAStore) {
   EXPECT_GT(j["relative_breakage"].get<double>(), 0.0);
   EXPECT_GT(j["d50_m"].get<double>(), 0.0);
   EXPECT_EQ(j["support"].size(), 4u);
+  // The design equation beside the interpolation: a value and its band, or why not.
+  for (const char* fit : {"fit_froude", "fit_h_over_d50"}) {
+    ASSERT_TRUE(j.contains(fit)) << pred.output;
+    EXPECT_TRUE(j[fit].contains("band_95") || j[fit].contains("error")) << j[fit].dump();
+  }
+  EXPECT_TRUE(j.contains("relative_breakage_interval_95"));
+  const auto meta = nlohmann::json::parse(std::ifstream(dir / "out" / "charts.json"));
+  EXPECT_EQ(meta["design_fit"]["form"], "B_r = 1 - exp(-(x / x0)^k)");
+  EXPECT_TRUE(meta["design_fit"]["froude"].contains("x0") || meta["design_fit"]["froude"].contains("error"));
 
   const auto outside = rocksweep("predict --db " + q(dir / "s.db") + " --block-diameter-m 0.7 --drop-height-m 40", dir / "log3");
   EXPECT_EQ(outside.exit_code, 2) << outside.output;
