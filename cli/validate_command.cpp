@@ -7,6 +7,7 @@
 #include <rocksweep/common/input_error.hpp>
 #include <rocksweep/common/json_validation.hpp>
 #include <rocksweep/engine/simulate.hpp>
+#include <rocksweep/studies/held_out.hpp>
 
 #include <algorithm>
 #include <atomic>
@@ -157,6 +158,21 @@ void runValidate(const std::string& file, const std::string& out_dir, int worker
   }
 }
 
+// `--held-out`: the study is in rocksweep_studies (held_out.hpp); this prints and writes it.
+void runHeldOutValidate(const std::string& file, const std::string& out_dir, int workers) {
+  const json spec = common::readJsonFile(file);
+  common::validateAgainstSchema(spec, "validation");
+  if (!spec.contains("held_out")) throw common::InputError("$.held_out", "--held-out needs a \"held_out\" block (candidate grid) in the file");
+  studies::HeldOutOptions o;
+  o.workers = static_cast<unsigned>(workers);
+  o.progress = [](std::size_t done, std::size_t total) { std::fprintf(stderr, "\rheld-out validation: %zu/%zu runs", done, total); };
+  const json report = studies::runHeldOut(spec, o);
+  std::fprintf(stderr, "\n");
+  std::cout << studies::heldOutMarkdown(report);
+  if (!out_dir.empty())
+    for (const auto& f : studies::writeHeldOutFiles(report, out_dir)) std::cout << "wrote " << f.string() << "\n";
+}
+
 }  // namespace
 
 void registerValidateCommand(CLI::App& app) {
@@ -167,7 +183,10 @@ void registerValidateCommand(CLI::App& app) {
       ->required();
   cmd->add_option("--out", out_dir, "directory for validation.csv");
   cmd->add_option("--workers", workers, "threads (default: cores)")->check(CLI::Range(1, 1024));
-  cmd->callback([] { runValidate(file, out_dir, workers); });
+  static bool held_out = false;
+  cmd->add_flag("--held-out", held_out, "held-out validation: each case predicted by the candidate set chosen on the other cases "
+                                        "(the file's held_out block); writes held_out.{json,md,dat,gp,png} to --out");
+  cmd->callback([] { held_out ? runHeldOutValidate(file, out_dir, workers) : runValidate(file, out_dir, workers); });
 }
 
 }  // namespace rocksweep::cli

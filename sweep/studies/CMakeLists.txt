@@ -10,6 +10,7 @@ add_library(rocksweep_studies
   src/convergence_report.cpp
   src/stability_cases.cpp
   src/stability.cpp
+  src/held_out.cpp
 )
 add_library(rocksweep::studies ALIAS rocksweep_studies)
 target_include_directories(rocksweep_studies

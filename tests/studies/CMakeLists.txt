@@ -3,5 +3,6 @@ rocksweep_add_gtest(studies_tests
     test_stability_quick.cpp
     test_convergence.cpp
     test_study_cli.cpp
-  LIBS rocksweep_studies rocksweep_results
+    test_held_out.cpp
+  LIBS rocksweep_studies rocksweep_results rocksweep_common
   LABELS studies)

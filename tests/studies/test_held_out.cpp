@@ -1,0 +1,134 @@
+// Held-out validation: a case never chooses its own parameters (rigged outcomes where its own
+// data would pick another set), the report validates against its schema, and a small real grid
+// runs through the CLI in seconds.
+#include <rocksweep/studies/held_out.hpp>
+
+#include <rocksweep/common/json_validation.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace rocksweep::studies;
+
+namespace {
+
+json threeCases() {
+  json cases = json::array();
+  const char* names[] = {"I", "II", "III"};
+  const double volumes[] = {0.5, 4.2, 10.7};
+  const int measured[] = {10, 20, 30};
+  for (int i = 0; i < 3; ++i)
+    cases.push_back({{"name", names[i]}, {"block_volume_m3", volumes[i]}, {"drop_height_m", 10}, {"min_measured_volume_m3", 0.001},
+                     {"max_measured_volume_m3", 0.1 * volumes[i]}, {"measured_count", measured[i]}});
+  return cases;
+}
+
+json rockfallBase() {
+  return json::parse(R"({"materials": {"limestone": {"youngs_modulus_Pa": 52e9, "poisson_ratio": 0.25, "density_kg_m3": 2930,
+    "friction": 0.5, "restitution": 0.5}}, "block": {"volume_m3": 1.0}, "drop_height_m": 10,
+    "breakage": {"d_ref_m": 0.005, "e_min_ref_J_kg": 100, "selection_S_kg_J": 4e-05, "t10_max_pct": 2.75, "d_min_m": 0.00025,
+                 "d_min_fraction": 0.025}})");
+}
+
+// Candidate A (S = 1e-5) hits case I exactly but is 2x high on II and III; B (S = 2e-5) is 10x
+// high on I and 1.4x high on II and III. On the other cases B wins for I, A for II and III; on
+// all cases A wins. So a held-out choice for I that peeked at I would pick A.
+json rigged(const json& scene) {
+  const double s = scene.at("breakage").at("selection_S_kg_J").get<double>();
+  const double v = scene.at("block").at("volume_m3").get<double>();
+  const int c = v < 1 ? 0 : v < 5 ? 1 : 2;
+  const double measured[] = {10, 20, 30};
+  const double factor = s < 1.5e-5 ? (c == 0 ? 1.0 : 2.0) : (c == 0 ? 10.0 : 1.4);
+  const long n = std::lround(measured[c] * factor) + static_cast<long>(scene.at("seed").get<std::uint64_t>() % 3) - 1;  // mean exact
+  json frags = json::array();
+  for (long k = 0; k < n; ++k) frags.push_back({{"volume_m3", 0.01}});
+  return {{"status", "ok"}, {"fragments", frags}};
+}
+
+}  // namespace
+
+TEST(HeldOut, ChooseUsesOnlyTheTrainingCases) {
+  // errors[candidate][case]
+  const std::vector<std::vector<double>> e = {{0.0, 2.0, 2.0}, {10.0, 1.5, 1.5}, {INFINITY, 0.1, 0.1}};
+  EXPECT_EQ(chooseCandidate(e, {1, 2}), 2u) << "lowest on II and III";
+  EXPECT_EQ(chooseCandidate({e[0], e[1]}, {1, 2}), 1u);
+  EXPECT_EQ(chooseCandidate({e[0], e[1]}, {0, 1, 2}), 0u);
+  EXPECT_EQ(chooseCandidate(e, {0, 1, 2}), 0u) << "a set that failed on one case never wins where that case counts";
+  const auto d = distributionOf({9, 10, 11, 12}, 10);
+  EXPECT_DOUBLE_EQ(d.mean, 10.5);
+  EXPECT_DOUBLE_EQ(d.median, 10.5);
+  EXPECT_DOUBLE_EQ(d.measured_percentile, 37.5);  // 1 below, 1 equal of 4
+  EXPECT_NEAR(d.p10, 9.3, 1e-12);
+  EXPECT_NEAR(d.p90, 11.7, 1e-12);
+}
+
+TEST(HeldOut, RiggedGridNeverLetsACaseChooseItsOwnParametersAndTheReportValidates) {
+  json file = {{"name", "rigged"}, {"base_scene", rockfallBase()}, {"cases", threeCases()}, {"seeds", 3},
+               {"held_out", {{"prediction_seeds", 6},
+                             {"candidates", {{"grid", {{{"path", "breakage.selection_S_kg_J"}, {"values", {1e-5, 2e-5}}}}}}}}}};
+  rocksweep::common::validateAgainstSchema(file, "validation");
+  HeldOutOptions o;
+  o.workers = 2;
+  o.run = rigged;
+  const json r = runHeldOut(file, o);
+  rocksweep::common::validateAgainstSchema(r, "held_out_report");
+  const std::string a = "breakage.selection_S_kg_J=1e-05", b = "breakage.selection_S_kg_J=2e-05";
+  ASSERT_EQ(r["held_out"].size(), 3u);
+  EXPECT_EQ(r["held_out"][0]["candidate"], b) << "case I chosen on II and III only";
+  EXPECT_EQ(r["held_out"][0]["training_cases"], json::array({"II", "III"}));
+  EXPECT_EQ(r["held_out"][1]["candidate"], a);
+  EXPECT_EQ(r["held_out"][2]["candidate"], a);
+  EXPECT_EQ(r["in_sample"]["candidate"], a) << "on all cases, case I's own fit wins";
+  // The held-out prediction of case I is B's: 10x the measured count, far outside its interval.
+  EXPECT_NEAR(r["held_out"][0]["count"]["mean"].get<double>(), 100.0, 1.0);
+  EXPECT_EQ(r["held_out"][0]["count"]["measured_percentile"], 0.0);
+  EXPECT_NEAR(r["in_sample"]["predictions"][0]["count"]["mean"].get<double>(), 10.0, 1.0);
+  EXPECT_EQ(r["held_out"][0]["count"]["n"], 6);
+  EXPECT_EQ(r["model_version"].get<std::string>().empty(), false);
+  const std::string md = heldOutMarkdown(r);
+  EXPECT_LT(md.find("## Held-out"), md.find("## In-sample")) << "held-out first";
+}
+
+TEST(HeldOut, SmallRealGridThroughTheCliInSeconds) {
+  const fs::path dir = fs::temp_directory_path() / ("rocksweep_held_out_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  json file = json::parse(std::ifstream(fs::path(ROCKSWEEP_SOURCE_DIR) / "schemas/examples/validation_table3.json"));
+  file["cases"].erase(2);  // I and II: the smallest blocks, the fewest runs
+  file["held_out"] = {{"selection_seeds", 1}, {"prediction_seeds", 2},
+                      {"candidates", json::array({{{"name", "S 4e-5"}, {"set", {{"breakage.selection_S_kg_J", 4e-5}}}},
+                                                  {{"name", "S 8e-5"}, {"set", {{"breakage.selection_S_kg_J", 8e-5}}}}})}};
+  std::ofstream(dir / "v.json") << file.dump();
+  const std::string cmd = std::string("'") + ROCKSWEEP_BINARY + "' validate '" + (dir / "v.json").string() + "' --held-out --workers 2 --out '" +
+                          (dir / "out").string() + "' > '" + (dir / "log").string() + "' 2>&1";
+  const int status = std::system(cmd.c_str());
+  std::stringstream log;
+  log << std::ifstream(dir / "log").rdbuf();
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << log.str();
+  EXPECT_NE(log.str().find("## Held-out"), std::string::npos) << log.str();
+  for (const char* f : {"held_out.json", "held_out.md", "held_out.dat", "held_out.gp"}) EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
+  const json r = json::parse(std::ifstream(dir / "out" / "held_out.json"));
+  rocksweep::common::validateAgainstSchema(r, "held_out_report");
+  EXPECT_EQ(r["held_out"].size(), 2u);
+  EXPECT_EQ(r["prediction_seeds"], 2);
+
+  file["held_out"]["candidates"][1]["set"] = {{"breakage.selection_S_kg_J", -1}};  // an invalid scene: refused, nothing runs
+  std::ofstream(dir / "bad.json") << file.dump();
+  const std::string bad = std::string("'") + ROCKSWEEP_BINARY + "' validate '" + (dir / "bad.json").string() + "' --held-out > '" +
+                          (dir / "log2").string() + "' 2>&1";
+  const int bs = std::system(bad.c_str());
+  std::stringstream log2;
+  log2 << std::ifstream(dir / "log2").rdbuf();
+  EXPECT_TRUE(WIFEXITED(bs) && WEXITSTATUS(bs) == 2) << log2.str();
+  EXPECT_NE(log2.str().find("$.held_out.candidates"), std::string::npos) << log2.str();
+  fs::remove_all(dir);
+}
