@@ -103,7 +103,11 @@ TEST(HeldOut, SmallRealGridThroughTheCliInSeconds) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   json file = json::parse(std::ifstream(fs::path(ROCKSWEEP_SOURCE_DIR) / "schemas/examples/validation_table3.json"));
-  file["cases"].erase(2);  // I and II: the smallest blocks, the fewest runs
+  // Two small blocks (about 0.3 s a run) instead of Table 3's three field blocks.
+  file["cases"] = json::array({{{"name", "a"}, {"block_volume_m3", 0.1}, {"drop_height_m", 5}, {"min_measured_volume_m3", 1e-4},
+                                {"max_measured_volume_m3", 0.03}, {"measured_count", 10}},
+                               {{"name", "b"}, {"block_volume_m3", 0.2}, {"drop_height_m", 8}, {"min_measured_volume_m3", 1e-4},
+                                {"max_measured_volume_m3", 0.05}, {"measured_count", 15}}});
   file["held_out"] = {{"selection_seeds", 1}, {"prediction_seeds", 2},
                       {"candidates", json::array({{{"name", "S 4e-5"}, {"set", {{"breakage.selection_S_kg_J", 4e-5}}}},
                                                   {{"name", "S 8e-5"}, {"set", {{"breakage.selection_S_kg_J", 8e-5}}}}})}};
