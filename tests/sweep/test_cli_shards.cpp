@@ -5,10 +5,13 @@
 
 #include <SQLiteCpp/Database.h>
 #include <SQLiteCpp/Statement.h>
+#include <rocksweep/sweep/mpi_transport.hpp>
+
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <csignal>
+#include <fstream>
 #include <thread>
 
 using namespace rocksweep::sweep::testing;
@@ -76,4 +79,25 @@ TEST(SweepCli, ShardsKilledResumedAndMergedEqualTheUninterruptedRun) {
   EXPECT_EQ(malformed.exit_code, 2);
   EXPECT_NE(malformed.output.find("--shard: '4/3': need 1 <= K <= N"), std::string::npos) << malformed.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "x.db"));
+}
+
+TEST(SweepCli, ReplicatesByPrecisionUnderMpiEqualTheLocalRun) {
+  if (!rocksweep::sweep::mpi::available()) GTEST_SKIP() << "built with ROCKSWEEP_ENABLE_MPI=OFF";
+  TempDir dir;
+  auto spec = nlohmann::json::parse(std::ifstream(std::filesystem::path(ROCKSWEEP_SOURCE_DIR) / "schemas/examples/smoke.json"));
+  spec["name"] = "precision";
+  spec["parameters"] = nlohmann::json::array({{{"path", "drop_height_m"}, {"values", {10, 25}}}});
+  // A target B_r cannot meet in 4 replicates: both points grow from 2 to the maximum.
+  spec["replicates"] = {{"min", 2}, {"max", 4}, {"target", {{"quantity", "br"}, {"standard_error", 1e-6}}}};
+  writeFile(dir / "spec.json", spec.dump());
+  const auto s = (dir / "spec.json").string();
+  const auto local = runCli({"run", s, "--db", (dir / "local.db").string(), "--workers", "2"});
+  ASSERT_EQ(local.exit_code, 0) << local.output;
+  EXPECT_NE(local.output.find("running 4 (more as points need them)"), std::string::npos) << local.output;
+  EXPECT_EQ(rows(dir / "local.db").size(), 8u);
+  const auto mpi = runMpi(3, {"run", s, "--db", (dir / "mpi.db").string()});
+  ASSERT_EQ(mpi.exit_code, 0) << mpi.output;
+  EXPECT_EQ(rows(dir / "mpi.db"), rows(dir / "local.db"));
+  const auto status = runCli({"status", "--db", (dir / "mpi.db").string()});
+  EXPECT_NE(status.output.find("2 points, 0 met, 2 at the maximum without meeting it"), std::string::npos) << status.output;
 }
