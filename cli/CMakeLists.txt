@@ -8,15 +8,26 @@ add_executable(rocksweep
   merge_command.cpp
   results_commands.cpp
   study_commands.cpp
+  completion_command.cpp
 )
-target_link_libraries(rocksweep PRIVATE rocksweep_engine CLI11::CLI11)
-if(TARGET rocksweep_sweep)
-  target_link_libraries(rocksweep PRIVATE rocksweep_sweep)
-endif()
-if(TARGET rocksweep_studies)
-  target_link_libraries(rocksweep PRIVATE rocksweep_studies)
-endif()
-if(TARGET rocksweep_results)
-  target_link_libraries(rocksweep PRIVATE rocksweep_results)
-endif()
+target_link_libraries(rocksweep PRIVATE rocksweep_common rocksweep_engine rocksweep_sweep rocksweep_studies rocksweep_results
+                                        CLI11::CLI11)
 rocksweep_set_warnings(rocksweep)
+
+# Generated from the executable itself, so they never go stale: the man page (help2man, from
+# `rocksweep --help` and every subcommand's --help) and the bash completion script.
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/rocksweep.bash
+  COMMAND $<TARGET_FILE:rocksweep> completion > ${CMAKE_CURRENT_BINARY_DIR}/rocksweep.bash
+  DEPENDS rocksweep VERBATIM)
+set(generated_docs ${CMAKE_CURRENT_BINARY_DIR}/rocksweep.bash)
+find_program(HELP2MAN help2man)
+if(HELP2MAN)
+  add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/rocksweep.1
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/make_manpage.sh ${HELP2MAN} $<TARGET_FILE:rocksweep>
+            ${CMAKE_CURRENT_BINARY_DIR}/rocksweep.1
+    DEPENDS rocksweep ${CMAKE_CURRENT_SOURCE_DIR}/make_manpage.sh VERBATIM)
+  list(APPEND generated_docs ${CMAKE_CURRENT_BINARY_DIR}/rocksweep.1)
+else()
+  message(STATUS "help2man not found: no man page (scripts/install-deps.sh installs it)")
+endif()
+add_custom_target(rocksweep_docs ALL DEPENDS ${generated_docs})

@@ -11,4 +11,5 @@ void registerSweepCommands(CLI::App& app);       // plan, run, status, export, c
 void registerMergeCommand(CLI::App& app);        // merge (shard stores)
 void registerResultsCommands(CLI::App& app);     // charts, predict
 void registerStudyCommands(CLI::App& app);       // convergence, stability
+void registerCompletionCommand(CLI::App& app);   // completion (hidden: bash completion script)
 }  // namespace rocksweep::cli

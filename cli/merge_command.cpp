@@ -1,4 +1,5 @@
 // rocksweep merge: option parsing only; the work is in rocksweep_sweep (store_merge.hpp).
+#include "cli_support.hpp"
 #include "commands.hpp"
 
 #include <rocksweep/sweep/store_merge.hpp>
@@ -22,6 +23,7 @@ void registerMergeCommand(CLI::App& app) {
   cmd->add_flag("--allow-network-fs", o->allow_network_fs, "write OUT on NFS/Lustre/GPFS/CIFS anyway (not safe for SQLite)");
   cmd->add_flag("--json", o->json, "machine-readable output");
   cmd->callback([o] {
+    common::requireOutputFile(o->out, "out");
     std::vector<std::filesystem::path> inputs(o->shards.begin(), o->shards.end());
     std::string warnings;
     const auto report = sweep::mergeStores(o->out, inputs, o->allow_network_fs, warnings);

@@ -1,3 +1,4 @@
+#include "cli_support.hpp"
 #include "commands.hpp"
 
 #include <rocksweep/common/input_error.hpp>
@@ -31,7 +32,8 @@ struct AnalysisOptions {
 
   void add(CLI::App* cmd) {
     cmd->add_option("--db", db, "SQLite store written by `rocksweep run`")->required();
-    cmd->add_option("--sweep-id", sweep_id, "Only jobs of this sweep (default: every finished job)");
+    cmd->add_option("--sweep-id", sweep_id, "Only jobs of this sweep (`rocksweep status` lists them)")
+        ->default_str("every finished job");
     cmd->add_option("--ultimate", ultimate,
                     "Ultimate gradation F_u of B_r: 'paper' (all mass in 5-15 % of d_i, the "
                     "paper's reading) or 'fractal' (F_u = (d/d_i)^(3-alpha))")
@@ -65,17 +67,37 @@ void registerCharts(CLI::App& app) {
   auto out = std::make_shared<std::string>();
   auto formats = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"png", "svg", "pdf"});
   auto no_render = std::make_shared<bool>(false);
+  auto as_json = std::make_shared<bool>(false);
   opts->add(cmd);
-  cmd->add_option("--out", *out, "Output folder (created if needed)")->required();
+  cmd->add_option("--out", *out, "Output folder (created if its parent exists)")->required();
   cmd->add_option("--formats", *formats, "Chart formats: png svg pdf")->delimiter(',');
   cmd->add_flag("--no-render", *no_render, "Write CSVs and gnuplot scripts only");
-  cmd->callback([opts, out, formats, no_render] {
+  cmd->add_flag("--json", *as_json, "Print what was written as JSON");
+  cmd->callback([opts, out, formats, no_render, as_json] {
     res::ChartOptions o;
     o.ultimate = opts->curve();
     o.formats = *formats;
     o.render = !*no_render;
     o.sweep_id = opts->sweep();
+    common::makeOutputDir(*out, "--out");
     const res::ChartReport r = res::writeCharts(opts->db, *out, o);
+    if (*as_json) {
+      nlohmann::json files = nlohmann::json::array();
+      for (const auto& f : r.files) files.push_back((std::filesystem::path(*out) / f).string());
+      std::cout << nlohmann::json{{"store", opts->db},
+                                  {"out", *out},
+                                  {"jobs", r.n_jobs},
+                                  {"points", r.n_groups},
+                                  {"points_with_br_above_1", r.points_above_ultimate},
+                                  {"scene_variants", r.scene_variants},
+                                  {"jobs_by_state", r.jobs_by_state},
+                                  {"ultimate_curve", o.ultimate.describe()},
+                                  {"seconds", r.seconds},
+                                  {"files", files}}
+                       .dump(2)
+                << "\n";
+      return;
+    }
     std::cout << "charts: " << r.n_jobs << " jobs, " << r.n_groups << " (d_i, H_i) points -> " << *out
               << " in " << std::fixed << std::setprecision(2) << r.seconds << " s\n"
               << "F_u: " << o.ultimate.describe() << "\n";

@@ -1,8 +1,10 @@
+#include "cli_support.hpp"
 #include "commands.hpp"
 
-#include <rocksweep/common/input_error.hpp>
 #include <rocksweep/common/json_validation.hpp>
 #include <rocksweep/engine/simulate.hpp>
+#include <rocksweep/results/job_metrics.hpp>
+#include <rocksweep/results/store_reader.hpp>
 
 #include <fstream>
 #include <iostream>
@@ -20,15 +22,22 @@ struct SimulateOptions {
 }  // namespace
 
 // rocksweep simulate SCENE.json [--out RESULT.json]: one scene, result JSON to stdout or a file.
-// Exit 0 also for a diverged run (status "failed" in the result); bad input exits 2.
+// A rockfall result gains `metrics` (B_r, d50, H/d50, Fr, fines: results::summaryMetrics), the
+// numbers a sweep stores per job. Exit 0 also for a diverged run (status "failed" in the result);
+// bad input exits 2.
 void registerSimulateCommand(CLI::App& app) {
   auto opts = std::make_shared<SimulateOptions>();
-  auto* cmd = app.add_subcommand("simulate", "Run one DEM scene (schemas/scene.schema.json) and print its result");
+  auto* cmd = app.add_subcommand("simulate", "Run one DEM scene (schemas/scene.schema.json) and print its result (JSON)");
   cmd->add_option("scene", opts->scene, "Scene JSON file")->required();
-  cmd->add_option("--out", opts->out, "Write the result JSON here instead of stdout");
+  cmd->add_option("--out", opts->out, "Write the result JSON here instead of stdout")->default_str("stdout");
   cmd->callback([opts]() {
+    if (!opts->out.empty()) common::requireOutputFile(opts->out, "--out");
     const auto scene = common::readJsonFile(opts->scene);
-    const auto result = engine::runScene(scene);
+    auto result = engine::runScene(scene);
+    if (result.value("status", "") == "ok") {
+      if (const auto job = results::makeJobRecord("simulate", scene, nullptr, result); job && result.contains("fragments"))
+        result["metrics"] = results::summaryMetrics(*job);
+    }
     const std::string text = result.dump(2) + "\n";
     if (opts->out.empty()) {
       std::cout << text;

@@ -1,6 +1,7 @@
 // `rocksweep convergence SCENE.json --out DIR [--seeds N] [--tolerance X] [--jobs J]`: error
 // against run time over a ladder of numerical settings (issue 7).
 // `rocksweep stability --out DIR [--quick]`: the fixed stiff / extreme-case suite and its criteria.
+#include "cli_support.hpp"
 #include "commands.hpp"
 
 #include <filesystem>
@@ -24,13 +25,42 @@ struct ConvergenceArgs {
   double tolerance = 0.05;
   unsigned jobs = 1;
   double reference_d_min = 0.075;
+  bool json = false;
 };
 
 struct StabilityArgs {
   std::string out;
   bool quick = false;
   std::string only;
+  bool json = false;
 };
+
+nlohmann::json meanStd(const studies::MeanStd& m) { return {{"mean", m.mean}, {"stddev", m.stddev}}; }
+
+nlohmann::json convergenceJson(const studies::ConvergenceReport& r, const std::string& out) {
+  nlohmann::json settings = nlohmann::json::array();
+  for (std::size_t i = 0; i < r.settings.size(); ++i) {
+    const auto& s = r.settings[i];
+    settings.push_back({{"index", i},
+                        {"runs", s.runs},
+                        {"failed", s.failed},
+                        {"cpu_time_s", meanStd(s.cpu_time_s)},
+                        {"wall_time_s", meanStd(s.wall_time_s)},
+                        {"relative_breakage", meanStd(s.relative_breakage)},
+                        {"d50_m", meanStd(s.d50_m)},
+                        {"n_fragments", meanStd(s.n_fragments)},
+                        {"br_rel_error", s.br_rel_error},
+                        {"d50_rel_error", s.d50_rel_error},
+                        {"psd_l1", s.psd_l1},
+                        {"combined_error", s.combined_error},
+                        {"meets_tolerance", s.meets_tolerance},
+                        {"pareto", s.pareto}});
+  }
+  nlohmann::json j = {{"out", out}, {"seeds", r.seeds}, {"tolerance", r.tolerance}, {"settings", settings},
+                      {"reference_br_std", r.reference_br_std}, {"reference_psd_l1_spread", r.reference_psd_l1_spread}};
+  j["cheapest_meeting"] = r.cheapest_meeting ? nlohmann::json(*r.cheapest_meeting) : nlohmann::json(nullptr);
+  return j;
+}
 
 void runConvergenceCommand(const ConvergenceArgs& a) {
   studies::ConvergenceOptions o;
@@ -43,8 +73,12 @@ void runConvergenceCommand(const ConvergenceArgs& a) {
   o.workers = a.jobs;
   o.ladder = studies::defaultLadder(a.reference_d_min);
   const auto report = studies::runConvergence(o);
-  std::cout << studies::writeConvergenceReport(report, a.out);
-  std::cout << "Wrote " << (std::filesystem::path(a.out) / "convergence.csv").string() << "\n";
+  const std::string table = studies::writeConvergenceReport(report, a.out);
+  if (a.json) {
+    std::cout << convergenceJson(report, a.out).dump(2) << "\n";
+    return;
+  }
+  std::cout << table << "Wrote " << (std::filesystem::path(a.out) / "convergence.csv").string() << "\n";
 }
 
 int runStabilityCommand(const StabilityArgs& a) {
@@ -56,9 +90,25 @@ int runStabilityCommand(const StabilityArgs& a) {
     std::cerr << (outcomes.back().passed ? " pass" : " FAIL " + outcomes.back().failed_criteria) << "\n";
   }
   if (outcomes.empty()) throw common::InputError("--case", "no case named '" + a.only + "'");
-  std::cout << studies::writeStabilityReport(outcomes, a.quick, a.out);
+  const std::string table = studies::writeStabilityReport(outcomes, a.quick, a.out);
   std::size_t failed = 0;
   for (const auto& o : outcomes) failed += o.passed ? 0 : 1;
+  if (a.json) {
+    nlohmann::json cases = nlohmann::json::array();
+    for (const auto& o : outcomes) {
+      nlohmann::json criteria = nlohmann::json::array();
+      for (const auto& c : o.criteria) criteria.push_back({{"name", c.name}, {"passed", c.passed}, {"detail", c.detail}});
+      cases.push_back({{"name", o.name}, {"status", o.status}, {"passed", o.passed}, {"cpu_time_s", o.cpu_time_s},
+                       {"max_overlap_fraction", o.max_overlap_fraction}, {"energy_error", o.energy_error},
+                       {"mass_error", o.mass_error}, {"n_fragments", o.n_fragments}, {"criteria", criteria}});
+    }
+    std::cout << nlohmann::json{{"out", a.out}, {"quick", a.quick}, {"passed", outcomes.size() - failed},
+                                {"cases", outcomes.size()}, {"outcomes", cases}}
+                     .dump(2)
+              << "\n";
+    return failed == 0 ? 0 : 1;
+  }
+  std::cout << table;
   std::cout << (outcomes.size() - failed) << "/" << outcomes.size() << " cases pass; report in "
             << (std::filesystem::path(a.out) / "stability.md").string() << "\n";
   return failed == 0 ? 0 : 1;
@@ -79,14 +129,20 @@ void registerStudyCommands(CLI::App& app) {
                  "breakage.d_min_fraction of the reference and of the one-knob rungs (default 0.075)")
       ->check(CLI::Range(0.001, 0.9));
   c->add_option("--jobs", conv->jobs, "Runs at once (threads)")->check(CLI::Range(1u, 256u));
-  c->callback([conv] { runConvergenceCommand(*conv); });
+  c->add_flag("--json", conv->json, "print the report as JSON instead of the table");
+  c->callback([conv] {
+    common::makeOutputDir(conv->out, "--out");
+    runConvergenceCommand(*conv);
+  });
 
   auto stab = std::make_shared<StabilityArgs>();
   CLI::App* s = app.add_subcommand("stability", "Stiff and extreme-case stability suite with pass criteria");
   s->add_option("--out", stab->out, "Output directory (stability.md, stability.csv)")->required();
   s->add_flag("--quick", stab->quick, "Small versions of the cases (as run by ctest)");
-  s->add_option("--case", stab->only, "Run only the case of this name");
+  s->add_option("--case", stab->only, "Run only the case of this name")->default_str("every case");
+  s->add_flag("--json", stab->json, "print the outcomes as JSON instead of the table");
   s->callback([stab] {
+    common::makeOutputDir(stab->out, "--out");
     // main maps std::exception to exit 1: a failing case is a finding, not bad input.
     if (runStabilityCommand(*stab) != 0) throw std::runtime_error("stability: some cases fail (see the report)");
   });

@@ -1,4 +1,5 @@
 // rocksweep plan | run | status | export | check: option parsing only; the work is in rocksweep_sweep.
+#include "cli_support.hpp"
 #include "commands.hpp"
 
 #include <rocksweep/sweep/hdf5_export.hpp>
@@ -34,8 +35,10 @@ void printPlan(const sweep::SweepPlan& plan, const std::string& db_arg, bool as_
   for (const auto& j : plan.jobs) ids.push_back(j.job_id);
   const bool have_store = std::filesystem::exists(db);
   if (have_store) {
-    sweep::Store store(db, sweep::Store::Mode::ReadOnly);  // plan never writes
-    states = store.statesOf(ids);
+    forOption("--db", [&] {
+      sweep::Store store(db, sweep::Store::Mode::ReadOnly);  // plan never writes
+      states = store.statesOf(ids);
+    });
   }
   std::map<std::string, std::size_t> by_state;
   for (const auto& id : ids) ++by_state[states.count(id) ? states[id] : "new"];
@@ -101,7 +104,7 @@ void registerSweepCommands(CLI::App& app) {
     auto o = std::make_shared<Opts>();
     auto* cmd = app.add_subcommand("plan", "Validate a sweep spec and list its jobs (and how many are done) without running anything");
     cmd->add_option("spec", o->spec, "sweep spec (JSON)")->required();
-    cmd->add_option("--db", o->db, "store to compare with (default results/<name>.db)");
+    cmd->add_option("--db", o->db, "store to compare with")->default_str("results/<name>.db");
     cmd->add_flag("--json", o->json, "machine-readable output");
     cmd->add_option("--limit", o->limit, "table rows to print");
     cmd->callback([o] { printPlan(sweep::planSweepFile(o->spec), o->db, o->json, o->limit); });
@@ -110,28 +113,34 @@ void registerSweepCommands(CLI::App& app) {
     struct Opts {
       std::string spec, db, shard;
       int workers = 0;
-      bool retry_failed = false, quiet = false, allow_network_fs = false;
+      bool retry_failed = false, quiet = false, allow_network_fs = false, json = false;
     };
     auto o = std::make_shared<Opts>();
     auto* cmd = app.add_subcommand("run", "Run (or resume) a sweep into its store; under mpirun: rank 0 schedules, the other ranks run jobs");
     cmd->add_option("spec", o->spec, "sweep spec (JSON)")->required();
-    cmd->add_option("--db", o->db, "store (default results/<name>.db)");
-    cmd->add_option("--workers", o->workers, "worker threads (default: all cores; ignored under mpirun)")->check(CLI::Range(1, 4096));
+    cmd->add_option("--db", o->db, "store (its folder must exist)")->default_str("results/<name>.db");
+    cmd->add_option("--workers", o->workers, "worker threads (ignored under mpirun)")->check(CLI::Range(1, 4096))->default_str("all cores");
     cmd->add_flag("--retry-failed", o->retry_failed, "also re-run jobs that failed before");
     cmd->add_flag("--quiet", o->quiet, "no progress output");
+    cmd->add_flag("--json", o->json, "print the final summary as JSON (progress still goes to stderr)");
     cmd->add_option("--shard", o->shard, "run only shard K of N (K/N, e.g. $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT) into its own "
-                                         "store (default results/<name>.shard-K-of-N.db); `rocksweep merge` combines them");
+                                         "store (default results/<name>.shard-K-of-N.db); `rocksweep merge` combines them")
+        ->default_str("the whole sweep");
     cmd->add_flag("--allow-network-fs", o->allow_network_fs, "write the store on NFS/Lustre/GPFS/CIFS anyway (not safe for SQLite)");
     cmd->callback([o] {
       sweep::RunSweepOptions ro;
       if (!o->shard.empty()) ro.shard = sweep::Shard::parse(o->shard);
       ro.allow_network_fs = o->allow_network_fs;
       ro.spec_path = o->spec;
-      if (!o->db.empty()) ro.db_path = o->db;
+      if (!o->db.empty()) {
+        common::requireOutputFile(o->db, "--db");
+        ro.db_path = o->db;
+      }
       ro.workers = o->workers;
       ro.retry_failed = o->retry_failed;
       ro.quiet = o->quiet;
-      const int rc = sweep::runSweep(ro, std::cout, std::cerr);
+      ro.json = o->json;
+      const int rc = forOption("--db", [&] { return sweep::runSweep(ro, std::cout, std::cerr); });
       std::cout.flush();
       if (rc != 0) std::exit(rc);
     });
@@ -146,21 +155,27 @@ void registerSweepCommands(CLI::App& app) {
     cmd->add_option("--db", o->db, "store")->required();
     cmd->add_flag("--json", o->json, "machine-readable output");
     cmd->callback([o] {
-      const auto s = sweep::storeStatus(o->db);
+      const auto s = forOption("--db", [&] { return sweep::storeStatus(o->db); });
       std::cout << (o->json ? s.dump(2) + "\n" : sweep::formatStatus(s));
     });
   }
   {
     struct Opts {
       std::string db, out;
+      bool json = false;
     };
     auto o = std::make_shared<Opts>();
     auto* cmd = app.add_subcommand("export", "Export every done job's parameters, summary, PSD and fragments to HDF5 (layout: sweep/STORE.md)");
     cmd->add_option("--db", o->db, "store")->required();
-    cmd->add_option("--hdf5", o->out, "output HDF5 file")->required();
+    cmd->add_option("--hdf5", o->out, "output HDF5 file (its folder must exist)")->required();
+    cmd->add_flag("--json", o->json, "machine-readable output");
     cmd->callback([o] {
-      const auto n = sweep::exportHdf5(o->db, o->out);
-      std::cout << "exported " << n << " jobs to " << o->out << "\n";
+      common::requireOutputFile(o->out, "--hdf5");
+      const auto n = forOption("--db", [&] { return sweep::exportHdf5(o->db, o->out); });
+      if (o->json)
+        std::cout << nlohmann::json{{"store", o->db}, {"hdf5", o->out}, {"jobs", n}}.dump(2) << "\n";
+      else
+        std::cout << "exported " << n << " jobs to " << o->out << "\n";
     });
   }
   {
@@ -173,7 +188,7 @@ void registerSweepCommands(CLI::App& app) {
     cmd->add_option("--db", o->db, "store")->required();
     cmd->add_flag("--json", o->json, "machine-readable output");
     cmd->callback([o] {
-      const auto report = sweep::checkStore(o->db);
+      const auto report = forOption("--db", [&] { return sweep::checkStore(o->db); });
       std::cout << (o->json ? report.dump(2) + "\n" : sweep::formatCheck(report));
       if (!report["ok"].get<bool>()) std::exit(1);
     });

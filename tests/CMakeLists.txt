@@ -5,7 +5,7 @@ set(ROCKSWEEP_TEST_TIMEOUT 300 CACHE STRING "ctest TIMEOUT of every GoogleTest c
 function(rocksweep_add_gtest name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
-  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${T_LIBS} rocksweep_test_support GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     ROCKSWEEP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     ROCKSWEEP_BINARY="$<TARGET_FILE:rocksweep>")
@@ -21,6 +21,7 @@ function(rocksweep_add_gtest name)
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${labels_file}")
 endfunction()
 
+add_subdirectory(support)
 add_subdirectory(common)
 add_subdirectory(engine)
 add_subdirectory(breakage)
@@ -29,6 +30,7 @@ add_subdirectory(sweep)
 add_subdirectory(results)
 add_subdirectory(hardening)
 add_subdirectory(studies)
+add_subdirectory(cli)
 
 # The Slurm batch test (tests/slurm/slurm_batches.sh, 2-4 min, needs root) is run by scripts/test.sh
 # through scripts/test-slurm.sh; -DROCKSWEEP_SLURM_TEST=ON also lists it for `ctest -L slurm`.

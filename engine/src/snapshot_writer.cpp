@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <mutex>
 #include <stdexcept>
 
 #include <hdf5.h>
@@ -18,6 +19,19 @@ struct H5Handle {
     if (id >= 0) close(id);
   }
 };
+
+// Debian's HDF5 is not built thread-safe, and a sweep runs jobs on several threads: every HDF5
+// call of the process goes through this lock. HDF5's own error stack is silenced; our exceptions
+// name what failed.
+std::mutex& hdf5Mutex() {
+  static std::mutex m;
+  return m;
+}
+
+void silenceHdf5() {
+  static std::once_flag once;
+  std::call_once(once, [] { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); });
+}
 
 void check(hid_t id, const char* what) {
   if (id < 0) throw std::runtime_error(std::string("HDF5: cannot ") + what);
@@ -38,6 +52,8 @@ void writeDataset(hid_t group, const char* name, hid_t mem_type, hid_t file_type
 
 SnapshotWriter::SnapshotWriter(std::filesystem::path h5_path) : path_(std::move(h5_path)) {
   if (path_.has_parent_path()) std::filesystem::create_directories(path_.parent_path());
+  const std::lock_guard lock(hdf5Mutex());
+  silenceHdf5();
   file_ = H5Fcreate(path_.string().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   if (file_ < 0) throw std::runtime_error("cannot create snapshot file " + path_.string());
 }
@@ -52,6 +68,7 @@ SnapshotWriter::~SnapshotWriter() {
 
 void SnapshotWriter::write(const ParticleStore& p, double time_s) {
   if (file_ < 0) throw std::runtime_error("snapshot file already closed");
+  const std::lock_guard lock(hdf5Mutex());
   char name[32];
   std::snprintf(name, sizeof name, "step_%06zu", frames_.size());
   H5Handle group{H5Gcreate2(static_cast<hid_t>(file_), name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
@@ -84,7 +101,10 @@ std::filesystem::path SnapshotWriter::xdmfPath() const {
 
 void SnapshotWriter::finish() {
   if (file_ < 0) return;
-  H5Fclose(static_cast<hid_t>(file_));
+  {
+    const std::lock_guard lock(hdf5Mutex());
+    H5Fclose(static_cast<hid_t>(file_));
+  }
   file_ = -1;
   std::ofstream out(xdmfPath());
   if (!out) throw std::runtime_error("cannot write " + xdmfPath().string());

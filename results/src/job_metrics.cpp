@@ -102,6 +102,30 @@ JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate
   return m;
 }
 
+nlohmann::json summaryMetrics(const JobRecord& job) {
+  const JobMetrics paper = computeJobMetrics(job, UltimateCurve{});
+  UltimateCurve fractal;
+  fractal.kind = UltimateCurve::Kind::kFractal;
+  const JobMetrics einav = computeJobMetrics(job, fractal);
+  const nlohmann::json& r = job.result;
+  double fragments_kg = 0.0;
+  if (hasArray(r, "fragments"))
+    for (const auto& f : r.at("fragments")) fragments_kg += f.value("mass_kg", 0.0);
+  const double fines_kg = r.value("fines_mass_kg", 0.0);
+  const double total_kg = fragments_kg + fines_kg;
+  const double fines_fraction = total_kg > 0.0 ? fines_kg / total_kg : 0.0;
+  const auto resolved = r.find("resolved_mass_fraction");
+  return {{"froude", paper.froude},
+          {"relative_breakage", paper.breakage.relative_breakage},
+          {"relative_breakage_fractal", einav.breakage.relative_breakage},
+          {"d50_m", paper.d50_m},
+          {"H_over_d50", paper.characteristic_length},
+          {"fines_fraction", fines_fraction},
+          {"resolved_mass_fraction", resolved != r.end() && resolved->is_number() ? resolved->get<double>() : 1.0 - fines_fraction},
+          {"n_fragments", paper.n_fragments},
+          {"largest_fragment_fraction", paper.largest_fragment_fraction}};
+}
+
 Spread Spread::of(const std::vector<double>& values) {
   if (values.empty()) throw std::invalid_argument("Spread of an empty list");
   Spread s;

@@ -78,6 +78,20 @@ StoreContents readStore(const std::filesystem::path& db_path,
                                    std::to_string(version) + ", this rocksweep reads version " +
                                    std::to_string(kStoreSchemaVersion));
     }
+    if (sweep_id) {
+      SQLite::Statement sweeps(db, "SELECT sweep_id, coalesce(name, '') FROM sweeps ORDER BY sweep_id");
+      std::string list;
+      SQLite::Statement linked(db, "SELECT count(*) FROM sweep_jobs WHERE sweep_id=?");
+      linked.bind(1, *sweep_id);
+      bool found = linked.executeStep() && linked.getColumn(0).getInt64() > 0;
+      while (sweeps.executeStep()) {
+        found = found || sweeps.getColumn(0).getInt64() == *sweep_id;
+        list += (list.empty() ? "" : ", ") + sweeps.getColumn(0).getString() + " (" + sweeps.getColumn(1).getString() + ")";
+      }
+      if (!found)
+        throw InputError("--sweep-id", "store '" + db_path.string() + "' has no sweep " + std::to_string(*sweep_id) +
+                                           " (its sweeps: " + (list.empty() ? std::string("none") : list) + ")");
+    }
     SQLite::Statement states(db, "SELECT state, COUNT(*) FROM jobs GROUP BY state");
     while (states.executeStep()) {
       out.jobs_by_state[states.getColumn(0).getString()] =

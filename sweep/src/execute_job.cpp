@@ -11,7 +11,14 @@ JobOutcome executeJob(const JobFunction& fn, const JobAssignment& job, const std
   out.worker = worker;
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    const nlohmann::json scene = nlohmann::json::parse(job.scene_json);
+    nlohmann::json scene = nlohmann::json::parse(job.scene_json);
+    // A sweep's snapshot path holds {job_id} (planSweep refuses one without): one file per job.
+    if (scene.contains("output") && scene["output"].contains("snapshots")) {
+      auto& path = scene["output"]["snapshots"]["path"];
+      std::string p = path.get<std::string>();
+      for (auto at = p.find("{job_id}"); at != std::string::npos; at = p.find("{job_id}")) p.replace(at, 8, job.job_id);
+      path = p;
+    }
     nlohmann::json result = fn(scene);
     if (!result.is_object()) throw std::runtime_error("job function returned " + std::string(result.type_name()) + ", not an object");
     if (result.contains("numerics") && result["numerics"].is_object()) result["numerics"].erase("wall_time_s");

@@ -142,6 +142,7 @@ std::size_t exportHdf5(const std::filesystem::path& store_path, const std::files
     frag_off.push_back(frag_v.size());
   }
 
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // no HDF5-DIAG stack: our exception names the file
   Handle file(H5Fcreate(out_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose, out_path.string());
   writeAttr(file.get(), "rocksweep_layout", "rocksweep sweep export 1 (see sweep/STORE.md)");
   writeAttr(file.get(), "source_store", store_path.string());

@@ -8,6 +8,7 @@
 #include <rocksweep/sweep/store_lock.hpp>
 #include <rocksweep/sweep/sweep_spec.hpp>
 
+#include <rocksweep/common/progress.hpp>
 #include <rocksweep/engine/simulate.hpp>
 
 #include <atomic>
@@ -71,52 +72,31 @@ class StopSignals {
   struct sigaction old_int_ {}, old_term_ {};
 };
 
-std::string clock(double s) {
-  if (!(s >= 0) || s > 1e8) return "--:--";
-  const auto t = static_cast<long long>(s + 0.5);
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%lld:%02lld:%02lld", t / 3600, (t / 60) % 60, t % 60);
-  return buf;
-}
+std::string clock(double s) { return common::ProgressLine::clock(s); }
 
-// Progress on stderr: a redrawn bar on a terminal, a plain line every 10 s otherwise (logs).
+// Progress on stderr (common::ProgressLine), plus what the stop signals do.
 class ProgressPrinter {
  public:
   ProgressPrinter(std::ostream& err, bool quiet, std::size_t already_done)
-      : err_(err), quiet_(quiet), tty_(isatty(STDERR_FILENO) == 1), already_done_(already_done) {}
-  std::chrono::milliseconds every() const { return tty_ ? std::chrono::milliseconds(250) : std::chrono::milliseconds(10000); }
+      : err_(err), quiet_(quiet), line_(err, quiet, " (" + std::to_string(already_done) + " done before this run)") {}
+  std::chrono::milliseconds every() const { return line_.every(); }
   void operator()(const Progress& p) {
     if (quiet_) return;
     const int sig = g_stop_signals.load();
     if (sig != seen_signals_) {
       seen_signals_ = sig;
-      if (tty_) err_ << "\n";
+      if (line_.terminal()) err_ << "\n";
       err_ << (sig == 1 ? "stopping: no new jobs; waiting for running jobs (Ctrl-C again to quit now; they re-run next time)\n"
                         : "quitting now; running jobs will re-run next time\n");
     }
-    const std::size_t finished = p.done + p.failed;
-    const double rate = p.elapsed_s > 0 ? static_cast<double>(finished) / p.elapsed_s : 0;
-    const double eta = rate > 0 ? static_cast<double>(p.total - finished) / rate : -1;
-    char line[256];
-    std::snprintf(line, sizeof line, "%zu/%zu done, %zu failed, %zu running, %.3g jobs/s, elapsed %s, ETA %s", finished,
-                  p.total, p.failed, p.running, rate, clock(p.elapsed_s).c_str(), clock(eta).c_str());
-    if (tty_) {
-      constexpr int kWidth = 30;
-      const int fill = p.total ? static_cast<int>(kWidth * finished / p.total) : kWidth;
-      err_ << "\r[" << std::string(static_cast<std::size_t>(fill), '#') << std::string(static_cast<std::size_t>(kWidth - fill), '.')
-           << "] " << line << "\033[K" << std::flush;
-    } else {
-      err_ << "progress: " << line << " (" << already_done_ << " done before this run)\n" << std::flush;
-    }
+    line_.show({p.total, p.done, p.failed, p.running, p.elapsed_s});
   }
-  void finish() {
-    if (!quiet_ && tty_) err_ << "\n";
-  }
+  void finish() { line_.finish(); }
 
  private:
   std::ostream& err_;
-  bool quiet_, tty_;
-  std::size_t already_done_;
+  bool quiet_;
+  common::ProgressLine line_;
   int seen_signals_ = 0;
 };
 
@@ -140,7 +120,9 @@ int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& er
     const SweepPlan plan = options.shard ? shardOf(full_plan, *options.shard) : full_plan;
     const auto db = options.db_path.value_or(options.shard ? defaultShardStorePath(plan.name, *options.shard) : defaultStorePath(plan.name));
     err << checkStoreFilesystem(db, options.allow_network_fs, "--db") << std::flush;
-    if (db.has_parent_path()) std::filesystem::create_directories(db.parent_path());
+    // The default folder (results/) is ours to create; a folder the user named must exist (the CLI
+    // checks it before calling, common/output_paths.hpp).
+    if (!options.db_path && db.has_parent_path()) std::filesystem::create_directories(db.parent_path());
     StoreLock lock(db);
     Store store(db, Store::Mode::ReadWrite);
     const auto sweep_id = store.registerSweep(plan);
@@ -164,7 +146,8 @@ int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& er
     int workers = options.workers > 0 ? options.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     if (!transport) transport = makeLocalTransport(workers, job);
     workers = transport->workerCount();
-    if (!options.quiet) {
+    const bool text = !options.quiet && !options.json;
+    if (text) {
       out << "sweep " << plan.name;
       if (options.shard) out << " shard " << options.shard->text() << ": " << plan.jobs.size() << " of " << full_plan.jobs.size();
       else out << ": " << plan.jobs.size();
@@ -190,14 +173,30 @@ int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& er
       std::_Exit(130);  // worker threads cannot be cancelled mid-job; the store is consistent
     }
     const auto after = store.countsByState(sweep_id);
-    if (!options.quiet)
-      out << "sweep " << plan.name << ": " << after.at("done") << "/" << (after.at("done") + after.at("failed") + after.at("pending") + after.at("running")) << " done, " << after.at("failed")
+    const auto total = after.at("done") + after.at("failed") + after.at("pending") + after.at("running");  // adaptive replicates add jobs
+    const int rc = summary.interrupted ? 130 : after.at("failed") > 0 ? kExitJobsFailed : 0;
+    if (options.json) {
+      nlohmann::json j = {{"sweep", plan.name},
+                          {"store", db.string()},
+                          {"jobs", total},
+                          {"done", after.at("done")},
+                          {"failed", after.at("failed")},
+                          {"pending", after.at("pending") + after.at("running")},
+                          {"this_run", {{"done", p.done}, {"failed", p.failed}, {"elapsed_s", p.elapsed_s}}},
+                          {"interrupted", summary.interrupted},
+                          {"exit_code", rc}};
+      if (options.shard) j["shard"] = options.shard->text();
+      out << j.dump(2) << "\n";
+    } else if (!options.quiet) {
+      out << "sweep " << plan.name << ": " << after.at("done") << "/" << total << " done, " << after.at("failed")
           << " failed, " << after.at("pending") << " pending (this run: " << p.done << " done, " << p.failed << " failed in "
           << clock(p.elapsed_s) << ")\n";
-    if (after.at("failed") > 0 && !options.quiet)
-      err << "rocksweep: " << after.at("failed") << " jobs failed; `rocksweep status --db " << db.string()
-          << "` shows why, `rocksweep run --retry-failed` re-runs them\n";
-    return summary.interrupted ? 130 : 0;
+    }
+    // The last line says why the exit code is not 0 (even with --quiet: it is the outcome).
+    if (after.at("failed") > 0 && !summary.interrupted)
+      err << "rocksweep: " << after.at("failed") << " of " << total << " jobs failed (exit " << kExitJobsFailed
+          << "); `rocksweep status --db " << db.string() << "` shows why, `rocksweep run --retry-failed` re-runs them\n";
+    return rc;
   } catch (...) {
     if (transport && mode == "mpi" && !workers_released) stopAllWorkers(*transport);  // worker ranks must not wait forever
     throw;

@@ -1,6 +1,7 @@
 #include <rocksweep/sweep/job_id.hpp>
 #include <rocksweep/sweep/store.hpp>
 
+#include <rocksweep/common/input_error.hpp>
 #include <rocksweep/engine/version.hpp>
 
 #include <chrono>
@@ -12,6 +13,7 @@
 
 #include <SQLiteCpp/Statement.h>
 #include <SQLiteCpp/Transaction.h>
+#include <sqlite3.h>
 
 namespace rocksweep::sweep {
 namespace {
@@ -85,23 +87,32 @@ struct Store::Statements {
 };
 
 Store::Store(const std::filesystem::path& path, Mode mode) {
-  if (mode == Mode::ReadOnly && !std::filesystem::exists(path))
-    throw std::runtime_error("no store at " + path.string());
-  const int flags = mode == Mode::ReadOnly ? SQLite::OPEN_READONLY : (SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
-  db_ = std::make_unique<SQLite::Database>(path, flags, 10000);  // busy_timeout: readers wait for a commit
-  int version = schemaVersion();
-  if (version > kStoreSchemaVersion)
-    throw std::runtime_error(path.string() + " has store schema version " + std::to_string(version) +
-                             ", newer than this rocksweep (" + std::to_string(kStoreSchemaVersion) + "); upgrade rocksweep");
-  if (mode == Mode::ReadWrite) {
-    db_->exec("PRAGMA journal_mode=WAL");
-    db_->exec("PRAGMA synchronous=NORMAL");
-    db_->exec("PRAGMA foreign_keys=ON");
-    migrate();
-    stmts_ = std::make_unique<Statements>(*db_);
-  } else if (version < kStoreSchemaVersion) {
-    throw std::runtime_error(path.string() + " is not a rocksweep store of schema version " +
-                             std::to_string(kStoreSchemaVersion) + " (user_version " + std::to_string(version) + ")");
+  const std::string name = "'" + path.string() + "'";
+  std::error_code ec;
+  if (mode == Mode::ReadOnly && !std::filesystem::exists(path, ec)) throw common::InputError("", "no store at " + name);
+  if (std::filesystem::is_directory(path, ec)) throw common::InputError("", name + " is a folder, not a store");
+  try {
+    const int flags = mode == Mode::ReadOnly ? SQLite::OPEN_READONLY : (SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
+    db_ = std::make_unique<SQLite::Database>(path, flags, 10000);  // busy_timeout: readers wait for a commit
+    int version = schemaVersion();
+    if (version > kStoreSchemaVersion)
+      throw common::InputError("", name + " has store schema version " + std::to_string(version) + ", newer than this rocksweep (" +
+                                       std::to_string(kStoreSchemaVersion) + "); upgrade rocksweep");
+    if (mode == Mode::ReadWrite) {
+      db_->exec("PRAGMA journal_mode=WAL");
+      db_->exec("PRAGMA synchronous=NORMAL");
+      db_->exec("PRAGMA foreign_keys=ON");
+      migrate();
+      stmts_ = std::make_unique<Statements>(*db_);
+    } else if (version < kStoreSchemaVersion) {
+      throw common::InputError("", name + " is not a rocksweep store of schema version " + std::to_string(kStoreSchemaVersion) +
+                                       " (user_version " + std::to_string(version) + ")");
+    }
+  } catch (const SQLite::Exception& e) {
+    // A damaged store of ours is a finding (`rocksweep check` reports it, exit 1); anything else
+    // ("file is not a database", "unable to open database file") is bad input naming the file.
+    if (e.getErrorCode() == SQLITE_CORRUPT) throw std::runtime_error(name + " is a damaged store: " + e.what());
+    throw common::InputError("", name + " is not a readable rocksweep store: " + e.what());
   }
 }
 
@@ -115,7 +126,7 @@ void Store::migrate() {
   if (version == 0) {
     // A non-empty file with user_version 0 is someone else's database: do not add our tables to it.
     if (db_->execAndGet("SELECT count(*) FROM sqlite_master").getInt() != 0)
-      throw std::runtime_error(db_->getFilename() + " is an SQLite file that is not a rocksweep store");
+      throw common::InputError("", "'" + db_->getFilename() + "' is an SQLite file that is not a rocksweep store");
   }
   for (; version < kStoreSchemaVersion; ++version) {
     db_->exec(kMigrations[version]);

@@ -26,6 +26,11 @@ struct AxisMember {
   JsonPath path;
   std::string spec_path;  // "$.parameters[1]" or "$.parameters[1].zip[0]"
   std::vector<json> values;
+  bool from_range = false;  // values expanded from "range" (else listed in "values")
+  // Where value k is written in the spec: "$.parameters[1].values[0]" or "$.parameters[1].range".
+  std::string valuePath(std::size_t k) const {
+    return from_range ? spec_path + ".range" : spec_path + ".values[" + std::to_string(k) + "]";
+  }
 };
 // An axis of the grid: one member, or several zipped members of equal length.
 struct Axis {
@@ -73,6 +78,7 @@ AxisMember parseMember(const json& m, const std::string& at) {
     }
   } else {
     member.values = rangeValues(m["range"], at);
+    member.from_range = true;
   }
   // uniqueItems in the schema compares JSON values; 1 and 1.0 are one canonical value too.
   std::set<std::string> seen;
@@ -192,18 +198,34 @@ class QuantityResolver {
   std::set<std::string> active_;
 };
 
-// Maps a scene-schema error inside a resolved scene to the spec: at the parameter that set the
-// offending value, or inside $.base_scene.
-[[noreturn]] void rethrowSceneError(const InputError& e, const std::vector<Axis>& axes, const json& params) {
+// Maps a scene-schema error inside a resolved scene to the spec: at the parameter whose path is
+// not a scene key (".path"), at the value that made the scene invalid (".values[k]" / ".range"),
+// or inside $.base_scene.
+[[noreturn]] void rethrowSceneError(const InputError& e, const std::vector<Axis>& axes, const std::vector<std::size_t>& index,
+                                    const json& params) {
   const std::string& p = e.jsonPath();
-  for (const auto& axis : axes)
-    for (const auto& m : axis.members) {
+  for (std::size_t a = 0; a < axes.size(); ++a)
+    for (const auto& m : axes[a].members) {
       const std::string prefix = "$." + m.path.text();
+      if (p == prefix && e.message().rfind("unknown key", 0) == 0)
+        throw InputError(m.spec_path + ".path", "\"" + m.path.text() + "\" is not a key of the scene: " + e.message());
       if (p == prefix || p.rfind(prefix + ".", 0) == 0 || p.rfind(prefix + "[", 0) == 0)
-        throw InputError(m.spec_path, std::string("value gives an invalid scene (job ") + params.dump() + "): " + e.what());
+        throw InputError(m.valuePath(index[a]), "value " + m.values[index[a]].dump() + " gives an invalid scene (job " + params.dump() +
+                                                    "): " + e.what());
     }
   throw InputError("$.base_scene" + (p.size() > 1 ? p.substr(1) : std::string()),
                    std::string("resolved scene is invalid (job ") + params.dump() + "): " + e.what());
+}
+
+// Every job of a sweep would write the same snapshot file: refuse unless the path holds
+// {job_id}, which executeJob replaces with the job's id.
+void checkSnapshotPath(const json& scene) {
+  const auto out = scene.find("output");
+  if (out == scene.end() || !out->contains("snapshots")) return;
+  const std::string path = (*out)["snapshots"].value("path", "");
+  if (path.find("{job_id}") == std::string::npos)
+    throw InputError("$.base_scene.output.snapshots.path",
+                     "\"" + path + "\": every job of a sweep would write this one file; put {job_id} in it (e.g. \"snapshots/{job_id}.h5\")");
 }
 
 }  // namespace
@@ -286,6 +308,18 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
         params[m.path.text()] = v;
       }
     const json point_canonical = canonicalize(point);
+    // Every swept value is checked against the scene schema before constraints filter points,
+    // so an invalid value is an error, never silently excluded. Replicates differ only in seed.
+    {
+      json probe = point_canonical;
+      probe["seed"] = fixed_seed ? base["seed"] : json(0);
+      try {
+        common::validateAgainstSchema(probe, "scene");
+      } catch (const InputError& e) {
+        rethrowSceneError(e, axes, index, params);
+      }
+      checkSnapshotPath(probe);
+    }
     const std::size_t jobs_before = plan.jobs.size();
     for (std::int64_t r = 0; r < replicates; ++r) {
       PlannedJob job;
@@ -316,11 +350,6 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
         if (*v < c.min || *v > c.max) keep = false;
       }
       if (!keep) continue;
-      try {
-        common::validateAgainstSchema(job.scene, "scene");
-      } catch (const InputError& e) {
-        rethrowSceneError(e, axes, job.params);
-      }
       job.scene_json = job.scene.dump();
       job.job_id = jobId(job.scene, engine::kModelVersion);
       if (auto [it, inserted] = seen_ids.emplace(job.job_id, job.params); !inserted)

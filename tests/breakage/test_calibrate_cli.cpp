@@ -1,6 +1,8 @@
 // `rocksweep calibrate` end to end on a small drop-weight spec (real engine runs per trial).
 #include <gtest/gtest.h>
 
+#include "support/temp_dir.hpp"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -32,9 +34,8 @@ int run(const std::string& args) { return std::system((std::string(ROCKSWEEP_BIN
 }  // namespace
 
 TEST(CalibrateCli, DropWeightTestWritesProbabilitiesAndSizes) {
-  const fs::path dir = fs::temp_directory_path() / "rocksweep_calibrate_test";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const rocksweep::testing::TempDir tmp;
+  const fs::path dir = tmp.path();
   json spec = json::parse(std::ifstream(fs::path(ROCKSWEEP_SOURCE_DIR) / "schemas/examples/calibrate_table2.json"));
   // 10 mm grain, E_min = 50 J/kg: 15 J/kg cannot break it, 800 J/kg breaks ~95 %.
   spec["specific_energies_J_kg"] = {15, 800};

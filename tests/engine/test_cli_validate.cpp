@@ -11,22 +11,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "support/cli_run.hpp"
+#include "support/files.hpp"
+#include "support/temp_dir.hpp"
+
 namespace fs = std::filesystem;
 using nlohmann::json;
+using namespace rocksweep::testing;
 
 namespace {
-struct CliRun {
-  int code;
-  std::string output;
-};
-CliRun run(const std::string& args) {
-  std::string out;
-  FILE* p = popen((std::string(ROCKSWEEP_BINARY) + " " + args + " 2>&1").c_str(), "r");
-  std::array<char, 4096> buf{};
-  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = p ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
 json smallValidation() {
   json v = json::parse(std::ifstream(fs::path(ROCKSWEEP_SOURCE_DIR) / "schemas/examples/validation_table3.json"));
   v["seeds"] = 2;
@@ -36,19 +29,17 @@ json smallValidation() {
                              {"measured_count", 5}, {"paper_estimate_count", 6}}});
   return v;
 }
-fs::path write(const json& j, const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / name;
-  std::ofstream(p) << j.dump();
-  return p;
+fs::path write(const TempDir& dir, const json& j, const std::string& name) {
+  writeFile(dir / name, j.dump());
+  return dir / name;
 }
 }  // namespace
 
 TEST(CliValidate, PrintsTheTableAndWritesTheCsv) {
-  const fs::path out = fs::temp_directory_path() / "rocksweep_validate_out";
-  fs::remove_all(out);
-  const CliRun r = run("validate " + write(smallValidation(), "rocksweep_validate.json").string() + " --workers 2 --out " +
-                    out.string());
-  ASSERT_EQ(r.code, 0) << r.output;
+  TempDir dir;
+  const fs::path out = dir / "out";
+  const auto r = runCli({"validate", write(dir, smallValidation(), "v.json").string(), "--workers", "2", "--out", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("tiny"), std::string::npos) << r.output;
   std::ifstream csv(out / "validation.csv");
   std::string header, row;
@@ -61,15 +52,17 @@ TEST(CliValidate, PrintsTheTableAndWritesTheCsv) {
 TEST(CliValidate, ThresholdBelowTheMinimumFragmentSizeIsExitTwoWithItsPath) {
   json v = smallValidation();
   v["cases"][0]["min_measured_volume_m3"] = 1e-7;  // 5.8 mm, below d_min = 0.1 x 0.27 m
-  const CliRun r = run("validate " + write(v, "rocksweep_validate_bad.json").string());
-  EXPECT_EQ(r.code, 2) << r.output;
+  TempDir dir;
+  const auto r = runCli({"validate", write(dir, v, "bad.json").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("$.cases[0].min_measured_volume_m3"), std::string::npos) << r.output;
 }
 
 TEST(CliValidate, UnknownKeyIsExitTwo) {
   json v = smallValidation();
   v["cases"][0]["colour"] = "grey";
-  const CliRun r = run("validate " + write(v, "rocksweep_validate_key.json").string());
-  EXPECT_EQ(r.code, 2) << r.output;
+  TempDir dir;
+  const auto r = runCli({"validate", write(dir, v, "key.json").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("$.cases[0]"), std::string::npos) << r.output;
 }

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/temp_dir.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -100,8 +102,8 @@ TEST(Rockfall, SettlesAndStopsAtRest) {
 }
 
 TEST(Rockfall, SnapshotsWriteHdf5AndXdmf) {
-  const auto dir = std::filesystem::temp_directory_path() / "rocksweep_snap_test";
-  std::filesystem::remove_all(dir);
+  const rocksweep::testing::TempDir tmp;
+  const auto dir = tmp / "snapshots";
   json s = rockfall(0.5, 5.0);
   s["output"] = {{"snapshots", {{"path", (dir / "run.h5").string()}, {"every_s", 0.01}}}, {"particles", true}};
   const json r = runScene(s);

@@ -3,7 +3,6 @@
 # `rocksweep` executable on tiny sweeps; the regression tests also call the libraries directly.
 rocksweep_add_gtest(hardening_tests
   SOURCES
-    harness.cpp
     test_kill_resume.cpp
     test_store_faults.cpp
     test_corrupt_store.cpp

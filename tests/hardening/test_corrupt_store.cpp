@@ -3,13 +3,17 @@
 // file bytes. Each time `rocksweep check` reports it, and the next command either resumes to the
 // uninterrupted run's store (the damaged job is recomputed) or refuses with a message; never a
 // damaged result read as done, never a crash.
-#include "harness.hpp"
+#include "support/cli_run.hpp"
+#include "support/files.hpp"
+#include "support/specs.hpp"
+#include "support/store_rows.hpp"
+#include "support/temp_dir.hpp"
 
 #include <gtest/gtest.h>
 
 #include <fstream>
 
-using namespace rocksweep::hardening;
+using namespace rocksweep::testing;
 
 namespace {
 
@@ -18,7 +22,7 @@ class CorruptStore : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new TempDir;
     spec_ = *dir_ / "spec.json";
-    writeFile(spec_, twoSphereSpec("corrupt", 4, 2, 0.01));
+    writeFile(spec_, twoSphereSpec("corrupt", {.velocities = 4, .radii = 1, .replicates = 2, .end_time_s = 0.01}));
     clean_ = *dir_ / "clean.db";
     const auto r = runCli({"run", spec_.string(), "--db", clean_.string(), "--workers", "2", "--quiet"});
     ASSERT_EQ(r.exit_code, 0) << r.output;

@@ -2,14 +2,18 @@
 // zero physical values, absurd sizes (10^10-job grid, 10^8 fragments, 10^7 particles, a
 // 10^12-grain bed). Each: exit 2 with the JSON path, bounded peak RSS, no crash, in seconds.
 // A diverging simulation is a failed job with its reason.
-#include "harness.hpp"
+#include "support/cli_run.hpp"
+#include "support/files.hpp"
+#include "support/specs.hpp"
+#include "support/store_rows.hpp"
+#include "support/temp_dir.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <fstream>
 
-using namespace rocksweep::hardening;
+using namespace rocksweep::testing;
 
 namespace {
 
@@ -137,7 +141,7 @@ TEST(HostileInput, DivergingSimulationIsAFailedJobWithItsReason) {
     "parameters": [{"path": "numerics.dt_s", "values": [1e-4, 2e-4]}]})");
   const auto db = dir / "d.db";
   const auto r = runCli({"run", (dir / "spec.json").string(), "--db", db.string(), "--workers", "1", "--quiet"});
-  EXPECT_EQ(r.exit_code, 0) << r.output;  // failed jobs are reported, not fatal
+  EXPECT_EQ(r.exit_code, 3) << r.output;  // finished with failed jobs: exit 3, the store is fine
   EXPECT_EQ(countRows(db, "SELECT count(*) FROM jobs WHERE state='failed' AND length(failure_reason) > 10"), 2);
   const auto status = runCli({"status", "--db", db.string()});
   EXPECT_NE(status.output.find("overlap"), std::string::npos) << status.output;

@@ -1,7 +1,11 @@
 // SIGKILL at many random points of a real run (start-up, between and inside commits), resuming after each: the final store must equal an
 // uninterrupted run's (job ids, states, result_json bytes), and after every kill `rocksweep check`
 // passes (no done job without its complete result) and the done count never goes down.
-#include "harness.hpp"
+#include "support/cli_run.hpp"
+#include "support/files.hpp"
+#include "support/specs.hpp"
+#include "support/store_rows.hpp"
+#include "support/temp_dir.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,7 +16,7 @@
 
 #include <unistd.h>
 
-using namespace rocksweep::hardening;
+using namespace rocksweep::testing;
 
 namespace {
 
@@ -24,7 +28,7 @@ double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11)
 TEST(KillResume, SigkillAtRandomPointsThenResumeEqualsUninterruptedRun) {
   TempDir dir;
   const auto spec = dir / "spec.json";
-  writeFile(spec, twoSphereSpec("killed", 10, 3, 0.2));  // 30 jobs of 200k steps
+  writeFile(spec, twoSphereSpec("killed", {.velocities = 10, .radii = 1, .replicates = 3, .end_time_s = 0.2}));  // 30 jobs of 200k steps
   const auto clean = dir / "clean.db", killed = dir / "killed.db";
   const auto c = runCli({"run", spec.string(), "--db", clean.string(), "--workers", "2", "--quiet"});
   ASSERT_EQ(c.exit_code, 0) << c.output;

@@ -2,7 +2,11 @@
 // handling (errors are fatal, and mpirun aborts every rank when one exits abnormally) ends the run.
 // The store, written only by rank 0 in committed transactions, keeps every finished result; the
 // next run (MPI or local) re-queues the jobs left running and ends with the uninterrupted store.
-#include "harness.hpp"
+#include "support/cli_run.hpp"
+#include "support/files.hpp"
+#include "support/specs.hpp"
+#include "support/store_rows.hpp"
+#include "support/temp_dir.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,7 +19,7 @@
 #include <dirent.h>
 #include <unistd.h>
 
-using namespace rocksweep::hardening;
+using namespace rocksweep::testing;
 
 namespace {
 
@@ -54,7 +58,7 @@ TEST(MpiRankFailure, KilledWorkerRankAbortsTheJobAndTheNextRunResumesWithNothing
   if (std::system("command -v mpirun >/dev/null 2>&1") != 0) GTEST_SKIP() << "no mpirun";
   TempDir dir;
   const auto spec = dir / "spec.json";
-  writeFile(spec, twoSphereSpec("mpi-kill", 10, 3, 0.3));  // 30 jobs of 300k steps
+  writeFile(spec, twoSphereSpec("mpi-kill", {.velocities = 10, .radii = 1, .replicates = 3, .end_time_s = 0.3}));  // 30 jobs of 300k steps
   const auto clean = dir / "clean.db", db = dir / "mpi.db";
   ASSERT_EQ(runCli({"run", spec.string(), "--db", clean.string(), "--workers", "2", "--quiet"}).exit_code, 0);
   const auto expected = storeRows(clean);

@@ -1,7 +1,11 @@
 // Disk full and a read-only store during and between runs: the run stops with a clear message,
 // the store stays consistent (`rocksweep check` passes, no done job without its result), and the
 // next run with the fault gone resumes to the same store as an uninterrupted run.
-#include "harness.hpp"
+#include "support/cli_run.hpp"
+#include "support/files.hpp"
+#include "support/specs.hpp"
+#include "support/store_rows.hpp"
+#include "support/temp_dir.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,7 +15,7 @@
 #include <sys/mount.h>
 #include <unistd.h>
 
-using namespace rocksweep::hardening;
+using namespace rocksweep::testing;
 
 namespace {
 
@@ -23,7 +27,7 @@ struct Sweep {
   std::filesystem::path clean = dir / "clean.db";
   std::vector<std::string> expected;
   Sweep() {
-    writeFile(spec, twoSphereSpec("faults", 8, 3, 0.02));
+    writeFile(spec, twoSphereSpec("faults", {.velocities = 8, .radii = 1, .replicates = 3, .end_time_s = 0.02}));
     const auto c = runCli({"run", spec.string(), "--db", clean.string(), "--workers", "2", "--quiet"});
     EXPECT_EQ(c.exit_code, 0) << c.output;
     expected = storeRows(clean);

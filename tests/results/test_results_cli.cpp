@@ -73,7 +73,7 @@ TEST(ResultsCli, ChartsAndPredictOnAStore) {
 // The real chain: sweep the smoke example with the engine, then charts and predict from its store.
 TEST(ResultsCli, RelativeBreakageGrowsWithHeightOnTheSmokeSweep) {
   const std::filesystem::path spec = std::filesystem::path(ROCKSWEEP_SOURCE_DIR) / "schemas/examples/smoke.json";
-  if (!std::filesystem::exists(spec)) GTEST_SKIP() << "pending: " << spec << " is not in the tree yet";
+  ASSERT_TRUE(std::filesystem::exists(spec)) << spec << " is missing: the README's example must be in the tree";
   const auto dir = freshTempDir("cli-smoke");
   const auto run = rocksweep("run " + q(spec) + " --db " + q(dir / "smoke.db"), dir / "run.log");
   ASSERT_EQ(run.exit_code, 0) << run.output;

@@ -1,6 +1,8 @@
 // Convergence study (issue 7) on a tiny ladder: error bookkeeping, Pareto front, report files.
 #include <gtest/gtest.h>
 
+#include "support/temp_dir.hpp"
+
 #include <atomic>
 #include <cmath>
 #include <filesystem>
@@ -93,8 +95,8 @@ TEST(Convergence, TinyLadderErrorsParetoAndFiles) {
   for (const auto& s : rep.settings) any_pareto = any_pareto || s.pareto;
   EXPECT_TRUE(any_pareto);
 
-  const auto dir = std::filesystem::temp_directory_path() / "rocksweep_convergence_test";
-  std::filesystem::remove_all(dir);
+  const rocksweep::testing::TempDir tmp;
+  const auto dir = tmp / "convergence";
   const std::string table = rs::writeConvergenceReport(rep, dir);
   EXPECT_NE(table.find("coarse dt"), std::string::npos);
   const std::string csv = slurp(dir / "convergence.csv");
@@ -102,7 +104,6 @@ TEST(Convergence, TinyLadderErrorsParetoAndFiles) {
   EXPECT_EQ(csv.rfind("setting,dt_fraction,", 0), 0u);
   EXPECT_TRUE(std::filesystem::exists(dir / "convergence.gp"));
   EXPECT_TRUE(std::filesystem::exists(dir / "convergence_data.dat"));
-  std::filesystem::remove_all(dir);
 }
 
 TEST(Convergence, RejectsNonRockfallScenes) {

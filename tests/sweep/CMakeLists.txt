@@ -16,7 +16,6 @@ rocksweep_add_gtest(sweep_tests
 # Integration tests: the real `rocksweep` executable on real small sweeps (engine included).
 rocksweep_add_gtest(sweep_cli_tests
   SOURCES
-    cli_harness.cpp
     test_cli_malformed_specs.cpp
     test_cli_resume.cpp
     test_cli_examples.cpp

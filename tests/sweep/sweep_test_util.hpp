@@ -1,6 +1,8 @@
 #pragma once
-// Helpers shared by the sweep unit tests: a temporary directory and a small plan.
+// Helpers shared by the sweep unit tests: a small plan and a stand-in for the engine.
 #include <rocksweep/sweep/sweep_spec.hpp>
+
+#include "support/temp_dir.hpp"
 
 #include <atomic>
 #include <filesystem>
@@ -11,27 +13,7 @@
 
 namespace rocksweep::sweep::testing {
 
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<int> counter{0};
-    path_ = std::filesystem::temp_directory_path() /
-            ("rocksweep-sweep-test-" + std::to_string(getpid()) + "-" + std::to_string(counter++));
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  std::filesystem::path path_;
-};
+using rocksweep::testing::TempDir;
 
 // `points` drop heights x `replicates` of a rockfall scene (never run by the engine here).
 inline SweepPlan smallPlan(int points, int replicates, const std::string& name = "unit") {

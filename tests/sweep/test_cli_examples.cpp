@@ -1,5 +1,9 @@
 // Every sweep in schemas/examples/ validates and expands; smoke.json runs for real.
-#include "cli_harness.hpp"
+#include "support/cli_run.hpp"
+#include "support/files.hpp"
+#include "support/specs.hpp"
+#include "support/store_rows.hpp"
+#include "support/temp_dir.hpp"
 #include "sweep_test_util.hpp"
 
 #include <rocksweep/common/embedded_schemas.hpp>
@@ -9,6 +13,7 @@
 #include <gtest/gtest.h>
 
 using namespace rocksweep::sweep::testing;
+using namespace rocksweep::testing;
 
 namespace {
 const std::filesystem::path kExamples = std::filesystem::path(ROCKSWEEP_SOURCE_DIR) / "schemas" / "examples";

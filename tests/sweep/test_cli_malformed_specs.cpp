@@ -1,6 +1,10 @@
 // At least 20 malformed specs: each gives exit code 2, names the JSON path of the problem, and
 // leaves an existing store byte-for-byte unchanged (and creates no store where none was).
-#include "cli_harness.hpp"
+#include "support/cli_run.hpp"
+#include "support/files.hpp"
+#include "support/specs.hpp"
+#include "support/store_rows.hpp"
+#include "support/temp_dir.hpp"
 #include "sweep_test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -9,6 +13,7 @@
 
 using nlohmann::json;
 using namespace rocksweep::sweep::testing;
+using namespace rocksweep::testing;
 
 namespace {
 
@@ -18,7 +23,7 @@ struct BadSpec {
   std::string path;                   // JSON path the message must name
 };
 
-json valid() { return json::parse(twoSphereSpec("malformed", 0.001)); }
+json valid() { return json::parse(twoSphereSpec("malformed", {.end_time_s = 0.001})); }
 std::function<std::string()> edit(std::function<void(json&)> f) {
   return [f] {
     json s = valid();
@@ -107,8 +112,8 @@ class MalformedSpecs : public ::testing::Test {
 TEST_F(MalformedSpecs, EachExitsTwoNamesThePathAndLeavesTheStoreUntouched) {
   const auto specs = badSpecs();
   ASSERT_GE(specs.size(), 20u);
-  const std::string before = fileHash(store());
-  const std::string lock_before = fileHash(store().string() + "-lock");
+  const std::string before = readFile(store());
+  const std::string lock_before = readFile(store().string() + "-lock");
   for (const auto& bad : specs) {
     SCOPED_TRACE(bad.name);
     const auto spec = dir_ / (bad.name + ".json");
@@ -119,8 +124,8 @@ TEST_F(MalformedSpecs, EachExitsTwoNamesThePathAndLeavesTheStoreUntouched) {
       // The message starts with the path: "rocksweep: error: $.parameters[1].path: ...".
       EXPECT_NE(r.output.find("rocksweep: error: " + bad.path), std::string::npos) << command << ": " << r.output;
     }
-    EXPECT_EQ(fileHash(store()), before);
-    EXPECT_EQ(fileHash(store().string() + "-lock"), lock_before);
+    EXPECT_EQ(readFile(store()), before);
+    EXPECT_EQ(readFile(store().string() + "-lock"), lock_before);
     EXPECT_FALSE(std::filesystem::exists(store().string() + "-wal"));
     // Nothing is created for a store that does not exist yet.
     const auto fresh = dir_ / "fresh" / "new.db";

@@ -1,6 +1,10 @@
 // The real executable: SIGKILL mid-sweep and resume, worker counts and MPI, the store lock,
 // Ctrl-C, editing a spec, and the HDF5 export.
-#include "cli_harness.hpp"
+#include "support/cli_run.hpp"
+#include "support/files.hpp"
+#include "support/specs.hpp"
+#include "support/store_rows.hpp"
+#include "support/temp_dir.hpp"
 #include "sweep_test_util.hpp"
 
 #include <rocksweep/sweep/mpi_transport.hpp>
@@ -15,6 +19,7 @@
 
 using nlohmann::json;
 using namespace rocksweep::sweep::testing;
+using namespace rocksweep::testing;
 
 namespace {
 
@@ -36,7 +41,7 @@ bool waitForDone(const std::filesystem::path& db, long long done, std::chrono::s
 
 TEST(SweepCli, SigkillMidSweepThenResumeEqualsUninterruptedRun) {
   TempDir dir;
-  writeFile(dir / "spec.json", twoSphereSpec("resume", 1.0));  // 10^6 steps, ~0.1 s per job, 24 jobs
+  writeFile(dir / "spec.json", twoSphereSpec("resume", {.end_time_s = 1.0}));  // 10^6 steps, ~0.1 s per job, 24 jobs
   const auto clean = dir / "clean.db", killed = dir / "killed.db";
   ASSERT_EQ(runCli({"run", (dir / "spec.json").string(), "--db", clean.string(), "--workers", "2", "--quiet"}).exit_code, 0);
 
@@ -67,7 +72,7 @@ TEST(SweepCli, SigkillMidSweepThenResumeEqualsUninterruptedRun) {
 TEST(SweepCli, OneWorkerManyWorkersAndMpiStoreIdenticalResults) {
   if (!rocksweep::sweep::mpi::available()) GTEST_SKIP() << "built with ROCKSWEEP_ENABLE_MPI=OFF";
   TempDir dir;
-  writeFile(dir / "spec.json", twoSphereSpec("same", 0.2));
+  writeFile(dir / "spec.json", twoSphereSpec("same", {.end_time_s = 0.2}));
   const auto spec = (dir / "spec.json").string();
   ASSERT_EQ(runCli({"run", spec, "--db", (dir / "w1.db").string(), "--workers", "1", "--quiet"}).exit_code, 0);
   ASSERT_EQ(runCli({"run", spec, "--db", (dir / "w4.db").string(), "--workers", "4", "--quiet"}).exit_code, 0);
@@ -94,7 +99,7 @@ TEST(SweepCli, MpiBadSpecExitsTwoOnEveryRank) {
 
 TEST(SweepCli, SecondRunRefusedStatusLiveAndCtrlCStopsCleanly) {
   TempDir dir;
-  writeFile(dir / "spec.json", twoSphereSpec("lock", 3.0));
+  writeFile(dir / "spec.json", twoSphereSpec("lock", {.end_time_s = 3.0}));
   const auto db = dir / "s.db";
   const pid_t pid = startCli({"run", (dir / "spec.json").string(), "--db", db.string(), "--workers", "1"}, dir / "run.log");
   ASSERT_TRUE(waitForDone(db, 1, std::chrono::seconds(60)));
@@ -121,7 +126,7 @@ TEST(SweepCli, SecondRunRefusedStatusLiveAndCtrlCStopsCleanly) {
 
 TEST(SweepCli, EditedSpecRunsOnlyNewJobsAndPlanCountsDone) {
   TempDir dir;
-  auto spec = json::parse(twoSphereSpec("edit", 0.01));
+  auto spec = json::parse(twoSphereSpec("edit", {.end_time_s = 0.01}));
   writeFile(dir / "spec.json", spec.dump());
   const auto db = (dir / "s.db").string();
   ASSERT_EQ(runCli({"run", (dir / "spec.json").string(), "--db", db, "--quiet"}).exit_code, 0);
@@ -142,7 +147,7 @@ TEST(SweepCli, EditedSpecRunsOnlyNewJobsAndPlanCountsDone) {
 
 TEST(SweepCli, ExportWritesOneTablePerQuantity) {
   TempDir dir;
-  writeFile(dir / "spec.json", twoSphereSpec("export", 0.01));
+  writeFile(dir / "spec.json", twoSphereSpec("export", {.end_time_s = 0.01}));
   const auto db = (dir / "s.db").string(), h5 = (dir / "out.h5").string();
   ASSERT_EQ(runCli({"run", (dir / "spec.json").string(), "--db", db, "--quiet"}).exit_code, 0);
   const auto r = runCli({"export", "--db", db, "--hdf5", h5});
@@ -174,7 +179,7 @@ TEST(SweepCli, ExportWritesOneTablePerQuantity) {
 
 TEST(SweepCli, SecondCtrlCQuitsAtOnceAndTheNextRunFinishes) {
   TempDir dir;
-  writeFile(dir / "spec.json", twoSphereSpec("quit", 1.0));
+  writeFile(dir / "spec.json", twoSphereSpec("quit", {.end_time_s = 1.0}));
   const auto db = dir / "s.db";
   const pid_t pid = startCli({"run", (dir / "spec.json").string(), "--db", db.string(), "--workers", "2"}, dir / "run.log");
   ASSERT_TRUE(waitForDone(db, 1, std::chrono::seconds(60)));
@@ -191,13 +196,13 @@ TEST(SweepCli, SecondCtrlCQuitsAtOnceAndTheNextRunFinishes) {
 
 TEST(SweepCli, FailedJobsKeepReasonAndRetryFailedRunsThemAgain) {
   TempDir dir;
-  auto spec = json::parse(twoSphereSpec("fail", 0.02));
+  auto spec = json::parse(twoSphereSpec("fail", {.end_time_s = 0.02}));
   spec["base_scene"]["numerics"]["energy_tolerance"] = 1e-12;  // any energy error is a divergence
   writeFile(dir / "spec.json", spec.dump());
   const auto db = (dir / "s.db").string();
   const auto first = runCli({"run", (dir / "spec.json").string(), "--db", db});
-  ASSERT_EQ(first.exit_code, 0) << first.output;  // failed jobs are reported, not fatal
-  EXPECT_NE(first.output.find("24 jobs failed"), std::string::npos) << first.output;
+  ASSERT_EQ(first.exit_code, 3) << first.output;  // finished, but jobs failed: exit 3
+  EXPECT_NE(first.output.find("24 of 24 jobs failed"), std::string::npos) << first.output;
   EXPECT_EQ(countRows(db, "SELECT count(*) FROM jobs WHERE state='failed' AND attempts=1 AND failure_reason LIKE 'energy%'"), 24);
   // Without --retry-failed nothing runs again; with it every failed job runs once more.
   EXPECT_NE(runCli({"run", (dir / "spec.json").string(), "--db", db}).output.find("running 0 on"), std::string::npos);

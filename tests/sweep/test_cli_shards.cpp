@@ -1,6 +1,10 @@
 // The real executable: `run --shard K/N` into per-shard stores, a shard killed and resumed, and
 // `rocksweep merge` giving the uninterrupted run's store; a refused merge exits 2.
-#include "cli_harness.hpp"
+#include "support/cli_run.hpp"
+#include "support/files.hpp"
+#include "support/specs.hpp"
+#include "support/store_rows.hpp"
+#include "support/temp_dir.hpp"
 #include "sweep_test_util.hpp"
 
 #include <SQLiteCpp/Database.h>
@@ -15,6 +19,7 @@
 #include <thread>
 
 using namespace rocksweep::sweep::testing;
+using namespace rocksweep::testing;
 
 namespace {
 
@@ -38,7 +43,7 @@ long long doneIn(const std::filesystem::path& db) {
 
 TEST(SweepCli, ShardsKilledResumedAndMergedEqualTheUninterruptedRun) {
   TempDir dir;
-  writeFile(dir / "spec.json", twoSphereSpec("shards", 0.3));  // 24 jobs, 8 points of 3 replicates
+  writeFile(dir / "spec.json", twoSphereSpec("shards", {.end_time_s = 0.3}));  // 24 jobs, 8 points of 3 replicates
   const auto spec = (dir / "spec.json").string();
   ASSERT_EQ(runCli({"run", spec, "--db", (dir / "full.db").string(), "--workers", "2", "--quiet"}).exit_code, 0);
 
@@ -66,15 +71,15 @@ TEST(SweepCli, ShardsKilledResumedAndMergedEqualTheUninterruptedRun) {
   EXPECT_EQ(runCli({"run", spec, "--db", merged.string()}).output.find("running 0 on") != std::string::npos, true);
 
   // Another spec's shard: refused with exit 2 naming it, the merged store untouched.
-  auto other = nlohmann::json::parse(twoSphereSpec("shards", 0.01));
+  auto other = nlohmann::json::parse(twoSphereSpec("shards", {.end_time_s = 0.01}));
   writeFile(dir / "other.json", other.dump());
   const auto o1 = dir / "o1.db";
   ASSERT_EQ(runCli({"run", (dir / "other.json").string(), "--shard", "1/3", "--db", o1.string(), "--quiet"}).exit_code, 0);
-  const auto before = fileHash(merged);
+  const auto before = readFile(merged);
   const auto bad = runCli({"merge", merged.string(), s1.string(), o1.string()});
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
   EXPECT_NE(bad.output.find(o1.string() + ": is a store of sweep 'shards' with spec_hash"), std::string::npos) << bad.output;
-  EXPECT_EQ(fileHash(merged), before);
+  EXPECT_EQ(readFile(merged), before);
   const auto malformed = runCli({"run", spec, "--shard", "4/3", "--db", (dir / "x.db").string()});
   EXPECT_EQ(malformed.exit_code, 2);
   EXPECT_NE(malformed.output.find("--shard: '4/3': need 1 <= K <= N"), std::string::npos) << malformed.output;

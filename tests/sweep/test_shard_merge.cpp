@@ -21,6 +21,7 @@
 
 using namespace rocksweep::sweep;
 using namespace rocksweep::sweep::testing;
+using namespace rocksweep::testing;
 using rocksweep::engine::InputError;
 using nlohmann::json;
 

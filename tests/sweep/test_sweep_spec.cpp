@@ -138,7 +138,7 @@ TEST(SweepSpec, SemanticErrorsNameThePath) {
   s = rockfallSpec();
   s.erase("constraints");
   s["parameters"][0]["values"] = json::array({60.0});  // above the scene schema's 50 m
-  EXPECT_EQ(errorPath(s), "$.parameters[0]");
+  EXPECT_EQ(errorPath(s), "$.parameters[0].values[0]");
   s = rockfallSpec();
   s["parameters"] = json::parse(R"([{"path": "drop_height_m", "range": {"start": 1, "stop": 2, "num": 100000}},
                                    {"path": "block.diameter_m", "range": {"start": 1, "stop": 2, "num": 100000}}])");

@@ -34,6 +34,14 @@ struct JobMetrics {
 // holds inconsistent data.
 JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate);
 
+// What one job is summarised by wherever a single number per job is shown (simulate's result,
+// the store's `metrics` table, the HDF5 export's /metrics): {froude, relative_breakage (paper
+// band F_u), relative_breakage_fractal (Einav's fractal F_u), d50_m, H_over_d50, fines_fraction,
+// resolved_mass_fraction, n_fragments, largest_fragment_fraction}, both F_u with their default
+// parameters. resolved_mass_fraction is the result's own key when the engine writes it, else
+// 1 - fines_fraction. Throws like computeJobMetrics.
+nlohmann::json summaryMetrics(const JobRecord& job);
+
 // Mean, sample standard deviation (0 for one value), min and max.
 struct Spread {
   double mean = 0.0;

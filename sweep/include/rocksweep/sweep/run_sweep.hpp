@@ -14,6 +14,7 @@ struct RunSweepOptions {
   int workers = 0;                               // local threads; 0 = hardware cores
   bool retry_failed = false;
   bool quiet = false;                            // no progress output
+  bool json = false;                             // the final summary as JSON on `out`, no other text there
   std::optional<Shard> shard;                    // run only this shard's points (default store: its own file)
   bool allow_network_fs = false;                 // write a store on NFS/Lustre/... anyway (network_fs.hpp)
   JobFunction job;                               // empty = engine::runScene
@@ -24,7 +25,10 @@ struct RunSweepOptions {
 // locally or, under mpirun with >= 2 ranks, master-worker over MPI. SIGINT/SIGTERM stop cleanly;
 // SIGUSR1 (a batch system's "time is nearly up" warning, e.g. Slurm's --signal) stops taking jobs
 // like a first SIGINT, on the master only (worker ranks ignore it), and never quits at once.
-// Returns the process exit code: 0 finished (failed jobs are reported, not fatal), 130 interrupted.
+// Returns the process exit code: 0 every job done, kExitJobsFailed the run finished but jobs failed
+// (the last line on `err` says how many), 130 interrupted. A db_path given must be in an existing
+// folder (the caller checks); the default one's folder is created.
+inline constexpr int kExitJobsFailed = 3;
 int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& err);
 
 // Default store of a sweep: results/<name>.db.

@@ -59,8 +59,10 @@ struct RecentFailure {
 class Store {
  public:
   enum class Mode { ReadOnly, ReadWrite };
-  // ReadWrite creates the file if needed and migrates it to kStoreSchemaVersion; ReadOnly throws
-  // std::runtime_error if the file is missing. Both refuse a store of a newer schema version.
+  // ReadWrite creates the file if needed and migrates it to kStoreSchemaVersion. Throws
+  // common::InputError with an empty path and a message naming the file when it is missing
+  // (ReadOnly), a folder, not an SQLite database, someone else's database, or of another schema
+  // version; the command adds the option that named the file (cli: storeOption).
   Store(const std::filesystem::path& path, Mode mode);
   ~Store();
   Store(const Store&) = delete;

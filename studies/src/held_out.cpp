@@ -1,5 +1,8 @@
 #include <rocksweep/studies/held_out.hpp>
 
+#include <rocksweep/common/scene_facts.hpp>
+#include <rocksweep/studies/field_validation.hpp>
+
 #include <rocksweep/studies/parallel_runs.hpp>
 #include <rocksweep/studies/report_files.hpp>
 
@@ -185,10 +188,8 @@ json runHeldOut(const json& file, const HeldOutOptions& options) {
       } catch (const InputError& e) {
         throw InputError("$.held_out.candidates", "candidate '" + candidates[k].name + "' on case " + std::to_string(i) + ": " + e.what());
       }
-      const json& b = scene.at("breakage");
-      const double d_block = std::cbrt(6.0 * cases[i].at("block_volume_m3").get<double>() / std::numbers::pi);
-      const double d_min = std::max(b.value("d_min_m", 0.00025), b.value("d_min_fraction", 0.0) * d_block);
-      const double d_count = std::cbrt(6.0 * cases[i].at("min_measured_volume_m3").get<double>() / std::numbers::pi);
+      const double d_min = resolvedFragmentSize_m(scene);
+      const double d_count = common::equivalentDiameter_m(cases[i].at("min_measured_volume_m3").get<double>());
       if (d_min > d_count)
         throw InputError("$.cases[" + std::to_string(i) + "].min_measured_volume_m3",
                          "candidate '" + candidates[k].name + "' resolves fragments only down to " + std::to_string(d_min) +

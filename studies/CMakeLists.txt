@@ -1,5 +1,6 @@
-# rocksweep_studies: numerical studies over the engine (convergence ladder, stability suite).
-# Runs scenes through runScene only; B_r / d50 / PSD come from rocksweep_results.
+# rocksweep_studies: studies that run the engine directly, outside a sweep store - the numerical
+# convergence ladder, the stability suite and the field validation of paper Table 3. Scenes run
+# through engine::runScene; B_r / d50 / PSD come from rocksweep_results.
 find_package(Threads REQUIRED)
 
 add_library(rocksweep_studies
@@ -11,12 +12,13 @@ add_library(rocksweep_studies
   src/stability_cases.cpp
   src/stability.cpp
   src/held_out.cpp
+  src/field_validation.cpp
 )
 add_library(rocksweep::studies ALIAS rocksweep_studies)
 target_include_directories(rocksweep_studies
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(rocksweep_studies
-  PUBLIC rocksweep_engine nlohmann_json::nlohmann_json
+  PUBLIC rocksweep_engine rocksweep_common nlohmann_json::nlohmann_json
   PRIVATE rocksweep_results Threads::Threads)
 rocksweep_set_warnings(rocksweep_studies)

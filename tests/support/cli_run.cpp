@@ -1,12 +1,8 @@
-#include "harness.hpp"
+#include "support/cli_run.hpp"
 
-#include <SQLiteCpp/Database.h>
-#include <SQLiteCpp/Statement.h>
+#include "support/files.hpp"
 
-#include <atomic>
 #include <csignal>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -15,21 +11,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-namespace rocksweep::hardening {
+namespace rocksweep::testing {
 
-TempDir::TempDir() {
-  static std::atomic<int> counter{0};
-  path_ = std::filesystem::temp_directory_path() /
-          ("rocksweep-hardening-" + std::to_string(getpid()) + "-" + std::to_string(counter++));
-  std::filesystem::remove_all(path_);
-  std::filesystem::create_directories(path_);
-  std::filesystem::permissions(path_, std::filesystem::perms::all);  // a dropped-privilege child writes here too
-}
-
-TempDir::~TempDir() {
-  std::error_code ec;
-  std::filesystem::remove_all(path_, ec);
-}
+std::string rocksweepBinary() { return ROCKSWEEP_BINARY; }
 
 namespace {
 
@@ -52,7 +36,7 @@ namespace {
   for (const auto& e : limits.env) putenv(const_cast<char*>(e.c_str()));
   std::vector<std::string> argv_s;
   if (limits.rss_file) argv_s = {"/usr/bin/time", "-f", "%M", "-o", limits.rss_file->string()};
-  argv_s.push_back(program.empty() ? std::string(ROCKSWEEP_BINARY) : program);
+  argv_s.push_back(program.empty() ? rocksweepBinary() : program);
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (auto& a : argv_s) argv.push_back(a.data());
@@ -70,17 +54,17 @@ CliResult runProgram(const std::string& program, const std::vector<std::string>&
   // figure is the program's own. (wait4's ru_maxrss would include this test process's footprint,
   // which the child shares until exec: ~350 MiB under ASan.)
   RunLimits limits = limits_in;
-  char rss_tmpl[] = "/tmp/rocksweep-hardening-rss-XXXXXX";
+  std::string rss_tmpl = (std::filesystem::temp_directory_path() / "rocksweep-rss-XXXXXX").string();
   const bool use_time = !limits.run_as_uid && ::access("/usr/bin/time", X_OK) == 0;  // a dropped uid cannot write the -o file
   if (use_time) {
-    const int rfd = mkstemp(rss_tmpl);
+    const int rfd = mkstemp(rss_tmpl.data());
     if (rfd >= 0) {
       close(rfd);
       limits.rss_file = rss_tmpl;
     }
   }
-  char tmpl[] = "/tmp/rocksweep-hardening-out-XXXXXX";
-  const int fd = mkstemp(tmpl);
+  std::string tmpl = (std::filesystem::temp_directory_path() / "rocksweep-out-XXXXXX").string();
+  const int fd = mkstemp(tmpl.data());
   if (fd < 0) throw std::runtime_error("mkstemp failed");
   const auto t0 = std::chrono::steady_clock::now();
   const pid_t pid = fork();
@@ -132,64 +116,15 @@ int waitCli(pid_t pid) {
   return decode(status);
 }
 
-// Inspection right after a SIGKILL: a read-only connection cannot recover a hot WAL ("attempt to
-// write a readonly database"), so inspect read-write, as the next rocksweep run would open it.
-std::vector<std::string> storeRows(const std::filesystem::path& db) {
-  SQLite::Database d(db.string(), SQLite::OPEN_READWRITE);
-  SQLite::Statement q(d, "SELECT j.job_id, j.state, coalesce(r.result_json, '-') FROM jobs j LEFT JOIN results r USING(job_id) ORDER BY j.job_id");
-  std::vector<std::string> out;
-  while (q.executeStep()) out.push_back(q.getColumn(0).getString() + " " + q.getColumn(1).getString() + " " + q.getColumn(2).getString());
-  return out;
+CliResult runMpi(int ranks, const std::vector<std::string>& args, const RunLimits& limits_in) {
+  RunLimits limits = limits_in;
+  for (const char* e : {"OMPI_ALLOW_RUN_AS_ROOT=1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1", "OMPI_MCA_rmaps_base_oversubscribe=1"})
+    limits.env.emplace_back(e);
+  std::vector<std::string> a{"-n", std::to_string(ranks), "--oversubscribe", rocksweepBinary()};
+  a.insert(a.end(), args.begin(), args.end());
+  return runProgram("mpirun", a, limits);
 }
 
-long long countRows(const std::filesystem::path& db, const std::string& sql) {
-  SQLite::Database d(db.string(), SQLite::OPEN_READWRITE);
-  return d.execAndGet(sql).getInt64();
-}
+CliResult runShell(const std::string& command, const RunLimits& limits) { return runProgram("sh", {"-c", command}, limits); }
 
-long long tryCountRows(const std::filesystem::path& db, const std::string& sql) {
-  try {
-    return std::filesystem::exists(db) ? countRows(db, sql) : -1;
-  } catch (const std::exception&) {
-    return -1;
-  }
-}
-
-void execSql(const std::filesystem::path& db, const std::string& sql) {
-  SQLite::Database d(db.string(), SQLite::OPEN_READWRITE);
-  d.exec(sql);
-}
-
-void writeFile(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
-
-std::string readFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string twoSphereSpec(const std::string& name, int velocities, int replicates, double end_time_s) {
-  std::string values;
-  for (int i = 0; i < velocities; ++i) values += (i ? ", " : "") + std::string("[") + std::to_string(0.5 + 0.25 * i) + ", 0, 0]";
-  return R"({
-  "name": ")" + name + R"(",
-  "base_scene": {
-    "materials": {"rock": {"youngs_modulus_Pa": 1e9, "poisson_ratio": 0.25, "density_kg_m3": 2600, "restitution": 0.9}},
-    "ground": {"type": "none"},
-    "gravity_m_s2": 0,
-    "particles": [
-      {"position_m": [0, 0, 0], "radius_m": 0.01, "velocity_m_s": [1, 0, 0]},
-      {"position_m": [0.03, 0, 0], "radius_m": 0.01, "velocity_m_s": [-1, 0, 0]}
-    ],
-    "numerics": {"end_time_s": )" + std::to_string(end_time_s) + R"(, "dt_s": 1e-6, "energy_tolerance": 0.5}
-  },
-  "parameters": [ {"path": "particles[0].velocity_m_s", "values": [)" + values + R"(]} ],
-  "replicates": )" + std::to_string(replicates) + R"(
-})";
-}
-
-}  // namespace rocksweep::hardening
+}  // namespace rocksweep::testing

@@ -1,0 +1,56 @@
+#pragma once
+// The field validation of paper Table 3 (`rocksweep validate`): one breakage parameter set (the
+// file's base_scene) runs on every field case over several seeds; the mean number of fragments
+// larger than the case's smallest measured volume is compared with the measured count and with the
+// paper's own estimate.
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace rocksweep::studies {
+
+struct ValidationCaseResult {
+  nlohmann::json input;               // the case as given in the file
+  std::vector<double> counts;         // fragments above min_measured_volume_m3, per ok seed
+  std::vector<double> largest_m3;     // largest fragment volume, per ok seed
+  std::vector<double> wall_s;         // engine wall time, per ok seed
+  int failed = 0;                     // seeds whose run failed
+  std::string first_failure;
+  double count_mean = 0.0, count_std = 0.0;
+  double count_error = 0.0;           // (mean - measured) / measured
+  double paper_error = 0.0;           // (paper estimate - measured) / measured, NaN without one
+  double largest_mean_m3 = 0.0, largest_std_m3 = 0.0;
+  bool within_goal = false;           // no failure and |count_error| <= goal
+};
+
+struct ValidationReport {
+  std::string name;
+  int seeds = 0;
+  double goal_relative_error = 0.0;
+  std::vector<ValidationCaseResult> cases;
+  bool all_within_goal = false;
+};
+
+// The minimum fragment size the engine applies to a rockfall breakage scene: breakage.d_min_m of
+// a one-step run of it (the engine's own rule, not re-derived). Throws common::InputError
+// ("$.base_scene.breakage") when the scene has no breakage block.
+double resolvedFragmentSize_m(const nlohmann::json& scene);
+
+// Progress of the runs: finished (ok + failed), failed, total.
+using ValidationProgress = std::function<void(std::size_t finished, std::size_t failed, std::size_t total)>;
+
+// Reads and checks a validation file (schemas/validation.schema.json), then runs every case.
+// Throws common::InputError before any run for bad input, including a counting threshold below the
+// minimum fragment size the engine applies to that case (read from a one-step probe run's
+// breakage.d_min_m), since such a count would silently miss mass booked as fines.
+ValidationReport runFieldValidation(const nlohmann::json& spec, unsigned workers, const ValidationProgress& progress = {});
+
+// The printed table, the CSV (one row per case) and the JSON form of a report.
+std::string formatValidationTable(const ValidationReport& report);
+std::string validationCsv(const ValidationReport& report);
+nlohmann::json validationJson(const ValidationReport& report);
+
+}  // namespace rocksweep::studies
