@@ -3,6 +3,7 @@
 
 #include <rocksweep/common/input_error.hpp>
 #include <rocksweep/results/charts.hpp>
+#include <rocksweep/sweep/store_contents.hpp>
 #include <rocksweep/results/design_fit.hpp>
 #include <rocksweep/results/predict.hpp>
 
@@ -59,6 +60,10 @@ struct AnalysisOptions {
   std::optional<std::int64_t> sweep() const {
     return sweep_id >= 0 ? std::optional<std::int64_t>(sweep_id) : std::nullopt;
   }
+  // The store's finished rockfall jobs (errors name --db or --sweep-id).
+  res::StoreContents contents() const {
+    return forOption("--db", [&] { return sweep::readFinishedJobs(db, sweep()); });
+  }
 };
 
 void registerCharts(CLI::App& app) {
@@ -78,9 +83,8 @@ void registerCharts(CLI::App& app) {
     o.ultimate = opts->curve();
     o.formats = *formats;
     o.render = !*no_render;
-    o.sweep_id = opts->sweep();
     common::makeOutputDir(*out, "--out");
-    const res::ChartReport r = res::writeCharts(opts->db, *out, o);
+    const res::ChartReport r = res::writeCharts(opts->contents(), *out, o);
     if (*as_json) {
       nlohmann::json files = nlohmann::json::array();
       for (const auto& f : r.files) files.push_back((std::filesystem::path(*out) / f).string());
@@ -133,7 +137,7 @@ void registerPredict(CLI::App& app) {
   cmd->add_option("--drop-height-m", *h, "Drop height H (m)")->required();
   cmd->add_flag("--json", *as_json, "Print JSON");
   cmd->callback([opts, d, h, as_json] {
-    const res::StoreAnalysis a = res::analyseStore(opts->db, opts->curve(), opts->sweep());
+    const res::StoreAnalysis a = res::analyseStore(opts->contents(), opts->curve());
     const res::Prediction p = res::predict(a.groups, *d, *h);
     // The design equation at the same point, beside the interpolation (results/design_fit.hpp).
     const auto interval = res::meanInterval(p.relative_breakage, p.relative_breakage_uncertainty, p.min_replicates);

@@ -4,7 +4,7 @@
 #include <rocksweep/common/json_validation.hpp>
 #include <rocksweep/engine/simulate.hpp>
 #include <rocksweep/results/job_metrics.hpp>
-#include <rocksweep/results/store_reader.hpp>
+#include <rocksweep/results/job_record.hpp>
 
 #include <fstream>
 #include <iostream>

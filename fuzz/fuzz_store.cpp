@@ -5,7 +5,7 @@
 // 1) or reported by check; a crash, sanitizer report, hang or OOM is a finding.
 #include "fuzz_common.hpp"
 
-#include <rocksweep/results/store_reader.hpp>
+#include <rocksweep/sweep/store_contents.hpp>
 #include <rocksweep/sweep/status.hpp>
 #include <rocksweep/sweep/store_check.hpp>
 
@@ -46,7 +46,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const std::exception&) {
   }
   try {
-    (void)results::readStore(db);
+    (void)sweep::readFinishedJobs(db);
   } catch (const std::exception&) {
   }
   removeStore(db);

@@ -18,6 +18,8 @@ add_library(rocksweep_sweep
   src/run_sweep.cpp
   src/hdf5_export.cpp
   src/store_check.cpp
+  src/store_queries.cpp
+  src/store_contents.cpp
   src/store_import.cpp
   src/store_merge.cpp
   src/shard.cpp

@@ -81,14 +81,12 @@ std::string fig6Csv(const std::vector<GroupSummary>& groups, const std::vector<d
 
 }  // namespace
 
-StoreAnalysis analyseStore(const std::filesystem::path& db_path, const UltimateCurve& ultimate,
-                           std::optional<std::int64_t> sweep_id) {
+StoreAnalysis analyseStore(const StoreContents& contents, const UltimateCurve& ultimate) {
   try {
     ultimate.validate();
   } catch (const std::invalid_argument& e) {
     throw InputError("--ultimate", e.what());
   }
-  StoreContents contents = readStore(db_path, sweep_id);
   StoreAnalysis a;
   a.skipped_failed = contents.skipped_failed;
   a.skipped_not_rockfall = contents.skipped_not_rockfall;
@@ -98,7 +96,7 @@ StoreAnalysis analyseStore(const std::filesystem::path& db_path, const UltimateC
     for (const auto& [state, n] : contents.jobs_by_state) {
       states += (states.empty() ? "" : ", ") + state + " " + std::to_string(n);
     }
-    throw InputError("--db", "'" + db_path.string() + "' holds no finished rockfall job (jobs: " +
+    throw InputError("--db", "'" + contents.store + "' holds no finished rockfall job (jobs: " +
                                  (states.empty() ? std::string("none") : states) + "; done but not ok: " +
                                  std::to_string(contents.skipped_failed) + ", not rockfall: " +
                                  std::to_string(contents.skipped_not_rockfall) + ")");
@@ -119,8 +117,7 @@ StoreAnalysis analyseStore(const std::filesystem::path& db_path, const UltimateC
   return a;
 }
 
-ChartReport writeCharts(const std::filesystem::path& db_path, const std::filesystem::path& out_dir,
-                        const ChartOptions& options) {
+ChartReport writeCharts(const StoreContents& contents, const std::filesystem::path& out_dir, const ChartOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   for (const auto& f : options.formats) {
     if (f != "png" && f != "svg" && f != "pdf") {
@@ -129,7 +126,7 @@ ChartReport writeCharts(const std::filesystem::path& db_path, const std::filesys
   }
   // Find gnuplot before any work, so a missing one fails fast and clearly.
   const std::filesystem::path gnuplot = options.render ? detail::findGnuplot() : std::filesystem::path{};
-  const StoreAnalysis a = analyseStore(db_path, options.ultimate, options.sweep_id);
+  const StoreAnalysis a = analyseStore(contents, options.ultimate);
 
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
@@ -171,7 +168,7 @@ ChartReport writeCharts(const std::filesystem::path& db_path, const std::filesys
   emit("fig6b_br_length.gp", detail::fig6Script(false, panel_sizes, subtitle, br_max));
 
   nlohmann::json meta = {
-      {"store", std::filesystem::absolute(db_path).string()},
+      {"store", std::filesystem::absolute(contents.store).string()},
       {"n_jobs", a.jobs.size()},
       {"n_points", a.groups.size()},
       {"skipped_failed", a.skipped_failed},
@@ -184,7 +181,7 @@ ChartReport writeCharts(const std::filesystem::path& db_path, const std::filesys
       {"analysis_psd", "exact mass CDF of the stored fragments; fines lumped at the scene's minimum fragment size"},
       {"spread", "replicate min-max (bars and bands); br_stddev is the sample standard deviation"},
   };
-  if (options.sweep_id) meta["sweep_id"] = *options.sweep_id;
+  if (contents.sweep_id) meta["sweep_id"] = *contents.sweep_id;
   meta["design_fit"] = designFitsJson(a.groups);  // results/design_fit.hpp
   emit("charts.json", meta.dump(2) + "\n");
 

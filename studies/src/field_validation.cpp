@@ -57,6 +57,16 @@ void checkMinimumSize(const json& scene, const json& c, std::size_t i) {
 
 }  // namespace
 
+FragmentCount countFragments(const json& result, double min_volume_m3) {
+  FragmentCount n;
+  for (const json& f : result.at("fragments")) {
+    const double v = f.at("volume_m3");
+    if (v > min_volume_m3) ++n.above;
+    n.largest_m3 = std::max(n.largest_m3, v);
+  }
+  return n;
+}
+
 double resolvedFragmentSize_m(const json& scene) {
   json probe = scene;
   probe["numerics"] = probe.value("numerics", json::object());
@@ -112,15 +122,9 @@ ValidationReport runFieldValidation(const json& spec, unsigned workers, const Va
       if (o.failed++ == 0) o.first_failure = r.value("failure", "unknown");
       continue;
     }
-    const double v_min = cases[ci].at("min_measured_volume_m3");
-    double count = 0, largest = 0;
-    for (const json& f : r.at("fragments")) {
-      const double v = f.at("volume_m3");
-      if (v > v_min) ++count;
-      largest = std::max(largest, v);
-    }
-    o.counts.push_back(count);
-    o.largest_m3.push_back(largest);
+    const FragmentCount n = countFragments(r, cases[ci].at("min_measured_volume_m3").get<double>());
+    o.counts.push_back(n.above);
+    o.largest_m3.push_back(n.largest_m3);
     o.wall_s.push_back(r.at("numerics").value("wall_time_s", 0.0));
   }
   report.all_within_goal = true;

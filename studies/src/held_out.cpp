@@ -63,14 +63,9 @@ Runs tally(const std::vector<json>& results, const json& c) {
       ++r.failed;
       continue;
     }
-    double n = 0, largest = 0;
-    for (const auto& f : res.at("fragments")) {
-      const double v = f.at("volume_m3");
-      if (v > v_min) ++n;
-      largest = std::max(largest, v);
-    }
-    r.counts.push_back(n);
-    r.largest.push_back(largest);
+    const FragmentCount n = countFragments(res, v_min);
+    r.counts.push_back(n.above);
+    r.largest.push_back(n.largest_m3);
   }
   return r;
 }

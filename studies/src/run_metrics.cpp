@@ -8,7 +8,7 @@
 #include <rocksweep/common/input_error.hpp>
 #include <rocksweep/engine/simulate.hpp>
 #include <rocksweep/results/job_metrics.hpp>
-#include <rocksweep/results/store_reader.hpp>
+#include <rocksweep/results/job_record.hpp>
 
 namespace rocksweep::studies {
 

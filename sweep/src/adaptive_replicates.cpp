@@ -1,7 +1,7 @@
 #include <rocksweep/sweep/adaptive_replicates.hpp>
 
 #include <rocksweep/results/job_metrics.hpp>
-#include <rocksweep/results/store_reader.hpp>
+#include <rocksweep/results/job_record.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -9,7 +9,6 @@
 #include <string>
 #include <vector>
 
-#include <SQLiteCpp/Statement.h>
 #include <hdf5.h>
 #include <nlohmann/json.hpp>
 
@@ -90,34 +89,28 @@ struct Columns {
 
 std::size_t exportHdf5(const std::filesystem::path& store_path, const std::filesystem::path& out_path) {
   Store store(store_path, Store::Mode::ReadOnly);
-  SQLite::Statement q(store.database(),
-                      "SELECT j.job_id, j.seed, coalesce(j.wall_time_s, 0), j.scene_json, r.result_json, coalesce(s.sweep_id, 0), "
-                      "coalesce(s.params_json, '{}'), coalesce(s.derived_json, '{}'), j.model_version "
-                      "FROM jobs j JOIN results r USING(job_id) "
-                      "LEFT JOIN sweep_jobs s ON s.job_id = j.job_id AND s.sweep_id = (SELECT max(sweep_id) FROM sweep_jobs x WHERE x.job_id = j.job_id) "
-                      "WHERE j.state = 'done' ORDER BY s.sweep_id, s.ordinal, j.job_id");
+  const std::vector<FinishedJob> rows = store.finishedJobs();
   std::vector<std::string> ids, scenes, params_text, versions;
   std::vector<std::int64_t> seeds, sweep_ids;
   std::vector<double> wall;
   Columns params, derived, summary;
   std::vector<std::uint64_t> psd_off{0}, frag_off{0};
   std::vector<double> psd_size, psd_pass, frag_v, frag_m, frag_d;
-  std::size_t n = 0;
-  while (q.executeStep()) ++n;  // first pass: row count so every column gets its final length
-  q.reset();
-  for (std::size_t row = 0; q.executeStep(); ++row) {
-    ids.push_back(q.getColumn(0).getString());
-    seeds.push_back(q.getColumn(1).getInt64());
-    wall.push_back(q.getColumn(2).getDouble());
-    scenes.push_back(q.getColumn(3).getString());
-    const auto result = nlohmann::json::parse(q.getColumn(4).getString());
-    sweep_ids.push_back(q.getColumn(5).getInt64());
-    params_text.push_back(q.getColumn(6).getString());
-    versions.push_back(q.getColumn(8).getString());
+  const std::size_t n = rows.size();
+  for (std::size_t row = 0; row < n; ++row) {
+    const FinishedJob& job = rows[row];
+    ids.push_back(job.job_id);
+    seeds.push_back(job.seed);
+    wall.push_back(job.wall_time_s);
+    scenes.push_back(job.scene_json);
+    const auto result = nlohmann::json::parse(job.result_json);
+    sweep_ids.push_back(job.sweep_id);
+    params_text.push_back(job.params_json);
+    versions.push_back(job.model_version);
     const auto p = nlohmann::json::parse(params_text.back());
     for (auto it = p.begin(); it != p.end(); ++it)
       params.set(it.key(), row, n, it->is_number() ? it->get<double>() : std::nan(""));
-    const auto d = nlohmann::json::parse(q.getColumn(7).getString());
+    const auto d = nlohmann::json::parse(job.derived_json);
     for (auto it = d.begin(); it != d.end(); ++it)
       derived.set(it.key(), row, n, it->is_number() ? it->get<double>() : std::nan(""));
     // Scalars at the top level and one level down (energy.*, numerics.*).

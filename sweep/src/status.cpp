@@ -7,7 +7,6 @@
 #include <cstdio>
 #include <sstream>
 
-#include <SQLiteCpp/Statement.h>
 
 namespace rocksweep::sweep {
 namespace {
@@ -35,47 +34,37 @@ std::string duration(double s) {
 
 nlohmann::json storeStatus(const std::filesystem::path& store_path, int recent_failures) {
   Store store(store_path, Store::Mode::ReadOnly);
-  auto& db = store.database();
   nlohmann::json s;
   s["store"] = store_path.string();
   s["schema_version"] = store.schemaVersion();
   const auto counts = store.countsByState();
   s["counts"] = countsJson(counts);
   s["sweeps"] = nlohmann::json::array();
-  {
-    SQLite::Statement q(db, "SELECT sweep_id, coalesce(name,''), coalesce(created_at,''), spec_json FROM sweeps ORDER BY sweep_id");
-    while (q.executeStep()) {
-      const auto id = q.getColumn(0).getInt64();
-      nlohmann::json sw = {{"sweep_id", id}, {"name", q.getColumn(1).getString()},
-                           {"created_at", q.getColumn(2).getString()}, {"counts", countsJson(store.countsByState(id))}};
-      if (auto precision = replicatePrecision(store, id, q.getColumn(3).getString()); !precision.is_null()) sw["replicates"] = precision;
-      s["sweeps"].push_back(std::move(sw));
-    }
+  for (const auto& row : store.sweeps()) {
+    nlohmann::json sw = {{"sweep_id", row.sweep_id}, {"name", row.name}, {"created_at", row.created_at},
+                         {"counts", countsJson(store.countsByState(row.sweep_id))}};
+    if (auto precision = replicatePrecision(store, row.sweep_id, row.spec_json); !precision.is_null()) sw["replicates"] = precision;
+    s["sweeps"].push_back(std::move(sw));
   }
   nlohmann::json run = {{"in_progress", false}};
   if (auto who = StoreLock::holder(store_path)) {
     run["in_progress"] = true;
     run["holder"] = *who;
   }
-  {
-    // Rate over the latest run: jobs finished since it started / its duration so far.
-    SQLite::Statement q(db,
-                        "SELECT run_id, mode, workers, started_at, coalesce(finished_at,''), outcome, "
-                        "(julianday(coalesce(finished_at, strftime('%Y-%m-%dT%H:%M:%fZ','now'))) - julianday(started_at)) * 86400.0, "
-                        "(SELECT count(*) FROM jobs WHERE finished_at >= r.started_at) "
-                        "FROM runs r ORDER BY run_id DESC LIMIT 1");
-    if (q.executeStep()) {
-      run["run_id"] = q.getColumn(0).getInt64();
-      run["mode"] = q.getColumn(1).getString();
-      run["workers"] = q.getColumn(2).getInt();
-      run["started_at"] = q.getColumn(3).getString();
-      run["finished_at"] = q.getColumn(4).getString();
+  // Rate over the latest run: jobs finished since it started / its duration so far.
+  if (const auto latest = store.latestRun()) {
+    {
+      run["run_id"] = latest->run_id;
+      run["mode"] = latest->mode;
+      run["workers"] = latest->workers;
+      run["started_at"] = latest->started_at;
+      run["finished_at"] = latest->finished_at;
       // A run row still saying 'running' without a lock holder was killed.
-      std::string outcome = q.getColumn(5).getString();
+      std::string outcome = latest->outcome;
       if (outcome == "running" && !run["in_progress"].get<bool>()) outcome = "killed";
       run["outcome"] = outcome;
-      const double elapsed = q.getColumn(6).getDouble();
-      const auto n = q.getColumn(7).getInt64();
+      const double elapsed = latest->elapsed_s;
+      const auto n = latest->jobs_finished;
       run["done_in_run"] = n;
       const double rate = elapsed > 0 ? static_cast<double>(n) / elapsed : 0.0;
       run["rate_jobs_per_s"] = rate;

@@ -10,7 +10,6 @@
 
 #include <sstream>
 
-#include <SQLiteCpp/Statement.h>
 
 namespace rocksweep::sweep {
 namespace {
@@ -40,59 +39,47 @@ nlohmann::json parseStored(const std::string& text) {
 nlohmann::json checkStore(const std::filesystem::path& store_path) {
   nlohmann::json report = {{"store", store_path.string()}, {"checks", nlohmann::json::array()}};
   Store store(store_path, Store::Mode::ReadOnly);
-  auto& db = store.database();
 
   Check integrity{"sqlite integrity_check"};
-  {
-    SQLite::Statement q(db, "PRAGMA integrity_check");
-    while (q.executeStep())
-      if (q.getColumn(0).getString() != "ok") integrity.fail(q.getColumn(0).getString());
-  }
+  for (const auto& problem : store.integrityProblems()) integrity.fail(problem);
   Check results{"done jobs have a complete result"};
   Check ids{"job ids match their scenes"};
   Check links{"sweep_jobs rows name stored jobs"};
   Check running{"no job left running without a live run"};
-  {
-    SQLite::Statement q(db, "SELECT j.job_id, j.scene_json, j.model_version, j.seed, j.state, r.result_json, r.result_sha256 "
-                            "FROM jobs j LEFT JOIN results r USING(job_id)");
-    while (q.executeStep()) {
-      const std::string id = q.getColumn(0).getString();
-      const std::string state = q.getColumn(4).getString();
-      try {
-        const auto scene = parseStored(q.getColumn(1).getString());
-        if (jobId(scene, q.getColumn(2).getString()) != id) ids.fail(id + ": id is not the hash of its scene");
-        else if (!scene.contains("seed") || scene["seed"] != q.getColumn(3).getInt64()) ids.fail(id + ": seed column differs from the scene's seed");
-      } catch (const nlohmann::json::exception&) {
-        ids.fail(id + ": scene_json is not valid JSON");
-      }
-      if (state == "done") {
-        if (q.getColumn(5).isNull()) {
-          results.fail(id + ": done without a result");
-          continue;
-        }
-        const std::string text = q.getColumn(5).getString();
-        if (!q.getColumn(6).isNull() && sha256Hex(text) != q.getColumn(6).getString()) results.fail(id + ": result_sha256 mismatch");
-        try {
-          if (!parseStored(text).is_object()) results.fail(id + ": result is not a JSON object");
-        } catch (const nlohmann::json::exception&) {
-          results.fail(id + ": result_json is not valid JSON");
-        }
-      }
-      if (state == "running" && !StoreLock::holder(store_path)) running.fail(id + ": running (next `run` re-queues it)");
+  store.forEachJob([&](const StoredJob& j) {
+    const std::string& id = j.job_id;
+    try {
+      const auto scene = parseStored(j.scene_json);
+      if (jobId(scene, j.model_version) != id) ids.fail(id + ": id is not the hash of its scene");
+      else if (!scene.contains("seed") || scene["seed"] != j.seed) ids.fail(id + ": seed column differs from the scene's seed");
+    } catch (const nlohmann::json::exception&) {
+      ids.fail(id + ": scene_json is not valid JSON");
     }
-  }
+    if (j.state == "done") {
+      if (!j.result_json) {
+        results.fail(id + ": done without a result");
+        return;
+      }
+      if (j.result_sha256 && sha256Hex(*j.result_json) != *j.result_sha256) results.fail(id + ": result_sha256 mismatch");
+      try {
+        if (!parseStored(*j.result_json).is_object()) results.fail(id + ": result is not a JSON object");
+      } catch (const nlohmann::json::exception&) {
+        results.fail(id + ": result_json is not valid JSON");
+      }
+    }
+    if (j.state == "running" && !StoreLock::holder(store_path)) running.fail(id + ": running (next `run` re-queues it)");
+  });
   Check params{"swept values match the stored scenes"};
-  {
-    SQLite::Statement q(db, "SELECT s.sweep_id, s.job_id, s.params_json, j.scene_json FROM sweep_jobs s LEFT JOIN jobs j USING(job_id)");
-    while (q.executeStep()) {
-      const std::string where = "sweep " + q.getColumn(0).getString() + ", job " + q.getColumn(1).getString();
-      if (q.getColumn(3).isNull()) {
+  store.forEachSweepLink([&](const SweepLink& l) {
+    {
+      const std::string where = "sweep " + std::to_string(l.sweep_id) + ", job " + l.job_id;
+      if (!l.scene_json) {
         links.fail(where + ": no such job");
-        continue;
+        return;
       }
       try {
-        const auto p = parseStored(q.getColumn(2).getString());
-        const auto scene = parseStored(q.getColumn(3).getString());
+        const auto p = parseStored(l.params_json);
+        const auto scene = parseStored(*l.scene_json);
         for (auto it = p.begin(); it != p.end(); ++it) {
           if (it.key() == "replicate") continue;
           std::string error;
@@ -104,7 +91,7 @@ nlohmann::json checkStore(const std::filesystem::path& store_path) {
         params.fail(where + ": params_json or scene_json is not valid JSON");
       }
     }
-  }
+  });
   bool ok = true;
   for (const Check* c : {&integrity, &results, &ids, &links, &params}) {
     report["checks"].push_back(c->toJson());

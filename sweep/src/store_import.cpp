@@ -1,5 +1,6 @@
 // The Store's queries for `rocksweep merge` (reading a sweep's rows whole and writing them into
-// another store) and for replicates by precision (what the store holds of a list of jobs).
+// another store), for replicates by precision (what the store holds of a list of jobs) and for
+// `check` (every job).
 #include <rocksweep/sweep/store.hpp>
 
 #include <SQLiteCpp/Statement.h>
@@ -17,45 +18,60 @@ void bindOpt(SQLite::Statement& st, int i, const std::optional<T>& v) {
   else st.bind(i);
 }
 
+// The jobs + results columns of a StoredJob, in the order jobFromRow reads them.
+constexpr const char* kJobColumns =
+    "j.job_id, j.scene_json, j.model_version, j.seed, j.state, j.attempts, j.worker, j.started_at, j.finished_at, j.wall_time_s, "
+    "j.failure_reason, r.result_json, r.result_sha256";
+constexpr int kJobColumnCount = 13;
+
+StoredJob jobFromRow(SQLite::Statement& q) {
+  StoredJob j;
+  j.job_id = q.getColumn(0).getString();
+  j.scene_json = q.getColumn(1).getString();
+  j.model_version = q.getColumn(2).getString();
+  j.seed = q.getColumn(3).getInt64();
+  j.state = q.getColumn(4).getString();
+  j.attempts = q.getColumn(5).getInt();
+  j.worker = text(q.getColumn(6));
+  j.started_at = text(q.getColumn(7));
+  j.finished_at = text(q.getColumn(8));
+  if (!q.getColumn(9).isNull()) j.wall_time_s = q.getColumn(9).getDouble();
+  j.failure_reason = text(q.getColumn(10));
+  j.result_json = text(q.getColumn(11));
+  j.result_sha256 = text(q.getColumn(12));
+  return j;
+}
+
 }  // namespace
 
 std::vector<StoredSweep> Store::sweeps() {
-  SQLite::Statement q(*db_, "SELECT sweep_id, coalesce(name,''), spec_json, coalesce(spec_hash,'') FROM sweeps ORDER BY sweep_id");
+  SQLite::Statement q(*db_, "SELECT sweep_id, coalesce(name,''), spec_json, coalesce(spec_hash,''), coalesce(created_at,'') FROM sweeps ORDER BY sweep_id");
   std::vector<StoredSweep> out;
   while (q.executeStep())
-    out.push_back({q.getColumn(0).getInt64(), q.getColumn(1).getString(), q.getColumn(2).getString(), q.getColumn(3).getString()});
+    out.push_back({q.getColumn(0).getInt64(), q.getColumn(1).getString(), q.getColumn(2).getString(), q.getColumn(3).getString(),
+                   q.getColumn(4).getString()});
   return out;
 }
 
 std::vector<StoredJob> Store::sweepJobs(std::int64_t sweep_id) {
-  SQLite::Statement q(*db_,
-                      "SELECT j.job_id, j.scene_json, j.model_version, j.seed, j.state, j.attempts, j.worker, j.started_at, "
-                      "j.finished_at, j.wall_time_s, j.failure_reason, r.result_json, r.result_sha256, s.params_json, "
-                      "s.derived_json, s.ordinal FROM sweep_jobs s JOIN jobs j USING(job_id) LEFT JOIN results r USING(job_id) "
-                      "WHERE s.sweep_id=? ORDER BY s.ordinal, j.job_id");
+  SQLite::Statement q(*db_, std::string("SELECT ") + kJobColumns +
+                                ", s.params_json, s.derived_json, s.ordinal FROM sweep_jobs s JOIN jobs j USING(job_id) "
+                                "LEFT JOIN results r USING(job_id) WHERE s.sweep_id=? ORDER BY s.ordinal, j.job_id");
   q.bind(1, sweep_id);
   std::vector<StoredJob> out;
   while (q.executeStep()) {
-    StoredJob j;
-    j.job_id = q.getColumn(0).getString();
-    j.scene_json = q.getColumn(1).getString();
-    j.model_version = q.getColumn(2).getString();
-    j.seed = q.getColumn(3).getInt64();
-    j.state = q.getColumn(4).getString();
-    j.attempts = q.getColumn(5).getInt();
-    j.worker = text(q.getColumn(6));
-    j.started_at = text(q.getColumn(7));
-    j.finished_at = text(q.getColumn(8));
-    if (!q.getColumn(9).isNull()) j.wall_time_s = q.getColumn(9).getDouble();
-    j.failure_reason = text(q.getColumn(10));
-    j.result_json = text(q.getColumn(11));
-    j.result_sha256 = text(q.getColumn(12));
-    j.params_json = q.getColumn(13).getString();
-    j.derived_json = q.getColumn(14).getString();
-    j.ordinal = q.getColumn(15).getInt64();
+    StoredJob j = jobFromRow(q);
+    j.params_json = q.getColumn(kJobColumnCount).getString();
+    j.derived_json = q.getColumn(kJobColumnCount + 1).getString();
+    j.ordinal = q.getColumn(kJobColumnCount + 2).getInt64();
     out.push_back(std::move(j));
   }
   return out;
+}
+
+void Store::forEachJob(const std::function<void(const StoredJob&)>& fn) {
+  SQLite::Statement q(*db_, std::string("SELECT ") + kJobColumns + " FROM jobs j LEFT JOIN results r USING(job_id)");
+  while (q.executeStep()) fn(jobFromRow(q));
 }
 
 std::vector<StoredRun> Store::sweepRuns(std::int64_t sweep_id) {

@@ -6,13 +6,14 @@ rocksweep_add_gtest(results_tests
     test_charts.cpp
     test_predict.cpp
     test_design_fit.cpp
-  LIBS rocksweep_results SQLiteCpp SQLite::SQLite3
+  # rocksweep_sweep only to build and read synthetic stores with the real Store.
+  LIBS rocksweep_results rocksweep_sweep SQLiteCpp SQLite::SQLite3
   LABELS unit)
 
 # Drives the real `rocksweep` executable (charts, predict; and run on the smoke sweep).
 rocksweep_add_gtest(results_cli_tests
   SOURCES synthetic_store.cpp test_results_cli.cpp
-  LIBS SQLiteCpp SQLite::SQLite3 nlohmann_json::nlohmann_json
+  LIBS rocksweep_results rocksweep_sweep SQLiteCpp SQLite::SQLite3 nlohmann_json::nlohmann_json
   LABELS integration)
 add_dependencies(results_cli_tests rocksweep)
 # GCC 12 reports a false -Wrestrict inside inlined std::string concatenation (GCC bug 105329).

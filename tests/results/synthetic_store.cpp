@@ -1,6 +1,13 @@
 #include "synthetic_store.hpp"
 
+#include <rocksweep/sweep/job_id.hpp>
+#include <rocksweep/sweep/store.hpp>
+#include <rocksweep/sweep/store_contents.hpp>
+
 #include <SQLiteCpp/SQLiteCpp.h>
+
+#include <cstdlib>
+#include <stdexcept>
 
 #include <algorithm>
 #include <cmath>
@@ -89,29 +96,19 @@ nlohmann::json syntheticScene(double d_i, double h, std::uint64_t seed, double d
           {"seed", seed}};
 }
 
-void createContractSchema(const std::filesystem::path& db_path) {
-  SQLite::Database db(db_path.string(), SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
-  db.exec("PRAGMA journal_mode=WAL");
-  db.exec(R"sql(
-CREATE TABLE sweeps(sweep_id INTEGER PRIMARY KEY, name TEXT, spec_json TEXT NOT NULL, spec_hash TEXT UNIQUE, created_at TEXT);
-CREATE TABLE jobs(job_id TEXT PRIMARY KEY, scene_json TEXT NOT NULL, model_version TEXT NOT NULL, seed INTEGER NOT NULL,
-  state TEXT NOT NULL CHECK(state IN ('pending','running','done','failed')),
-  attempts INTEGER NOT NULL DEFAULT 0, worker TEXT, started_at TEXT, finished_at TEXT, wall_time_s REAL, failure_reason TEXT);
-CREATE TABLE sweep_jobs(sweep_id INTEGER NOT NULL, job_id TEXT NOT NULL, params_json TEXT NOT NULL, PRIMARY KEY(sweep_id, job_id));
-CREATE TABLE results(job_id TEXT PRIMARY KEY REFERENCES jobs(job_id), result_json TEXT NOT NULL);
-PRAGMA user_version = 1;
-)sql");
+void createStore(const std::filesystem::path& db) {
+  sweep::Store store(db, sweep::Store::Mode::ReadWrite);  // the real schema: the store's own migrations
 }
 
 int buildSyntheticStore(const std::filesystem::path& db_path, const std::vector<SyntheticPoint>& points,
                         double d_min_fraction) {
-  createContractSchema(db_path);
+  createStore(db_path);
   SQLite::Database db(db_path.string(), SQLite::OPEN_READWRITE);
   SQLite::Transaction tx(db);
-  db.exec("INSERT INTO sweeps VALUES(1,'synthetic','{}','h1','2026-01-01')");
+  db.exec("INSERT INTO sweeps(sweep_id, name, spec_json, spec_hash, created_at) VALUES(1,'synthetic','{}','h1','2026-01-01')");
   SQLite::Statement job(db, "INSERT INTO jobs(job_id,scene_json,model_version,seed,state,attempts) VALUES(?,?,?,?,?,1)");
-  SQLite::Statement link(db, "INSERT INTO sweep_jobs VALUES(1,?,?)");
-  SQLite::Statement res(db, "INSERT INTO results VALUES(?,?)");
+  SQLite::Statement link(db, "INSERT INTO sweep_jobs(sweep_id, job_id, params_json, ordinal) VALUES(1,?,?,?)");
+  SQLite::Statement res(db, "INSERT INTO results(job_id, result_json, result_sha256) VALUES(?,?,?)");
   int n = 0;
   for (const auto& p : points) {
     for (int r = 0; r < p.replicates; ++r) {
@@ -127,10 +124,13 @@ int buildSyntheticStore(const std::filesystem::path& db_path, const std::vector<
       link.bind(1, id);
       link.bind(2, nlohmann::json{{"block.diameter_m", p.block_diameter_m},
                                   {"drop_height_m", p.drop_height_m}, {"replicate", r}}.dump());
+      link.bind(3, static_cast<std::int64_t>(n * 100 + r));
       link.exec();
       link.reset();
       res.bind(1, id);
-      res.bind(2, syntheticResult(p.block_diameter_m, p.drop_height_m, seed, d_min_fraction).dump());
+      const std::string text = syntheticResult(p.block_diameter_m, p.drop_height_m, seed, d_min_fraction).dump();
+      res.bind(2, text);
+      res.bind(3, sweep::sha256Hex(text));
       res.exec();
       res.reset();
     }
@@ -141,12 +141,12 @@ int buildSyntheticStore(const std::filesystem::path& db_path, const std::vector<
   db.exec("INSERT INTO jobs(job_id,scene_json,model_version,seed,state,failure_reason) VALUES('failed1','" +
           syntheticScene(p0.block_diameter_m, p0.drop_height_m, 7, d_min_fraction).dump() +
           "','synthetic',7,'failed','diverged')");
-  db.exec("INSERT INTO results VALUES('failed1','{\"status\":\"failed\"}')");
+  db.exec("INSERT INTO results(job_id, result_json) VALUES('failed1','{\"status\":\"failed\"}')");
   // A job the engine finished with a failed result (state 'done', status "failed").
   db.exec("INSERT INTO jobs(job_id,scene_json,model_version,seed,state) VALUES('donefailed1','" +
           syntheticScene(p0.block_diameter_m, p0.drop_height_m, 9, d_min_fraction).dump() +
           "','synthetic',9,'done')");
-  db.exec("INSERT INTO results VALUES('donefailed1','{\"status\":\"failed\",\"failure\":\"diverged\"}')");
+  db.exec("INSERT INTO results(job_id, result_json) VALUES('donefailed1','{\"status\":\"failed\",\"failure\":\"diverged\"}')");
   db.exec("INSERT INTO jobs(job_id,scene_json,model_version,seed,state) VALUES('pending1','" +
           syntheticScene(p0.block_diameter_m, p0.drop_height_m, 8, d_min_fraction).dump() +
           "','synthetic',8,'pending')");
@@ -157,11 +157,13 @@ int buildSyntheticStore(const std::filesystem::path& db_path, const std::vector<
 }
 
 std::filesystem::path freshTempDir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("rocksweep-results-" + name + "-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
+  std::string tmpl = (std::filesystem::temp_directory_path() / ("rocksweep-results-" + name + "-XXXXXX")).string();
+  if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
+  return tmpl;
+}
+
+StoreContents contentsOf(const std::filesystem::path& db, std::optional<std::int64_t> sweep_id) {
+  return sweep::readFinishedJobs(db, sweep_id);
 }
 
 }  // namespace rocksweep::results::testing

@@ -1,13 +1,16 @@
 #pragma once
-// Test helper: builds a store with the sweep/results contract schema, filled with synthetic but
+// Test helper: builds a store (the real schema, sweep::Store) filled with synthetic but
 // physically shaped rockfall results (Gaudin-Schumann fragment gradations that get finer with
 // the drop height; exact mass bookkeeping; PSD ending at 1 at d_i). No engine involved.
 #include <cstdint>
+#include <optional>
 #include <filesystem>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include <rocksweep/results/job_record.hpp>
 
 namespace rocksweep::results::testing {
 
@@ -26,15 +29,18 @@ nlohmann::json syntheticResult(double block_diameter_m, double drop_height_m, st
 nlohmann::json syntheticScene(double block_diameter_m, double drop_height_m, std::uint64_t seed,
                               double d_min_fraction);
 
-// The contract's DDL (PRAGMA user_version = 1, WAL).
-void createContractSchema(const std::filesystem::path& db);
+// An empty store made by the real sweep::Store (its migrations: the schema cannot drift).
+void createStore(const std::filesystem::path& db);
 
 // Creates `db` with one sweep holding every point x replicate (state 'done'); adds one failed
 // job, one done job whose result failed, and one pending job, which readers must skip. Returns the number of done jobs.
 int buildSyntheticStore(const std::filesystem::path& db, const std::vector<SyntheticPoint>& points,
                         double d_min_fraction = 0.05);
 
-// A fresh, empty temporary folder unique to the calling test.
+// A fresh, empty temporary folder unique to the calling test (mkdtemp).
 std::filesystem::path freshTempDir(const std::string& name);
+
+// What the charts read from a store (sweep::readFinishedJobs).
+StoreContents contentsOf(const std::filesystem::path& db, std::optional<std::int64_t> sweep_id = std::nullopt);
 
 }  // namespace rocksweep::results::testing

@@ -17,6 +17,7 @@ namespace rocksweep::results {
 namespace {
 
 using testing::buildSyntheticStore;
+using testing::contentsOf;
 using testing::freshTempDir;
 using testing::readCsv;
 
@@ -77,7 +78,7 @@ class ChartsFromStore : public ::testing::Test {
 TEST_F(ChartsFromStore, CsvValuesEqualTheStore) {
   ChartOptions o;
   o.render = false;
-  const auto report = writeCharts(db_, dir_ / "charts", o);
+  const auto report = writeCharts(contentsOf(db_), dir_ / "charts", o);
   EXPECT_EQ(report.n_jobs, static_cast<std::size_t>(n_done_));  // failed and pending skipped
   EXPECT_EQ(report.n_groups, smallSweep().size());
   const auto stored = storedResults();
@@ -153,7 +154,7 @@ TEST_F(ChartsFromStore, CsvValuesEqualTheStore) {
 
 TEST_F(ChartsFromStore, RendersPngSvgPdfWithGnuplot) {
   if (std::system("gnuplot --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "gnuplot not installed";
-  const auto report = writeCharts(db_, dir_ / "charts", ChartOptions{});
+  const auto report = writeCharts(contentsOf(db_), dir_ / "charts", ChartOptions{});
   for (const char* stem : {"fig5_psd", "fig6a_br_froude", "fig6b_br_length"}) {
     for (const char* ext : {".png", ".svg", ".pdf"}) {
       const auto f = dir_ / "charts" / (std::string(stem) + ext);
@@ -171,7 +172,7 @@ TEST_F(ChartsFromStore, RendersPngSvgPdfWithGnuplot) {
 TEST_F(ChartsFromStore, MissingGnuplotFailsFastWithAClearMessage) {
   ::setenv("ROCKSWEEP_GNUPLOT", (dir_ / "no-such-gnuplot").c_str(), 1);
   try {
-    writeCharts(db_, dir_ / "charts", ChartOptions{});
+    writeCharts(contentsOf(db_), dir_ / "charts", ChartOptions{});
     ADD_FAILURE() << "expected an error";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("ROCKSWEEP_GNUPLOT"), std::string::npos) << e.what();
@@ -180,7 +181,7 @@ TEST_F(ChartsFromStore, MissingGnuplotFailsFastWithAClearMessage) {
   const std::string path = std::getenv("PATH") ? std::getenv("PATH") : "";
   ::setenv("PATH", dir_.c_str(), 1);
   try {
-    writeCharts(db_, dir_ / "charts", ChartOptions{});
+    writeCharts(contentsOf(db_), dir_ / "charts", ChartOptions{});
     ADD_FAILURE() << "expected an error";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("gnuplot not found"), std::string::npos) << e.what();
@@ -190,7 +191,7 @@ TEST_F(ChartsFromStore, MissingGnuplotFailsFastWithAClearMessage) {
 }
 
 TEST_F(ChartsFromStore, SkipsUnfinishedAndFailedJobs) {
-  const StoreAnalysis a = analyseStore(db_, UltimateCurve{});
+  const StoreAnalysis a = analyseStore(contentsOf(db_), UltimateCurve{});
   EXPECT_EQ(a.jobs.size(), static_cast<std::size_t>(n_done_));
   EXPECT_EQ(a.skipped_failed, 1u);  // done, result status "failed"
   EXPECT_EQ(a.jobs_by_state.at("done"), static_cast<std::size_t>(n_done_) + 1);
@@ -202,8 +203,8 @@ TEST_F(ChartsFromStore, SkipsUnfinishedAndFailedJobs) {
 TEST_F(ChartsFromStore, FractalUltimateCurveIsSelectable) {
   UltimateCurve u;
   u.kind = UltimateCurve::Kind::kFractal;
-  const StoreAnalysis paper = analyseStore(db_, UltimateCurve{});
-  const StoreAnalysis frac = analyseStore(db_, u);
+  const StoreAnalysis paper = analyseStore(contentsOf(db_), UltimateCurve{});
+  const StoreAnalysis frac = analyseStore(contentsOf(db_), u);
   ASSERT_EQ(paper.jobs.size(), frac.jobs.size());
   EXPECT_NEAR(frac.jobs[0].breakage.breakage_potential, (1.0 - std::pow(0.05, 0.5)) / 0.5, 1e-6);
   EXPECT_DOUBLE_EQ(frac.jobs[0].breakage.breakage, paper.jobs[0].breakage.breakage);  // same [d_m, d_M]
@@ -211,19 +212,19 @@ TEST_F(ChartsFromStore, FractalUltimateCurveIsSelectable) {
 
 TEST(StoreReader, BadStoresAreInputErrors) {
   const auto dir = freshTempDir("bad-stores");
-  EXPECT_THROW(analyseStore(dir / "missing.db", UltimateCurve{}), common::InputError);
+  EXPECT_THROW(analyseStore(contentsOf(dir / "missing.db"), UltimateCurve{}), common::InputError);
   {
     std::ofstream(dir / "garbage.db") << "this is not sqlite";
   }
-  EXPECT_THROW(analyseStore(dir / "garbage.db", UltimateCurve{}), common::InputError);
-  testing::createContractSchema(dir / "empty.db");
-  EXPECT_THROW(analyseStore(dir / "empty.db", UltimateCurve{}), common::InputError);  // no jobs
+  EXPECT_THROW(analyseStore(contentsOf(dir / "garbage.db"), UltimateCurve{}), common::InputError);
+  testing::createStore(dir / "empty.db");
+  EXPECT_THROW(analyseStore(contentsOf(dir / "empty.db"), UltimateCurve{}), common::InputError);  // no jobs
   {
     SQLite::Database db((dir / "v2.db").string(), SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
     db.exec("PRAGMA user_version = 2");
   }
   try {
-    analyseStore(dir / "v2.db", UltimateCurve{});
+    analyseStore(contentsOf(dir / "v2.db"), UltimateCurve{});
     ADD_FAILURE();
   } catch (const common::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("schema version 2"), std::string::npos) << e.what();
@@ -233,22 +234,23 @@ TEST(StoreReader, BadStoresAreInputErrors) {
 
 TEST(StoreReader, VolumeBlocksAndSweepFilter) {
   const auto dir = freshTempDir("volume-blocks");
-  testing::createContractSchema(dir / "s.db");
+  testing::createStore(dir / "s.db");
   {
     SQLite::Database db((dir / "s.db").string(), SQLite::OPEN_READWRITE);
     nlohmann::json scene = testing::syntheticScene(1.0, 10.0, 3, 0.05);
     scene["block"] = {{"volume_m3", 4.0}};
     const double d = std::cbrt(6.0 * 4.0 / M_PI);
     db.exec("INSERT INTO jobs(job_id,scene_json,model_version,seed,state) VALUES('a','" + scene.dump() + "','v',3,'done')");
-    db.exec("INSERT INTO results VALUES('a','" + testing::syntheticResult(d, 10.0, 3, 0.05).dump() + "')");
-    db.exec("INSERT INTO sweep_jobs VALUES(5,'a','{}')");
-    db.exec("INSERT INTO sweep_jobs VALUES(6,'a','{}')");  // same job in two sweeps: read once
+    db.exec("INSERT INTO results(job_id, result_json) VALUES('a','" + testing::syntheticResult(d, 10.0, 3, 0.05).dump() + "')");
+    db.exec("INSERT INTO sweeps(sweep_id, name, spec_json, spec_hash) VALUES(5,'five','{}','h5'), (6,'six','{}','h6')");
+    db.exec("INSERT INTO sweep_jobs(sweep_id, job_id, params_json) VALUES(5,'a','{}')");
+    db.exec("INSERT INTO sweep_jobs(sweep_id, job_id, params_json) VALUES(6,'a','{}')");  // same job in two sweeps: read once
   }
-  const auto all = analyseStore(dir / "s.db", UltimateCurve{});
+  const auto all = analyseStore(contentsOf(dir / "s.db"), UltimateCurve{});
   ASSERT_EQ(all.jobs.size(), 1u);
   EXPECT_NEAR(all.jobs[0].block_diameter_m, std::cbrt(24.0 / M_PI), 1e-12);
-  EXPECT_EQ(analyseStore(dir / "s.db", UltimateCurve{}, 6).jobs.size(), 1u);
-  EXPECT_THROW(analyseStore(dir / "s.db", UltimateCurve{}, 7), common::InputError);
+  EXPECT_EQ(analyseStore(contentsOf(dir / "s.db", 6), UltimateCurve{}).jobs.size(), 1u);
+  EXPECT_THROW(contentsOf(dir / "s.db", 7), common::InputError);
   std::filesystem::remove_all(dir);
 }
 

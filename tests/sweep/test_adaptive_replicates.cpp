@@ -15,6 +15,8 @@
 #include <SQLiteCpp/Statement.h>
 #include <gtest/gtest.h>
 
+#include "support/store_rows.hpp"
+
 #include <cmath>
 #include <csignal>
 #include <fstream>
@@ -72,13 +74,7 @@ int run(const std::filesystem::path& spec, const std::filesystem::path& db, int 
   return runSweep(o, out, err);
 }
 
-std::vector<std::string> rows(const std::filesystem::path& db) {
-  SQLite::Database d(db.string(), SQLite::OPEN_READONLY);
-  SQLite::Statement q(d, "SELECT j.job_id, j.state, coalesce(r.result_json, '-') FROM jobs j LEFT JOIN results r USING(job_id) ORDER BY j.job_id");
-  std::vector<std::string> out;
-  while (q.executeStep()) out.push_back(q.getColumn(0).getString() + " " + q.getColumn(1).getString() + " " + q.getColumn(2).getString());
-  return out;
-}
+std::vector<std::string> rows(const std::filesystem::path& db) { return rocksweep::testing::storeRows(db); }
 
 // Per drop height: the values of its replicates 0..n-1, in replicate order.
 std::map<double, std::vector<double>> valuesByPoint(const std::filesystem::path& db) {

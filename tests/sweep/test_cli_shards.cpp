@@ -23,13 +23,7 @@ using namespace rocksweep::testing;
 
 namespace {
 
-std::vector<std::string> rows(const std::filesystem::path& db) {
-  SQLite::Database d(db.string(), SQLite::OPEN_READONLY);
-  SQLite::Statement q(d, "SELECT j.job_id, j.state, coalesce(r.result_json, '-') FROM jobs j LEFT JOIN results r USING(job_id) ORDER BY j.job_id");
-  std::vector<std::string> out;
-  while (q.executeStep()) out.push_back(q.getColumn(0).getString() + " " + q.getColumn(1).getString() + " " + q.getColumn(2).getString());
-  return out;
-}
+std::vector<std::string> rows(const std::filesystem::path& db) { return rocksweep::testing::storeRows(db); }
 
 long long doneIn(const std::filesystem::path& db) {
   try {

@@ -15,6 +15,8 @@
 #include <SQLiteCpp/Statement.h>
 #include <gtest/gtest.h>
 
+#include "support/store_rows.hpp"
+
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -55,13 +57,7 @@ int run(const std::filesystem::path& spec, const std::filesystem::path& db, std:
 }
 
 // "job_id state result_json" of every job: what an uninterrupted run is compared on.
-std::vector<std::string> rows(const std::filesystem::path& db) {
-  SQLite::Database d(db.string(), SQLite::OPEN_READONLY);
-  SQLite::Statement q(d, "SELECT j.job_id, j.state, coalesce(r.result_json, '-') FROM jobs j LEFT JOIN results r USING(job_id) ORDER BY j.job_id");
-  std::vector<std::string> out;
-  while (q.executeStep()) out.push_back(q.getColumn(0).getString() + " " + q.getColumn(1).getString() + " " + q.getColumn(2).getString());
-  return out;
-}
+std::vector<std::string> rows(const std::filesystem::path& db) { return rocksweep::testing::storeRows(db); }
 
 void exec(const std::filesystem::path& db, const std::string& sql) {
   SQLite::Database d(db.string(), SQLite::OPEN_READWRITE);

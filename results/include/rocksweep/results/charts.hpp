@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <rocksweep/results/job_metrics.hpp>
+#include <rocksweep/results/job_record.hpp>
 #include <rocksweep/results/relative_breakage.hpp>
 
 namespace rocksweep::results {
@@ -21,16 +22,14 @@ struct StoreAnalysis {
   std::map<std::string, std::size_t> jobs_by_state;  // the whole store (pending jobs = incomplete)
 };
 
-// Reads the store and computes every job's metrics. Throws InputError for a bad store and when
-// it holds no finished rockfall job.
-StoreAnalysis analyseStore(const std::filesystem::path& db_path, const UltimateCurve& ultimate,
-                           std::optional<std::int64_t> sweep_id = std::nullopt);
+// Computes every job's metrics from what a store reader gave (sweep::readFinishedJobs). Throws
+// InputError when there is no finished rockfall job, or for an invalid F_u ("--ultimate").
+StoreAnalysis analyseStore(const StoreContents& contents, const UltimateCurve& ultimate);
 
 struct ChartOptions {
   UltimateCurve ultimate;
   std::vector<std::string> formats{"png", "svg", "pdf"};  // any of png, svg, pdf
   bool render = true;  // false: write CSVs and .gp scripts only (no gnuplot needed)
-  std::optional<std::int64_t> sweep_id;
 };
 
 struct ChartReport {
@@ -53,7 +52,6 @@ struct ChartReport {
 // and, when options.render, runs gnuplot on each script to produce fig*.{png,svg,pdf}.
 // Throws std::runtime_error when gnuplot is missing or fails (the CSVs and scripts stay).
 // The gnuplot executable is looked up on PATH, or taken from $ROCKSWEEP_GNUPLOT when set.
-ChartReport writeCharts(const std::filesystem::path& db_path, const std::filesystem::path& out_dir,
-                        const ChartOptions& options);
+ChartReport writeCharts(const StoreContents& contents, const std::filesystem::path& out_dir, const ChartOptions& options);
 
 }  // namespace rocksweep::results

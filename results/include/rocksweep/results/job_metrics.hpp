@@ -5,7 +5,7 @@
 
 #include <rocksweep/results/psd.hpp>
 #include <rocksweep/results/relative_breakage.hpp>
-#include <rocksweep/results/store_reader.hpp>
+#include <rocksweep/results/job_record.hpp>
 
 namespace rocksweep::results {
 

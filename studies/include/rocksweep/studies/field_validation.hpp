@@ -39,6 +39,14 @@ struct ValidationReport {
 // ("$.base_scene.breakage") when the scene has no breakage block.
 double resolvedFragmentSize_m(const nlohmann::json& scene);
 
+// What a field survey counts in one result: fragments larger than `min_volume_m3`, and the
+// largest fragment's volume.
+struct FragmentCount {
+  double above = 0.0;
+  double largest_m3 = 0.0;
+};
+FragmentCount countFragments(const nlohmann::json& result, double min_volume_m3);
+
 // Progress of the runs: finished (ok + failed), failed, total.
 using ValidationProgress = std::function<void(std::size_t finished, std::size_t failed, std::size_t total)>;
 

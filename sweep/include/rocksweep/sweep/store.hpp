@@ -1,6 +1,7 @@
 #pragma once
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -30,7 +31,7 @@ struct QueuedJob {
 // A sweeps row.
 struct StoredSweep {
   std::int64_t sweep_id = 0;
-  std::string name, spec_json, spec_hash;
+  std::string name, spec_json, spec_hash, created_at;
 };
 
 // Everything a store holds about one job of a sweep (jobs + sweep_jobs + results rows): what
@@ -54,6 +55,31 @@ struct StoredRun {
 struct RecentFailure {
   std::string job_id, worker, finished_at, reason;
   int attempts = 0;
+};
+
+// The latest runs row, with how long it ran (so far, if still running) and how many jobs finished
+// since it started.
+struct LatestRun {
+  std::int64_t run_id = 0;
+  std::string mode, started_at, finished_at, outcome;  // finished_at "" while running
+  int workers = 0;
+  double elapsed_s = 0.0;
+  std::int64_t jobs_finished = 0;
+};
+
+// A finished job as the readers (charts, predict, export, report) take it: one row per done job
+// with a result, in its latest sweep (sweep_id 0, params "{}" when it is in none).
+struct FinishedJob {
+  std::string job_id, scene_json, result_json, model_version, params_json, derived_json;
+  std::int64_t seed = 0, sweep_id = 0, ordinal = 0;
+  double wall_time_s = 0.0;
+};
+
+// A sweep_jobs row with its job's scene (nullopt when the job row is missing), for `check`.
+struct SweepLink {
+  std::int64_t sweep_id = 0;
+  std::string job_id, params_json;
+  std::optional<std::string> scene_json;
 };
 
 class Store {
@@ -101,6 +127,19 @@ class Store {
   std::map<std::string, std::pair<std::string, std::optional<std::string>>> statesAndResults(const std::vector<std::string>& job_ids);
   int schemaVersion();
 
+  // For the readers (sweep/src/store_queries.cpp): status, check, export, charts.
+  std::optional<StoredSweep> sweep(std::int64_t sweep_id);
+  std::optional<LatestRun> latestRun();
+  // Done jobs with a result, ordered by sweep, ordinal, job id; only those of `sweep_id` if given.
+  std::vector<FinishedJob> finishedJobs(std::optional<std::int64_t> sweep_id = std::nullopt);
+  // SQLite's integrity_check lines other than "ok".
+  std::vector<std::string> integrityProblems();
+  // Every job (state, scene, result; params empty), and every sweep_jobs row, streamed.
+  void forEachJob(const std::function<void(const StoredJob&)>& fn);
+  void forEachSweepLink(const std::function<void(const SweepLink&)>& fn);
+
+  // The connection itself, for tests that inspect or damage a store; production code asks the
+  // methods above.
   SQLite::Database& database() noexcept { return *db_; }
 
  private:

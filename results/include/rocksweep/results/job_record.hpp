@@ -10,9 +10,6 @@
 
 namespace rocksweep::results {
 
-// The SQLite store's schema version this reader understands (`PRAGMA user_version`).
-inline constexpr int kStoreSchemaVersion = 1;
-
 // One finished rockfall job as read from the store (scene + result), nothing derived yet.
 struct JobRecord {
   std::string job_id;
@@ -31,17 +28,14 @@ struct JobRecord {
 std::optional<JobRecord> makeJobRecord(std::string job_id, const nlohmann::json& scene, nlohmann::json params,
                                        nlohmann::json result);
 
+// What a reader of a store (sweep/store_contents.hpp) hands to the charts, predict and reports.
 struct StoreContents {
+  std::string store;                  // where the jobs came from (charts.json provenance, messages)
+  std::optional<std::int64_t> sweep_id;  // the one sweep read, if restricted
   std::vector<JobRecord> jobs;        // state 'done', result status "ok", rockfall scenes
   std::size_t skipped_failed = 0;     // done but result status != "ok"
   std::size_t skipped_not_rockfall = 0;  // scenes without block + drop_height_m
   std::map<std::string, std::size_t> jobs_by_state;  // every job of the store, by state
 };
-
-// Reads every finished job of the store (read-only; never writes, never runs a simulation).
-// `sweep_id` restricts to one sweep. Throws rocksweep::common::InputError (path "--db") when the
-// file is missing, is not a rocksweep store, has another schema version, or holds malformed JSON.
-StoreContents readStore(const std::filesystem::path& db_path,
-                        std::optional<std::int64_t> sweep_id = std::nullopt);
 
 }  // namespace rocksweep::results
