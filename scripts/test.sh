@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # The whole test suite (README command 2; .ci/run runs it):
+#  0. scripts/check-format.sh (clang-format, ~2 s);
 #  1. every GoogleTest case of the Release build in build/ under ctest (extra args go to this ctest);
 #  1b. scripts/test-slurm.sh: sweeps as Slurm batches on a single-node Slurm it starts itself
 #     (ROCKSWEEP_SKIP_SLURM=1 skips it);
@@ -9,6 +10,8 @@
 # Step 2 takes its settings from the environment: see scripts/test-hardening.sh.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
+echo "== format (scripts/check-format.sh)"
+bash "$root/scripts/check-format.sh"
 echo "== Release tests (build)"
 (cd "$root/build" && ctest --output-on-failure -j "$(nproc)" "$@")
 if [[ "${ROCKSWEEP_SKIP_SLURM:-0}" != 1 ]]; then
