@@ -56,16 +56,20 @@ int main(int argc, char** argv) {
   int jobs = 10000, workers = 2;
   std::optional<std::filesystem::path> db_arg;
   for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--jobs")) jobs = std::atoi(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--workers")) workers = std::atoi(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--db")) db_arg = argv[i + 1];
+    if (!std::strcmp(argv[i], "--jobs"))
+      jobs = std::atoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--workers"))
+      workers = std::atoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--db"))
+      db_arg = argv[i + 1];
   }
   mpi::Role role;
   if (mpi::joinMpiIfLaunched(role, tinyJob)) return 0;
   auto& transport = role.transport;
   const std::string& mode = role.mode;
 
-  const auto db = db_arg.value_or(std::filesystem::temp_directory_path() / ("rocksweep-bench-" + std::to_string(getpid()) + ".db"));
+  const auto db =
+      db_arg.value_or(std::filesystem::temp_directory_path() / ("rocksweep-bench-" + std::to_string(getpid()) + ".db"));
   std::filesystem::remove(db);
   std::filesystem::remove(db.string() + "-wal");
   std::filesystem::remove(db.string() + "-shm");
@@ -94,15 +98,24 @@ int main(int argc, char** argv) {
   const auto n = static_cast<double>(queued.size());
   const auto done = store.countsByState().at("done");
   const double per_job_ms = 1e3 * (run_s - job_only_s / std::max(1, transport->workerCount())) / n;
-  std::cout << "mode " << mode << ", " << transport->workerCount() << " workers, " << queued.size() << " jobs (" << done << " done)\n"
+  std::cout << "mode " << mode << ", " << transport->workerCount() << " workers, " << queued.size() << " jobs (" << done
+            << " done)\n"
             << "plan (expand + validate every scene): " << plan_s << " s = " << 1e3 * plan_s / n << " ms/job\n"
             << "register jobs in the store:          " << register_s << " s = " << 1e3 * register_s / n << " ms/job\n"
             << "run (scheduler + store + job):       " << run_s << " s = " << n / run_s << " jobs/s\n"
             << "job function alone (serial):         " << job_only_s << " s (" << bytes / queued.size() << " B result)\n"
             << "scheduler + store overhead per job:  " << per_job_ms << " ms (goal < 1 ms)\n";
-  nlohmann::json j = {{"mode", mode}, {"workers", transport->workerCount()}, {"jobs", queued.size()}, {"done", done},
-                      {"plan_s", plan_s}, {"register_s", register_s}, {"run_s", run_s}, {"jobs_per_s", n / run_s},
-                      {"job_only_s", job_only_s}, {"overhead_ms_per_job", per_job_ms}, {"interrupted", summary.interrupted}};
+  nlohmann::json j = {{"mode", mode},
+                      {"workers", transport->workerCount()},
+                      {"jobs", queued.size()},
+                      {"done", done},
+                      {"plan_s", plan_s},
+                      {"register_s", register_s},
+                      {"run_s", run_s},
+                      {"jobs_per_s", n / run_s},
+                      {"job_only_s", job_only_s},
+                      {"overhead_ms_per_job", per_job_ms},
+                      {"interrupted", summary.interrupted}};
   std::cout << "bench: " << j.dump() << "\n";
   if (!db_arg) {
     std::filesystem::remove(db);

@@ -27,10 +27,13 @@ std::string bashScript(const CLI::App& app) {
          "_rocksweep() {\n"
          "  local cur=${COMP_WORDS[COMP_CWORD]} opts\n"
          "  if ((COMP_CWORD == 1)); then\n"
-         "    COMPREPLY=($(compgen -W \"" + commands + " --help --version\" -- \"$cur\"))\n"
+         "    COMPREPLY=($(compgen -W \"" +
+         commands +
+         " --help --version\" -- \"$cur\"))\n"
          "    return\n"
          "  fi\n"
-         "  case ${COMP_WORDS[1]} in\n" + cases +
+         "  case ${COMP_WORDS[1]} in\n" +
+         cases +
          "    *) opts=\"--help\" ;;\n"
          "  esac\n"
          "  if [[ $cur == -* ]]; then\n"

@@ -16,8 +16,10 @@ void registerMergeCommand(CLI::App& app) {
     bool json = false, allow_network_fs = false;
   };
   auto o = std::make_shared<Opts>();
-  auto* cmd = app.add_subcommand("merge", "Combine the shard stores of one sweep (run --shard K/N) into one store; refuses other specs and "
-                                          "engine model versions, takes each job once");
+  auto* cmd =
+      app.add_subcommand("merge",
+                         "Combine the shard stores of one sweep (run --shard K/N) into one store; refuses other specs and "
+                         "engine model versions, takes each job once");
   cmd->add_option("out", o->out, "merged store to write (an existing store of the same sweep is merged too)")->required();
   cmd->add_option("shards", o->shards, "shard stores to read")->required();
   cmd->add_flag("--allow-network-fs", o->allow_network_fs, "write OUT on NFS/Lustre/GPFS/CIFS anyway (not safe for SQLite)");

@@ -41,25 +41,20 @@ struct AnalysisOptions {
         ->check(CLI::IsMember({"paper", "fractal"}));
     cmd->add_option("--band-lower", band_lower, "paper F_u: lower band edge and d_m, fraction of d_i")
         ->check(CLI::Range(1e-6, 0.999));
-    cmd->add_option("--band-upper", band_upper, "paper F_u: upper band edge, fraction of d_i")
-        ->check(CLI::Range(1e-6, 0.999));
+    cmd->add_option("--band-upper", band_upper, "paper F_u: upper band edge, fraction of d_i")->check(CLI::Range(1e-6, 0.999));
     cmd->add_option("--alpha", alpha, "fractal F_u: fractal dimension alpha")->check(CLI::Range(0.01, 2.99));
-    cmd->add_option("--fractal-lower", fractal_lower, "fractal F_u: d_m as a fraction of d_i")
-        ->check(CLI::Range(1e-6, 0.999));
+    cmd->add_option("--fractal-lower", fractal_lower, "fractal F_u: d_m as a fraction of d_i")->check(CLI::Range(1e-6, 0.999));
   }
   res::UltimateCurve curve() const {
     res::UltimateCurve u;
-    u.kind = ultimate == "fractal" ? res::UltimateCurve::Kind::kFractal
-                                   : res::UltimateCurve::Kind::kPaperBand;
+    u.kind = ultimate == "fractal" ? res::UltimateCurve::Kind::kFractal : res::UltimateCurve::Kind::kPaperBand;
     u.band_lower_fraction = band_lower;
     u.band_upper_fraction = band_upper;
     u.fractal_dimension = alpha;
     u.fractal_lower_fraction = fractal_lower;
     return u;
   }
-  std::optional<std::int64_t> sweep() const {
-    return sweep_id >= 0 ? std::optional<std::int64_t>(sweep_id) : std::nullopt;
-  }
+  std::optional<std::int64_t> sweep() const { return sweep_id >= 0 ? std::optional<std::int64_t>(sweep_id) : std::nullopt; }
   // The store's finished rockfall jobs (errors name --db or --sweep-id).
   res::StoreContents contents() const {
     return forOption("--db", [&] { return sweep::readFinishedJobs(db, sweep()); });
@@ -102,8 +97,8 @@ void registerCharts(CLI::App& app) {
                 << "\n";
       return;
     }
-    std::cout << "charts: " << r.n_jobs << " jobs, " << r.n_groups << " (d_i, H_i) points -> " << *out
-              << " in " << std::fixed << std::setprecision(2) << r.seconds << " s\n"
+    std::cout << "charts: " << r.n_jobs << " jobs, " << r.n_groups << " (d_i, H_i) points -> " << *out << " in " << std::fixed
+              << std::setprecision(2) << r.seconds << " s\n"
               << "F_u: " << o.ultimate.describe() << "\n";
     for (const char* state : {"pending", "running", "failed"}) {
       const auto it = r.jobs_by_state.find(state);
@@ -148,11 +143,14 @@ void registerPredict(CLI::App& app) {
       try {
         const auto fit = res::fitDesignEquation(res::designPoints(a.groups, froude), froude ? "froude" : "h_over_d50");
         if (!fit.inRange(x)) {
-          fits[name] = {{"x", x}, {"error", "outside the fit's range [" + std::to_string(fit.x_min) + ", " + std::to_string(fit.x_max) + "]"}};
+          fits[name] = {
+              {"x", x},
+              {"error", "outside the fit's range [" + std::to_string(fit.x_min) + ", " + std::to_string(fit.x_max) + "]"}};
           continue;
         }
         const auto band = fit.band(x);
-        fits[name] = {{"x", x}, {"relative_breakage", fit.value(x)}, {"band_95", {band.low, band.high}}, {"x0", fit.x0}, {"k", fit.k}};
+        fits[name] = {
+            {"x", x}, {"relative_breakage", fit.value(x)}, {"band_95", {band.low, band.high}}, {"x0", fit.x0}, {"k", fit.k}};
       } catch (const std::invalid_argument& e) {
         fits[name] = {{"x", x}, {"error", e.what()}};
       }
@@ -160,21 +158,25 @@ void registerPredict(CLI::App& app) {
     if (*as_json) {
       nlohmann::json support = nlohmann::json::array();
       for (const auto& s : p.support) {
-        support.push_back({{"block_diameter_m", s.block_diameter_m}, {"drop_height_m", s.drop_height_m},
-                           {"weight", s.weight}, {"n_replicates", s.n_replicates},
-                           {"relative_breakage", s.relative_breakage_mean}, {"d50_m", s.d50_mean_m}});
+        support.push_back({{"block_diameter_m", s.block_diameter_m},
+                           {"drop_height_m", s.drop_height_m},
+                           {"weight", s.weight},
+                           {"n_replicates", s.n_replicates},
+                           {"relative_breakage", s.relative_breakage_mean},
+                           {"d50_m", s.d50_mean_m}});
       }
-      const nlohmann::json j = {{"block_diameter_m", p.block_diameter_m},
-                                {"drop_height_m", p.drop_height_m},
-                                {"froude", p.froude},
-                                {"relative_breakage", p.relative_breakage},
-                                {"relative_breakage_uncertainty", p.relative_breakage_uncertainty},
-                                {"d50_m", p.d50_m},
-                                {"d50_uncertainty_m", p.d50_uncertainty_m},
-                                {"min_replicates", p.min_replicates},
-                                {"relative_breakage_interval_95", interval ? nlohmann::json{interval->low, interval->high} : nlohmann::json(nullptr)},
-                                {"ultimate_curve", opts->curve().describe()},
-                                {"support", support}};
+      const nlohmann::json j = {
+          {"block_diameter_m", p.block_diameter_m},
+          {"drop_height_m", p.drop_height_m},
+          {"froude", p.froude},
+          {"relative_breakage", p.relative_breakage},
+          {"relative_breakage_uncertainty", p.relative_breakage_uncertainty},
+          {"d50_m", p.d50_m},
+          {"d50_uncertainty_m", p.d50_uncertainty_m},
+          {"min_replicates", p.min_replicates},
+          {"relative_breakage_interval_95", interval ? nlohmann::json{interval->low, interval->high} : nlohmann::json(nullptr)},
+          {"ultimate_curve", opts->curve().describe()},
+          {"support", support}};
       nlohmann::json out = j;
       out.update(fits);
       std::cout << out.dump(2) << "\n";
@@ -184,22 +186,23 @@ void registerPredict(CLI::App& app) {
     s << std::setprecision(4);
     s << "D = " << p.block_diameter_m << " m, H = " << p.drop_height_m << " m, Fr = " << p.froude << "\n"
       << "B_r = " << p.relative_breakage << " +/- " << p.relative_breakage_uncertainty
-      << "   (replicate standard deviation, interpolated; fewest replicates at a support point: "
-      << p.min_replicates << ")\n"
+      << "   (replicate standard deviation, interpolated; fewest replicates at a support point: " << p.min_replicates << ")\n"
       << "d50 = " << p.d50_m << " m +/- " << p.d50_uncertainty_m << " m\n";
     if (interval) s << "B_r 95 % interval of the interpolated mean: [" << interval->low << ", " << interval->high << "]\n";
     for (const auto& [name, f] : fits.items()) {
-      s << "design fit B_r = 1 - exp(-(x/x0)^k), x = " << (name == "fit_froude" ? "Fr" : "H/d50") << " = " << f["x"].get<double>() << ": ";
-      if (f.contains("error")) s << f["error"].get<std::string>() << "\n";
-      else s << f["relative_breakage"].get<double>() << ", 95 % band [" << f["band_95"][0].get<double>() << ", " << f["band_95"][1].get<double>()
-             << "] (x0 = " << f["x0"].get<double>() << ", k = " << f["k"].get<double>() << ")\n";
+      s << "design fit B_r = 1 - exp(-(x/x0)^k), x = " << (name == "fit_froude" ? "Fr" : "H/d50") << " = " << f["x"].get<double>()
+        << ": ";
+      if (f.contains("error"))
+        s << f["error"].get<std::string>() << "\n";
+      else
+        s << f["relative_breakage"].get<double>() << ", 95 % band [" << f["band_95"][0].get<double>() << ", "
+          << f["band_95"][1].get<double>() << "] (x0 = " << f["x0"].get<double>() << ", k = " << f["k"].get<double>() << ")\n";
     }
-    s
-      << "interpolated between " << p.support.size() << " swept point(s):\n";
+    s << "interpolated between " << p.support.size() << " swept point(s):\n";
     for (const auto& sp : p.support) {
-      s << "  d_i = " << sp.block_diameter_m << " m, H_i = " << sp.drop_height_m << " m, weight "
-        << sp.weight << ": B_r = " << sp.relative_breakage_mean << ", d50 = " << sp.d50_mean_m
-        << " m (" << sp.n_replicates << " replicates)\n";
+      s << "  d_i = " << sp.block_diameter_m << " m, H_i = " << sp.drop_height_m << " m, weight " << sp.weight
+        << ": B_r = " << sp.relative_breakage_mean << ", d50 = " << sp.d50_mean_m << " m (" << sp.n_replicates
+        << " replicates)\n";
     }
     std::cout << s.str();
   });

@@ -56,8 +56,12 @@ nlohmann::json convergenceJson(const studies::ConvergenceReport& r, const std::s
                         {"meets_tolerance", s.meets_tolerance},
                         {"pareto", s.pareto}});
   }
-  nlohmann::json j = {{"out", out}, {"seeds", r.seeds}, {"tolerance", r.tolerance}, {"settings", settings},
-                      {"reference_br_std", r.reference_br_std}, {"reference_psd_l1_spread", r.reference_psd_l1_spread}};
+  nlohmann::json j = {{"out", out},
+                      {"seeds", r.seeds},
+                      {"tolerance", r.tolerance},
+                      {"settings", settings},
+                      {"reference_br_std", r.reference_br_std},
+                      {"reference_psd_l1_spread", r.reference_psd_l1_spread}};
   j["cheapest_meeting"] = r.cheapest_meeting ? nlohmann::json(*r.cheapest_meeting) : nlohmann::json(nullptr);
   return j;
 }
@@ -98,12 +102,21 @@ int runStabilityCommand(const StabilityArgs& a) {
     for (const auto& o : outcomes) {
       nlohmann::json criteria = nlohmann::json::array();
       for (const auto& c : o.criteria) criteria.push_back({{"name", c.name}, {"passed", c.passed}, {"detail", c.detail}});
-      cases.push_back({{"name", o.name}, {"status", o.status}, {"passed", o.passed}, {"cpu_time_s", o.cpu_time_s},
-                       {"max_overlap_fraction", o.max_overlap_fraction}, {"energy_error", o.energy_error},
-                       {"mass_error", o.mass_error}, {"n_fragments", o.n_fragments}, {"criteria", criteria}});
+      cases.push_back({{"name", o.name},
+                       {"status", o.status},
+                       {"passed", o.passed},
+                       {"cpu_time_s", o.cpu_time_s},
+                       {"max_overlap_fraction", o.max_overlap_fraction},
+                       {"energy_error", o.energy_error},
+                       {"mass_error", o.mass_error},
+                       {"n_fragments", o.n_fragments},
+                       {"criteria", criteria}});
     }
-    std::cout << nlohmann::json{{"out", a.out}, {"quick", a.quick}, {"passed", outcomes.size() - failed},
-                                {"cases", outcomes.size()}, {"outcomes", cases}}
+    std::cout << nlohmann::json{{"out", a.out},
+                                {"quick", a.quick},
+                                {"passed", outcomes.size() - failed},
+                                {"cases", outcomes.size()},
+                                {"outcomes", cases}}
                      .dump(2)
               << "\n";
     return failed == 0 ? 0 : 1;
@@ -126,7 +139,7 @@ void registerStudyCommands(CLI::App& app) {
   c->add_option("--tolerance", conv->tolerance, "Largest acceptable error (relative B_r, d50; PSD L1 in ln d)")
       ->check(CLI::PositiveNumber);
   c->add_option("--reference-d-min", conv->reference_d_min,
-                 "breakage.d_min_fraction of the reference and of the one-knob rungs (default 0.075)")
+                "breakage.d_min_fraction of the reference and of the one-knob rungs (default 0.075)")
       ->check(CLI::Range(0.001, 0.9));
   c->add_option("--jobs", conv->jobs, "Runs at once (threads)")->check(CLI::Range(1u, 256u));
   c->add_flag("--json", conv->json, "print the report as JSON instead of the table");

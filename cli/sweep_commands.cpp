@@ -43,20 +43,26 @@ void printPlan(const sweep::SweepPlan& plan, const std::string& db_arg, bool as_
   std::map<std::string, std::size_t> by_state;
   for (const auto& id : ids) ++by_state[states.count(id) ? states[id] : "new"];
   if (as_json) {
-    nlohmann::json j = {{"name", plan.name}, {"store", db.string()}, {"jobs", plan.jobs.size()}, {"grid_jobs", plan.grid_jobs},
-                        {"states", by_state}, {"table", nlohmann::json::array()}};
+    nlohmann::json j = {{"name", plan.name},           {"store", db.string()}, {"jobs", plan.jobs.size()},
+                        {"grid_jobs", plan.grid_jobs}, {"states", by_state},   {"table", nlohmann::json::array()}};
     for (const auto& job : plan.jobs)
-      j["table"].push_back({{"job_id", job.job_id}, {"params", job.params}, {"derived", job.derived}, {"seed", job.seed},
+      j["table"].push_back({{"job_id", job.job_id},
+                            {"params", job.params},
+                            {"derived", job.derived},
+                            {"seed", job.seed},
                             {"state", states.count(job.job_id) ? states[job.job_id] : "new"}});
     std::cout << j.dump(2) << "\n";
     return;
   }
   std::cout << "sweep " << plan.name << ": " << plan.jobs.size() << " jobs";
-  if (plan.grid_jobs != plan.jobs.size()) std::cout << " (" << plan.grid_jobs - plan.jobs.size() << " of " << plan.grid_jobs << " grid jobs excluded by constraints)";
+  if (plan.grid_jobs != plan.jobs.size())
+    std::cout << " (" << plan.grid_jobs - plan.jobs.size() << " of " << plan.grid_jobs << " grid jobs excluded by constraints)";
   std::cout << "\nstore " << db.string() << ": ";
-  if (!have_store) std::cout << "does not exist yet (0 done)\n";
-  else std::cout << by_state["done"] << " done, " << by_state["failed"] << " failed, " << by_state["pending"] + by_state["running"]
-                 << " pending, " << by_state["new"] << " new\n";
+  if (!have_store)
+    std::cout << "does not exist yet (0 done)\n";
+  else
+    std::cout << by_state["done"] << " done, " << by_state["failed"] << " failed, " << by_state["pending"] + by_state["running"]
+              << " pending, " << by_state["new"] << " new\n";
   // Columns: job id prefix, every swept key, every derived quantity, state.
   std::vector<std::string> cols;
   if (!plan.jobs.empty()) {
@@ -84,7 +90,8 @@ void printPlan(const sweep::SweepPlan& plan, const std::string& db_arg, bool as_
     for (const auto& r : rows) width[c] = std::max(width[c], r[c].size());
   }
   auto line = [&](const std::vector<std::string>& r) {
-    for (std::size_t c = 0; c < r.size(); ++c) std::cout << (c ? "  " : "") << std::left << std::setw(static_cast<int>(width[c])) << r[c];
+    for (std::size_t c = 0; c < r.size(); ++c)
+      std::cout << (c ? "  " : "") << std::left << std::setw(static_cast<int>(width[c])) << r[c];
     std::cout << "\n";
   };
   line(header);
@@ -102,7 +109,8 @@ void registerSweepCommands(CLI::App& app) {
       std::size_t limit = 50;
     };
     auto o = std::make_shared<Opts>();
-    auto* cmd = app.add_subcommand("plan", "Validate a sweep spec and list its jobs (and how many are done) without running anything");
+    auto* cmd =
+        app.add_subcommand("plan", "Validate a sweep spec and list its jobs (and how many are done) without running anything");
     cmd->add_option("spec", o->spec, "sweep spec (JSON)")->required();
     cmd->add_option("--db", o->db, "store to compare with")->default_str("results/<name>.db");
     cmd->add_flag("--json", o->json, "machine-readable output");
@@ -116,17 +124,22 @@ void registerSweepCommands(CLI::App& app) {
       bool retry_failed = false, quiet = false, allow_network_fs = false, json = false;
     };
     auto o = std::make_shared<Opts>();
-    auto* cmd = app.add_subcommand("run", "Run (or resume) a sweep into its store; under mpirun: rank 0 schedules, the other ranks run jobs");
+    auto* cmd = app.add_subcommand(
+        "run", "Run (or resume) a sweep into its store; under mpirun: rank 0 schedules, the other ranks run jobs");
     cmd->add_option("spec", o->spec, "sweep spec (JSON)")->required();
     cmd->add_option("--db", o->db, "store (its folder must exist)")->default_str("results/<name>.db");
-    cmd->add_option("--workers", o->workers, "worker threads (ignored under mpirun)")->check(CLI::Range(1, 4096))->default_str("all cores");
+    cmd->add_option("--workers", o->workers, "worker threads (ignored under mpirun)")
+        ->check(CLI::Range(1, 4096))
+        ->default_str("all cores");
     cmd->add_flag("--retry-failed", o->retry_failed, "also re-run jobs that failed before");
     cmd->add_flag("--quiet", o->quiet, "no progress output");
     cmd->add_flag("--json", o->json, "print the final summary as JSON (progress still goes to stderr)");
-    cmd->add_option("--shard", o->shard, "run only shard K of N (K/N, e.g. $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT) into its own "
-                                         "store (default results/<name>.shard-K-of-N.db); `rocksweep merge` combines them")
+    cmd->add_option("--shard", o->shard,
+                    "run only shard K of N (K/N, e.g. $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT) into its own "
+                    "store (default results/<name>.shard-K-of-N.db); `rocksweep merge` combines them")
         ->default_str("the whole sweep");
-    cmd->add_flag("--allow-network-fs", o->allow_network_fs, "write the store on NFS/Lustre/GPFS/CIFS anyway (not safe for SQLite)");
+    cmd->add_flag("--allow-network-fs", o->allow_network_fs,
+                  "write the store on NFS/Lustre/GPFS/CIFS anyway (not safe for SQLite)");
     cmd->callback([o] {
       sweep::RunSweepOptions ro;
       if (!o->shard.empty()) ro.shard = sweep::Shard::parse(o->shard);
@@ -151,7 +164,8 @@ void registerSweepCommands(CLI::App& app) {
       bool json = false;
     };
     auto o = std::make_shared<Opts>();
-    auto* cmd = app.add_subcommand("status", "Counts by state, throughput, ETA and recent failures of a store (works during a run)");
+    auto* cmd =
+        app.add_subcommand("status", "Counts by state, throughput, ETA and recent failures of a store (works during a run)");
     cmd->add_option("--db", o->db, "store")->required();
     cmd->add_flag("--json", o->json, "machine-readable output");
     cmd->callback([o] {
@@ -165,7 +179,8 @@ void registerSweepCommands(CLI::App& app) {
       bool json = false;
     };
     auto o = std::make_shared<Opts>();
-    auto* cmd = app.add_subcommand("export", "Export every done job's parameters, summary, PSD and fragments to HDF5 (layout: sweep/STORE.md)");
+    auto* cmd = app.add_subcommand(
+        "export", "Export every done job's parameters, summary, PSD and fragments to HDF5 (layout: sweep/STORE.md)");
     cmd->add_option("--db", o->db, "store")->required();
     cmd->add_option("--hdf5", o->out, "output HDF5 file (its folder must exist)")->required();
     cmd->add_flag("--json", o->json, "machine-readable output");
@@ -184,7 +199,8 @@ void registerSweepCommands(CLI::App& app) {
       bool json = false;
     };
     auto o = std::make_shared<Opts>();
-    auto* cmd = app.add_subcommand("check", "Verify a store: SQLite integrity, every done job has a complete result, ids match their scenes");
+    auto* cmd = app.add_subcommand(
+        "check", "Verify a store: SQLite integrity, every done job has a complete result, ids match their scenes");
     cmd->add_option("--db", o->db, "store")->required();
     cmd->add_flag("--json", o->json, "machine-readable output");
     cmd->callback([o] {

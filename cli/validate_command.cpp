@@ -63,7 +63,8 @@ void runValidate(const Opts& o, const nlohmann::json& spec) {
 
 void runHeldOutValidate(const Opts& o, const nlohmann::json& spec) {
   common::validateAgainstSchema(spec, "validation");
-  if (!spec.contains("held_out")) throw common::InputError("$.held_out", "--held-out needs a \"held_out\" block (candidate grid) in the file");
+  if (!spec.contains("held_out"))
+    throw common::InputError("$.held_out", "--held-out needs a \"held_out\" block (candidate grid) in the file");
   studies::HeldOutOptions ho;
   ho.workers = static_cast<unsigned>(o.workers);
   nlohmann::json report;
@@ -83,12 +84,15 @@ void runHeldOutValidate(const Opts& o, const nlohmann::json& spec) {
 void registerValidateCommand(CLI::App& app) {
   auto o = std::make_shared<Opts>();
   auto* cmd = app.add_subcommand("validate", "Field validation against the paper's Table 3 (fragment counts, largest fragment)");
-  cmd->add_option("FILE", o->file, "validation file (schemas/validation.schema.json), e.g. schemas/examples/validation_table3.json")
+  cmd->add_option("FILE", o->file,
+                  "validation file (schemas/validation.schema.json), e.g. schemas/examples/validation_table3.json")
       ->required();
-  cmd->add_option("--out", o->out, "folder for validation.{csv,json} or held_out.* (created if its parent exists)")->default_str("none");
+  cmd->add_option("--out", o->out, "folder for validation.{csv,json} or held_out.* (created if its parent exists)")
+      ->default_str("none");
   cmd->add_option("--workers", o->workers, "threads")->check(CLI::Range(1, 1024))->default_str("all cores");
-  cmd->add_flag("--held-out", o->held_out, "held-out validation: each case predicted by the candidate set chosen on the other cases "
-                                           "(the file's held_out block); writes held_out.{json,md,dat,gp,png} to --out");
+  cmd->add_flag("--held-out", o->held_out,
+                "held-out validation: each case predicted by the candidate set chosen on the other cases "
+                "(the file's held_out block); writes held_out.{json,md,dat,gp,png} to --out");
   cmd->add_flag("--json", o->json, "print the report as JSON instead of the table");
   cmd->add_flag("--quiet", o->quiet, "no progress output");
   cmd->callback([o] {

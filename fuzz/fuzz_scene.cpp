@@ -22,7 +22,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // Invariants of a scene that parsed: every particle has a positive finite radius and mass.
     for (const auto& p : config.particles)
       if (!(p.radius_m > 0.0) || !(p.mass_kg > 0.0) || !std::isfinite(p.mass_kg))
-        fuzz::finding("parsed scene", "particle with radius " + std::to_string(p.radius_m) + " mass " + std::to_string(p.mass_kg));
+        fuzz::finding("parsed scene",
+                      "particle with radius " + std::to_string(p.radius_m) + " mass " + std::to_string(p.mass_kg));
   } catch (const common::InputError&) {
     // Expected: bad input, reported with its JSON path.
   } catch (const std::exception& e) {

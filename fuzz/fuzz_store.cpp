@@ -20,8 +20,7 @@ namespace {
 
 void removeStore(const std::filesystem::path& db) {
   std::error_code ec;
-  for (const char* suffix : {"", "-wal", "-shm", "-journal", "-lock"})
-    std::filesystem::remove(db.string() + suffix, ec);
+  for (const char* suffix : {"", "-wal", "-shm", "-journal", "-lock"}) std::filesystem::remove(db.string() + suffix, ec);
 }
 
 }  // namespace

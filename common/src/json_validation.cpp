@@ -73,10 +73,16 @@ Located locate(const nlohmann::json& schema, const nlohmann::json& document, con
     if (doc && doc->is_array()) {
       const bool index = !key.empty() && key.find_first_not_of("0123456789") == std::string::npos;
       doc = index && std::stoull(key) < doc->size() ? &(*doc)[std::stoull(key)] : nullptr;
-      if (node->contains("items")) node = &(*node)["items"]; else return {};
+      if (node->contains("items"))
+        node = &(*node)["items"];
+      else
+        return {};
       continue;
     }
-    if (doc && doc->is_object() && doc->contains(key)) doc = &(*doc)[key]; else doc = nullptr;
+    if (doc && doc->is_object() && doc->contains(key))
+      doc = &(*doc)[key];
+    else
+      doc = nullptr;
     if (node->contains("properties") && (*node)["properties"].contains(key)) {
       node = &(*node)["properties"][key];
     } else if (node->contains("additionalProperties") && (*node)["additionalProperties"].is_object()) {
@@ -105,13 +111,19 @@ std::string allowedHint(const Located& at) {
   bool has_max = node.contains("maximum") || node.contains("exclusiveMaximum");
   if (has_min || has_max) {
     hint << "allowed range: ";
-    if (node.contains("exclusiveMinimum")) hint << "(" << node["exclusiveMinimum"].dump();
-    else if (node.contains("minimum")) hint << "[" << node["minimum"].dump();
-    else hint << "(-inf";
+    if (node.contains("exclusiveMinimum"))
+      hint << "(" << node["exclusiveMinimum"].dump();
+    else if (node.contains("minimum"))
+      hint << "[" << node["minimum"].dump();
+    else
+      hint << "(-inf";
     hint << ", ";
-    if (node.contains("exclusiveMaximum")) hint << node["exclusiveMaximum"].dump() << ")";
-    else if (node.contains("maximum")) hint << node["maximum"].dump() << "]";
-    else hint << "inf)";
+    if (node.contains("exclusiveMaximum"))
+      hint << node["exclusiveMaximum"].dump() << ")";
+    else if (node.contains("maximum"))
+      hint << node["maximum"].dump() << "]";
+    else
+      hint << "inf)";
   }
   if (node.contains("enum")) hint << (hint.tellp() > 0 ? "; " : "") << "allowed values: " << node["enum"].dump();
   if (node.contains("properties") && node.value("additionalProperties", true) == false) {
@@ -170,8 +182,10 @@ int nestingDepth(const std::string& text) {
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char ch = text[i];
     if (in_string) {
-      if (ch == '\\') ++i;
-      else if (ch == '"') in_string = false;
+      if (ch == '\\')
+        ++i;
+      else if (ch == '"')
+        in_string = false;
     } else if (ch == '"') {
       in_string = true;
     } else if (ch == '[' || ch == '{') {

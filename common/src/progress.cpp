@@ -33,8 +33,8 @@ void ProgressLine::show(const ProgressCounts& p) {
   if (tty_) {
     constexpr int kWidth = 30;
     const int fill = p.total ? static_cast<int>(kWidth * finished / p.total) : kWidth;
-    err_ << "\r[" << std::string(static_cast<std::size_t>(fill), '#') << std::string(static_cast<std::size_t>(kWidth - fill), '.') << "] "
-         << line << "\033[K" << std::flush;
+    err_ << "\r[" << std::string(static_cast<std::size_t>(fill), '#') << std::string(static_cast<std::size_t>(kWidth - fill), '.')
+         << "] " << line << "\033[K" << std::flush;
     drawn_ = true;
   } else {
     err_ << "progress: " << line << suffix_ << "\n" << std::flush;

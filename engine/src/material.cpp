@@ -5,8 +5,8 @@
 
 namespace rocksweep::engine {
 
-PairCoefficients makePairCoefficients(const Material& a, const Material& b, double restitution,
-                                      double friction, double rolling_friction) {
+PairCoefficients makePairCoefficients(const Material& a, const Material& b, double restitution, double friction,
+                                      double rolling_friction) {
   PairCoefficients c;
   const double ca = a.compliance_1_Pa();
   const double cb = b.compliance_1_Pa();

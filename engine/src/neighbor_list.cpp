@@ -15,7 +15,7 @@ struct Grid {
   Vec3 lo = Vec3::Zero();
   double inv_cell = 1.0;
   std::array<std::int64_t, 3> dims{1, 1, 1};
-  std::size_t base = 0;  // first global cell index of this level
+  std::size_t base = 0;   // first global cell index of this level
   std::size_t count = 0;  // particles in this level
   double r_max = 0.0;
 
@@ -35,9 +35,8 @@ struct Grid {
 };
 
 // Stable counting sort of (key, value) pairs by key in [0, n_keys).
-void countingSort(std::span<const std::uint32_t> key, std::span<const std::uint32_t> val,
-                  std::vector<std::uint32_t>& out_key, std::vector<std::uint32_t>& out_val,
-                  std::vector<std::uint32_t>& count, std::size_t n_keys) {
+void countingSort(std::span<const std::uint32_t> key, std::span<const std::uint32_t> val, std::vector<std::uint32_t>& out_key,
+                  std::vector<std::uint32_t>& out_val, std::vector<std::uint32_t>& count, std::size_t n_keys) {
   count.assign(n_keys + 1, 0);
   for (std::uint32_t k : key) ++count[k + 1];
   for (std::size_t k = 0; k < n_keys; ++k) count[k + 1] += count[k];
@@ -96,7 +95,8 @@ void NeighborList::build(std::span<const Vec3> x, std::span<const double> r, dou
       }
       g.lo = lo;
       g.inv_cell = 1.0 / cell;
-      for (int a = 0; a < 3; ++a) g.dims[static_cast<std::size_t>(a)] = static_cast<std::int64_t>(std::floor(extent[a] / cell)) + 1;
+      for (int a = 0; a < 3; ++a)
+        g.dims[static_cast<std::size_t>(a)] = static_cast<std::int64_t>(std::floor(extent[a] / cell)) + 1;
       g.base = total_cells;
       total_cells += g.cells();
     }

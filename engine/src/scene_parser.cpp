@@ -88,14 +88,15 @@ SceneConfig parseScene(const json& scene) {
   const int nm = static_cast<int>(c.materials.size());
 
   // Pair defaults: mean friction, smaller restitution; then explicit overrides.
-  struct PairChoice { double e, mu, mur; };
+  struct PairChoice {
+    double e, mu, mur;
+  };
   std::vector<PairChoice> choice(static_cast<std::size_t>(nm * nm));
   for (int a = 0; a < nm; ++a) {
     for (int b = 0; b < nm; ++b) {
       const Material& ma = c.materials[static_cast<std::size_t>(a)];
       const Material& mb = c.materials[static_cast<std::size_t>(b)];
-      choice[static_cast<std::size_t>(a * nm + b)] = {std::min(ma.restitution, mb.restitution),
-                                                      0.5 * (ma.friction + mb.friction),
+      choice[static_cast<std::size_t>(a * nm + b)] = {std::min(ma.restitution, mb.restitution), 0.5 * (ma.friction + mb.friction),
                                                       0.5 * (ma.rolling_friction + mb.rolling_friction)};
     }
   }
@@ -119,8 +120,8 @@ SceneConfig parseScene(const json& scene) {
   for (int a = 0; a < nm; ++a) {
     for (int b = 0; b < nm; ++b) {
       const auto& ch = choice[static_cast<std::size_t>(a * nm + b)];
-      c.pairs.at(a, b) = makePairCoefficients(c.materials[static_cast<std::size_t>(a)],
-                                              c.materials[static_cast<std::size_t>(b)], ch.e, ch.mu, ch.mur);
+      c.pairs.at(a, b) = makePairCoefficients(c.materials[static_cast<std::size_t>(a)], c.materials[static_cast<std::size_t>(b)],
+                                              ch.e, ch.mu, ch.mur);
       if (ch.mur > 0.0) c.rolling_resistance = true;
     }
   }
@@ -164,16 +165,14 @@ SceneConfig parseScene(const json& scene) {
       if (p.contains("velocity_m_s")) pi.velocity_m_s = vec3(p.at("velocity_m_s"));
       if (p.contains("angular_velocity_rad_s")) pi.angular_velocity_rad_s = vec3(p.at("angular_velocity_rad_s"));
       pi.radius_m = p.at("radius_m").get<double>();
-      pi.mass_kg = c.materials[static_cast<std::size_t>(pi.material)].density_kg_m3 * 4.0 / 3.0 *
-                   std::numbers::pi * pi.radius_m * pi.radius_m * pi.radius_m;
+      pi.mass_kg = c.materials[static_cast<std::size_t>(pi.material)].density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * pi.radius_m *
+                   pi.radius_m * pi.radius_m;
       pi.breakable = p.value("breakable", true);
       if (c.has_ground) {
         const double pen = c.ground_z_m - (pi.position_m.z() - pi.radius_m);
         if (pen > c.numerics.max_overlap_fraction * pi.radius_m) {
-          throw InputError(path + ".position_m", "particle starts " + std::to_string(pen) +
-                                                     " m inside the ground (at most " +
-                                                     std::to_string(c.numerics.max_overlap_fraction) +
-                                                     " of its radius allowed)");
+          throw InputError(path + ".position_m", "particle starts " + std::to_string(pen) + " m inside the ground (at most " +
+                                                     std::to_string(c.numerics.max_overlap_fraction) + " of its radius allowed)");
         }
       }
       r_max = std::max(r_max, pi.radius_m);
@@ -192,8 +191,8 @@ SceneConfig parseScene(const json& scene) {
   if (c.numerics.dt_s && c.numerics.end_time_s && !c.numerics.max_steps &&
       *c.numerics.end_time_s / *c.numerics.dt_s > kMaxImpliedSteps) {
     throw InputError("$.numerics.end_time_s", "end_time_s / dt_s asks for " +
-                                                   std::to_string(*c.numerics.end_time_s / *c.numerics.dt_s) +
-                                                   " steps (at most 1e9 allowed; set max_steps to cap a run)");
+                                                  std::to_string(*c.numerics.end_time_s / *c.numerics.dt_s) +
+                                                  " steps (at most 1e9 allowed; set max_steps to cap a run)");
   }
 
   const json output = scene.value("output", json::object());

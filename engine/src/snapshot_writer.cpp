@@ -37,8 +37,8 @@ void check(hid_t id, const char* what) {
   if (id < 0) throw std::runtime_error(std::string("HDF5: cannot ") + what);
 }
 
-void writeDataset(hid_t group, const char* name, hid_t mem_type, hid_t file_type, int rank,
-                  const hsize_t* dims, const void* data) {
+void writeDataset(hid_t group, const char* name, hid_t mem_type, hid_t file_type, int rank, const hsize_t* dims,
+                  const void* data) {
   H5Handle space{H5Screate_simple(rank, dims, nullptr), H5Sclose};
   check(space.id, "create dataspace");
   H5Handle set{H5Dcreate2(group, name, file_type, space.id, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose};
@@ -112,8 +112,8 @@ void SnapshotWriter::finish() {
   out << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"3.0\">\n<Domain>\n"
       << "<Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   auto item = [&](const Frame& f, const char* set, const char* dims, const char* type, int prec) {
-    out << "<DataItem Dimensions=\"" << dims << "\" NumberType=\"" << type << "\" Precision=\"" << prec
-        << "\" Format=\"HDF\">" << h5 << ":/" << f.group << "/" << set << "</DataItem>";
+    out << "<DataItem Dimensions=\"" << dims << "\" NumberType=\"" << type << "\" Precision=\"" << prec << "\" Format=\"HDF\">"
+        << h5 << ":/" << f.group << "/" << set << "</DataItem>";
   };
   for (const Frame& f : frames_) {
     const std::string n = std::to_string(f.n), n3 = n + " 3";

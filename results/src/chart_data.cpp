@@ -22,8 +22,7 @@ std::size_t indexOf(const std::vector<double>& sorted, double v) {
   return 0;
 }
 
-std::vector<PsdSeries> buildPsdSeries(const std::vector<JobMetrics>& jobs,
-                                      const std::vector<GroupSummary>& groups) {
+std::vector<PsdSeries> buildPsdSeries(const std::vector<JobMetrics>& jobs, const std::vector<GroupSummary>& groups) {
   std::vector<double> sizes, heights;
   for (const auto& g : groups) {
     sizes.push_back(g.block_diameter_m);
@@ -39,9 +38,8 @@ std::vector<PsdSeries> buildPsdSeries(const std::vector<JobMetrics>& jobs,
     s.series = indexOf(series, g.drop_height_m);
     s.group = &g;
     const PsdCurve& first = jobs[g.members.front()].plot_psd;
-    const bool shared = std::all_of(g.members.begin(), g.members.end(), [&](std::size_t i) {
-      return jobs[i].plot_psd.sizes_m() == first.sizes_m();
-    });
+    const bool shared = std::all_of(g.members.begin(), g.members.end(),
+                                    [&](std::size_t i) { return jobs[i].plot_psd.sizes_m() == first.sizes_m(); });
     if (shared && !first.isStep()) {
       s.sizes_m = first.sizes_m();
     } else {

@@ -29,52 +29,45 @@ void writeText(const std::filesystem::path& path, const std::string& text) {
 }
 
 std::string jobsCsv(const std::vector<JobMetrics>& jobs) {
-  std::string s = csvLine({"job_id", "seed", "block_diameter_m", "drop_height_m", "froude",
-                           "relative_breakage", "breakage_B", "breakage_potential_Bp", "d50_m",
-                           "characteristic_length", "n_fragments", "largest_fragment_fraction"});
+  std::string s =
+      csvLine({"job_id", "seed", "block_diameter_m", "drop_height_m", "froude", "relative_breakage", "breakage_B",
+               "breakage_potential_Bp", "d50_m", "characteristic_length", "n_fragments", "largest_fragment_fraction"});
   for (const auto& j : jobs) {
-    s += csvLine({j.job_id, std::to_string(j.seed), formatNumber(j.block_diameter_m),
-                  formatNumber(j.drop_height_m), formatNumber(j.froude),
-                  formatNumber(j.breakage.relative_breakage), formatNumber(j.breakage.breakage),
-                  formatNumber(j.breakage.breakage_potential), formatNumber(j.d50_m),
-                  formatNumber(j.characteristic_length), std::to_string(j.n_fragments),
-                  formatNumber(j.largest_fragment_fraction)});
+    s += csvLine({j.job_id, std::to_string(j.seed), formatNumber(j.block_diameter_m), formatNumber(j.drop_height_m),
+                  formatNumber(j.froude), formatNumber(j.breakage.relative_breakage), formatNumber(j.breakage.breakage),
+                  formatNumber(j.breakage.breakage_potential), formatNumber(j.d50_m), formatNumber(j.characteristic_length),
+                  std::to_string(j.n_fragments), formatNumber(j.largest_fragment_fraction)});
   }
   return s;
 }
 
 // Column order is fixed: the .gp scripts address columns by number.
 std::string fig5Csv(const std::vector<detail::PsdSeries>& series) {
-  std::string s = csvLine({"panel", "series", "block_diameter_m", "drop_height_m", "froude",
-                           "size_m", "passing_mean", "passing_min", "passing_max", "n_replicates"});
+  std::string s = csvLine({"panel", "series", "block_diameter_m", "drop_height_m", "froude", "size_m", "passing_mean",
+                           "passing_min", "passing_max", "n_replicates"});
   for (const auto& ps : series) {
     for (std::size_t k = 0; k < ps.sizes_m.size(); ++k) {
-      s += csvLine({std::to_string(ps.panel), std::to_string(ps.series),
-                    formatNumber(ps.group->block_diameter_m), formatNumber(ps.group->drop_height_m),
-                    formatNumber(ps.group->froude), formatNumber(ps.sizes_m[k]),
-                    formatNumber(ps.passing_mean[k]), formatNumber(ps.passing_min[k]),
-                    formatNumber(ps.passing_max[k]), std::to_string(ps.group->members.size())});
+      s += csvLine({std::to_string(ps.panel), std::to_string(ps.series), formatNumber(ps.group->block_diameter_m),
+                    formatNumber(ps.group->drop_height_m), formatNumber(ps.group->froude), formatNumber(ps.sizes_m[k]),
+                    formatNumber(ps.passing_mean[k]), formatNumber(ps.passing_min[k]), formatNumber(ps.passing_max[k]),
+                    std::to_string(ps.group->members.size())});
     }
   }
   return s;
 }
 
 std::string fig6Csv(const std::vector<GroupSummary>& groups, const std::vector<double>& sizes) {
-  std::string s = csvLine({"series", "block_diameter_m", "drop_height_m", "froude", "n_replicates",
-                           "br_mean", "br_min", "br_max", "br_stddev", "d50_mean_m", "d50_min_m",
-                           "d50_max_m", "length_mean", "length_min", "length_max",
+  std::string s = csvLine({"series", "block_diameter_m", "drop_height_m", "froude", "n_replicates", "br_mean", "br_min", "br_max",
+                           "br_stddev", "d50_mean_m", "d50_min_m", "d50_max_m", "length_mean", "length_min", "length_max",
                            "n_fragments_mean", "largest_fraction_mean"});
   for (const auto& g : groups) {
-    s += csvLine({std::to_string(detail::indexOf(sizes, g.block_diameter_m)),
-                  formatNumber(g.block_diameter_m), formatNumber(g.drop_height_m),
-                  formatNumber(g.froude), std::to_string(g.members.size()),
+    s += csvLine({std::to_string(detail::indexOf(sizes, g.block_diameter_m)), formatNumber(g.block_diameter_m),
+                  formatNumber(g.drop_height_m), formatNumber(g.froude), std::to_string(g.members.size()),
                   formatNumber(g.relative_breakage.mean), formatNumber(g.relative_breakage.min),
-                  formatNumber(g.relative_breakage.max), formatNumber(g.relative_breakage.stddev),
-                  formatNumber(g.d50_m.mean), formatNumber(g.d50_m.min), formatNumber(g.d50_m.max),
-                  formatNumber(g.characteristic_length.mean),
-                  formatNumber(g.characteristic_length.min),
-                  formatNumber(g.characteristic_length.max), formatNumber(g.n_fragments.mean),
-                  formatNumber(g.largest_fragment_fraction.mean)});
+                  formatNumber(g.relative_breakage.max), formatNumber(g.relative_breakage.stddev), formatNumber(g.d50_m.mean),
+                  formatNumber(g.d50_m.min), formatNumber(g.d50_m.max), formatNumber(g.characteristic_length.mean),
+                  formatNumber(g.characteristic_length.min), formatNumber(g.characteristic_length.max),
+                  formatNumber(g.n_fragments.mean), formatNumber(g.largest_fragment_fraction.mean)});
   }
   return s;
 }
@@ -96,10 +89,10 @@ StoreAnalysis analyseStore(const StoreContents& contents, const UltimateCurve& u
     for (const auto& [state, n] : contents.jobs_by_state) {
       states += (states.empty() ? "" : ", ") + state + " " + std::to_string(n);
     }
-    throw InputError("--db", "'" + contents.store + "' holds no finished rockfall job (jobs: " +
-                                 (states.empty() ? std::string("none") : states) + "; done but not ok: " +
-                                 std::to_string(contents.skipped_failed) + ", not rockfall: " +
-                                 std::to_string(contents.skipped_not_rockfall) + ")");
+    throw InputError("--db", "'" + contents.store +
+                                 "' holds no finished rockfall job (jobs: " + (states.empty() ? std::string("none") : states) +
+                                 "; done but not ok: " + std::to_string(contents.skipped_failed) +
+                                 ", not rockfall: " + std::to_string(contents.skipped_not_rockfall) + ")");
   }
   std::set<std::string> variants;
   a.jobs.reserve(contents.jobs.size());
@@ -136,17 +129,17 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
   for (const auto& g : a.groups) sizes.push_back(g.block_diameter_m);
   const std::vector<double> panel_sizes = detail::distinctSorted(sizes);
   const std::vector<detail::PsdSeries> series = detail::buildPsdSeries(a.jobs, a.groups);
-  const std::size_t max_reps = std::max_element(a.groups.begin(), a.groups.end(),
-      [](const auto& x, const auto& y) { return x.members.size() < y.members.size(); })->members.size();
+  const std::size_t max_reps = std::max_element(a.groups.begin(), a.groups.end(), [](const auto& x, const auto& y) {
+                                 return x.members.size() < y.members.size();
+                               })->members.size();
   const UltimateCurve& u = options.ultimate;
   const std::string fu =
       u.kind == UltimateCurve::Kind::kPaperBand
-          ? "F_u: all mass in " + formatNumber(u.band_lower_fraction) + "-" +
-                formatNumber(u.band_upper_fraction) + " d_i"
-          : "F_u = (d/d_i)^{" + formatNumber(3.0 - u.fractal_dimension) + "}, d_m = " +
-                formatNumber(u.fractal_lower_fraction) + " d_i";
-  const std::string subtitle = std::to_string(a.jobs.size()) + " simulations, up to " +
-                               std::to_string(max_reps) + " replicates per point (spread: min-max); " + fu;
+          ? "F_u: all mass in " + formatNumber(u.band_lower_fraction) + "-" + formatNumber(u.band_upper_fraction) + " d_i"
+          : "F_u = (d/d_i)^{" + formatNumber(3.0 - u.fractal_dimension) + "}, d_m = " + formatNumber(u.fractal_lower_fraction) +
+                " d_i";
+  const std::string subtitle = std::to_string(a.jobs.size()) + " simulations, up to " + std::to_string(max_reps) +
+                               " replicates per point (spread: min-max); " + fu;
 
   ChartReport report;
   report.n_jobs = a.jobs.size();

@@ -51,14 +51,20 @@ nlohmann::json DesignFit::toJson() const {
   std::map<double, std::pair<double, int>> by_size;  // mean residual in sigma per block size
   for (std::size_t i = 0; i < points.size(); ++i) {
     const auto& p = points[i];
-    pts.push_back({{"x", p.x}, {"br", p.y}, {"standard_error", p.standard_error}, {"replicates", p.replicates},
-                   {"block_diameter_m", p.block_diameter_m}, {"fit", value(p.x)}, {"residual", residuals[i]}});
+    pts.push_back({{"x", p.x},
+                   {"br", p.y},
+                   {"standard_error", p.standard_error},
+                   {"replicates", p.replicates},
+                   {"block_diameter_m", p.block_diameter_m},
+                   {"fit", value(p.x)},
+                   {"residual", residuals[i]}});
     auto& s = by_size[p.block_diameter_m];
     s.first += residuals[i] / p.standard_error;
     ++s.second;
   }
   nlohmann::json sizes = nlohmann::json::array();
-  for (const auto& [d, s] : by_size) sizes.push_back({{"block_diameter_m", d}, {"mean_residual_in_sigma", s.first / s.second}, {"points", s.second}});
+  for (const auto& [d, s] : by_size)
+    sizes.push_back({{"block_diameter_m", d}, {"mean_residual_in_sigma", s.first / s.second}, {"points", s.second}});
   return {{"variable", variable},
           {"form", kForm},
           {"x0", x0},
@@ -70,8 +76,9 @@ nlohmann::json DesignFit::toJson() const {
           {"dof", dof},
           {"reduced_chi2", reduced_chi2},
           {"validity_range", {x_min, x_max}},
-          {"method", "weighted least squares (Levenberg-Marquardt), weights 1/SE^2 of the replicate means; covariance scaled by the "
-                     "reduced chi^2 when > 1; 95 % intervals with Student's t, n - 2 dof"},
+          {"method",
+           "weighted least squares (Levenberg-Marquardt), weights 1/SE^2 of the replicate means; covariance scaled by the "
+           "reduced chi^2 when > 1; 95 % intervals with Student's t, n - 2 dof"},
           {"residual_by_block_size", sizes},
           {"points", pts}};
 }
@@ -157,7 +164,8 @@ DesignFit fitDesignEquation(const std::vector<DesignPoint>& input, const std::st
     const Eigen::Vector2d j(m.d_x0, m.d_k);
     a += (1.0 / (p.standard_error * p.standard_error)) * j * j.transpose();
   }
-  if (std::abs(a.determinant()) < 1e-300) throw std::invalid_argument("the fit is degenerate (x0 and k cannot both be determined)");
+  if (std::abs(a.determinant()) < 1e-300)
+    throw std::invalid_argument("the fit is degenerate (x0 and k cannot both be determined)");
   DesignFit fit;
   fit.variable = variable;
   fit.x0 = x0, fit.k = k, fit.chi2 = chi2;

@@ -50,8 +50,8 @@ std::filesystem::path findGnuplot() {
       "CSVs and .gp scripts");
 }
 
-void runGnuplot(const std::filesystem::path& gnuplot, const std::filesystem::path& dir,
-                const std::string& script, const std::vector<std::string>& formats) {
+void runGnuplot(const std::filesystem::path& gnuplot, const std::filesystem::path& dir, const std::string& script,
+                const std::vector<std::string>& formats) {
   std::string fmt_list;
   for (const auto& f : formats) fmt_list += (fmt_list.empty() ? "" : " ") + f;
   const std::string assign = "formats=\"" + fmt_list + "\"";
@@ -78,8 +78,8 @@ void runGnuplot(const std::filesystem::path& gnuplot, const std::filesystem::pat
   }
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    throw std::runtime_error("gnuplot failed on " + (dir / script).string() + " (exit " +
-                             std::to_string(code) + "); gnuplot.log:\n" + tail(log));
+    throw std::runtime_error("gnuplot failed on " + (dir / script).string() + " (exit " + std::to_string(code) +
+                             "); gnuplot.log:\n" + tail(log));
   }
 }
 

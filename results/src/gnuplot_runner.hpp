@@ -11,7 +11,7 @@ std::filesystem::path findGnuplot();
 
 // Runs `gnuplot -e formats="<formats>" <script>` with `dir` as working directory, its output
 // going to dir/gnuplot.log. Throws std::runtime_error (quoting the log) when it fails.
-void runGnuplot(const std::filesystem::path& gnuplot, const std::filesystem::path& dir,
-                const std::string& script, const std::vector<std::string>& formats);
+void runGnuplot(const std::filesystem::path& gnuplot, const std::filesystem::path& dir, const std::string& script,
+                const std::vector<std::string>& formats);
 
 }  // namespace rocksweep::results::detail

@@ -12,8 +12,7 @@ namespace {
 
 // Colour-blind-safe qualitative palette (Okabe-Ito), cycled for many series.
 const char* colour(std::size_t one_based) {
-  static const char* kPalette[] = {"#0072B2", "#E69F00", "#009E73", "#D55E00",
-                                   "#CC79A7", "#56B4E9", "#000000", "#F0E442"};
+  static const char* kPalette[] = {"#0072B2", "#E69F00", "#009E73", "#D55E00", "#CC79A7", "#56B4E9", "#000000", "#F0E442"};
   return kPalette[(one_based - 1) % 8];
 }
 
@@ -50,12 +49,9 @@ std::string head(const std::string& comment, const std::string& stem, const std:
     << "set datafile separator comma\n"
     << "set encoding utf8\n"
     << "do for [fmt in formats] {\n"
-    << "  if (fmt eq \"png\") { set terminal pngcairo size " << png_size
-    << " enhanced font \"Sans,13\" linewidth 1.2 }\n"
-    << "  if (fmt eq \"svg\") { set terminal svg size " << png_size
-    << " enhanced font \"Sans,13\" background rgb \"white\" }\n"
-    << "  if (fmt eq \"pdf\") { set terminal pdfcairo size " << vector_size_in
-    << " enhanced font \"Sans,10\" }\n"
+    << "  if (fmt eq \"png\") { set terminal pngcairo size " << png_size << " enhanced font \"Sans,13\" linewidth 1.2 }\n"
+    << "  if (fmt eq \"svg\") { set terminal svg size " << png_size << " enhanced font \"Sans,13\" background rgb \"white\" }\n"
+    << "  if (fmt eq \"pdf\") { set terminal pdfcairo size " << vector_size_in << " enhanced font \"Sans,10\" }\n"
     << "  set output \"" << stem << ".\".fmt\n";
   return s.str();
 }
@@ -70,10 +66,11 @@ std::string fig5Script(const std::vector<PsdSeries>& series, const std::vector<d
   const std::string png = std::to_string(900 * cols) + "," + std::to_string(680 * rows);
   const std::string pdf = std::to_string(5 * cols) + "in," + std::to_string(3.8 * static_cast<double>(rows)) + "in";
   std::ostringstream s;
-  s << head("Fig. 5: fragment size distributions after impact, one panel per initial block size d_i, "
-            "one curve per drop height H_i (mean of replicates; band = replicate min-max). "
-            "Data: fig5_psd.csv",
-            "fig5_psd", png, pdf)
+  s << head(
+           "Fig. 5: fragment size distributions after impact, one panel per initial block size d_i, "
+           "one curve per drop height H_i (mean of replicates; band = replicate min-max). "
+           "Data: fig5_psd.csv",
+           "fig5_psd", png, pdf)
     << "  set multiplot layout " << rows << "," << cols << " title \"Fragment size distribution after impact"
     << "\\n{/*0.8 " << subtitle << "}\" font \",15\"\n"
     << "  set logscale x\n  set format x \"%g\"\n  set mxtics 10\n"
@@ -90,8 +87,8 @@ std::string fig5Script(const std::vector<PsdSeries>& series, const std::vector<d
     }
     // Start the axis at a decade boundary below the smallest plotted size.
     const double x_lo = std::pow(10.0, std::floor(std::log10(lo) + 1e-9));
-    s << "  set title \"(" << static_cast<char>('a' + (p - 1) % 26) << ") d_i = " << lengthLabel(d_i)
-      << "\"\n  set xrange [" << formatNumber(x_lo) << ":" << formatNumber(d_i * 1.15) << "]\n  plot \\\n";
+    s << "  set title \"(" << static_cast<char>('a' + (p - 1) % 26) << ") d_i = " << lengthLabel(d_i) << "\"\n  set xrange ["
+      << formatNumber(x_lo) << ":" << formatNumber(d_i * 1.15) << "]\n  plot \\\n";
     // Colours run along the ramp within each panel, so every panel's curves stay distinct.
     std::size_t n_in_panel = 0, rank = 0;
     for (const auto& ps : series) n_in_panel += ps.panel == p ? 1 : 0;
@@ -102,8 +99,8 @@ std::string fig5Script(const std::vector<PsdSeries>& series, const std::vector<d
       const std::string sel = "($1==" + std::to_string(p) + " && $2==" + std::to_string(ps.series) + " ? $6 : NaN)";
       s << (first ? "" : ", \\\n") << "    \"fig5_psd.csv\" skip 1 using " << sel
         << ":(100*$8):(100*$9) with filledcurves lc rgb \"" << rgb << "\" notitle, \\\n"
-        << "    \"fig5_psd.csv\" skip 1 using " << sel << ":(100*$7) with lines lw 2.2 lc rgb \""
-        << rgb << "\" title \"H_i = " << lengthLabel(ps.group->drop_height_m)
+        << "    \"fig5_psd.csv\" skip 1 using " << sel << ":(100*$7) with lines lw 2.2 lc rgb \"" << rgb
+        << "\" title \"H_i = " << lengthLabel(ps.group->drop_height_m)
         << "  (Fr = " << formatNumber(std::round(ps.group->froude * 100.0) / 100.0) << ")\"";
       first = false;
     }
@@ -113,8 +110,7 @@ std::string fig5Script(const std::vector<PsdSeries>& series, const std::vector<d
   return s.str();
 }
 
-std::string fig6Script(bool froude_axis, const std::vector<double>& block_sizes_m,
-                       const std::string& subtitle, double br_max) {
+std::string fig6Script(bool froude_axis, const std::vector<double>& block_sizes_m, const std::string& subtitle, double br_max) {
   const std::string stem = froude_axis ? "fig6a_br_froude" : "fig6b_br_length";
   std::ostringstream s;
   s << head(froude_axis ? "Fig. 6a: relative breakage B_r against the Froude number Fr = v^2/(g d_i) = 2 H_i/d_i, "
@@ -124,8 +120,9 @@ std::string fig6Script(bool froude_axis, const std::vector<double>& block_sizes_
                           "one curve per block size (mean of replicates; bars = replicate min-max). "
                           "Data: fig6_relative_breakage.csv",
             stem, "1200,900", "7in,5.25in")
-    << "  set title \"" << (froude_axis ? "Relative breakage against dimensionless impact velocity"
-                                         : "Relative breakage against characteristic length")
+    << "  set title \""
+    << (froude_axis ? "Relative breakage against dimensionless impact velocity"
+                    : "Relative breakage against characteristic length")
     << "\\n{/*0.8 " << subtitle << "}\"\n"
     << "  set logscale x\n  set format x \"%g\"\n  set mxtics 10\n"
     << "  set grid xtics ytics mxtics lc rgb \"#d9d9d9\" lw 0.6\n"
@@ -142,9 +139,8 @@ std::string fig6Script(bool froude_axis, const std::vector<double>& block_sizes_
   for (std::size_t k = 1; k <= block_sizes_m.size(); ++k) {
     const std::string sel = "($1==" + std::to_string(k) + " ? $" + (froude_axis ? "4" : "13") + " : NaN)";
     s << (k == 1 ? "" : ", \\\n") << "    \"fig6_relative_breakage.csv\" skip 1 using " << sel
-      << (froude_axis ? ":6:7:8 with yerrorlines" : ":6:14:15:7:8 with xyerrorlines")
-      << " lw 2 pt 7 ps 1.1 lc rgb \"" << colour(k) << "\" title \"d_i = "
-      << lengthLabel(block_sizes_m[k - 1]) << "\"";
+      << (froude_axis ? ":6:7:8 with yerrorlines" : ":6:14:15:7:8 with xyerrorlines") << " lw 2 pt 7 ps 1.1 lc rgb \""
+      << colour(k) << "\" title \"d_i = " << lengthLabel(block_sizes_m[k - 1]) << "\"";
   }
   s << "\n  unset output\n}\n";
   return s.str();

@@ -13,7 +13,6 @@ std::string fig5Script(const std::vector<PsdSeries>& series, const std::vector<d
                        const std::string& subtitle);
 // Fig. 6a (froude_axis) or 6b (H_i/d50 axis) from fig6_relative_breakage.csv; the y axis runs
 // from 0 to above max(1, br_max), the largest replicate B_r.
-std::string fig6Script(bool froude_axis, const std::vector<double>& block_sizes_m,
-                       const std::string& subtitle, double br_max);
+std::string fig6Script(bool froude_axis, const std::vector<double>& block_sizes_m, const std::string& subtitle, double br_max);
 
 }  // namespace rocksweep::results::detail

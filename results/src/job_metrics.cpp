@@ -71,11 +71,10 @@ JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate
       }
       if (has_psd) {
         m.plot_psd = storedPsd(r.at("psd"));
-        m.analysis_psd = PsdCurve::fromFragmentsWithFinesShape(
-            diameters, masses, fines, fines_size_m, job.block_diameter_m, m.plot_psd);
+        m.analysis_psd =
+            PsdCurve::fromFragmentsWithFinesShape(diameters, masses, fines, fines_size_m, job.block_diameter_m, m.plot_psd);
       } else {
-        m.analysis_psd = PsdCurve::fromFragments(diameters, masses, fines, fines_size_m,
-                                                 job.block_diameter_m);
+        m.analysis_psd = PsdCurve::fromFragments(diameters, masses, fines, fines_size_m, job.block_diameter_m);
         m.plot_psd = m.analysis_psd;
       }
     } else {
@@ -86,9 +85,8 @@ JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate
     m.breakage = relativeBreakage(m.analysis_psd, job.block_diameter_m, ultimate);
     m.d50_m = m.analysis_psd.sizeAtPassing(0.5);
     m.characteristic_length = m.d50_m > 0.0 ? job.drop_height_m / m.d50_m : 0.0;
-    m.n_fragments = r.contains("n_fragments")
-                        ? r.at("n_fragments").get<std::int64_t>()
-                        : static_cast<std::int64_t>(has_fragments ? r.at("fragments").size() : 0);
+    m.n_fragments = r.contains("n_fragments") ? r.at("n_fragments").get<std::int64_t>()
+                                              : static_cast<std::int64_t>(has_fragments ? r.at("fragments").size() : 0);
     if (r.contains("largest_fragment_fraction")) {
       m.largest_fragment_fraction = r.at("largest_fragment_fraction").get<double>();
     } else if (total_mass > 0.0) {
@@ -115,15 +113,16 @@ nlohmann::json summaryMetrics(const JobRecord& job) {
   const double total_kg = fragments_kg + fines_kg;
   const double fines_fraction = total_kg > 0.0 ? fines_kg / total_kg : 0.0;
   const auto resolved = r.find("resolved_mass_fraction");
-  return {{"froude", paper.froude},
-          {"relative_breakage", paper.breakage.relative_breakage},
-          {"relative_breakage_fractal", einav.breakage.relative_breakage},
-          {"d50_m", paper.d50_m},
-          {"H_over_d50", paper.characteristic_length},
-          {"fines_fraction", fines_fraction},
-          {"resolved_mass_fraction", resolved != r.end() && resolved->is_number() ? resolved->get<double>() : 1.0 - fines_fraction},
-          {"n_fragments", paper.n_fragments},
-          {"largest_fragment_fraction", paper.largest_fragment_fraction}};
+  return {
+      {"froude", paper.froude},
+      {"relative_breakage", paper.breakage.relative_breakage},
+      {"relative_breakage_fractal", einav.breakage.relative_breakage},
+      {"d50_m", paper.d50_m},
+      {"H_over_d50", paper.characteristic_length},
+      {"fines_fraction", fines_fraction},
+      {"resolved_mass_fraction", resolved != r.end() && resolved->is_number() ? resolved->get<double>() : 1.0 - fines_fraction},
+      {"n_fragments", paper.n_fragments},
+      {"largest_fragment_fraction", paper.largest_fragment_fraction}};
 }
 
 Spread Spread::of(const std::vector<double>& values) {
@@ -153,8 +152,7 @@ std::vector<GroupSummary> groupReplicates(const std::vector<JobMetrics>& jobs) {
   out.reserve(buckets.size());
   for (auto& [key, members] : buckets) {
     std::sort(members.begin(), members.end(), [&](std::size_t a, std::size_t b) {
-      return jobs[a].seed != jobs[b].seed ? jobs[a].seed < jobs[b].seed
-                                          : jobs[a].job_id < jobs[b].job_id;
+      return jobs[a].seed != jobs[b].seed ? jobs[a].seed < jobs[b].seed : jobs[a].job_id < jobs[b].job_id;
     });
     GroupSummary g;
     g.block_diameter_m = jobs[members.front()].block_diameter_m;

@@ -21,8 +21,7 @@ bool same(double a, double b) { return std::abs(a - b) <= kTol * std::abs(b); }
 
 // Bracketing pair of `sorted` around v and the weight of the upper one, linear in ln v.
 // Returns false when v lies outside [front, back].
-bool bracket(const std::vector<double>& sorted, double v, std::size_t& lo, std::size_t& hi,
-             double& w_hi) {
+bool bracket(const std::vector<double>& sorted, double v, std::size_t& lo, std::size_t& hi, double& w_hi) {
   if (sorted.empty()) return false;
   for (std::size_t i = 0; i < sorted.size(); ++i) {
     if (same(v, sorted[i])) {
@@ -47,8 +46,7 @@ std::string range(const std::vector<double>& sorted) {
 
 }  // namespace
 
-Prediction predict(const std::vector<GroupSummary>& groups, double block_diameter_m,
-                   double drop_height_m) {
+Prediction predict(const std::vector<GroupSummary>& groups, double block_diameter_m, double drop_height_m) {
   if (!(block_diameter_m > 0.0)) throw InputError("--block-diameter-m", "must be > 0");
   if (!(drop_height_m > 0.0)) throw InputError("--drop-height-m", "must be > 0");
   std::vector<double> all_sizes;
@@ -57,8 +55,8 @@ Prediction predict(const std::vector<GroupSummary>& groups, double block_diamete
   std::size_t s_lo = 0, s_hi = 0;
   double ws_hi = 0.0;
   if (!bracket(sizes, block_diameter_m, s_lo, s_hi, ws_hi)) {
-    throw InputError("--block-diameter-m", formatNumber(block_diameter_m) +
-                                               " m is outside the swept block sizes " + range(sizes));
+    throw InputError("--block-diameter-m",
+                     formatNumber(block_diameter_m) + " m is outside the swept block sizes " + range(sizes));
   }
 
   Prediction p;
@@ -72,24 +70,21 @@ Prediction predict(const std::vector<GroupSummary>& groups, double block_diamete
     for (const auto& g : groups) {
       if (same(g.block_diameter_m, sizes[si])) column.push_back(&g);
     }
-    std::sort(column.begin(), column.end(),
-              [](const auto* a, const auto* b) { return a->drop_height_m < b->drop_height_m; });
+    std::sort(column.begin(), column.end(), [](const auto* a, const auto* b) { return a->drop_height_m < b->drop_height_m; });
     std::vector<double> heights;
     for (const auto* g : column) heights.push_back(g->drop_height_m);
     std::size_t h_lo = 0, h_hi = 0;
     double wh_hi = 0.0;
     if (!bracket(heights, drop_height_m, h_lo, h_hi, wh_hi)) {
-      throw InputError("--drop-height-m",
-                       formatNumber(drop_height_m) + " m is outside the swept heights " +
-                           range(heights) + " for block size " + formatNumber(sizes[si]) + " m");
+      throw InputError("--drop-height-m", formatNumber(drop_height_m) + " m is outside the swept heights " + range(heights) +
+                                              " for block size " + formatNumber(sizes[si]) + " m");
     }
     const std::pair<std::size_t, double> height_weights[] = {{h_lo, 1.0 - wh_hi}, {h_hi, wh_hi}};
     for (const auto& [hi, wh] : height_weights) {
       if (wh == 0.0) continue;
       const GroupSummary& g = *column[hi];
       const double w = ws * wh;
-      PredictionSupport sup{g.block_diameter_m, g.drop_height_m, w, g.members.size(),
-                            g.relative_breakage.mean, g.d50_m.mean};
+      PredictionSupport sup{g.block_diameter_m, g.drop_height_m, w, g.members.size(), g.relative_breakage.mean, g.d50_m.mean};
       p.support.push_back(sup);
       p.relative_breakage += w * g.relative_breakage.mean;
       p.relative_breakage_uncertainty += w * g.relative_breakage.stddev;

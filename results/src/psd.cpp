@@ -11,9 +11,8 @@ namespace rocksweep::results {
 namespace {
 
 // (size, mass) pieces sorted by size, sizes clamped to the block; returns the total mass.
-double sortedPieces(const std::vector<double>& diameters_m, const std::vector<double>& masses_kg,
-                    double fines_mass_kg, double block_diameter_m,
-                    std::vector<std::pair<double, double>>& pieces) {
+double sortedPieces(const std::vector<double>& diameters_m, const std::vector<double>& masses_kg, double fines_mass_kg,
+                    double block_diameter_m, std::vector<std::pair<double, double>>& pieces) {
   if (diameters_m.size() != masses_kg.size()) {
     throw std::invalid_argument("fragment diameters and masses differ in length");
   }
@@ -35,16 +34,14 @@ double sortedPieces(const std::vector<double>& diameters_m, const std::vector<do
 
 }  // namespace
 
-PsdCurve PsdCurve::fromFragments(const std::vector<double>& diameters_m,
-                                 const std::vector<double>& masses_kg, double fines_mass_kg,
-                                 double fines_size_m, double block_diameter_m) {
+PsdCurve PsdCurve::fromFragments(const std::vector<double>& diameters_m, const std::vector<double>& masses_kg,
+                                 double fines_mass_kg, double fines_size_m, double block_diameter_m) {
   std::vector<std::pair<double, double>> pieces;
-  const double total =
-      sortedPieces(diameters_m, masses_kg, fines_mass_kg, block_diameter_m, pieces);
+  const double total = sortedPieces(diameters_m, masses_kg, fines_mass_kg, block_diameter_m, pieces);
   PsdCurve c;
   const double fines_fraction = fines_mass_kg / total;
-  const bool fines_have_size = fines_size_m > 0.0 && fines_mass_kg > 0.0 &&
-                               (pieces.empty() || fines_size_m < pieces.front().first);
+  const bool fines_have_size =
+      fines_size_m > 0.0 && fines_mass_kg > 0.0 && (pieces.empty() || fines_size_m < pieces.front().first);
   if (fines_have_size) {
     c.sizes_m_.push_back(fines_size_m);
     c.passing_.push_back(fines_fraction);
@@ -64,16 +61,14 @@ PsdCurve PsdCurve::fromFragments(const std::vector<double>& diameters_m,
   return c;
 }
 
-PsdCurve PsdCurve::fromFragmentsWithFinesShape(const std::vector<double>& diameters_m,
-                                               const std::vector<double>& masses_kg,
-                                               double fines_mass_kg, double fines_size_m,
-                                               double block_diameter_m, const PsdCurve& below) {
+PsdCurve PsdCurve::fromFragmentsWithFinesShape(const std::vector<double>& diameters_m, const std::vector<double>& masses_kg,
+                                               double fines_mass_kg, double fines_size_m, double block_diameter_m,
+                                               const PsdCurve& below) {
   if (!(fines_size_m > 0.0 && fines_size_m < block_diameter_m) || below.sizes_m().empty()) {
     return fromFragments(diameters_m, masses_kg, fines_mass_kg, fines_size_m, block_diameter_m);
   }
   std::vector<std::pair<double, double>> pieces;
-  const double total =
-      sortedPieces(diameters_m, masses_kg, fines_mass_kg, block_diameter_m, pieces);
+  const double total = sortedPieces(diameters_m, masses_kg, fines_mass_kg, block_diameter_m, pieces);
   // Exact at d_min: every fines record lies below it, plus the fragments not larger than it.
   double cumulative = fines_mass_kg;
   std::size_t i = 0;
@@ -110,8 +105,7 @@ PsdCurve PsdCurve::fromSamples(std::vector<double> sizes_m, std::vector<double> 
     }
     pts.emplace_back(sizes_m[i], std::clamp(passing[i], 0.0, 1.0));
   }
-  std::stable_sort(pts.begin(), pts.end(),
-                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::stable_sort(pts.begin(), pts.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   PsdCurve c;
   double running_max = 0.0;
   for (const auto& [d, f] : pts) {

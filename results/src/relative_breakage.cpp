@@ -10,8 +10,7 @@ namespace rocksweep::results {
 
 void UltimateCurve::validate() const {
   if (kind == Kind::kPaperBand) {
-    if (!(band_lower_fraction > 0.0 && band_lower_fraction <= band_upper_fraction &&
-          band_upper_fraction < 1.0)) {
+    if (!(band_lower_fraction > 0.0 && band_lower_fraction <= band_upper_fraction && band_upper_fraction < 1.0)) {
       throw std::invalid_argument("ultimate band needs 0 < lower <= upper < 1 (fractions of d_i)");
     }
   } else {
@@ -40,18 +39,16 @@ double UltimateCurve::passing(double x) const {
 std::string UltimateCurve::describe() const {
   std::ostringstream s;
   if (kind == Kind::kPaperBand) {
-    s << "paper band: F_u holds all mass between " << band_lower_fraction << " and "
-      << band_upper_fraction << " d_i (uniform in ln d); integration over [" << band_lower_fraction
-      << " d_i, d_i]";
+    s << "paper band: F_u holds all mass between " << band_lower_fraction << " and " << band_upper_fraction
+      << " d_i (uniform in ln d); integration over [" << band_lower_fraction << " d_i, d_i]";
   } else {
-    s << "fractal: F_u = (d/d_i)^(3-" << fractal_dimension << "); integration over ["
-      << fractal_lower_fraction << " d_i, d_i]";
+    s << "fractal: F_u = (d/d_i)^(3-" << fractal_dimension << "); integration over [" << fractal_lower_fraction << " d_i, d_i]";
   }
   return s.str();
 }
 
-BreakageIntegrals relativeBreakage(const PsdCurve& current, double initial_size_m,
-                                   const UltimateCurve& ultimate, std::size_t n_steps) {
+BreakageIntegrals relativeBreakage(const PsdCurve& current, double initial_size_m, const UltimateCurve& ultimate,
+                                   std::size_t n_steps) {
   ultimate.validate();
   if (!(initial_size_m > 0.0)) throw std::invalid_argument("initial size must be > 0");
   const double d_m = ultimate.lowerLimitFraction() * initial_size_m;

@@ -51,8 +51,9 @@ void checkMinimumSize(const json& scene, const json& c, std::size_t i) {
   const double d_count = common::equivalentDiameter_m(c.at("min_measured_volume_m3").get<double>());
   if (d_min > d_count)
     throw InputError("$.cases[" + std::to_string(i) + "].min_measured_volume_m3",
-                     "counting threshold (equivalent diameter " + num(d_count) + " m) is below the simulated minimum fragment size " +
-                         num(d_min) + " m; lower $.base_scene.breakage.d_min_fraction");
+                     "counting threshold (equivalent diameter " + num(d_count) +
+                         " m) is below the simulated minimum fragment size " + num(d_min) +
+                         " m; lower $.base_scene.breakage.d_min_fraction");
 }
 
 }  // namespace
@@ -151,18 +152,18 @@ std::string formatValidationTable(const ValidationReport& report) {
   std::snprintf(line, sizeof line, "Field validation (paper Table 3), %d seeds per case, goal |error| <= %.0f %%\n", report.seeds,
                 report.goal_relative_error * 100);
   out << line;
-  std::snprintf(line, sizeof line, "%-8s %7s %6s | %8s %6s %14s %7s %7s | %9s %15s | %s\n", "case", "V0 m3", "H m", "measured", "paper",
-                "simulated", "error", "paper", "Vmax m3", "sim Vmax m3", "goal");
+  std::snprintf(line, sizeof line, "%-8s %7s %6s | %8s %6s %14s %7s %7s | %9s %15s | %s\n", "case", "V0 m3", "H m", "measured",
+                "paper", "simulated", "error", "paper", "Vmax m3", "sim Vmax m3", "goal");
   out << line;
   for (const auto& o : report.cases) {
     const json& c = o.input;
-    const std::string failures =
-        o.failed ? " (" + std::to_string(o.failed) + " failed: " + o.first_failure + ")" : std::string();
-    std::snprintf(line, sizeof line, "%-8s %7.2f %6.1f | %8.0f %6.0f %8.1f ± %4.1f %+6.1f%% %+6.1f%% | %9.3g %8.3g ± %5.2g | %s%s\n",
-                  c.at("name").get<std::string>().c_str(), c.at("block_volume_m3").get<double>(), c.at("drop_height_m").get<double>(),
-                  c.at("measured_count").get<double>(), c.value("paper_estimate_count", 0.0), o.count_mean, o.count_std,
-                  100 * o.count_error, 100 * o.paper_error, c.value("max_measured_volume_m3", std::nan("")), o.largest_mean_m3,
-                  o.largest_std_m3, o.within_goal ? "met" : "NOT met", failures.c_str());
+    const std::string failures = o.failed ? " (" + std::to_string(o.failed) + " failed: " + o.first_failure + ")" : std::string();
+    std::snprintf(
+        line, sizeof line, "%-8s %7.2f %6.1f | %8.0f %6.0f %8.1f ± %4.1f %+6.1f%% %+6.1f%% | %9.3g %8.3g ± %5.2g | %s%s\n",
+        c.at("name").get<std::string>().c_str(), c.at("block_volume_m3").get<double>(), c.at("drop_height_m").get<double>(),
+        c.at("measured_count").get<double>(), c.value("paper_estimate_count", 0.0), o.count_mean, o.count_std,
+        100 * o.count_error, 100 * o.paper_error, c.value("max_measured_volume_m3", std::nan("")), o.largest_mean_m3,
+        o.largest_std_m3, o.within_goal ? "met" : "NOT met", failures.c_str());
     out << line;
   }
   out << "one parameter set for all cases: " << (report.all_within_goal ? "goal met on every case" : "goal NOT met on every case")
@@ -171,17 +172,18 @@ std::string formatValidationTable(const ValidationReport& report) {
 }
 
 std::string validationCsv(const ValidationReport& report) {
-  std::string s = csvRow({"case", "block_volume_m3", "drop_height_m", "min_measured_volume_m3", "measured_count", "paper_estimate_count",
-                          "simulated_count_mean", "simulated_count_std", "count_error", "paper_error", "largest_measured_m3",
-                          "largest_simulated_mean_m3", "largest_simulated_std_m3", "seeds_ok", "seeds_failed", "mean_wall_s",
-                          "within_goal"});
+  std::string s =
+      csvRow({"case", "block_volume_m3", "drop_height_m", "min_measured_volume_m3", "measured_count", "paper_estimate_count",
+              "simulated_count_mean", "simulated_count_std", "count_error", "paper_error", "largest_measured_m3",
+              "largest_simulated_mean_m3", "largest_simulated_std_m3", "seeds_ok", "seeds_failed", "mean_wall_s", "within_goal"});
   for (const auto& o : report.cases) {
     const json& c = o.input;
-    s += csvRow({c.at("name").get<std::string>(), num(c.at("block_volume_m3").get<double>()), num(c.at("drop_height_m").get<double>()),
-                 num(c.at("min_measured_volume_m3").get<double>()), num(c.at("measured_count").get<double>()),
-                 num(c.value("paper_estimate_count", 0.0)), num(o.count_mean), num(o.count_std), num(o.count_error), num(o.paper_error),
-                 num(c.value("max_measured_volume_m3", std::nan(""))), num(o.largest_mean_m3), num(o.largest_std_m3),
-                 std::to_string(o.counts.size()), std::to_string(o.failed), num(mean(o.wall_s)), o.within_goal ? "true" : "false"});
+    s += csvRow({c.at("name").get<std::string>(), num(c.at("block_volume_m3").get<double>()),
+                 num(c.at("drop_height_m").get<double>()), num(c.at("min_measured_volume_m3").get<double>()),
+                 num(c.at("measured_count").get<double>()), num(c.value("paper_estimate_count", 0.0)), num(o.count_mean),
+                 num(o.count_std), num(o.count_error), num(o.paper_error), num(c.value("max_measured_volume_m3", std::nan(""))),
+                 num(o.largest_mean_m3), num(o.largest_std_m3), std::to_string(o.counts.size()), std::to_string(o.failed),
+                 num(mean(o.wall_s)), o.within_goal ? "true" : "false"});
   }
   return s;
 }

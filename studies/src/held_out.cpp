@@ -87,8 +87,13 @@ double caseError(const Runs& r, const json& c, const std::string& objective) {
 json finiteOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 json distJson(const Distribution& d) {
-  return {{"n", d.n}, {"mean", finiteOrNull(d.mean)}, {"median", finiteOrNull(d.median)}, {"p10", finiteOrNull(d.p10)},
-          {"p90", finiteOrNull(d.p90)}, {"measured", finiteOrNull(d.measured)}, {"measured_percentile", finiteOrNull(d.measured_percentile)}};
+  return {{"n", d.n},
+          {"mean", finiteOrNull(d.mean)},
+          {"median", finiteOrNull(d.median)},
+          {"p10", finiteOrNull(d.p10)},
+          {"p90", finiteOrNull(d.p90)},
+          {"measured", finiteOrNull(d.measured)},
+          {"measured_percentile", finiteOrNull(d.measured_percentile)}};
 }
 
 double quantile(const std::vector<double>& sorted, double q) {
@@ -158,8 +163,10 @@ Distribution distributionOf(std::vector<double> values, double measured) {
   d.p90 = quantile(values, 0.9);
   double below = 0, equal = 0;
   for (double v : values) {
-    if (v < measured) ++below;
-    else if (v == measured) ++equal;
+    if (v < measured)
+      ++below;
+    else if (v == measured)
+      ++equal;
   }
   d.measured_percentile = 100.0 * (below + 0.5 * equal) / static_cast<double>(values.size());
   return d;
@@ -172,7 +179,8 @@ json runHeldOut(const json& file, const HeldOutOptions& options) {
   const std::string objective = ho.value("objective", std::string("count"));
   const std::size_t sel_seeds = ho.value("selection_seeds", file.value("seeds", 10));
   const std::size_t pred_seeds = ho.value("prediction_seeds", 100);
-  if (cases.size() < 2) throw InputError("$.cases", "a held-out validation needs at least 2 cases (one predicted, the others choosing)");
+  if (cases.size() < 2)
+    throw InputError("$.cases", "a held-out validation needs at least 2 cases (one predicted, the others choosing)");
   const auto candidates = expandCandidates(ho.at("candidates"));
   // Every scene is checked before anything runs: a bad candidate key is refused with its path.
   for (std::size_t k = 0; k < candidates.size(); ++k)
@@ -181,7 +189,8 @@ json runHeldOut(const json& file, const HeldOutOptions& options) {
       try {
         common::validateAgainstSchema(scene, "scene");
       } catch (const InputError& e) {
-        throw InputError("$.held_out.candidates", "candidate '" + candidates[k].name + "' on case " + std::to_string(i) + ": " + e.what());
+        throw InputError("$.held_out.candidates",
+                         "candidate '" + candidates[k].name + "' on case " + std::to_string(i) + ": " + e.what());
       }
       const double d_min = resolvedFragmentSize_m(scene);
       const double d_count = common::equivalentDiameter_m(cases[i].at("min_measured_volume_m3").get<double>());
@@ -213,13 +222,16 @@ json runHeldOut(const json& file, const HeldOutOptions& options) {
   for (std::size_t c = 0; c < nc; ++c) {
     json errs = json::array();
     for (std::size_t i = 0; i < ncase; ++i) {
-      std::vector<json> rs(sel.begin() + static_cast<long>((c * ncase + i) * sel_seeds), sel.begin() + static_cast<long>((c * ncase + i + 1) * sel_seeds));
+      std::vector<json> rs(sel.begin() + static_cast<long>((c * ncase + i) * sel_seeds),
+                           sel.begin() + static_cast<long>((c * ncase + i + 1) * sel_seeds));
       errors[c][i] = caseError(tally(rs, cases[i]), cases[i], objective);
       errs.push_back(finiteOrNull(errors[c][i]));
     }
     double mean_all = 0;
     for (double e : errors[c]) mean_all += e;
-    selection.push_back({{"candidate", candidates[c].name}, {"case_errors", errs}, {"objective_all", finiteOrNull(mean_all / static_cast<double>(ncase))}});
+    selection.push_back({{"candidate", candidates[c].name},
+                         {"case_errors", errs},
+                         {"objective_all", finiteOrNull(mean_all / static_cast<double>(ncase))}});
   }
 
   // Choices: each held-out case from the others only; the in-sample set from all.
@@ -240,12 +252,14 @@ json runHeldOut(const json& file, const HeldOutOptions& options) {
   done += (2 * ncase - keys.size()) * pred_seeds;  // pairs shared by both choices run once
   forEachIndex(keys.size() * pred_seeds, std::max(1u, options.workers), [&](std::size_t k) {
     const auto key = keys[k / pred_seeds];
-    pred[key][k % pred_seeds] = run(caseScene(base, candidates[key.first], cases[key.second], predictionSeed(key.second, k % pred_seeds)));
+    pred[key][k % pred_seeds] =
+        run(caseScene(base, candidates[key.first], cases[key.second], predictionSeed(key.second, k % pred_seeds)));
     tick();
   });
   auto prediction = [&](std::size_t c, std::size_t h) {
     const Runs r = tally(pred.at({c, h}), cases[h]);
-    return json{{"case", cases[h].at("name")}, {"candidate", candidates[c].name},
+    return json{{"case", cases[h].at("name")},
+                {"candidate", candidates[c].name},
                 {"count", distJson(distributionOf(r.counts, cases[h].at("measured_count").get<double>()))},
                 {"largest_m3", distJson(distributionOf(r.largest, cases[h].value("max_measured_volume_m3", std::nan(""))))},
                 {"failed_runs", r.failed}};
@@ -274,8 +288,10 @@ json runHeldOut(const json& file, const HeldOutOptions& options) {
           {"candidates", cand},
           {"selection", selection},
           {"held_out", held},
-          {"in_sample", {{"candidate", candidates[in_sample].name}, {"objective", finiteOrNull(obj_all / static_cast<double>(ncase))},
-                         {"predictions", insample_preds}}}};
+          {"in_sample",
+           {{"candidate", candidates[in_sample].name},
+            {"objective", finiteOrNull(obj_all / static_cast<double>(ncase))},
+            {"predictions", insample_preds}}}};
 }
 
 std::string heldOutMarkdown(const json& r) {
@@ -287,7 +303,8 @@ std::string heldOutMarkdown(const json& r) {
     << r["prediction_seeds"] << " fresh seeds per case to predict. Each case is predicted by the set chosen on the other cases "
     << "(held-out); the set chosen on all cases (in-sample) is shown below it, never instead.\n\n";
   auto table = [&](const json& preds, bool held) {
-    o << "| case | set" << (held ? " (chosen on)" : "") << " | count: measured | mean | median | 10-90 % | measured at percentile | "
+    o << "| case | set" << (held ? " (chosen on)" : "")
+      << " | count: measured | mean | median | 10-90 % | measured at percentile | "
       << "largest m3: measured | median | 10-90 % | percentile |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& p : preds) {
       const auto& c = p["count"];
@@ -295,12 +312,13 @@ std::string heldOutMarkdown(const json& r) {
       o << "| " << p["case"].get<std::string>() << " | " << p["candidate"].get<std::string>();
       if (held) {
         o << " (";
-        for (std::size_t i = 0; i < p["training_cases"].size(); ++i) o << (i ? ", " : "") << p["training_cases"][i].get<std::string>();
+        for (std::size_t i = 0; i < p["training_cases"].size(); ++i)
+          o << (i ? ", " : "") << p["training_cases"][i].get<std::string>();
         o << ")";
       }
-      o << " | " << f(c["measured"]) << " | " << f(c["mean"]) << " | " << f(c["median"]) << " | " << f(c["p10"]) << "-" << f(c["p90"])
-        << " | " << f(c["measured_percentile"]) << " | " << f(l["measured"]) << " | " << f(l["median"]) << " | " << f(l["p10"]) << "-"
-        << f(l["p90"]) << " | " << f(l["measured_percentile"]) << " |\n";
+      o << " | " << f(c["measured"]) << " | " << f(c["mean"]) << " | " << f(c["median"]) << " | " << f(c["p10"]) << "-"
+        << f(c["p90"]) << " | " << f(c["measured_percentile"]) << " | " << f(l["measured"]) << " | " << f(l["median"]) << " | "
+        << f(l["p10"]) << "-" << f(l["p90"]) << " | " << f(l["measured_percentile"]) << " |\n";
     }
   };
   o << "## Held-out (each case predicted by a set it did not help choose)\n\n";
@@ -326,14 +344,16 @@ std::vector<std::filesystem::path> writeHeldOutFiles(const json& r, const std::f
   writeTextFile(files[1], heldOutMarkdown(r));
   // One row per case and kind: x, measured, p10, median, p90 for the count and the largest fragment.
   std::ostringstream dat;
-  dat << "# case_index kind(0 held-out, 1 in-sample) count_measured count_p10 count_median count_p90 largest_measured largest_p10 "
+  dat << "# case_index kind(0 held-out, 1 in-sample) count_measured count_p10 count_median count_p90 largest_measured "
+         "largest_p10 "
          "largest_median largest_p90 case\n";
   auto row = [&](std::size_t i, int kind, const json& p) {
     auto v = [](const json& x) { return x.is_null() ? std::string("nan") : num(x.get<double>()); };
     const auto& c = p["count"];
     const auto& l = p["largest_m3"];
     dat << i << " " << kind << " " << v(c["measured"]) << " " << v(c["p10"]) << " " << v(c["median"]) << " " << v(c["p90"]) << " "
-        << v(l["measured"]) << " " << v(l["p10"]) << " " << v(l["median"]) << " " << v(l["p90"]) << " " << p["case"].get<std::string>() << "\n";
+        << v(l["measured"]) << " " << v(l["p10"]) << " " << v(l["median"]) << " " << v(l["p90"]) << " "
+        << p["case"].get<std::string>() << "\n";
   };
   for (std::size_t i = 0; i < r["held_out"].size(); ++i) row(i, 0, r["held_out"][i]);
   for (std::size_t i = 0; i < r["in_sample"]["predictions"].size(); ++i) row(i, 1, r["in_sample"]["predictions"][i]);
@@ -341,11 +361,13 @@ std::vector<std::filesystem::path> writeHeldOutFiles(const json& r, const std::f
   const std::string data = std::filesystem::absolute(files[2]).string();
   std::ostringstream gp;
   gp << "# Predicted distributions (10-90 % bar, median point) against the measured value (star), per case.\n"
-     << "set terminal pngcairo size 1200,500 noenhanced\nset output '" << std::filesystem::absolute(dir / "held_out.png").string() << "'\nset multiplot layout 1,2 title 'Held-out validation, "
-     << r["name"].get<std::string>() << ", engine model " << r["model_version"].get<std::string>() << " (" << r["prediction_seeds"]
+     << "set terminal pngcairo size 1200,500 noenhanced\nset output '" << std::filesystem::absolute(dir / "held_out.png").string()
+     << "'\nset multiplot layout 1,2 title 'Held-out validation, " << r["name"].get<std::string>() << ", engine model "
+     << r["model_version"].get<std::string>() << " (" << r["prediction_seeds"]
      << " fresh seeds per case)'\nset key top left\nset xrange [-0.5:" << r["held_out"].size() << "-0.5]\nset grid y\n"
      << "set xtics (";
-  for (std::size_t i = 0; i < r["held_out"].size(); ++i) gp << (i ? ", " : "") << "'" << r["held_out"][i]["case"].get<std::string>() << "' " << i;
+  for (std::size_t i = 0; i < r["held_out"].size(); ++i)
+    gp << (i ? ", " : "") << "'" << r["held_out"][i]["case"].get<std::string>() << "' " << i;
   gp << ")\nset title 'fragments above the smallest measured volume'\nset ylabel 'count'\n"
      << "plot '" << data << "' u ($1-0.1):($2==0?$5:1/0):4:6 w yerrorbars lw 2 t 'held-out (10-90 %, median)', \\\n"
      << "     '' u ($1+0.1):($2==1?$5:1/0):4:6 w yerrorbars lw 1 dt 2 t 'in-sample', \\\n"

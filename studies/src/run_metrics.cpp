@@ -45,7 +45,8 @@ RunMetrics metricsOf(const nlohmann::json& scene, const TimedRun& run) {
     m.failure = r.value("failure", "failed");
     return m;
   }
-  if (!r.contains("rockfall")) throw common::InputError("$", "the convergence study needs a rockfall scene (block + drop_height_m)");
+  if (!r.contains("rockfall"))
+    throw common::InputError("$", "the convergence study needs a rockfall scene (block + drop_height_m)");
   const auto job = results::makeJobRecord("seed " + std::to_string(scene.value("seed", 0)), scene, nullptr, r);
   if (!job) throw common::InputError("$", "the convergence study needs a rockfall scene (block + drop_height_m)");
   const results::JobMetrics jm = results::computeJobMetrics(*job, results::UltimateCurve{});

@@ -214,21 +214,21 @@ StabilityOutcome runStabilityCase(const StabilityCase& c) {
   return o;
 }
 
-std::string writeStabilityReport(const std::vector<StabilityOutcome>& outcomes, bool quick,
-                                 const std::filesystem::path& dir) {
-  std::string csv = csvRow({"case", "status", "dt_s", "steps", "wall_time_s", "cpu_time_s", "max_overlap_fraction", "energy_error",
-                            "energy_tolerance", "mass_error", "n_fragments", "pass", "failed_criteria"});
+std::string writeStabilityReport(const std::vector<StabilityOutcome>& outcomes, bool quick, const std::filesystem::path& dir) {
+  std::string csv = csvRow({"case", "status", "dt_s", "steps", "wall_time_s", "cpu_time_s", "max_overlap_fraction",
+                            "energy_error", "energy_tolerance", "mass_error", "n_fragments", "pass", "failed_criteria"});
   std::ostringstream md;
   md << "| case | dt s | steps | wall s | CPU s | max overlap / radius | energy error | mass error | fragments | result |\n"
      << "|---|---|---|---|---|---|---|---|---|---|\n";
   std::ostringstream details;
   for (const StabilityOutcome& o : outcomes) {
-    csv += csvRow({o.name, o.status, num(o.dt_s), num(o.steps), num(o.wall_time_s), num(o.cpu_time_s), num(o.max_overlap_fraction),
-                   num(o.energy_error), num(o.energy_tolerance), num(o.mass_error), num(o.n_fragments),
-                   o.passed ? "pass" : "fail", o.failed_criteria});
+    csv += csvRow({o.name, o.status, num(o.dt_s), num(o.steps), num(o.wall_time_s), num(o.cpu_time_s),
+                   num(o.max_overlap_fraction), num(o.energy_error), num(o.energy_tolerance), num(o.mass_error),
+                   num(o.n_fragments), o.passed ? "pass" : "fail", o.failed_criteria});
     md << "| " << o.name << " | " << sig(o.dt_s) << " | " << sig(o.steps, 6) << " | " << sig(o.wall_time_s) << " | "
-       << sig(o.cpu_time_s) << " | " << sig(o.max_overlap_fraction) << " | " << sig(o.energy_error, 2) << " | " << sig(o.mass_error, 2) << " | "
-       << sig(o.n_fragments, 6) << " | " << (o.passed ? "pass" : "FAIL: " + o.failed_criteria) << " |\n";
+       << sig(o.cpu_time_s) << " | " << sig(o.max_overlap_fraction) << " | " << sig(o.energy_error, 2) << " | "
+       << sig(o.mass_error, 2) << " | " << sig(o.n_fragments, 6) << " | " << (o.passed ? "pass" : "FAIL: " + o.failed_criteria)
+       << " |\n";
     details << "\n### " << o.name << "\n\n";
     for (const CriterionResult& k : o.criteria) {
       details << "- " << (k.passed ? "pass" : "FAIL") << " " << k.name << ": " << k.detail << "\n";
@@ -239,12 +239,15 @@ std::string writeStabilityReport(const std::vector<StabilityOutcome>& outcomes, 
   doc << "# Stability suite (" << (quick ? "quick" : "full") << ")\n\n"
       << "Criteria: engine status ok; no NaN/Inf in energy, time step, particles, fragments; |energy balance "
          "error| <= the scene's numerics.energy_tolerance (default 0.01); relative mass error (particles + fines) "
-         "<= " << num(kMassTolerance) << "; no centre below the ground and end penetration/radius <= "
-      << num(kGroundPenetrationLimit) << "; every particle's KE + PE <= E_0 (1 + energy tolerance), and for a "
-         "single unbroken drop speed <= sqrt(v_imp^2 + 2 g (z_0 - z)) (1 + " << num(kSpeedTolerance)
+         "<= "
+      << num(kMassTolerance) << "; no centre below the ground and end penetration/radius <= " << num(kGroundPenetrationLimit)
+      << "; every particle's KE + PE <= E_0 (1 + energy tolerance), and for a "
+         "single unbroken drop speed <= sqrt(v_imp^2 + 2 g (z_0 - z)) (1 + "
+      << num(kSpeedTolerance)
       << "); dt <= dt_fraction x min(Rayleigh, Hertz); result bytes identical on 1 thread and on 2 concurrent "
          "threads; the case's regime (breakage happened or not, fragment count).\n\n"
-      << table << "\n## Criteria per case\n" << details.str();
+      << table << "\n## Criteria per case\n"
+      << details.str();
   writeTextFile(dir / "stability.csv", csv);
   writeTextFile(dir / "stability.md", doc.str());
   return table;

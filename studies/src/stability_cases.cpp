@@ -13,21 +13,20 @@ using nlohmann::json;
 
 // The paper's limestone and Table 2 breakage parameters.
 json limestone(double restitution = 0.5) {
-  return {{"youngs_modulus_Pa", 52e9}, {"poisson_ratio", 0.25}, {"density_kg_m3", 2930.0},
-          {"friction", 0.5}, {"restitution", restitution}};
+  return {{"youngs_modulus_Pa", 52e9},
+          {"poisson_ratio", 0.25},
+          {"density_kg_m3", 2930.0},
+          {"friction", 0.5},
+          {"restitution", restitution}};
 }
 json table2(double d_min_fraction) {
-  return {{"d_ref_m", 0.005}, {"e_min_ref_J_kg", 100.0}, {"selection_S_kg_J", 0.002}, {"t10_max_pct", 47.5},
-          {"d_min_m", 0.00025}, {"d_min_fraction", d_min_fraction}};
+  return {{"d_ref_m", 0.005},    {"e_min_ref_J_kg", 100.0}, {"selection_S_kg_J", 0.002},
+          {"t10_max_pct", 47.5}, {"d_min_m", 0.00025},      {"d_min_fraction", d_min_fraction}};
 }
 
 json rockfall(double d_m, double h_m, double d_min_fraction) {
-  return {{"materials", {{"limestone", limestone()}}},
-          {"block", {{"diameter_m", d_m}}},
-          {"drop_height_m", h_m},
-          {"breakage", table2(d_min_fraction)},
-          {"numerics", {{"stiffness_scale", 1.0}}},
-          {"seed", 7}};
+  return {{"materials", {{"limestone", limestone()}}}, {"block", {{"diameter_m", d_m}}},         {"drop_height_m", h_m},
+          {"breakage", table2(d_min_fraction)},        {"numerics", {{"stiffness_scale", 1.0}}}, {"seed", 7}};
 }
 
 StabilityCase make(std::string name, std::string description, json scene) {
@@ -53,16 +52,19 @@ std::vector<StabilityCase> stabilitySuite(bool quick) {
     const double r_rock = 0.25, r_steel = quick ? 0.08 : 0.1;
     json sc = {{"materials",
                 {{"rock", limestone()},
-                 {"steel", {{"youngs_modulus_Pa", 182e9}, {"poisson_ratio", 0.3}, {"density_kg_m3", 7850.0},
-                            {"friction", 0.3}, {"restitution", 0.5}}}}},
+                 {"steel",
+                  {{"youngs_modulus_Pa", 182e9},
+                   {"poisson_ratio", 0.3},
+                   {"density_kg_m3", 7850.0},
+                   {"friction", 0.3},
+                   {"restitution", 0.5}}}}},
                {"ground", {{"material", "rock"}}},
-               {"particles",
-                json::array({{{"position_m", {0.0, 0.0, r_rock}}, {"radius_m", r_rock}, {"material", "rock"}},
-                             {{"position_m", {0.0, 0.0, 2.0 * r_rock + r_steel}},
-                              {"velocity_m_s", {0.0, 0.0, -20.0}},
-                              {"radius_m", r_steel},
-                              {"material", "steel"},
-                              {"breakable", false}}})},
+               {"particles", json::array({{{"position_m", {0.0, 0.0, r_rock}}, {"radius_m", r_rock}, {"material", "rock"}},
+                                          {{"position_m", {0.0, 0.0, 2.0 * r_rock + r_steel}},
+                                           {"velocity_m_s", {0.0, 0.0, -20.0}},
+                                           {"radius_m", r_steel},
+                                           {"material", "steel"},
+                                           {"breakable", false}}})},
                {"breakage", table2(0.001)},
                {"numerics", {{"end_time_s", quick ? 0.004 : 0.02}}},
                {"seed", 7}};
@@ -72,8 +74,8 @@ std::vector<StabilityCase> stabilitySuite(bool quick) {
 
   {
     json sc = rockfall(0.5, 20.0, dmin);
-    sc["materials"]["anvil"] = {{"youngs_modulus_Pa", 2e12}, {"poisson_ratio", 0.2}, {"density_kg_m3", 15000.0},
-                                {"friction", 0.5}, {"restitution", 0.5}};
+    sc["materials"]["anvil"] = {
+        {"youngs_modulus_Pa", 2e12}, {"poisson_ratio", 0.2}, {"density_kg_m3", 15000.0}, {"friction", 0.5}, {"restitution", 0.5}};
     sc["ground"] = {{"material", "anvil"}};
     sc["block"]["material"] = "limestone";
     s.push_back(make("stiff_ground_2TPa", "d 0.5 m, H 20 m onto a 2 TPa ground (schema maximum modulus)", sc));
@@ -85,7 +87,8 @@ std::vector<StabilityCase> stabilitySuite(bool quick) {
       const std::string hn = h < 10.0 ? "5" : "200";
       s.push_back(make("corner_d" + dn + "_H" + hn,
                        "Table 4 corner d " + dn + " m, H " + hn + " m (v = " +
-                           std::to_string(static_cast<int>(std::lround(std::sqrt(2.0 * common::defaultGravity_m_s2() * h)))) + " m/s)",
+                           std::to_string(static_cast<int>(std::lround(std::sqrt(2.0 * common::defaultGravity_m_s2() * h)))) +
+                           " m/s)",
                        rockfall(d, h, dmin)));
     }
   }
@@ -94,8 +97,9 @@ std::vector<StabilityCase> stabilitySuite(bool quick) {
     // The smallest relative fragment size the schema allows; only the first impact is followed.
     json sc = rockfall(0.5, 5.0, quick ? 0.04 : 0.001);
     sc["numerics"]["end_time_s"] = quick ? 0.0015 : 0.003;
-    s.push_back(make("smallest_fragments", quick ? "d_min_fraction 0.04 (quick), first 1.5 ms of the impact"
-                                                 : "d_min_fraction 0.001 (schema minimum), first 3 ms of the impact",
+    s.push_back(make("smallest_fragments",
+                     quick ? "d_min_fraction 0.04 (quick), first 1.5 ms of the impact"
+                           : "d_min_fraction 0.001 (schema minimum), first 3 ms of the impact",
                      sc));
   }
 
@@ -103,8 +107,9 @@ std::vector<StabilityCase> stabilitySuite(bool quick) {
     json sc = rockfall(1.0, 100.0, quick ? 0.08 : 0.02);
     sc["breakage"]["max_fragments_per_event"] = 20000;
     sc["numerics"]["end_time_s"] = quick ? 0.003 : 0.002;
-    StabilityCase c = make("many_fragments", quick ? "d 1 m, H 100 m, d_min_fraction 0.08: ~10^2 fragments at once"
-                                                   : "d 1 m, H 100 m, d_min_fraction 0.02, first 2 ms: several 10^3 fragments at once",
+    StabilityCase c = make("many_fragments",
+                           quick ? "d 1 m, H 100 m, d_min_fraction 0.08: ~10^2 fragments at once"
+                                 : "d 1 m, H 100 m, d_min_fraction 0.02, first 2 ms: several 10^3 fragments at once",
                            sc);
     c.min_fragments = quick ? 100 : 3000;
     s.push_back(c);

@@ -61,7 +61,8 @@ std::int64_t replicatesNeeded(const ReplicateTarget& t, std::int64_t finished, c
     const double m = static_cast<double>(values.size());
     const double s = se * std::sqrt(m);
     const double estimate = std::ceil((s / t.standard_error) * (s / t.standard_error) * static_cast<double>(finished) / m);
-    if (estimate > static_cast<double>(want)) want = estimate >= static_cast<double>(2 * finished) ? 2 * finished : static_cast<std::int64_t>(estimate);
+    if (estimate > static_cast<double>(want))
+      want = estimate >= static_cast<double>(2 * finished) ? 2 * finished : static_cast<std::int64_t>(estimate);
   }
   return std::min(want, t.max);
 }
@@ -158,7 +159,8 @@ std::vector<NewJob> AdaptiveJobSource::finished(const JobOutcome& outcome) {
   const std::size_t p = w->second.first;
   Known k{outcome.failed ? "failed" : "done", std::nullopt};
   if (!outcome.failed)
-    if (auto res = parseObject(outcome.result_json)) k.value = replicateQuantity(plan_.adaptive->quantity, jobs_.at(w->second).scene, *res);
+    if (auto res = parseObject(outcome.result_json))
+      k.value = replicateQuantity(plan_.adaptive->quantity, jobs_.at(w->second).scene, *res);
   known_[outcome.job_id] = k;
   points_[p].outstanding.erase(outcome.job_id);
   return points_[p].outstanding.empty() ? decide(p) : std::vector<NewJob>{};
@@ -168,8 +170,8 @@ nlohmann::json replicatePrecision(Store& store, std::int64_t sweep_id, const std
   const auto spec = parseObject(spec_json);
   if (!spec || !spec->contains("replicates") || !(*spec)["replicates"].is_object()) return nullptr;
   const auto& r = (*spec)["replicates"];
-  ReplicateTarget t{r.value("min", std::int64_t{2}), r.value("max", std::int64_t{2}), r["target"].value("quantity", std::string()),
-                    r["target"].value("standard_error", 0.0)};
+  ReplicateTarget t{r.value("min", std::int64_t{2}), r.value("max", std::int64_t{2}),
+                    r["target"].value("quantity", std::string()), r["target"].value("standard_error", 0.0)};
   struct Group {
     nlohmann::json params;
     std::int64_t jobs = 0, finished = 0;
@@ -188,8 +190,13 @@ nlohmann::json replicatePrecision(Store& store, std::int64_t sweep_id, const std
         if (auto scene = parseObject(j.scene_json))
           if (auto v = replicateQuantity(t.quantity, *scene, *res)) g.values.push_back(*v);
   }
-  nlohmann::json out = {{"quantity", t.quantity}, {"standard_error", t.standard_error}, {"min", t.min}, {"max", t.max},
-                        {"points", groups.size()}, {"met", 0}, {"short", nlohmann::json::array()}};
+  nlohmann::json out = {{"quantity", t.quantity},
+                        {"standard_error", t.standard_error},
+                        {"min", t.min},
+                        {"max", t.max},
+                        {"points", groups.size()},
+                        {"met", 0},
+                        {"short", nlohmann::json::array()}};
   int met = 0;
   for (const auto& [key, g] : groups) {
     const double se = standardError(g.values);
@@ -197,7 +204,10 @@ nlohmann::json replicatePrecision(Store& store, std::int64_t sweep_id, const std
       ++met;
       continue;
     }
-    out["short"].push_back({{"params", g.params}, {"replicates", g.jobs}, {"finished", g.finished}, {"values", g.values.size()},
+    out["short"].push_back({{"params", g.params},
+                            {"replicates", g.jobs},
+                            {"finished", g.finished},
+                            {"values", g.values.size()},
                             {"standard_error", std::isfinite(se) ? nlohmann::json(se) : nlohmann::json(nullptr)},
                             {"at_max", g.finished >= t.max}});
   }

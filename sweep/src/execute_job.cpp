@@ -20,11 +20,13 @@ JobOutcome executeJob(const JobFunction& fn, const JobAssignment& job, const std
       path = p;
     }
     nlohmann::json result = fn(scene);
-    if (!result.is_object()) throw std::runtime_error("job function returned " + std::string(result.type_name()) + ", not an object");
+    if (!result.is_object())
+      throw std::runtime_error("job function returned " + std::string(result.type_name()) + ", not an object");
     if (result.contains("numerics") && result["numerics"].is_object()) result["numerics"].erase("wall_time_s");
     if (result.value("status", std::string("ok")) == "failed") {
       out.failed = true;
-      const auto& why = result.contains("failure") ? result["failure"] : nlohmann::json("result status \"failed\" without a reason");
+      const auto& why =
+          result.contains("failure") ? result["failure"] : nlohmann::json("result status \"failed\" without a reason");
       out.failure_reason = why.is_string() ? why.get<std::string>() : why.dump();
     }
     out.result_json = result.dump();

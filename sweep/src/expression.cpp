@@ -66,17 +66,23 @@ class Parser {
     DepthGuard g(*this);
     NodePtr lhs = term();
     for (;;) {
-      if (eat('+')) lhs = make(Kind::Binary, "+", {lhs, term()});
-      else if (eat('-')) lhs = make(Kind::Binary, "-", {lhs, term()});
-      else return lhs;
+      if (eat('+'))
+        lhs = make(Kind::Binary, "+", {lhs, term()});
+      else if (eat('-'))
+        lhs = make(Kind::Binary, "-", {lhs, term()});
+      else
+        return lhs;
     }
   }
   NodePtr term() {
     NodePtr lhs = unary();
     for (;;) {
-      if (eat('*')) lhs = make(Kind::Binary, "*", {lhs, unary()});
-      else if (eat('/')) lhs = make(Kind::Binary, "/", {lhs, unary()});
-      else return lhs;
+      if (eat('*'))
+        lhs = make(Kind::Binary, "*", {lhs, unary()});
+      else if (eat('/'))
+        lhs = make(Kind::Binary, "/", {lhs, unary()});
+      else
+        return lhs;
     }
   }
   // Unary minus binds looser than ^ (-2^2 = -4), and an exponent may be signed (2^-1).
@@ -112,8 +118,8 @@ class Parser {
     }
     if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
       std::size_t j = pos_;
-      while (j < s_.size() && (std::isalnum(static_cast<unsigned char>(s_[j])) || s_[j] == '_' || s_[j] == '.' ||
-                               s_[j] == '[' || s_[j] == ']'))
+      while (j < s_.size() &&
+             (std::isalnum(static_cast<unsigned char>(s_[j])) || s_[j] == '_' || s_[j] == '.' || s_[j] == '[' || s_[j] == ']'))
         ++j;
       std::string name = s_.substr(pos_, j - pos_);
       pos_ = j;

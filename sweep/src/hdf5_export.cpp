@@ -41,7 +41,8 @@ template <typename T>
 void writeArray(hid_t parent, const std::string& name, const std::vector<T>& data, hid_t type) {
   const hsize_t dims[1] = {data.size()};
   Handle space(H5Screate_simple(1, dims, nullptr), H5Sclose, "dataspace");
-  Handle set(H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose, "dataset " + name);
+  Handle set(H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose,
+             "dataset " + name);
   if (!data.empty() && H5Dwrite(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
     throw std::runtime_error("HDF5: cannot write " + name);
 }
@@ -115,7 +116,8 @@ std::size_t exportHdf5(const std::filesystem::path& store_path, const std::files
       derived.set(it.key(), row, n, it->is_number() ? it->get<double>() : std::nan(""));
     // Scalars at the top level and one level down (energy.*, numerics.*).
     for (auto it = result.begin(); it != result.end(); ++it) {
-      if (it->is_number()) summary.set(it.key(), row, n, it->get<double>());
+      if (it->is_number())
+        summary.set(it.key(), row, n, it->get<double>());
       else if (it->is_object())
         for (auto it2 = it->begin(); it2 != it->end(); ++it2)
           if (it2->is_number()) summary.set(it.key() + "." + it2.key(), row, n, it2->get<double>());

@@ -6,9 +6,7 @@
 
 namespace rocksweep::sweep::mpi {
 
-bool launchedByMpi() {
-  return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK");
-}
+bool launchedByMpi() { return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK"); }
 bool available() { return false; }
 Session::Session() { throw std::runtime_error("this rocksweep was built without MPI (ROCKSWEEP_ENABLE_MPI=OFF)"); }
 Session::~Session() = default;

@@ -112,9 +112,7 @@ class MpiMasterTransport final : public MasterTransport {
 
 }  // namespace
 
-bool launchedByMpi() {
-  return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK");
-}
+bool launchedByMpi() { return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK"); }
 bool available() { return true; }
 
 Session::Session() {
@@ -125,9 +123,7 @@ Session::Session() {
 }
 Session::~Session() { MPI_Finalize(); }
 
-std::unique_ptr<MasterTransport> makeMasterTransport(Session& session) {
-  return std::make_unique<MpiMasterTransport>(session);
-}
+std::unique_ptr<MasterTransport> makeMasterTransport(Session& session) { return std::make_unique<MpiMasterTransport>(session); }
 
 void serveAsWorker(Session& session, const JobFunction& fn) {
   char host[256] = {};

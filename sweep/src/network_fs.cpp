@@ -66,15 +66,20 @@ std::optional<FilesystemKind> storeFilesystem(const std::filesystem::path& path)
 std::string checkStoreFilesystem(const std::filesystem::path& path, bool allow, const std::string& option) {
   const auto kind = storeFilesystem(path);
   if (!kind) return "";
-  const std::string what = "store " + path.string() + " is on a " + kind->name + " file system (statfs f_type " + hex(kind->magic) + ")";
+  const std::string what =
+      "store " + path.string() + " is on a " + kind->name + " file system (statfs f_type " + hex(kind->magic) + ")";
   if (kind->network && !allow)
-    throw engine::InputError(option, what + ": SQLite's locking and the store lock are not reliable there, so a store on it can be "
-                                            "corrupted. Put the store on a node-local disk (e.g. $TMPDIR) and copy it back when the run "
-                                            "ends, or run shards (`run --shard K/N`) on local disks and `rocksweep merge` them "
-                                            "(sweep/README.md, Slurm). --allow-network-fs writes there anyway");
-  return "rocksweep: warning: " + what + (kind->network ? "; writing there anyway (--allow-network-fs)" :
-                                                          "; if it is a network file system (sshfs, GlusterFS, ...) the store is not "
-                                                          "safe there: use a node-local disk") + "\n";
+    throw engine::InputError(option,
+                             what +
+                                 ": SQLite's locking and the store lock are not reliable there, so a store on it can be "
+                                 "corrupted. Put the store on a node-local disk (e.g. $TMPDIR) and copy it back when the run "
+                                 "ends, or run shards (`run --shard K/N`) on local disks and `rocksweep merge` them "
+                                 "(sweep/README.md, Slurm). --allow-network-fs writes there anyway");
+  return "rocksweep: warning: " + what +
+         (kind->network ? "; writing there anyway (--allow-network-fs)"
+                        : "; if it is a network file system (sshfs, GlusterFS, ...) the store is not "
+                          "safe there: use a node-local disk") +
+         "\n";
 }
 
 }  // namespace rocksweep::sweep

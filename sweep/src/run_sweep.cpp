@@ -69,7 +69,8 @@ class StopSignals {
   StopSignals& operator=(const StopSignals&) = delete;
 
  private:
-  struct sigaction old_int_ {}, old_term_ {};
+  struct sigaction old_int_ {
+  }, old_term_{};
 };
 
 std::string clock(double s) { return common::ProgressLine::clock(s); }
@@ -118,7 +119,8 @@ int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& er
   try {
     const SweepPlan full_plan = planSweepFile(options.spec_path);
     const SweepPlan plan = options.shard ? shardOf(full_plan, *options.shard) : full_plan;
-    const auto db = options.db_path.value_or(options.shard ? defaultShardStorePath(plan.name, *options.shard) : defaultStorePath(plan.name));
+    const auto db =
+        options.db_path.value_or(options.shard ? defaultShardStorePath(plan.name, *options.shard) : defaultStorePath(plan.name));
     err << checkStoreFilesystem(db, options.allow_network_fs, "--db") << std::flush;
     // The default folder (results/) is ours to create; a folder the user named must exist (the CLI
     // checks it before calling, common/output_paths.hpp).
@@ -129,7 +131,8 @@ int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& er
     const int requeued = store.requeueRunning();
     if (const auto damaged = store.requeueDamagedResults(sweep_id); !damaged.empty())
       err << "rocksweep: warning: " << damaged.size() << " done job(s) had a missing or damaged result (first " << damaged.front()
-          << "); re-queued to be recomputed. `rocksweep check --db " << db.string() << "` reports store damage\n" << std::flush;
+          << "); re-queued to be recomputed. `rocksweep check --db " << db.string() << "` reports store damage\n"
+          << std::flush;
     auto jobs = store.jobsToRun(sweep_id, options.retry_failed);
     if (options.shard) {
       // A store that also holds the whole sweep (or other shards) runs only this shard's jobs.
@@ -140,8 +143,10 @@ int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& er
     // Replicates by precision: the source replays each point's decisions from the store and
     // queues what is missing (it registers replicates decided before a kill); else the pending list.
     std::unique_ptr<JobSource> source;
-    if (plan.adaptive) source = std::make_unique<AdaptiveJobSource>(plan, store, sweep_id, options.retry_failed);
-    else source = std::make_unique<JobList>(jobs);
+    if (plan.adaptive)
+      source = std::make_unique<AdaptiveJobSource>(plan, store, sweep_id, options.retry_failed);
+    else
+      source = std::make_unique<JobList>(jobs);
     const auto counts = store.countsByState(sweep_id);
     int workers = options.workers > 0 ? options.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     if (!transport) transport = makeLocalTransport(workers, job);
@@ -149,11 +154,14 @@ int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& er
     const bool text = !options.quiet && !options.json;
     if (text) {
       out << "sweep " << plan.name;
-      if (options.shard) out << " shard " << options.shard->text() << ": " << plan.jobs.size() << " of " << full_plan.jobs.size();
-      else out << ": " << plan.jobs.size();
-      out << " jobs in " << db.string() << " (" << counts.at("done")
-          << " done, " << counts.at("failed") << " failed" << (requeued ? ", " + std::to_string(requeued) + " re-queued from an interrupted run" : "")
-          << "); running " << source->queued() << (plan.adaptive ? " (more as points need them)" : "") << " on " << workers << (mode == "mpi" ? " MPI worker ranks" : " worker threads") << "\n"
+      if (options.shard)
+        out << " shard " << options.shard->text() << ": " << plan.jobs.size() << " of " << full_plan.jobs.size();
+      else
+        out << ": " << plan.jobs.size();
+      out << " jobs in " << db.string() << " (" << counts.at("done") << " done, " << counts.at("failed") << " failed"
+          << (requeued ? ", " + std::to_string(requeued) + " re-queued from an interrupted run" : "") << "); running "
+          << source->queued() << (plan.adaptive ? " (more as points need them)" : "") << " on " << workers
+          << (mode == "mpi" ? " MPI worker ranks" : " worker threads") << "\n"
           << std::flush;
     }
     const auto run_id = store.beginRun(sweep_id, mode, workers);
@@ -173,7 +181,8 @@ int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& er
       std::_Exit(130);  // worker threads cannot be cancelled mid-job; the store is consistent
     }
     const auto after = store.countsByState(sweep_id);
-    const auto total = after.at("done") + after.at("failed") + after.at("pending") + after.at("running");  // adaptive replicates add jobs
+    const auto total =
+        after.at("done") + after.at("failed") + after.at("pending") + after.at("running");  // adaptive replicates add jobs
     const int rc = summary.interrupted ? 130 : after.at("failed") > 0 ? kExitJobsFailed : 0;
     if (options.json) {
       nlohmann::json j = {{"sweep", plan.name},
@@ -188,8 +197,8 @@ int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& er
       if (options.shard) j["shard"] = options.shard->text();
       out << j.dump(2) << "\n";
     } else if (!options.quiet) {
-      out << "sweep " << plan.name << ": " << after.at("done") << "/" << total << " done, " << after.at("failed")
-          << " failed, " << after.at("pending") << " pending (this run: " << p.done << " done, " << p.failed << " failed in "
+      out << "sweep " << plan.name << ": " << after.at("done") << "/" << total << " done, " << after.at("failed") << " failed, "
+          << after.at("pending") << " pending (this run: " << p.done << " done, " << p.failed << " failed in "
           << clock(p.elapsed_s) << ")\n";
     }
     // The last line says why the exit code is not 0 (even with --quiet: it is the outcome).

@@ -7,7 +7,6 @@
 #include <cstdio>
 #include <sstream>
 
-
 namespace rocksweep::sweep {
 namespace {
 
@@ -41,9 +40,12 @@ nlohmann::json storeStatus(const std::filesystem::path& store_path, int recent_f
   s["counts"] = countsJson(counts);
   s["sweeps"] = nlohmann::json::array();
   for (const auto& row : store.sweeps()) {
-    nlohmann::json sw = {{"sweep_id", row.sweep_id}, {"name", row.name}, {"created_at", row.created_at},
+    nlohmann::json sw = {{"sweep_id", row.sweep_id},
+                         {"name", row.name},
+                         {"created_at", row.created_at},
                          {"counts", countsJson(store.countsByState(row.sweep_id))}};
-    if (auto precision = replicatePrecision(store, row.sweep_id, row.spec_json); !precision.is_null()) sw["replicates"] = precision;
+    if (auto precision = replicatePrecision(store, row.sweep_id, row.spec_json); !precision.is_null())
+      sw["replicates"] = precision;
     s["sweeps"].push_back(std::move(sw));
   }
   nlohmann::json run = {{"in_progress", false}};
@@ -69,24 +71,31 @@ nlohmann::json storeStatus(const std::filesystem::path& store_path, int recent_f
       const double rate = elapsed > 0 ? static_cast<double>(n) / elapsed : 0.0;
       run["rate_jobs_per_s"] = rate;
       const double left = static_cast<double>(counts.at("pending") + counts.at("running"));
-      if (left == 0) run["eta_s"] = 0.0;
-      else if (rate > 0 && run["in_progress"].get<bool>()) run["eta_s"] = left / rate;
-      else run["eta_s"] = nullptr;
+      if (left == 0)
+        run["eta_s"] = 0.0;
+      else if (rate > 0 && run["in_progress"].get<bool>())
+        run["eta_s"] = left / rate;
+      else
+        run["eta_s"] = nullptr;
     }
   }
   s["run"] = run;
   s["recent_failures"] = nlohmann::json::array();
   for (const auto& f : store.recentFailures(recent_failures))
-    s["recent_failures"].push_back({{"job_id", f.job_id}, {"worker", f.worker}, {"finished_at", f.finished_at},
-                                    {"attempts", f.attempts}, {"reason", f.reason}});
+    s["recent_failures"].push_back({{"job_id", f.job_id},
+                                    {"worker", f.worker},
+                                    {"finished_at", f.finished_at},
+                                    {"attempts", f.attempts},
+                                    {"reason", f.reason}});
   return s;
 }
 
 std::string formatStatus(const nlohmann::json& s) {
   std::ostringstream o;
   const auto& c = s["counts"];
-  o << "store " << s["store"].get<std::string>() << " (schema " << s["schema_version"] << "): " << c["total"] << " jobs: "
-    << c["done"] << " done, " << c["running"] << " running, " << c["pending"] << " pending, " << c["failed"] << " failed\n";
+  o << "store " << s["store"].get<std::string>() << " (schema " << s["schema_version"] << "): " << c["total"]
+    << " jobs: " << c["done"] << " done, " << c["running"] << " running, " << c["pending"] << " pending, " << c["failed"]
+    << " failed\n";
   for (const auto& sw : s["sweeps"]) {
     const auto& sc = sw["counts"];
     o << "  sweep " << sw["sweep_id"] << " " << sw["name"].get<std::string>() << ": " << sc["done"] << "/" << sc["total"]
@@ -95,8 +104,8 @@ std::string formatStatus(const nlohmann::json& s) {
       const auto& r = sw["replicates"];
       std::size_t at_max = 0;
       for (const auto& p : r["short"]) at_max += p["at_max"].get<bool>();
-      o << "    replicates by precision (" << r["quantity"].get<std::string>() << ": standard error <= " << r["standard_error"] << ", "
-        << r["min"] << "-" << r["max"] << " per point): " << r["points"] << " points, " << r["met"] << " met, " << at_max
+      o << "    replicates by precision (" << r["quantity"].get<std::string>() << ": standard error <= " << r["standard_error"]
+        << ", " << r["min"] << "-" << r["max"] << " per point): " << r["points"] << " points, " << r["met"] << " met, " << at_max
         << " at the maximum without meeting it, " << r["short"].size() - at_max << " still short\n";
       std::size_t shown = 0;
       for (const auto& p : r["short"]) {
@@ -104,8 +113,10 @@ std::string formatStatus(const nlohmann::json& s) {
           o << "      ... " << r["short"].size() - 10 << " more (--json)\n";
           break;
         }
-        o << "      short: " << p["params"].dump() << ": " << p["finished"] << "/" << p["replicates"] << " replicates finished, standard error "
-          << (p["standard_error"].is_null() ? std::string("-") : p["standard_error"].dump()) << (p["at_max"].get<bool>() ? " (at max)" : "") << "\n";
+        o << "      short: " << p["params"].dump() << ": " << p["finished"] << "/" << p["replicates"]
+          << " replicates finished, standard error "
+          << (p["standard_error"].is_null() ? std::string("-") : p["standard_error"].dump())
+          << (p["at_max"].get<bool>() ? " (at max)" : "") << "\n";
       }
     }
   }
@@ -118,7 +129,8 @@ std::string formatStatus(const nlohmann::json& s) {
     char rate[64];
     std::snprintf(rate, sizeof rate, "%.3g", r["rate_jobs_per_s"].get<double>());
     o << ": " << r["done_in_run"] << " jobs finished, " << rate << " jobs/s";
-    if (r["in_progress"].get<bool>()) o << ", ETA " << (r["eta_s"].is_null() ? std::string("unknown") : duration(r["eta_s"].get<double>()));
+    if (r["in_progress"].get<bool>())
+      o << ", ETA " << (r["eta_s"].is_null() ? std::string("unknown") : duration(r["eta_s"].get<double>()));
     o << "\n";
   } else {
     o << "no run yet\n";

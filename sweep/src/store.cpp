@@ -58,22 +58,24 @@ std::string utcNow() {
   std::tm tm{};
   gmtime_r(&secs, &tm);
   char buf[64];
-  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday,
-                tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms % 1000));
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday, tm.tm_hour,
+                tm.tm_min, tm.tm_sec, static_cast<int>(ms % 1000));
   return buf;
 }
 
 // Prepared once per store: a run of 10,000 tiny jobs must not re-parse SQL per event.
 struct Store::Statements {
   explicit Statements(SQLite::Database& db)
-      : started(db, "UPDATE jobs SET state='running', attempts=attempts+1, worker=?, started_at=?, finished_at=NULL, "
-                    "wall_time_s=NULL WHERE job_id=?"),
+      : started(db,
+                "UPDATE jobs SET state='running', attempts=attempts+1, worker=?, started_at=?, finished_at=NULL, "
+                "wall_time_s=NULL WHERE job_id=?"),
         finished(db, "UPDATE jobs SET state=?, worker=?, finished_at=?, wall_time_s=?, failure_reason=? WHERE job_id=?"),
         put_result(db, "INSERT OR REPLACE INTO results(job_id, result_json, result_sha256) VALUES(?, ?, ?)"),
         drop_result(db, "DELETE FROM results WHERE job_id=?"),
         add_job(db, "INSERT OR IGNORE INTO jobs(job_id, scene_json, model_version, seed, state) VALUES(?, ?, ?, ?, 'pending')"),
-        add_link(db, "INSERT OR IGNORE INTO sweep_jobs(sweep_id, job_id, params_json, derived_json, ordinal) "
-                     "VALUES(?, ?, ?, ?, (SELECT coalesce(max(ordinal), -1) + 1 FROM sweep_jobs WHERE sweep_id=?))") {}
+        add_link(db,
+                 "INSERT OR IGNORE INTO sweep_jobs(sweep_id, job_id, params_json, derived_json, ordinal) "
+                 "VALUES(?, ?, ?, ?, (SELECT coalesce(max(ordinal), -1) + 1 FROM sweep_jobs WHERE sweep_id=?))") {}
   SQLite::Statement started, finished, put_result, drop_result, add_job, add_link;
   // After a failed step (disk full, I/O error) a statement must be reset before its next use.
   void resetAll() noexcept {
@@ -96,8 +98,9 @@ Store::Store(const std::filesystem::path& path, Mode mode) {
     db_ = std::make_unique<SQLite::Database>(path, flags, 10000);  // busy_timeout: readers wait for a commit
     int version = schemaVersion();
     if (version > kStoreSchemaVersion)
-      throw common::InputError("", name + " has store schema version " + std::to_string(version) + ", newer than this rocksweep (" +
-                                       std::to_string(kStoreSchemaVersion) + "); upgrade rocksweep");
+      throw common::InputError("", name + " has store schema version " + std::to_string(version) +
+                                       ", newer than this rocksweep (" + std::to_string(kStoreSchemaVersion) +
+                                       "); upgrade rocksweep");
     if (mode == Mode::ReadWrite) {
       db_->exec("PRAGMA journal_mode=WAL");
       db_->exec("PRAGMA synchronous=NORMAL");
@@ -150,9 +153,11 @@ std::int64_t Store::registerSweep(const SweepPlan& plan) {
   if (!get.executeStep()) throw std::logic_error("sweep row vanished");
   const std::int64_t sweep_id = get.getColumn(0).getInt64();
 
-  SQLite::Statement job(*db_, "INSERT OR IGNORE INTO jobs(job_id, scene_json, model_version, seed, state) VALUES(?, ?, ?, ?, 'pending')");
+  SQLite::Statement job(
+      *db_, "INSERT OR IGNORE INTO jobs(job_id, scene_json, model_version, seed, state) VALUES(?, ?, ?, ?, 'pending')");
   SQLite::Statement existing(*db_, "SELECT scene_json FROM jobs WHERE job_id=?");
-  SQLite::Statement link(*db_, "INSERT OR IGNORE INTO sweep_jobs(sweep_id, job_id, params_json, derived_json, ordinal) VALUES(?, ?, ?, ?, ?)");
+  SQLite::Statement link(
+      *db_, "INSERT OR IGNORE INTO sweep_jobs(sweep_id, job_id, params_json, derived_json, ordinal) VALUES(?, ?, ?, ?, ?)");
   std::int64_t ordinal = 0;
   for (const auto& j : plan.jobs) {
     job.bind(1, j.job_id);
@@ -192,8 +197,9 @@ std::vector<std::string> Store::requeueDamagedResults(std::int64_t sweep_id) {
   SQLite::Transaction tx(*db_, SQLite::TransactionBehavior::IMMEDIATE);
   std::vector<std::string> damaged;
   {
-    SQLite::Statement q(*db_, "SELECT j.job_id, r.result_json, r.result_sha256 FROM sweep_jobs s JOIN jobs j USING(job_id) "
-                              "LEFT JOIN results r USING(job_id) WHERE s.sweep_id=? AND j.state='done'");
+    SQLite::Statement q(*db_,
+                        "SELECT j.job_id, r.result_json, r.result_sha256 FROM sweep_jobs s JOIN jobs j USING(job_id) "
+                        "LEFT JOIN results r USING(job_id) WHERE s.sweep_id=? AND j.state='done'");
     q.bind(1, sweep_id);
     while (q.executeStep()) {
       const bool missing = q.getColumn(1).isNull();
@@ -271,8 +277,10 @@ void Store::apply(const std::vector<JobEvent>& events) {
     s.finished.bind(2, o.worker);
     s.finished.bind(3, e.at_utc);
     s.finished.bind(4, o.wall_time_s);
-    if (o.failed) s.finished.bind(5, o.failure_reason);
-    else s.finished.bind(5);
+    if (o.failed)
+      s.finished.bind(5, o.failure_reason);
+    else
+      s.finished.bind(5);
     s.finished.bind(6, e.job_id);
     s.finished.exec();
     s.finished.reset();
@@ -282,7 +290,8 @@ void Store::apply(const std::vector<JobEvent>& events) {
 
 std::int64_t Store::beginRun(std::int64_t sweep_id, const std::string& mode, int workers) {
   SQLite::Transaction tx(*db_, SQLite::TransactionBehavior::IMMEDIATE);
-  SQLite::Statement ins(*db_, "INSERT INTO runs(sweep_id, pid, host, mode, workers, started_at, outcome) VALUES(?, ?, ?, ?, ?, ?, 'running')");
+  SQLite::Statement ins(
+      *db_, "INSERT INTO runs(sweep_id, pid, host, mode, workers, started_at, outcome) VALUES(?, ?, ?, ?, ?, ?, 'running')");
   ins.bind(1, sweep_id);
   ins.bind(2, static_cast<std::int64_t>(getpid()));
   ins.bind(3, hostName());
@@ -320,21 +329,23 @@ std::map<std::string, std::string> Store::statesOf(const std::vector<std::string
 
 std::map<std::string, std::int64_t> Store::countsByState(std::optional<std::int64_t> sweep_id) {
   std::map<std::string, std::int64_t> out{{"pending", 0}, {"running", 0}, {"done", 0}, {"failed", 0}};
-  SQLite::Statement q(*db_, sweep_id ? "SELECT j.state, count(*) FROM sweep_jobs s JOIN jobs j USING(job_id) WHERE s.sweep_id=? GROUP BY j.state"
-                                     : "SELECT state, count(*) FROM jobs GROUP BY state");
+  SQLite::Statement q(
+      *db_, sweep_id ? "SELECT j.state, count(*) FROM sweep_jobs s JOIN jobs j USING(job_id) WHERE s.sweep_id=? GROUP BY j.state"
+                     : "SELECT state, count(*) FROM jobs GROUP BY state");
   if (sweep_id) q.bind(1, *sweep_id);
   while (q.executeStep()) out[q.getColumn(0).getString()] = q.getColumn(1).getInt64();
   return out;
 }
 
 std::vector<RecentFailure> Store::recentFailures(int limit) {
-  SQLite::Statement q(*db_, "SELECT job_id, coalesce(worker,''), coalesce(finished_at,''), coalesce(failure_reason,''), attempts "
-                            "FROM jobs WHERE state='failed' ORDER BY finished_at DESC LIMIT ?");
+  SQLite::Statement q(*db_,
+                      "SELECT job_id, coalesce(worker,''), coalesce(finished_at,''), coalesce(failure_reason,''), attempts "
+                      "FROM jobs WHERE state='failed' ORDER BY finished_at DESC LIMIT ?");
   q.bind(1, limit);
   std::vector<RecentFailure> out;
   while (q.executeStep())
-    out.push_back({q.getColumn(0).getString(), q.getColumn(1).getString(), q.getColumn(2).getString(),
-                   q.getColumn(3).getString(), q.getColumn(4).getInt()});
+    out.push_back({q.getColumn(0).getString(), q.getColumn(1).getString(), q.getColumn(2).getString(), q.getColumn(3).getString(),
+                   q.getColumn(4).getInt()});
   return out;
 }
 

@@ -10,7 +10,6 @@
 
 #include <sstream>
 
-
 namespace rocksweep::sweep {
 namespace {
 
@@ -21,7 +20,9 @@ struct Check {
   void fail(const std::string& what) {
     if (problems++ < 5) examples.push_back(what);
   }
-  nlohmann::json toJson() const { return {{"name", name}, {"ok", problems == 0}, {"problems", problems}, {"examples", examples}}; }
+  nlohmann::json toJson() const {
+    return {{"name", name}, {"ok", problems == 0}, {"problems", problems}, {"examples", examples}};
+  }
 };
 
 // Stored JSON under the CLI's input limits (64 MiB, 64 levels): a damaged store holding a
@@ -50,8 +51,10 @@ nlohmann::json checkStore(const std::filesystem::path& store_path) {
     const std::string& id = j.job_id;
     try {
       const auto scene = parseStored(j.scene_json);
-      if (jobId(scene, j.model_version) != id) ids.fail(id + ": id is not the hash of its scene");
-      else if (!scene.contains("seed") || scene["seed"] != j.seed) ids.fail(id + ": seed column differs from the scene's seed");
+      if (jobId(scene, j.model_version) != id)
+        ids.fail(id + ": id is not the hash of its scene");
+      else if (!scene.contains("seed") || scene["seed"] != j.seed)
+        ids.fail(id + ": seed column differs from the scene's seed");
     } catch (const nlohmann::json::exception&) {
       ids.fail(id + ": scene_json is not valid JSON");
     }
@@ -85,7 +88,8 @@ nlohmann::json checkStore(const std::filesystem::path& store_path) {
           std::string error;
           auto path = JsonPath::parse(it.key(), error);
           const nlohmann::json* v = path ? path->find(scene) : nullptr;
-          if (!v || canonicalDump(*v) != canonicalDump(it.value())) params.fail(where + ": " + it.key() + " differs from the scene");
+          if (!v || canonicalDump(*v) != canonicalDump(it.value()))
+            params.fail(where + ": " + it.key() + " differs from the scene");
         }
       } catch (const nlohmann::json::exception&) {
         params.fail(where + ": params_json or scene_json is not valid JSON");
@@ -108,7 +112,8 @@ std::string formatCheck(const nlohmann::json& report) {
   std::ostringstream o;
   o << "store " << report["store"].get<std::string>() << ": " << (report["ok"].get<bool>() ? "OK" : "PROBLEMS FOUND") << "\n";
   for (const auto& c : report["checks"]) {
-    o << "  [" << (c["ok"].get<bool>() ? "ok" : (c.value("warning_only", false) ? "warn" : "FAIL")) << "] " << c["name"].get<std::string>();
+    o << "  [" << (c["ok"].get<bool>() ? "ok" : (c.value("warning_only", false) ? "warn" : "FAIL")) << "] "
+      << c["name"].get<std::string>();
     if (!c["ok"].get<bool>()) o << ": " << c["problems"] << " problem(s)";
     o << "\n";
     for (const auto& e : c["examples"]) o << "      " << e.get<std::string>() << "\n";

@@ -14,8 +14,10 @@ std::optional<std::string> text(const SQLite::Column& c) {
 }
 template <class T>
 void bindOpt(SQLite::Statement& st, int i, const std::optional<T>& v) {
-  if (v) st.bind(i, *v);
-  else st.bind(i);
+  if (v)
+    st.bind(i, *v);
+  else
+    st.bind(i);
 }
 
 // The jobs + results columns of a StoredJob, in the order jobFromRow reads them.
@@ -45,7 +47,9 @@ StoredJob jobFromRow(SQLite::Statement& q) {
 }  // namespace
 
 std::vector<StoredSweep> Store::sweeps() {
-  SQLite::Statement q(*db_, "SELECT sweep_id, coalesce(name,''), spec_json, coalesce(spec_hash,''), coalesce(created_at,'') FROM sweeps ORDER BY sweep_id");
+  SQLite::Statement q(*db_,
+                      "SELECT sweep_id, coalesce(name,''), spec_json, coalesce(spec_hash,''), coalesce(created_at,'') FROM "
+                      "sweeps ORDER BY sweep_id");
   std::vector<StoredSweep> out;
   while (q.executeStep())
     out.push_back({q.getColumn(0).getInt64(), q.getColumn(1).getString(), q.getColumn(2).getString(), q.getColumn(3).getString(),
@@ -75,8 +79,9 @@ void Store::forEachJob(const std::function<void(const StoredJob&)>& fn) {
 }
 
 std::vector<StoredRun> Store::sweepRuns(std::int64_t sweep_id) {
-  SQLite::Statement q(*db_, "SELECT pid, host, mode, workers, started_at, finished_at, outcome, jobs_done, jobs_failed FROM runs "
-                            "WHERE sweep_id=? ORDER BY run_id");
+  SQLite::Statement q(*db_,
+                      "SELECT pid, host, mode, workers, started_at, finished_at, outcome, jobs_done, jobs_failed FROM runs "
+                      "WHERE sweep_id=? ORDER BY run_id");
   q.bind(1, sweep_id);
   std::vector<StoredRun> out;
   while (q.executeStep()) {
@@ -97,11 +102,14 @@ std::vector<StoredRun> Store::sweepRuns(std::int64_t sweep_id) {
 
 void Store::importJobs(std::int64_t sweep_id, const std::vector<StoredJob>& jobs) {
   SQLite::Transaction tx(*db_, SQLite::TransactionBehavior::IMMEDIATE);
-  SQLite::Statement add_job(*db_, "INSERT OR IGNORE INTO jobs(job_id, scene_json, model_version, seed, state) VALUES(?, ?, ?, ?, 'pending')");
-  SQLite::Statement add_link(*db_, "INSERT OR IGNORE INTO sweep_jobs(sweep_id, job_id, params_json, derived_json, ordinal) "
-                                   "VALUES(?, ?, ?, ?, (SELECT coalesce(max(ordinal), -1) + 1 FROM sweep_jobs WHERE sweep_id=?))");
-  SQLite::Statement set_job(*db_, "UPDATE jobs SET state=?, attempts=?, worker=?, started_at=?, finished_at=?, wall_time_s=?, "
-                                  "failure_reason=? WHERE job_id=?");
+  SQLite::Statement add_job(
+      *db_, "INSERT OR IGNORE INTO jobs(job_id, scene_json, model_version, seed, state) VALUES(?, ?, ?, ?, 'pending')");
+  SQLite::Statement add_link(*db_,
+                             "INSERT OR IGNORE INTO sweep_jobs(sweep_id, job_id, params_json, derived_json, ordinal) "
+                             "VALUES(?, ?, ?, ?, (SELECT coalesce(max(ordinal), -1) + 1 FROM sweep_jobs WHERE sweep_id=?))");
+  SQLite::Statement set_job(*db_,
+                            "UPDATE jobs SET state=?, attempts=?, worker=?, started_at=?, finished_at=?, wall_time_s=?, "
+                            "failure_reason=? WHERE job_id=?");
   SQLite::Statement put_result(*db_, "INSERT OR REPLACE INTO results(job_id, result_json, result_sha256) VALUES(?, ?, ?)");
   for (const auto& j : jobs) {
     add_job.bind(1, j.job_id);
@@ -140,8 +148,9 @@ void Store::importJobs(std::int64_t sweep_id, const std::vector<StoredJob>& jobs
 
 void Store::importRuns(std::int64_t sweep_id, const std::vector<StoredRun>& runs) {
   SQLite::Transaction tx(*db_, SQLite::TransactionBehavior::IMMEDIATE);
-  SQLite::Statement ins(*db_, "INSERT INTO runs(sweep_id, pid, host, mode, workers, started_at, finished_at, outcome, jobs_done, "
-                              "jobs_failed) VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  SQLite::Statement ins(*db_,
+                        "INSERT INTO runs(sweep_id, pid, host, mode, workers, started_at, finished_at, outcome, jobs_done, "
+                        "jobs_failed) VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   for (const auto& r : runs) {
     ins.bind(1, sweep_id);
     bindOpt(ins, 2, r.pid);
@@ -159,7 +168,8 @@ void Store::importRuns(std::int64_t sweep_id, const std::vector<StoredRun>& runs
   tx.commit();
 }
 
-std::map<std::string, std::pair<std::string, std::optional<std::string>>> Store::statesAndResults(const std::vector<std::string>& job_ids) {
+std::map<std::string, std::pair<std::string, std::optional<std::string>>> Store::statesAndResults(
+    const std::vector<std::string>& job_ids) {
   std::map<std::string, std::pair<std::string, std::optional<std::string>>> out;
   SQLite::Statement q(*db_, "SELECT j.state, r.result_json FROM jobs j LEFT JOIN results r USING(job_id) WHERE j.job_id=?");
   for (const auto& id : job_ids) {

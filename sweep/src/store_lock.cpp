@@ -57,8 +57,10 @@ std::optional<std::string> StoreLock::holder(const std::filesystem::path& store_
   const int fd = ::open(lockPath(store_path).c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return std::nullopt;
   std::optional<std::string> out;
-  if (flock(fd, LOCK_SH | LOCK_NB) != 0) out = readHolder(fd);
-  else flock(fd, LOCK_UN);
+  if (flock(fd, LOCK_SH | LOCK_NB) != 0)
+    out = readHolder(fd);
+  else
+    flock(fd, LOCK_UN);
   ::close(fd);
   return out;
 }

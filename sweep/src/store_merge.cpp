@@ -34,15 +34,17 @@ Input readInput(const std::filesystem::path& path, bool is_out) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path.string(), "no store at this path");
   if (!is_out)
     if (auto who = StoreLock::holder(path))
-      throw StoreBusy("store " + path.string() + " is in use by a rocksweep run (" + *who + "); merge it when that run has stopped");
+      throw StoreBusy("store " + path.string() + " is in use by a rocksweep run (" + *who +
+                      "); merge it when that run has stopped");
   Input in;
   in.path = path;
   try {
     Store store(path, Store::Mode::ReadOnly);
     const auto sweeps = store.sweeps();
     if (sweeps.size() != 1)
-      throw InputError(path.string(), "holds " + std::to_string(sweeps.size()) +
-                                          " sweeps; merge takes stores of one sweep each (the shards of `rocksweep run --shard K/N`)");
+      throw InputError(path.string(),
+                       "holds " + std::to_string(sweeps.size()) +
+                           " sweeps; merge takes stores of one sweep each (the shards of `rocksweep run --shard K/N`)");
     in.sweep = sweeps.front();
     in.jobs = store.sweepJobs(in.sweep.sweep_id);
     in.runs = store.sweepRuns(in.sweep.sweep_id);
@@ -62,12 +64,13 @@ void removeStoreFiles(const std::filesystem::path& db) {
 }  // namespace
 
 nlohmann::json MergeReport::toJson() const {
-  return {{"sweep", sweep_name}, {"out", out.string()}, {"inputs", inputs}, {"jobs", jobs}, {"done", done}, {"failed", failed},
-          {"pending", pending}, {"identical_duplicates", identical_duplicates}, {"notes", notes}};
+  return {{"sweep", sweep_name}, {"out", out.string()}, {"inputs", inputs},   {"jobs", jobs},
+          {"done", done},        {"failed", failed},    {"pending", pending}, {"identical_duplicates", identical_duplicates},
+          {"notes", notes}};
 }
 
-MergeReport mergeStores(const std::filesystem::path& out, const std::vector<std::filesystem::path>& shard_paths, bool allow_network_fs,
-                        std::string& warnings) {
+MergeReport mergeStores(const std::filesystem::path& out, const std::vector<std::filesystem::path>& shard_paths,
+                        bool allow_network_fs, std::string& warnings) {
   if (shard_paths.empty()) throw InputError("SHARD", "give at least one shard store to merge");
   warnings += checkStoreFilesystem(out, allow_network_fs, "OUT");
   const auto out_dir = out.has_parent_path() ? out.parent_path() : std::filesystem::path(".");
@@ -82,8 +85,9 @@ MergeReport mergeStores(const std::filesystem::path& out, const std::vector<std:
   const StoredSweep& first = inputs.front().sweep;
   for (const auto& in : inputs)
     if (in.sweep.spec_hash != first.spec_hash)
-      throw InputError(in.path.string(), "is a store of sweep '" + in.sweep.name + "' with spec_hash " + in.sweep.spec_hash.substr(0, 12) +
-                                             ", not the spec of " + inputs.front().path.string() + " ('" + first.name + "', " +
+      throw InputError(in.path.string(), "is a store of sweep '" + in.sweep.name + "' with spec_hash " +
+                                             in.sweep.spec_hash.substr(0, 12) + ", not the spec of " +
+                                             inputs.front().path.string() + " ('" + first.name + "', " +
                                              first.spec_hash.substr(0, 12) + "): merge only shards of one spec and engine model");
   // The merged store lists the whole plan, so this rocksweep must plan the spec as its shards did.
   SweepPlan plan;
@@ -96,10 +100,12 @@ MergeReport mergeStores(const std::filesystem::path& out, const std::vector<std:
     for (const auto& j : in.jobs)
       if (j.model_version != engine::kModelVersion)
         throw InputError(in.path.string(), "was made by engine model " + j.model_version + "; this rocksweep is engine model " +
-                                               engine::kModelVersion + ": merge with the rocksweep that made it, or run the sweep again");
+                                               engine::kModelVersion +
+                                               ": merge with the rocksweep that made it, or run the sweep again");
   if (plan.spec_hash != first.spec_hash)
     throw InputError(inputs.front().path.string(), "its spec hashes differently with this rocksweep (engine model " +
-                                                       std::string(engine::kModelVersion) + "); merge with the rocksweep that made it");
+                                                       std::string(engine::kModelVersion) +
+                                                       "); merge with the rocksweep that made it");
 
   MergeReport report;
   report.sweep_name = first.name;
@@ -111,8 +117,10 @@ MergeReport mergeStores(const std::filesystem::path& out, const std::vector<std:
     for (StoredJob j : in.jobs) {
       if (j.state == "running") j.state = "pending";  // left by a killed run: not finished anywhere
       if (j.state == "done" && (!j.result_json || !j.result_sha256 || sha256Hex(*j.result_json) != *j.result_sha256))
-        throw InputError(in.path.string(), "job " + j.job_id + " is done but its result is missing or does not match its hash; "
-                                           "`rocksweep check --db " + in.path.string() + "` reports it, and `rocksweep run` on it recomputes it");
+        throw InputError(in.path.string(), "job " + j.job_id +
+                                               " is done but its result is missing or does not match its hash; "
+                                               "`rocksweep check --db " +
+                                               in.path.string() + "` reports it, and `rocksweep run` on it recomputes it");
       if (rank(j.state) < 2) {  // nothing finished: keep no stale bookkeeping
         j.result_json.reset();
         j.result_sha256.reset();
@@ -128,11 +136,14 @@ MergeReport mergeStores(const std::filesystem::path& out, const std::vector<std:
       if (have.scene_json != j.scene_json) {
         conflicts.push_back("job " + j.job_id + " has different scenes in " + where);
       } else if (have.state == "done" && j.state == "done") {
-        if (*have.result_json == *j.result_json) ++report.identical_duplicates;
-        else conflicts.push_back("job " + j.job_id + " has different results in " + where);
+        if (*have.result_json == *j.result_json)
+          ++report.identical_duplicates;
+        else
+          conflicts.push_back("job " + j.job_id + " has different results in " + where);
       } else if (rank(j.state) > rank(have.state)) {
-        if (have.state == "failed") report.notes.push_back("job " + j.job_id + " failed in " + it->second.second.string() + ", done in " +
-                                                           in.path.string() + ": taking the done result");
+        if (have.state == "failed")
+          report.notes.push_back("job " + j.job_id + " failed in " + it->second.second.string() + ", done in " +
+                                 in.path.string() + ": taking the done result");
         it->second = std::make_pair(std::move(j), in.path);
       } else if (rank(j.state) < rank(have.state) && j.state == "failed") {
         report.notes.push_back("job " + j.job_id + " failed in " + in.path.string() + ", done in " + it->second.second.string() +
@@ -141,7 +152,8 @@ MergeReport mergeStores(const std::filesystem::path& out, const std::vector<std:
     }
   }
   if (!conflicts.empty()) {
-    std::string msg = std::to_string(conflicts.size()) + " job(s) differ between the stores (a job's result is a pure function of its "
+    std::string msg = std::to_string(conflicts.size()) +
+                      " job(s) differ between the stores (a job's result is a pure function of its "
                       "id, so one of them is damaged or was made by a different build); nothing was written. ";
     for (std::size_t k = 0; k < conflicts.size() && k < 5; ++k) msg += (k ? "; " : "") + conflicts[k];
     if (conflicts.size() > 5) msg += "; ...";
@@ -188,8 +200,8 @@ MergeReport mergeStores(const std::filesystem::path& out, const std::vector<std:
 
 std::string formatMerge(const MergeReport& r) {
   std::ostringstream o;
-  o << "merged " << r.inputs << " store(s) into " << r.out.string() << ": sweep " << r.sweep_name << ", " << r.jobs << " jobs: " << r.done
-    << " done, " << r.failed << " failed, " << r.pending << " pending";
+  o << "merged " << r.inputs << " store(s) into " << r.out.string() << ": sweep " << r.sweep_name << ", " << r.jobs
+    << " jobs: " << r.done << " done, " << r.failed << " failed, " << r.pending << " pending";
   if (r.identical_duplicates) o << " (" << r.identical_duplicates << " jobs were in several stores, identical)";
   o << "\n";
   for (const auto& n : r.notes) o << "  note: " << n << "\n";

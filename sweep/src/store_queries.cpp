@@ -20,12 +20,13 @@ std::optional<StoredSweep> Store::sweep(std::int64_t sweep_id) {
 }
 
 std::optional<LatestRun> Store::latestRun() {
-  SQLite::Statement q(*db_,
-                      "SELECT run_id, coalesce(mode,''), coalesce(workers,0), coalesce(started_at,''), coalesce(finished_at,''), "
-                      "coalesce(outcome,''), "
-                      "(julianday(coalesce(finished_at, strftime('%Y-%m-%dT%H:%M:%fZ','now'))) - julianday(started_at)) * 86400.0, "
-                      "(SELECT count(*) FROM jobs WHERE finished_at >= r.started_at) "
-                      "FROM runs r ORDER BY run_id DESC LIMIT 1");
+  SQLite::Statement q(
+      *db_,
+      "SELECT run_id, coalesce(mode,''), coalesce(workers,0), coalesce(started_at,''), coalesce(finished_at,''), "
+      "coalesce(outcome,''), "
+      "(julianday(coalesce(finished_at, strftime('%Y-%m-%dT%H:%M:%fZ','now'))) - julianday(started_at)) * 86400.0, "
+      "(SELECT count(*) FROM jobs WHERE finished_at >= r.started_at) "
+      "FROM runs r ORDER BY run_id DESC LIMIT 1");
   if (!q.executeStep()) return std::nullopt;
   LatestRun r;
   r.run_id = q.getColumn(0).getInt64();
@@ -44,10 +45,11 @@ std::vector<FinishedJob> Store::finishedJobs(std::optional<std::int64_t> sweep_i
   const std::string link = sweep_id ? "JOIN sweep_jobs s ON s.job_id = j.job_id AND s.sweep_id = ?1 "
                                     : "LEFT JOIN sweep_jobs s ON s.job_id = j.job_id AND s.sweep_id = "
                                       "(SELECT max(sweep_id) FROM sweep_jobs x WHERE x.job_id = j.job_id) ";
-  SQLite::Statement q(*db_, "SELECT j.job_id, j.scene_json, r.result_json, j.model_version, coalesce(s.params_json, '{}'), "
-                            "coalesce(s.derived_json, '{}'), j.seed, coalesce(s.sweep_id, 0), coalesce(s.ordinal, 0), "
-                            "coalesce(j.wall_time_s, 0) FROM jobs j JOIN results r USING(job_id) " +
-                                link + "WHERE j.state = 'done' ORDER BY s.sweep_id, s.ordinal, j.job_id");
+  SQLite::Statement q(*db_,
+                      "SELECT j.job_id, j.scene_json, r.result_json, j.model_version, coalesce(s.params_json, '{}'), "
+                      "coalesce(s.derived_json, '{}'), j.seed, coalesce(s.sweep_id, 0), coalesce(s.ordinal, 0), "
+                      "coalesce(j.wall_time_s, 0) FROM jobs j JOIN results r USING(job_id) " +
+                          link + "WHERE j.state = 'done' ORDER BY s.sweep_id, s.ordinal, j.job_id");
   if (sweep_id) q.bind(1, *sweep_id);
   std::vector<FinishedJob> out;
   while (q.executeStep()) {
@@ -76,8 +78,10 @@ std::vector<std::string> Store::integrityProblems() {
 }
 
 void Store::forEachSweepLink(const std::function<void(const SweepLink&)>& fn) {
-  SQLite::Statement q(*db_, "SELECT s.sweep_id, s.job_id, s.params_json, j.scene_json FROM sweep_jobs s LEFT JOIN jobs j USING(job_id)");
-  while (q.executeStep()) fn({q.getColumn(0).getInt64(), q.getColumn(1).getString(), q.getColumn(2).getString(), text(q.getColumn(3))});
+  SQLite::Statement q(
+      *db_, "SELECT s.sweep_id, s.job_id, s.params_json, j.scene_json FROM sweep_jobs s LEFT JOIN jobs j USING(job_id)");
+  while (q.executeStep())
+    fn({q.getColumn(0).getInt64(), q.getColumn(1).getString(), q.getColumn(2).getString(), text(q.getColumn(3))});
 }
 
 }  // namespace rocksweep::sweep

@@ -46,14 +46,15 @@ std::vector<json> rangeValues(const json& range, const std::string& at) {
   if (!std::isfinite(start) || !std::isfinite(stop)) throw InputError(at + ".range", "start and stop must be finite");
   if (log && (start <= 0 || stop <= 0))
     throw InputError(at + (start <= 0 ? ".range.start" : ".range.stop"), "a log-scale range needs start > 0 and stop > 0");
-  if (num > 1 && start == stop)
-    throw InputError(at + ".range", "start == stop with num > 1 would repeat one value");
+  if (num > 1 && start == stop) throw InputError(at + ".range", "start == stop with num > 1 would repeat one value");
   std::vector<json> out;
   out.reserve(static_cast<std::size_t>(num));
   for (std::int64_t k = 0; k < num; ++k) {
     double v;
-    if (k == 0) v = start;
-    else if (k == num - 1) v = stop;  // end points exact, not start + (stop - start) * 1.0
+    if (k == 0)
+      v = start;
+    else if (k == num - 1)
+      v = stop;  // end points exact, not start + (stop - start) * 1.0
     else {
       const double t = static_cast<double>(k) / static_cast<double>(num - 1);
       v = log ? std::exp(std::log(start) + t * (std::log(stop) - std::log(start))) : start + t * (stop - start);
@@ -167,7 +168,8 @@ class QuantityResolver {
   std::optional<double> value(const std::string& name) {
     if (auto it = cache_.find(name); it != cache_.end()) return it->second;
     if (auto d = derived_.find(name); d != derived_.end()) {
-      if (!active_.insert(name).second) throw InputError("$.derived." + name, "refers to itself (directly or through another derived quantity)");
+      if (!active_.insert(name).second)
+        throw InputError("$.derived." + name, "refers to itself (directly or through another derived quantity)");
       double v;
       try {
         v = d->second.evaluate([this](const std::string& n) { return value(n); });
@@ -180,7 +182,8 @@ class QuantityResolver {
       return v;
     }
     if (name == "replicate") return replicate_ ? std::optional<double>(static_cast<double>(*replicate_)) : std::nullopt;
-    if (name == "gravity_m_s2") return scene_.contains("gravity_m_s2") ? scene_["gravity_m_s2"].get<double>() : common::defaultGravity_m_s2();
+    if (name == "gravity_m_s2")
+      return scene_.contains("gravity_m_s2") ? scene_["gravity_m_s2"].get<double>() : common::defaultGravity_m_s2();
     if (name == "block_diameter_m") return common::blockDiameter_m(scene_);
     std::string error;
     auto path = JsonPath::parse(name, error);
@@ -210,8 +213,8 @@ class QuantityResolver {
       if (p == prefix && e.message().rfind("unknown key", 0) == 0)
         throw InputError(m.spec_path + ".path", "\"" + m.path.text() + "\" is not a key of the scene: " + e.message());
       if (p == prefix || p.rfind(prefix + ".", 0) == 0 || p.rfind(prefix + "[", 0) == 0)
-        throw InputError(m.valuePath(index[a]), "value " + m.values[index[a]].dump() + " gives an invalid scene (job " + params.dump() +
-                                                    "): " + e.what());
+        throw InputError(m.valuePath(index[a]), "value " + m.values[index[a]].dump() + " gives an invalid scene (job " +
+                                                    params.dump() + "): " + e.what());
     }
   throw InputError("$.base_scene" + (p.size() > 1 ? p.substr(1) : std::string()),
                    std::string("resolved scene is invalid (job ") + params.dump() + "): " + e.what());
@@ -224,8 +227,9 @@ void checkSnapshotPath(const json& scene) {
   if (out == scene.end() || !out->contains("snapshots")) return;
   const std::string path = (*out)["snapshots"].value("path", "");
   if (path.find("{job_id}") == std::string::npos)
-    throw InputError("$.base_scene.output.snapshots.path",
-                     "\"" + path + "\": every job of a sweep would write this one file; put {job_id} in it (e.g. \"snapshots/{job_id}.h5\")");
+    throw InputError(
+        "$.base_scene.output.snapshots.path",
+        "\"" + path + "\": every job of a sweep would write this one file; put {job_id} in it (e.g. \"snapshots/{job_id}.h5\")");
 }
 
 }  // namespace
@@ -254,13 +258,14 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
   const bool has_replicates = spec.contains("replicates"), has_seeds = spec.contains("seeds");
   if (has_replicates && has_seeds) throw InputError("$.seeds", "give either \"replicates\" or \"seeds\", not both");
   if ((has_replicates || has_seeds) && base.contains("seed"))
-    throw InputError("$.base_scene.seed", "the sweep sets each job's seed (\"replicates\"/\"seeds\"); remove it from the base scene");
+    throw InputError("$.base_scene.seed",
+                     "the sweep sets each job's seed (\"replicates\"/\"seeds\"); remove it from the base scene");
   const bool fixed_seed = base.contains("seed") && !has_replicates && !has_seeds;
   std::optional<ReplicateTarget> adaptive;
   if (has_replicates && spec["replicates"].is_object()) {
     const json& r = spec["replicates"];
-    adaptive = ReplicateTarget{r["min"].get<std::int64_t>(), r["max"].get<std::int64_t>(), r["target"]["quantity"].get<std::string>(),
-                               r["target"]["standard_error"].get<double>()};
+    adaptive = ReplicateTarget{r["min"].get<std::int64_t>(), r["max"].get<std::int64_t>(),
+                               r["target"]["quantity"].get<std::string>(), r["target"]["standard_error"].get<double>()};
     if (adaptive->max < adaptive->min)
       throw InputError("$.replicates.max", "max " + std::to_string(adaptive->max) + " < min " + std::to_string(adaptive->min));
     // Replicates are added one by one later; a derived quantity or constraint that depends on
@@ -268,15 +273,17 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
     for (const auto& [name, expr] : derived)
       for (const auto& v : expr.variables())
         if (v == "replicate" || v == "seed")
-          throw InputError("$.derived." + name, "reads \"" + v + "\", which replicates by precision (an object \"replicates\") do not allow");
+          throw InputError("$.derived." + name,
+                           "reads \"" + v + "\", which replicates by precision (an object \"replicates\") do not allow");
     for (const auto& c : constraints)
       if (c.quantity == "replicate" || c.quantity == "seed")
         throw InputError(c.at + ".quantity", "\"" + c.quantity + "\" cannot be constrained with replicates by precision");
     if (adaptive->quantity.rfind("result.", 0) != 0 && !(base.contains("block") && base.contains("drop_height_m")))
-      throw InputError("$.replicates.target.quantity", "\"" + adaptive->quantity + "\" is a rockfall quantity (needs block and drop_height_m "
-                                                       "in the scene); use result.KEY for other scenes");
+      throw InputError("$.replicates.target.quantity", "\"" + adaptive->quantity +
+                                                           "\" is a rockfall quantity (needs block and drop_height_m "
+                                                           "in the scene); use result.KEY for other scenes");
   }
-  const std::int64_t replicates = has_seeds ? static_cast<std::int64_t>(spec["seeds"].size())
+  const std::int64_t replicates = has_seeds  ? static_cast<std::int64_t>(spec["seeds"].size())
                                   : adaptive ? adaptive->min
                                              : spec.value("replicates", std::int64_t{1});
 
@@ -346,14 +353,17 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
       bool keep = true;
       for (const auto& c : constraints) {
         auto v = q.value(c.quantity);
-        if (!v) throw InputError(c.at + ".quantity", "unknown quantity \"" + c.quantity + "\" (not a derived name, built-in or numeric scene path)");
+        if (!v)
+          throw InputError(c.at + ".quantity",
+                           "unknown quantity \"" + c.quantity + "\" (not a derived name, built-in or numeric scene path)");
         if (*v < c.min || *v > c.max) keep = false;
       }
       if (!keep) continue;
       job.scene_json = job.scene.dump();
       job.job_id = jobId(job.scene, engine::kModelVersion);
       if (auto [it, inserted] = seen_ids.emplace(job.job_id, job.params); !inserted)
-        throw InputError("$.parameters", "jobs " + it->second.dump() + " and " + job.params.dump() + " resolve to the same scene");
+        throw InputError("$.parameters",
+                         "jobs " + it->second.dump() + " and " + job.params.dump() + " resolve to the same scene");
       plan.jobs.push_back(std::move(job));
     }
     if (plan.jobs.size() > jobs_before) {

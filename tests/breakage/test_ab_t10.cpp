@@ -41,7 +41,7 @@ TEST(AbT10, CumulativeEnergySumsExcessPerLoadingEpisode) {
   EXPECT_DOUBLE_EQ(s.e_cum_J_kg, 20.0);
   s.update(30.0, e_min);  // held: nothing new
   EXPECT_DOUBLE_EQ(s.e_cum_J_kg, 20.0);
-  s.update(0.0, e_min);   // unloaded: e_max reset
+  s.update(0.0, e_min);  // unloaded: e_max reset
   EXPECT_DOUBLE_EQ(s.e_max_J_kg, 0.0);
   for (double e : {12.0, 25.0}) s.update(e, e_min);
   EXPECT_DOUBLE_EQ(s.e_cum_J_kg, 35.0);

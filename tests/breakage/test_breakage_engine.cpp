@@ -26,8 +26,11 @@ json rockfallScene(double diameter_m, double height_m, double d_min_fraction, st
   scene["block"] = {{"diameter_m", diameter_m}};
   scene["drop_height_m"] = height_m;
   scene["seed"] = seed;
-  scene["breakage"] = {{"d_ref_m", 0.005}, {"e_min_ref_J_kg", 100}, {"selection_S_kg_J", 0.002},
-                       {"t10_max_pct", 47.5}, {"d_min_fraction", d_min_fraction}};
+  scene["breakage"] = {{"d_ref_m", 0.005},
+                       {"e_min_ref_J_kg", 100},
+                       {"selection_S_kg_J", 0.002},
+                       {"t10_max_pct", 47.5},
+                       {"d_min_fraction", d_min_fraction}};
   return scene;
 }
 
@@ -56,8 +59,7 @@ TEST(BreakageEngine, RockfallBreaksConservesMassAndCreatesNoEnergy) {
     if (i > 0) {
       EXPECT_LE(frags[i].at("mass_kg").get<double>(), frags[i - 1].at("mass_kg").get<double>());
     }
-    EXPECT_NEAR(frags[i].at("diameter_m").get<double>(),
-                std::cbrt(6.0 * frags[i].at("volume_m3").get<double>() / M_PI), 1e-12);
+    EXPECT_NEAR(frags[i].at("diameter_m").get<double>(), std::cbrt(6.0 * frags[i].at("volume_m3").get<double>() / M_PI), 1e-12);
   }
   const double block_mass = r.at("rockfall").at("block_mass_kg").get<double>();
   EXPECT_NEAR(mass / block_mass, 1.0, 1e-12);
@@ -123,8 +125,8 @@ TEST(Psd, FragmentsAndFinesCloseAtTheBlockSize) {
   const std::vector<FinesRecord> fines{{1.0, 1.0, 47.5, 0.05}};
   const auto q = massPassingCurve(frags, fines, TnFamily{}, 1e-3, 1.0, 31);
   EXPECT_DOUBLE_EQ(q.back().passing, 1.0);
-  EXPECT_NEAR(q.front().passing, 0.2 * ProgenyCurve(47.5, TnFamily{}).passing(1e-3) /
-                                     ProgenyCurve(47.5, TnFamily{}).passing(0.05), 1e-12);
+  EXPECT_NEAR(q.front().passing,
+              0.2 * ProgenyCurve(47.5, TnFamily{}).passing(1e-3) / ProgenyCurve(47.5, TnFamily{}).passing(0.05), 1e-12);
   // Just above 0.2 m: fines + the 0.2 m fragment = 2/5.
   for (const auto& p : q) {
     if (p.size_m > 0.21 && p.size_m < 0.49) {

@@ -29,7 +29,9 @@ std::vector<std::vector<std::string>> readCsv(const fs::path& p) {
   return rows;
 }
 
-int run(const std::string& args) { return std::system((std::string(ROCKSWEEP_BINARY) + " " + args + " > /dev/null 2>&1").c_str()); }
+int run(const std::string& args) {
+  return std::system((std::string(ROCKSWEEP_BINARY) + " " + args + " > /dev/null 2>&1").c_str());
+}
 
 }  // namespace
 

@@ -13,7 +13,7 @@ using namespace rocksweep::engine::breakage;
 
 namespace {
 double sphereVolume(double d) { return std::numbers::pi / 6.0 * d * d * d; }
-}
+}  // namespace
 
 TEST(FragmentSizes, VolumeIsConservedAndEveryFragmentIsAboveDmin) {
   std::mt19937_64 rng(1);

@@ -40,7 +40,8 @@ std::vector<std::string> subcommands() {
 }
 
 TEST(CliDocs, ManPageIsGeneratedFromHelpWithEveryCommand) {
-  if (runShell("command -v help2man").exit_code != 0) GTEST_SKIP() << "help2man is not installed (scripts/install-deps.sh installs it)";
+  if (runShell("command -v help2man").exit_code != 0)
+    GTEST_SKIP() << "help2man is not installed (scripts/install-deps.sh installs it)";
   const std::string page = readFile(kBuild / "rocksweep.1");
   ASSERT_FALSE(page.empty()) << "the build did not write " << (kBuild / "rocksweep.1");
   EXPECT_NE(page.find(".TH ROCKSWEEP \"1\""), std::string::npos);
@@ -58,8 +59,8 @@ TEST(CliDocs, BashCompletionCompletesCommandsAndOptions) {
   const fs::path script = kBuild / "rocksweep.bash";
   ASSERT_TRUE(fs::exists(script));
   auto complete = [&](const std::string& words, int cword) {
-    return runProgram("bash", {"-c", "source '" + script.string() + "'; COMP_WORDS=(" + words + "); COMP_CWORD=" + std::to_string(cword) +
-                                         "; _rocksweep; echo \"${COMPREPLY[*]}\""})
+    return runProgram("bash", {"-c", "source '" + script.string() + "'; COMP_WORDS=(" + words +
+                                         "); COMP_CWORD=" + std::to_string(cword) + "; _rocksweep; echo \"${COMPREPLY[*]}\""})
         .output;
   };
   EXPECT_EQ(complete("rocksweep cha", 1), "charts\n");
@@ -96,7 +97,11 @@ class CliJson : public ::testing::Test {
                       {"block", {{"diameter_m", 0.2}}},
                       {"drop_height_m", 1},
                       {"breakage",
-                       {{"d_ref_m", 0.005}, {"e_min_ref_J_kg", 100}, {"selection_S_kg_J", 0.002}, {"t10_max_pct", 47.5}, {"d_min_fraction", 0.2}}},
+                       {{"d_ref_m", 0.005},
+                        {"e_min_ref_J_kg", 100},
+                        {"selection_S_kg_J", 0.002},
+                        {"t10_max_pct", 47.5},
+                        {"d_min_fraction", 0.2}}},
                       {"numerics", {{"end_time_s", 0.004}}}}},
                     {"parameters", json::array({{{"path", "drop_height_m"}, {"values", {5, 10}}}})}};
     writeFile(spec, s.dump());

@@ -30,7 +30,8 @@ json rockfallSpec(const json& heights) {
             {"block", {{"diameter_m", 0.2}}},
             {"drop_height_m", 1},
             {"numerics", {{"end_time_s", 0.002}}}}},
-          {"parameters", json::array({{{"path", "block.diameter_m"}, {"values", {0.2}}}, {{"path", "drop_height_m"}, {"values", heights}}})},
+          {"parameters",
+           json::array({{{"path", "block.diameter_m"}, {"values", {0.2}}}, {{"path", "drop_height_m"}, {"values", heights}}})},
           {"derived", {{"froude", "2 * drop_height_m / block_diameter_m"}}},
           {"constraints", json::array({{{"quantity", "froude"}, {"min", 2.5}}})}};
 }
@@ -180,7 +181,10 @@ TEST(CliTraps, F13ValidateShowsProgress) {
   TempDir dir;
   json v = json::parse(readFile(kExamples / "validation_table3.json"));
   v["seeds"] = 2;
-  v["cases"] = json::array({{{"name", "tiny"}, {"block_volume_m3", 0.01}, {"drop_height_m", 10.0}, {"min_measured_volume_m3", 1e-4},
+  v["cases"] = json::array({{{"name", "tiny"},
+                             {"block_volume_m3", 0.01},
+                             {"drop_height_m", 10.0},
+                             {"min_measured_volume_m3", 1e-4},
                              {"measured_count", 5}}});
   writeFile(dir / "v.json", v.dump());
   const auto r = runCli({"validate", (dir / "v.json").string(), "--workers", "2"});
@@ -189,7 +193,8 @@ TEST(CliTraps, F13ValidateShowsProgress) {
 }
 
 TEST(CliTraps, F14TheFirstExampleBreaksAndPrintsBrAndD50) {
-  const auto r = runShell("'" + rocksweepBinary() + "' simulate '" + (kExamples / "scene_rockfall_block.json").string() + "' 2>&1");
+  const auto r =
+      runShell("'" + rocksweepBinary() + "' simulate '" + (kExamples / "scene_rockfall_block.json").string() + "' 2>&1");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const json result = json::parse(r.output);
   EXPECT_GT(result.at("n_fragments").get<int>(), 1) << "the README's first example must show breakage";

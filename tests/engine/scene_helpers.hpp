@@ -8,12 +8,10 @@
 namespace rocksweep::test {
 
 inline nlohmann::json rock(double e = 0.5, double mu = 0.5, double E = 52e9) {
-  return {{"youngs_modulus_Pa", E}, {"poisson_ratio", 0.25}, {"density_kg_m3", 2930.0},
-          {"restitution", e}, {"friction", mu}};
+  return {{"youngs_modulus_Pa", E}, {"poisson_ratio", 0.25}, {"density_kg_m3", 2930.0}, {"restitution", e}, {"friction", mu}};
 }
 
-inline nlohmann::json particle(double x, double y, double z, double r, double vx = 0, double vy = 0,
-                               double vz = 0) {
+inline nlohmann::json particle(double x, double y, double z, double r, double vx = 0, double vy = 0, double vz = 0) {
   return {{"position_m", {x, y, z}}, {"radius_m", r}, {"velocity_m_s", {vx, vy, vz}}};
 }
 

@@ -24,9 +24,13 @@ json smallValidation() {
   json v = json::parse(std::ifstream(fs::path(ROCKSWEEP_SOURCE_DIR) / "schemas/examples/validation_table3.json"));
   v["seeds"] = 2;
   v["base_scene"]["breakage"]["d_min_fraction"] = 0.1;
-  v["cases"] = json::array({{{"name", "tiny"}, {"block_volume_m3", 0.01}, {"drop_height_m", 10.0},
-                             {"min_measured_volume_m3", 1e-4}, {"max_measured_volume_m3", 0.005},
-                             {"measured_count", 5}, {"paper_estimate_count", 6}}});
+  v["cases"] = json::array({{{"name", "tiny"},
+                             {"block_volume_m3", 0.01},
+                             {"drop_height_m", 10.0},
+                             {"min_measured_volume_m3", 1e-4},
+                             {"max_measured_volume_m3", 0.005},
+                             {"measured_count", 5},
+                             {"paper_estimate_count", 6}}});
   return v;
 }
 fs::path write(const TempDir& dir, const json& j, const std::string& name) {

@@ -144,7 +144,7 @@ TEST(Friction, StickingLimitApproachesRolling) {
   const double mu = 5.0, e = 0.5, r = 0.05;
   const Oblique o = obliqueImpact(mu, e, 0.5, 1.0);
   EXPECT_LT(o.vt0 - o.vt, mu * (1.0 + e) * o.vn0);
-  const double L0 = r * o.vt0;                    // per unit mass
+  const double L0 = r * o.vt0;                     // per unit mass
   const double L1 = r * o.vt + 0.4 * r * r * o.w;  // I/m = 0.4 r^2
   EXPECT_NEAR(L1, L0, 0.01 * L0);
   EXPECT_NEAR(o.vt, 5.0 / 7.0 * o.vt0, 0.1 * o.vt0);
@@ -154,11 +154,11 @@ TEST(Friction, StickingLimitApproachesRolling) {
 TEST(StiffContact, SteelBallOnRockAt63MetresPerSecondIsStable) {
   nlohmann::json s;
   s["materials"]["rock"] = rock(0.5, 0.5);
-  s["materials"]["steel"] = {{"youngs_modulus_Pa", 182e9}, {"poisson_ratio", 0.30}, {"density_kg_m3", 7800.0},
-                             {"restitution", 0.5}, {"friction", 0.3}};
+  s["materials"]["steel"] = {
+      {"youngs_modulus_Pa", 182e9}, {"poisson_ratio", 0.30}, {"density_kg_m3", 7800.0}, {"restitution", 0.5}, {"friction", 0.3}};
   s["ground"] = {{"material", "rock"}};
-  s["particles"] = {{{"position_m", {0, 0, 0.025}}, {"radius_m", 0.025}, {"velocity_m_s", {3.0, 0, -63.0}},
-                     {"material", "steel"}}};
+  s["particles"] = {
+      {{"position_m", {0, 0, 0.025}}, {"radius_m", 0.025}, {"velocity_m_s", {3.0, 0, -63.0}}, {"material", "steel"}}};
   // dt_fraction 0.1: ~40 steps per contact keeps the ledger within 1e-3 (the default 0.2 gives
   // 2.6e-3, inside the default energy_tolerance of 1e-2).
   s["numerics"] = {{"end_time_s", 2e-3}, {"dt_fraction", 0.1}};

@@ -6,9 +6,7 @@
 using rocksweep::common::InputError;
 using rocksweep::common::parseJsonText;
 
-TEST(JsonText, SyntaxErrorIsInputError) {
-  EXPECT_THROW(parseJsonText("{\"a\": ", "test"), InputError);
-}
+TEST(JsonText, SyntaxErrorIsInputError) { EXPECT_THROW(parseJsonText("{\"a\": ", "test"), InputError); }
 
 TEST(JsonText, DeepNestingRejected) {
   std::string deep(100000, '[');

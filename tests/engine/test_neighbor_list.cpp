@@ -80,8 +80,7 @@ TEST(NeighborList, HistorySurvivesRebuildAndRemoval) {
   // Tag each pair's history with its partner ids.
   auto tag = [](std::uint32_t i, std::uint32_t j) { return Vec3(i, j, 1.0); };
   for (std::size_t i = 0; i < nl.rows(); ++i)
-    for (std::uint32_t e = nl.offsets()[i]; e < nl.offsets()[i + 1]; ++e)
-    {
+    for (std::uint32_t e = nl.offsets()[i]; e < nl.offsets()[i + 1]; ++e) {
       nl.history()[e].spring_m = tag(static_cast<std::uint32_t>(i), nl.partners()[e]);
       nl.active()[e] = 1;
     }

@@ -145,8 +145,8 @@ TEST(SimulationRebuild, GalileanCriterionSkipsRebuildsButMissesNoContact) {
     s["particles"] = nlohmann::json::array();
     for (int i = 0; i < 400; ++i) {
       const double jig = 0.02 * ((i * 37) % 11 - 5) / 5.0;
-      s["particles"].push_back(particle(0.101 * (i % 8), 0.101 * ((i / 8) % 8), 0.101 * (i / 64), 0.05,
-                                        20.0 + jig, -5.0, 3.0 - jig));
+      s["particles"].push_back(
+          particle(0.101 * (i % 8), 0.101 * ((i / 8) % 8), 0.101 * (i / 64), 0.05, 20.0 + jig, -5.0, 3.0 - jig));
     }
     s["numerics"] = {{"end_time_s", 0.3}};
     SceneConfig c = parseScene(s);

@@ -120,8 +120,8 @@ TEST(SceneResult, HasTheDocumentedKeys) {
   EXPECT_EQ(r.at("result_format_version"), kResultFormatVersion);
   EXPECT_EQ(r.at("engine_model_version"), kModelVersion);
   EXPECT_EQ(r.at("stop_reason"), "end_time");
-  for (const char* k : {"initial_J", "kinetic_J", "potential_J", "elastic_J", "damping_J", "friction_J",
-                        "breakage_J", "balance_error"})
+  for (const char* k :
+       {"initial_J", "kinetic_J", "potential_J", "elastic_J", "damping_J", "friction_J", "breakage_J", "balance_error"})
     EXPECT_TRUE(r.at("energy").contains(k)) << k;
   for (const char* k : {"dt_s", "dt_rayleigh_s", "dt_hertz_s", "steps", "simulated_time_s", "wall_time_s"})
     EXPECT_TRUE(r.at("numerics").contains(k)) << k;

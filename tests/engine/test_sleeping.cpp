@@ -74,6 +74,7 @@ TEST(Sleeping, TheGranularBedSleepsUntilHitAndTheBlockEndsWhereItWouldAwake) {
   // The ledger closes as tightly, and the energy the block lost is the same to 5 %.
   EXPECT_LT(std::abs(asleep.at("energy").at("balance_error").get<double>()), 1e-3);
   const double lost_awake = awake.at("energy").at("damping_J").get<double>() + awake.at("energy").at("friction_J").get<double>();
-  const double lost_asleep = asleep.at("energy").at("damping_J").get<double>() + asleep.at("energy").at("friction_J").get<double>();
+  const double lost_asleep =
+      asleep.at("energy").at("damping_J").get<double>() + asleep.at("energy").at("friction_J").get<double>();
   EXPECT_NEAR(lost_asleep, lost_awake, 0.05 * lost_awake);
 }

@@ -40,7 +40,9 @@ class CorruptStore : public ::testing::Test {
     return db;
   }
   CliResult check(const std::filesystem::path& db) { return runCli({"check", "--db", db.string()}); }
-  CliResult run(const std::filesystem::path& db) { return runCli({"run", spec_.string(), "--db", db.string(), "--workers", "1", "--quiet"}); }
+  CliResult run(const std::filesystem::path& db) {
+    return runCli({"run", spec_.string(), "--db", db.string(), "--workers", "1", "--quiet"});
+  }
   CliResult charts(const std::filesystem::path& db) {
     return runCli({"charts", "--db", db.string(), "--out", (*dir_ / ("charts-" + db.stem().string())).string()});
   }
@@ -80,7 +82,8 @@ TEST_F(CorruptStore, TruncatedResultIsDetectedAndRecomputed) {
 TEST_F(CorruptStore, TruncatedResultWithMatchingHashIsDetectedAndRecomputed) {
   // A writer that hashed what it wrote: the hash matches but the JSON is cut.
   const auto db = copy("truncated-hash");
-  execSql(db, std::string("UPDATE results SET result_json = substr(result_json, 1, 100), result_sha256 = NULL WHERE job_id = ") + kFirstDone);
+  execSql(db, std::string("UPDATE results SET result_json = substr(result_json, 1, 100), result_sha256 = NULL WHERE job_id = ") +
+                  kFirstDone);
   const auto c = check(db);
   EXPECT_EQ(c.exit_code, 1) << c.output;
   EXPECT_NE(c.output.find("not valid JSON"), std::string::npos) << c.output;
@@ -98,7 +101,9 @@ TEST_F(CorruptStore, DoneJobWithoutResultIsDetectedAndRecomputed) {
 
 TEST_F(CorruptStore, SceneEditedUnderItsIdIsDetectedAndRunRefuses) {
   const auto db = copy("edited-scene");
-  execSql(db, std::string("UPDATE jobs SET scene_json = replace(scene_json, '\"radius_m\":0.01', '\"radius_m\":0.02') WHERE job_id = ") + kFirstDone);
+  execSql(db, std::string(
+                  "UPDATE jobs SET scene_json = replace(scene_json, '\"radius_m\":0.01', '\"radius_m\":0.02') WHERE job_id = ") +
+                  kFirstDone);
   const auto c = check(db);
   EXPECT_EQ(c.exit_code, 1) << c.output;
   EXPECT_NE(c.output.find("id is not the hash of its scene"), std::string::npos) << c.output;
@@ -129,7 +134,8 @@ TEST_F(CorruptStore, JobIdNotMatchingItsSceneIsDetectedAndTheJobRecomputed) {
 TEST_F(CorruptStore, DeeplyNestedSceneJsonIsReportedNotACrash) {
   // A hostile store: one scene_json nested 100,000 deep (recursion in hash/dump would overflow the stack).
   const auto db = copy("deep");
-  execSql(db, "UPDATE jobs SET scene_json = '" + std::string(100000, '[') + std::string(100000, ']') + "' WHERE job_id = " + kFirstDone);
+  execSql(db, "UPDATE jobs SET scene_json = '" + std::string(100000, '[') + std::string(100000, ']') +
+                  "' WHERE job_id = " + kFirstDone);
   const auto c = check(db);
   EXPECT_EQ(c.exit_code, 1) << c.output;
   const auto s = runCli({"status", "--db", db.string()});

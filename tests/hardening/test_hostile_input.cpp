@@ -35,7 +35,8 @@ long refusalRssKib() {
   return kib;
 }
 
-const std::string kMaterials = R"("materials": {"rock": {"youngs_modulus_Pa": 1e9, "poisson_ratio": 0.25, "density_kg_m3": 2600}})";
+const std::string kMaterials =
+    R"("materials": {"rock": {"youngs_modulus_Pa": 1e9, "poisson_ratio": 0.25, "density_kg_m3": 2600}})";
 
 std::string freeScene(const std::string& particles, const std::string& numerics = R"({"max_steps": 10})") {
   return "{" + kMaterials + R"(, "ground": {"type": "none"}, "particles": )" + particles + R"(, "numerics": )" + numerics + "}";
@@ -60,7 +61,8 @@ void expectRefused(const TempDir& dir, const Refusal& c) {
 std::string spec(const std::string& parameters, const std::string& extra = "") {
   return R"({"name": "hostile", "base_scene": {)" + kMaterials +
          R"(, "ground": {"type": "none"}, "particles": [{"position_m": [0, 0, 0], "radius_m": 0.01}], "numerics": {"max_steps": 10}},
-           "parameters": )" + parameters + extra + "}";
+           "parameters": )" +
+         parameters + extra + "}";
 }
 
 }  // namespace
@@ -75,18 +77,24 @@ TEST(HostileInput, ScenesAreRefusedWithTheirPathAndBoundedMemory) {
       {"infinity-literal", freeScene(R"([{"position_m": [0, 0, 0], "radius_m": Infinity}])"), "not valid JSON"},
       {"zero-radius", freeScene(R"([{"position_m": [0, 0, 0], "radius_m": 0}])"), "$.particles[0].radius_m"},
       {"negative-radius", freeScene(R"([{"position_m": [0, 0, 0], "radius_m": -1}])"), "$.particles[0].radius_m"},
-      {"zero-density", "{" + std::string(R"("materials": {"rock": {"youngs_modulus_Pa": 1e9, "poisson_ratio": 0.25, "density_kg_m3": 0}})") +
-                           R"(, "ground": {"type": "none"}, "particles": )" + one + R"(, "numerics": {"max_steps": 10}})", "$.materials.rock.density_kg_m3"},
-      {"negative-youngs-modulus", "{" + std::string(R"("materials": {"rock": {"youngs_modulus_Pa": -1e9, "poisson_ratio": 0.25, "density_kg_m3": 2600}})") +
-                                      R"(, "ground": {"type": "none"}, "particles": )" + one + R"(, "numerics": {"max_steps": 10}})", "$.materials.rock.youngs_modulus_Pa"},
+      {"zero-density",
+       "{" + std::string(R"("materials": {"rock": {"youngs_modulus_Pa": 1e9, "poisson_ratio": 0.25, "density_kg_m3": 0}})") +
+           R"(, "ground": {"type": "none"}, "particles": )" + one + R"(, "numerics": {"max_steps": 10}})",
+       "$.materials.rock.density_kg_m3"},
+      {"negative-youngs-modulus",
+       "{" + std::string(R"("materials": {"rock": {"youngs_modulus_Pa": -1e9, "poisson_ratio": 0.25, "density_kg_m3": 2600}})") +
+           R"(, "ground": {"type": "none"}, "particles": )" + one + R"(, "numerics": {"max_steps": 10}})",
+       "$.materials.rock.youngs_modulus_Pa"},
       {"zero-time-step", freeScene(one, R"({"max_steps": 10, "dt_s": 0})"), "$.numerics.dt_s"},
       {"negative-drop-height", "{" + kMaterials + R"(, "block": {"diameter_m": 1}, "drop_height_m": -5})", "$.drop_height_m"},
-      {"huge-velocity", freeScene(R"([{"position_m": [0, 0, 0], "radius_m": 0.01, "velocity_m_s": [1e300, 0, 0]}])"), "$.particles[0].velocity_m_s[0]"},
+      {"huge-velocity", freeScene(R"([{"position_m": [0, 0, 0], "radius_m": 0.01, "velocity_m_s": [1e300, 0, 0]}])"),
+       "$.particles[0].velocity_m_s[0]"},
       {"1e8-fragments-per-event", "{" + kMaterials + R"(, "block": {"diameter_m": 50}, "drop_height_m": 100,
          "breakage": {"d_ref_m": 0.005, "e_min_ref_J_kg": 100, "selection_S_kg_J": 0.002, "t10_max_pct": 47.5, "max_fragments_per_event": 100000000}})",
        "$.breakage.max_fragments_per_event"},
       {"1e12-grain-bed", "{" + kMaterials + R"(, "block": {"diameter_m": 50}, "drop_height_m": 10,
-         "ground": {"bed": {"thickness_m": 100, "grain_diameter_m": 0.01}}})", "$.ground.bed"},
+         "ground": {"bed": {"thickness_m": 100, "grain_diameter_m": 0.01}}})",
+       "$.ground.bed"},
   };
   for (const auto& c : cases) expectRefused(dir, c);
 }
@@ -106,7 +114,8 @@ TEST(HostileInput, FilesOverTheSizeLimitAreRefusedBeforeReading) {
   std::filesystem::resize_file(sparse, 1ull << 30);
   for (const auto& file : {big, sparse}) {
     const auto r = runCli({"simulate", file.string()}, measured());
-    std::printf("[hostile] %-28s exit %d, peak RSS %ld KiB, %.3f s\n", file.filename().c_str(), r.exit_code, r.peak_rss_kib, r.wall_s);
+    std::printf("[hostile] %-28s exit %d, peak RSS %ld KiB, %.3f s\n", file.filename().c_str(), r.exit_code, r.peak_rss_kib,
+                r.wall_s);
     EXPECT_EQ(r.exit_code, 2) << r.output;
     EXPECT_NE(r.output.find("larger than 64 MiB"), std::string::npos) << r.output;
     EXPECT_LT(r.peak_rss_kib, refusalRssKib());
@@ -117,13 +126,20 @@ TEST(HostileInput, SpecsWithAbsurdGridsAreRefusedInBoundedTimeAndMemory) {
   TempDir dir;
   const std::vector<Refusal> cases = {
       {"1e10-job-grid", spec(R"([{"path": "particles[0].radius_m", "range": {"start": 0.001, "stop": 0.01, "num": 100000}},
-                                 {"path": "numerics.max_steps", "range": {"start": 1, "stop": 100000, "num": 100000}}])"), "max_jobs", "plan"},
-      {"1e9-jobs-with-replicates", spec(R"([{"path": "particles[0].radius_m", "range": {"start": 0.001, "stop": 0.01, "num": 100000}}])",
-                                        R"(, "replicates": 10000)"), "max_jobs", "plan"},
-      {"max-jobs-above-cap", spec(R"([{"path": "particles[0].radius_m", "values": [0.01]}])", R"(, "max_jobs": 1000000000)"), "$.max_jobs", "plan"},
-      {"range-to-infinity", spec(R"([{"path": "particles[0].radius_m", "range": {"start": 0.001, "stop": 1e400, "num": 3}}])"), "number overflow", "plan"},
-      {"derived-division-by-zero", spec(R"([{"path": "particles[0].radius_m", "values": [0.01, 0.02]}])",
-                                        R"x(, "derived": {"bad": "1 / (particles[0].radius_m - particles[0].radius_m)"})x"), "$.derived.bad", "plan"},
+                                 {"path": "numerics.max_steps", "range": {"start": 1, "stop": 100000, "num": 100000}}])"),
+       "max_jobs", "plan"},
+      {"1e9-jobs-with-replicates",
+       spec(R"([{"path": "particles[0].radius_m", "range": {"start": 0.001, "stop": 0.01, "num": 100000}}])",
+            R"(, "replicates": 10000)"),
+       "max_jobs", "plan"},
+      {"max-jobs-above-cap", spec(R"([{"path": "particles[0].radius_m", "values": [0.01]}])", R"(, "max_jobs": 1000000000)"),
+       "$.max_jobs", "plan"},
+      {"range-to-infinity", spec(R"([{"path": "particles[0].radius_m", "range": {"start": 0.001, "stop": 1e400, "num": 3}}])"),
+       "number overflow", "plan"},
+      {"derived-division-by-zero",
+       spec(R"([{"path": "particles[0].radius_m", "values": [0.01, 0.02]}])",
+            R"x(, "derived": {"bad": "1 / (particles[0].radius_m - particles[0].radius_m)"})x"),
+       "$.derived.bad", "plan"},
   };
   for (const auto& c : cases) {
     expectRefused(dir, c);
@@ -134,7 +150,8 @@ TEST(HostileInput, SpecsWithAbsurdGridsAreRefusedInBoundedTimeAndMemory) {
 TEST(HostileInput, DivergingSimulationIsAFailedJobWithItsReason) {
   TempDir dir;
   // dt = 100-200 us, far above the stable step of this contact at 50 m/s: the collision blows up.
-  writeFile(dir / "spec.json", R"({"name": "diverge", "base_scene": {)" + kMaterials + R"(, "ground": {"type": "none"}, "gravity_m_s2": 0,
+  writeFile(dir / "spec.json",
+            R"({"name": "diverge", "base_scene": {)" + kMaterials + R"(, "ground": {"type": "none"}, "gravity_m_s2": 0,
       "particles": [{"position_m": [0, 0, 0], "radius_m": 0.01, "velocity_m_s": [50, 0, 0]},
                     {"position_m": [0.03, 0, 0], "radius_m": 0.01, "velocity_m_s": [-50, 0, 0]}],
       "numerics": {"end_time_s": 0.01, "dt_s": 1e-4}},
@@ -160,12 +177,15 @@ TEST(HostileInput, LargeLegalSceneParsesInBoundedTime) {
         particles += (particles.size() > 1 ? "," : "") + std::string(R"({"position_m":[)") + std::to_string(0.03 * i) + "," +
                      std::to_string(0.03 * j) + "," + std::to_string(0.03 * k) + R"(],"radius_m":0.01})";
   particles += "]";
-  writeFile(dir / "big.json", "{" + kMaterials + R"(, "ground": {"type": "none"}, "gravity_m_s2": 0, "output": {"particles": false},
-    "numerics": {"max_steps": 1}, "particles": )" + particles + "}");
+  writeFile(dir / "big.json", "{" + kMaterials +
+                                  R"(, "ground": {"type": "none"}, "gravity_m_s2": 0, "output": {"particles": false},
+    "numerics": {"max_steps": 1}, "particles": )" +
+                                  particles + "}");
   RunLimits lim;
   lim.timeout = std::chrono::seconds(240);
   const auto r = runCli({"simulate", (dir / "big.json").string(), "--out", (dir / "result.json").string()}, lim);
-  std::printf("[hostile] %-28s exit %d, peak RSS %ld KiB, %.3f s\n", "97336-particle scene", r.exit_code, r.peak_rss_kib, r.wall_s);
+  std::printf("[hostile] %-28s exit %d, peak RSS %ld KiB, %.3f s\n", "97336-particle scene", r.exit_code, r.peak_rss_kib,
+              r.wall_s);
   EXPECT_FALSE(r.timed_out);
   EXPECT_EQ(r.exit_code, 0) << r.output;
 }

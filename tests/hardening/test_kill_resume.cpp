@@ -1,6 +1,6 @@
-// SIGKILL at many random points of a real run (start-up, between and inside commits), resuming after each: the final store must equal an
-// uninterrupted run's (job ids, states, result_json bytes), and after every kill `rocksweep check`
-// passes (no done job without its complete result) and the done count never goes down.
+// SIGKILL at many random points of a real run (start-up, between and inside commits), resuming after each: the final store must
+// equal an uninterrupted run's (job ids, states, result_json bytes), and after every kill `rocksweep check` passes (no done job
+// without its complete result) and the done count never goes down.
 #include "support/cli_run.hpp"
 #include "support/files.hpp"
 #include "support/specs.hpp"
@@ -28,7 +28,8 @@ double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11)
 TEST(KillResume, SigkillAtRandomPointsThenResumeEqualsUninterruptedRun) {
   TempDir dir;
   const auto spec = dir / "spec.json";
-  writeFile(spec, twoSphereSpec("killed", {.velocities = 10, .radii = 1, .replicates = 3, .end_time_s = 0.2}));  // 30 jobs of 200k steps
+  writeFile(spec, twoSphereSpec("killed",
+                                {.velocities = 10, .radii = 1, .replicates = 3, .end_time_s = 0.2}));  // 30 jobs of 200k steps
   const auto clean = dir / "clean.db", killed = dir / "killed.db";
   const auto c = runCli({"run", spec.string(), "--db", clean.string(), "--workers", "2", "--quiet"});
   ASSERT_EQ(c.exit_code, 0) << c.output;
@@ -53,15 +54,18 @@ TEST(KillResume, SigkillAtRandomPointsThenResumeEqualsUninterruptedRun) {
     const pid_t pid = startCli({"run", spec.string(), "--db", killed.string(), "--workers", "2", "--quiet"}, dir / "run.log");
     if (!startup) {
       const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-      while (tryCountRows(killed, "SELECT count(*) FROM jobs WHERE state='done'") < target && std::chrono::steady_clock::now() < until)
+      while (tryCountRows(killed, "SELECT count(*) FROM jobs WHERE state='done'") < target &&
+             std::chrono::steady_clock::now() < until)
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
     startup_kills += startup;
     std::this_thread::sleep_for(delay);
     ASSERT_EQ(kill(pid, SIGKILL), 0);
     const int rc = waitCli(pid);
-    if (rc == 0) ++finished_early;
-    else ASSERT_EQ(rc, 128 + SIGKILL) << readFile(dir / "run.log");
+    if (rc == 0)
+      ++finished_early;
+    else
+      ASSERT_EQ(rc, 128 + SIGKILL) << readFile(dir / "run.log");
     ++kills;
     if (!std::filesystem::exists(killed)) continue;  // killed before the store was created
     const auto check = runCli({"check", "--db", killed.string()});
@@ -69,8 +73,10 @@ TEST(KillResume, SigkillAtRandomPointsThenResumeEqualsUninterruptedRun) {
     // the next run creates them; any other store must pass.
     if (countRows(killed, "SELECT count(*) FROM sqlite_master WHERE name='jobs'") == 1) {
       EXPECT_EQ(check.exit_code, 0) << "after kill " << k << " at " << delay.count() << " us:\n" << check.output;
-      EXPECT_EQ(countRows(killed, "SELECT count(*) FROM jobs j LEFT JOIN results r USING(job_id) "
-                                  "WHERE j.state='done' AND r.job_id IS NULL"), 0);
+      EXPECT_EQ(countRows(killed,
+                          "SELECT count(*) FROM jobs j LEFT JOIN results r USING(job_id) "
+                          "WHERE j.state='done' AND r.job_id IS NULL"),
+                0);
       const long long done = countRows(killed, "SELECT count(*) FROM jobs WHERE state='done'");
       EXPECT_GE(done, done_before) << "a kill lost committed results";
       done_before = done;
@@ -85,7 +91,9 @@ TEST(KillResume, SigkillAtRandomPointsThenResumeEqualsUninterruptedRun) {
   EXPECT_GE(countRows(killed, "SELECT sum(attempts) FROM jobs"), 30);
   RecordProperty("kills", kills);
   RecordProperty("runs_finished_before_their_kill", finished_early);
-  std::printf("[kill-resume] %d kills (%d in start-up, %d runs finished before their kill), clean run %.3f s, no-op run %.3f s, "
-              "done before the final resume %lld/30, job starts %lld\n",
-              kills, startup_kills, finished_early, c.wall_s, noop.wall_s, done_before, countRows(killed, "SELECT sum(attempts) FROM jobs"));
+  std::printf(
+      "[kill-resume] %d kills (%d in start-up, %d runs finished before their kill), clean run %.3f s, no-op run %.3f s, "
+      "done before the final resume %lld/30, job starts %lld\n",
+      kills, startup_kills, finished_early, c.wall_s, noop.wall_s, done_before,
+      countRows(killed, "SELECT sum(attempts) FROM jobs"));
 }

@@ -50,7 +50,9 @@ pid_t findRank(const std::filesystem::path& db, int rank) {
   return found;
 }
 
-long long doneCount(const std::filesystem::path& db) { return std::max(0LL, tryCountRows(db, "SELECT count(*) FROM jobs WHERE state='done'")); }
+long long doneCount(const std::filesystem::path& db) {
+  return std::max(0LL, tryCountRows(db, "SELECT count(*) FROM jobs WHERE state='done'"));
+}
 
 }  // namespace
 
@@ -58,7 +60,8 @@ TEST(MpiRankFailure, KilledWorkerRankAbortsTheJobAndTheNextRunResumesWithNothing
   if (std::system("command -v mpirun >/dev/null 2>&1") != 0) GTEST_SKIP() << "no mpirun";
   TempDir dir;
   const auto spec = dir / "spec.json";
-  writeFile(spec, twoSphereSpec("mpi-kill", {.velocities = 10, .radii = 1, .replicates = 3, .end_time_s = 0.3}));  // 30 jobs of 300k steps
+  writeFile(spec, twoSphereSpec("mpi-kill",
+                                {.velocities = 10, .radii = 1, .replicates = 3, .end_time_s = 0.3}));  // 30 jobs of 300k steps
   const auto clean = dir / "clean.db", db = dir / "mpi.db";
   ASSERT_EQ(runCli({"run", spec.string(), "--db", clean.string(), "--workers", "2", "--quiet"}).exit_code, 0);
   const auto expected = storeRows(clean);
@@ -67,8 +70,8 @@ TEST(MpiRankFailure, KilledWorkerRankAbortsTheJobAndTheNextRunResumesWithNothing
   setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
   setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
   setenv("OMPI_MCA_rmaps_base_oversubscribe", "1", 1);
-  const std::string cmd = "mpirun -n 3 --oversubscribe '" + std::string(ROCKSWEEP_BINARY) + "' run '" + spec.string() + "' --db '" + db.string() +
-                          "' --quiet > '" + (dir / "mpi.log").string() + "' 2>&1";
+  const std::string cmd = "mpirun -n 3 --oversubscribe '" + std::string(ROCKSWEEP_BINARY) + "' run '" + spec.string() +
+                          "' --db '" + db.string() + "' --quiet > '" + (dir / "mpi.log").string() + "' 2>&1";
   const auto t0 = std::chrono::steady_clock::now();
   std::thread mpi([&] { (void)std::system(cmd.c_str()); });
   pid_t victim = 0;
@@ -93,7 +96,8 @@ TEST(MpiRankFailure, KilledWorkerRankAbortsTheJobAndTheNextRunResumesWithNothing
   EXPECT_EQ(check.exit_code, 0) << check.output;
 
   // Resume under MPI; the result bytes equal the uninterrupted local run's.
-  const auto resumed = runProgram("mpirun", {"-n", "3", "--oversubscribe", ROCKSWEEP_BINARY, "run", spec.string(), "--db", db.string()});
+  const auto resumed =
+      runProgram("mpirun", {"-n", "3", "--oversubscribe", ROCKSWEEP_BINARY, "run", spec.string(), "--db", db.string()});
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("re-queued"), std::string::npos) << resumed.output;
   EXPECT_EQ(storeRows(db), expected);

@@ -35,7 +35,9 @@ struct Sweep {
   void expectConsistent(const std::filesystem::path& db, const std::string& when) const {
     const auto check = runCli({"check", "--db", db.string()});
     EXPECT_EQ(check.exit_code, 0) << when << ":\n" << check.output;
-    EXPECT_EQ(countRows(db, "SELECT count(*) FROM jobs j LEFT JOIN results r USING(job_id) WHERE j.state='done' AND r.job_id IS NULL"), 0)
+    EXPECT_EQ(
+        countRows(db, "SELECT count(*) FROM jobs j LEFT JOIN results r USING(job_id) WHERE j.state='done' AND r.job_id IS NULL"),
+        0)
         << when;
   }
   void expectResumesToClean(const std::filesystem::path& db) const {
@@ -111,14 +113,18 @@ TEST(StoreFaults, ReadOnlyStoreIsRefusedClearlyAndResumesWhenWritable) {
   if (geteuid() == 0) user.run_as_uid = 65534;
   // A first run, killed part-way, as the unprivileged user.
   const pid_t pid = startCli({"run", s.spec.string(), "--db", db.string(), "--workers", "1", "--quiet"}, s.dir / "run.log", user);
-  for (int i = 0; i < 2000 && tryCountRows(db, "SELECT count(*) FROM results") < 3; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  for (int i = 0; i < 2000 && tryCountRows(db, "SELECT count(*) FROM results") < 3; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   kill(pid, SIGKILL);
   waitCli(pid);
   // Mid-run the store becomes read-only; the interrupted run left its WAL behind.
   for (const char* suffix : {"", "-wal", "-shm", "-lock"})
-    if (std::filesystem::exists(db.string() + suffix)) std::filesystem::permissions(db.string() + suffix, std::filesystem::perms::owner_read | std::filesystem::perms::group_read | std::filesystem::perms::others_read);
-  std::filesystem::permissions(s.dir.path(), std::filesystem::perms::owner_all | std::filesystem::perms::group_read | std::filesystem::perms::group_exec |
-                                                 std::filesystem::perms::others_read | std::filesystem::perms::others_exec);
+    if (std::filesystem::exists(db.string() + suffix))
+      std::filesystem::permissions(db.string() + suffix, std::filesystem::perms::owner_read | std::filesystem::perms::group_read |
+                                                             std::filesystem::perms::others_read);
+  std::filesystem::permissions(s.dir.path(), std::filesystem::perms::owner_all | std::filesystem::perms::group_read |
+                                                 std::filesystem::perms::group_exec | std::filesystem::perms::others_read |
+                                                 std::filesystem::perms::others_exec);
   const auto before = storeRows(db);
   const auto r = runCli({"run", s.spec.string(), "--db", db.string(), "--workers", "1", "--quiet"}, user);
   std::printf("[read-only] run on a read-only store: exit %d: %s\n", r.exit_code, r.output.substr(0, 300).c_str());
@@ -135,6 +141,7 @@ TEST(StoreFaults, ReadOnlyStoreIsRefusedClearlyAndResumesWhenWritable) {
   // Write access back: resume.
   std::filesystem::permissions(s.dir.path(), std::filesystem::perms::all);
   for (const char* suffix : {"", "-wal", "-shm", "-lock"})
-    if (std::filesystem::exists(db.string() + suffix)) std::filesystem::permissions(db.string() + suffix, std::filesystem::perms::all);
+    if (std::filesystem::exists(db.string() + suffix))
+      std::filesystem::permissions(db.string() + suffix, std::filesystem::perms::all);
   s.expectResumesToClean(db);
 }

@@ -28,14 +28,11 @@ double sphereVolume(double d) { return std::numbers::pi * d * d * d / 6.0; }
 
 }  // namespace
 
-nlohmann::json syntheticResult(double d_i, double h, std::uint64_t seed, double d_min_fraction,
-                               int psd_points) {
+nlohmann::json syntheticResult(double d_i, double h, std::uint64_t seed, double d_min_fraction, int psd_points) {
   std::mt19937_64 rng(seed);
   const double fr = 2.0 * h / d_i;
   // Gaudin-Schumann F = (d/d_i)^m: m falls (finer) with Fr, and with size for the same Fr.
-  const double m = std::clamp(3.0 / (1.0 + 0.04 * fr * std::pow(d_i, 0.3)) *
-                                  (1.0 + 0.08 * (uniform01(rng) - 0.5)),
-                              0.15, 3.0);
+  const double m = std::clamp(3.0 / (1.0 + 0.04 * fr * std::pow(d_i, 0.3)) * (1.0 + 0.08 * (uniform01(rng) - 0.5)), 0.15, 3.0);
   const double d_min = d_min_fraction * d_i;
   const double block_mass = kDensity * sphereVolume(d_i);
   auto F = [&](double d) { return std::pow(std::min(d, d_i) / d_i, m); };
@@ -52,8 +49,7 @@ nlohmann::json syntheticResult(double d_i, double h, std::uint64_t seed, double 
     const double size = std::sqrt(hi * lo);
     const double piece_mass = kDensity * sphereVolume(size);
     while (pool >= piece_mass) {
-      fragments.push_back({{"volume_m3", piece_mass / kDensity}, {"mass_kg", piece_mass},
-                           {"diameter_m", size}});
+      fragments.push_back({{"volume_m3", piece_mass / kDensity}, {"mass_kg", piece_mass}, {"diameter_m", size}});
       pool -= piece_mass;
       placed += piece_mass;
     }
@@ -86,13 +82,17 @@ nlohmann::json syntheticResult(double d_i, double h, std::uint64_t seed, double 
 }
 
 nlohmann::json syntheticScene(double d_i, double h, std::uint64_t seed, double d_min_fraction) {
-  return {{"materials", {{"rock", {{"youngs_modulus_Pa", 52e9}, {"poisson_ratio", 0.25},
-                                   {"density_kg_m3", kDensity}}}}},
+  return {{"materials", {{"rock", {{"youngs_modulus_Pa", 52e9}, {"poisson_ratio", 0.25}, {"density_kg_m3", kDensity}}}}},
           {"block", {{"diameter_m", d_i}}},
           {"drop_height_m", h},
           {"gravity_m_s2", 9.81},
-          {"breakage", {{"d_ref_m", 0.005}, {"e_min_ref_J_kg", 100}, {"selection_S_kg_J", 0.002},
-                        {"t10_max_pct", 47.5}, {"d_min_m", 0.00025}, {"d_min_fraction", d_min_fraction}}},
+          {"breakage",
+           {{"d_ref_m", 0.005},
+            {"e_min_ref_J_kg", 100},
+            {"selection_S_kg_J", 0.002},
+            {"t10_max_pct", 47.5},
+            {"d_min_m", 0.00025},
+            {"d_min_fraction", d_min_fraction}}},
           {"seed", seed}};
 }
 
@@ -100,8 +100,7 @@ void createStore(const std::filesystem::path& db) {
   sweep::Store store(db, sweep::Store::Mode::ReadWrite);  // the real schema: the store's own migrations
 }
 
-int buildSyntheticStore(const std::filesystem::path& db_path, const std::vector<SyntheticPoint>& points,
-                        double d_min_fraction) {
+int buildSyntheticStore(const std::filesystem::path& db_path, const std::vector<SyntheticPoint>& points, double d_min_fraction) {
   createStore(db_path);
   SQLite::Database db(db_path.string(), SQLite::OPEN_READWRITE);
   SQLite::Transaction tx(db);
@@ -122,8 +121,9 @@ int buildSyntheticStore(const std::filesystem::path& db_path, const std::vector<
       job.exec();
       job.reset();
       link.bind(1, id);
-      link.bind(2, nlohmann::json{{"block.diameter_m", p.block_diameter_m},
-                                  {"drop_height_m", p.drop_height_m}, {"replicate", r}}.dump());
+      link.bind(
+          2,
+          nlohmann::json{{"block.diameter_m", p.block_diameter_m}, {"drop_height_m", p.drop_height_m}, {"replicate", r}}.dump());
       link.bind(3, static_cast<std::int64_t>(n * 100 + r));
       link.exec();
       link.reset();
@@ -144,12 +144,10 @@ int buildSyntheticStore(const std::filesystem::path& db_path, const std::vector<
   db.exec("INSERT INTO results(job_id, result_json) VALUES('failed1','{\"status\":\"failed\"}')");
   // A job the engine finished with a failed result (state 'done', status "failed").
   db.exec("INSERT INTO jobs(job_id,scene_json,model_version,seed,state) VALUES('donefailed1','" +
-          syntheticScene(p0.block_diameter_m, p0.drop_height_m, 9, d_min_fraction).dump() +
-          "','synthetic',9,'done')");
+          syntheticScene(p0.block_diameter_m, p0.drop_height_m, 9, d_min_fraction).dump() + "','synthetic',9,'done')");
   db.exec("INSERT INTO results(job_id, result_json) VALUES('donefailed1','{\"status\":\"failed\",\"failure\":\"diverged\"}')");
   db.exec("INSERT INTO jobs(job_id,scene_json,model_version,seed,state) VALUES('pending1','" +
-          syntheticScene(p0.block_diameter_m, p0.drop_height_m, 8, d_min_fraction).dump() +
-          "','synthetic',8,'pending')");
+          syntheticScene(p0.block_diameter_m, p0.drop_height_m, 8, d_min_fraction).dump() + "','synthetic',8,'pending')");
   tx.commit();
   int done = 0;
   for (const auto& p : points) done += p.replicates;

@@ -22,20 +22,18 @@ struct SyntheticPoint {
 
 // One synthetic result: fragments from a mass pool over log size classes (largest first), the
 // remainder below d_min booked as fines, psd sampled at `psd_points` log sizes d_min..d_i.
-nlohmann::json syntheticResult(double block_diameter_m, double drop_height_m, std::uint64_t seed,
-                               double d_min_fraction, int psd_points = 40);
+nlohmann::json syntheticResult(double block_diameter_m, double drop_height_m, std::uint64_t seed, double d_min_fraction,
+                               int psd_points = 40);
 
 // A scene_json in the contract's shape.
-nlohmann::json syntheticScene(double block_diameter_m, double drop_height_m, std::uint64_t seed,
-                              double d_min_fraction);
+nlohmann::json syntheticScene(double block_diameter_m, double drop_height_m, std::uint64_t seed, double d_min_fraction);
 
 // An empty store made by the real sweep::Store (its migrations: the schema cannot drift).
 void createStore(const std::filesystem::path& db);
 
 // Creates `db` with one sweep holding every point x replicate (state 'done'); adds one failed
 // job, one done job whose result failed, and one pending job, which readers must skip. Returns the number of done jobs.
-int buildSyntheticStore(const std::filesystem::path& db, const std::vector<SyntheticPoint>& points,
-                        double d_min_fraction = 0.05);
+int buildSyntheticStore(const std::filesystem::path& db, const std::vector<SyntheticPoint>& points, double d_min_fraction = 0.05);
 
 // A fresh, empty temporary folder unique to the calling test (mkdtemp).
 std::filesystem::path freshTempDir(const std::string& name);

@@ -92,16 +92,14 @@ TEST_F(ChartsFromStore, CsvValuesEqualTheStore) {
     const double d_i = jobs.num(i, "block_diameter_m");
     EXPECT_DOUBLE_EQ(jobs.num(i, "froude"), 2.0 * jobs.num(i, "drop_height_m") / d_i);
     EXPECT_NEAR(jobs.num(i, "relative_breakage"), independentBr(r, d_i), 1e-9);
-    EXPECT_DOUBLE_EQ(jobs.num(i, "characteristic_length"),
-                     jobs.num(i, "drop_height_m") / jobs.num(i, "d50_m"));
+    EXPECT_DOUBLE_EQ(jobs.num(i, "characteristic_length"), jobs.num(i, "drop_height_m") / jobs.num(i, "d50_m"));
   }
 
   // Fig. 5: replicates share the stored psd sizes, so sizes are the stored ones and the mean is
   // the mean of the stored passing values.
   std::map<std::pair<double, double>, std::vector<const nlohmann::json*>> by_point;
   for (std::size_t i = 0; i < jobs.rows.size(); ++i) {
-    by_point[{jobs.num(i, "block_diameter_m"), jobs.num(i, "drop_height_m")}].push_back(
-        &stored.at(jobs.str(i, "job_id")));
+    by_point[{jobs.num(i, "block_diameter_m"), jobs.num(i, "drop_height_m")}].push_back(&stored.at(jobs.str(i, "job_id")));
   }
   const auto fig5 = readCsv(dir_ / "charts" / "fig5_psd.csv");
   std::map<std::pair<double, double>, std::size_t> k_of;
@@ -213,9 +211,7 @@ TEST_F(ChartsFromStore, FractalUltimateCurveIsSelectable) {
 TEST(StoreReader, BadStoresAreInputErrors) {
   const auto dir = freshTempDir("bad-stores");
   EXPECT_THROW(analyseStore(contentsOf(dir / "missing.db"), UltimateCurve{}), common::InputError);
-  {
-    std::ofstream(dir / "garbage.db") << "this is not sqlite";
-  }
+  { std::ofstream(dir / "garbage.db") << "this is not sqlite"; }
   EXPECT_THROW(analyseStore(contentsOf(dir / "garbage.db"), UltimateCurve{}), common::InputError);
   testing::createStore(dir / "empty.db");
   EXPECT_THROW(analyseStore(contentsOf(dir / "empty.db"), UltimateCurve{}), common::InputError);  // no jobs

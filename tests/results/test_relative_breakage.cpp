@@ -34,7 +34,9 @@ PsdCurve unbroken(double d_i) {
 
 TEST(RelativeBreakage, FractalPotentialMatchesTabulatedClosedForms) {
   // breakage-model.md §2: B_p = [1 - r^(3-alpha)]/(3-alpha).
-  struct Case { double alpha, r, b_p; };
+  struct Case {
+    double alpha, r, b_p;
+  };
   const Case cases[] = {{2.5, 0.05, 1.5528}, {2.5, 0.10, 1.3675}, {2.5, 0.15, 1.2254},
                         {2.6, 0.05, 1.7457}, {2.6, 0.10, 1.5047}, {2.6, 0.15, 1.3295}};
   for (const auto& c : cases) {

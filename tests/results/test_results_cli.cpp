@@ -44,7 +44,8 @@ TEST(ResultsCli, ChartsAndPredictOnAStore) {
   EXPECT_NE(charts.output.find("10 jobs, 5 (d_i, H_i) points"), std::string::npos) << charts.output;
   EXPECT_TRUE(std::filesystem::exists(dir / "out" / "fig6_relative_breakage.csv"));
 
-  const auto pred = rocksweep("predict --db " + q(dir / "s.db") + " --block-diameter-m 0.7 --drop-height-m 10 --json", dir / "log2");
+  const auto pred =
+      rocksweep("predict --db " + q(dir / "s.db") + " --block-diameter-m 0.7 --drop-height-m 10 --json", dir / "log2");
   ASSERT_EQ(pred.exit_code, 0) << pred.output;
   const auto j = nlohmann::json::parse(pred.output);
   EXPECT_GT(j["relative_breakage"].get<double>(), 0.0);
@@ -77,7 +78,8 @@ TEST(ResultsCli, RelativeBreakageGrowsWithHeightOnTheSmokeSweep) {
   const auto dir = freshTempDir("cli-smoke");
   const auto run = rocksweep("run " + q(spec) + " --db " + q(dir / "smoke.db"), dir / "run.log");
   ASSERT_EQ(run.exit_code, 0) << run.output;
-  const auto charts = rocksweep("charts --db " + q(dir / "smoke.db") + " --out " + q(dir / "charts") + " --formats png", dir / "charts.log");
+  const auto charts =
+      rocksweep("charts --db " + q(dir / "smoke.db") + " --out " + q(dir / "charts") + " --formats png", dir / "charts.log");
   ASSERT_EQ(charts.exit_code, 0) << charts.output;
   EXPECT_TRUE(std::filesystem::exists(dir / "charts" / "fig6a_br_froude.png"));
 
@@ -96,8 +98,8 @@ TEST(ResultsCli, RelativeBreakageGrowsWithHeightOnTheSmokeSweep) {
     // predict at a swept point returns that point's replicate mean.
     std::ostringstream args;
     args.precision(17);
-    args << "predict --db " << q(dir / "smoke.db") << " --block-diameter-m " << d << " --drop-height-m "
-         << pts.back().first << " --json";
+    args << "predict --db " << q(dir / "smoke.db") << " --block-diameter-m " << d << " --drop-height-m " << pts.back().first
+         << " --json";
     const auto pred = rocksweep(args.str(), dir / "predict.log");
     ASSERT_EQ(pred.exit_code, 0) << pred.output;
     EXPECT_NEAR(nlohmann::json::parse(pred.output)["relative_breakage"].get<double>(), pts.back().second, 1e-9);

@@ -41,7 +41,10 @@ TEST(ParallelRuns, EveryIndexExactlyOnce) {
   std::vector<std::atomic<int>> hits(97);
   rs::forEachIndex(hits.size(), 3, [&](std::size_t i) { ++hits[i]; });
   for (const auto& h : hits) EXPECT_EQ(h.load(), 1);
-  EXPECT_THROW(rs::forEachIndex(5, 2, [](std::size_t i) { if (i == 3) throw std::runtime_error("x"); }),
+  EXPECT_THROW(rs::forEachIndex(5, 2,
+                                [](std::size_t i) {
+                                  if (i == 3) throw std::runtime_error("x");
+                                }),
                std::runtime_error);
 }
 

@@ -27,8 +27,12 @@ json threeCases() {
   const double volumes[] = {0.5, 4.2, 10.7};
   const int measured[] = {10, 20, 30};
   for (int i = 0; i < 3; ++i)
-    cases.push_back({{"name", names[i]}, {"block_volume_m3", volumes[i]}, {"drop_height_m", 10}, {"min_measured_volume_m3", 0.001},
-                     {"max_measured_volume_m3", 0.1 * volumes[i]}, {"measured_count", measured[i]}});
+    cases.push_back({{"name", names[i]},
+                     {"block_volume_m3", volumes[i]},
+                     {"drop_height_m", 10},
+                     {"min_measured_volume_m3", 0.001},
+                     {"max_measured_volume_m3", 0.1 * volumes[i]},
+                     {"measured_count", measured[i]}});
   return cases;
 }
 
@@ -48,7 +52,8 @@ json rigged(const json& scene) {
   const int c = v < 1 ? 0 : v < 5 ? 1 : 2;
   const double measured[] = {10, 20, 30};
   const double factor = s < 1.5e-5 ? (c == 0 ? 1.0 : 2.0) : (c == 0 ? 10.0 : 1.4);
-  const long n = std::lround(measured[c] * factor) + static_cast<long>(scene.at("seed").get<std::uint64_t>() % 3) - 1;  // mean exact
+  const long n =
+      std::lround(measured[c] * factor) + static_cast<long>(scene.at("seed").get<std::uint64_t>() % 3) - 1;  // mean exact
   json frags = json::array();
   for (long k = 0; k < n; ++k) frags.push_back({{"volume_m3", 0.01}});
   return {{"status", "ok"}, {"fragments", frags}};
@@ -72,9 +77,13 @@ TEST(HeldOut, ChooseUsesOnlyTheTrainingCases) {
 }
 
 TEST(HeldOut, RiggedGridNeverLetsACaseChooseItsOwnParametersAndTheReportValidates) {
-  json file = {{"name", "rigged"}, {"base_scene", rockfallBase()}, {"cases", threeCases()}, {"seeds", 3},
-               {"held_out", {{"prediction_seeds", 6},
-                             {"candidates", {{"grid", {{{"path", "breakage.selection_S_kg_J"}, {"values", {1e-5, 2e-5}}}}}}}}}};
+  json file = {{"name", "rigged"},
+               {"base_scene", rockfallBase()},
+               {"cases", threeCases()},
+               {"seeds", 3},
+               {"held_out",
+                {{"prediction_seeds", 6},
+                 {"candidates", {{"grid", {{{"path", "breakage.selection_S_kg_J"}, {"values", {1e-5, 2e-5}}}}}}}}}};
   rocksweep::common::validateAgainstSchema(file, "validation");
   HeldOutOptions o;
   o.workers = 2;
@@ -104,22 +113,33 @@ TEST(HeldOut, SmallRealGridThroughTheCliInSeconds) {
   fs::create_directories(dir);
   json file = json::parse(std::ifstream(fs::path(ROCKSWEEP_SOURCE_DIR) / "schemas/examples/validation_table3.json"));
   // Two small blocks (about 0.3 s a run) instead of Table 3's three field blocks.
-  file["cases"] = json::array({{{"name", "a"}, {"block_volume_m3", 0.1}, {"drop_height_m", 5}, {"min_measured_volume_m3", 1e-4},
-                                {"max_measured_volume_m3", 0.03}, {"measured_count", 10}},
-                               {{"name", "b"}, {"block_volume_m3", 0.2}, {"drop_height_m", 8}, {"min_measured_volume_m3", 1e-4},
-                                {"max_measured_volume_m3", 0.05}, {"measured_count", 15}}});
-  file["held_out"] = {{"selection_seeds", 1}, {"prediction_seeds", 2},
+  file["cases"] = json::array({{{"name", "a"},
+                                {"block_volume_m3", 0.1},
+                                {"drop_height_m", 5},
+                                {"min_measured_volume_m3", 1e-4},
+                                {"max_measured_volume_m3", 0.03},
+                                {"measured_count", 10}},
+                               {{"name", "b"},
+                                {"block_volume_m3", 0.2},
+                                {"drop_height_m", 8},
+                                {"min_measured_volume_m3", 1e-4},
+                                {"max_measured_volume_m3", 0.05},
+                                {"measured_count", 15}}});
+  file["held_out"] = {{"selection_seeds", 1},
+                      {"prediction_seeds", 2},
                       {"candidates", json::array({{{"name", "S 4e-5"}, {"set", {{"breakage.selection_S_kg_J", 4e-5}}}},
                                                   {{"name", "S 8e-5"}, {"set", {{"breakage.selection_S_kg_J", 8e-5}}}}})}};
   std::ofstream(dir / "v.json") << file.dump();
-  const std::string cmd = std::string("'") + ROCKSWEEP_BINARY + "' validate '" + (dir / "v.json").string() + "' --held-out --workers 2 --out '" +
-                          (dir / "out").string() + "' > '" + (dir / "log").string() + "' 2>&1";
+  const std::string cmd = std::string("'") + ROCKSWEEP_BINARY + "' validate '" + (dir / "v.json").string() +
+                          "' --held-out --workers 2 --out '" + (dir / "out").string() + "' > '" + (dir / "log").string() +
+                          "' 2>&1";
   const int status = std::system(cmd.c_str());
   std::stringstream log;
   log << std::ifstream(dir / "log").rdbuf();
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << log.str();
   EXPECT_NE(log.str().find("## Held-out"), std::string::npos) << log.str();
-  for (const char* f : {"held_out.json", "held_out.md", "held_out.dat", "held_out.gp"}) EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
+  for (const char* f : {"held_out.json", "held_out.md", "held_out.dat", "held_out.gp"})
+    EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
   const json r = json::parse(std::ifstream(dir / "out" / "held_out.json"));
   rocksweep::common::validateAgainstSchema(r, "held_out_report");
   EXPECT_EQ(r["held_out"].size(), 2u);
@@ -127,8 +147,8 @@ TEST(HeldOut, SmallRealGridThroughTheCliInSeconds) {
 
   file["held_out"]["candidates"][1]["set"] = {{"breakage.selection_S_kg_J", -1}};  // an invalid scene: refused, nothing runs
   std::ofstream(dir / "bad.json") << file.dump();
-  const std::string bad = std::string("'") + ROCKSWEEP_BINARY + "' validate '" + (dir / "bad.json").string() + "' --held-out > '" +
-                          (dir / "log2").string() + "' 2>&1";
+  const std::string bad = std::string("'") + ROCKSWEEP_BINARY + "' validate '" + (dir / "bad.json").string() +
+                          "' --held-out > '" + (dir / "log2").string() + "' 2>&1";
   const int bs = std::system(bad.c_str());
   std::stringstream log2;
   log2 << std::ifstream(dir / "log2").rdbuf();

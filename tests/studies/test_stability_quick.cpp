@@ -34,12 +34,11 @@ std::vector<std::string> quickNames() {
   return n;
 }
 
-INSTANTIATE_TEST_SUITE_P(Suite, QuickStability, ::testing::ValuesIn(quickNames()),
-                         [](const auto& info) {
-                           std::string s = info.param;
-                           for (char& ch : s) ch = std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';
-                           return s;
-                         });
+INSTANTIATE_TEST_SUITE_P(Suite, QuickStability, ::testing::ValuesIn(quickNames()), [](const auto& info) {
+  std::string s = info.param;
+  for (char& ch : s) ch = std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';
+  return s;
+});
 
 TEST(StabilitySuite, FullAndQuickHoldTheSameCases) {
   const auto q = rs::stabilitySuite(true), f = rs::stabilitySuite(false);

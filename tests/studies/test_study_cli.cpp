@@ -48,7 +48,9 @@ TEST(StudyCli, ConvergenceRunsTheDefaultLadderAndRejectsBadInput) {
   writeFile(scene, kCheapRockfall);
   std::string out;
   // Coarse reference fragments keep the 21-setting default ladder cheap.
-  ASSERT_EQ(run({"convergence", scene.string(), "--out", dir.string(), "--seeds", "1", "--reference-d-min", "0.3", "--jobs", "2"}, &out), 0)
+  ASSERT_EQ(run({"convergence", scene.string(), "--out", dir.string(), "--seeds", "1", "--reference-d-min", "0.3", "--jobs", "2"},
+                &out),
+            0)
       << out;
   EXPECT_NE(out.find("Reference: dt_fraction=0.1"), std::string::npos) << out;
   std::ifstream csv(dir / "convergence.csv");

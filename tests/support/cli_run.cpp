@@ -18,7 +18,8 @@ std::string rocksweepBinary() { return ROCKSWEEP_BINARY; }
 namespace {
 
 // In the child between fork and exec: limits, identity, output, then exec. Never returns.
-[[noreturn]] void execChild(const std::string& program, const std::vector<std::string>& args, const RunLimits& limits, int out_fd) {
+[[noreturn]] void execChild(const std::string& program, const std::vector<std::string>& args, const RunLimits& limits,
+                            int out_fd) {
   setpgid(0, 0);  // own process group: a timeout kills the program and /usr/bin/time together
   if (out_fd >= 0) {
     dup2(out_fd, 1);
@@ -94,7 +95,8 @@ CliResult runProgram(const std::string& program, const std::vector<std::string>&
     const auto last = text.find_last_of("0123456789");
     if (last != std::string::npos) {
       const auto first = text.find_last_not_of("0123456789", last);
-      r.peak_rss_kib = std::stol(text.substr(first == std::string::npos ? 0 : first + 1, last - (first == std::string::npos ? 0 : first + 1) + 1));
+      r.peak_rss_kib = std::stol(
+          text.substr(first == std::string::npos ? 0 : first + 1, last - (first == std::string::npos ? 0 : first + 1) + 1));
     }
     std::filesystem::remove(*limits.rss_file);
   }

@@ -21,9 +21,9 @@ struct RunLimits {
 };
 
 struct CliResult {
-  int exit_code = -1;       // 128 + signal when killed
-  std::string output;       // stdout + stderr
-  long peak_rss_kib = 0;    // peak RSS of the program (via /usr/bin/time when installed)
+  int exit_code = -1;     // 128 + signal when killed
+  std::string output;     // stdout + stderr
+  long peak_rss_kib = 0;  // peak RSS of the program (via /usr/bin/time when installed)
   double wall_s = 0.0;
   bool timed_out = false;
 };
@@ -33,7 +33,9 @@ std::string rocksweepBinary();
 
 // Runs `program args...` to completion (program "" = the rocksweep executable).
 CliResult runProgram(const std::string& program, const std::vector<std::string>& args, const RunLimits& limits = {});
-inline CliResult runCli(const std::vector<std::string>& args, const RunLimits& limits = {}) { return runProgram("", args, limits); }
+inline CliResult runCli(const std::vector<std::string>& args, const RunLimits& limits = {}) {
+  return runProgram("", args, limits);
+}
 // `mpirun -n ranks --oversubscribe rocksweep args...` with a root-safe environment.
 CliResult runMpi(int ranks, const std::vector<std::string>& args, const RunLimits& limits = {});
 // Runs a shell command line (sh -c), stdout + stderr captured.

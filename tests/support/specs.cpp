@@ -14,12 +14,12 @@ std::string twoSphereSpec(const std::string& name, const TwoSphereGrid& g) {
   const json spec = {
       {"name", name},
       {"base_scene",
-       {{"materials", {{"rock", {{"youngs_modulus_Pa", 1e9}, {"poisson_ratio", 0.25}, {"density_kg_m3", 2600}, {"restitution", 0.9}}}}},
+       {{"materials",
+         {{"rock", {{"youngs_modulus_Pa", 1e9}, {"poisson_ratio", 0.25}, {"density_kg_m3", 2600}, {"restitution", 0.9}}}}},
         {"ground", {{"type", "none"}}},
         {"gravity_m_s2", 0},
-        {"particles",
-         json::array({{{"position_m", {0, 0, 0}}, {"radius_m", 0.01}, {"velocity_m_s", {1, 0, 0}}},
-                      {{"position_m", {0.03, 0, 0}}, {"radius_m", 0.01}, {"velocity_m_s", {-1, 0, 0}}}})},
+        {"particles", json::array({{{"position_m", {0, 0, 0}}, {"radius_m", 0.01}, {"velocity_m_s", {1, 0, 0}}},
+                                   {{"position_m", {0.03, 0, 0}}, {"radius_m", 0.01}, {"velocity_m_s", {-1, 0, 0}}}})},
         {"numerics", {{"end_time_s", g.end_time_s}, {"dt_s", 1e-6}, {"energy_tolerance", 0.5}}}}},
       {"parameters", parameters},
       {"replicates", g.replicates}};

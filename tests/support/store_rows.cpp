@@ -7,15 +7,19 @@ namespace rocksweep::testing {
 
 std::vector<std::string> storeRows(const std::filesystem::path& db) {
   SQLite::Database d(db.string(), SQLite::OPEN_READWRITE);
-  SQLite::Statement q(d, "SELECT j.job_id, j.state, coalesce(r.result_json, '-') FROM jobs j LEFT JOIN results r USING(job_id) ORDER BY j.job_id");
+  SQLite::Statement q(
+      d,
+      "SELECT j.job_id, j.state, coalesce(r.result_json, '-') FROM jobs j LEFT JOIN results r USING(job_id) ORDER BY j.job_id");
   std::vector<std::string> out;
-  while (q.executeStep()) out.push_back(q.getColumn(0).getString() + " " + q.getColumn(1).getString() + " " + q.getColumn(2).getString());
+  while (q.executeStep())
+    out.push_back(q.getColumn(0).getString() + " " + q.getColumn(1).getString() + " " + q.getColumn(2).getString());
   return out;
 }
 
 std::vector<std::string> doneResults(const std::filesystem::path& db) {
   SQLite::Database d(db.string(), SQLite::OPEN_READWRITE);
-  SQLite::Statement q(d, "SELECT j.job_id, r.result_json FROM jobs j JOIN results r USING(job_id) WHERE j.state='done' ORDER BY j.job_id");
+  SQLite::Statement q(
+      d, "SELECT j.job_id, r.result_json FROM jobs j JOIN results r USING(job_id) WHERE j.state='done' ORDER BY j.job_id");
   std::vector<std::string> out;
   while (q.executeStep()) out.push_back(q.getColumn(0).getString() + " " + q.getColumn(1).getString());
   return out;

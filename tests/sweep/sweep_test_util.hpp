@@ -32,7 +32,9 @@ inline SweepPlan smallPlan(int points, int replicates, const std::string& name =
 inline nlohmann::json fakeResult(const nlohmann::json& scene) {
   const double h = scene.value("drop_height_m", 0.0);
   std::mt19937_64 rng(scene.at("seed").get<std::uint64_t>());
-  return {{"status", "ok"}, {"n_fragments", static_cast<int>(h) + 1}, {"noise", static_cast<double>(rng() >> 11) / 9007199254740992.0},
+  return {{"status", "ok"},
+          {"n_fragments", static_cast<int>(h) + 1},
+          {"noise", static_cast<double>(rng() >> 11) / 9007199254740992.0},
           {"numerics", {{"steps", 10}, {"wall_time_s", 0.123}}}};
 }
 

@@ -30,8 +30,8 @@
 
 using namespace rocksweep::sweep;
 using namespace rocksweep::sweep::testing;
-using rocksweep::engine::InputError;
 using nlohmann::json;
+using rocksweep::engine::InputError;
 
 namespace {
 
@@ -79,8 +79,9 @@ std::vector<std::string> rows(const std::filesystem::path& db) { return rockswee
 // Per drop height: the values of its replicates 0..n-1, in replicate order.
 std::map<double, std::vector<double>> valuesByPoint(const std::filesystem::path& db) {
   SQLite::Database d(db.string(), SQLite::OPEN_READONLY);
-  SQLite::Statement q(d, "SELECT json_extract(s.params_json, '$.drop_height_m'), json_extract(s.params_json, '$.replicate'), "
-                         "json_extract(r.result_json, '$.value') FROM sweep_jobs s JOIN results r USING(job_id) ORDER BY 1, 2");
+  SQLite::Statement q(d,
+                      "SELECT json_extract(s.params_json, '$.drop_height_m'), json_extract(s.params_json, '$.replicate'), "
+                      "json_extract(r.result_json, '$.value') FROM sweep_jobs s JOIN results r USING(job_id) ORDER BY 1, 2");
   std::map<double, std::vector<double>> out;
   while (q.executeStep()) {
     auto& v = out[q.getColumn(0).getDouble()];
@@ -95,14 +96,14 @@ std::map<double, std::vector<double>> valuesByPoint(const std::filesystem::path&
 TEST(AdaptiveReplicates, RuleStopsAtTheTargetOrTheMaximumAndGrowsAtMostTwofold) {
   const ReplicateTarget t{3, 20, "result.value", 0.1};
   EXPECT_EQ(replicatesNeeded(t, 0, {}), 3);
-  EXPECT_EQ(replicatesNeeded(t, 3, {1.0, 1.01, 0.99}), 3);        // SE 0.006: met
-  EXPECT_EQ(replicatesNeeded(t, 3, {0.0, 1.0, 2.0}), 6);          // s = 1: needs 100, at most twice 3
+  EXPECT_EQ(replicatesNeeded(t, 3, {1.0, 1.01, 0.99}), 3);               // SE 0.006: met
+  EXPECT_EQ(replicatesNeeded(t, 3, {0.0, 1.0, 2.0}), 6);                 // s = 1: needs 100, at most twice 3
   EXPECT_EQ(replicatesNeeded(t, 6, {0.6, 0.8, 1.0, 1.2, 1.4, 0.8}), 9);  // s = 0.294: (s / 0.1)^2 = 8.7
-  EXPECT_EQ(replicatesNeeded(t, 20, {0.0, 10.0}), 20);            // at the maximum
-  EXPECT_EQ(replicatesNeeded(t, 4, {1.0}), 5);                    // 3 failed: one more until two values
-  EXPECT_EQ(replicatesNeeded(t, 19, {0.0, 1.0, 2.0}), 20);        // never beyond the maximum
+  EXPECT_EQ(replicatesNeeded(t, 20, {0.0, 10.0}), 20);                   // at the maximum
+  EXPECT_EQ(replicatesNeeded(t, 4, {1.0}), 5);                           // 3 failed: one more until two values
+  EXPECT_EQ(replicatesNeeded(t, 19, {0.0, 1.0, 2.0}), 20);               // never beyond the maximum
   EXPECT_TRUE(std::isinf(standardError({1.0})));
-  EXPECT_DOUBLE_EQ(standardError({1.0, 3.0}), 1.0);               // s = sqrt(2), / sqrt(2)
+  EXPECT_DOUBLE_EQ(standardError({1.0, 3.0}), 1.0);  // s = sqrt(2), / sqrt(2)
 }
 
 TEST(AdaptiveReplicates, SpecIsValidatedAndShardsKeepTheTarget) {

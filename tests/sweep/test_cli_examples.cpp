@@ -69,8 +69,10 @@ TEST(SweepExamples, SmokeSweepRunsExportsAndChecks) {
   EXPECT_EQ(countRows(db, "SELECT count(*) FROM jobs"), 20);
   // The first sweep a user runs must work: every job done, with a PSD and fragments.
   EXPECT_EQ(countRows(db, "SELECT count(*) FROM jobs WHERE state='done'"), 20) << r.output;
-  EXPECT_EQ(countRows(db, "SELECT count(*) FROM results WHERE json_array_length(result_json, '$.psd') > 0 "
-                          "AND json_array_length(result_json, '$.fragments') > 0"), 20);
+  EXPECT_EQ(countRows(db,
+                      "SELECT count(*) FROM results WHERE json_array_length(result_json, '$.psd') > 0 "
+                      "AND json_array_length(result_json, '$.fragments') > 0"),
+            20);
   const auto check = runCli({"check", "--db", db.string()});
   EXPECT_EQ(check.exit_code, 0) << check.output;
   const auto status = runCli({"status", "--db", db.string(), "--json"});

@@ -46,28 +46,43 @@ std::vector<BadSpec> badSpecs() {
       {"replicates_out_of_range", edit([](json& s) { s["replicates"] = 0; }), "$.replicates"},
       {"empty_grid", edit([](json& s) { s["parameters"][0]["values"] = json::array(); }), "$.parameters[0].values"},
       {"unknown_axis_key", edit([](json& s) { s["parameters"][0]["valeus"] = json::array({1}); }), "$.parameters[0]"},
-      {"range_num_zero", edit([](json& s) { s["parameters"][1] = {{"path", "particles[1].radius_m"}, {"range", {{"start", 0.01}, {"stop", 0.02}, {"num", 0}}}}; }),
+      {"range_num_zero", edit([](json& s) {
+         s["parameters"][1] = {{"path", "particles[1].radius_m"}, {"range", {{"start", 0.01}, {"stop", 0.02}, {"num", 0}}}};
+       }),
        "$.parameters[1]"},
-      {"log_range_nonpositive", edit([](json& s) { s["parameters"][1] = {{"path", "particles[1].radius_m"}, {"range", {{"start", -1}, {"stop", 0.02}, {"num", 3}, {"scale", "log"}}}}; }),
+      {"log_range_nonpositive", edit([](json& s) {
+         s["parameters"][1] = {{"path", "particles[1].radius_m"},
+                               {"range", {{"start", -1}, {"stop", 0.02}, {"num", 3}, {"scale", "log"}}}};
+       }),
        "$.parameters[1].range.start"},
       {"zip_unequal_lengths", edit([](json& s) {
          s["parameters"] = json::array({{{"zip", json::array({s["parameters"][0], s["parameters"][1]})}}});
        }),
        "$.parameters[0].zip[1]"},
-      {"duplicate_values", edit([](json& s) { s["parameters"][1]["values"] = json::parse("[0.01, 0.010]"); }), "$.parameters[1].values"},
+      {"duplicate_values", edit([](json& s) { s["parameters"][1]["values"] = json::parse("[0.01, 0.010]"); }),
+       "$.parameters[1].values"},
       {"bad_path_syntax", edit([](json& s) { s["parameters"][1]["path"] = "particles[1]..radius_m"; }), "$.parameters[1].path"},
-      {"overlapping_paths", edit([](json& s) { s["parameters"].push_back({{"path", "particles[1]"}, {"values", json::array({1})}}); }),
+      {"overlapping_paths", edit([](json& s) {
+         s["parameters"].push_back({{"path", "particles[1]"}, {"values", json::array({1})}});
+       }),
        "$.parameters[2].path"},
-      {"index_not_in_base_scene", edit([](json& s) { s["parameters"][1]["path"] = "particles[7].radius_m"; }), "$.parameters[1].path"},
-      {"sweeping_the_seed", edit([](json& s) { s["parameters"].push_back({{"path", "seed"}, {"values", json::array({1, 2})}}); }),
+      {"index_not_in_base_scene", edit([](json& s) { s["parameters"][1]["path"] = "particles[7].radius_m"; }),
+       "$.parameters[1].path"},
+      {"sweeping_the_seed", edit([](json& s) {
+         s["parameters"].push_back({{"path", "seed"}, {"values", json::array({1, 2})}});
+       }),
        "$.parameters[2].path"},
-      {"value_outside_scene_range", edit([](json& s) { s["parameters"][1]["values"] = json::array({0.01, -0.5}); }), "$.parameters[1]"},
+      {"value_outside_scene_range", edit([](json& s) {
+         s["parameters"][1]["values"] = json::array({0.01, -0.5});
+       }),
+       "$.parameters[1]"},
       {"base_scene_out_of_range", edit([](json& s) { s["base_scene"]["materials"]["rock"]["poisson_ratio"] = 0.7; }),
        "$.base_scene.materials.rock.poisson_ratio"},
       {"base_scene_unknown_key", edit([](json& s) { s["base_scene"]["gravity"] = 9.81; }), "$.base_scene"},
       {"base_scene_file_missing", edit([](json& s) { s["base_scene"] = "no-such-scene.json"; }), "$.base_scene"},
       {"base_scene_file_syntax_error", edit([](json& s) { s["base_scene"] = "broken-scene.json"; }), "$.base_scene"},
-      {"constraint_min_above_max", edit([](json& s) { s["constraints"] = json::parse(R"([{"quantity": "seed", "min": 10, "max": 1}])"); }),
+      {"constraint_min_above_max",
+       edit([](json& s) { s["constraints"] = json::parse(R"([{"quantity": "seed", "min": 10, "max": 1}])"); }),
        "$.constraints[0]"},
       {"contradictory_constraints", edit([](json& s) {
          s["constraints"] = json::parse(R"([{"quantity": "speed", "max": 1}, {"quantity": "speed", "min": 2}])");
@@ -79,16 +94,26 @@ std::vector<BadSpec> badSpecs() {
          s["derived"] = {{"speed", "particles[0].velocity_m_s[0]"}};
        }),
        "$.constraints"},
-      {"derived_syntax_error", edit([](json& s) { s["derived"] = {{"speed", "2 * (particles[0].velocity_m_s[0]"}}; }), "$.derived.speed"},
-      {"derived_unknown_quantity", edit([](json& s) { s["derived"] = {{"speed", "2 * velocity"}}; }), "$.derived.speed"},
-      {"constraint_unknown_quantity", edit([](json& s) { s["constraints"] = json::parse(R"([{"quantity": "nope", "min": 1}])"); }),
-       "$.constraints[0].quantity"},
+      {"derived_syntax_error", edit([](json& s) {
+         s["derived"] = {{"speed", "2 * (particles[0].velocity_m_s[0]"}};
+       }),
+       "$.derived.speed"},
+      {"derived_unknown_quantity", edit([](json& s) {
+         s["derived"] = {{"speed", "2 * velocity"}};
+       }),
+       "$.derived.speed"},
+      {"constraint_unknown_quantity",
+       edit([](json& s) { s["constraints"] = json::parse(R"([{"quantity": "nope", "min": 1}])"); }), "$.constraints[0].quantity"},
       {"grid_too_large", edit([](json& s) {
-         s["parameters"] = json::parse(R"([{"path": "particles[0].radius_m", "range": {"start": 0.001, "stop": 0.01, "num": 100000}},
+         s["parameters"] =
+             json::parse(R"([{"path": "particles[0].radius_m", "range": {"start": 0.001, "stop": 0.01, "num": 100000}},
                                           {"path": "particles[1].radius_m", "range": {"start": 0.001, "stop": 0.01, "num": 100000}}])");
        }),
        "$.parameters"},
-      {"replicates_and_seeds", edit([](json& s) { s["seeds"] = json::array({1, 2}); }), "$.seeds"},
+      {"replicates_and_seeds", edit([](json& s) {
+         s["seeds"] = json::array({1, 2});
+       }),
+       "$.seeds"},
       {"deeply_nested", raw(std::string(100000, '[') + std::string(100000, ']')), "$"},
       {"huge_number", raw(R"({"name": "x", "base_scene": {}, "parameters": [], "replicates": 1e999})"), "$"},
   };

@@ -106,7 +106,8 @@ TEST(SweepCli, SecondRunRefusedStatusLiveAndCtrlCStopsCleanly) {
 
   const auto second = runCli({"run", (dir / "spec.json").string(), "--db", db.string()});
   EXPECT_NE(second.exit_code, 0);
-  EXPECT_NE(second.output.find("is in use by another rocksweep run (pid " + std::to_string(pid)), std::string::npos) << second.output;
+  EXPECT_NE(second.output.find("is in use by another rocksweep run (pid " + std::to_string(pid)), std::string::npos)
+      << second.output;
 
   const auto status = runCli({"status", "--db", db.string(), "--json"});
   ASSERT_EQ(status.exit_code, 0) << status.output;

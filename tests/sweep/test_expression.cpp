@@ -26,7 +26,7 @@ TEST(Expression, PrecedenceAndAssociativity) {
   EXPECT_DOUBLE_EQ(eval("1 + 2 * 3"), 7);
   EXPECT_DOUBLE_EQ(eval("(1 + 2) * 3"), 9);
   EXPECT_DOUBLE_EQ(eval("2 ^ 3 ^ 2"), 512);  // right-associative
-  EXPECT_DOUBLE_EQ(eval("-2 ^ 2"), -4);  // -(2^2), as in mathematics
+  EXPECT_DOUBLE_EQ(eval("-2 ^ 2"), -4);      // -(2^2), as in mathematics
   EXPECT_DOUBLE_EQ(eval("2 ^ -1"), 0.5);
   EXPECT_DOUBLE_EQ(eval("8 / 4 / 2"), 1);
   EXPECT_DOUBLE_EQ(eval("1.5e2 - 50"), 100);
@@ -40,7 +40,8 @@ TEST(Expression, Functions) {
 }
 
 TEST(Expression, Errors) {
-  for (const char* bad : {"2 *", "(1 + 2", "foo(1)", "sqrt(1, 2)", "1 $ 2", ""}) EXPECT_THROW(Expression::parse(bad), std::invalid_argument) << bad;
+  for (const char* bad : {"2 *", "(1 + 2", "foo(1)", "sqrt(1, 2)", "1 $ 2", ""})
+    EXPECT_THROW(Expression::parse(bad), std::invalid_argument) << bad;
   EXPECT_THROW(eval("unknown + 1"), std::invalid_argument);
   EXPECT_THROW(Expression::parse(std::string(5000, '(')), std::invalid_argument);
   const auto e = Expression::parse("a * b + a");

@@ -19,8 +19,9 @@ namespace {
 // (job_id, state, result_json) of every job, ordered: what must be identical across runs.
 std::vector<std::string> dumpStore(Store& store) {
   std::vector<std::string> rows;
-  SQLite::Statement q(store.database(), "SELECT j.job_id, j.state, coalesce(r.result_json, ''), coalesce(j.failure_reason, '') "
-                                        "FROM jobs j LEFT JOIN results r USING(job_id) ORDER BY j.job_id");
+  SQLite::Statement q(store.database(),
+                      "SELECT j.job_id, j.state, coalesce(r.result_json, ''), coalesce(j.failure_reason, '') "
+                      "FROM jobs j LEFT JOIN results r USING(job_id) ORDER BY j.job_id");
   while (q.executeStep())
     rows.push_back(q.getColumn(0).getString() + "|" + q.getColumn(1).getString() + "|" + q.getColumn(2).getString() + "|" +
                    q.getColumn(3).getString());
@@ -127,7 +128,10 @@ TEST(Scheduler, StoreWriteFailureStopsTheRunAndLosesNothing) {
   auto transport = makeLocalTransport(2, slow);
   EXPECT_THROW(runScheduler(store, store.jobsToRun(sweep, false), *transport, {}), std::exception);
   // The failed batch was rolled back as a whole: no job is done without its result.
-  EXPECT_EQ(store.database().execAndGet("SELECT count(*) FROM jobs WHERE state='done' AND job_id NOT IN (SELECT job_id FROM results)").getInt(), 0);
+  EXPECT_EQ(store.database()
+                .execAndGet("SELECT count(*) FROM jobs WHERE state='done' AND job_id NOT IN (SELECT job_id FROM results)")
+                .getInt(),
+            0);
   EXPECT_LT(store.countsByState().at("done"), 30);
   store.database().exec("DROP TRIGGER full");
   // The next run (after freeing space) re-queues and finishes everything.

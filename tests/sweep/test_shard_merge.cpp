@@ -24,8 +24,8 @@
 using namespace rocksweep::sweep;
 using namespace rocksweep::sweep::testing;
 using namespace rocksweep::testing;
-using rocksweep::engine::InputError;
 using nlohmann::json;
+using rocksweep::engine::InputError;
 
 namespace {
 
@@ -106,8 +106,8 @@ TEST(NetworkFs, KnownNetworkFileSystemsAreRecognisedAndLocalOnesAreNot) {
   EXPECT_EQ(classifyFilesystem(0x0BD00BD0)->name, "lustre");
   EXPECT_EQ(classifyFilesystem(0x47504653)->name, "gpfs");
   EXPECT_EQ(classifyFilesystem(0xFF534D42)->name, "cifs");
-  EXPECT_FALSE(classifyFilesystem(0x65735546)->network);  // FUSE: a warning only
-  EXPECT_FALSE(classifyFilesystem(0xEF53).has_value());   // ext4
+  EXPECT_FALSE(classifyFilesystem(0x65735546)->network);     // FUSE: a warning only
+  EXPECT_FALSE(classifyFilesystem(0xEF53).has_value());      // ext4
   EXPECT_FALSE(classifyFilesystem(0x01021994).has_value());  // tmpfs
   EXPECT_FALSE(classifyFilesystem(0x58465342).has_value());  // xfs
   TempDir dir;
@@ -187,9 +187,12 @@ TEST(Merge, RefusesOtherSpecsOtherModelsAndDifferingDuplicatesAndWritesNothing) 
 
   // The same job with a different (well-hashed) result in a second copy of shard 1.
   std::filesystem::copy_file(dir / "s1.db", dir / "bad.db");
-  exec(dir / "bad.db", "UPDATE results SET result_json='{\"status\":\"ok\",\"n_fragments\":-1}', "
-                       "result_sha256='" + sha256Hex("{\"status\":\"ok\",\"n_fragments\":-1}") + "' "
-                       "WHERE job_id=(SELECT min(job_id) FROM results)");
+  exec(dir / "bad.db",
+       "UPDATE results SET result_json='{\"status\":\"ok\",\"n_fragments\":-1}', "
+       "result_sha256='" +
+           sha256Hex("{\"status\":\"ok\",\"n_fragments\":-1}") +
+           "' "
+           "WHERE job_id=(SELECT min(job_id) FROM results)");
   refused({dir / "s1.db", dir / "s2.db", dir / "bad.db"}, "SHARD", "different results in");
   // A done result that no longer matches its hash is refused too (not silently taken).
   exec(dir / "bad.db", "UPDATE results SET result_sha256='00' WHERE job_id=(SELECT min(job_id) FROM results)");

@@ -7,13 +7,13 @@ namespace rocksweep::engine {
 // One material as the engine uses it. youngs_modulus_Pa already includes numerics.stiffness_scale.
 struct Material {
   std::string name;
-  double youngs_modulus_Pa = 0.0;       // > 0 (scaled)
+  double youngs_modulus_Pa = 0.0;           // > 0 (scaled)
   double unscaled_youngs_modulus_Pa = 0.0;  // as given in the scene
-  double poisson_ratio = 0.25;          // [0, 0.49]
-  double density_kg_m3 = 0.0;           // > 0
-  double friction = 0.5;                // Coulomb coefficient, >= 0
-  double restitution = 0.5;             // (0, 1]
-  double rolling_friction = 0.0;        // >= 0; 0 = no rolling resistance
+  double poisson_ratio = 0.25;              // [0, 0.49]
+  double density_kg_m3 = 0.0;               // > 0
+  double friction = 0.5;                    // Coulomb coefficient, >= 0
+  double restitution = 0.5;                 // (0, 1]
+  double rolling_friction = 0.0;            // >= 0; 0 = no rolling resistance
 
   double shearModulus_Pa() const { return youngs_modulus_Pa / (2.0 * (1.0 + poisson_ratio)); }
   // Normal compliance (1 - nu^2) / E, 1/Pa: the share of a contact's loading work a particle takes.
@@ -22,9 +22,9 @@ struct Material {
 
 // Contact coefficients of one material pair, derived once (Hertz-Mindlin, breakage-model.md §4.1).
 struct PairCoefficients {
-  double e_star_Pa = 0.0;       // 1/E* = (1-nu1^2)/E1 + (1-nu2^2)/E2
-  double g_star_Pa = 0.0;       // 1/G* = 2(2-nu1)(1+nu1)/E1 + 2(2-nu2)(1+nu2)/E2
-  double damping_factor = 0.0;  // -2 sqrt(5/6) beta, beta = ln e / sqrt(ln^2 e + pi^2); >= 0
+  double e_star_Pa = 0.0;                 // 1/E* = (1-nu1^2)/E1 + (1-nu2^2)/E2
+  double g_star_Pa = 0.0;                 // 1/G* = 2(2-nu1)(1+nu1)/E1 + 2(2-nu2)(1+nu2)/E2
+  double damping_factor = 0.0;            // -2 sqrt(5/6) beta, beta = ln e / sqrt(ln^2 e + pi^2); >= 0
   double tangential_damping_ratio = 0.0;  // c_t / c_n = sqrt(S_t / S_n) = sqrt(4 G* / E*)
   double friction = 0.0;
   double rolling_friction = 0.0;
@@ -33,8 +33,8 @@ struct PairCoefficients {
 };
 
 // Builds the coefficients for materials a and b with the given restitution/friction.
-PairCoefficients makePairCoefficients(const Material& a, const Material& b, double restitution,
-                                      double friction, double rolling_friction);
+PairCoefficients makePairCoefficients(const Material& a, const Material& b, double restitution, double friction,
+                                      double rolling_friction);
 
 // A dense n x n table of pair coefficients (symmetric except load_share_first).
 struct PairTable {

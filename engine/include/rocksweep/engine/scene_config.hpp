@@ -14,15 +14,15 @@
 namespace rocksweep::engine {
 
 struct NumericsConfig {
-  double dt_fraction = 0.2;            // of min(Rayleigh step, Hertz time)
-  std::optional<double> dt_s;          // fixed step, s (overrides dt_fraction)
-  std::optional<double> end_time_s;    // time cap, s
+  double dt_fraction = 0.2;          // of min(Rayleigh step, Hertz time)
+  std::optional<double> dt_s;        // fixed step, s (overrides dt_fraction)
+  std::optional<double> end_time_s;  // time cap, s
   std::optional<std::uint64_t> max_steps;
-  double skin_fraction = 0.1;          // Verlet skin / largest radius (initial; updated by replace())
-  double stiffness_scale = 1.0;        // already applied to the materials
-  double energy_tolerance = 0.01;      // relative energy growth that fails the run
-  double max_overlap_fraction = 0.2;   // overlap / smaller radius that fails the run
-  bool galilean_rebuild = true;        // also skip rebuilds while particles move together
+  double skin_fraction = 0.1;         // Verlet skin / largest radius (initial; updated by replace())
+  double stiffness_scale = 1.0;       // already applied to the materials
+  double energy_tolerance = 0.01;     // relative energy growth that fails the run
+  double max_overlap_fraction = 0.2;  // overlap / smaller radius that fails the run
+  bool galilean_rebuild = true;       // also skip rebuilds while particles move together
   // Sleeping: a particle slower than this (|v| + |w| r, m/s) that touches something and can no
   // longer break, at two stop checks in a row, is frozen until a touching body moves 4x faster.
   // Unset: 5e-3 x the impact speed in rockfall scenes, off (0) otherwise.
@@ -30,8 +30,8 @@ struct NumericsConfig {
 };
 
 struct SnapshotConfig {
-  std::string path;     // HDF5 file; XDMF is written next to it (same stem, .xdmf)
-  double every_s = 0.0; // 0: one snapshot at the start and one at the end
+  std::string path;      // HDF5 file; XDMF is written next to it (same stem, .xdmf)
+  double every_s = 0.0;  // 0: one snapshot at the start and one at the end
 };
 
 // Rockfall set-up facts reported in the result (issue 4).
@@ -63,9 +63,9 @@ struct SceneConfig {
   bool rockfall = false;
   RockfallInfo rockfall_info;
   double initial_block_diameter_m = 0.0;
-  bool rolling_resistance = false;     // any pair with rolling_friction > 0
-  double rest_speed_m_s = 0.0;         // "at rest" below this speed (rockfall stop rule); 0 = never
-  nlohmann::json breakage;             // the scene's `breakage` block, null if absent
+  bool rolling_resistance = false;  // any pair with rolling_friction > 0
+  double rest_speed_m_s = 0.0;      // "at rest" below this speed (rockfall stop rule); 0 = never
+  nlohmann::json breakage;          // the scene's `breakage` block, null if absent
 };
 
 // Validates (schema + semantic checks) and resolves a scene document. Throws InputError with the

@@ -14,11 +14,11 @@ namespace rocksweep::results {
 
 // Everything the charts and predict need, derived from one read of the store.
 struct StoreAnalysis {
-  std::vector<JobMetrics> jobs;       // sorted by (d_i, H_i, seed)
-  std::vector<GroupSummary> groups;   // replicate groups, sorted by (d_i, H_i)
+  std::vector<JobMetrics> jobs;      // sorted by (d_i, H_i, seed)
+  std::vector<GroupSummary> groups;  // replicate groups, sorted by (d_i, H_i)
   std::size_t skipped_failed = 0;
   std::size_t skipped_not_rockfall = 0;
-  std::size_t scene_variants = 0;     // distinct scenes besides size/height/seed (1 = clean sweep)
+  std::size_t scene_variants = 0;                    // distinct scenes besides size/height/seed (1 = clean sweep)
   std::map<std::string, std::size_t> jobs_by_state;  // the whole store (pending jobs = incomplete)
 };
 
@@ -29,7 +29,7 @@ StoreAnalysis analyseStore(const StoreContents& contents, const UltimateCurve& u
 struct ChartOptions {
   UltimateCurve ultimate;
   std::vector<std::string> formats{"png", "svg", "pdf"};  // any of png, svg, pdf
-  bool render = true;  // false: write CSVs and .gp scripts only (no gnuplot needed)
+  bool render = true;                                     // false: write CSVs and .gp scripts only (no gnuplot needed)
 };
 
 struct ChartReport {

@@ -40,7 +40,7 @@ struct DesignFit {
   double chi2 = 0.0;
   std::size_t n_points = 0, dof = 0;
   double reduced_chi2 = 0.0;
-  double t95 = 0.0;             // Student's t quantile 0.975 at dof
+  double t95 = 0.0;                 // Student's t quantile 0.975 at dof
   double x_min = 0.0, x_max = 0.0;  // validity range: the fitted points' span
   std::vector<DesignPoint> points;
   std::vector<double> residuals;  // y_i - f(x_i), in the order of points

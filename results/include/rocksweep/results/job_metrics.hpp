@@ -15,14 +15,14 @@ struct JobMetrics {
   double block_diameter_m = 0.0;
   double drop_height_m = 0.0;
   std::uint64_t seed = 0;
-  double froude = 0.0;                   // v^2 / (g d_i) = 2 H / d_i (dimensionless)
-  BreakageIntegrals breakage;            // B, B_p, B_r (paper eq. 4)
-  double d50_m = 0.0;                    // mass median fragment size, interpolated in ln d
-  double characteristic_length = 0.0;    // H_i / d50 (dimensionless)
-  std::int64_t n_fragments = 0;          // result n_fragments (else fragment list length)
+  double froude = 0.0;                     // v^2 / (g d_i) = 2 H / d_i (dimensionless)
+  BreakageIntegrals breakage;              // B, B_p, B_r (paper eq. 4)
+  double d50_m = 0.0;                      // mass median fragment size, interpolated in ln d
+  double characteristic_length = 0.0;      // H_i / d50 (dimensionless)
+  std::int64_t n_fragments = 0;            // result n_fragments (else fragment list length)
   double largest_fragment_fraction = 0.0;  // V_max / V_0
-  PsdCurve analysis_psd;  // exact above d_min, the stored psd below (see computeJobMetrics)
-  PsdCurve plot_psd;      // the engine's stored `psd` (else analysis_psd), drawn in Fig. 5
+  PsdCurve analysis_psd;                   // exact above d_min, the stored psd below (see computeJobMetrics)
+  PsdCurve plot_psd;                       // the engine's stored `psd` (else analysis_psd), drawn in Fig. 5
 };
 
 // Derives the metrics of one job. The analysis PSD is exact at and above the minimum fragment

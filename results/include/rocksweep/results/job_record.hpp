@@ -13,12 +13,12 @@ namespace rocksweep::results {
 // One finished rockfall job as read from the store (scene + result), nothing derived yet.
 struct JobRecord {
   std::string job_id;
-  double block_diameter_m = 0.0;   // the result's rockfall.block_diameter_m (else the scene's block)
-  double drop_height_m = 0.0;      // the result's rockfall.drop_height_m (else the scene's)
+  double block_diameter_m = 0.0;  // the result's rockfall.block_diameter_m (else the scene's block)
+  double drop_height_m = 0.0;     // the result's rockfall.drop_height_m (else the scene's)
   std::uint64_t seed = 0;
-  nlohmann::json params;           // sweep_jobs.params_json (null when the job is in no sweep)
-  nlohmann::json result;           // results.result_json
-  std::string scene_variant;       // canonical scene without seed, size, height: groups variants
+  nlohmann::json params;      // sweep_jobs.params_json (null when the job is in no sweep)
+  nlohmann::json result;      // results.result_json
+  std::string scene_variant;  // canonical scene without seed, size, height: groups variants
 };
 
 // The record of one job from its scene and result: the block size and drop height the engine
@@ -30,11 +30,11 @@ std::optional<JobRecord> makeJobRecord(std::string job_id, const nlohmann::json&
 
 // What a reader of a store (sweep/store_contents.hpp) hands to the charts, predict and reports.
 struct StoreContents {
-  std::string store;                  // where the jobs came from (charts.json provenance, messages)
-  std::optional<std::int64_t> sweep_id;  // the one sweep read, if restricted
-  std::vector<JobRecord> jobs;        // state 'done', result status "ok", rockfall scenes
-  std::size_t skipped_failed = 0;     // done but result status != "ok"
-  std::size_t skipped_not_rockfall = 0;  // scenes without block + drop_height_m
+  std::string store;                                 // where the jobs came from (charts.json provenance, messages)
+  std::optional<std::int64_t> sweep_id;              // the one sweep read, if restricted
+  std::vector<JobRecord> jobs;                       // state 'done', result status "ok", rockfall scenes
+  std::size_t skipped_failed = 0;                    // done but result status != "ok"
+  std::size_t skipped_not_rockfall = 0;              // scenes without block + drop_height_m
   std::map<std::string, std::size_t> jobs_by_state;  // every job of the store, by state
 };
 

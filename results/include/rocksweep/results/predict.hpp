@@ -34,7 +34,6 @@ struct Prediction {
 // interpolated with the same weights (0 when every support has one replicate).
 // Throws rocksweep::common::InputError ("--block-diameter-m" / "--drop-height-m") when D or H
 // lies outside the swept range, naming the range.
-Prediction predict(const std::vector<GroupSummary>& groups, double block_diameter_m,
-                   double drop_height_m);
+Prediction predict(const std::vector<GroupSummary>& groups, double block_diameter_m, double drop_height_m);
 
 }  // namespace rocksweep::results

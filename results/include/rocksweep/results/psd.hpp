@@ -18,17 +18,15 @@ class PsdCurve {
   // Fines (mass finer than the scene's minimum fragment size) are lumped at `fines_size_m`
   // (<= 0: at every size > 0). Diameters above `block_diameter_m` are clamped to it (round-off
   // of d = (6V/pi)^(1/3)). Throws std::invalid_argument on negative masses or zero total mass.
-  static PsdCurve fromFragments(const std::vector<double>& diameters_m,
-                                const std::vector<double>& masses_kg, double fines_mass_kg,
-                                double fines_size_m, double block_diameter_m);
+  static PsdCurve fromFragments(const std::vector<double>& diameters_m, const std::vector<double>& masses_kg,
+                                double fines_mass_kg, double fines_size_m, double block_diameter_m);
 
   // Exact step CDF at and above `fines_size_m` (= d_min; all fines are finer), and below it the
   // sampled `below` curve (the engine's psd, which spreads the fines below d_min along their
   // progeny curves), joined linearly in ln d up to the exact value at d_min and capped by it.
-  static PsdCurve fromFragmentsWithFinesShape(const std::vector<double>& diameters_m,
-                                              const std::vector<double>& masses_kg,
-                                              double fines_mass_kg, double fines_size_m,
-                                              double block_diameter_m, const PsdCurve& below);
+  static PsdCurve fromFragmentsWithFinesShape(const std::vector<double>& diameters_m, const std::vector<double>& masses_kg,
+                                              double fines_mass_kg, double fines_size_m, double block_diameter_m,
+                                              const PsdCurve& below);
 
   // Sampled curve (the engine's `psd`): points sorted by size, duplicates merged, passing
   // clipped to [0, 1] and made non-decreasing; joined linearly in ln d. Throws
@@ -55,8 +53,8 @@ class PsdCurve {
  private:
   std::vector<double> sizes_m_;
   std::vector<double> passing_;
-  std::vector<bool> hold_;       // per segment k -> k+1: true = step, false = log-linear
-  double passing_below_ = 0.0;   // F for d < sizes_m_.front()
+  std::vector<bool> hold_;      // per segment k -> k+1: true = step, false = log-linear
+  double passing_below_ = 0.0;  // F for d < sizes_m_.front()
 };
 
 // n >= 2 sizes from lo_m to hi_m (both included), equally spaced in ln d. Requires 0 < lo <= hi.

@@ -42,9 +42,9 @@ struct UltimateCurve {
 
 // The three integrals of eq. 4 (dimensionless; integrals in ln d).
 struct BreakageIntegrals {
-  double breakage = 0.0;             // B   = integral of (F - F_0) over [d_m, d_M]
-  double breakage_potential = 0.0;   // B_p = integral of (F_u - F_0) over [d_m, d_M]
-  double relative_breakage = 0.0;    // B_r = B / B_p
+  double breakage = 0.0;            // B   = integral of (F - F_0) over [d_m, d_M]
+  double breakage_potential = 0.0;  // B_p = integral of (F_u - F_0) over [d_m, d_M]
+  double relative_breakage = 0.0;   // B_r = B / B_p
 };
 
 // Einav relative breakage of `current` for a block of initial size d_i (F_0 a vertical line at
@@ -53,7 +53,7 @@ struct BreakageIntegrals {
 // step) so step and log-linear PSDs integrate exactly. F and F_u are clipped to [0, 1]; mass
 // finer than d_m counts as passing d_m. B_r is 0 for an unbroken block and 1 when F = F_u; it
 // can exceed 1 slightly only if a PSD is finer than the ultimate curve itself.
-BreakageIntegrals relativeBreakage(const PsdCurve& current, double initial_size_m,
-                                   const UltimateCurve& ultimate, std::size_t n_steps = 2000);
+BreakageIntegrals relativeBreakage(const PsdCurve& current, double initial_size_m, const UltimateCurve& ultimate,
+                                   std::size_t n_steps = 2000);
 
 }  // namespace rocksweep::results

@@ -13,17 +13,17 @@
 namespace rocksweep::studies {
 
 struct ValidationCaseResult {
-  nlohmann::json input;               // the case as given in the file
-  std::vector<double> counts;         // fragments above min_measured_volume_m3, per ok seed
-  std::vector<double> largest_m3;     // largest fragment volume, per ok seed
-  std::vector<double> wall_s;         // engine wall time, per ok seed
-  int failed = 0;                     // seeds whose run failed
+  nlohmann::json input;            // the case as given in the file
+  std::vector<double> counts;      // fragments above min_measured_volume_m3, per ok seed
+  std::vector<double> largest_m3;  // largest fragment volume, per ok seed
+  std::vector<double> wall_s;      // engine wall time, per ok seed
+  int failed = 0;                  // seeds whose run failed
   std::string first_failure;
   double count_mean = 0.0, count_std = 0.0;
-  double count_error = 0.0;           // (mean - measured) / measured
-  double paper_error = 0.0;           // (paper estimate - measured) / measured, NaN without one
+  double count_error = 0.0;  // (mean - measured) / measured
+  double paper_error = 0.0;  // (paper estimate - measured) / measured, NaN without one
   double largest_mean_m3 = 0.0, largest_std_m3 = 0.0;
-  bool within_goal = false;           // no failure and |count_error| <= goal
+  bool within_goal = false;  // no failure and |count_error| <= goal
 };
 
 struct ValidationReport {

@@ -20,13 +20,13 @@ TimedRun runTimed(const nlohmann::json& scene);
 // What the convergence study compares between runs of a rockfall breakage scene. B_r, d50 and
 // the PSD come from rocksweep_results (computeJobMetrics, paper-band F_u), not recomputed here.
 struct RunMetrics {
-  bool ok = false;            // result status "ok"
-  std::string failure;        // engine failure reason when !ok
+  bool ok = false;      // result status "ok"
+  std::string failure;  // engine failure reason when !ok
   double wall_time_s = 0.0;
   double cpu_time_s = 0.0;
   double steps = 0.0;
-  double relative_breakage = 0.0;   // Einav B_r (dimensionless)
-  double d50_m = 0.0;               // mass median size, m
+  double relative_breakage = 0.0;  // Einav B_r (dimensionless)
+  double d50_m = 0.0;              // mass median size, m
   double n_fragments = 0.0;
   double block_diameter_m = 0.0;
   // Mass passing F(d) on the study's common grid (see psdGrid), dimensionless in [0, 1].

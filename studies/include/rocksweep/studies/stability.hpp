@@ -14,8 +14,8 @@ struct StabilityCase {
   std::string description;
   nlohmann::json scene;  // a full scene document; output.particles is forced on when run
   // Regime checks, so a case fails when it no longer exercises what it is named for.
-  bool expect_breakage = true;          // at least one breakage event
-  std::int64_t min_fragments = 0;       // at least this many fragments at the end
+  bool expect_breakage = true;     // at least one breakage event
+  std::int64_t min_fragments = 0;  // at least this many fragments at the end
   // Single unbroken body dropped on the ground: its speed may never exceed the speed that
   // energy conservation allows from the impact speed, sqrt(v_imp^2 + 2 g (z_0 - z)).
   bool single_body_drop = false;
@@ -37,26 +37,26 @@ struct CriterionResult {
 
 struct StabilityOutcome {
   std::string name;
-  std::string status;            // engine result status ("ok" / "failed")
+  std::string status;  // engine result status ("ok" / "failed")
   double dt_s = 0.0;
   double steps = 0.0;
-  double wall_time_s = 0.0;      // the single-threaded run
-  double cpu_time_s = 0.0;       // its thread CPU time (wall time on a loaded machine is not cost)
+  double wall_time_s = 0.0;  // the single-threaded run
+  double cpu_time_s = 0.0;   // its thread CPU time (wall time on a loaded machine is not cost)
   double max_overlap_fraction = 0.0;
-  double energy_error = 0.0;     // |energy.balance_error|
+  double energy_error = 0.0;  // |energy.balance_error|
   double energy_tolerance = 0.0;
-  double mass_error = 0.0;       // |M_end - M_0| / M_0, fines included
+  double mass_error = 0.0;  // |M_end - M_0| / M_0, fines included
   double n_fragments = 0.0;
   std::vector<CriterionResult> criteria;
-  bool passed = false;           // every criterion passed
-  std::string failed_criteria;   // names of the failed ones, ';'-separated
+  bool passed = false;          // every criterion passed
+  std::string failed_criteria;  // names of the failed ones, ';'-separated
 };
 
 // Limits used by the criteria (stated in docs/NUMERICS.md and in the report).
-inline constexpr double kMassTolerance = 1e-12;        // relative
-inline constexpr double kSpeedTolerance = 1e-3;        // relative slack on the speed bounds
+inline constexpr double kMassTolerance = 1e-12;         // relative
+inline constexpr double kSpeedTolerance = 1e-3;         // relative slack on the speed bounds
 inline constexpr double kRestitutionSlack = 0.02;       // absolute, on e
-inline constexpr double kGroundPenetrationLimit = 0.2; // overlap / radius at the end (engine's limit)
+inline constexpr double kGroundPenetrationLimit = 0.2;  // overlap / radius at the end (engine's limit)
 
 // Runs the case once alone (timed) and twice more concurrently on two threads, and checks
 // every criterion; the three results must be byte-identical apart from wall-clock fields.
@@ -66,7 +66,6 @@ StabilityOutcome runStabilityCase(const StabilityCase& c);
 StabilityOutcome checkStabilityResult(const StabilityCase& c, const nlohmann::json& scene, const nlohmann::json& result);
 
 // stability.csv and stability.md into `dir`; returns the Markdown table.
-std::string writeStabilityReport(const std::vector<StabilityOutcome>& outcomes, bool quick,
-                                 const std::filesystem::path& dir);
+std::string writeStabilityReport(const std::vector<StabilityOutcome>& outcomes, bool quick, const std::filesystem::path& dir);
 
 }  // namespace rocksweep::studies

@@ -46,11 +46,11 @@ class AdaptiveJobSource final : public JobSource {
 
  private:
   struct Point {
-    std::int64_t target = 0;             // replicates decided so far
-    std::set<std::string> outstanding;   // of those, not finished yet
+    std::int64_t target = 0;            // replicates decided so far
+    std::set<std::string> outstanding;  // of those, not finished yet
   };
   struct Known {
-    std::string state;                   // in the store at the start (or "new")
+    std::string state;  // in the store at the start (or "new")
     std::optional<double> value;
   };
   // Decides point p once none of its replicates is outstanding; queues the replicates it adds
@@ -61,9 +61,9 @@ class AdaptiveJobSource final : public JobSource {
   const SweepPlan& plan_;
   std::int64_t sweep_id_;
   std::vector<Point> points_;
-  std::map<std::pair<std::size_t, std::int64_t>, PlannedJob> jobs_;  // built on demand
+  std::map<std::pair<std::size_t, std::int64_t>, PlannedJob> jobs_;    // built on demand
   std::map<std::string, std::pair<std::size_t, std::int64_t>> where_;  // job id -> (point, replicate)
-  std::map<std::string, Known> known_;  // finished replicates (done values, failures)
+  std::map<std::string, Known> known_;                                 // finished replicates (done values, failures)
   std::vector<QueuedJob> queue_;
   std::size_t head_ = 0, queued_total_ = 0;
 };

@@ -13,7 +13,7 @@ struct JobAssignment {
 // What a worker reports back for one job.
 struct JobOutcome {
   std::string job_id;
-  std::string worker;          // "host:pid:t3" (thread) or "host:pid:r2" (MPI rank)
+  std::string worker;  // "host:pid:t3" (thread) or "host:pid:r2" (MPI rank)
   bool failed = false;
   std::string failure_reason;  // empty unless failed
   std::string result_json;     // the result document; empty when the job threw

@@ -10,9 +10,9 @@ namespace rocksweep::sweep {
 // CIFS and the like these are missing, emulated per client or silently ignored, so two writers
 // on two nodes can both "hold" the store and corrupt it (sweep/STORE.md, "Shared file systems").
 struct FilesystemKind {
-  std::string name;        // "nfs", "lustre", "gpfs", ... or "fuse"
-  unsigned long magic = 0; // statfs f_type
-  bool network = false;    // a known network/cluster file system: refused for writing
+  std::string name;         // "nfs", "lustre", "gpfs", ... or "fuse"
+  unsigned long magic = 0;  // statfs f_type
+  bool network = false;     // a known network/cluster file system: refused for writing
 };
 
 // The kind of file system `f_type` (statfs) names, if it is one a store must not be written on

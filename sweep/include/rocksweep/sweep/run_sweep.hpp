@@ -13,11 +13,11 @@ struct RunSweepOptions {
   std::optional<std::filesystem::path> db_path;  // default: results/<spec name>.db
   int workers = 0;                               // local threads; 0 = hardware cores
   bool retry_failed = false;
-  bool quiet = false;                            // no progress output
-  bool json = false;                             // the final summary as JSON on `out`, no other text there
-  std::optional<Shard> shard;                    // run only this shard's points (default store: its own file)
-  bool allow_network_fs = false;                 // write a store on NFS/Lustre/... anyway (network_fs.hpp)
-  JobFunction job;                               // empty = engine::runScene
+  bool quiet = false;             // no progress output
+  bool json = false;              // the final summary as JSON on `out`, no other text there
+  std::optional<Shard> shard;     // run only this shard's points (default store: its own file)
+  bool allow_network_fs = false;  // write a store on NFS/Lustre/... anyway (network_fs.hpp)
+  JobFunction job;                // empty = engine::runScene
 };
 
 // `rocksweep run`: plan (full validation first: a bad spec throws InputError before any file is

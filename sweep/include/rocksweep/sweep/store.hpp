@@ -124,7 +124,8 @@ class Store {
   void importJobs(std::int64_t sweep_id, const std::vector<StoredJob>& jobs);
   void importRuns(std::int64_t sweep_id, const std::vector<StoredRun>& runs);
   // State and result_json (if any) of each job id in the store (absent ids are not returned).
-  std::map<std::string, std::pair<std::string, std::optional<std::string>>> statesAndResults(const std::vector<std::string>& job_ids);
+  std::map<std::string, std::pair<std::string, std::optional<std::string>>> statesAndResults(
+      const std::vector<std::string>& job_ids);
   int schemaVersion();
 
   // For the readers (sweep/src/store_queries.cpp): status, check, export, charts.

@@ -13,7 +13,8 @@ namespace rocksweep::sweep {
 // Every done job with a result; `sweep_id` restricts to one sweep. Stored JSON is parsed under the
 // input limits. Throws common::InputError: path "--sweep-id" for a sweep the store does not hold,
 // an empty path (the message names the store) for malformed stored JSON.
-results::StoreContents readFinishedJobs(Store& store, const std::string& store_name, std::optional<std::int64_t> sweep_id = std::nullopt);
+results::StoreContents readFinishedJobs(Store& store, const std::string& store_name,
+                                        std::optional<std::int64_t> sweep_id = std::nullopt);
 // Opens the store read-only first (its errors as Store's).
 results::StoreContents readFinishedJobs(const std::filesystem::path& db, std::optional<std::int64_t> sweep_id = std::nullopt);
 

@@ -12,21 +12,21 @@ namespace rocksweep::sweep {
 
 // One job of a sweep: a fully resolved scene (seed included) and where it sits in the sweep.
 struct PlannedJob {
-  std::string job_id;       // jobId(scene, kModelVersion), 64 hex digits
-  nlohmann::json scene;     // canonical (see canonical_json.hpp), validated against scene.schema.json
-  std::string scene_json;   // canonicalDump(scene): the exact text stored and hashed
-  std::uint64_t seed = 0;   // == scene["seed"]
-  nlohmann::json params;    // swept values, e.g. {"block.diameter_m":1,"drop_height_m":20,"replicate":0}
-  nlohmann::json derived;   // derived quantities of this job, e.g. {"froude":40}
-  std::size_t point = 0;    // parameter point (all replicates share it), numbered 0.. in plan order
+  std::string job_id;      // jobId(scene, kModelVersion), 64 hex digits
+  nlohmann::json scene;    // canonical (see canonical_json.hpp), validated against scene.schema.json
+  std::string scene_json;  // canonicalDump(scene): the exact text stored and hashed
+  std::uint64_t seed = 0;  // == scene["seed"]
+  nlohmann::json params;   // swept values, e.g. {"block.diameter_m":1,"drop_height_m":20,"replicate":0}
+  nlohmann::json derived;  // derived quantities of this job, e.g. {"froude":40}
+  std::size_t point = 0;   // parameter point (all replicates share it), numbered 0.. in plan order
 };
 
 // Replicates by precision (spec "replicates": {"min", "max", "target": {"quantity",
 // "standard_error"}}); the rule is in adaptive_replicates.hpp.
 struct ReplicateTarget {
   std::int64_t min = 3, max = 3;
-  std::string quantity;        // br | d50_m | h_over_d50 | n_fragments | largest_fragment_fraction | result.KEY
-  double standard_error = 0;   // of the mean over a point's replicates, in the quantity's unit
+  std::string quantity;       // br | d50_m | h_over_d50 | n_fragments | largest_fragment_fraction | result.KEY
+  double standard_error = 0;  // of the mean over a point's replicates, in the quantity's unit
 };
 
 // A parameter point of the plan: its scene without seed (what replicate seeds derive from).
