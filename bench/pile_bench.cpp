@@ -1,4 +1,4 @@
-// Reference benchmark driver (../shared/bench/README.md): monodisperse spheres (d = 0.1 m) from a
+// Reference benchmark driver (bench/run_vs_liggghts.sh): monodisperse spheres (d = 0.1 m) from a
 // lattice file falling onto the ground, Hertz-Mindlin with history, fixed dt, N steps, one core.
 // Builds the scene in memory (no JSON) so that peak memory is the engine's own.
 // usage: rocksweep_bench LATTICE.xyz soft|stiff STEPS [plain]

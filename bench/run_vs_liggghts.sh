@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# rocksweep vs LIGGGHTS 3.8 on the reference scene (../shared/bench/README.md), one core each
+# rocksweep vs LIGGGHTS 3.8 on the reference pile (monodisperse 0.1 m spheres from a lattice file falling
+# onto the ground, Hertz-Mindlin with history, fixed dt; its inputs are read from $ROCKSWEEP_SHARED/bench,
+# which is not part of this repository), one core each
 # (taskset -c 0), side by side: particle-timesteps per second from each engine's own loop timer,
 # peak RSS from /usr/bin/time -v, and the ratio.
 # usage: bench/run_vs_liggghts.sh [BUILD_DIR] [STEPS] [CASES...]

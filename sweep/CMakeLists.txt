@@ -29,7 +29,7 @@ add_library(rocksweep_sweep
 add_library(rocksweep::sweep ALIAS rocksweep_sweep)
 target_include_directories(rocksweep_sweep PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(rocksweep_sweep
-  PUBLIC rocksweep_engine nlohmann_json::nlohmann_json SQLiteCpp SQLite::SQLite3
+  PUBLIC rocksweep_common rocksweep_engine nlohmann_json::nlohmann_json SQLiteCpp SQLite::SQLite3
   # B_r and the other per-job quantities of replicates by precision (adaptive_replicates.cpp)
   PRIVATE rocksweep_results
   PRIVATE OpenSSL::Crypto Threads::Threads HDF5::HDF5)

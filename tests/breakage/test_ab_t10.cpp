@@ -20,8 +20,8 @@ TEST(AbT10, ThresholdScalesInverselyWithSize) {
   EXPECT_DOUBLE_EQ(minSpecificEnergy(kTable2, 0.5), 1.0);
 }
 
-TEST(AbT10, ProbabilityMatchesBriefTable) {
-  // breakage-model.md §1.2 table, E = g H.
+TEST(AbT10, ProbabilityMatchesTheClosedForm) {
+  // P = 1 - exp[-S (d/d_ref)(E - E_min)] with the paper's Table 2 set (docs/MODEL.md, breakage rule), E = g H.
   const double g = 9.81;
   EXPECT_EQ(breakageProbability(kTable2, 0.005, g * 5.0), 0.0);  // below threshold
   EXPECT_NEAR(breakageProbability(kTable2, 0.02, g * 5.0), 0.175, 1e-3);

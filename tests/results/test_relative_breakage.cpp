@@ -1,4 +1,4 @@
-// Einav relative breakage against the closed forms of breakage-model.md §2.
+// Einav relative breakage against its closed forms (Einav 2007, J. Mech. Phys. Solids 55; results/README.md).
 #include <rocksweep/results/psd.hpp>
 #include <rocksweep/results/relative_breakage.hpp>
 
@@ -33,7 +33,7 @@ PsdCurve unbroken(double d_i) {
 }
 
 TEST(RelativeBreakage, FractalPotentialMatchesTabulatedClosedForms) {
-  // breakage-model.md §2: B_p = [1 - r^(3-alpha)]/(3-alpha).
+  // Einav (2007): B_p = [1 - r^(3-alpha)]/(3-alpha) for the fractal F_u.
   struct Case {
     double alpha, r, b_p;
   };

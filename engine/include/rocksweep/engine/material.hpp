@@ -20,7 +20,7 @@ struct Material {
   double compliance_1_Pa() const { return (1.0 - poisson_ratio * poisson_ratio) / youngs_modulus_Pa; }
 };
 
-// Contact coefficients of one material pair, derived once (Hertz-Mindlin, breakage-model.md §4.1).
+// Contact coefficients of one material pair, derived once (Hertz-Mindlin; docs/MODEL.md, contact law).
 struct PairCoefficients {
   double e_star_Pa = 0.0;                 // 1/E* = (1-nu1^2)/E1 + (1-nu2^2)/E2
   double g_star_Pa = 0.0;                 // 1/G* = 2(2-nu1)(1+nu1)/E1 + 2(2-nu2)(1+nu2)/E2
