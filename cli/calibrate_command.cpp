@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <cstdio>
 #include <iostream>
 #include <numbers>
 #include <string>
@@ -41,26 +42,15 @@ Interval wilson(int k, int n) {
   return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
 }
 
-// Mass passing (fraction) at `size` from a result's psd (linear in log size).
-double passingAt(const json& psd, double size) {
-  for (std::size_t i = 1; i < psd.size(); ++i) {
-    const double s0 = psd[i - 1].at("size_m"), s1 = psd[i].at("size_m");
-    if (size <= s1) {
-      const double p0 = psd[i - 1].at("passing"), p1 = psd[i].at("passing");
-      const double w = std::clamp(std::log(size / s0) / std::log(s1 / s0), 0.0, 1.0);
-      return p0 + w * (p1 - p0);
-    }
-  }
-  return psd.empty() ? 0.0 : psd.back().at("passing").get<double>();
-}
-
 json trialScene(const json& spec, double drop_height_m, int balls, std::uint64_t seed) {
   const double rg = 0.5 * spec.at("grain_diameter_m").get<double>();
   const double rb = 0.5 * spec.at("ball_diameter_m").get<double>();
   const double v = std::sqrt(2.0 * kG * drop_height_m);
   json scene;
   scene["materials"] = {{"rock", spec.at("rock")}, {"steel", spec.at("steel")}};
-  scene["ground"] = {{"type", "plane"}, {"z_m", 0.0}, {"material", "steel"}};
+  // The drop-weight test's specific energy E = m_ball g h / m_grain counts all input energy as
+  // the grain's: the anvil is a rigid base and the (unbreakable) ball takes no share.
+  scene["ground"] = {{"type", "plane"}, {"z_m", 0.0}, {"material", "steel"}, {"loading_work_split", "particle"}};
   json particles = json::array();
   particles.push_back({{"position_m", {0.0, 0.0, rg}}, {"radius_m", rg}, {"material", "rock"}, {"breakable", true}});
   for (int b = 0; b < balls; ++b) {
@@ -97,10 +87,28 @@ json trialScene(const json& spec, double drop_height_m, int balls, std::uint64_t
 struct EnergyRow {
   double energy_J_kg = 0.0, height_m = 0.0;
   int trials = 0, broken = 0, failed = 0;
-  double p_analytic = 0.0, p_received = 0.0, t10_measured = 0.0, t10_predicted = 0.0;
+  double p_analytic = 0.0, p_received = 0.0, t10_predicted = 0.0, received_ratio = 0.0;
+  std::vector<double> t10_broken;  // t10 of each broken grain's whole product, %
   std::array<double, 6> passing_single{}, passing_repeated{};
   int repeated_broken = 0;
 };
+
+struct MeanInterval {
+  double mean = 0.0, low = 0.0, high = 0.0;
+};
+
+// Mean with its normal 95 % interval (1.96 standard errors; n >= 200 in the calibration).
+MeanInterval meanInterval(const std::vector<double>& x) {
+  MeanInterval m;
+  if (x.empty()) return m;
+  for (double v : x) m.mean += v;
+  m.mean /= static_cast<double>(x.size());
+  double ss = 0.0;
+  for (double v : x) ss += (v - m.mean) * (v - m.mean);
+  const double se = x.size() > 1 ? std::sqrt(ss / static_cast<double>(x.size() - 1) / static_cast<double>(x.size())) : 0.0;
+  m.low = m.mean - 1.96 * se, m.high = m.mean + 1.96 * se;
+  return m;
+}
 
 void writeCharts(const std::filesystem::path& dir) {
   std::ofstream p(dir / "probability.gp");
@@ -109,6 +117,12 @@ void writeCharts(const std::filesystem::path& dir) {
        "set key top left\nset yrange [0:1.05]\n"
        "plot 'calibration_probability.csv' skip 1 u 1:5:6:7 w yerrorbars t 'measured (Wilson 95%)', "
        "'' skip 1 u 1:8 w lp t 'P(E) analytic', '' skip 1 u 1:9 w lp t 'P at received energy (lower bound)'\n";
+  std::ofstream t(dir / "t10.gp");
+  t << "reset\nset terminal pngcairo size 900,600\nset output 't10.png'\nset datafile separator ','\n"
+       "set logscale x\nset xlabel 'specific input energy E (J/kg)'\nset ylabel 't10 of the product (%)'\n"
+       "set key top left\n"
+       "plot 'calibration_probability.csv' skip 1 u 1:10:11:12 w yerrorbars t 'simulated, broken grains (95%)', "
+       "'' skip 1 u 1:13 w lp t 't10 = A P(E)', '' skip 1 u 1:16 w p t 'simulated, all grains', '' skip 1 u 1:17 w l t 'A P(E)^2'\n";
   std::ofstream s(dir / "sizes.gp");
   s << "reset\nset terminal pngcairo size 900,600\nset output 'sizes.png'\nset datafile separator ','\n"
        "set xlabel 'predicted passing t_n (%)'\nset ylabel 'measured passing (%)'\nset key top left\n"
@@ -117,7 +131,7 @@ void writeCharts(const std::filesystem::path& dir) {
        "'' skip 1 u ($1==1?$5:1/0):6 w p pt 5 t 'repeated impacts', x w l t 'y = x'\n";
 }
 
-int runCalibration(const std::string& spec_path, const std::string& out_dir) {
+int runCalibration(const std::string& spec_path, const std::string& out_dir, bool json_out) {
   const json spec = engine::readJsonFile(spec_path);
   engine::validateAgainstSchema(spec, "calibrate");
   // The breakage block and materials must make a valid scene: check one trial scene up front so a
@@ -155,22 +169,26 @@ int runCalibration(const std::string& spec_path, const std::string& out_dir) {
       // Energy the grain actually received (loading work), as the excess over E_min.
       const double excess = r.at("breakage").at("max_initial_e_cum_J_kg");
       row.p_received += bk::breakageProbability(params.rule, dg, excess + e_min);
+      row.received_ratio += (excess + e_min) / energies[k];
       if (r.at("breakage_events").get<int>() == 0) continue;
       ++row.broken;
-      row.t10_measured += 100.0 * passingAt(r.at("psd"), dg / 10.0);
-      for (std::size_t n = 0; n < kSieveN.size(); ++n) row.passing_single[n] += 100.0 * passingAt(r.at("psd"), dg / kSieveN[n]);
+      // The fineness of everything that came out of the grain (cascades included).
+      const json& tn = r.at("product_tn_pct");
+      row.t10_broken.push_back(tn.at("t10").get<double>());
+      for (std::size_t n = 0; n < kSieveN.size(); ++n)
+        row.passing_single[n] += tn.at("t" + std::to_string(static_cast<int>(kSieveN[n]))).get<double>();
     }
     row.trials = trials - row.failed;
-    if (row.trials > 0) row.p_received /= row.trials;
-    if (row.broken > 0) {
-      row.t10_measured /= row.broken;
+    if (row.trials > 0) row.p_received /= row.trials, row.received_ratio /= row.trials;
+    if (row.broken > 0)
       for (double& p : row.passing_single) p /= row.broken;
-    }
     for (int t = 0; repeated > 0 && t < repeated_trials; ++t) {
       const json r = engine::runScene(trialScene(spec, heights[k], repeated, seed + 7777777ULL + 1000003ULL * k + static_cast<std::uint64_t>(t)));
       if (r.at("status") != "ok" || r.at("breakage_events").get<int>() == 0) continue;
       ++row.repeated_broken;
-      for (std::size_t n = 0; n < kSieveN.size(); ++n) row.passing_repeated[n] += 100.0 * passingAt(r.at("psd"), dg / kSieveN[n]);
+      const json& tn = r.at("product_tn_pct");
+      for (std::size_t n = 0; n < kSieveN.size(); ++n)
+        row.passing_repeated[n] += tn.at("t" + std::to_string(static_cast<int>(kSieveN[n]))).get<double>();
     }
     if (row.repeated_broken > 0)
       for (double& p : row.passing_repeated) p /= row.repeated_broken;
@@ -180,21 +198,32 @@ int runCalibration(const std::string& spec_path, const std::string& out_dir) {
 
   const std::filesystem::path dir(out_dir);
   std::filesystem::create_directories(dir);
+  // Within 10 % of the law where the law's P is at least 0.2 (below, t10 is a few percent and the
+  // check is about its absolute size: within 10 % of A, i.e. 4.75 points on Table 2).
+  const auto t10Check = [&](const EnergyRow& r, const MeanInterval& t) {
+    const double tolerance = 0.1 * std::max(r.t10_predicted, r.p_analytic >= 0.2 ? 0.0 : params.rule.t10_max_pct);
+    return r.broken > 0 && std::abs(t.mean - r.t10_predicted) <= tolerance;
+  };
   {
     std::ofstream f(dir / "calibration_probability.csv");
-    // p_analytic_received: P at the loading work the grain received (a lower bound for broken
-    // grains, which stop accumulating when they break). t10_instantaneous_pct = A P / 2: a grain
-    // breaks as soon as P(e_cum) passes its strength U, so broken grains have t10 = A U with
-    // U uniform below P.
+    // t10_product_pct: mean t10 of the whole product of the broken grains, with its 95 %
+    // interval, against the law t10 = A P(E) at the input energy (t10_law_pct). pooled: all
+    // trials, unbroken grains at t10 = 0, against A P(E)^2. received_ratio: the grain's loading
+    // work over the input energy.
     f << "energy_J_kg,drop_height_m,trials,broken,p_measured,ci_low,ci_high,p_analytic,p_analytic_received,"
-         "t10_measured_pct,t10_predicted_pct,t10_instantaneous_pct,failed\n";
+         "t10_product_pct,t10_ci_low_pct,t10_ci_high_pct,t10_law_pct,t10_rel_error,t10_within_10pct,"
+         "t10_pooled_pct,t10_pooled_law_pct,received_ratio,failed\n";
     f.precision(10);
     for (const auto& r : rows) {
       const Interval ci = r.trials > 0 ? wilson(r.broken, r.trials) : Interval{0.0, 1.0};
+      const MeanInterval t = meanInterval(r.t10_broken);
+      const double pooled = r.trials > 0 ? t.mean * r.broken / r.trials : 0.0;
       f << r.energy_J_kg << ',' << r.height_m << ',' << r.trials << ',' << r.broken << ','
-        << (r.trials > 0 ? static_cast<double>(r.broken) / r.trials : 0.0) << ',' << ci.low << ',' << ci.high << ',' << r.p_analytic << ','
-        << r.p_received << ',' << r.t10_measured << ',' << r.t10_predicted << ',' << 0.5 * r.t10_predicted << ','
-        << r.failed << '\n';
+        << (r.trials > 0 ? static_cast<double>(r.broken) / r.trials : 0.0) << ',' << ci.low << ',' << ci.high << ','
+        << r.p_analytic << ',' << r.p_received << ',' << t.mean << ',' << t.low << ',' << t.high << ','
+        << r.t10_predicted << ',' << (r.t10_predicted > 0.0 ? (t.mean - r.t10_predicted) / r.t10_predicted : 0.0) << ','
+        << (t10Check(r, t) ? 1 : 0) << ',' << pooled << ',' << r.t10_predicted * r.p_analytic << ','
+        << r.received_ratio << ',' << r.failed << '\n';
     }
   }
   {
@@ -202,9 +231,8 @@ int runCalibration(const std::string& spec_path, const std::string& out_dir) {
     f << "repeated,energy_J_kg,n,size_m,predicted_pct,measured_pct\n";
     f.precision(10);
     for (const auto& r : rows) {
-      // Predicted passing from the t_n law at the t10 broken grains should have on average
-      // (A P / 2, see above).
-      const bk::ProgenyCurve curve(0.5 * r.t10_predicted, params.family);
+      // The law's progeny curve at t10 = A P(E) against the broken grains' mean product.
+      const bk::ProgenyCurve curve(r.t10_predicted, params.family);
       for (std::size_t n = 0; n < kSieveN.size(); ++n) {
         if (r.broken > 0)
           f << 0 << ',' << r.energy_J_kg << ',' << kSieveN[n] << ',' << dg / kSieveN[n] << ','
@@ -219,19 +247,36 @@ int runCalibration(const std::string& spec_path, const std::string& out_dir) {
   json summary = json::array();
   for (const auto& r : rows) {
     const Interval ci = r.trials > 0 ? wilson(r.broken, r.trials) : Interval{0.0, 1.0};
+    const MeanInterval t = meanInterval(r.t10_broken);
     summary.push_back({{"energy_J_kg", r.energy_J_kg}, {"drop_height_m", r.height_m}, {"trials", r.trials},
                        {"broken", r.broken}, {"failed", r.failed},
                        {"p_measured", r.trials > 0 ? static_cast<double>(r.broken) / r.trials : 0.0},
                        {"ci_95", {ci.low, ci.high}}, {"p_analytic", r.p_analytic},
-                       {"p_analytic_received", r.p_received}, {"t10_measured_pct", r.t10_measured},
-                       {"t10_predicted_pct", r.t10_predicted},
-                       {"t10_instantaneous_pct", 0.5 * r.t10_predicted}});
+                       {"p_analytic_received", r.p_received}, {"received_ratio", r.received_ratio},
+                       {"t10_product_pct", t.mean}, {"t10_product_ci_95_pct", {t.low, t.high}},
+                       {"t10_law_pct", r.t10_predicted},
+                       {"t10_rel_error", r.t10_predicted > 0.0 ? (t.mean - r.t10_predicted) / r.t10_predicted : 0.0},
+                       {"t10_within_10pct", t10Check(r, t)},
+                       {"t10_pooled_pct", r.trials > 0 ? t.mean * r.broken / r.trials : 0.0},
+                       {"t10_pooled_law_pct", r.t10_predicted * r.p_analytic}});
   }
   std::ofstream(dir / "calibration.json") << summary.dump(2) << '\n';
   // Charts need gnuplot; the CSVs and scripts are the product, the PNGs a convenience.
-  const std::string cmd = "cd '" + dir.string() + "' && gnuplot probability.gp sizes.gp > /dev/null 2>&1";
+  const std::string cmd = "cd '" + dir.string() + "' && gnuplot probability.gp sizes.gp t10.gp > /dev/null 2>&1";
   if (std::system(cmd.c_str()) != 0) std::cerr << "calibrate: gnuplot unavailable; wrote the .gp scripts only\n";
-  std::cout << summary.dump(2) << '\n';
+  if (json_out) {
+    std::cout << summary.dump(2) << '\n';
+  } else {
+    std::printf("%10s %7s %9s %18s %9s %8s %7s\n", "E (J/kg)", "broken", "P(E)", "t10 product (95%)", "A P(E)", "error", "ok");
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const EnergyRow& r = rows[k];
+      const MeanInterval t = meanInterval(r.t10_broken);
+      std::printf("%10.1f %3d/%-3d %9.3f %6.2f [%5.2f,%5.2f] %9.2f %+7.1f%% %7s\n", r.energy_J_kg, r.broken, r.trials,
+                  r.p_analytic, t.mean, t.low, t.high, r.t10_predicted,
+                  r.t10_predicted > 0.0 ? 100.0 * (t.mean - r.t10_predicted) / r.t10_predicted : 0.0,
+                  t10Check(r, t) ? "yes" : "NO");
+    }
+  }
   return 0;
 }
 
@@ -242,9 +287,11 @@ void registerCalibrateCommand(CLI::App& app) {
   auto spec = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>("calibration_out");
   cmd->add_option("spec", *spec, "calibration spec (schemas/calibrate.schema.json)")->required();
-  cmd->add_option("--out", *out, "output directory for CSV, gnuplot scripts and charts");
-  cmd->callback([spec, out] {
-    const int rc = runCalibration(*spec, *out);
+  auto json_out = std::make_shared<bool>(false);
+  cmd->add_option("--out", *out, "output directory for CSV, gnuplot scripts and charts")->capture_default_str();
+  cmd->add_flag("--json", *json_out, "print the per-energy summary as JSON instead of the table");
+  cmd->callback([spec, out, json_out] {
+    const int rc = runCalibration(*spec, *out, *json_out);
     if (rc != 0) throw CLI::RuntimeError(rc);
   });
 }

@@ -7,5 +7,7 @@ target_sources(rocksweep_engine PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/fragmentation.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/fragment_placement.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/psd.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/fragment_release.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/breakage_event.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/ab_t10_hook.cpp
 )

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <rocksweep/engine/contact_law.hpp>
+
 namespace rocksweep::engine {
 
 namespace {
@@ -58,6 +60,7 @@ void Simulation::computeForcesT() {
   const double* r = store_.radius().data();
   const double* m = store_.mass().data();
   const double* im = store_.invMass().data();
+  const double* ii = store_.invInertia().data();
   const int* mat = store_.material().data();
   Vec3* f = store_.force().data();
   Vec3* tq = store_.torque().data();
@@ -75,6 +78,10 @@ void Simulation::computeForcesT() {
   std::int64_t ov_i = -1, ov_j = -1;  // the worst pair (j = -1: the ground), for the failure message
   std::uint8_t* zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;  // sleeping flags, if sleeping is on
   const double wake_speed = kWakeFactor * sleep_speed_;
+  const std::uint8_t* brk = store_.breakable().data();
+  const bool ground_share = config_.ground_work_split == GroundWorkSplit::kCompliance;
+  std::size_t awake_contacts = 0;  // contacts that involve an awake particle (free flight needs 0)
+  std::uint64_t ground_impacts = 0;  // ground contacts that began this step
   double* load = kBreakage ? loading_work_.data() : nullptr;
   double* maxw = kBreakage ? max_contact_work_.data() : nullptr;
   Vec3* maxp = kBreakage ? max_contact_point_.data() : nullptr;
@@ -83,6 +90,9 @@ void Simulation::computeForcesT() {
     f[i] = Vec3(0.0, 0.0, -m[i] * g);
     tq[i].setZero();
   }
+  // Rolling torque per particle (part of tq): step() books its work in the kicks that apply it.
+  if constexpr (kRolling) rolling_torque_.assign(n, Vec3::Zero());
+  Vec3* rt = kRolling ? rolling_torque_.data() : nullptr;
   if constexpr (kBreakage && kCommit) {
     std::fill(loading_work_.begin(), loading_work_.end(), 0.0);
     std::fill(max_contact_work_.begin(), max_contact_work_.end(), 0.0);
@@ -118,15 +128,13 @@ void Simulation::computeForcesT() {
         continue;
       }
       const PairCoefficients& pc = prow[mat[j]];
+      const HertzMindlin law{pc};
       const double dist = std::sqrt(dist2);
       const Vec3 nrm = d * (1.0 / dist);  // from i to j (one division, not three)
       const double delta = rsum - dist;
       const double rj = r[j];
       const double r_eff = ri * rj / rsum;
       const double m_eff = 1.0 / (im[i] + im[j]);
-      const double sqrt_rd = std::sqrt(r_eff * delta);
-      const double sn = 2.0 * pc.e_star_Pa * sqrt_rd;        // normal tangent stiffness, N/m
-      const double f_el = (2.0 / 3.0) * sn * delta;          // (4/3) E* sqrt(R*) delta^1.5
       const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
       // Velocity of j's contact point relative to i's.
       const Vec3 vrel = v[j] - v[i] - (aj * w[j] + ai * w[i]).cross(nrm);
@@ -135,14 +143,16 @@ void Simulation::computeForcesT() {
         // A body hitting a sleeper, or leaving one it held up, wakes it.
         if (zz && (zz[i] | zz[j]) && std::abs(vn) > wake_speed) zz[i] = zz[j] = 0, ++wake_ups_;
       }
-      const double cn = pc.damping_factor * std::sqrt(sn * m_eff);
-      const double fn = f_el - cn * vn;  // on j along +n
+      const HertzNormal nf = law.normal(r_eff, m_eff, delta, vn);
+      const double cn = nf.cn;
+      const double fn = nf.fn;  // on j along +n
       const Vec3 vt = vrel - vn * nrm;
-      const double st = 8.0 * pc.g_star_Pa * sqrt_rd;
+      const double st = law.tangentialStiffness(law.sqrtRDelta(r_eff, delta));
       const double ct = cn * pc.tangential_damping_ratio;  // sqrt(st/sn) = sqrt(4 G*/E*)
       Vec3 ht = active[e] ? rotateHistory(hist[e].spring_m, nrm) : Vec3::Zero();
       if constexpr (kCommit) ht += vt * dt;
       const double ft_max = pc.friction * std::max(fn, 0.0);  // no friction under (damping) tension
+      [[maybe_unused]] const double fd_old_n = kBreakage && kCommit && active[e] ? hist[e].damping_force_N.dot(nrm) : 0.0;
       Vec3 fs, ftd;
       coulomb(ht, vt, st, ct, ft_max, fs, ftd);
       const Vec3 ft = fs + ftd;
@@ -170,6 +180,7 @@ void Simulation::computeForcesT() {
           ov_i = static_cast<std::int64_t>(i), ov_j = j;
         }
       }
+      if constexpr (kCommit) ++awake_contacts;  // (two sleepers were skipped above)
       const Vec3 fj = fn * nrm + ft;
       f[j] += fj;
       fi -= fj;
@@ -181,18 +192,30 @@ void Simulation::computeForcesT() {
           const Vec3 wrel = w[i] - w[j];
           const double wn = wrel.norm();
           if (wn > 0.0) {
-            const double mr = pc.rolling_friction * r_eff * std::abs(fn);
+            // Constant resistance (Ai et al. 2011, model A), never more than stops the relative
+            // rotation within one step: a larger one reverses it every step (chatter), and the
+            // ledger books that as dissipation that never happened.
+            const double i_eff = 1.0 / (ii[i] + ii[j]);
+            const double mr = std::min(pc.rolling_friction * r_eff * std::abs(fn), i_eff * wn / dt);
             const Vec3 tr = (mr / wn) * wrel;
             ti -= tr;
             tq[j] += tr;
-            if constexpr (kCommit) fric_J += mr * wn * dt;
+            rt[i] -= tr;
+            rt[j] += tr;
           }
         }
       }
       if constexpr (kBreakage && kCommit) {
-        if (vn < 0.0 && fn > 0.0) {
-          const double work = fn * (-vn) * dt;  // F_n d(delta) while loading
-          const double wi = work * pc.load_share_first, wj = work - wi;
+        if (vn < 0.0 && (brk[i] | brk[j])) {
+          // F_n d(delta) over the step while the overlap grows: the elastic part exactly (from the
+          // overlap before the step), the damping part by the trapezoid rule, as the ledger books it.
+          // F_n(new) dt alone over-counts by ~dt / contact time (+13 % at dt_fraction 0.2 before
+          // any fragment exists, when the block's own step is coarse).
+          const double work = law.normalEnergy_J(r_eff, delta) - law.normalEnergy_J(r_eff, std::max(0.0, delta + vn * dt)) +
+                              0.5 * (-cn * vn + fd_old_n) * (-vn) * dt;
+          // Shared among the bodies that can break (BreakageStepData::loading_work_J).
+          const double wi = brk[i] && brk[j] ? work * pc.load_share_first : (brk[i] ? work : 0.0);
+          const double wj = work - wi;
           load[i] += wi;
           load[j] += wj;
           if (wi > maxw[i]) { maxw[i] = wi; maxp[i] = xi + ai * nrm; }
@@ -224,23 +247,23 @@ void Simulation::computeForcesT() {
         continue;
       }
       const PairCoefficients& pc = gcol[mat[i] * nm];
+      const HertzMindlin law{pc};
       const double ri = r[i];
-      const double sqrt_rd = std::sqrt(ri * delta);
-      const double sn = 2.0 * pc.e_star_Pa * sqrt_rd;
-      const double f_el = (2.0 / 3.0) * sn * delta;
       const double a = ri - delta;  // lever arm to the contact point on the plane
       const Vec3 nrm(0.0, 0.0, 1.0);  // from the ground into the particle
       // Velocity of the particle's contact point (the ground is at rest).
       const Vec3 vc = v[i] + w[i].cross(-a * nrm);
       const double vn = vc.z();  // < 0: approaching
-      const double cn = pc.damping_factor * std::sqrt(sn * m[i]);
-      const double fn = f_el - cn * vn;
+      const HertzNormal nf = law.normal(ri, m[i], delta, vn);
+      const double cn = nf.cn;
+      const double fn = nf.fn;
       const Vec3 vt(vc.x(), vc.y(), 0.0);
-      const double st = 8.0 * pc.g_star_Pa * sqrt_rd;
+      const double st = law.tangentialStiffness(law.sqrtRDelta(ri, delta));
       const double ct = cn * pc.tangential_damping_ratio;
       Vec3 ht = gactive[i] ? Vec3(gh[i].spring_m.x(), gh[i].spring_m.y(), 0.0) : Vec3::Zero();
       if constexpr (kCommit) ht += vt * dt;
       const double ft_max = pc.friction * std::max(fn, 0.0);
+      [[maybe_unused]] const double fd_old_n = kBreakage && kCommit && gactive[i] ? gh[i].damping_force_N.z() : 0.0;
       Vec3 fs, ftd;
       coulomb(ht, vt, st, ct, ft_max, fs, ftd);
       const Vec3 ft = fs + ftd;
@@ -260,7 +283,9 @@ void Simulation::computeForcesT() {
         gh[i].damping_force_N = fd;
         gh[i].spring_force_N = fs;
         gh[i].spring_energy_J = us;
+        ground_impacts += gactive[i] ? 0 : 1;
         gactive[i] = 1;
+        ++awake_contacts;
         if (delta > max_ov * ri) max_ov = delta / ri, ov_i = static_cast<std::int64_t>(i), ov_j = -1;
       }
       f[i] += fn * nrm + ft;
@@ -269,15 +294,17 @@ void Simulation::computeForcesT() {
         if (pc.rolling_friction > 0.0) {
           const double wn = w[i].norm();
           if (wn > 0.0) {
-            const double mr = pc.rolling_friction * ri * std::abs(fn);
+            const double mr = std::min(pc.rolling_friction * ri * std::abs(fn), wn / (ii[i] * dt));
             tq[i] -= (mr / wn) * w[i];
-            if constexpr (kCommit) fric_J += mr * wn * dt;
+            rt[i] -= (mr / wn) * w[i];
           }
         }
       }
       if constexpr (kBreakage && kCommit) {
-        if (vn < 0.0 && fn > 0.0) {
-          const double work = fn * (-vn) * dt;  // the ground takes no share
+        if (vn < 0.0 && brk[i]) {
+          const double work = (law.normalEnergy_J(ri, delta) - law.normalEnergy_J(ri, std::max(0.0, delta + vn * dt)) +
+                               0.5 * (-cn * vn + fd_old_n) * (-vn) * dt) *
+                              (ground_share ? pc.load_share_first : 1.0);
           load[i] += work;
           if (work > maxw[i]) { maxw[i] = work; maxp[i] = x[i] - a * nrm; }
         }
@@ -289,6 +316,8 @@ void Simulation::computeForcesT() {
     damping_J_ += damp_J;
     friction_J_ += fric_J;
     max_overlap_fraction_seen_ = std::max(max_overlap_fraction_seen_, max_ov);
+    awake_contacts_ = awake_contacts;
+    ground_impacts_ += ground_impacts;
     if (max_ov > overlap_limit && !overlap_exceeded_) {
       overlap_exceeded_ = true;
       overlap_pair_ = {ov_i, ov_j};
@@ -298,7 +327,7 @@ void Simulation::computeForcesT() {
 
 void Simulation::computeForces(bool commit) {
   const bool rolling = config_.rolling_resistance;
-  const bool breakage = hook_ != nullptr;
+  const bool breakage = breakage_active_;
   if (commit) {
     if (rolling) {
       breakage ? computeForcesT<true, true, true>() : computeForcesT<true, false, true>();

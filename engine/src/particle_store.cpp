@@ -18,7 +18,7 @@ std::size_t ParticleStore::append(const ParticleInit& p) {
   radius_.push_back(p.radius_m);
   mass_.push_back(p.mass_kg);
   inv_mass_.push_back(1.0 / p.mass_kg);
-  inv_inertia_.push_back(1.0 / (0.4 * p.mass_kg * p.radius_m * p.radius_m));
+  inv_inertia_.push_back(1.0 / (p.inertia_kg_m2 > 0.0 ? p.inertia_kg_m2 : 0.4 * p.mass_kg * p.radius_m * p.radius_m));
   material_.push_back(p.material);
   generation_.push_back(p.generation);
   breakable_.push_back(p.breakable ? 1 : 0);

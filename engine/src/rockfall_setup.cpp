@@ -11,6 +11,7 @@ namespace rocksweep::engine {
 
 namespace {
 constexpr std::size_t kMaxBedGrains = 200000;
+constexpr double kMaxRockfallTime_s = 120.0;
 
 double sphereMass(double rho, double r) { return rho * 4.0 / 3.0 * std::numbers::pi * r * r * r; }
 }  // namespace
@@ -116,11 +117,13 @@ void setUpRockfall(const nlohmann::json& scene, SceneConfig& c) {
   c.particles.insert(c.particles.begin(), b);
 
   if (!c.numerics.end_time_s && !c.numerics.max_steps) {
-    // About ten Hertz contact durations of the block on the ground, within [0.05, 0.2] s.
-    const PairCoefficients& pc = c.pairs.at(block_material, c.ground_material);
-    const double v = std::max(info.impact_speed_m_s, 1e-6);
-    const double tc = hertzCollisionTime_s(info.block_mass_kg, rb, pc.e_star_Pa, v);
-    c.numerics.end_time_s = std::clamp(10.0 * tc, 0.05, 0.2);
+    // The stop rules end a rockfall run (nothing can break any more, or all at rest); this cap
+    // only bounds it: twice the flight time of a ball bouncing from the impact speed with the
+    // block-ground restitution e, 2 * 2 e v / (g (1 - e)), plus 1 s, at most 120 s (docs/MODEL.md §8).
+    const double e = std::min(c.pairs.at(block_material, c.ground_material).restitution, 0.999);
+    const double flights = 2.0 * e * info.impact_speed_m_s / (c.gravity_m_s2 * (1.0 - e));
+    c.numerics.end_time_s = std::min(kMaxRockfallTime_s, 2.0 * flights + 1.0);
+    c.rockfall_time_cap = true;
   }
   c.rest_speed_m_s = 1e-3 * info.impact_speed_m_s;
 }

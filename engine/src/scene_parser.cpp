@@ -63,6 +63,7 @@ void parseNumerics(const json& scene, SceneConfig& c) {
   o.stiffness_scale = n.value("stiffness_scale", o.stiffness_scale);
   o.energy_tolerance = n.value("energy_tolerance", o.energy_tolerance);
   if (n.contains("sleep_speed_m_s")) o.sleep_speed_m_s = n.at("sleep_speed_m_s").get<double>();
+  o.ballistic_flight = n.value("ballistic_flight", o.ballistic_flight);
 }
 
 }  // namespace
@@ -148,6 +149,9 @@ SceneConfig parseScene(const json& scene) {
   c.ground_z_m = ground.value("z_m", 0.0);
   const int block_material = c.rockfall ? mats.resolve(scene.at("block"), "material", "$.block") : -1;
   c.ground_material = c.has_ground ? mats.resolve(ground, "material", "$.ground", block_material) : 0;
+  c.ground_work_split = ground.value("loading_work_split", std::string("compliance")) == "particle"
+                            ? GroundWorkSplit::kParticle
+                            : GroundWorkSplit::kCompliance;
   if (ground.contains("bed") && !c.rockfall) {
     throw InputError("$.ground.bed", "a granular bed is only available in rockfall scenes (`block`)");
   }
@@ -175,7 +179,9 @@ SceneConfig parseScene(const json& scene) {
                                                      std::to_string(c.numerics.max_overlap_fraction) + " of its radius allowed)");
         }
       }
-      r_max = std::max(r_max, pi.radius_m);
+      // The reference of breakage.d_min_fraction: the largest particle that can break (a
+      // drop-weight ball is not one).
+      if (pi.breakable) r_max = std::max(r_max, pi.radius_m);
       c.particles.push_back(pi);
     }
     c.initial_block_diameter_m = 2.0 * r_max;

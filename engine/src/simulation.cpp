@@ -75,6 +75,38 @@ void Simulation::setBreakageHook(std::unique_ptr<BreakageHook> hook) {
   max_contact_work_.assign(store_.size(), 0.0);
   max_contact_point_.assign(store_.size(), Vec3::Zero());
   hook_->initialize(*this);
+  updateBreakageActivity();
+}
+
+void Simulation::updateBreakageActivity() {
+  if (!hook_) return;
+  // Energy a loading episode could at most deliver: everything that can still move or spring
+  // back (a particle's own kinetic + potential energy is no bound: a drop-weight grain at rest
+  // breaks from the ball's energy).
+  const auto x = store_.position();
+  const auto r = store_.radius();
+  const auto m = store_.mass();
+  double available = elasticEnergyAll();
+  for (std::size_t i = 0; i < store_.size(); ++i) {
+    available += kineticOf(i);
+    if (config_.has_ground) available += m[i] * config_.gravity_m_s2 * std::max(0.0, x[i].z() - r[i] - config_.ground_z_m);
+  }
+  const bool any = hook_->anyCanBreak(available, *this);
+  if (breakage_active_ && !any) {
+    // A last call without loading work closes every open loading episode in the hook.
+    std::fill(loading_work_.begin(), loading_work_.end(), 0.0);
+    std::fill(max_contact_work_.begin(), max_contact_work_.end(), 0.0);
+    BreakageStepData data;
+    data.time_s = time_;
+    data.dt_s = dt_;
+    data.step = steps_;
+    data.loading_work_J = loading_work_;
+    data.max_contact_work_J = max_contact_work_;
+    data.max_contact_point_m = max_contact_point_;
+    data.episodes_end = true;
+    hook_->afterStep(*this, data);
+  }
+  breakage_active_ = any;
 }
 
 void Simulation::fail(std::string reason) {
@@ -214,12 +246,18 @@ void Simulation::step() {
   double max_disp2 = 0.0;
   Vec3 d_lo = Vec3::Constant(std::numeric_limits<double>::infinity()), d_hi = -d_lo;
   const std::uint8_t* zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;
+  const Vec3* rt = rolling_torque_.empty() ? nullptr : rolling_torque_.data();
   for (std::size_t i = 0; i < n; ++i) {
     if (zz && zz[i]) {
       ++sleeping_particle_steps_;
     } else {
       v[i] += (half * im[i]) * f[i];
+      const Vec3 w_old = w[i];
       w[i] += (half * ii[i]) * tq[i];
+      // The rolling torque's share of this kick's rotational energy change, exactly: what it
+      // dissipated (booking it from the torque and one angular velocity over-counts when the
+      // resistance stops a rotation within a step).
+      if (rt) friction_J_ -= half * rt[i].dot(0.5 * (w_old + w[i]));
       x[i] += dt * v[i];
     }
     // Sleepers too: the displacement box must see that they stay behind.
@@ -239,7 +277,9 @@ void Simulation::step() {
   for (std::size_t i = 0; i < n; ++i) {
     if (zz && zz[i]) continue;
     v[i] += (half * im[i]) * f[i];
+    const Vec3 w_old = w[i];
     w[i] += (half * ii[i]) * tq[i];
+    if (rt) friction_J_ -= half * rt[i].dot(0.5 * (w_old + w[i]));
   }
   time_ += dt;
   ++steps_;
@@ -262,7 +302,8 @@ void Simulation::step() {
     fail(os.str());
     return;
   }
-  if (hook_) {
+  if (breakage_active_) {
+    ++breakage_active_steps_;
     BreakageStepData data;
     data.time_s = time_;
     data.dt_s = dt;
@@ -299,6 +340,7 @@ bool Simulation::periodicChecks() {
     return true;
   }
   updateTimeStep(false);
+  updateBreakageActivity();
   if (sleep_speed_ > 0.0) updateSleep();
   return checkStopRules();
 }
@@ -325,10 +367,14 @@ void Simulation::updateSleep() {
   auto w = store_.angularVelocity();
   const auto m = store_.mass();
   const auto ii = store_.invInertia();
+  const auto f = store_.force();
   for (std::size_t i = 0; i < n; ++i) {
     if (asleep_[i]) continue;
+    // Calm: slow, touching something, held in balance (net force under half its weight: a slow
+    // particle at the top of its flight, touching another in flight, is not at rest) and unable
+    // to break.
     const bool calm = v[i].norm() + w[i].norm() * r[i] < sleep_speed_ && touching[i] &&
-                      !(hook_ && hook_->mayStillBreak(i, *this));
+                      f[i].norm() < 0.5 * m[i] * config_.gravity_m_s2 && !(hook_ && hook_->mayStillBreak(i, *this));
     calm_[i] = calm ? static_cast<std::uint8_t>(std::min(calm_[i] + 1, 2)) : 0;
     if (calm_[i] < 2) continue;
     // The little kinetic energy left is taken out as dissipation (the ledger stays closed).
@@ -392,6 +438,10 @@ StopReason Simulation::run() {
     step();
     if (failed()) break;
     if (steps_ % kCheckInterval == 0 && periodicChecks()) break;
+    if (config_.numerics.ballistic_flight && awake_contacts_ == 0 && steps_ >= next_jump_step_ && !ballisticJump()) {
+      // Contact is near (or the search found no room): search again a few steps later.
+      next_jump_step_ = steps_ + 20;
+    }
   }
   if (!failed() && stop_reason_ != StopReason::kFailed) {
     // A last check so that the final state is verified even between check intervals.
@@ -434,6 +484,12 @@ EnergyLedger Simulation::energy() const {
   return e;
 }
 
+double Simulation::kineticOf(std::size_t i) const {
+  const auto v = store_.velocity();
+  const auto w = store_.angularVelocity();
+  return 0.5 * store_.mass()[i] * v[i].squaredNorm() + 0.5 * w[i].squaredNorm() / store_.invInertia()[i];
+}
+
 double Simulation::kineticEnergy_J(std::span<const std::size_t> indices) const {
   const auto v = store_.velocity();
   const auto w = store_.angularVelocity();
@@ -465,9 +521,10 @@ double Simulation::elasticEnergy_J(std::span<const std::size_t> indices) const {
       if (dist >= rsum) continue;
       const double delta = rsum - dist;
       const PairCoefficients& pc = config_.pairs.at(mat[i], mat[j]);
-      const double sqrt_rd = std::sqrt(r[i] * r[j] / rsum * delta);
-      u += (8.0 / 15.0) * pc.e_star_Pa * sqrt_rd * delta * delta;  // (2/5) F_el delta
-      if (nl_.active()[e]) u += 0.5 * 8.0 * pc.g_star_Pa * sqrt_rd * hist[e].spring_m.squaredNorm();
+      const HertzMindlin law{pc};
+      const double r_eff = r[i] * r[j] / rsum;
+      u += law.normalEnergy_J(r_eff, delta);
+      if (nl_.active()[e]) u += 0.5 * law.tangentialStiffness(law.sqrtRDelta(r_eff, delta)) * hist[e].spring_m.squaredNorm();
     }
   }
   if (config_.has_ground) {
@@ -475,9 +532,9 @@ double Simulation::elasticEnergy_J(std::span<const std::size_t> indices) const {
       const double delta = config_.ground_z_m - (x[i].z() - r[i]);
       if (delta <= 0.0) continue;
       const PairCoefficients& pc = config_.pairs.at(mat[i], config_.ground_material);
-      const double sqrt_rd = std::sqrt(r[i] * delta);
-      u += (8.0 / 15.0) * pc.e_star_Pa * sqrt_rd * delta * delta;
-      if (ground_active_[i]) u += 0.5 * 8.0 * pc.g_star_Pa * sqrt_rd * ground_history_[i].spring_m.squaredNorm();
+      const HertzMindlin law{pc};
+      u += law.normalEnergy_J(r[i], delta);
+      if (ground_active_[i]) u += 0.5 * law.tangentialStiffness(law.sqrtRDelta(r[i], delta)) * ground_history_[i].spring_m.squaredNorm();
     }
   }
   return u;

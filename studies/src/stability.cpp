@@ -32,7 +32,12 @@ bool finiteNumber(const json& v) { return v.is_number() && std::isfinite(v.get<d
 // Every number of the energy ledger, the time step, the particle list and the fragments.
 std::string firstNonFinite(const json& r) {
   for (const auto& [k, v] : r.at("energy").items()) {
-    if (!finiteNumber(v)) return "energy." + k;
+    if (v.is_object()) {
+      for (const auto& [k2, v2] : v.items())
+        if (!finiteNumber(v2)) return "energy." + k + "." + k2;
+    } else if (!finiteNumber(v)) {
+      return "energy." + k;
+    }
   }
   for (const char* k : {"dt_s", "simulated_time_s", "max_overlap_fraction"}) {
     if (!finiteNumber(r.at("numerics").at(k))) return std::string("numerics.") + k;

@@ -134,6 +134,7 @@ std::vector<StabilityCase> stabilitySuite(bool quick) {
     json sc = rockfall(0.5, 5.0, dmin);
     sc.erase("breakage");  // restitution alone: the bounce must respect e
     sc["materials"]["limestone"]["restitution"] = e;
+    sc["numerics"]["end_time_s"] = 0.2;  // one bounce: the block is on its way up
     StabilityCase c = make(e < 0.5 ? "restitution_0.01" : "restitution_0.999",
                            std::string("d 0.5 m, H 5 m, no breakage, restitution ") + (e < 0.5 ? "0.01" : "0.999"), sc);
     c.expect_breakage = false;

@@ -5,6 +5,7 @@ rocksweep_add_gtest(breakage_tests
     test_fragment_sizes.cpp
     test_laguerre.cpp
     test_breakage_engine.cpp
+    test_breakage_event.cpp
     test_calibrate_cli.cpp
   LIBS rocksweep_engine Eigen3::Eigen ${VOROPP_LIBRARY}
   LABELS unit physics)

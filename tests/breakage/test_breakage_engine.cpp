@@ -1,5 +1,5 @@
-// The breakage hook inside the engine (runScene): events, cascades, the per-event energy audit,
-// exact mass bookkeeping, result keys, determinism, and no cost without a breakage block.
+// The breakage hook inside the engine (runScene): events, the itemised breakage energy, exact
+// mass bookkeeping, result keys, determinism, and no cost without a breakage block.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -42,14 +42,15 @@ TEST(BreakageEngine, RockfallBreaksConservesMassAndCreatesNoEnergy) {
   EXPECT_GE(r.at("breakage_events").get<int>(), 1);
   const json& b = r.at("breakage");
   EXPECT_LE(b.at("mass_balance_error").get<double>(), 1e-12);
-  EXPECT_EQ(b.at("audit_violations").get<int>(), 0);
-  EXPECT_LE(b.at("audit_max_excess_rel").get<double>(), 1e-6);
-  // The placement itself (rigid-body velocities, non-overlapping proxies) creates no energy: the
-  // velocity correction never had to act.
-  EXPECT_LE(b.at("audit_max_excess_before_correction_rel").get<double>(), 1e-6);
+  // The placement itself (rigid-body velocities, proxies clear of other bodies) creates no energy:
+  // the audit never had to act.
   EXPECT_EQ(b.at("audit_corrections").get<int>(), 0);
-  EXPECT_GE(b.at("cascade_generations").get<int>(), 2) << "fragments should break again (cascade)";
   EXPECT_GT(r.at("energy").at("breakage_J").get<double>(), 0.0);
+  // Every joule the events removed has its cause, and the causes add up to breakage_J.
+  double causes = 0.0;
+  for (const auto& [k, v] : r.at("energy").at("breakage_by_cause_J").items()) causes += v.get<double>();
+  EXPECT_NEAR(causes, r.at("energy").at("breakage_J").get<double>(), 1e-9 * r.at("energy").at("breakage_J").get<double>());
+  EXPECT_LE(r.at("energy").at("breakage_itemisation_error").get<double>(), 1e-12);
   // Result keys.
   const json& frags = r.at("fragments");
   EXPECT_EQ(frags.size(), r.at("n_fragments").get<std::size_t>());
@@ -182,9 +183,10 @@ TEST(BreakageEngine, BreakingOnNeighboursAuditsFragmentsAndNeighbours) {
   ASSERT_EQ(r.at("status"), "ok") << r.value("failure", "");
   EXPECT_GE(r.at("breakage_events").get<int>(), 1);
   EXPECT_EQ(r.at("n_particles").get<int>(), r.at("n_fragments").get<int>() + 4);  // the grains are not fragments
-  EXPECT_EQ(r.at("breakage").at("audit_violations").get<int>(), 0);
-  EXPECT_LE(r.at("breakage").at("audit_max_excess_rel").get<double>(), 1e-6);
-  EXPECT_LE(r.at("breakage").at("audit_max_excess_before_correction_rel").get<double>(), 1e-6);
+  EXPECT_EQ(r.at("breakage").at("audit_corrections").get<int>(), 0);
+  EXPECT_GE(r.at("breakage").at("unloaded_contacts").get<int>(), 4);  // the grains it pressed on
+  EXPECT_LE(r.at("energy").at("breakage_itemisation_error").get<double>(), 1e-12);
+  EXPECT_LE(r.at("breakage").at("max_event_momentum_error_rel").get<double>(), 1e-12);
   EXPECT_LE(r.at("breakage").at("mass_balance_error").get<double>(), 1e-12);
   // The ledger stays closed with breakage_J booked.
   EXPECT_LT(r.at("energy").at("balance_error").get<double>(), 1e-3);
@@ -212,8 +214,11 @@ TEST(RockfallBreakage, HigherDropGivesLowerD50) {
   auto meanD50 = [](double height_m) {
     double sum = 0;
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      // The default sweep's scene: real stiffness, rolling resistance, runs to their physical end
+      // (the higher drop breaks more in the later impacts too).
       json scene = rockfallScene(0.5, height_m, 0.1, seed);
       scene["numerics"] = {{"stiffness_scale", 1.0}};
+      scene["materials"]["rock"]["rolling_friction"] = 0.2;
       scene["breakage"]["laguerre_iterations"] = 5;
       const json r = runScene(scene);
       EXPECT_EQ(r.at("status"), "ok") << r.value("failure", "");
@@ -226,34 +231,31 @@ TEST(RockfallBreakage, HigherDropGivesLowerD50) {
   EXPECT_LT(high, low) << "d50 at 40 m " << high << " m, at 5 m " << low << " m";
 }
 
-TEST(BreakageEngine, APieceTooSmallForTwoFragmentsIsCrushedToFines) {
-  // d = 4 cm with d_min = 3.5 cm (> 2^(-1/3) d): no two fragments fit above d_min. Driven into the
-  // ground at 30 m/s (450 J/kg >> E_min(4 cm) = 12.5 J/kg) it still breaks, all into fines.
+TEST(BreakageEngine, APieceAtTheResolutionLimitSurvivesA60MetrePerSecondImpactUnbroken) {
+  // d = 4 cm with d_min = 3.5 cm (> 2^(-1/3) d): no two fragments fit above d_min, so it does not
+  // break (LIGGGHTS-PFM's min_break_rad rule) however hard it is hit: driven into the ground at
+  // 60 m/s (1800 J/kg >> E_min(4 cm) = 12.5 J/kg), its criterion is met but its mass stays resolved.
   json scene = json::parse(R"({
     "materials": {"rock": {"youngs_modulus_Pa": 52e9, "poisson_ratio": 0.25, "density_kg_m3": 2930,
                            "restitution": 0.5, "friction": 0.5}},
     "gravity_m_s2": 0.0,
-    "particles": [{"position_m": [0, 0, 0.0201], "radius_m": 0.02, "velocity_m_s": [0, 0, -30]}],
+    "particles": [{"position_m": [0, 0, 0.0201], "radius_m": 0.02, "velocity_m_s": [0, 0, -60]}],
     "numerics": {"end_time_s": 0.002, "dt_fraction": 0.1},
     "breakage": {"d_ref_m": 0.005, "e_min_ref_J_kg": 100, "selection_S_kg_J": 0.002, "t10_max_pct": 47.5,
                  "d_min_m": 0.035}
   })");
-  const double mass = 2930.0 * 4.0 / 3.0 * M_PI * 0.02 * 0.02 * 0.02;
-  int crushed = 0;
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     scene["seed"] = seed;
     const json r = runScene(scene);
     ASSERT_EQ(r.at("status"), "ok") << r.value("failure", "");
-    EXPECT_LE(r.at("breakage").at("mass_balance_error").get<double>(), 1e-12);
-    if (r.at("crushed_to_fines").get<int>() == 0) continue;
-    ++crushed;
-    EXPECT_EQ(r.at("n_fragments").get<int>(), 0);
-    EXPECT_NEAR(r.at("fines_mass_kg").get<double>(), mass, 1e-12 * mass);
-    EXPECT_NEAR(r.at("fines_mass_by_cause_kg").at("crushed").get<double>(), mass, 1e-12 * mass);
-    EXPECT_GT(r.at("energy").at("breakage_J").get<double>(), 0.0);
+    EXPECT_EQ(r.at("breakage_events").get<int>(), 0);
+    EXPECT_EQ(r.at("n_fragments").get<int>(), 1);
+    EXPECT_DOUBLE_EQ(r.at("resolved_mass_fraction").get<double>(), 1.0);
+    EXPECT_EQ(r.at("fines_mass_kg").get<double>(), 0.0);
+    EXPECT_TRUE(r.at("d50_resolved").get<bool>());
+    // Nothing in the scene can break, so no breakage books were kept at all.
+    EXPECT_EQ(r.at("numerics").at("breakage_active_steps").get<int>(), 0);
   }
-  // P = 1 - exp(-S (d/d_ref) (E - E_min)) = 1 - exp(-0.016 * 437) ~ 0.999: every seed breaks.
-  EXPECT_EQ(crushed, 5);
 }
 
 TEST(FragmentPlacement, AProxyWithNoRoomForHalfItsRadiusIsTrapped) {
@@ -277,43 +279,60 @@ TEST(FragmentPlacement, AProxyWithNoRoomForHalfItsRadiusIsTrapped) {
   EXPECT_LT(q.radius_m[0], 0.01);
 }
 
-TEST(BreakageEngine, FragmentsStartWithTheVelocityFactorAndTheLedgerStillCloses) {
-  // Same drop, eMF 1 vs the default 0.485: slower fragments lose more energy to breakage, and the
-  // ledger closes either way.
+TEST(BreakageEngine, AVelocityFactorBelowOneIsBookedAndTheLedgerStillCloses) {
+  // The sensitivity option f < 1 takes (1 - f^2) of the fragments' kinetic energy: booked under its
+  // own cause; the default (1) books none.
   json a = rockfallScene(0.5, 10.0, 0.1, 2);
   json b = a;
-  a["breakage"]["fragment_velocity_factor"] = 1.0;
+  b["breakage"]["fragment_velocity_factor"] = 0.485;
   const json ra = runScene(a), rb = runScene(b);
   ASSERT_EQ(ra.at("status"), "ok") << ra.value("failure", "");
   ASSERT_EQ(rb.at("status"), "ok") << rb.value("failure", "");
   EXPECT_LE(std::abs(ra.at("energy").at("balance_error").get<double>()), 1e-2);
   EXPECT_LE(std::abs(rb.at("energy").at("balance_error").get<double>()), 1e-2);
+  EXPECT_EQ(ra.at("energy").at("breakage_by_cause_J").at("velocity_factor").get<double>(), 0.0);
+  EXPECT_GT(rb.at("energy").at("breakage_by_cause_J").at("velocity_factor").get<double>(), 0.0);
   const double per_event_a = ra.at("energy").at("breakage_J").get<double>() / ra.at("breakage_events").get<double>();
   const double per_event_b = rb.at("energy").at("breakage_J").get<double>() / rb.at("breakage_events").get<double>();
   EXPECT_GT(per_event_b, per_event_a);
 }
 
 TEST(BreakageEngine, ProgenyDoesNotDependOnTheTimeStep) {
-  // t10 = A U at the moment P reaches the strength U. Taking the P after the step instead made the
-  // fines fraction of this scene 0.43 at dt_fraction 0.05 and 0.50 at 0.2 (6 seeds, model 0.3.0);
-  // with t10 = A U it is 0.40 and 0.41.
+  // The default rule breaks a particle at the end of its loading episode with t10 = A P of the
+  // whole episode: the first impact's progeny is the same at dt_fraction 0.05, 0.1 and 0.2
+  // (fines fraction within 0.02 over 6 seeds; at the first impact P saturates, so the fines are
+  // set by t10 = A P(e) and the episode's energy, which the step must not change).
   json scene = json::parse(R"({
     "materials": {"rock": {"youngs_modulus_Pa": 52e9, "poisson_ratio": 0.25, "density_kg_m3": 2930,
                            "restitution": 0.5, "friction": 0.5}},
     "block": {"diameter_m": 1.0}, "drop_height_m": 10,
-    "breakage": {"d_ref_m": 0.005, "e_min_ref_J_kg": 100, "selection_S_kg_J": 0.002, "t10_max_pct": 47.5,
-                 "d_min_fraction": 0.075, "laguerre_iterations": 5}
+    "breakage": {"d_ref_m": 0.005, "e_min_ref_J_kg": 100, "selection_S_kg_J": 0.0002, "t10_max_pct": 47.5,
+                 "d_min_fraction": 0.075, "laguerre_iterations": 5},
+    "numerics": {"end_time_s": 0.01}
   })");
-  double fines[2] = {0.0, 0.0};
-  const double dt_fraction[2] = {0.05, 0.2};
-  for (int k = 0; k < 2; ++k) {
+  double fines[3] = {0.0, 0.0, 0.0}, t10[3] = {0.0, 0.0, 0.0};
+  int broken[3] = {0, 0, 0};
+  const double dt_fraction[3] = {0.05, 0.1, 0.2};
+  for (int k = 0; k < 3; ++k) {
     scene["numerics"]["dt_fraction"] = dt_fraction[k];
     for (std::uint64_t seed = 1; seed <= 6; ++seed) {
-      scene["seed"] = seed;
+      scene["seed"] = seed;  // the block's strength U depends on the seed only
       const json r = runScene(scene);
       ASSERT_EQ(r.at("status"), "ok") << r.value("failure", "");
-      fines[k] += r.at("fines_mass_kg").get<double>() / r.at("rockfall").at("block_mass_kg").get<double>() / 6.0;
+      if (r.at("breakage_events").get<int>() == 0) continue;
+      ++broken[k];
+      fines[k] += r.at("fines_mass_kg").get<double>() / r.at("rockfall").at("block_mass_kg").get<double>();
+      t10[k] += r.at("breakage").at("max_t10_pct").get<double>();
     }
+    ASSERT_GE(broken[k], 3);
+    fines[k] /= broken[k], t10[k] /= broken[k];
   }
-  EXPECT_NEAR(fines[0], fines[1], 0.035) << "fines fraction at dt_fraction 0.05 vs 0.2";
+  EXPECT_EQ(broken[1], broken[0]);
+  EXPECT_EQ(broken[2], broken[0]);
+  // S = 2e-4 kg/J keeps P(e) = 0.7-0.8 below saturation here, so t10 follows the episode's energy.
+  EXPECT_LT(t10[0], 0.95 * 47.5);
+  for (int k = 1; k < 3; ++k) {
+    EXPECT_NEAR(t10[k], t10[0], 0.01 * t10[0]) << "mean t10 at dt_fraction " << dt_fraction[k];
+    EXPECT_NEAR(fines[k], fines[0], 0.02) << "fines fraction at dt_fraction " << dt_fraction[k];
+  }
 }

@@ -3,6 +3,7 @@
 
 #include "support/temp_dir.hpp"
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -35,31 +36,36 @@ int run(const std::string& args) {
 
 }  // namespace
 
-TEST(CalibrateCli, DropWeightTestWritesProbabilitiesAndSizes) {
+TEST(CalibrateCli, TheSimulatedDropWeightTestReproducesItsT10Law) {
+  // Table 2 on the 10 mm grain at P(E) = 0.2, 0.5 and 0.85, 60 seeded trials each: the t10 of
+  // everything that came out of the broken grains is within 10 % of t10 = A P(E) (the law the
+  // parameters come from), and the measured P brackets P(E).
   const rocksweep::testing::TempDir tmp;
   const fs::path dir = tmp.path();
   json spec = json::parse(std::ifstream(fs::path(ROCKSWEEP_SOURCE_DIR) / "schemas/examples/calibrate_table2.json"));
-  // 10 mm grain, E_min = 50 J/kg: 15 J/kg cannot break it, 800 J/kg breaks ~95 %.
-  spec["specific_energies_J_kg"] = {15, 800};
-  spec["trials_per_energy"] = 40;
-  spec["repeated_trials_per_energy"] = 3;
-  spec["stiffness_scale"] = 1.0;
+  spec["specific_energies_J_kg"] = {15, 106, 223, 524};
+  spec["trials_per_energy"] = 60;
+  spec["repeated_impacts"] = 0;
   std::ofstream(dir / "spec.json") << spec.dump();
   ASSERT_EQ(run("calibrate " + (dir / "spec.json").string() + " --out " + (dir / "out").string()), 0);
+  const json summary = json::parse(std::ifstream(dir / "out" / "calibration.json"));
+  ASSERT_EQ(summary.size(), 4u);
+  EXPECT_EQ(summary[0].at("broken").get<int>(), 0) << "15 J/kg is below E_min(10 mm) = 50 J/kg";
+  for (std::size_t k = 1; k < summary.size(); ++k) {
+    const json& row = summary[k];
+    EXPECT_TRUE(row.at("t10_within_10pct").get<bool>()) << row.dump();
+    EXPECT_LE(std::abs(row.at("t10_rel_error").get<double>()), 0.1) << row.dump();
+    EXPECT_GT(row.at("received_ratio").get<double>(), 0.9) << "the grain receives the input energy";
+    // 99.9 % interval (3.3 sigma) of the binomial count: a seeded run either passes or fails.
+    const double p = row.at("p_analytic").get<double>(), n = row.at("trials").get<double>();
+    EXPECT_NEAR(row.at("broken").get<double>(), p * n, 3.3 * std::sqrt(n * p * (1.0 - p))) << row.dump();
+  }
   const auto rows = readCsv(dir / "out" / "calibration_probability.csv");
-  ASSERT_EQ(rows.size(), 3u);
+  ASSERT_EQ(rows.size(), 5u);
   EXPECT_EQ(rows[0][0], "energy_J_kg");
-  EXPECT_EQ(std::stoi(rows[1][3]), 0) << "below the threshold nothing breaks";
-  EXPECT_EQ(std::stod(rows[1][7]), 0.0);
-  const int broken = std::stoi(rows[2][3]);
-  EXPECT_GE(broken, 28) << "P(800 J/kg) = 0.95";
-  const double lo = std::stod(rows[2][5]), hi = std::stod(rows[2][6]);
-  EXPECT_LT(lo, std::stod(rows[2][4]));
-  EXPECT_GT(hi, std::stod(rows[2][4]));
-  EXPECT_GT(std::stod(rows[2][9]), 0.0);  // measured t10 of broken grains
+  EXPECT_EQ(rows[0][9], "t10_product_pct");
   EXPECT_TRUE(fs::exists(dir / "out" / "calibration_sizes.csv"));
-  EXPECT_TRUE(fs::exists(dir / "out" / "probability.gp"));
-  EXPECT_TRUE(fs::exists(dir / "out" / "sizes.gp"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "t10.gp"));
   // Bad spec: exit code 2 with nothing run.
   std::ofstream(dir / "bad.json") << R"({"rock": {}})";
   EXPECT_EQ(WEXITSTATUS(run("calibrate " + (dir / "bad.json").string() + " --out " + (dir / "out2").string())), 2);

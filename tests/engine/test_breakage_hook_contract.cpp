@@ -60,6 +60,7 @@ class RecordingHook final : public BreakageHook {
     }
   }
   bool mayStillBreak(std::size_t, const BreakageHost&) const override { return may_break; }
+  bool anyCanBreak(double, const BreakageHost&) const override { return true; }
   void writeResult(json& result, const BreakageHost&) const override { result["hook_calls"] = calls; }
 };
 
@@ -82,7 +83,7 @@ TEST(BreakageHook, EqualSpheresShareLoadingWorkEqually) {
   EXPECT_EQ(sim.particles().column(h->column)[0], h->work[0]);
 }
 
-TEST(BreakageHook, ComplianceShareBetweenMaterialsAndGroundTakesNone) {
+TEST(BreakageHook, ComplianceShareBetweenMaterialsAndTheGroundsSplit) {
   json s;
   s["materials"]["rock"] = rock(0.5, 0.5, 52e9);
   s["materials"]["steel"] = {{"youngs_modulus_Pa", 182e9}, {"poisson_ratio", 0.3}, {"density_kg_m3", 7800.0}};
@@ -96,19 +97,49 @@ TEST(BreakageHook, ComplianceShareBetweenMaterialsAndGroundTakesNone) {
   c["material"] = "rock";
   s["particles"] = {a, b, c};
   s["numerics"] = {{"end_time_s", 0.004}, {"dt_fraction", 0.02}};
-  Simulation sim(parseScene(s));
-  auto hook = std::make_unique<RecordingHook>();
-  RecordingHook* h = hook.get();
-  sim.setBreakageHook(std::move(hook));
-  for (int k = 0; k < 200 && h->work[1] == 0.0; ++k) sim.step();
-  sim.run();
-  const double c_steel = (1 - 0.09) / 182e9, c_rock = (1 - 0.0625) / 52e9;
-  ASSERT_GT(h->work[1], 0.0);
-  EXPECT_NEAR(h->work[0] / (h->work[0] + h->work[1]), c_steel / (c_steel + c_rock), 1e-9);
-  // Against the ground the particle takes all the loading work: 1/2 m v^2 (m* = m).
   const double ke = 0.5 * sphereMass(0.05) * 25.0;
-  EXPECT_NEAR(h->work[2], ke, 0.02 * ke);
-  EXPECT_NEAR(h->point[2].z(), 0.0, 1e-9);  // on the ground plane
+  // The ground's loading-work split: `particle` gives the particle all of it, 1/2 m v^2 (m* = m);
+  // the default `compliance` splits it as between two particles (same rock: half).
+  for (const char* split : {"particle", "compliance"}) {
+    s["ground"] = {{"material", "rock"}, {"loading_work_split", split}};
+    Simulation sim(parseScene(s));
+    auto hook = std::make_unique<RecordingHook>();
+    RecordingHook* h = hook.get();
+    sim.setBreakageHook(std::move(hook));
+    for (int k = 0; k < 200 && h->work[1] == 0.0; ++k) sim.step();
+    sim.run();
+    const double c_steel = (1 - 0.09) / 182e9, c_rock = (1 - 0.0625) / 52e9;
+    ASSERT_GT(h->work[1], 0.0);
+    EXPECT_NEAR(h->work[0] / (h->work[0] + h->work[1]), c_steel / (c_steel + c_rock), 1e-9);
+    const double share = std::string(split) == "particle" ? 1.0 : 0.5;
+    EXPECT_NEAR(h->work[2], share * ke, 0.02 * share * ke) << split;
+    EXPECT_NEAR(h->point[2].z(), 0.0, 1e-9);  // on the ground plane
+  }
+}
+
+TEST(BreakageHook, AnUnbreakablePartnerTakesNoShareOfTheLoadingWork) {
+  // A breakable rock sphere hit by an unbreakable one of the same rock takes the whole relative
+  // kinetic energy as loading work (the drop-weight test's convention: all input energy is the
+  // particle's); two breakable ones split it.
+  json s;
+  s["materials"]["rock"] = rock(0.5, 0.5);
+  s["ground"] = {{"type", "none"}};
+  s["gravity_m_s2"] = 0.0;
+  s["numerics"] = {{"end_time_s", 0.004}, {"dt_fraction", 0.02}};
+  const double m_eff = 0.5 * sphereMass(0.05), ke = 0.5 * m_eff * 4.0 * 4.0;
+  for (bool second_breakable : {false, true}) {
+    json a = particle(-0.05, 0, 0, 0.05, 2.0, 0, 0), b = particle(0.05, 0, 0, 0.05, -2.0, 0, 0);
+    b["breakable"] = second_breakable;
+    s["particles"] = {a, b};
+    Simulation sim(parseScene(s));
+    auto hook = std::make_unique<RecordingHook>();
+    RecordingHook* h = hook.get();
+    sim.setBreakageHook(std::move(hook));
+    sim.run();
+    const double share = second_breakable ? 0.5 : 1.0;
+    EXPECT_NEAR(h->work[0], share * ke, 0.02 * share * ke);
+    EXPECT_NEAR(h->work[1], (1.0 - share) * ke, 0.02 * ke);
+  }
 }
 
 TEST(BreakageHook, ReplaceFromInsideTheStepAndStopRule) {

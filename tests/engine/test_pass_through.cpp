@@ -59,6 +59,7 @@ class SplitHook final : public BreakageHook {
     }
   }
   bool mayStillBreak(std::size_t, const BreakageHost&) const override { return false; }
+  bool anyCanBreak(double, const BreakageHost&) const override { return true; }
   void writeResult(json&, const BreakageHost&) const override {}
 };
 

@@ -45,8 +45,9 @@ TEST(Rockfall, BallisticStartAtFirstContact) {
   EXPECT_NEAR(c.particles[0].velocity_m_s.x(), v * 0.5, 1e-12);
   EXPECT_NEAR(c.particles[0].velocity_m_s.z(), -v * std::sqrt(3.0) / 2.0, 1e-12);
   EXPECT_FALSE(c.output_particles);
-  EXPECT_GE(*c.numerics.end_time_s, 0.05);
-  EXPECT_LE(*c.numerics.end_time_s, 0.2);
+  // No end time given: the documented cap, twice the bounce series' flight time plus 1 s.
+  EXPECT_TRUE(c.rockfall_time_cap);
+  EXPECT_NEAR(*c.numerics.end_time_s, 2.0 * 2.0 * 0.5 * v / (9.81 * 0.5) + 1.0, 1e-9);
 }
 
 TEST(Rockfall, VolumeGivesEquivalentDiameter) {
@@ -58,7 +59,10 @@ TEST(Rockfall, VolumeGivesEquivalentDiameter) {
 }
 
 TEST(Rockfall, BlockReboundsWithRestitutionAndLedgerCloses) {
-  const json r = runScene(rockfall(0.5, 16.5));
+  // The first bounce only (0.2 s): the block is on its way up again.
+  json s = rockfall(0.5, 16.5);
+  s["numerics"]["end_time_s"] = 0.2;
+  const json r = runScene(s);
   ASSERT_EQ(r.at("status"), "ok") << r.dump(1);
   EXPECT_EQ(r.at("features").at("ballistic_start"), true);
   EXPECT_EQ(r.at("features").at("reduced_stiffness"), true);

@@ -74,6 +74,7 @@ SampledVolumes sampleFragmentVolumes(const ProgenyCurve& curve, double parent_di
       if (pool < phase * v) break;
       if (out.volumes_m3.size() >= max_fragments) {
         out.fines_volume_m3 = pool + v_parent * curve.passing(lo);
+        out.cap_volume_m3 = std::max(0.0, out.fines_volume_m3 - v_parent * curve.passing(x_min));
         out.fines_cutoff_ratio = hi;
         std::sort(out.volumes_m3.begin(), out.volumes_m3.end(), std::greater<>());
         return out;
@@ -82,8 +83,22 @@ SampledVolumes sampleFragmentVolumes(const ProgenyCurve& curve, double parent_di
       pool -= v;
     }
   }
-  out.fines_volume_m3 = std::max(0.0, pool) + v_parent * curve.passing(x_min);
+  out.fines_volume_m3 = v_parent * curve.passing(x_min);
   std::sort(out.volumes_m3.begin(), out.volumes_m3.end(), std::greater<>());
+  if (pool > 0.0) {
+    const double v_min = std::numbers::pi / 6.0 * d_min_m * d_min_m * d_min_m;
+    if (!out.volumes_m3.empty()) {
+      out.volumes_m3.back() += pool;
+      std::sort(out.volumes_m3.begin(), out.volumes_m3.end(), std::greater<>());
+    } else if (pool >= v_min || uniform01(rng) * v_min < pool) {
+      // Less than one smallest fragment above d_min: one of d_min with probability pool / v_min
+      // (its extra volume comes out of the fines), so the resolved mass is unbiased over events.
+      out.volumes_m3.push_back(std::max(pool, v_min));
+      out.fines_volume_m3 -= std::max(pool, v_min) - pool;
+    } else {
+      out.fines_volume_m3 += pool;
+    }
+  }
   return out;
 }
 

@@ -21,11 +21,29 @@ BreakageParams parseBreakageParams(const nlohmann::json& block) {
   p.laguerre_iterations = block.value("laguerre_iterations", p.laguerre_iterations);
   p.max_fragments_per_event = block.value("max_fragments_per_event", p.max_fragments_per_event);
   p.fragment_velocity_factor = block.value("fragment_velocity_factor", p.fragment_velocity_factor);
+  p.t10_rule = block.value("t10_rule", std::string("episode")) == "strength" ? T10Rule::kStrength : T10Rule::kEpisode;
+  p.fracture_energy = block.value("fracture_energy", std::string("threshold")) == "none" ? FractureEnergy::kNone
+                                                                                          : FractureEnergy::kThreshold;
   return p;
 }
 
 double effectiveMinSize(const BreakageParams& p, double initial_block_diameter_m) {
   return std::max(p.d_min_m, p.d_min_fraction * initial_block_diameter_m);
+}
+
+FragmentCell mergeCells(const FragmentCell& a, const FragmentCell& b) {
+  FragmentCell m;
+  m.volume_m3 = a.volume_m3 + b.volume_m3;
+  m.target_volume_m3 = a.target_volume_m3 + b.target_volume_m3;
+  m.centroid_m = (a.volume_m3 * a.centroid_m + b.volume_m3 * b.centroid_m) / m.volume_m3;
+  // Parallel-axis theorem (per unit density): I_c = I_own + V (|d|^2 1 - d d^T), d = own - c.
+  const auto shifted = [&](const FragmentCell& c) {
+    const Eigen::Vector3d d = c.centroid_m - m.centroid_m;
+    return Eigen::Matrix3d(c.inertia_per_density_m5 +
+                           c.volume_m3 * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose()));
+  };
+  m.inertia_per_density_m5 = shifted(a) + shifted(b);
+  return m;
 }
 
 BreakageOutcome fragmentParticle(const BreakageParams& p, double d_min_m, double parent_diameter_m,
@@ -45,7 +63,7 @@ BreakageOutcome fragmentParticle(const BreakageParams& p, double d_min_m, double
   out.fines.cutoff_ratio = sampled.fines_cutoff_ratio;
   out.fines.mass_kg = parent_mass_kg * std::clamp(sampled.fines_volume_m3 / v_parent, 0.0, 1.0);
   if (sampled.volumes_m3.empty()) {
-    out.fines.mass_kg = parent_mass_kg;
+    out.fines.mass_kg = parent_mass_kg;  // the curve put all of it below d_min
     return out;
   }
   const double fragment_mass = parent_mass_kg - out.fines.mass_kg;
@@ -54,28 +72,34 @@ BreakageOutcome fragmentParticle(const BreakageParams& p, double d_min_m, double
   const LaguerreResult cells =
       tessellateSphere(radius, sampled.volumes_m3, contact_direction, fragment_mass / density, options, rng);
   out.tessellation_fit_error = cells.fit_error;
-  // A cell the weight fit left smaller than d_min (the target was >= d_min) is fines too: no
-  // simulated piece is ever below d_min (such a speck would set the time step and be squeezed).
+  out.cap_mass_kg = std::min(out.fines.mass_kg, parent_mass_kg * sampled.cap_volume_m3 / v_parent);
+  // A cell the weight fit left smaller than d_min (its target was >= d_min) joins its nearest
+  // kept cell: no simulated piece is below d_min (such a speck would set the time step), and
+  // resolved mass stays resolved. Merging keeps mass, first and second moments exact.
   const double v_min = std::numbers::pi / 6.0 * d_min_m * d_min_m * d_min_m * (1.0 - 1e-9);
-  double fines_from_cells = 0.0;
-  for (const FragmentCell& c : cells.cells) {
-    if (c.volume_m3 < v_min) {
-      fines_from_cells += c.volume_m3 * density;
-      continue;
-    }
+  std::vector<FragmentCell> kept, small;
+  for (const FragmentCell& c : cells.cells) (c.volume_m3 < v_min ? small : kept).push_back(c);
+  if (kept.empty()) {
+    // Every cell came out below d_min (a fit failure): keep the largest so the mass stays resolved.
+    kept.push_back(small.front());
+    small.erase(small.begin());
+  }
+  for (const FragmentCell& c : small) {
+    std::size_t best = 0;
+    for (std::size_t k = 1; k < kept.size(); ++k)
+      if ((kept[k].centroid_m - c.centroid_m).squaredNorm() < (kept[best].centroid_m - c.centroid_m).squaredNorm()) best = k;
+    kept[best] = mergeCells(kept[best], c);
+    ++out.merged_cells;
+  }
+  for (const FragmentCell& c : kept) {
     Fragment f;
     f.mass_kg = c.volume_m3 * density;
     f.offset_m = c.centroid_m;
     f.inertia_kg_m2 = c.inertia_per_density_m5 * density;
     out.fragments.push_back(f);
   }
-  if (out.fragments.empty()) {
-    out.fines.mass_kg = parent_mass_kg;
-    return out;
-  }
   std::sort(out.fragments.begin(), out.fragments.end(),
             [](const Fragment& a, const Fragment& b) { return a.mass_kg > b.mass_kg; });
-  out.fines.mass_kg += fines_from_cells;
   // Exact mass: the rounding residual of sum(fragments) + fines goes to the largest fragment.
   double sum = 0.0;
   for (const Fragment& f : out.fragments) sum += f.mass_kg;

@@ -5,31 +5,49 @@
 
 namespace rocksweep::engine::breakage {
 
+MassPassing::MassPassing(std::vector<SizedMass> fragments, std::vector<FinesRecord> fines, const TnFamily& family)
+    : fragments_(std::move(fragments)), fines_(std::move(fines)) {
+  for (const SizedMass& f : fragments_) total_kg_ += f.mass_kg;
+  for (const FinesRecord& r : fines_) total_kg_ += r.mass_kg;
+  curves_.reserve(fines_.size());
+  for (const FinesRecord& r : fines_) curves_.emplace_back(r.t10_pct, family);
+}
+
+double MassPassing::passing(double size_m) const {
+  double passing = 0.0;
+  for (const SizedMass& f : fragments_)
+    if (f.diameter_m <= size_m * (1.0 + 1e-12)) passing += f.mass_kg;
+  for (std::size_t k = 0; k < fines_.size(); ++k) {
+    const FinesRecord& r = fines_[k];
+    const double x = size_m / r.parent_diameter_m;
+    if (x >= r.cutoff_ratio) {
+      passing += r.mass_kg;
+    } else {
+      const double at_cut = curves_[k].passing(r.cutoff_ratio);
+      passing += at_cut > 0.0 ? r.mass_kg * curves_[k].passing(x) / at_cut : 0.0;
+    }
+  }
+  return total_kg_ > 0.0 ? std::clamp(passing / total_kg_, 0.0, 1.0) : 0.0;
+}
+
+double MassPassing::sizeAt(double fraction, double min_size_m, double top_size_m) const {
+  if (passing(min_size_m) >= fraction) return min_size_m;
+  double lo = std::log(min_size_m), hi = std::log(top_size_m);
+  if (passing(top_size_m) < fraction) return top_size_m;
+  for (int it = 0; it < 60; ++it) {  // bisection in ln(size): 60 halvings reach double precision
+    const double mid = 0.5 * (lo + hi);
+    (passing(std::exp(mid)) >= fraction ? hi : lo) = mid;
+  }
+  return std::exp(hi);
+}
+
 std::vector<PsdPoint> massPassingCurve(const std::vector<SizedMass>& fragments, const std::vector<FinesRecord>& fines,
                                        const TnFamily& family, double min_size_m, double top_size_m, int points) {
-  double total = 0.0;
-  for (const SizedMass& f : fragments) total += f.mass_kg;
-  for (const FinesRecord& r : fines) total += r.mass_kg;
-  std::vector<ProgenyCurve> curves;
-  curves.reserve(fines.size());
-  for (const FinesRecord& r : fines) curves.emplace_back(r.t10_pct, family);
+  const MassPassing curve(fragments, fines, family);
   std::vector<PsdPoint> out;
   for (int i = 0; i < points; ++i) {
     const double s = min_size_m * std::pow(top_size_m / min_size_m, static_cast<double>(i) / (points - 1));
-    double passing = 0.0;
-    for (const SizedMass& f : fragments)
-      if (f.diameter_m <= s * (1.0 + 1e-12)) passing += f.mass_kg;
-    for (std::size_t k = 0; k < fines.size(); ++k) {
-      const FinesRecord& r = fines[k];
-      const double x = s / r.parent_diameter_m;
-      if (x >= r.cutoff_ratio) {
-        passing += r.mass_kg;
-      } else {
-        const double at_cut = curves[k].passing(r.cutoff_ratio);
-        passing += at_cut > 0.0 ? r.mass_kg * curves[k].passing(x) / at_cut : 0.0;
-      }
-    }
-    out.push_back({s, total > 0.0 ? std::clamp(passing / total, 0.0, 1.0) : 0.0});
+    out.push_back({s, curve.passing(s)});
   }
   return out;
 }

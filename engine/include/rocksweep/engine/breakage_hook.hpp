@@ -41,8 +41,8 @@ struct BreakageContext {
   bool has_ground = true;
   double ground_z_m = 0.0;
   int ground_material = 0;
-  // Diameter of the initial block (rockfall scene) or of the largest initial particle (free
-  // scene): the reference of breakage.d_min_fraction.
+  // Diameter of the initial block (rockfall scene) or of the largest initial breakable particle
+  // (free scene): the reference of breakage.d_min_fraction.
   double initial_block_diameter_m = 0.0;
   bool rockfall = false;
 };
@@ -56,12 +56,29 @@ struct BreakageStepData {
   // Loading work of the normal force (elastic + damping) during this step, J: F_n * d(delta),
   // summed over the particle's contacts, counted only while the overlap grows (d(delta) > 0).
   // A pair's work is split by compliance share c_i / (c_i + c_j), c = (1 - nu^2)/E of each
-  // particle's material (equal spheres split equally); against the ground the particle takes all.
+  // particle's material (equal spheres split equally).
   std::span<const double> loading_work_J;
+  // A pair's work is shared only among bodies that can break (`breakable`): an unbreakable
+  // partner (a drop-weight ball, a bed grain) takes no share, as in the drop-weight test's
+  // definition of the specific energy, where all input energy is the particle's. Against the
+  // ground the split follows `ground.loading_work_split`.
   // The largest single-contact share of loading work this step, J, and that contact's point
   // (world position, m). Meaningful where loading_work_J > 0.
   std::span<const double> max_contact_work_J;
   std::span<const Vec3> max_contact_point_m;
+  // The engine stops keeping loading-work books from now on (nothing could break): every open
+  // loading episode is over.
+  bool episodes_end = false;
+};
+
+// What BreakageHost::unloadContacts() did to one particle's contacts (docs/MODEL.md §6).
+struct ContactUnloading {
+  double elastic_normal_J = 0.0;      // normal spring energy of those contacts before
+  double elastic_tangential_J = 0.0;  // tangential spring energy (dropped with the contacts)
+  double kinetic_gain_J = 0.0;        // kinetic energy the impulses gave the particle and partners
+  double damping_J = 0.0;             // virtual damping during the unloading (booked as damping)
+  double withheld_J = 0.0;            // energy kept back from the return (requested, if available)
+  std::size_t contacts = 0;           // contacts unloaded (ground included)
 };
 
 // One breakage event: the particle at `parent` is removed and `fragments` are appended.
@@ -106,9 +123,25 @@ class BreakageHost {
   // Books energy consumed by breakage into the ledger (J, >= 0 for consumption).
   virtual void addBreakageEnergy(double joules) = 0;
 
+  // Virtual unloading (after LIGGGHTS-PFM's "virtual contact force calculation", docs/MODEL.md §6):
+  // from the present overlaps, particle i and its contact partners (ground and pairs, pass-through
+  // pairs excepted) are integrated with the engine's own law; the
+  // bodies move together under i's contact forces alone (damping included) until every one of
+  // i's contacts has opened; their velocity changes are applied (momentum kept, but for the
+  // ground's impulse). `withhold_J` (e.g. the fracture work) is then taken, as far as it goes,
+  // from the motion left relative to the ground (if i touched it) or to the bodies' centre of mass.
+  // Positions are unchanged; sleeping partners are woken. The virtual damping is booked in the
+  // ledger's damping term.
+  virtual ContactUnloading unloadContacts(std::size_t i, double withhold_J) = 0;
+  // Specific impact energy a particle could still receive, J/kg, is at most its own
+  // kinetic + potential energy per unit mass times this share (the ground's loading-work split).
+  virtual double groundWorkShare(std::size_t i) const = 0;
+
   virtual double gravity_m_s2() const = 0;
   virtual double groundZ_m() const = 0;  // +infinity-safe: only meaningful if a ground exists
   virtual double time_s() const = 0;
+  // Kinetic + potential + elastic energy of the whole system now, J (the ledger's stored terms).
+  virtual double storedEnergy_J() const = 0;
 };
 
 class BreakageHook {
@@ -123,6 +156,10 @@ class BreakageHook {
   // not breakable). The engine stops a rockfall run once this is false for every particle and no
   // particle moves toward the ground.
   virtual bool mayStillBreak(std::size_t i, const BreakageHost& host) const = 0;
+  // Whether any particle could still break if it received all of `available_J` (the system's
+  // kinetic + potential energy above the ground + elastic energy) in one loading episode, or has
+  // a break pending. False lets the engine skip all breakage bookkeeping until it is true again.
+  virtual bool anyCanBreak(double available_J, const BreakageHost& host) const = 0;
   // Adds the model's keys to the result document (e.g. "fragments", "psd", "breakage_events").
   virtual void writeResult(nlohmann::json& result, const BreakageHost& host) const = 0;
 };

@@ -21,6 +21,9 @@ struct ParticleInit {
   int material = 0;       // index into the scene's material table
   int generation = 0;     // 0 = initial particle; fragments of generation g have g + 1
   bool breakable = true;
+  // Moment of inertia about any axis through the centre, kg m^2; 0 = solid sphere (2/5 m r^2).
+  // A fragment's sphere proxy takes its cell's mean principal moment.
+  double inertia_kg_m2 = 0.0;
 };
 
 // Structure-of-arrays particle storage. Every column has size() entries; index i refers to the
@@ -33,7 +36,7 @@ struct ParticleInit {
 // column's default value for appended particles. This is the recommended place for per-particle
 // breakage state (strength, cumulative specific energy, e_max, ...).
 //
-// The rotational inertia is that of a solid sphere of the given mass: I = 2/5 m r^2.
+// The rotational inertia is scalar: a solid sphere's 2/5 m r^2 unless ParticleInit gives another.
 class ParticleStore {
  public:
   std::size_t size() const noexcept { return id_.size(); }

@@ -27,6 +27,15 @@ struct NumericsConfig {
   // longer break, at two stop checks in a row, is frozen until a touching body moves 4x faster.
   // Unset: 5e-3 x the impact speed in rockfall scenes, off (0) otherwise.
   std::optional<double> sleep_speed_m_s;
+  // Free flight: while no awake particle touches anything, all particles are advanced along
+  // their exact ballistic paths to just before the first possible contact (docs/MODEL.md §10).
+  bool ballistic_flight = true;
+};
+
+// Who takes the loading work of a contact with the ground plane (breakage energy, docs/MODEL.md §3).
+enum class GroundWorkSplit {
+  kParticle,    // the particle takes all of it: a rigid base (a drop-weight test's anvil)
+  kCompliance,  // split by compliance as between two particles: a deformable surface of its material
 };
 
 struct SnapshotConfig {
@@ -54,6 +63,7 @@ struct SceneConfig {
   bool has_ground = true;
   double ground_z_m = 0.0;
   int ground_material = 0;
+  GroundWorkSplit ground_work_split = GroundWorkSplit::kCompliance;
   double gravity_m_s2 = common::defaultGravity_m_s2();
   std::vector<ParticleInit> particles;
   NumericsConfig numerics;
@@ -63,9 +73,10 @@ struct SceneConfig {
   bool rockfall = false;
   RockfallInfo rockfall_info;
   double initial_block_diameter_m = 0.0;
-  bool rolling_resistance = false;  // any pair with rolling_friction > 0
-  double rest_speed_m_s = 0.0;      // "at rest" below this speed (rockfall stop rule); 0 = never
-  nlohmann::json breakage;          // the scene's `breakage` block, null if absent
+  bool rolling_resistance = false;     // any pair with rolling_friction > 0
+  double rest_speed_m_s = 0.0;         // "at rest" below this speed (rockfall stop rule); 0 = never
+  bool rockfall_time_cap = false;      // end_time_s is the rockfall scene's default cap, not the scene's
+  nlohmann::json breakage;             // the scene's `breakage` block, null if absent
 };
 
 // Validates (schema + semantic checks) and resolves a scene document. Throws InputError with the

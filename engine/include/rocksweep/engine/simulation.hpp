@@ -68,6 +68,11 @@ class Simulation final : public BreakageHost {
   std::uint64_t sleepingParticleSteps() const { return sleeping_particle_steps_; }
   std::uint64_t wakeUps() const { return wake_ups_; }
   double sleepSpeed_m_s() const { return sleep_speed_; }
+  std::uint64_t ballisticJumps() const { return ballistic_jumps_; }
+  std::uint64_t groundImpacts() const { return ground_impacts_; }
+  double ballisticTime_s() const { return ballistic_time_s_; }
+  // Steps in which breakage bookkeeping ran (some particle could still reach its threshold).
+  std::uint64_t breakageActiveSteps() const { return breakage_active_steps_; }
   const SceneConfig& config() const { return config_; }
   const NeighborList& neighborList() const { return nl_; }
   bool hasBreakageHook() const { return hook_ != nullptr; }
@@ -85,9 +90,12 @@ class Simulation final : public BreakageHost {
   std::vector<std::size_t> passThroughPartners(std::size_t i) const override;
   bool touchesGround(std::size_t i) const override;
   void addBreakageEnergy(double joules) override { breakage_J_ += joules; }
+  ContactUnloading unloadContacts(std::size_t i, double withhold_J) override;
+  double groundWorkShare(std::size_t i) const override;
   double gravity_m_s2() const override { return config_.gravity_m_s2; }
   double groundZ_m() const override { return config_.ground_z_m; }
   double time_s() const override { return time_; }
+  double storedEnergy_J() const override { return energy().stored_J(); }
 
  private:
   void rebuildNeighbors();
@@ -103,7 +111,13 @@ class Simulation final : public BreakageHost {
   bool periodicChecks();  // true = stop
   bool checkStopRules();
   void updateSleep();  // at stop checks: puts calm, unbreakable, touching particles to sleep
+  // Free flight (free_flight.cpp): true if it advanced the particles along their parabolas.
+  bool ballisticJump();
+  // At checks: whether any particle may still break; if none, the force kernel keeps no
+  // loading-work books and the hook is not called (nothing it could do would matter).
+  void updateBreakageActivity();
   double elasticEnergyAll() const;
+  double kineticOf(std::size_t i) const;
   void fail(std::string reason);
 
   SceneConfig config_;
@@ -118,6 +132,13 @@ class Simulation final : public BreakageHost {
   double sleep_speed_ = 0.0;
   std::uint64_t sleeping_particle_steps_ = 0;  // particle-steps not integrated (the saving)
   std::uint64_t wake_ups_ = 0;
+  std::size_t awake_contacts_ = 0;  // contacts involving an awake particle at the last step
+  std::uint64_t ground_impacts_ = 0;  // ground contacts begun (a bounce or a landing each)
+  std::uint64_t ballistic_jumps_ = 0, next_jump_step_ = 0;
+  double ballistic_time_s_ = 0.0;
+  bool breakage_active_ = false;
+  std::uint64_t breakage_active_steps_ = 0;
+  std::vector<Vec3> rolling_torque_;  // per particle, only with rolling resistance (contact_forces.cpp)
   std::vector<double> loading_work_, max_contact_work_;
   std::vector<Vec3> max_contact_point_;
   std::vector<std::uint32_t> sort_order_, sort_inverse_, sort_key_, sort_count_;

@@ -23,6 +23,9 @@ struct SampledVolumes {
   std::vector<double> volumes_m3;  // fragments, largest first; each >= (pi/6) d_min^3
   double fines_volume_m3 = 0.0;    // sum(volumes) + fines = parent volume (up to rounding)
   double fines_cutoff_ratio = 0.0; // see FinesRecord
+  // Part of fines_volume_m3 that is not below d_min: the curve's mass left once
+  // `max_fragments` fragments exist (its own cause of fines, never the curve's).
+  double cap_volume_m3 = 0.0;
 };
 
 // Walks size classes from the parent size down to d_min (log-spaced, ~12 per decade, with the
@@ -31,9 +34,12 @@ struct SampledVolumes {
 // curve) and accepted while the pool holds at least `phase` x its volume, phase ~ U(0,1) drawn
 // once per event (error diffusion with a random phase: unbiased over events, large chips possible).
 // The pool's excess or debt passes to the next smaller class, so the cumulative fragment mass
-// above any class edge stays within about one fragment of the curve. Mass below d_min, the last
-// remainder, and everything left once `max_fragments` fragments exist go to fines; mass below
-// d_min is never borrowed. Deterministic for the same generator state.
+// above any class edge stays within about one fragment of the curve. Mass below d_min and
+// everything left once `max_fragments` fragments exist go to fines; mass below d_min is never
+// borrowed. The last remainder above d_min (less than one smallest fragment) joins the smallest
+// fragment, so resolved mass stays resolved; with no fragment at all it becomes one fragment of
+// d_min with probability remainder / V(d_min) (else fines), unbiased over events.
+// Deterministic for the same generator state.
 // Requires parent_diameter_m > 0, d_min_m > 0, max_fragments >= 1.
 SampledVolumes sampleFragmentVolumes(const ProgenyCurve& curve, double parent_diameter_m, double d_min_m,
                                      std::size_t max_fragments, std::mt19937_64& rng);

@@ -15,6 +15,15 @@
 
 namespace rocksweep::engine::breakage {
 
+// Which t10 an event uses (docs/MODEL.md §3). kEpisode: a particle whose P(e_cum) passed its
+// strength U breaks at the end of that loading episode (its largest overlap), with
+// t10 = A P(e_cum of the whole episode). kStrength: it breaks in the step P passes U, with
+// t10 = A U (engine model 0.4.x).
+enum class T10Rule { kEpisode, kStrength };
+// Fracture work booked per event (docs/MODEL.md §6): kThreshold = m E_min(d) (Vogel & Peukert
+// 2004: the minimum specific energy for breakage), taken from the energy the contacts give back.
+enum class FractureEnergy { kThreshold, kNone };
+
 // The scene's `breakage` block (schemas/scene.schema.json #/definitions/breakage), with defaults.
 struct BreakageParams {
   AbT10Params rule;
@@ -23,7 +32,11 @@ struct BreakageParams {
   double d_min_fraction = 0.0;   // relative to the initial block; 0 = not given
   int laguerre_iterations = 20;
   std::size_t max_fragments_per_event = 2000;
-  double fragment_velocity_factor = 0.485;  // fragments' share of the parent's velocity and spin (LIGGGHTS-PFM eMF)
+  // Scales the fragments' rigid-body velocity and spin; < 1 destroys (1 - f^2) of their kinetic
+  // energy and the event's momentum (a sensitivity option; 1 conserves both).
+  double fragment_velocity_factor = 1.0;
+  T10Rule t10_rule = T10Rule::kEpisode;
+  FractureEnergy fracture_energy = FractureEnergy::kThreshold;
 };
 
 // Reads an already schema-validated breakage block.
@@ -41,16 +54,22 @@ struct Fragment {
 };
 
 struct BreakageOutcome {
-  std::vector<Fragment> fragments;  // largest first; may be empty (all fines)
-  FinesRecord fines;
+  std::vector<Fragment> fragments;  // largest first; empty: all of it went below d_min
+  FinesRecord fines;                // below d_min, plus cap_mass_kg
+  double cap_mass_kg = 0.0;         // part of fines.mass_kg sent there by max_fragments_per_event
+  std::size_t merged_cells = 0;     // cells below d_min joined to their nearest kept cell
   double t10_pct = 0.0;
   double tessellation_fit_error = 0.0;
 };
 
+// One cell made of two (volume, centroid and inertia about the new centroid exact).
+FragmentCell mergeCells(const FragmentCell& a, const FragmentCell& b);
+
 // Breaks a sphere of `parent_diameter_m` and `parent_mass_kg` hit at `contact_direction` (unit,
 // centre -> contact point) with breakage probability P (t10 = A P). Guarantees
 // sum(fragment mass) + fines mass = parent mass to 1e-12 relative (the rounding residual goes to
-// the largest fragment). Deterministic for the same generator state.
+// the largest fragment). No fragments: the progeny curve put all of the mass below d_min.
+// Deterministic for the same generator state.
 BreakageOutcome fragmentParticle(const BreakageParams& p, double d_min_m, double parent_diameter_m,
                                  double parent_mass_kg, const Eigen::Vector3d& contact_direction,
                                  double breakage_probability, std::mt19937_64& rng);

@@ -17,6 +17,23 @@ struct SizedMass {
   double mass_kg = 0.0;
 };
 
+// The mass fraction passing any size: fragments at their equivalent diameter, each fines record
+// spread below its cutoff with its own progeny curve.
+class MassPassing {
+ public:
+  MassPassing(std::vector<SizedMass> fragments, std::vector<FinesRecord> fines, const TnFamily& family);
+  double passing(double size_m) const;
+  // Smallest size with passing >= fraction, searched in [min_size_m, top_size_m] (returns an end
+  // if the fraction lies beyond it).
+  double sizeAt(double fraction, double min_size_m, double top_size_m) const;
+
+ private:
+  std::vector<SizedMass> fragments_;
+  std::vector<FinesRecord> fines_;
+  std::vector<ProgenyCurve> curves_;
+  double total_kg_ = 0.0;
+};
+
 // Passing at `points` log-spaced sizes from `min_size_m` to `top_size_m` (the initial block
 // size, where passing is 1 when every fragment is at most that size). Fragments count at their
 // equivalent diameter; each fines record is spread below its cutoff with its own progeny curve.

@@ -1,0 +1,165 @@
+// Virtual unloading of a breaking particle's contacts (BreakageHost::unloadContacts,
+// docs/MODEL.md §6): what the intact particle and its partners would have given each other back.
+#include <rocksweep/engine/simulation.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+#include <rocksweep/engine/contact_law.hpp>
+
+namespace rocksweep::engine {
+namespace {
+
+struct VirtualContact {
+  std::size_t body = 0;  // index into the virtual bodies (0 is the particle); unused for the ground
+  bool ground = false;
+  const PairCoefficients* pc = nullptr;
+  double r_eff = 0.0, m_eff = 0.0;
+};
+
+}  // namespace
+
+double Simulation::groundWorkShare(std::size_t i) const {
+  if (!config_.has_ground || config_.ground_work_split == GroundWorkSplit::kParticle) return 1.0;
+  return config_.pairs.at(store_.material()[i], config_.ground_material).load_share_first;
+}
+
+ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
+  ContactUnloading out;
+  const auto x = store_.position();
+  auto v = store_.velocity();
+  const auto r = store_.radius();
+  const auto m = store_.mass();
+  const auto im = store_.invMass();
+  const auto mat = store_.material();
+  // The particle and its contact partners move as a small system under the particle's contact
+  // forces alone (normal Hertz + damping, the engine's own law), from the present overlaps until
+  // every one of those contacts has opened. A particle pressed between two bodies (a grain under a
+  // drop-weight ball) then hands its spring energy back to them as the intact grain would have:
+  // the ball rebounds. Pairwise unloading would fling the light particle out instead.
+  std::vector<std::size_t> bodies{i};
+  std::vector<VirtualContact> contacts;
+  const auto tangential = [&](const PairCoefficients& pc, double r_eff, double delta, const PairState& h) {
+    const HertzMindlin law{pc};
+    out.elastic_tangential_J += 0.5 * law.tangentialStiffness(law.sqrtRDelta(r_eff, delta)) * h.spring_m.squaredNorm();
+  };
+  if (config_.has_ground) {
+    const double delta = config_.ground_z_m - (x[i].z() - r[i]);
+    if (delta > 0.0) {
+      const PairCoefficients& pc = config_.pairs.at(mat[i], config_.ground_material);
+      contacts.push_back({0, true, &pc, r[i], m[i]});
+      out.elastic_normal_J += HertzMindlin{pc}.normalEnergy_J(r[i], delta);
+      if (ground_active_[i]) tangential(pc, r[i], delta, ground_history_[i]);
+    }
+  }
+  const auto off = nl_.offsets();
+  const auto part = nl_.partners();
+  const auto act = nl_.active();
+  const auto hist = nl_.history();
+  for (std::size_t a = 0; a + 1 < off.size(); ++a) {
+    for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
+      const std::size_t b = part[e];
+      if ((a != i && b != i) || act[e] == NeighborList::kPassThrough) continue;
+      const std::size_t j = a == i ? b : a;
+      const double rsum = r[i] + r[j], dist = (x[j] - x[i]).norm();
+      if (dist >= rsum) continue;
+      const PairCoefficients& pc = config_.pairs.at(mat[i], mat[j]);
+      const double r_eff = r[i] * r[j] / rsum;
+      contacts.push_back({bodies.size(), false, &pc, r_eff, 1.0 / (im[i] + im[j])});
+      bodies.push_back(j);
+      out.elastic_normal_J += HertzMindlin{pc}.normalEnergy_J(r_eff, rsum - dist);
+      if (act[e]) tangential(pc, r_eff, rsum - dist, hist[e]);
+    }
+  }
+  out.contacts = contacts.size();
+  if (contacts.empty()) return out;
+  const std::size_t nb = bodies.size();
+  std::vector<Vec3> px(nb), pv(nb), v0(nb);
+  for (std::size_t k = 0; k < nb; ++k) px[k] = x[bodies[k]], pv[k] = v0[k] = v[bodies[k]];
+  double kinetic0 = 0.0;
+  for (std::size_t k = 0; k < nb; ++k) kinetic0 += 0.5 * m[bodies[k]] * v0[k].squaredNorm();
+  // Sub-step: 400 per Hertz collision time of the stiffest contact at the speed its stored energy
+  // gives (the returned energy is then accurate to ~1e-6; tested).
+  double h = INFINITY;
+  const double speed_scale = std::sqrt(2.0 * out.elastic_normal_J / m[i]) + pv[0].norm();
+  for (const VirtualContact& c : contacts)
+    h = std::min(h, hertzCollisionTime_s(c.m_eff, c.r_eff, c.pc->e_star_Pa, std::max(speed_scale, 1e-9)) / 400.0);
+  const auto forces = [&](const std::vector<Vec3>& xs, const std::vector<Vec3>& vs, std::vector<Vec3>& acc) {
+    std::fill(acc.begin(), acc.end(), Vec3::Zero());
+    bool open = true;
+    for (const VirtualContact& c : contacts) {
+      Vec3 n;
+      double delta, vn;
+      if (c.ground) {
+        n = Vec3(0.0, 0.0, -1.0);
+        delta = config_.ground_z_m - (xs[0].z() - r[i]);
+        vn = -vs[0].dot(n);
+      } else {
+        const Vec3 d = xs[c.body] - xs[0];
+        const double dist = d.norm();
+        delta = r[i] + r[bodies[c.body]] - dist;
+        n = d / dist;
+        vn = (vs[c.body] - vs[0]).dot(n);
+      }
+      if (delta <= 0.0) continue;
+      open = false;
+      const double fn = HertzMindlin{*c.pc}.normal(c.r_eff, c.m_eff, delta, vn).fn;
+      acc[0] -= (fn * im[i]) * n;  // on the particle
+      if (!c.ground) acc[c.body] += (fn * im[bodies[c.body]]) * n;
+    }
+    return open;
+  };
+  // Classic RK4 on (x, v) of the small system until every contact of the particle has opened.
+  std::vector<Vec3> kx[4], kv[4], xs(nb), vs(nb);
+  for (int q = 0; q < 4; ++q) kx[q].resize(nb), kv[q].resize(nb);
+  const int max_steps = 1000000;
+  bool open = false;
+  for (int step = 0; step < max_steps && !open; ++step) {
+    forces(px, pv, kv[0]);
+    kx[0] = pv;
+    for (int q = 1; q < 4; ++q) {
+      const double f = q == 3 ? h : 0.5 * h;
+      for (std::size_t k = 0; k < nb; ++k) xs[k] = px[k] + f * kx[q - 1][k], vs[k] = pv[k] + f * kv[q - 1][k];
+      forces(xs, vs, kv[q]);
+      kx[q] = vs;
+    }
+    for (std::size_t k = 0; k < nb; ++k) {
+      px[k] += h / 6.0 * (kx[0][k] + 2.0 * kx[1][k] + 2.0 * kx[2][k] + kx[3][k]);
+      pv[k] += h / 6.0 * (kv[0][k] + 2.0 * kv[1][k] + 2.0 * kv[2][k] + kv[3][k]);
+    }
+    open = forces(px, pv, kv[0]);
+  }
+  // The withheld energy comes off the motion that unloading leaves, in the frame of what the
+  // particle pushed against: the ground's if it touched it (the ground takes the impulse), else
+  // the centre of mass of the particle and its partners (momentum kept). Relative velocities
+  // shrink by one factor.
+  double kinetic1 = 0.0, m_sum = 0.0;
+  Vec3 p_sum = Vec3::Zero();
+  bool on_ground = false;
+  for (const VirtualContact& c : contacts) on_ground = on_ground || c.ground;
+  for (std::size_t k = 0; k < nb; ++k) {
+    const double mk = m[bodies[k]];
+    kinetic1 += 0.5 * mk * pv[k].squaredNorm();
+    p_sum += mk * pv[k], m_sum += mk;
+  }
+  const double gain = kinetic1 - kinetic0;
+  out.damping_J = out.elastic_normal_J - gain;
+  const Vec3 v_ref = on_ground ? Vec3::Zero() : Vec3(p_sum / m_sum);
+  double k_rel = 0.0;
+  for (std::size_t k = 0; k < nb; ++k) k_rel += 0.5 * m[bodies[k]] * (pv[k] - v_ref).squaredNorm();
+  const double w = std::min(std::max(0.0, withhold_J), k_rel);
+  const double shrink = w > 0.0 ? std::sqrt((k_rel - w) / k_rel) : 1.0;
+  double kinetic2 = 0.0;
+  for (std::size_t k = 0; k < nb; ++k) {
+    const std::size_t b = bodies[k];
+    v[b] = v_ref + shrink * (pv[k] - v_ref);
+    kinetic2 += 0.5 * m[b] * v[b].squaredNorm();
+    if (k > 0 && sleep_speed_ > 0.0) asleep_[b] = 0, calm_[b] = 0;
+  }
+  out.kinetic_gain_J = kinetic2 - kinetic0;
+  out.withheld_J = w > 0.0 ? kinetic1 - kinetic2 : 0.0;
+  damping_J_ += out.damping_J;
+  return out;
+}
+
+}  // namespace rocksweep::engine

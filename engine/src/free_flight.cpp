@@ -1,0 +1,125 @@
+// Free flight (docs/MODEL.md §10): while no awake particle touches anything, every awake
+// particle follows its exact parabola under gravity (a torque-free sphere keeps its spin), so the
+// flight between impacts is advanced in one jump to just before the first contact that could
+// happen, instead of in thousands of contact-sized steps. KE + PE is conserved exactly.
+#include <rocksweep/engine/simulation.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace rocksweep::engine {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kStepsBeforeContact = 5.0;  // normal steps left before the earliest contact
+constexpr double kMinJumpSteps = 50.0;       // a shorter jump is not worth the search
+
+// First t > 0 with h + vz t - g t^2 / 2 = 0 for h > 0 (time to fall onto the plane).
+double timeToPlane(double h, double vz, double g) {
+  if (g > 0.0) return (vz + std::sqrt(vz * vz + 2.0 * g * h)) / g;
+  return vz < 0.0 ? h / -vz : kInf;
+}
+
+// First t > 0 with |d + u t| = s for |d| > s (linear relative motion), or infinity.
+double timeToTouch(const Vec3& d, const Vec3& u, double s) {
+  const double a = u.squaredNorm(), b = d.dot(u), c = d.squaredNorm() - s * s;
+  if (a == 0.0 || b >= 0.0) return kInf;
+  const double disc = b * b - a * c;
+  if (disc < 0.0) return kInf;
+  return c / (-b + std::sqrt(disc));  // (-b - sqrt(disc)) / a without cancellation
+}
+
+// Time for a gap to close at speed w0 growing by g per second: gap = w0 t + g t^2 / 2.
+double timeToClose(double gap, double w0, double g) {
+  if (g > 0.0) return (-w0 + std::sqrt(w0 * w0 + 2.0 * g * gap)) / g;
+  return w0 > 0.0 ? gap / w0 : kInf;
+}
+
+}  // namespace
+
+bool Simulation::ballisticJump() {
+  const std::size_t n = store_.size();
+  const double dt = dt_;
+  const double g = config_.gravity_m_s2;
+  const std::uint8_t* zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;
+  std::span<Vec3> x = store_.position();
+  std::span<Vec3> v = store_.velocity();
+  std::span<const double> r = store_.radius();
+  double t = end_time_ - time_;
+  if (snapshots_) t = std::min(t, next_snapshot_time_ - time_);
+  bool any_awake = false, any_asleep = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (zz && zz[i]) {
+      any_asleep = true;
+      continue;
+    }
+    any_awake = true;
+    if (config_.has_ground) t = std::min(t, timeToPlane(x[i].z() - r[i] - config_.ground_z_m, v[i].z(), g));
+  }
+  // No finite bound (nothing can ever meet and no end time): nothing to gain from a jump.
+  const auto worth = [&] { return std::isfinite(t) && t - kStepsBeforeContact * dt > kMinJumpSteps * dt; };
+  if (!any_awake || !worth()) return false;
+  // Pairs: a fresh list holds every pair within its skin; the rest stay apart for the jump if no
+  // pair's separation changes by the skin.
+  rebuildNeighbors();  // (may re-sort the particles: fetch the columns again)
+  zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;
+  x = store_.position();
+  v = store_.velocity();
+  r = store_.radius();
+  Vec3 v_mean = Vec3::Zero();
+  std::size_t awake = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!(zz && zz[i])) v_mean += v[i], ++awake;
+  v_mean /= static_cast<double>(awake);
+  double dev = 0.0, speed = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (zz && zz[i]) continue;
+    dev = std::max(dev, (v[i] - v_mean).norm());
+    speed = std::max(speed, v[i].norm());
+  }
+  // Awake pairs move apart linearly (same gravity); an awake body and a sleeper close at most at
+  // |v| + g t.
+  t = std::min(t, timeToClose(skin_, 2.0 * dev, 0.0));
+  if (any_asleep) t = std::min(t, timeToClose(skin_, speed, g));
+  const auto off = nl_.offsets();
+  const auto part = nl_.partners();
+  const auto act = nl_.active();
+  for (std::size_t a = 0; a + 1 < off.size() && worth(); ++a) {
+    for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
+      const std::size_t b = part[e];
+      const bool sa = zz && zz[a], sb = zz && zz[b];
+      if (sa && sb) continue;
+      const Vec3 d = x[b] - x[a];
+      const double rsum = r[a] + r[b];
+      // Overlapping pass-through siblings exert no force however they move, and once apart
+      // (linear relative motion) they never meet again.
+      if (d.squaredNorm() < rsum * rsum) {
+        if (act[e] == NeighborList::kPassThrough) continue;
+        return false;  // a touching pair (cannot happen with no awake contact; be safe)
+      }
+      if (sa || sb) {
+        t = std::min(t, timeToClose(d.norm() - rsum, v[sa ? b : a].norm(), g));
+      } else {
+        t = std::min(t, timeToTouch(d, v[b] - v[a], rsum));
+      }
+    }
+  }
+  if (!worth()) return false;
+  const double tau = t - kStepsBeforeContact * dt;
+  const Vec3 drop(0.0, 0.0, -0.5 * g * tau * tau), dv(0.0, 0.0, -g * tau);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (zz && zz[i]) continue;
+    x[i] += tau * v[i] + drop;
+    v[i] += dv;
+  }
+  time_ += tau;
+  ++ballistic_jumps_;
+  ballistic_time_s_ += tau;
+  rebuildNeighbors();
+  updateTimeStep(false);  // the landing speed may need a shorter step
+  computeForces(false);
+  return true;
+}
+
+}  // namespace rocksweep::engine
