@@ -48,8 +48,9 @@ json trialScene(const json& spec, double drop_height_m, int balls, std::uint64_t
   const double v = std::sqrt(2.0 * kG * drop_height_m);
   json scene;
   scene["materials"] = {{"rock", spec.at("rock")}, {"steel", spec.at("steel")}};
+  scene["materials"]["steel"]["rigid_tool"] = true;
   // The drop-weight test's specific energy E = m_ball g h / m_grain counts all input energy as
-  // the grain's: the anvil is a rigid base and the (unbreakable) ball takes no share.
+  // the grain's: the anvil is a rigid base and the ball a rigid tool (no share of the loading work).
   scene["ground"] = {{"type", "plane"}, {"z_m", 0.0}, {"material", "steel"}, {"loading_work_split", "particle"}};
   json particles = json::array();
   particles.push_back({{"position_m", {0.0, 0.0, rg}}, {"radius_m", rg}, {"material", "rock"}, {"breakable", true}});

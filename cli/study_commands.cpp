@@ -1,9 +1,11 @@
 // `rocksweep convergence SCENE.json --out DIR [--seeds N] [--tolerance X] [--jobs J]`: error
 // against run time over a ladder of numerical settings (issue 7).
 // `rocksweep stability --out DIR [--quick]`: the fixed stiff / extreme-case suite and its criteria.
+// `rocksweep sensitivity SPEC.json --out DIR`: what each remaining model choice does (issue 12).
 #include "cli_support.hpp"
 #include "commands.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -13,6 +15,7 @@
 #include <rocksweep/common/input_error.hpp>
 #include <rocksweep/common/json_validation.hpp>
 #include <rocksweep/studies/convergence.hpp>
+#include <rocksweep/studies/sensitivity.hpp>
 #include <rocksweep/studies/stability.hpp>
 
 namespace rocksweep::cli {
@@ -127,6 +130,57 @@ int runStabilityCommand(const StabilityArgs& a) {
   return failed == 0 ? 0 : 1;
 }
 
+struct SensitivityArgs {
+  std::string spec;
+  std::string out;
+  unsigned jobs = 1;
+  int seeds = 0, field_seeds = 0;  // 0: the spec's
+  bool json = false;
+};
+
+// A JSON object given inline or as a path relative to the spec's directory.
+nlohmann::json objectOrFile(const nlohmann::json& value, const std::filesystem::path& spec_dir) {
+  if (value.is_object()) return value;
+  return common::readJsonFile((spec_dir / value.get<std::string>()).string());
+}
+
+void runSensitivityCommand(const SensitivityArgs& a) {
+  const nlohmann::json spec = common::readJsonFile(a.spec);
+  common::validateAgainstSchema(spec, "sensitivity");
+  const std::filesystem::path dir = std::filesystem::path(a.spec).parent_path();
+  studies::SensitivityOptions o;
+  o.sweep_scene = objectOrFile(spec.at("scene"), dir);
+  if (o.sweep_scene.contains("base_scene")) o.sweep_scene = o.sweep_scene.at("base_scene");
+  common::validateAgainstSchema(o.sweep_scene, "scene");
+  for (const auto& p : spec.at("points")) o.points.emplace_back(p[0].get<double>(), p[1].get<double>());
+  if (spec.contains("field")) {
+    o.field = objectOrFile(spec.at("field"), dir);
+    common::validateAgainstSchema(o.field, "validation");
+  }
+  o.seeds = a.seeds > 0 ? a.seeds : spec.value("seeds", 6);
+  o.field_seeds = a.field_seeds > 0 ? a.field_seeds : spec.value("field_seeds", 10);
+  o.workers = a.jobs;
+  if (spec.contains("choices")) {
+    std::vector<studies::ModelChoice> chosen;
+    const auto all = studies::defaultModelChoices();
+    chosen.push_back(all.front());
+    for (std::size_t k = 0; k < spec.at("choices").size(); ++k) {
+      const std::string label = spec.at("choices")[k].get<std::string>();
+      const auto it = std::find_if(all.begin(), all.end(), [&](const studies::ModelChoice& c) { return c.label == label; });
+      if (it == all.end()) throw common::InputError("$.choices[" + std::to_string(k) + "]", "no built-in choice named '" + label + "'");
+      if (it != all.begin()) chosen.push_back(*it);
+    }
+    o.choices = chosen;
+  }
+  const studies::SensitivityReport report = studies::runSensitivity(o);
+  const std::string table = studies::writeSensitivityReport(report, a.out);
+  if (a.json) {
+    std::cout << common::readJsonFile((std::filesystem::path(a.out) / "sensitivity.json").string()).dump(2) << "\n";
+    return;
+  }
+  std::cout << table << "Wrote " << (std::filesystem::path(a.out) / "sensitivity.md").string() << "\n";
+}
+
 }  // namespace
 
 void registerStudyCommands(CLI::App& app) {
@@ -146,6 +200,19 @@ void registerStudyCommands(CLI::App& app) {
   c->callback([conv] {
     common::makeOutputDir(conv->out, "--out");
     runConvergenceCommand(*conv);
+  });
+
+  auto sens = std::make_shared<SensitivityArgs>();
+  CLI::App* m = app.add_subcommand("sensitivity", "What each remaining model choice does to B_r, d50, resolved mass and the field counts");
+  m->add_option("spec", sens->spec, "Sensitivity spec (schemas/sensitivity.schema.json)")->required();
+  m->add_option("--out", sens->out, "Output directory (sensitivity.md, .csv, .json)")->required();
+  m->add_option("--seeds", sens->seeds, "Seeds per point (default: the spec's)")->check(CLI::Range(1, 1000));
+  m->add_option("--field-seeds", sens->field_seeds, "Seeds per field case (default: the spec's)")->check(CLI::Range(1, 1000));
+  m->add_option("--jobs", sens->jobs, "Runs at once (threads)")->check(CLI::Range(1u, 256u))->capture_default_str();
+  m->add_flag("--json", sens->json, "print the report as JSON instead of the table");
+  m->callback([sens] {
+    common::makeOutputDir(sens->out, "--out");
+    runSensitivityCommand(*sens);
   });
 
   auto stab = std::make_shared<StabilityArgs>();

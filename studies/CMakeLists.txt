@@ -13,6 +13,7 @@ add_library(rocksweep_studies
   src/stability.cpp
   src/held_out.cpp
   src/field_validation.cpp
+  src/sensitivity.cpp
 )
 add_library(rocksweep::studies ALIAS rocksweep_studies)
 target_include_directories(rocksweep_studies

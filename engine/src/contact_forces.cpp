@@ -213,9 +213,7 @@ void Simulation::computeForcesT() {
           // any fragment exists, when the block's own step is coarse).
           const double work = law.normalEnergy_J(r_eff, delta) - law.normalEnergy_J(r_eff, std::max(0.0, delta + vn * dt)) +
                               0.5 * (-cn * vn + fd_old_n) * (-vn) * dt;
-          // Shared among the bodies that can break (BreakageStepData::loading_work_J).
-          const double wi = brk[i] && brk[j] ? work * pc.load_share_first : (brk[i] ? work : 0.0);
-          const double wj = work - wi;
+          const double wi = work * pc.load_share_first, wj = work - wi;  // by compliance (material.hpp)
           load[i] += wi;
           load[j] += wj;
           if (wi > maxw[i]) { maxw[i] = wi; maxp[i] = xi + ai * nrm; }

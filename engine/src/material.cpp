@@ -22,7 +22,8 @@ PairCoefficients makePairCoefficients(const Material& a, const Material& b, doub
   c.friction = friction;
   c.rolling_friction = rolling_friction;
   c.restitution = restitution;
-  c.load_share_first = ca / (ca + cb);
+  // Loading work is strain energy: each body takes its compliance share, a rigid tool none.
+  c.load_share_first = a.rigid_tool == b.rigid_tool ? ca / (ca + cb) : (a.rigid_tool ? 0.0 : 1.0);
   return c;
 }
 

@@ -83,6 +83,7 @@ SceneConfig parseScene(const json& scene) {
     mt.friction = m.value("friction", 0.5);
     mt.restitution = m.value("restitution", 0.5);
     mt.rolling_friction = m.value("rolling_friction", 0.0);
+    mt.rigid_tool = m.value("rigid_tool", false);
     c.materials.push_back(mt);
   }
   const MaterialIndex mats(c.materials);

@@ -36,13 +36,7 @@ double stddev(const std::vector<double>& v) {
 }
 
 json caseScene(const json& base, const json& c, std::size_t case_index, int seed) {
-  json scene = base;
-  scene["block"] = scene.value("block", json::object());
-  scene["block"].erase("diameter_m");
-  scene["block"]["volume_m3"] = c.at("block_volume_m3");
-  scene["drop_height_m"] = c.at("drop_height_m");
-  scene["seed"] = static_cast<std::uint64_t>(case_index) * 100000u + static_cast<std::uint64_t>(seed);
-  return scene;
+  return fieldCaseScene(base, c, static_cast<std::uint64_t>(case_index) * 100000u + static_cast<std::uint64_t>(seed));
 }
 
 // A count of fragments above V is meaningless if mass above V was booked as fines.
@@ -66,6 +60,16 @@ FragmentCount countFragments(const json& result, double min_volume_m3) {
     n.largest_m3 = std::max(n.largest_m3, v);
   }
   return n;
+}
+
+json fieldCaseScene(const json& base, const json& field_case, std::uint64_t seed) {
+  json scene = base;
+  scene["block"] = scene.value("block", json::object());
+  scene["block"].erase("diameter_m");
+  scene["block"]["volume_m3"] = field_case.at("block_volume_m3");
+  scene["drop_height_m"] = field_case.at("drop_height_m");
+  scene["seed"] = seed;
+  return scene;
 }
 
 double resolvedFragmentSize_m(const json& scene) {

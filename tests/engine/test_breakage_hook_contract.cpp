@@ -117,26 +117,30 @@ TEST(BreakageHook, ComplianceShareBetweenMaterialsAndTheGroundsSplit) {
   }
 }
 
-TEST(BreakageHook, AnUnbreakablePartnerTakesNoShareOfTheLoadingWork) {
-  // A breakable rock sphere hit by an unbreakable one of the same rock takes the whole relative
-  // kinetic energy as loading work (the drop-weight test's convention: all input energy is the
-  // particle's); two breakable ones split it.
+TEST(BreakageHook, ARigidToolTakesNoShareOfTheLoadingWork) {
+  // A rock sphere hit by a rigid tool (same stiffness) takes the whole relative kinetic energy as
+  // loading work (the drop-weight test's convention: all input energy is the particle's); two
+  // rock spheres split it, whether or not one of them can break.
   json s;
   s["materials"]["rock"] = rock(0.5, 0.5);
+  s["materials"]["tool"] = rock(0.5, 0.5);
+  s["materials"]["tool"]["rigid_tool"] = true;
   s["ground"] = {{"type", "none"}};
   s["gravity_m_s2"] = 0.0;
   s["numerics"] = {{"end_time_s", 0.004}, {"dt_fraction", 0.02}};
   const double m_eff = 0.5 * sphereMass(0.05), ke = 0.5 * m_eff * 4.0 * 4.0;
-  for (bool second_breakable : {false, true}) {
+  for (bool tool : {true, false}) {
     json a = particle(-0.05, 0, 0, 0.05, 2.0, 0, 0), b = particle(0.05, 0, 0, 0.05, -2.0, 0, 0);
-    b["breakable"] = second_breakable;
+    a["material"] = "rock";
+    b["material"] = tool ? "tool" : "rock";
+    b["breakable"] = false;
     s["particles"] = {a, b};
     Simulation sim(parseScene(s));
     auto hook = std::make_unique<RecordingHook>();
     RecordingHook* h = hook.get();
     sim.setBreakageHook(std::move(hook));
     sim.run();
-    const double share = second_breakable ? 0.5 : 1.0;
+    const double share = tool ? 1.0 : 0.5;
     EXPECT_NEAR(h->work[0], share * ke, 0.02 * share * ke);
     EXPECT_NEAR(h->work[1], (1.0 - share) * ke, 0.02 * ke);
   }

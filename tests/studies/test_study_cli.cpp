@@ -5,6 +5,8 @@
 #include "support/files.hpp"
 #include "support/temp_dir.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -69,3 +71,27 @@ TEST(StudyCli, ConvergenceRunsTheDefaultLadderAndRejectsBadInput) {
 }
 
 }  // namespace
+
+TEST(StudyCli, SensitivityRunsEachChoiceAgainstTheBaselineAndRejectsUnknownChoices) {
+  TempDir tmp;
+  std::ofstream(tmp / "scene.json") << kCheapRockfall;
+  std::ofstream(tmp / "spec.json") << R"({"scene": "scene.json", "points": [[0.5, 5.0]], "seeds": 2,
+                                          "choices": ["t10_rule_strength", "ground_rigid"]})";
+  const fs::path dir = tmp / "sensitivity";
+  std::string out;
+  ASSERT_EQ(run({"sensitivity", (tmp / "spec.json").string(), "--out", dir.string(), "--json"}, &out), 0) << out;
+  const auto report = nlohmann::json::parse(std::ifstream(dir / "sensitivity.json"));
+  ASSERT_EQ(report.at("choices").size(), 3u);
+  EXPECT_EQ(report.at("choices")[0].at("label"), "baseline");
+  EXPECT_EQ(report.at("choices")[2].at("label"), "ground_rigid");
+  for (const auto& c : report.at("choices")) {
+    ASSERT_EQ(c.at("points").size(), 1u);
+    EXPECT_EQ(c.at("points")[0].at("failed"), 0);
+    EXPECT_GT(c.at("points")[0].at("br")[0].get<double>(), 0.0) << c.dump();
+  }
+  EXPECT_TRUE(fs::exists(dir / "sensitivity.md"));
+  EXPECT_TRUE(fs::exists(dir / "sensitivity.csv"));
+  std::ofstream(tmp / "bad.json") << R"({"scene": "scene.json", "points": [[0.5, 5.0]], "choices": ["no_such_choice"]})";
+  EXPECT_EQ(run({"sensitivity", (tmp / "bad.json").string(), "--out", (tmp / "bad").string()}, &out), 2) << out;
+  EXPECT_NE(out.find("$.choices[0]"), std::string::npos) << out;
+}

@@ -107,10 +107,12 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
       if ((x[j] - xi).norm() < 0.5 * d + rad[j] + rad[i]) obstacles.push_back({x[j], rad[j]});
     }
     PlacementOptions popt;
-    popt.siblings_pass_through = true;
-    popt.min_radius_fraction = 1.0;
     popt.container = SphereObstacle{xi, 0.5 * d};
-    popt.trapped_fraction = kTrappedFraction;
+    if (p_.siblings_pass_through) {
+      popt.siblings_pass_through = true;
+      popt.min_radius_fraction = 1.0;
+      popt.trapped_fraction = kTrappedFraction;
+    }
     const ProxyPlacement place = placeProxies(
         centroids, r_eq, obstacles, has_ground_ ? std::optional<double>(ground_z_) : std::nullopt, popt);
     t_.max_push_m = std::max(t_.max_push_m, place.max_push_m);
@@ -202,7 +204,7 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
     }
     Replacement rep;
     rep.parent = i;
-    rep.siblings_pass_through = true;
+    rep.siblings_pass_through = p_.siblings_pass_through;
     for (std::size_t q = 0; q < kept.size(); ++q) {
       const std::size_t f = kept[q];
       ParticleInit pi;

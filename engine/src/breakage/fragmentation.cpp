@@ -24,6 +24,7 @@ BreakageParams parseBreakageParams(const nlohmann::json& block) {
   p.t10_rule = block.value("t10_rule", std::string("episode")) == "strength" ? T10Rule::kStrength : T10Rule::kEpisode;
   p.fracture_energy = block.value("fracture_energy", std::string("threshold")) == "none" ? FractureEnergy::kNone
                                                                                           : FractureEnergy::kThreshold;
+  p.siblings_pass_through = block.value("sibling_contacts", std::string("pass_through")) != "shrink";
   return p;
 }
 

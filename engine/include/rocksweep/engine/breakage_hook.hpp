@@ -58,10 +58,9 @@ struct BreakageStepData {
   // A pair's work is split by compliance share c_i / (c_i + c_j), c = (1 - nu^2)/E of each
   // particle's material (equal spheres split equally).
   std::span<const double> loading_work_J;
-  // A pair's work is shared only among bodies that can break (`breakable`): an unbreakable
-  // partner (a drop-weight ball, a bed grain) takes no share, as in the drop-weight test's
-  // definition of the specific energy, where all input energy is the particle's. Against the
-  // ground the split follows `ground.loading_work_split`.
+  // A body of a `rigid_tool` material (a drop-weight ball) takes no share: its partner takes all,
+  // as in the drop-weight test's definition of the specific energy, where all input energy is the
+  // particle's. Against the ground the split follows `ground.loading_work_split`.
   // The largest single-contact share of loading work this step, J, and that contact's point
   // (world position, m). Meaningful where loading_work_J > 0.
   std::span<const double> max_contact_work_J;

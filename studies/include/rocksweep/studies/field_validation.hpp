@@ -4,6 +4,7 @@
 // larger than the case's smallest measured volume is compared with the measured count and with the
 // paper's own estimate.
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -38,6 +39,9 @@ struct ValidationReport {
 // a one-step run of it (the engine's own rule, not re-derived). Throws common::InputError
 // ("$.base_scene.breakage") when the scene has no breakage block.
 double resolvedFragmentSize_m(const nlohmann::json& scene);
+
+// The scene of one field case: `base` with the case's block volume and drop height, and `seed`.
+nlohmann::json fieldCaseScene(const nlohmann::json& base, const nlohmann::json& field_case, std::uint64_t seed);
 
 // What a field survey counts in one result: fragments larger than `min_volume_m3`, and the
 // largest fragment's volume.

@@ -36,6 +36,10 @@ struct BreakageParams {
   // energy and the event's momentum (a sensitivity option; 1 conserves both).
   double fragment_velocity_factor = 1.0;
   T10Rule t10_rule = T10Rule::kEpisode;
+  // Sphere proxies of cells that tile the parent overlap: true = overlapping siblings pass through
+  // each other until they first separate (proxies keep their true size); false = each proxy
+  // shrinks until no sibling overlaps (engine model 0.2; proxies denser than rock).
+  bool siblings_pass_through = true;
   FractureEnergy fracture_energy = FractureEnergy::kThreshold;
 };
 
