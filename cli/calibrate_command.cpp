@@ -57,8 +57,11 @@ json trialScene(const json& spec, double drop_height_m, int balls, std::uint64_t
   for (int b = 0; b < balls; ++b) {
     // Repeated impacts: balls stacked three diameters apart arrive one after another.
     const double z = 2.0 * rg + rb * (1.0 + 1e-3) + 6.0 * rb * b;
-    particles.push_back({{"position_m", {0.0, 0.0, z}}, {"velocity_m_s", {0.0, 0.0, -v}}, {"radius_m", rb},
-                         {"material", "steel"}, {"breakable", false}});
+    particles.push_back({{"position_m", {0.0, 0.0, z}},
+                         {"velocity_m_s", {0.0, 0.0, -v}},
+                         {"radius_m", rb},
+                         {"material", "steel"},
+                         {"breakable", false}});
   }
   scene["particles"] = particles;
   scene["breakage"] = spec.at("breakage");
@@ -77,9 +80,8 @@ json trialScene(const json& spec, double drop_height_m, int balls, std::uint64_t
   const double m_star = mg * mb / (mg + mb), r_star = rg * rb / (rg + rb);
   const double tc = 2.87 * std::pow(m_star * m_star / (r_star * e_star * e_star * v), 0.2);
   const double flight = balls > 1 ? 6.0 * rb * (balls - 1) / v : 0.0;
-  scene["numerics"] = {{"stiffness_scale", scale},
-                       {"dt_fraction", spec.value("dt_fraction", 0.05)},
-                       {"end_time_s", flight * 1.5 + 20.0 * tc}};
+  scene["numerics"] = {
+      {"stiffness_scale", scale}, {"dt_fraction", spec.value("dt_fraction", 0.05)}, {"end_time_s", flight * 1.5 + 20.0 * tc}};
   scene["output"] = {{"particles", false}};
   scene["seed"] = seed;
   return scene;
@@ -123,7 +125,8 @@ void writeCharts(const std::filesystem::path& dir) {
        "set logscale x\nset xlabel 'specific input energy E (J/kg)'\nset ylabel 't10 of the product (%)'\n"
        "set key top left\n"
        "plot 'calibration_probability.csv' skip 1 u 1:10:11:12 w yerrorbars t 'simulated, broken grains (95%)', "
-       "'' skip 1 u 1:13 w lp t 't10 = A P(E)', '' skip 1 u 1:16 w p t 'simulated, all grains', '' skip 1 u 1:17 w l t 'A P(E)^2'\n";
+       "'' skip 1 u 1:13 w lp t 't10 = A P(E)', '' skip 1 u 1:16 w p t 'simulated, all grains', '' skip 1 u 1:17 w l t 'A "
+       "P(E)^2'\n";
   std::ofstream s(dir / "sizes.gp");
   s << "reset\nset terminal pngcairo size 900,600\nset output 'sizes.png'\nset datafile separator ','\n"
        "set xlabel 'predicted passing t_n (%)'\nset ylabel 'measured passing (%)'\nset key top left\n"
@@ -184,7 +187,8 @@ int runCalibration(const std::string& spec_path, const std::string& out_dir, boo
     if (row.broken > 0)
       for (double& p : row.passing_single) p /= row.broken;
     for (int t = 0; repeated > 0 && t < repeated_trials; ++t) {
-      const json r = engine::runScene(trialScene(spec, heights[k], repeated, seed + 7777777ULL + 1000003ULL * k + static_cast<std::uint64_t>(t)));
+      const json r = engine::runScene(
+          trialScene(spec, heights[k], repeated, seed + 7777777ULL + 1000003ULL * k + static_cast<std::uint64_t>(t)));
       if (r.at("status") != "ok" || r.at("breakage_events").get<int>() == 0) continue;
       ++row.repeated_broken;
       const json& tn = r.at("product_tn_pct");
@@ -221,10 +225,9 @@ int runCalibration(const std::string& spec_path, const std::string& out_dir, boo
       const double pooled = r.trials > 0 ? t.mean * r.broken / r.trials : 0.0;
       f << r.energy_J_kg << ',' << r.height_m << ',' << r.trials << ',' << r.broken << ','
         << (r.trials > 0 ? static_cast<double>(r.broken) / r.trials : 0.0) << ',' << ci.low << ',' << ci.high << ','
-        << r.p_analytic << ',' << r.p_received << ',' << t.mean << ',' << t.low << ',' << t.high << ','
-        << r.t10_predicted << ',' << (r.t10_predicted > 0.0 ? (t.mean - r.t10_predicted) / r.t10_predicted : 0.0) << ','
-        << (t10Check(r, t) ? 1 : 0) << ',' << pooled << ',' << r.t10_predicted * r.p_analytic << ','
-        << r.received_ratio << ',' << r.failed << '\n';
+        << r.p_analytic << ',' << r.p_received << ',' << t.mean << ',' << t.low << ',' << t.high << ',' << r.t10_predicted << ','
+        << (r.t10_predicted > 0.0 ? (t.mean - r.t10_predicted) / r.t10_predicted : 0.0) << ',' << (t10Check(r, t) ? 1 : 0) << ','
+        << pooled << ',' << r.t10_predicted * r.p_analytic << ',' << r.received_ratio << ',' << r.failed << '\n';
     }
   }
   {
@@ -249,12 +252,18 @@ int runCalibration(const std::string& spec_path, const std::string& out_dir, boo
   for (const auto& r : rows) {
     const Interval ci = r.trials > 0 ? wilson(r.broken, r.trials) : Interval{0.0, 1.0};
     const MeanInterval t = meanInterval(r.t10_broken);
-    summary.push_back({{"energy_J_kg", r.energy_J_kg}, {"drop_height_m", r.height_m}, {"trials", r.trials},
-                       {"broken", r.broken}, {"failed", r.failed},
+    summary.push_back({{"energy_J_kg", r.energy_J_kg},
+                       {"drop_height_m", r.height_m},
+                       {"trials", r.trials},
+                       {"broken", r.broken},
+                       {"failed", r.failed},
                        {"p_measured", r.trials > 0 ? static_cast<double>(r.broken) / r.trials : 0.0},
-                       {"ci_95", {ci.low, ci.high}}, {"p_analytic", r.p_analytic},
-                       {"p_analytic_received", r.p_received}, {"received_ratio", r.received_ratio},
-                       {"t10_product_pct", t.mean}, {"t10_product_ci_95_pct", {t.low, t.high}},
+                       {"ci_95", {ci.low, ci.high}},
+                       {"p_analytic", r.p_analytic},
+                       {"p_analytic_received", r.p_received},
+                       {"received_ratio", r.received_ratio},
+                       {"t10_product_pct", t.mean},
+                       {"t10_product_ci_95_pct", {t.low, t.high}},
                        {"t10_law_pct", r.t10_predicted},
                        {"t10_rel_error", r.t10_predicted > 0.0 ? (t.mean - r.t10_predicted) / r.t10_predicted : 0.0},
                        {"t10_within_10pct", t10Check(r, t)},

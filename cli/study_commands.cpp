@@ -167,7 +167,8 @@ void runSensitivityCommand(const SensitivityArgs& a) {
     for (std::size_t k = 0; k < spec.at("choices").size(); ++k) {
       const std::string label = spec.at("choices")[k].get<std::string>();
       const auto it = std::find_if(all.begin(), all.end(), [&](const studies::ModelChoice& c) { return c.label == label; });
-      if (it == all.end()) throw common::InputError("$.choices[" + std::to_string(k) + "]", "no built-in choice named '" + label + "'");
+      if (it == all.end())
+        throw common::InputError("$.choices[" + std::to_string(k) + "]", "no built-in choice named '" + label + "'");
       if (it != all.begin()) chosen.push_back(*it);
     }
     o.choices = chosen;
@@ -203,7 +204,8 @@ void registerStudyCommands(CLI::App& app) {
   });
 
   auto sens = std::make_shared<SensitivityArgs>();
-  CLI::App* m = app.add_subcommand("sensitivity", "What each remaining model choice does to B_r, d50, resolved mass and the field counts");
+  CLI::App* m =
+      app.add_subcommand("sensitivity", "What each remaining model choice does to B_r, d50, resolved mass and the field counts");
   m->add_option("spec", sens->spec, "Sensitivity spec (schemas/sensitivity.schema.json)")->required();
   m->add_option("--out", sens->out, "Output directory (sensitivity.md, .csv, .json)")->required();
   m->add_option("--seeds", sens->seeds, "Seeds per point (default: the spec's)")->check(CLI::Range(1, 1000));

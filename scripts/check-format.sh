@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Checks that the C++ sources follow .clang-format (clang-format 14, Debian's). Run by
 # scripts/test.sh. With --fix it formats them instead.
-# Files still being rewritten by other work (the lead's breakage physics and the polyhedral
-# shapes) are left out until that work lands; the list below names them. Everything else,
+# The polyhedral shape files, still being wired into the engine (docs/POLYHEDRA.md §8), are left
+# out until that work lands. Everything else,
 # including every new file, is checked.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-exclude='^engine/src/breakage/|^engine/include/rocksweep/engine/breakage/|^engine/src/(simulation|contact_forces|rockfall_setup)\.cpp$|^engine/include/rocksweep/engine/(simulation|breakage_hook|particle_store|neighbor_list|contact_law)\.hpp$|^cli/calibrate_command\.cpp$|^engine/src/shape/|^engine/include/rocksweep/engine/shape/|^tests/shape/|^bench/polyhedra_bench\.cpp$'
+exclude='^engine/src/shape/|^engine/include/rocksweep/engine/shape/|^tests/shape/|^bench/polyhedra_bench\.cpp$'
 command -v clang-format >/dev/null || { echo "check-format: clang-format is not installed (scripts/install-deps.sh)"; exit 2; }
 mapfile -t files < <({ git ls-files '*.cpp' '*.hpp'; git ls-files --others --exclude-standard '*.cpp' '*.hpp'; } | grep -v -E "$exclude" | sort -u)
 if [[ "${1:-}" == --fix ]]; then

@@ -80,7 +80,7 @@ void Simulation::computeForcesT() {
   const double wake_speed = kWakeFactor * sleep_speed_;
   const std::uint8_t* brk = store_.breakable().data();
   const bool ground_share = config_.ground_work_split == GroundWorkSplit::kCompliance;
-  std::size_t awake_contacts = 0;  // contacts that involve an awake particle (free flight needs 0)
+  std::size_t awake_contacts = 0;    // contacts that involve an awake particle (free flight needs 0)
   std::uint64_t ground_impacts = 0;  // ground contacts that began this step
   double* load = kBreakage ? loading_work_.data() : nullptr;
   double* maxw = kBreakage ? max_contact_work_.data() : nullptr;
@@ -216,8 +216,14 @@ void Simulation::computeForcesT() {
           const double wi = work * pc.load_share_first, wj = work - wi;  // by compliance (material.hpp)
           load[i] += wi;
           load[j] += wj;
-          if (wi > maxw[i]) { maxw[i] = wi; maxp[i] = xi + ai * nrm; }
-          if (wj > maxw[j]) { maxw[j] = wj; maxp[j] = xi + ai * nrm; }
+          if (wi > maxw[i]) {
+            maxw[i] = wi;
+            maxp[i] = xi + ai * nrm;
+          }
+          if (wj > maxw[j]) {
+            maxw[j] = wj;
+            maxp[j] = xi + ai * nrm;
+          }
         }
       }
     }
@@ -247,7 +253,7 @@ void Simulation::computeForcesT() {
       const PairCoefficients& pc = gcol[mat[i] * nm];
       const HertzMindlin law{pc};
       const double ri = r[i];
-      const double a = ri - delta;  // lever arm to the contact point on the plane
+      const double a = ri - delta;    // lever arm to the contact point on the plane
       const Vec3 nrm(0.0, 0.0, 1.0);  // from the ground into the particle
       // Velocity of the particle's contact point (the ground is at rest).
       const Vec3 vc = v[i] + w[i].cross(-a * nrm);
@@ -304,7 +310,10 @@ void Simulation::computeForcesT() {
                                0.5 * (-cn * vn + fd_old_n) * (-vn) * dt) *
                               (ground_share ? pc.load_share_first : 1.0);
           load[i] += work;
-          if (work > maxw[i]) { maxw[i] = work; maxp[i] = x[i] - a * nrm; }
+          if (work > maxw[i]) {
+            maxw[i] = work;
+            maxp[i] = x[i] - a * nrm;
+          }
         }
       }
     }

@@ -69,10 +69,9 @@ void setUpRockfall(const nlohmann::json& scene, SceneConfig& c) {
     const int per_side = 2 * static_cast<int>(std::floor(half_width / dg)) + 1;
     const double n_est = static_cast<double>(layers) * per_side * per_side;
     if (n_est > static_cast<double>(kMaxBedGrains)) {
-      throw InputError("$.ground.bed.grain_diameter_m",
-                       "bed would hold " + std::to_string(static_cast<long long>(n_est)) +
-                           " grains (at most " + std::to_string(kMaxBedGrains) +
-                           "): use larger grains, a thinner bed or a smaller extent_factor");
+      throw InputError("$.ground.bed.grain_diameter_m", "bed would hold " + std::to_string(static_cast<long long>(n_est)) +
+                                                            " grains (at most " + std::to_string(kMaxBedGrains) +
+                                                            "): use larger grains, a thinner bed or a smaller extent_factor");
     }
     const double rg = 0.5 * dg;
     const int top = layers - 1;

@@ -29,12 +29,18 @@ void compactVector(std::vector<T>& v, std::span<const std::int64_t> map, std::si
 
 const char* toString(StopReason r) {
   switch (r) {
-    case StopReason::kNone: return "none";
-    case StopReason::kEndTime: return "end_time";
-    case StopReason::kMaxSteps: return "max_steps";
-    case StopReason::kAtRest: return "at_rest";
-    case StopReason::kNoFurtherBreakage: return "no_further_breakage";
-    case StopReason::kFailed: return "failed";
+    case StopReason::kNone:
+      return "none";
+    case StopReason::kEndTime:
+      return "end_time";
+    case StopReason::kMaxSteps:
+      return "max_steps";
+    case StopReason::kAtRest:
+      return "at_rest";
+    case StopReason::kNoFurtherBreakage:
+      return "no_further_breakage";
+    case StopReason::kFailed:
+      return "failed";
   }
   return "none";
 }
@@ -54,8 +60,8 @@ Simulation::Simulation(SceneConfig config) : config_(std::move(config)), rng_(co
   fixed_dt_ = config_.numerics.dt_s.has_value();
   end_time_ = config_.numerics.end_time_s.value_or(std::numeric_limits<double>::infinity());
   max_steps_ = config_.numerics.max_steps.value_or(std::numeric_limits<std::uint64_t>::max());
-  sleep_speed_ = config_.numerics.sleep_speed_m_s.value_or(
-      config_.rockfall ? 5e-3 * config_.rockfall_info.impact_speed_m_s : 0.0);
+  sleep_speed_ =
+      config_.numerics.sleep_speed_m_s.value_or(config_.rockfall ? 5e-3 * config_.rockfall_info.impact_speed_m_s : 0.0);
   if (sleep_speed_ > 0.0) {
     asleep_.assign(store_.size(), 0);
     calm_.assign(store_.size(), 0);
@@ -136,15 +142,16 @@ void Simulation::spatialSort() {
     if (cells <= 4.0 * static_cast<double>(n)) break;
     cell *= 1.25;
   }
-  for (int a = 0; a < 3; ++a) dims[static_cast<std::size_t>(a)] = static_cast<std::size_t>(std::floor((hi[a] - lo[a]) / cell)) + 1;
+  for (int a = 0; a < 3; ++a)
+    dims[static_cast<std::size_t>(a)] = static_cast<std::size_t>(std::floor((hi[a] - lo[a]) / cell)) + 1;
   const std::size_t n_cells = dims[0] * dims[1] * dims[2];
   sort_key_.resize(n);
   sort_count_.assign(n_cells + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     std::array<std::size_t, 3> c{};
     for (int a = 0; a < 3; ++a) {
-      c[static_cast<std::size_t>(a)] = std::min(dims[static_cast<std::size_t>(a)] - 1,
-                                                static_cast<std::size_t>((x[i][a] - lo[a]) / cell));
+      c[static_cast<std::size_t>(a)] =
+          std::min(dims[static_cast<std::size_t>(a)] - 1, static_cast<std::size_t>((x[i][a] - lo[a]) / cell));
     }
     sort_key_[i] = static_cast<std::uint32_t>((c[2] * dims[1] + c[1]) * dims[0] + c[0]);
     ++sort_count_[sort_key_[i] + 1];
@@ -197,8 +204,7 @@ TimeStepBounds Simulation::timeStepBounds() const {
     const Material& mt = config_.materials[static_cast<std::size_t>(mat[i])];
     // Density from the actual mass: a fragment's mass need not be its proxy sphere's.
     const double rho = m[i] / (4.0 / 3.0 * std::numbers::pi * r[i] * r[i] * r[i]);
-    const double tr = std::numbers::pi * r[i] * std::sqrt(rho / mt.shearModulus_Pa()) /
-                      (0.1631 * mt.poisson_ratio + 0.8766);
+    const double tr = std::numbers::pi * r[i] * std::sqrt(rho / mt.shearModulus_Pa()) / (0.1631 * mt.poisson_ratio + 0.8766);
     b.rayleigh_s = std::min(b.rayleigh_s, tr);
     if (v_rel > 0.0) {
       const double es = config_.pairs.at(mat[i], mat[i]).e_star_Pa;
@@ -285,8 +291,8 @@ void Simulation::step() {
   ++steps_;
   if (overlap_exceeded_) {
     std::ostringstream os;
-    os << "overlap exceeded " << config_.numerics.max_overlap_fraction
-       << " of the smaller radius (max " << max_overlap_fraction_seen_ << ") at t = " << time_ << " s";
+    os << "overlap exceeded " << config_.numerics.max_overlap_fraction << " of the smaller radius (max "
+       << max_overlap_fraction_seen_ << ") at t = " << time_ << " s";
     const auto describe = [&](std::int64_t k) {
       const auto u = static_cast<std::size_t>(k);
       os << "particle " << store_.id()[u] << " (radius " << store_.radius()[u] << " m, mass " << store_.mass()[u]
@@ -296,8 +302,10 @@ void Simulation::step() {
       os << " between ";
       describe(overlap_pair_[0]);
       os << " and ";
-      if (overlap_pair_[1] >= 0 && static_cast<std::size_t>(overlap_pair_[1]) < store_.size()) describe(overlap_pair_[1]);
-      else os << "the ground";
+      if (overlap_pair_[1] >= 0 && static_cast<std::size_t>(overlap_pair_[1]) < store_.size())
+        describe(overlap_pair_[1]);
+      else
+        os << "the ground";
     }
     fail(os.str());
     return;
@@ -334,8 +342,8 @@ bool Simulation::periodicChecks() {
   const EnergyLedger e = energy();
   if (e.signedError() > config_.numerics.energy_tolerance) {
     std::ostringstream os;
-    os << "energy grew by " << e.signedError() << " of the initial energy (tolerance "
-       << config_.numerics.energy_tolerance << ") at t = " << time_ << " s";
+    os << "energy grew by " << e.signedError() << " of the initial energy (tolerance " << config_.numerics.energy_tolerance
+       << ") at t = " << time_ << " s";
     fail(os.str());
     return true;
   }
@@ -423,8 +431,8 @@ StopReason Simulation::run() {
     // Created here, not in the constructor: nothing is written before the scene is fully accepted.
     snapshots_ = std::make_unique<SnapshotWriter>(config_.snapshots->path);
     snapshots_->write(store_, time_);
-    next_snapshot_time_ = time_ + (config_.snapshots->every_s > 0.0 ? config_.snapshots->every_s
-                                                                     : std::numeric_limits<double>::infinity());
+    next_snapshot_time_ =
+        time_ + (config_.snapshots->every_s > 0.0 ? config_.snapshots->every_s : std::numeric_limits<double>::infinity());
   }
   while (true) {
     if (time_ >= end_time_ * (1.0 - 1e-12)) {
@@ -534,7 +542,8 @@ double Simulation::elasticEnergy_J(std::span<const std::size_t> indices) const {
       const PairCoefficients& pc = config_.pairs.at(mat[i], config_.ground_material);
       const HertzMindlin law{pc};
       u += law.normalEnergy_J(r[i], delta);
-      if (ground_active_[i]) u += 0.5 * law.tangentialStiffness(law.sqrtRDelta(r[i], delta)) * ground_history_[i].spring_m.squaredNorm();
+      if (ground_active_[i])
+        u += 0.5 * law.tangentialStiffness(law.sqrtRDelta(r[i], delta)) * ground_history_[i].spring_m.squaredNorm();
     }
   }
   return u;
@@ -567,8 +576,10 @@ std::vector<std::size_t> Simulation::passThroughPartners(std::size_t i) const {
   for (std::size_t a = 0; a + 1 < off.size(); ++a) {
     for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
       if (act[e] != NeighborList::kPassThrough) continue;
-      if (a == i) out.push_back(part[e]);
-      else if (part[e] == i) out.push_back(a);
+      if (a == i)
+        out.push_back(part[e]);
+      else if (part[e] == i)
+        out.push_back(a);
     }
   }
   std::sort(out.begin(), out.end());

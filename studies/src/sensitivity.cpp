@@ -32,9 +32,8 @@ Spread spreadOf(const std::vector<double>& x) {
 
 // A bed of the block's rock under it: grains of 0.2 block diameters, 0.4 diameters thick.
 void addBed(json& scene, double block_diameter_m) {
-  scene["ground"]["bed"] = {{"grain_diameter_m", 0.2 * block_diameter_m},
-                            {"thickness_m", 0.4 * block_diameter_m},
-                            {"extent_factor", 1.5}};
+  scene["ground"]["bed"] = {
+      {"grain_diameter_m", 0.2 * block_diameter_m}, {"thickness_m", 0.4 * block_diameter_m}, {"extent_factor", 1.5}};
 }
 
 json patched(const json& scene, const json& patch, const std::string& where) {
@@ -54,25 +53,50 @@ std::string pm(const Spread& s, int digits = 3) { return sig(s.mean, digits) + "
 
 std::vector<ModelChoice> defaultModelChoices() {
   std::vector<ModelChoice> c;
-  c.push_back({"baseline", "engine defaults (episode t10, factor 1, fracture m E_min, pass-through, compliance ground)", json::object(), json::object(), false});
-  c.push_back({"velocity_factor_0.485", "fragments at 0.485 of the parent's motion (LIGGGHTS-PFM's eMF out of its scheme)",
-               {{"breakage", {{"fragment_velocity_factor", 0.485}}}}, {{"breakage", {{"fragment_velocity_factor", 0.485}}}}, false});
-  c.push_back({"t10_rule_strength", "break when P passes U, t10 = A U (engine 0.4)", {{"breakage", {{"t10_rule", "strength"}}}},
-               {{"breakage", {{"t10_rule", "strength"}}}}, false});
-  c.push_back({"fracture_none", "no fracture work booked", {{"breakage", {{"fracture_energy", "none"}}}},
-               {{"breakage", {{"fracture_energy", "none"}}}}, false});
-  c.push_back({"d_min_fraction_0.05", "minimum fragment 5 % of the block (field: half of its own)",
-               {{"breakage", {{"d_min_fraction", 0.05}}}}, {{"breakage", {{"d_min_fraction", 0.0125}}}}, false});
-  c.push_back({"siblings_shrink", "proxies shrink until no sibling overlaps (no pass-through)",
-               {{"breakage", {{"sibling_contacts", "shrink"}}}}, {{"breakage", {{"sibling_contacts", "shrink"}}}}, false});
-  c.push_back({"ground_rigid", "rigid plane: the block takes all of the loading work", {{"ground", {{"loading_work_split", "particle"}}}},
-               {{"ground", {{"loading_work_split", "particle"}}}}, false});
+  c.push_back({"baseline", "engine defaults (episode t10, factor 1, fracture m E_min, pass-through, compliance ground)",
+               json::object(), json::object(), false});
+  c.push_back({"velocity_factor_0.485",
+               "fragments at 0.485 of the parent's motion (LIGGGHTS-PFM's eMF out of its scheme)",
+               {{"breakage", {{"fragment_velocity_factor", 0.485}}}},
+               {{"breakage", {{"fragment_velocity_factor", 0.485}}}},
+               false});
+  c.push_back({"t10_rule_strength",
+               "break when P passes U, t10 = A U (engine 0.4)",
+               {{"breakage", {{"t10_rule", "strength"}}}},
+               {{"breakage", {{"t10_rule", "strength"}}}},
+               false});
+  c.push_back({"fracture_none",
+               "no fracture work booked",
+               {{"breakage", {{"fracture_energy", "none"}}}},
+               {{"breakage", {{"fracture_energy", "none"}}}},
+               false});
+  c.push_back({"d_min_fraction_0.05",
+               "minimum fragment 5 % of the block (field: half of its own)",
+               {{"breakage", {{"d_min_fraction", 0.05}}}},
+               {{"breakage", {{"d_min_fraction", 0.0125}}}},
+               false});
+  c.push_back({"siblings_shrink",
+               "proxies shrink until no sibling overlaps (no pass-through)",
+               {{"breakage", {{"sibling_contacts", "shrink"}}}},
+               {{"breakage", {{"sibling_contacts", "shrink"}}}},
+               false});
+  c.push_back({"ground_rigid",
+               "rigid plane: the block takes all of the loading work",
+               {{"ground", {{"loading_work_split", "particle"}}}},
+               {{"ground", {{"loading_work_split", "particle"}}}},
+               false});
   c.push_back({"ground_bed", "a granular bed of the same rock (grains 0.2 d, 0.4 d thick) on the plane", json::object(),
                json::object(), true});
-  c.push_back({"rolling_0.1", "rolling resistance 0.1 (default scenes: 0.2)", {{"materials", {{"limestone", {{"rolling_friction", 0.1}}}}}},
-               {{"materials", {{"limestone", {{"rolling_friction", 0.1}}}}}}, false});
-  c.push_back({"rolling_0.3", "rolling resistance 0.3", {{"materials", {{"limestone", {{"rolling_friction", 0.3}}}}}},
-               {{"materials", {{"limestone", {{"rolling_friction", 0.3}}}}}}, false});
+  c.push_back({"rolling_0.1",
+               "rolling resistance 0.1 (default scenes: 0.2)",
+               {{"materials", {{"limestone", {{"rolling_friction", 0.1}}}}}},
+               {{"materials", {{"limestone", {{"rolling_friction", 0.1}}}}}},
+               false});
+  c.push_back({"rolling_0.3",
+               "rolling resistance 0.3",
+               {{"materials", {{"limestone", {{"rolling_friction", 0.3}}}}}},
+               {{"materials", {{"limestone", {{"rolling_friction", 0.3}}}}}},
+               false});
   return c;
 }
 
@@ -174,9 +198,26 @@ std::string writeSensitivityReport(const SensitivityReport& r, const std::filesy
   md << "| choice | d m | H m | B_r | d50 m | d50 resolved | resolved mass | largest fraction | CPU s | failed |\n";
   md << "|---|---|---|---|---|---|---|---|---|---|\n";
   std::ostringstream csv;
-  csv << csvRow({"choice", "kind", "d_m_or_case", "H_m", "br_mean", "br_std", "d50_m_mean", "d50_m_std", "d50_resolved_share",
-                 "resolved_mass_fraction_mean", "resolved_mass_fraction_std", "largest_fraction_mean", "largest_fraction_std",
-                 "count_mean", "count_std", "measured_count", "largest_m3_mean", "largest_m3_std", "cpu_s_mean", "failed"});
+  csv << csvRow({"choice",
+                 "kind",
+                 "d_m_or_case",
+                 "H_m",
+                 "br_mean",
+                 "br_std",
+                 "d50_m_mean",
+                 "d50_m_std",
+                 "d50_resolved_share",
+                 "resolved_mass_fraction_mean",
+                 "resolved_mass_fraction_std",
+                 "largest_fraction_mean",
+                 "largest_fraction_std",
+                 "count_mean",
+                 "count_std",
+                 "measured_count",
+                 "largest_m3_mean",
+                 "largest_m3_std",
+                 "cpu_s_mean",
+                 "failed"});
   json j = {{"seeds", r.seeds}, {"field_seeds", r.field_seeds}, {"choices", json::array()}};
   for (const ChoiceOutcome& c : r.choices) {
     json jc = {{"label", c.choice.label}, {"what", c.choice.what}, {"points", json::array()}, {"field", json::array()}};
@@ -184,21 +225,63 @@ std::string writeSensitivityReport(const SensitivityReport& r, const std::filesy
       md << "| " << c.choice.label << " | " << sig(p.diameter_m) << " | " << sig(p.height_m) << " | " << pm(p.br) << " | "
          << pm(p.d50_m) << " | " << sig(100.0 * p.d50_resolved_share, 3) << " % | " << pm(p.resolved) << " | "
          << pm(p.largest_fraction) << " | " << sig(p.cpu_s.mean) << " | " << p.failed << " |\n";
-      csv << csvRow({c.choice.label, "point", num(p.diameter_m), num(p.height_m), num(p.br.mean), num(p.br.stddev), num(p.d50_m.mean),
-                     num(p.d50_m.stddev), num(p.d50_resolved_share), num(p.resolved.mean), num(p.resolved.stddev),
-                     num(p.largest_fraction.mean), num(p.largest_fraction.stddev), "", "", "", "", "", num(p.cpu_s.mean),
+      csv << csvRow({c.choice.label,
+                     "point",
+                     num(p.diameter_m),
+                     num(p.height_m),
+                     num(p.br.mean),
+                     num(p.br.stddev),
+                     num(p.d50_m.mean),
+                     num(p.d50_m.stddev),
+                     num(p.d50_resolved_share),
+                     num(p.resolved.mean),
+                     num(p.resolved.stddev),
+                     num(p.largest_fraction.mean),
+                     num(p.largest_fraction.stddev),
+                     "",
+                     "",
+                     "",
+                     "",
+                     "",
+                     num(p.cpu_s.mean),
                      std::to_string(p.failed)});
-      jc["points"].push_back({{"diameter_m", p.diameter_m}, {"drop_height_m", p.height_m}, {"br", {p.br.mean, p.br.stddev}},
-                              {"d50_m", {p.d50_m.mean, p.d50_m.stddev}}, {"d50_resolved_share", p.d50_resolved_share},
+      jc["points"].push_back({{"diameter_m", p.diameter_m},
+                              {"drop_height_m", p.height_m},
+                              {"br", {p.br.mean, p.br.stddev}},
+                              {"d50_m", {p.d50_m.mean, p.d50_m.stddev}},
+                              {"d50_resolved_share", p.d50_resolved_share},
                               {"resolved_mass_fraction", {p.resolved.mean, p.resolved.stddev}},
                               {"largest_fragment_fraction", {p.largest_fraction.mean, p.largest_fraction.stddev}},
-                              {"cpu_s", p.cpu_s.mean}, {"failed", p.failed}, {"first_failure", p.first_failure}});
+                              {"cpu_s", p.cpu_s.mean},
+                              {"failed", p.failed},
+                              {"first_failure", p.first_failure}});
     }
     for (const FieldOutcome& f : c.field) {
-      csv << csvRow({c.choice.label, "field", f.name, "", "", "", "", "", "", "", "", "", "", num(f.count.mean), num(f.count.stddev),
-                     num(f.measured), num(f.largest_m3.mean), num(f.largest_m3.stddev), "", std::to_string(f.failed)});
-      jc["field"].push_back({{"case", f.name}, {"count", {f.count.mean, f.count.stddev}}, {"measured_count", f.measured},
-                             {"largest_m3", {f.largest_m3.mean, f.largest_m3.stddev}}, {"failed", f.failed}});
+      csv << csvRow({c.choice.label,
+                     "field",
+                     f.name,
+                     "",
+                     "",
+                     "",
+                     "",
+                     "",
+                     "",
+                     "",
+                     "",
+                     "",
+                     "",
+                     num(f.count.mean),
+                     num(f.count.stddev),
+                     num(f.measured),
+                     num(f.largest_m3.mean),
+                     num(f.largest_m3.stddev),
+                     "",
+                     std::to_string(f.failed)});
+      jc["field"].push_back({{"case", f.name},
+                             {"count", {f.count.mean, f.count.stddev}},
+                             {"measured_count", f.measured},
+                             {"largest_m3", {f.largest_m3.mean, f.largest_m3.stddev}},
+                             {"failed", f.failed}});
     }
     j["choices"].push_back(jc);
   }
@@ -207,14 +290,17 @@ std::string writeSensitivityReport(const SensitivityReport& r, const std::filesy
   if (any_field) {
     md << "\nField cases (paper Table 3): fragments above the smallest measured volume, and the largest fragment (m³).\n\n";
     md << "| choice |";
-    for (const FieldOutcome& f : r.choices.front().field) md << " " << f.name << " count (meas. " << sig(f.measured) << ") | " << f.name << " largest |";
+    for (const FieldOutcome& f : r.choices.front().field)
+      md << " " << f.name << " count (meas. " << sig(f.measured) << ") | " << f.name << " largest |";
     md << "\n|---|";
     for (std::size_t k = 0; k < r.choices.front().field.size(); ++k) md << "---|---|";
     md << "\n";
     for (const ChoiceOutcome& c : r.choices) {
       if (c.field.empty()) continue;
       md << "| " << c.choice.label << " |";
-      for (const FieldOutcome& f : c.field) md << " " << pm(f.count) << (f.failed ? " (" + std::to_string(f.failed) + " failed)" : "") << " | " << pm(f.largest_m3) << " |";
+      for (const FieldOutcome& f : c.field)
+        md << " " << pm(f.count) << (f.failed ? " (" + std::to_string(f.failed) + " failed)" : "") << " | " << pm(f.largest_m3)
+           << " |";
       md << "\n";
     }
   }

@@ -20,13 +20,16 @@ using namespace rocksweep::engine::breakage;
 namespace {
 
 json rock(double e = 0.5, double mu = 0.5) {
-  return {{"youngs_modulus_Pa", 52e9}, {"poisson_ratio", 0.25}, {"density_kg_m3", 2930.0},
-          {"restitution", e}, {"friction", mu}};
+  return {{"youngs_modulus_Pa", 52e9}, {"poisson_ratio", 0.25}, {"density_kg_m3", 2930.0}, {"restitution", e}, {"friction", mu}};
 }
 
 json table2(double d_min_fraction = 0.1) {
-  return {{"d_ref_m", 0.005}, {"e_min_ref_J_kg", 100}, {"selection_S_kg_J", 0.002}, {"t10_max_pct", 47.5},
-          {"d_min_fraction", d_min_fraction}, {"laguerre_iterations", 5}};
+  return {{"d_ref_m", 0.005},
+          {"e_min_ref_J_kg", 100},
+          {"selection_S_kg_J", 0.002},
+          {"t10_max_pct", 47.5},
+          {"d_min_fraction", d_min_fraction},
+          {"laguerre_iterations", 5}};
 }
 
 double sumOfCauses(const json& r) {
@@ -80,8 +83,8 @@ TEST(FragmentRelease, FragmentsMoveWithTheParentsRigidBodyMotionAndConserveMomen
   EXPECT_LE((p - p0).norm(), 1e-12 * p0.norm());
   EXPECT_LE((l - l0).norm(), 1e-12 * l0.norm());
   // The kinetic energy the proxies' inertia and push-outs change is its own item.
-  const double k0 = 0.5 * in.parent_mass_kg * in.velocity_m_s.squaredNorm() +
-                    0.5 * in.parent_inertia_kg_m2 * in.spin_rad_s.squaredNorm();
+  const double k0 =
+      0.5 * in.parent_mass_kg * in.velocity_m_s.squaredNorm() + 0.5 * in.parent_inertia_kg_m2 * in.spin_rad_s.squaredNorm();
   EXPECT_NEAR(kinetic + r.proxy_spin_J, k0, 1e-12 * k0);
   EXPECT_EQ(r.velocity_factor_J, 0.0);
   // A velocity factor scales the motion and books what it removes.
@@ -98,7 +101,9 @@ TEST(BreakageEvent, HeadOnPairConservesMomentumThroughTheEventAndTheRun) {
   s["materials"]["rock"] = rock();
   s["ground"] = {{"type", "none"}};
   s["gravity_m_s2"] = 0.0;
-  s["particles"] = {{{"position_m", {-0.2, 0.0, 0.0}}, {"radius_m", 0.2}, {"velocity_m_s", {20.0, 1.0, 0.0}},
+  s["particles"] = {{{"position_m", {-0.2, 0.0, 0.0}},
+                     {"radius_m", 0.2},
+                     {"velocity_m_s", {20.0, 1.0, 0.0}},
                      {"angular_velocity_rad_s", {0.0, 0.0, 15.0}}},
                     {{"position_m", {0.1505, 0.02, 0.0}}, {"radius_m", 0.15}, {"velocity_m_s", {-10.0, 0.0, 0.0}}}};
   s["breakage"] = table2(0.2);
@@ -115,7 +120,8 @@ TEST(BreakageEvent, HeadOnPairConservesMomentumThroughTheEventAndTheRun) {
   EXPECT_LE((p - p0).norm(), 1e-10 * p0.norm());
   EXPECT_LE(r.at("breakage").at("max_event_momentum_error_rel").get<double>(), 1e-12);
   EXPECT_LE(r.at("breakage").at("max_event_angular_momentum_error_rel").get<double>(), 1e-12);
-  EXPECT_NEAR(sumOfCauses(r), r.at("energy").at("breakage_J").get<double>(), 1e-9 * r.at("energy").at("breakage_J").get<double>());
+  EXPECT_NEAR(sumOfCauses(r), r.at("energy").at("breakage_J").get<double>(),
+              1e-9 * r.at("energy").at("breakage_J").get<double>());
   EXPECT_LT(r.at("energy").at("balance_error").get<double>(), 1e-3);
 }
 
@@ -222,8 +228,8 @@ TEST(BreakageEvent, TheIssueScene1mFrom50mKeepsItsBooks) {
   EXPECT_GT(resolved, 0.0);
   EXPECT_LT(resolved, 1.0);
   const json& causes = r.at("fines_mass_by_cause_kg");
-  const double fines = causes.at("below_d_min").get<double>() + causes.at("fragment_cap").get<double>() +
-                       causes.at("trapped").get<double>();
+  const double fines =
+      causes.at("below_d_min").get<double>() + causes.at("fragment_cap").get<double>() + causes.at("trapped").get<double>();
   EXPECT_NEAR(fines, r.at("fines_mass_kg").get<double>(), 1e-9 * fines);
   EXPECT_NEAR(resolved + fines / r.at("rockfall").at("block_mass_kg").get<double>(), 1.0, 1e-12);
   EXPECT_EQ(r.at("d50_resolved").get<bool>(), r.at("d50_m").get<double>() >= r.at("breakage").at("d_min_m").get<double>());

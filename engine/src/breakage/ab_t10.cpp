@@ -5,9 +5,7 @@
 
 namespace rocksweep::engine::breakage {
 
-double minSpecificEnergy(const AbT10Params& p, double diameter_m) {
-  return p.e_min_ref_J_kg * p.d_ref_m / diameter_m;
-}
+double minSpecificEnergy(const AbT10Params& p, double diameter_m) { return p.e_min_ref_J_kg * p.d_ref_m / diameter_m; }
 
 double breakageProbability(const AbT10Params& p, double diameter_m, double specific_energy_J_kg) {
   const double excess = specific_energy_J_kg - minSpecificEnergy(p, diameter_m);

@@ -20,13 +20,17 @@ using namespace breakage;
 class AbT10Hook final : public BreakageHook {
  public:
   AbT10Hook(BreakageParams params, const BreakageContext& ctx)
-      : events_(std::move(params), ctx), p_(events_.params()), rng_(ctx.rng), has_ground_(ctx.has_ground),
-        ground_z_(ctx.ground_z_m), gravity_(ctx.gravity_m_s2), block_diameter_(ctx.initial_block_diameter_m),
+      : events_(std::move(params), ctx),
+        p_(events_.params()),
+        rng_(ctx.rng),
+        has_ground_(ctx.has_ground),
+        ground_z_(ctx.ground_z_m),
+        gravity_(ctx.gravity_m_s2),
+        block_diameter_(ctx.initial_block_diameter_m),
         materials_(ctx.materials) {
     if (ctx.scene && ctx.scene->contains("output")) {
       const auto& out = ctx.scene->at("output");
-      if (out.contains("counts_above_volume_m3"))
-        counts_above_ = out.at("counts_above_volume_m3").get<std::vector<double>>();
+      if (out.contains("counts_above_volume_m3")) counts_above_ = out.at("counts_above_volume_m3").get<std::vector<double>>();
     }
   }
 
@@ -174,9 +178,8 @@ class AbT10Hook final : public BreakageHook {
     result["n_fragments"] = vm.size();
     result["fines_mass_kg"] = fines_mass;
     result["breakage_events"] = t.events;
-    result["fines_mass_by_cause_kg"] = {{"below_d_min", t.fines_below_d_min_kg},
-                                        {"fragment_cap", t.fines_cap_kg},
-                                        {"trapped", t.fines_trapped_kg}};
+    result["fines_mass_by_cause_kg"] = {
+        {"below_d_min", t.fines_below_d_min_kg}, {"fragment_cap", t.fines_cap_kg}, {"trapped", t.fines_trapped_kg}};
     result["resolved_mass_fraction"] = initial_mass_ > 0.0 ? fragment_mass / initial_mass_ : 1.0;
     result["largest_fragment_fraction"] = initial_mass_ > 0.0 ? largest / initial_mass_ : 0.0;
     nlohmann::json counts = nlohmann::json::array();
@@ -202,8 +205,7 @@ class AbT10Hook final : public BreakageHook {
     const double d50 = passing.sizeAt(0.5, low * 1e-3, top);
     result["d50_m"] = d50;
     result["d50_resolved"] = d50 >= d_min_;
-    const double mass_error =
-        initial_mass_ > 0.0 ? std::abs(fragment_mass + fines_mass - initial_mass_) / initial_mass_ : 0.0;
+    const double mass_error = initial_mass_ > 0.0 ? std::abs(fragment_mass + fines_mass - initial_mass_) / initial_mass_ : 0.0;
     nlohmann::json causes = nlohmann::json::object();
     for (const auto& [name, joules] : t.energyItems()) causes[name] = joules;
     result["energy"]["breakage_by_cause_J"] = std::move(causes);

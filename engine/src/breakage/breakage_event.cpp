@@ -35,20 +35,15 @@ struct Pending {
 }  // namespace
 
 std::vector<std::pair<std::string, double>> EventTotals::energyItems() const {
-  return {{"fracture", fracture_J},
-          {"contact_tangential_elastic", tangential_elastic_J},
-          {"fines_kinetic", fines_kinetic_J},
-          {"fines_potential", fines_potential_J},
-          {"proxy_spin", proxy_spin_J},
-          {"velocity_factor", velocity_factor_J},
-          {"push_out_potential", push_out_J},
-          {"new_contact_elastic", new_contact_elastic_J},
+  return {{"fracture", fracture_J},           {"contact_tangential_elastic", tangential_elastic_J},
+          {"fines_kinetic", fines_kinetic_J}, {"fines_potential", fines_potential_J},
+          {"proxy_spin", proxy_spin_J},       {"velocity_factor", velocity_factor_J},
+          {"push_out_potential", push_out_J}, {"new_contact_elastic", new_contact_elastic_J},
           {"audit_correction", audit_J}};
 }
 
 BreakageEvents::BreakageEvents(BreakageParams params, const BreakageContext& ctx)
-    : p_(std::move(params)), rng_(ctx.rng), has_ground_(ctx.has_ground), ground_z_(ctx.ground_z_m),
-      gravity_(ctx.gravity_m_s2) {}
+    : p_(std::move(params)), rng_(ctx.rng), has_ground_(ctx.has_ground), ground_z_(ctx.ground_z_m), gravity_(ctx.gravity_m_s2) {}
 
 void BreakageEvents::setBlockDiameter(double d_m) { d_min_ = effectiveMinSize(p_, d_m); }
 
@@ -113,8 +108,8 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
       popt.min_radius_fraction = 1.0;
       popt.trapped_fraction = kTrappedFraction;
     }
-    const ProxyPlacement place = placeProxies(
-        centroids, r_eq, obstacles, has_ground_ ? std::optional<double>(ground_z_) : std::nullopt, popt);
+    const ProxyPlacement place =
+        placeProxies(centroids, r_eq, obstacles, has_ground_ ? std::optional<double>(ground_z_) : std::nullopt, popt);
     t_.max_push_m = std::max(t_.max_push_m, place.max_push_m);
     std::vector<std::size_t> kept, trapped;
     for (std::size_t f = 0; f < out.fragments.size(); ++f) (place.trapped[f] ? trapped : kept).push_back(f);
@@ -122,8 +117,7 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
     t_.merged_cells += out.merged_cells;
     t_.max_t10_pct = std::max(t_.max_t10_pct, out.t10_pct);
     // What the intact contacts would give back, less the fracture work.
-    const double fracture =
-        p_.fracture_energy == FractureEnergy::kThreshold ? mass * minSpecificEnergy(p_.rule, d) : 0.0;
+    const double fracture = p_.fracture_energy == FractureEnergy::kThreshold ? mass * minSpecificEnergy(p_.rule, d) : 0.0;
     const ContactUnloading un = host.unloadContacts(i, fracture);
     virtual_damping += un.damping_J;
     t_.virtual_damping_J += un.damping_J;
@@ -182,7 +176,8 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
     // polyhedral cell): the kept fragments' spin inertia takes their share of the difference, so
     // that spinning with the parent conserves its angular momentum without creating energy.
     double spin_sum = 0.0, orbital = 0.0;
-    for (const ReleaseBody& b : rel.bodies) spin_sum += b.inertia_kg_m2, orbital += b.mass_kg * (2.0 / 3.0) * b.offset_m.squaredNorm();
+    for (const ReleaseBody& b : rel.bodies)
+      spin_sum += b.inertia_kg_m2, orbital += b.mass_kg * (2.0 / 3.0) * b.offset_m.squaredNorm();
     const double share = (mass - e.fines_kg) / mass * e.inertia_kg_m2;
     if (spin_sum > 0.0 && share > orbital)
       for (ReleaseBody& b : rel.bodies) b.inertia_kg_m2 *= (share - orbital) / spin_sum;
@@ -251,7 +246,8 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
       for (std::size_t j : idx[k]) p += mass[j] * vel[j], m_sum += mass[j];
       const Eigen::Vector3d v_cm = p / m_sum;
       double k_rel = 0.0;
-      for (std::size_t j : idx[k]) k_rel += 0.5 * mass[j] * (vel[j] - v_cm).squaredNorm() + 0.5 * spin[j].squaredNorm() / inv_i[j];
+      for (std::size_t j : idx[k])
+        k_rel += 0.5 * mass[j] * (vel[j] - v_cm).squaredNorm() + 0.5 * spin[j].squaredNorm() / inv_i[j];
       const double take = std::min(-items, k_rel);
       const double lambda = k_rel > 0.0 ? std::sqrt((k_rel - take) / k_rel) : 1.0;
       for (std::size_t j : idx[k]) vel[j] = v_cm + lambda * (vel[j] - v_cm), spin[j] *= lambda;

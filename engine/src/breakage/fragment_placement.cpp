@@ -35,8 +35,7 @@ void pushOut(Eigen::Vector3d& x, double clearance, const std::vector<SphereObsta
 
 }  // namespace
 
-ProxyPlacement placeProxies(const std::vector<Eigen::Vector3d>& centroids_m,
-                            const std::vector<double>& equivalent_radii_m,
+ProxyPlacement placeProxies(const std::vector<Eigen::Vector3d>& centroids_m, const std::vector<double>& equivalent_radii_m,
                             const std::vector<SphereObstacle>& obstacles, std::optional<double> ground_z_m,
                             const PlacementOptions& options) {
   ProxyPlacement out;

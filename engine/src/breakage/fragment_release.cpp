@@ -23,11 +23,12 @@ Motion motionAt(const ReleaseInput& in, double f, const Eigen::Vector3d& fines_s
     spin_inertia += b.inertia_kg_m2;
   }
   const Eigen::Vector3d target = f * (in.parent_inertia_kg_m2 * w - fines_spin_L) - orbital;
-  const Eigen::Vector3d dw = spin_inertia > 0.0 ? Eigen::Vector3d((target - spin_inertia * f * w) / spin_inertia)
-                                                : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d dw =
+      spin_inertia > 0.0 ? Eigen::Vector3d((target - spin_inertia * f * w) / spin_inertia) : Eigen::Vector3d::Zero();
   for (std::size_t k = 0; k < in.bodies.size(); ++k) {
     out.w.push_back(f * w + dw);
-    out.kinetic_J += 0.5 * in.bodies[k].mass_kg * out.v[k].squaredNorm() + 0.5 * in.bodies[k].inertia_kg_m2 * out.w[k].squaredNorm();
+    out.kinetic_J +=
+        0.5 * in.bodies[k].mass_kg * out.v[k].squaredNorm() + 0.5 * in.bodies[k].inertia_kg_m2 * out.w[k].squaredNorm();
   }
   return out;
 }

@@ -17,7 +17,8 @@ std::vector<double> classEdges(double x_min) {
   std::vector<double> edges;
   const double decades = -std::log10(x_min);
   const auto n = static_cast<std::size_t>(std::max(1.0, std::ceil(decades * kClassesPerDecade)));
-  for (std::size_t i = 0; i <= n; ++i) edges.push_back(std::pow(10.0, -decades * static_cast<double>(i) / static_cast<double>(n)));
+  for (std::size_t i = 0; i <= n; ++i)
+    edges.push_back(std::pow(10.0, -decades * static_cast<double>(i) / static_cast<double>(n)));
   for (double knot : {2.0, 4.0, 10.0, 25.0, 50.0, 75.0})
     if (1.0 / knot > x_min) edges.push_back(1.0 / knot);
   std::sort(edges.begin(), edges.end(), std::greater<>());
@@ -54,7 +55,7 @@ SampledVolumes sampleFragmentVolumes(const ProgenyCurve& curve, double parent_di
   // Number density per ln x is (dF/dln x) / x^3: exponent -3 on the linear-in-ln-x pieces and
   // m - 3 on the power-law tail below 1/75.
   const double tail_m = curve.tailExponent();
-  double pool = 0.0;  // volume the current class may still spend (negative: borrowed from below)
+  double pool = 0.0;                    // volume the current class may still spend (negative: borrowed from below)
   const double phase = uniform01(rng);  // acceptance threshold, one per event (see header)
   for (std::size_t b = 0; b + 1 < edges.size(); ++b) {
     const double hi = edges[b], lo = edges[b + 1];

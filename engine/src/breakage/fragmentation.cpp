@@ -22,8 +22,8 @@ BreakageParams parseBreakageParams(const nlohmann::json& block) {
   p.max_fragments_per_event = block.value("max_fragments_per_event", p.max_fragments_per_event);
   p.fragment_velocity_factor = block.value("fragment_velocity_factor", p.fragment_velocity_factor);
   p.t10_rule = block.value("t10_rule", std::string("episode")) == "strength" ? T10Rule::kStrength : T10Rule::kEpisode;
-  p.fracture_energy = block.value("fracture_energy", std::string("threshold")) == "none" ? FractureEnergy::kNone
-                                                                                          : FractureEnergy::kThreshold;
+  p.fracture_energy =
+      block.value("fracture_energy", std::string("threshold")) == "none" ? FractureEnergy::kNone : FractureEnergy::kThreshold;
   p.siblings_pass_through = block.value("sibling_contacts", std::string("pass_through")) != "shrink";
   return p;
 }
@@ -47,14 +47,12 @@ FragmentCell mergeCells(const FragmentCell& a, const FragmentCell& b) {
   return m;
 }
 
-BreakageOutcome fragmentParticle(const BreakageParams& p, double d_min_m, double parent_diameter_m,
-                                 double parent_mass_kg, const Eigen::Vector3d& contact_direction,
-                                 double breakage_probability, std::mt19937_64& rng) {
+BreakageOutcome fragmentParticle(const BreakageParams& p, double d_min_m, double parent_diameter_m, double parent_mass_kg,
+                                 const Eigen::Vector3d& contact_direction, double breakage_probability, std::mt19937_64& rng) {
   BreakageOutcome out;
   out.t10_pct = t10Percent(p.rule, breakage_probability);
   const ProgenyCurve curve(out.t10_pct, p.family);
-  const SampledVolumes sampled =
-      sampleFragmentVolumes(curve, parent_diameter_m, d_min_m, p.max_fragments_per_event, rng);
+  const SampledVolumes sampled = sampleFragmentVolumes(curve, parent_diameter_m, d_min_m, p.max_fragments_per_event, rng);
   const double radius = 0.5 * parent_diameter_m;
   const double v_parent = 4.0 / 3.0 * std::numbers::pi * radius * radius * radius;
   const double density = parent_mass_kg / v_parent;

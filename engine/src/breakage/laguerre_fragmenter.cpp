@@ -5,7 +5,6 @@
 #include <numbers>
 #include <numeric>
 
-
 #include <Eigen/Geometry>
 #include <voro++/voro++.hh>
 
@@ -116,8 +115,8 @@ CellGeometry cellGeometry(Cell& c, double px, double py, double pz) {
 }  // namespace
 
 LaguerreResult tessellateSphere(double radius_m, const std::vector<double>& target_volumes_m3,
-                                const Eigen::Vector3d& contact_direction, double total_volume_m3,
-                                const LaguerreOptions& options, std::mt19937_64& rng) {
+                                const Eigen::Vector3d& contact_direction, double total_volume_m3, const LaguerreOptions& options,
+                                std::mt19937_64& rng) {
   LaguerreResult out;
   const std::size_t n = target_volumes_m3.size();
   const double v_sphere = 4.0 / 3.0 * std::numbers::pi * radius_m * radius_m * radius_m;
@@ -222,8 +221,8 @@ LaguerreResult tessellateSphere(double radius_m, const std::vector<double>& targ
   for (int it = 0; it < options.iterations; ++it) {
     for (std::size_t i = 0; i < n; ++i) {
       // An empty cell has no faces: it grows by a size-scaled step instead.
-      const double step = best_stiffness[i] > 0.0 ? (target[i] - best_volume[i]) / best_stiffness[i]
-                                                  : std::pow(target[i], 2.0 / 3.0);
+      const double step =
+          best_stiffness[i] > 0.0 ? (target[i] - best_volume[i]) / best_stiffness[i] : std::pow(target[i], 2.0 / 3.0);
       weight[i] = best_weight[i] + relax * step;
     }
     const double err = tessellate(nullptr);

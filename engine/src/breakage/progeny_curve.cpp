@@ -12,8 +12,7 @@ double tnPercent(double t10_pct, double alpha, double beta) {
   return 100.0 * boost::math::ibeta(alpha, beta, x);
 }
 
-ProgenyCurve::ProgenyCurve(double t10_pct, const TnFamily& family)
-    : t10_pct_(std::clamp(t10_pct, 0.0, 100.0)) {
+ProgenyCurve::ProgenyCurve(double t10_pct, const TnFamily& family) : t10_pct_(std::clamp(t10_pct, 0.0, 100.0)) {
   // (n, passing) from the coarsest knot (n = 1) to the finest (n = 75).
   std::vector<std::pair<double, double>> knots{{1.0, 1.0}};
   auto tn = [&](std::size_t i) { return tnPercent(t10_pct_, family.alpha[i], family.beta[i]) / 100.0; };

@@ -9,11 +9,11 @@ struct Material {
   std::string name;
   double youngs_modulus_Pa = 0.0;           // > 0 (scaled)
   double unscaled_youngs_modulus_Pa = 0.0;  // as given in the scene
-  double poisson_ratio = 0.25;          // [0, 0.49]
-  double density_kg_m3 = 0.0;           // > 0
-  double friction = 0.5;                // Coulomb coefficient, >= 0
-  double restitution = 0.5;             // (0, 1]
-  double rolling_friction = 0.0;        // >= 0; 0 = no rolling resistance
+  double poisson_ratio = 0.25;              // [0, 0.49]
+  double density_kg_m3 = 0.0;               // > 0
+  double friction = 0.5;                    // Coulomb coefficient, >= 0
+  double restitution = 0.5;                 // (0, 1]
+  double rolling_friction = 0.0;            // >= 0; 0 = no rolling resistance
   // A rigid tool for breakage energy (the drop-weight test's ball): a body of this material takes
   // no share of a contact's loading work; its partner takes all of it.
   bool rigid_tool = false;

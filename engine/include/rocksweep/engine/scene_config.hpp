@@ -73,10 +73,10 @@ struct SceneConfig {
   bool rockfall = false;
   RockfallInfo rockfall_info;
   double initial_block_diameter_m = 0.0;
-  bool rolling_resistance = false;     // any pair with rolling_friction > 0
-  double rest_speed_m_s = 0.0;         // "at rest" below this speed (rockfall stop rule); 0 = never
-  bool rockfall_time_cap = false;      // end_time_s is the rockfall scene's default cap, not the scene's
-  nlohmann::json breakage;             // the scene's `breakage` block, null if absent
+  bool rolling_resistance = false;  // any pair with rolling_friction > 0
+  double rest_speed_m_s = 0.0;      // "at rest" below this speed (rockfall stop rule); 0 = never
+  bool rockfall_time_cap = false;   // end_time_s is the rockfall scene's default cap, not the scene's
+  nlohmann::json breakage;          // the scene's `breakage` block, null if absent
 };
 
 // Validates (schema + semantic checks) and resolves a scene document. Throws InputError with the

@@ -124,7 +124,7 @@ class Simulation final : public BreakageHost {
   ParticleStore store_;
   NeighborList nl_;
   std::vector<Vec3> x_at_build_;
-  std::vector<PairState> ground_history_;  // contact state vs the ground, per particle
+  std::vector<PairState> ground_history_;    // contact state vs the ground, per particle
   std::vector<std::uint8_t> ground_active_;  // 1 where ground_history_ is meaningful
   // Sleeping (NumericsConfig::sleep_speed_m_s): 1 = frozen; calm_ counts checks in a row below the
   // sleep speed. Both are empty when sleeping is off.
@@ -132,7 +132,7 @@ class Simulation final : public BreakageHost {
   double sleep_speed_ = 0.0;
   std::uint64_t sleeping_particle_steps_ = 0;  // particle-steps not integrated (the saving)
   std::uint64_t wake_ups_ = 0;
-  std::size_t awake_contacts_ = 0;  // contacts involving an awake particle at the last step
+  std::size_t awake_contacts_ = 0;    // contacts involving an awake particle at the last step
   std::uint64_t ground_impacts_ = 0;  // ground contacts begun (a bounce or a landing each)
   std::uint64_t ballistic_jumps_ = 0, next_jump_step_ = 0;
   double ballistic_time_s_ = 0.0;

@@ -14,10 +14,10 @@ namespace rocksweep::studies {
 
 struct ModelChoice {
   std::string label;
-  std::string what;             // one line for the table
-  nlohmann::json patch;         // JSON merge patch (RFC 7386) on the sweep scene
-  nlohmann::json field_patch;   // the same on the field scenes; null: the choice is not run there
-  bool granular_bed = false;    // ground.bed of the block's own rock, sized from each block
+  std::string what;            // one line for the table
+  nlohmann::json patch;        // JSON merge patch (RFC 7386) on the sweep scene
+  nlohmann::json field_patch;  // the same on the field scenes; null: the choice is not run there
+  bool granular_bed = false;   // ground.bed of the block's own rock, sized from each block
 };
 
 // Baseline first, then one choice changed at a time: fragment velocity factor 0.485, t10 rule
@@ -27,9 +27,9 @@ struct ModelChoice {
 std::vector<ModelChoice> defaultModelChoices();
 
 struct SensitivityOptions {
-  nlohmann::json sweep_scene;                 // a rockfall breakage scene (the default sweep's base)
+  nlohmann::json sweep_scene;                     // a rockfall breakage scene (the default sweep's base)
   std::vector<std::pair<double, double>> points;  // (block diameter m, drop height m)
-  nlohmann::json field;                       // a validation file (schemas/validation.schema.json); null: skip
+  nlohmann::json field;                           // a validation file (schemas/validation.schema.json); null: skip
   int seeds = 6;
   int field_seeds = 10;
   unsigned workers = 1;

@@ -7,10 +7,10 @@ namespace rocksweep::engine::breakage {
 // Material parameters of the rule (paper Table 2 for the lab limestone:
 // d_ref 5 mm, E_min,ref 100 J/kg, S 0.002 kg/J, A 47.5 %).
 struct AbT10Params {
-  double d_ref_m = 0.005;            // reference size (> 0)
-  double e_min_ref_J_kg = 100.0;     // minimum specific energy at d_ref (>= 0)
-  double selection_S_kg_J = 0.002;   // selection-function coefficient S (> 0)
-  double t10_max_pct = 47.5;         // A: t10 at P = 1, percent in (0, 100]
+  double d_ref_m = 0.005;           // reference size (> 0)
+  double e_min_ref_J_kg = 100.0;    // minimum specific energy at d_ref (>= 0)
+  double selection_S_kg_J = 0.002;  // selection-function coefficient S (> 0)
+  double t10_max_pct = 47.5;        // A: t10 at P = 1, percent in (0, 100]
 };
 
 // E_min(d) = E_min,ref * d_ref / d  [J/kg]; d > 0.

@@ -19,7 +19,8 @@ namespace rocksweep::engine::breakage {
 
 // Handles of the hook's per-particle columns (ParticleStore::addColumn).
 struct BreakageColumns {
-  std::size_t strength = 0, e_cum = 0, e_max = 0, e_prev = 0, origin = 0, doomed_at = 0, doom_cap = 0, episode_start = 0, quiet_steps = 0;
+  std::size_t strength = 0, e_cum = 0, e_max = 0, e_prev = 0, origin = 0, doomed_at = 0, doom_cap = 0, episode_start = 0,
+              quiet_steps = 0;
 };
 
 // Everything the events of a run did, for the result.

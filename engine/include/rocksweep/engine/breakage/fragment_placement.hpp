@@ -49,8 +49,7 @@ struct PlacementOptions {
 };
 
 // `ground_z_m`: the plane z = ground (bodies occupy z < ground), if any.
-ProxyPlacement placeProxies(const std::vector<Eigen::Vector3d>& centroids_m,
-                            const std::vector<double>& equivalent_radii_m,
+ProxyPlacement placeProxies(const std::vector<Eigen::Vector3d>& centroids_m, const std::vector<double>& equivalent_radii_m,
                             const std::vector<SphereObstacle>& obstacles, std::optional<double> ground_z_m,
                             const PlacementOptions& options = {});
 

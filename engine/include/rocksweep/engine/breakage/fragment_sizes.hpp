@@ -20,9 +20,9 @@ struct FinesRecord {
 };
 
 struct SampledVolumes {
-  std::vector<double> volumes_m3;  // fragments, largest first; each >= (pi/6) d_min^3
-  double fines_volume_m3 = 0.0;    // sum(volumes) + fines = parent volume (up to rounding)
-  double fines_cutoff_ratio = 0.0; // see FinesRecord
+  std::vector<double> volumes_m3;   // fragments, largest first; each >= (pi/6) d_min^3
+  double fines_volume_m3 = 0.0;     // sum(volumes) + fines = parent volume (up to rounding)
+  double fines_cutoff_ratio = 0.0;  // see FinesRecord
   // Part of fines_volume_m3 that is not below d_min: the curve's mass left once
   // `max_fragments` fragments exist (its own cause of fines, never the curve's).
   double cap_volume_m3 = 0.0;

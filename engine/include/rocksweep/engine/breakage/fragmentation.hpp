@@ -28,8 +28,8 @@ enum class FractureEnergy { kThreshold, kNone };
 struct BreakageParams {
   AbT10Params rule;
   TnFamily family;
-  double d_min_m = 0.00025;      // absolute minimum fragment size
-  double d_min_fraction = 0.0;   // relative to the initial block; 0 = not given
+  double d_min_m = 0.00025;     // absolute minimum fragment size
+  double d_min_fraction = 0.0;  // relative to the initial block; 0 = not given
   int laguerre_iterations = 20;
   std::size_t max_fragments_per_event = 2000;
   // Scales the fragments' rigid-body velocity and spin; < 1 destroys (1 - f^2) of their kinetic
@@ -50,11 +50,11 @@ BreakageParams parseBreakageParams(const nlohmann::json& block);
 double effectiveMinSize(const BreakageParams& p, double initial_block_diameter_m);
 
 struct Fragment {
-  double volume_m3 = 0.0;                   // mass / parent density
+  double volume_m3 = 0.0;  // mass / parent density
   double mass_kg = 0.0;
-  Eigen::Vector3d offset_m{0, 0, 0};        // cell centroid relative to the parent centre
+  Eigen::Vector3d offset_m{0, 0, 0};                        // cell centroid relative to the parent centre
   Eigen::Matrix3d inertia_kg_m2 = Eigen::Matrix3d::Zero();  // of the cell, about its centroid
-  double equivalent_radius_m = 0.0;         // radius of the sphere of equal volume
+  double equivalent_radius_m = 0.0;                         // radius of the sphere of equal volume
 };
 
 struct BreakageOutcome {
@@ -74,8 +74,7 @@ FragmentCell mergeCells(const FragmentCell& a, const FragmentCell& b);
 // sum(fragment mass) + fines mass = parent mass to 1e-12 relative (the rounding residual goes to
 // the largest fragment). No fragments: the progeny curve put all of the mass below d_min.
 // Deterministic for the same generator state.
-BreakageOutcome fragmentParticle(const BreakageParams& p, double d_min_m, double parent_diameter_m,
-                                 double parent_mass_kg, const Eigen::Vector3d& contact_direction,
-                                 double breakage_probability, std::mt19937_64& rng);
+BreakageOutcome fragmentParticle(const BreakageParams& p, double d_min_m, double parent_diameter_m, double parent_mass_kg,
+                                 const Eigen::Vector3d& contact_direction, double breakage_probability, std::mt19937_64& rng);
 
 }  // namespace rocksweep::engine::breakage

@@ -13,18 +13,18 @@ namespace rocksweep::engine::breakage {
 // One cell, in the parent's frame (origin at the parent centre, world axes). Geometric values
 // are those of the cell of the tessellated sphere; `volume_m3` is the cell's normalised share.
 struct FragmentCell {
-  double volume_m3 = 0.0;               // normalised: sum over cells = requested total volume
-  Eigen::Vector3d centroid_m{0, 0, 0};  // relative to the parent centre
+  double volume_m3 = 0.0;                                            // normalised: sum over cells = requested total volume
+  Eigen::Vector3d centroid_m{0, 0, 0};                               // relative to the parent centre
   Eigen::Matrix3d inertia_per_density_m5 = Eigen::Matrix3d::Zero();  // about the centroid; x density = kg m^2
-  double target_volume_m3 = 0.0;        // the sampled volume this cell was fitted to
+  double target_volume_m3 = 0.0;                                     // the sampled volume this cell was fitted to
 };
 
 struct LaguerreOptions {
-  int iterations = 20;            // weight-fitting iterations (0: initial weights only)
-  double relaxation = 0.8;        // eta of the diagonal Newton step w_k += eta (V_target - V_k) / (dV_k/dw_k)
-  double target_error = 0.01;     // stop iterating once sum|V_k - V_target,k| / V falls below this
-  double sphere_tolerance = 1e-3; // cells are clipped by tangent planes until their farthest
-                                  // vertex is within R (1 + tolerance) of the centre
+  int iterations = 20;             // weight-fitting iterations (0: initial weights only)
+  double relaxation = 0.8;         // eta of the diagonal Newton step w_k += eta (V_target - V_k) / (dV_k/dw_k)
+  double target_error = 0.01;      // stop iterating once sum|V_k - V_target,k| / V falls below this
+  double sphere_tolerance = 1e-3;  // cells are clipped by tangent planes until their farthest
+                                   // vertex is within R (1 + tolerance) of the centre
 };
 
 struct LaguerreResult {
@@ -44,7 +44,7 @@ struct LaguerreResult {
 // `total_volume_m3` (the fragments' share of the parent; the remaining volume went to fines).
 // Deterministic for the same generator state. One target gives one cell (the whole sphere).
 LaguerreResult tessellateSphere(double radius_m, const std::vector<double>& target_volumes_m3,
-                                const Eigen::Vector3d& contact_direction, double total_volume_m3,
-                                const LaguerreOptions& options, std::mt19937_64& rng);
+                                const Eigen::Vector3d& contact_direction, double total_volume_m3, const LaguerreOptions& options,
+                                std::mt19937_64& rng);
 
 }  // namespace rocksweep::engine::breakage
