@@ -193,8 +193,12 @@ SensitivityReport runSensitivity(const SensitivityOptions& o) {
 std::string writeSensitivityReport(const SensitivityReport& r, const std::filesystem::path& dir) {
   std::filesystem::create_directories(dir);
   std::ostringstream md;
+  const bool any_field =
+      std::any_of(r.choices.begin(), r.choices.end(), [](const ChoiceOutcome& c) { return !c.field.empty(); });
   md << "Model choices, one changed at a time from the baseline (mean ± standard deviation over " << r.seeds
-     << " seeds per point and " << r.field_seeds << " per field case).\n\n";
+     << (r.seeds == 1 ? " seed" : " seeds") << " per point";
+  if (any_field) md << " and " << r.field_seeds << " per field case";
+  md << ").\n\n";
   md << "| choice | d m | H m | B_r | d50 m | d50 resolved | resolved mass | largest fraction | CPU s | failed |\n";
   md << "|---|---|---|---|---|---|---|---|---|---|\n";
   std::ostringstream csv;
@@ -285,8 +289,6 @@ std::string writeSensitivityReport(const SensitivityReport& r, const std::filesy
     }
     j["choices"].push_back(jc);
   }
-  bool any_field = false;
-  for (const ChoiceOutcome& c : r.choices) any_field = any_field || !c.field.empty();
   if (any_field) {
     md << "\nField cases (paper Table 3): fragments above the smallest measured volume, and the largest fragment (m³).\n\n";
     md << "| choice |";

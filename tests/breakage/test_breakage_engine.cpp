@@ -216,7 +216,8 @@ TEST(RockfallBreakage, HigherDropGivesLowerD50) {
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
       // The default sweep's scene: real stiffness, rolling resistance, runs to their physical end
       // (the higher drop breaks more in the later impacts too).
-      json scene = rockfallScene(0.5, height_m, 0.1, seed);
+      // d_min 15 % of the block: 5 s for the six runs (10 %: 25 s), same ordering.
+      json scene = rockfallScene(0.5, height_m, 0.15, seed);
       scene["numerics"] = {{"stiffness_scale", 1.0}};
       scene["materials"]["rock"]["rolling_friction"] = 0.2;
       scene["breakage"]["laguerre_iterations"] = 5;

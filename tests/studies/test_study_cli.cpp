@@ -74,7 +74,10 @@ TEST(StudyCli, ConvergenceRunsTheDefaultLadderAndRejectsBadInput) {
 
 TEST(StudyCli, SensitivityRunsEachChoiceAgainstTheBaselineAndRejectsUnknownChoices) {
   TempDir tmp;
-  std::ofstream(tmp / "scene.json") << kCheapRockfall;
+  // Coarse fragments (d_min 30 % of the block) keep each run to a tenth of a second.
+  auto scene = nlohmann::json::parse(kCheapRockfall);
+  scene["breakage"]["d_min_fraction"] = 0.3;
+  std::ofstream(tmp / "scene.json") << scene.dump();
   std::ofstream(tmp / "spec.json") << R"({"scene": "scene.json", "points": [[0.5, 5.0]], "seeds": 2,
                                           "choices": ["t10_rule_strength", "ground_rigid"]})";
   const fs::path dir = tmp / "sensitivity";
