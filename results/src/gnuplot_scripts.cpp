@@ -142,6 +142,11 @@ std::string fig6Script(bool froude_axis, const std::vector<double>& block_sizes_
       << (froude_axis ? ":6:7:8 with yerrorlines" : ":6:14:15:7:8 with xyerrorlines") << " lw 2 pt 7 ps 1.1 lc rgb \""
       << colour(k) << "\" title \"d_i = " << lengthLabel(block_sizes_m[k - 1]) << "\"";
   }
+  // Ringed: a point where some replicate's d50 lies below d_min, on the fines' progeny curve
+  // rather than on simulated fragments (column 21 < column 5), so H_i/d50 is not simulated.
+  if (!froude_axis)
+    s << ", \\\n    \"fig6_relative_breakage.csv\" skip 1 using ($21<$5 ? $13 : NaN):6 with points pt 6 ps 2.2 lw 1.5 "
+         "lc rgb \"#000000\" title \"d50 below d_{min}\"";
   s << "\n  unset output\n}\n";
   return s.str();
 }

@@ -69,6 +69,11 @@ JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate
       if (const auto b = r.find("breakage"); b != r.end() && b->is_object() && b->contains("d_min_m")) {
         fines_size_m = b->at("d_min_m").get<double>();
       }
+      m.d_min_m = fines_size_m;
+      const auto resolved = r.find("resolved_mass_fraction");
+      m.resolved_mass_fraction = resolved != r.end() && resolved->is_number() ? resolved->get<double>()
+                                 : total_mass > 0.0                            ? 1.0 - fines / total_mass
+                                                                               : 1.0;
       if (has_psd) {
         m.plot_psd = storedPsd(r.at("psd"));
         m.analysis_psd =
@@ -84,6 +89,7 @@ JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate
 
     m.breakage = relativeBreakage(m.analysis_psd, job.block_diameter_m, ultimate);
     m.d50_m = m.analysis_psd.sizeAtPassing(0.5);
+    m.d50_resolved = m.d50_m >= m.d_min_m;
     m.characteristic_length = m.d50_m > 0.0 ? job.drop_height_m / m.d50_m : 0.0;
     m.n_fragments = r.contains("n_fragments") ? r.at("n_fragments").get<std::int64_t>()
                                               : static_cast<std::int64_t>(has_fragments ? r.at("fragments").size() : 0);
@@ -159,19 +165,22 @@ std::vector<GroupSummary> groupReplicates(const std::vector<JobMetrics>& jobs) {
     g.drop_height_m = jobs[members.front()].drop_height_m;
     g.froude = jobs[members.front()].froude;
     g.members = members;
-    std::vector<double> br, d50, hl, nf, lf;
+    std::vector<double> br, d50, hl, nf, lf, rm;
     for (const std::size_t i : members) {
       br.push_back(jobs[i].breakage.relative_breakage);
       d50.push_back(jobs[i].d50_m);
       hl.push_back(jobs[i].characteristic_length);
       nf.push_back(static_cast<double>(jobs[i].n_fragments));
       lf.push_back(jobs[i].largest_fragment_fraction);
+      rm.push_back(jobs[i].resolved_mass_fraction);
+      g.d50_resolved += jobs[i].d50_resolved ? 1 : 0;
     }
     g.relative_breakage = Spread::of(br);
     g.d50_m = Spread::of(d50);
     g.characteristic_length = Spread::of(hl);
     g.n_fragments = Spread::of(nf);
     g.largest_fragment_fraction = Spread::of(lf);
+    g.resolved_mass_fraction = Spread::of(rm);
     out.push_back(std::move(g));
   }
   return out;  // std::map order on log keys = sorted by d_i, then H_i

@@ -77,6 +77,7 @@ nlohmann::json syntheticResult(double d_i, double h, std::uint64_t seed, double 
           {"largest_fragment_fraction", largest / block_mass},
           {"breakage_events", fragments.size() > 1 ? 3 : 0},
           {"stop_reason", "no_further_breakage"},
+          {"breakage", {{"d_min_m", d_min}}},
           {"result_format_version", 1},
           {"engine_model_version", "synthetic"}};
 }

@@ -93,6 +93,13 @@ TEST_F(ChartsFromStore, CsvValuesEqualTheStore) {
     EXPECT_DOUBLE_EQ(jobs.num(i, "froude"), 2.0 * jobs.num(i, "drop_height_m") / d_i);
     EXPECT_NEAR(jobs.num(i, "relative_breakage"), independentBr(r, d_i), 1e-9);
     EXPECT_DOUBLE_EQ(jobs.num(i, "characteristic_length"), jobs.num(i, "drop_height_m") / jobs.num(i, "d50_m"));
+    // Resolved mass: the result's key where the engine wrote it, else 1 - fines fraction.
+    double fragments_kg = 0.0;
+    for (const auto& f : r["fragments"]) fragments_kg += f["mass_kg"].get<double>();
+    const double fines_kg = r["fines_mass_kg"].get<double>();
+    EXPECT_NEAR(jobs.num(i, "resolved_mass_fraction"), r.value("resolved_mass_fraction", fragments_kg / (fragments_kg + fines_kg)),
+                1e-14);
+    EXPECT_EQ(jobs.num(i, "d50_resolved"), jobs.num(i, "d50_m") >= r["breakage"]["d_min_m"].get<double>() ? 1.0 : 0.0);
   }
 
   // Fig. 5: replicates share the stored psd sizes, so sizes are the stored ones and the mean is
@@ -128,9 +135,11 @@ TEST_F(ChartsFromStore, CsvValuesEqualTheStore) {
   std::map<double, double> last_br;
   for (std::size_t row = 0; row < fig6.rows.size(); ++row) {
     const double d = fig6.num(row, "block_diameter_m"), h = fig6.num(row, "drop_height_m");
-    double sum = 0.0, n = 0.0, lo = 9.0, hi = -9.0;
+    double sum = 0.0, n = 0.0, lo = 9.0, hi = -9.0, resolved = 0.0, d50_resolved = 0.0;
     for (std::size_t i = 0; i < jobs.rows.size(); ++i) {
       if (jobs.num(i, "block_diameter_m") != d || jobs.num(i, "drop_height_m") != h) continue;
+      resolved += jobs.num(i, "resolved_mass_fraction");
+      d50_resolved += jobs.num(i, "d50_resolved");
       const double br = jobs.num(i, "relative_breakage");
       sum += br;
       n += 1.0;
@@ -138,6 +147,8 @@ TEST_F(ChartsFromStore, CsvValuesEqualTheStore) {
       hi = std::max(hi, br);
     }
     EXPECT_NEAR(fig6.num(row, "br_mean"), sum / n, 1e-14);
+    EXPECT_NEAR(fig6.num(row, "resolved_mass_fraction_mean"), resolved / n, 1e-14);
+    EXPECT_EQ(fig6.num(row, "d50_resolved_replicates"), d50_resolved);
     EXPECT_EQ(fig6.num(row, "br_min"), lo);
     EXPECT_EQ(fig6.num(row, "br_max"), hi);
     EXPECT_DOUBLE_EQ(fig6.num(row, "froude"), 2.0 * h / d);

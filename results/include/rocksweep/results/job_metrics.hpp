@@ -21,6 +21,11 @@ struct JobMetrics {
   double characteristic_length = 0.0;      // H_i / d50 (dimensionless)
   std::int64_t n_fragments = 0;            // result n_fragments (else fragment list length)
   double largest_fragment_fraction = 0.0;  // V_max / V_0
+  // Mass in particles / breakable mass (the result's key; else 1 - fines fraction): how much of
+  // the PSD the engine resolved rather than spread along a progeny curve below d_min.
+  double resolved_mass_fraction = 1.0;
+  double d_min_m = 0.0;       // the result's breakage.d_min_m (0 when absent)
+  bool d50_resolved = true;   // d50 at or above d_min: a simulated size, not the fines' curve
   PsdCurve analysis_psd;                   // exact above d_min, the stored psd below (see computeJobMetrics)
   PsdCurve plot_psd;                       // the engine's stored `psd` (else analysis_psd), drawn in Fig. 5
 };
@@ -62,6 +67,8 @@ struct GroupSummary {
   Spread characteristic_length;
   Spread n_fragments;
   Spread largest_fragment_fraction;
+  Spread resolved_mass_fraction;
+  std::size_t d50_resolved = 0;  // members whose d50 is at or above their d_min
 };
 
 // Groups jobs by (d_i, H_i) (equal to 1e-9 relative), sorted by d_i then H_i.
