@@ -10,6 +10,7 @@
 #include <fstream>
 #include <cstdio>
 #include <iostream>
+#include <thread>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -21,6 +22,7 @@
 #include <rocksweep/engine/breakage/progeny_curve.hpp>
 #include <rocksweep/engine/json_validation.hpp>
 #include <rocksweep/engine/simulate.hpp>
+#include <rocksweep/studies/parallel_runs.hpp>
 
 namespace rocksweep::cli {
 namespace {
@@ -46,27 +48,7 @@ json trialScene(const json& spec, double drop_height_m, int balls, std::uint64_t
   const double rg = 0.5 * spec.at("grain_diameter_m").get<double>();
   const double rb = 0.5 * spec.at("ball_diameter_m").get<double>();
   const double v = std::sqrt(2.0 * kG * drop_height_m);
-  json scene;
-  scene["materials"] = {{"rock", spec.at("rock")}, {"steel", spec.at("steel")}};
-  scene["materials"]["steel"]["rigid_tool"] = true;
-  // The drop-weight test's specific energy E = m_ball g h / m_grain counts all input energy as
-  // the grain's: the anvil is a rigid base and the ball a rigid tool (no share of the loading work).
-  scene["ground"] = {{"type", "plane"}, {"z_m", 0.0}, {"material", "steel"}, {"loading_work_split", "particle"}};
-  json particles = json::array();
-  particles.push_back({{"position_m", {0.0, 0.0, rg}}, {"radius_m", rg}, {"material", "rock"}, {"breakable", true}});
-  for (int b = 0; b < balls; ++b) {
-    // Repeated impacts: balls stacked three diameters apart arrive one after another.
-    const double z = 2.0 * rg + rb * (1.0 + 1e-3) + 6.0 * rb * b;
-    particles.push_back({{"position_m", {0.0, 0.0, z}},
-                         {"velocity_m_s", {0.0, 0.0, -v}},
-                         {"radius_m", rb},
-                         {"material", "steel"},
-                         {"breakable", false}});
-  }
-  scene["particles"] = particles;
-  scene["breakage"] = spec.at("breakage");
-  if (!scene["breakage"].contains("d_min_fraction")) scene["breakage"]["d_min_fraction"] = 0.1;
-  // Duration: the ball's flight to the last impact plus ~20 ball-grain Hertz contact times.
+  // The ball-grain Hertz contact time.
   const json& rock = spec.at("rock");
   const json& steel = spec.at("steel");
   const double scale = spec.value("stiffness_scale", 1.0);
@@ -79,7 +61,31 @@ json trialScene(const json& spec, double drop_height_m, int balls, std::uint64_t
   const double mb = steel.at("density_kg_m3").get<double>() * 4.0 / 3.0 * std::numbers::pi * rb * rb * rb;
   const double m_star = mg * mb / (mg + mb), r_star = rg * rb / (rg + rb);
   const double tc = 2.87 * std::pow(m_star * m_star / (r_star * e_star * e_star * v), 0.2);
-  const double flight = balls > 1 ? 6.0 * rb * (balls - 1) / v : 0.0;
+  json scene;
+  scene["materials"] = {{"rock", spec.at("rock")}, {"steel", spec.at("steel")}};
+  scene["materials"]["steel"]["rigid_tool"] = true;
+  // The drop-weight test's specific energy E = m_ball g h / m_grain counts all input energy as
+  // the grain's: the anvil is a rigid base and the ball a rigid tool (no share of the loading work).
+  scene["ground"] = {{"type", "plane"}, {"z_m", 0.0}, {"material", "steel"}, {"loading_work_split", "particle"}};
+  json particles = json::array();
+  particles.push_back({{"position_m", {0.0, 0.0, rg}}, {"radius_m", rg}, {"material", "rock"}, {"breakable", true}});
+  // Repeated impacts: balls stacked one behind another arrive 200 contact times apart (at most
+  // four radii): the impact before is over, and a slow ball's long flight is not stepped through
+  // at a stiff grain's time step (0.75 s of flight at 60 J/kg took > 40 s per trial).
+  const double gap_m = std::min(4.0 * rb, v * 200.0 * tc);
+  for (int b = 0; b < balls; ++b) {
+    const double z = 2.0 * rg + rb * (1.0 + 1e-3) + (2.0 * rb + gap_m) * b;
+    particles.push_back({{"position_m", {0.0, 0.0, z}},
+                         {"velocity_m_s", {0.0, 0.0, -v}},
+                         {"radius_m", rb},
+                         {"material", "steel"},
+                         {"breakable", false}});
+  }
+  scene["particles"] = particles;
+  scene["breakage"] = spec.at("breakage");
+  if (!scene["breakage"].contains("d_min_fraction")) scene["breakage"]["d_min_fraction"] = 0.1;
+  // Duration: the flight to the last impact plus ~20 contact times.
+  const double flight = balls > 1 ? gap_m * (balls - 1) / v : 0.0;
   scene["numerics"] = {
       {"stiffness_scale", scale}, {"dt_fraction", spec.value("dt_fraction", 0.05)}, {"end_time_s", flight * 1.5 + 20.0 * tc}};
   scene["output"] = {{"particles", false}};
@@ -135,7 +141,7 @@ void writeCharts(const std::filesystem::path& dir) {
        "'' skip 1 u ($1==1?$5:1/0):6 w p pt 5 t 'repeated impacts', x w l t 'y = x'\n";
 }
 
-int runCalibration(const std::string& spec_path, const std::string& out_dir, bool json_out) {
+int runCalibration(const std::string& spec_path, const std::string& out_dir, bool json_out, unsigned workers) {
   const json spec = engine::readJsonFile(spec_path);
   engine::validateAgainstSchema(spec, "calibrate");
   // The breakage block and materials must make a valid scene: check one trial scene up front so a
@@ -155,6 +161,20 @@ int runCalibration(const std::string& spec_path, const std::string& out_dir, boo
   const int repeated = spec.value("repeated_impacts", 0);
   const int repeated_trials = spec.value("repeated_trials_per_energy", 20);
   const std::uint64_t seed = spec.value("seed", std::uint64_t{0});
+  // Every trial is its own seeded run: run them all on the workers, then tally in trial order,
+  // so the numbers do not depend on the worker count.
+  std::vector<json> single(energies.size() * static_cast<std::size_t>(trials));
+  std::vector<json> multi(energies.size() * static_cast<std::size_t>(repeated > 0 ? repeated_trials : 0));
+  const std::size_t per_energy_multi = repeated > 0 ? static_cast<std::size_t>(repeated_trials) : 0;
+  studies::forEachIndex(single.size() + multi.size(), workers, [&](std::size_t i) {
+    if (i < single.size()) {
+      const std::size_t k = i / static_cast<std::size_t>(trials), t = i % static_cast<std::size_t>(trials);
+      single[i] = engine::runScene(trialScene(spec, heights[k], 1, seed + 1000003ULL * k + t));
+    } else {
+      const std::size_t j = i - single.size(), k = j / per_energy_multi, t = j % per_energy_multi;
+      multi[j] = engine::runScene(trialScene(spec, heights[k], repeated, seed + 7777777ULL + 1000003ULL * k + t));
+    }
+  });
   std::vector<EnergyRow> rows;
   for (std::size_t k = 0; k < energies.size(); ++k) {
     EnergyRow row;
@@ -163,7 +183,7 @@ int runCalibration(const std::string& spec_path, const std::string& out_dir, boo
     row.t10_predicted = bk::t10Percent(params.rule, row.p_analytic);
     const double e_min = bk::minSpecificEnergy(params.rule, dg);
     for (int t = 0; t < trials; ++t) {
-      const json r = engine::runScene(trialScene(spec, heights[k], 1, seed + 1000003ULL * k + static_cast<std::uint64_t>(t)));
+      const json& r = single[k * static_cast<std::size_t>(trials) + static_cast<std::size_t>(t)];
       if (r.at("status") != "ok") {
         // A diverged trial is reported, not counted as broken or unbroken.
         ++row.failed;
@@ -187,8 +207,7 @@ int runCalibration(const std::string& spec_path, const std::string& out_dir, boo
     if (row.broken > 0)
       for (double& p : row.passing_single) p /= row.broken;
     for (int t = 0; repeated > 0 && t < repeated_trials; ++t) {
-      const json r = engine::runScene(
-          trialScene(spec, heights[k], repeated, seed + 7777777ULL + 1000003ULL * k + static_cast<std::uint64_t>(t)));
+      const json& r = multi[k * per_energy_multi + static_cast<std::size_t>(t)];
       if (r.at("status") != "ok" || r.at("breakage_events").get<int>() == 0) continue;
       ++row.repeated_broken;
       const json& tn = r.at("product_tn_pct");
@@ -300,8 +319,12 @@ void registerCalibrateCommand(CLI::App& app) {
   auto json_out = std::make_shared<bool>(false);
   cmd->add_option("--out", *out, "output directory for CSV, gnuplot scripts and charts")->capture_default_str();
   cmd->add_flag("--json", *json_out, "print the per-energy summary as JSON instead of the table");
-  cmd->callback([spec, out, json_out] {
-    const int rc = runCalibration(*spec, *out, *json_out);
+  auto workers = std::make_shared<unsigned>(std::max(1u, std::thread::hardware_concurrency()));
+  cmd->add_option("--workers", *workers, "trials run at once (results do not depend on it)")
+      ->check(CLI::Range(1u, 4096u))
+      ->capture_default_str();
+  cmd->callback([spec, out, json_out, workers] {
+    const int rc = runCalibration(*spec, *out, *json_out, *workers);
     if (rc != 0) throw CLI::RuntimeError(rc);
   });
 }

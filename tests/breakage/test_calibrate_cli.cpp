@@ -71,3 +71,23 @@ TEST(CalibrateCli, TheSimulatedDropWeightTestReproducesItsT10Law) {
   EXPECT_EQ(WEXITSTATUS(run("calibrate " + (dir / "bad.json").string() + " --out " + (dir / "out2").string())), 2);
   EXPECT_FALSE(fs::exists(dir / "out2"));
 }
+
+TEST(CalibrateCli, ResultsDoNotDependOnTheWorkerCount) {
+  const rocksweep::testing::TempDir tmp;
+  const fs::path dir = tmp.path();
+  json spec = json::parse(std::ifstream(fs::path(ROCKSWEEP_SOURCE_DIR) / "schemas/examples/calibrate_table2.json"));
+  spec["specific_energies_J_kg"] = {223, 524};
+  spec["trials_per_energy"] = 5;
+  spec["repeated_impacts"] = 2;
+  spec["repeated_trials_per_energy"] = 2;
+  std::ofstream(dir / "spec.json") << spec.dump();
+  const std::string base = "calibrate " + (dir / "spec.json").string() + " --out ";
+  ASSERT_EQ(run(base + (dir / "one").string() + " --workers 1"), 0);
+  ASSERT_EQ(run(base + (dir / "three").string() + " --workers 3"), 0);
+  for (const char* f : {"calibration.json", "calibration_probability.csv", "calibration_sizes.csv"}) {
+    std::ifstream a(dir / "one" / f), b(dir / "three" / f);
+    const std::string sa((std::istreambuf_iterator<char>(a)), {}), sb((std::istreambuf_iterator<char>(b)), {});
+    EXPECT_FALSE(sa.empty()) << f;
+    EXPECT_EQ(sa, sb) << f;
+  }
+}
