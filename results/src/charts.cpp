@@ -29,10 +29,9 @@ void writeText(const std::filesystem::path& path, const std::string& text) {
 }
 
 std::string jobsCsv(const std::vector<JobMetrics>& jobs) {
-  std::string s =
-      csvLine({"job_id", "seed", "block_diameter_m", "drop_height_m", "froude", "relative_breakage", "breakage_B",
-               "breakage_potential_Bp", "d50_m", "characteristic_length", "n_fragments", "largest_fragment_fraction",
-               "resolved_mass_fraction", "d50_resolved"});
+  std::string s = csvLine({"job_id", "seed", "block_diameter_m", "drop_height_m", "froude", "relative_breakage", "breakage_B",
+                           "breakage_potential_Bp", "d50_m", "characteristic_length", "n_fragments", "largest_fragment_fraction",
+                           "resolved_mass_fraction", "d50_resolved"});
   for (const auto& j : jobs) {
     s += csvLine({j.job_id, std::to_string(j.seed), formatNumber(j.block_diameter_m), formatNumber(j.drop_height_m),
                   formatNumber(j.froude), formatNumber(j.breakage.relative_breakage), formatNumber(j.breakage.breakage),
@@ -59,20 +58,49 @@ std::string fig5Csv(const std::vector<detail::PsdSeries>& series) {
 }
 
 std::string fig6Csv(const std::vector<GroupSummary>& groups, const std::vector<double>& sizes) {
-  std::string s = csvLine({"series", "block_diameter_m", "drop_height_m", "froude", "n_replicates", "br_mean", "br_min", "br_max",
-                           "br_stddev", "d50_mean_m", "d50_min_m", "d50_max_m", "length_mean", "length_min", "length_max",
-                           "n_fragments_mean", "largest_fraction_mean", "resolved_mass_fraction_mean",
-                           "resolved_mass_fraction_min", "resolved_mass_fraction_max", "d50_resolved_replicates"});
+  std::string s = csvLine({"series",
+                           "block_diameter_m",
+                           "drop_height_m",
+                           "froude",
+                           "n_replicates",
+                           "br_mean",
+                           "br_min",
+                           "br_max",
+                           "br_stddev",
+                           "d50_mean_m",
+                           "d50_min_m",
+                           "d50_max_m",
+                           "length_mean",
+                           "length_min",
+                           "length_max",
+                           "n_fragments_mean",
+                           "largest_fraction_mean",
+                           "resolved_mass_fraction_mean",
+                           "resolved_mass_fraction_min",
+                           "resolved_mass_fraction_max",
+                           "d50_resolved_replicates"});
   for (const auto& g : groups) {
-    s += csvLine({std::to_string(detail::indexOf(sizes, g.block_diameter_m)), formatNumber(g.block_diameter_m),
-                  formatNumber(g.drop_height_m), formatNumber(g.froude), std::to_string(g.members.size()),
-                  formatNumber(g.relative_breakage.mean), formatNumber(g.relative_breakage.min),
-                  formatNumber(g.relative_breakage.max), formatNumber(g.relative_breakage.stddev), formatNumber(g.d50_m.mean),
-                  formatNumber(g.d50_m.min), formatNumber(g.d50_m.max), formatNumber(g.characteristic_length.mean),
-                  formatNumber(g.characteristic_length.min), formatNumber(g.characteristic_length.max),
-                  formatNumber(g.n_fragments.mean), formatNumber(g.largest_fragment_fraction.mean),
-                  formatNumber(g.resolved_mass_fraction.mean), formatNumber(g.resolved_mass_fraction.min),
-                  formatNumber(g.resolved_mass_fraction.max), std::to_string(g.d50_resolved)});
+    s += csvLine({std::to_string(detail::indexOf(sizes, g.block_diameter_m)),
+                  formatNumber(g.block_diameter_m),
+                  formatNumber(g.drop_height_m),
+                  formatNumber(g.froude),
+                  std::to_string(g.members.size()),
+                  formatNumber(g.relative_breakage.mean),
+                  formatNumber(g.relative_breakage.min),
+                  formatNumber(g.relative_breakage.max),
+                  formatNumber(g.relative_breakage.stddev),
+                  formatNumber(g.d50_m.mean),
+                  formatNumber(g.d50_m.min),
+                  formatNumber(g.d50_m.max),
+                  formatNumber(g.characteristic_length.mean),
+                  formatNumber(g.characteristic_length.min),
+                  formatNumber(g.characteristic_length.max),
+                  formatNumber(g.n_fragments.mean),
+                  formatNumber(g.largest_fragment_fraction.mean),
+                  formatNumber(g.resolved_mass_fraction.mean),
+                  formatNumber(g.resolved_mass_fraction.min),
+                  formatNumber(g.resolved_mass_fraction.max),
+                  std::to_string(g.d50_resolved)});
   }
   return s;
 }

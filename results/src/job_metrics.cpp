@@ -72,8 +72,8 @@ JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate
       m.d_min_m = fines_size_m;
       const auto resolved = r.find("resolved_mass_fraction");
       m.resolved_mass_fraction = resolved != r.end() && resolved->is_number() ? resolved->get<double>()
-                                 : total_mass > 0.0                            ? 1.0 - fines / total_mass
-                                                                               : 1.0;
+                                 : total_mass > 0.0                           ? 1.0 - fines / total_mass
+                                                                              : 1.0;
       if (has_psd) {
         m.plot_psd = storedPsd(r.at("psd"));
         m.analysis_psd =

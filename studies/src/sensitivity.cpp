@@ -193,8 +193,7 @@ SensitivityReport runSensitivity(const SensitivityOptions& o) {
 std::string writeSensitivityReport(const SensitivityReport& r, const std::filesystem::path& dir) {
   std::filesystem::create_directories(dir);
   std::ostringstream md;
-  const bool any_field =
-      std::any_of(r.choices.begin(), r.choices.end(), [](const ChoiceOutcome& c) { return !c.field.empty(); });
+  const bool any_field = std::any_of(r.choices.begin(), r.choices.end(), [](const ChoiceOutcome& c) { return !c.field.empty(); });
   md << "Model choices, one changed at a time from the baseline (mean ± standard deviation over " << r.seeds
      << (r.seeds == 1 ? " seed" : " seeds") << " per point";
   if (any_field) md << " and " << r.field_seeds << " per field case";

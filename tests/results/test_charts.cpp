@@ -97,8 +97,8 @@ TEST_F(ChartsFromStore, CsvValuesEqualTheStore) {
     double fragments_kg = 0.0;
     for (const auto& f : r["fragments"]) fragments_kg += f["mass_kg"].get<double>();
     const double fines_kg = r["fines_mass_kg"].get<double>();
-    EXPECT_NEAR(jobs.num(i, "resolved_mass_fraction"), r.value("resolved_mass_fraction", fragments_kg / (fragments_kg + fines_kg)),
-                1e-14);
+    EXPECT_NEAR(jobs.num(i, "resolved_mass_fraction"),
+                r.value("resolved_mass_fraction", fragments_kg / (fragments_kg + fines_kg)), 1e-14);
     EXPECT_EQ(jobs.num(i, "d50_resolved"), jobs.num(i, "d50_m") >= r["breakage"]["d_min_m"].get<double>() ? 1.0 : 0.0);
   }
 

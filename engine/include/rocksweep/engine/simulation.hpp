@@ -21,7 +21,7 @@ class SnapshotWriter;
 enum class StopReason { kNone, kEndTime, kMaxSteps, kAtRest, kNoFurtherBreakage, kFailed };
 const char* toString(StopReason r);
 
-// Time-step bounds, s (breakage-model.md §4.2).
+// Time-step bounds, s (docs/MODEL.md §2).
 struct TimeStepBounds {
   double rayleigh_s = 0.0;  // min over particles of pi r sqrt(rho/G) / (0.1631 nu + 0.8766)
   double hertz_s = 0.0;     // 2.87 (m*^2 / (R* E*^2 v))^0.2 at the largest approach speed (inf at rest)

@@ -24,10 +24,10 @@ struct JobMetrics {
   // Mass in particles / breakable mass (the result's key; else 1 - fines fraction): how much of
   // the PSD the engine resolved rather than spread along a progeny curve below d_min.
   double resolved_mass_fraction = 1.0;
-  double d_min_m = 0.0;       // the result's breakage.d_min_m (0 when absent)
-  bool d50_resolved = true;   // d50 at or above d_min: a simulated size, not the fines' curve
-  PsdCurve analysis_psd;                   // exact above d_min, the stored psd below (see computeJobMetrics)
-  PsdCurve plot_psd;                       // the engine's stored `psd` (else analysis_psd), drawn in Fig. 5
+  double d_min_m = 0.0;      // the result's breakage.d_min_m (0 when absent)
+  bool d50_resolved = true;  // d50 at or above d_min: a simulated size, not the fines' curve
+  PsdCurve analysis_psd;     // exact above d_min, the stored psd below (see computeJobMetrics)
+  PsdCurve plot_psd;         // the engine's stored `psd` (else analysis_psd), drawn in Fig. 5
 };
 
 // Derives the metrics of one job. The analysis PSD is exact at and above the minimum fragment

@@ -1,6 +1,6 @@
 #pragma once
 // Ab-T10 breakage rule (Vogel & Peukert 2004, Shi & Kojovic 2007; Rocky "instantaneous breakage"):
-// size-scaled threshold, breakage probability and fineness t10. breakage-model.md §1.2.
+// size-scaled threshold, breakage probability and fineness t10 (docs/MODEL.md §3).
 
 namespace rocksweep::engine::breakage {
 

@@ -1,6 +1,6 @@
 #pragma once
 // Sampling the volumes of the fragments of one breakage event from its progeny curve
-// (mass-pool algorithm, breakage-model.md §1.4 / §1.6).
+// (mass-pool algorithm, docs/MODEL.md §5).
 #include <cstddef>
 #include <random>
 #include <vector>

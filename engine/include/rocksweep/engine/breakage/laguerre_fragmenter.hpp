@@ -1,7 +1,7 @@
 #pragma once
 // Fragment geometry: a Laguerre (radical Voronoi, power-diagram) tessellation of the parent sphere
 // with voro++ container_poly, small cells at the contact point and large ones far from it
-// (paper eq. 2; breakage-model.md §1.6).
+// (paper eq. 2; docs/MODEL.md §5).
 #include <cstddef>
 #include <random>
 #include <vector>

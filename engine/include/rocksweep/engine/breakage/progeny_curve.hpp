@@ -1,6 +1,6 @@
 #pragma once
 // Progeny size curve of one breakage event: mass fraction passing d / d_parent, built from t10 with
-// the incomplete-beta t_n family (breakage-model.md §1.4; paper eq. 3 with the /100 restored).
+// the incomplete-beta t_n family (docs/MODEL.md §4; paper eq. 3 with the /100 restored).
 #include <array>
 #include <vector>
 
