@@ -17,7 +17,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <rocksweep/common/scene_facts.hpp>
 #include <rocksweep/engine/breakage/ab_t10.hpp>
+#include <rocksweep/engine/contact_law.hpp>
 #include <rocksweep/engine/breakage/fragmentation.hpp>
 #include <rocksweep/engine/breakage/progeny_curve.hpp>
 #include <rocksweep/engine/json_validation.hpp>
@@ -29,7 +31,7 @@ namespace {
 
 using nlohmann::json;
 namespace bk = rocksweep::engine::breakage;
-constexpr double kG = 9.81;
+const double kG = rocksweep::common::defaultGravity_m_s2();  // the scene default the trials use
 constexpr std::array<double, 6> kSieveN{2, 4, 10, 25, 50, 75};
 
 struct Interval {
@@ -60,7 +62,7 @@ json trialScene(const json& spec, double drop_height_m, int balls, std::uint64_t
   const double mg = rock.at("density_kg_m3").get<double>() * 4.0 / 3.0 * std::numbers::pi * rg * rg * rg;
   const double mb = steel.at("density_kg_m3").get<double>() * 4.0 / 3.0 * std::numbers::pi * rb * rb * rb;
   const double m_star = mg * mb / (mg + mb), r_star = rg * rb / (rg + rb);
-  const double tc = 2.87 * std::pow(m_star * m_star / (r_star * e_star * e_star * v), 0.2);
+  const double tc = engine::hertzCollisionTime_s(m_star, r_star, e_star, v);
   json scene;
   scene["materials"] = {{"rock", spec.at("rock")}, {"steel", spec.at("steel")}};
   scene["materials"]["steel"]["rigid_tool"] = true;

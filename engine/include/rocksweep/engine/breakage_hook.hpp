@@ -27,6 +27,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <rocksweep/common/scene_facts.hpp>
 #include <rocksweep/engine/material.hpp>
 #include <rocksweep/engine/particle_store.hpp>
 
@@ -37,7 +38,7 @@ struct BreakageContext {
   const std::vector<Material>* materials = nullptr;  // the scene's materials (E already scaled)
   const nlohmann::json* scene = nullptr;             // the whole (validated) scene document
   std::mt19937_64* rng = nullptr;                    // the job's generator (seeded from scene seed)
-  double gravity_m_s2 = 9.81;
+  double gravity_m_s2 = common::defaultGravity_m_s2();
   bool has_ground = true;
   double ground_z_m = 0.0;
   int ground_material = 0;
