@@ -87,10 +87,11 @@ int main(int argc, char** argv) {
   double ztop = 0.0;
   for (const auto& p : sim.particles().position()) ztop = std::max(ztop, p.z());
   const double pts = static_cast<double>(n) * static_cast<double>(sim.steps()) / sim.wallTime_s();
-  std::printf("rocksweep N=%zu steps=%llu loop_s=%.3f PTS/s=%.3g status=%s contacts=%zu rebuilds=%llu zmax=%.3f balance=%.2e "
-              "breakage_active_steps=%llu\n",
-              n, static_cast<unsigned long long>(sim.steps()), sim.wallTime_s(), pts, sim.failed() ? sim.failure().c_str() : "ok",
-              sim.contactCount(), static_cast<unsigned long long>(sim.neighborBuilds()), ztop, sim.energy().balanceError(),
-              static_cast<unsigned long long>(sim.breakageActiveSteps()));
+  std::printf(
+      "rocksweep N=%zu steps=%llu loop_s=%.3f PTS/s=%.3g status=%s contacts=%zu rebuilds=%llu zmax=%.3f balance=%.2e "
+      "breakage_active_steps=%llu\n",
+      n, static_cast<unsigned long long>(sim.steps()), sim.wallTime_s(), pts, sim.failed() ? sim.failure().c_str() : "ok",
+      sim.contactCount(), static_cast<unsigned long long>(sim.neighborBuilds()), ztop, sim.energy().balanceError(),
+      static_cast<unsigned long long>(sim.breakageActiveSteps()));
   return sim.failed() ? 1 : 0;
 }
