@@ -84,6 +84,21 @@ void Simulation::setBreakageHook(std::unique_ptr<BreakageHook> hook) {
   updateBreakageActivity();
 }
 
+void Simulation::closeLoadingEpisodes() {
+  // A last call without loading work closes every open loading episode in the hook.
+  std::fill(loading_work_.begin(), loading_work_.end(), 0.0);
+  std::fill(max_contact_work_.begin(), max_contact_work_.end(), 0.0);
+  BreakageStepData data;
+  data.time_s = time_;
+  data.dt_s = dt_;
+  data.step = steps_;
+  data.loading_work_J = loading_work_;
+  data.max_contact_work_J = max_contact_work_;
+  data.max_contact_point_m = max_contact_point_;
+  data.episodes_end = true;
+  hook_->afterStep(*this, data);
+}
+
 void Simulation::updateBreakageActivity() {
   if (!hook_) return;
   // Energy a loading episode could at most deliver: everything that can still move or spring
@@ -98,20 +113,7 @@ void Simulation::updateBreakageActivity() {
     if (config_.has_ground) available += m[i] * config_.gravity_m_s2 * std::max(0.0, x[i].z() - r[i] - config_.ground_z_m);
   }
   const bool any = hook_->anyCanBreak(available, *this);
-  if (breakage_active_ && !any) {
-    // A last call without loading work closes every open loading episode in the hook.
-    std::fill(loading_work_.begin(), loading_work_.end(), 0.0);
-    std::fill(max_contact_work_.begin(), max_contact_work_.end(), 0.0);
-    BreakageStepData data;
-    data.time_s = time_;
-    data.dt_s = dt_;
-    data.step = steps_;
-    data.loading_work_J = loading_work_;
-    data.max_contact_work_J = max_contact_work_;
-    data.max_contact_point_m = max_contact_point_;
-    data.episodes_end = true;
-    hook_->afterStep(*this, data);
-  }
+  if (breakage_active_ && !any) closeLoadingEpisodes();
   breakage_active_ = any;
 }
 
@@ -405,9 +407,13 @@ bool Simulation::checkStopRules() {
   const double rest = config_.rest_speed_m_s;
   bool at_rest = rest > 0.0;
   bool toward_ground = false;
+  // At rest: slow and held (net force under half the weight). A cloud of fragments at the top of
+  // its rebound flight is slow but falls.
+  const auto f = store_.force();
+  const auto m = store_.mass();
   for (std::size_t i = 0; i < store_.size() && (at_rest || !toward_ground); ++i) {
     const double s = v[i].norm() + w[i].norm() * r[i];
-    if (s >= rest) at_rest = false;
+    if (s >= rest || !(f[i].norm() < 0.5 * m[i] * config_.gravity_m_s2)) at_rest = false;
     if (v[i].z() < -rest) toward_ground = true;
   }
   if (at_rest) {

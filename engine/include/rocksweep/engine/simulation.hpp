@@ -116,6 +116,7 @@ class Simulation final : public BreakageHost {
   // At checks: whether any particle may still break; if none, the force kernel keeps no
   // loading-work books and the hook is not called (nothing it could do would matter).
   void updateBreakageActivity();
+  void closeLoadingEpisodes();  // tells the hook that every loading episode is over
   double elasticEnergyAll() const;
   double kineticOf(std::size_t i) const;
   void fail(std::string reason);
