@@ -277,3 +277,22 @@ TEST(BreakageEvent, BallisticFlightGivesTheBouncesThatSteppingGives) {
   EXPECT_LT((a - b).norm(), 5e-3);  // the contacts start at another phase of the step: ~0.1 % of the path
   EXPECT_LT(jumped.at("energy").at("balance_error").get<double>(), 1e-2);
 }
+
+TEST(BreakageEvent, AFragmentCloudAtTheTopOfItsReboundIsNotAtRest) {
+  // Engine 0.5.0 took slow particles in mid-air for rest: stepped through (no free-flight jump),
+  // this scene's fragments, all rising at the same speed, stopped the run at 1.02 s, the top of
+  // their rebound, before they came down and broke again.
+  json s;
+  s["materials"]["rock"] = rock();
+  s["materials"]["rock"]["rolling_friction"] = 0.2;
+  s["block"] = {{"diameter_m", 1.0}};
+  s["drop_height_m"] = 20.0;
+  s["breakage"] = table2();
+  s["seed"] = 4;
+  s["numerics"] = {{"ballistic_flight", false}};
+  const json r = runScene(s);
+  ASSERT_EQ(r.at("status"), "ok") << r.value("failure", "");
+  const double v = std::sqrt(2.0 * 9.81 * 20.0);
+  EXPECT_GT(r.at("numerics").at("simulated_time_s").get<double>(), 2.0 * 0.5 * v / 9.81);
+  EXPECT_GT(r.at("breakage").at("last_event_time_s").get<double>(), 0.8 * v / 9.81);
+}
