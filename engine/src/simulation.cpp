@@ -124,9 +124,11 @@ void Simulation::fail(std::string reason) {
 
 void Simulation::spatialSort() {
   // Reorders particles along cells of a coarse grid (z, y, x order) so that neighbours sit close
-  // in memory. Only without a breakage hook: a hook may hold indices between steps.
+  // in memory. Not while breakage is active (the step's breakage data is indexed by particle);
+  // the hook keeps its per-particle state in store columns, which permute() carries. A pile with
+  // a breakage block no grain can use ran 1.22x slower than without one while this was off.
   const std::size_t n = store_.size();
-  if (hook_ || n < 1024) return;
+  if ((hook_ && breakage_active_) || n < 1024) return;
   const auto x = store_.position();
   const auto r = store_.radius();
   Vec3 lo = x[0], hi = x[0];
