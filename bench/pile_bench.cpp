@@ -7,7 +7,7 @@
 //   breakage: as the default, plus a breakage block no particle can ever use (E_min above all the
 //   energy in the scene): measures what the breakage books cost when nothing can break
 //   (bench/breakage_books.sh).
-#include <rocksweep/engine/breakage/breakage_factory.hpp>
+#include <rocksweep/engine/simulate.hpp>
 #include <rocksweep/engine/scene_config.hpp>
 #include <rocksweep/engine/simulation.hpp>
 
@@ -69,20 +69,9 @@ int main(int argc, char** argv) {
     std::cerr << "no particles read from " << argv[1] << "\n";
     return 2;
   }
-  const nlohmann::json breakage = c.breakage;
   Simulation sim(std::move(c));
   const nlohmann::json no_scene = nlohmann::json::object();
-  if (!breakage.is_null()) {
-    BreakageContext ctx;
-    ctx.materials = &sim.materials();
-    ctx.scene = &no_scene;
-    ctx.rng = &sim.rng();
-    ctx.gravity_m_s2 = sim.config().gravity_m_s2;
-    ctx.has_ground = sim.config().has_ground;
-    ctx.ground_z_m = sim.config().ground_z_m;
-    ctx.ground_material = sim.config().ground_material;
-    sim.setBreakageHook(makeBreakageHook(breakage, ctx));
-  }
+  attachBreakageHook(sim, no_scene);
   sim.run();
   double ztop = 0.0;
   for (const auto& p : sim.particles().position()) ztop = std::max(ztop, p.z());

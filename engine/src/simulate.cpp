@@ -6,23 +6,24 @@
 
 namespace rocksweep::engine {
 
+void attachBreakageHook(Simulation& sim, const nlohmann::json& scene) {
+  if (sim.config().breakage.is_null()) return;
+  BreakageContext ctx;
+  ctx.materials = &sim.materials();
+  ctx.scene = &scene;
+  ctx.rng = &sim.rng();
+  ctx.gravity_m_s2 = sim.config().gravity_m_s2;
+  ctx.has_ground = sim.config().has_ground;
+  ctx.ground_z_m = sim.config().ground_z_m;
+  ctx.ground_material = sim.config().ground_material;
+  ctx.initial_block_diameter_m = sim.config().initial_block_diameter_m;
+  ctx.rockfall = sim.config().rockfall;
+  sim.setBreakageHook(makeBreakageHook(sim.config().breakage, ctx));
+}
+
 nlohmann::json runScene(const nlohmann::json& scene) {
-  SceneConfig config = parseScene(scene);
-  const bool wants_breakage = !config.breakage.is_null();
-  Simulation sim(std::move(config));
-  if (wants_breakage) {
-    BreakageContext ctx;
-    ctx.materials = &sim.materials();
-    ctx.scene = &scene;
-    ctx.rng = &sim.rng();
-    ctx.gravity_m_s2 = sim.config().gravity_m_s2;
-    ctx.has_ground = sim.config().has_ground;
-    ctx.ground_z_m = sim.config().ground_z_m;
-    ctx.ground_material = sim.config().ground_material;
-    ctx.initial_block_diameter_m = sim.config().initial_block_diameter_m;
-    ctx.rockfall = sim.config().rockfall;
-    sim.setBreakageHook(makeBreakageHook(sim.config().breakage, ctx));
-  }
+  Simulation sim(parseScene(scene));
+  attachBreakageHook(sim, scene);
   sim.run();
   return makeResult(sim);
 }

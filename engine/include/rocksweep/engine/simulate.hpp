@@ -13,4 +13,9 @@ namespace rocksweep::engine {
 // any thread. Reentrant: concurrent calls on different threads share no mutable state.
 nlohmann::json runScene(const nlohmann::json& scene);
 
+class Simulation;
+// Gives `sim` the breakage hook of its config's `breakage` block (none when the block is absent).
+// `scene` is the document the config came from; it must outlive the simulation.
+void attachBreakageHook(Simulation& sim, const nlohmann::json& scene);
+
 }  // namespace rocksweep::engine
