@@ -14,6 +14,11 @@ option(ROCKSWEEP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ROCKSWEEP_ENABLE_MPI "Build the Open MPI master-worker transport" ON)
 option(ROCKSWEEP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(ROCKSWEEP_FUZZ "Build the libFuzzer harnesses in fuzz/ (needs clang)" OFF)
+# Unity build: each target's sources are compiled in batches of 8, so nlohmann/json, GoogleTest and
+# Eigen are parsed and their templates instantiated once per batch instead of once per file (the
+# clean build's CPU time, docs/HARDENING.md "CI time"). -DCMAKE_UNITY_BUILD=OFF builds file by file.
+# Sources with their own compile options (the -O3 step loop, engine/CMakeLists.txt) stay alone.
+set(CMAKE_UNITY_BUILD ON CACHE BOOL "Compile each target's sources in batches (unity build)")
 
 include(cmake/warnings.cmake)
 include(cmake/embed_schemas.cmake)

@@ -6,6 +6,11 @@ function(rocksweep_set_warnings target)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
     target_compile_options(${target} PRIVATE -Wno-restrict)
   endif()
+  # In a unity build every source is an included file, and GCC then reports each test fixture from
+  # an anonymous namespace as -Wsubobject-linkage (meant for headers); file by file it is silent.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_UNITY_BUILD)
+    target_compile_options(${target} PRIVATE -Wno-subobject-linkage)
+  endif()
   if(ROCKSWEEP_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

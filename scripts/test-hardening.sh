@@ -24,6 +24,7 @@ root=$(pwd)
 jobs=${JOBS:-$(nproc)}
 fuzz_seconds=${FUZZ_SECONDS:-45}
 compiler=${HARDENING_COMPILER:-gcc}
+TIMEFORMAT='== %R s wall, %U s user + %S s sys CPU'  # printed after each build, test and fuzz step
 labels=${ASAN_LABELS:-.}
 run_asan=1 run_fuzz=1
 [[ "${SKIP_ASAN:-0}" == 1 ]] && run_asan=0
@@ -53,7 +54,7 @@ case "$compiler" in
       echo "== ASan + UBSan + libFuzzer build (build-hardening, clang): ${targets[*]}"
       CC=clang CXX=clang++ cmake -S . -B build-hardening -G Ninja "${flags[@]}" "${test_flags[@]}" \
         -DROCKSWEEP_FUZZ=ON -DROCKSWEEP_WERROR=OFF >/dev/null
-      cmake --build build-hardening -j "$jobs" --target "${targets[@]}"
+      time cmake --build build-hardening -j "$jobs" --target "${targets[@]}"
     fi
     ;;
   gcc)
@@ -61,13 +62,13 @@ case "$compiler" in
     if ((run_asan)); then
       echo "== ASan + UBSan build (build-asan, gcc): ${test_targets[*]}"
       cmake -S . -B build-asan -G Ninja "${flags[@]}" "${test_flags[@]}" -DROCKSWEEP_SANITIZE=ON >/dev/null
-      cmake --build build-asan -j "$jobs" --target "${test_targets[@]}"
+      time cmake --build build-asan -j "$jobs" --target "${test_targets[@]}"
     fi
     if ((run_fuzz)); then
       echo "== libFuzzer build (build-fuzz, clang)"
       CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja "${flags[@]}" -DROCKSWEEP_FUZZ=ON \
         -DROCKSWEEP_WERROR=OFF -DROCKSWEEP_BUILD_TESTS=OFF -DROCKSWEEP_ENABLE_MPI=OFF >/dev/null
-      cmake --build build-fuzz -j "$jobs" --target "${fuzz_targets[@]}"
+      time cmake --build build-fuzz -j "$jobs" --target "${fuzz_targets[@]}"
     fi
     ;;
   *) echo "HARDENING_COMPILER must be gcc or clang, not '$compiler'" >&2; exit 2 ;;
@@ -76,7 +77,7 @@ esac
 status=0
 if ((run_asan)); then
   echo "== ASan + UBSan tests ($asan_dir, ctest -L \"$labels\")"
-  if ! (cd "$asan_dir" && ctest --output-on-failure -j "$jobs" -L "$labels" -R "${ASAN_TESTS:-.}"); then
+  if ! time (cd "$asan_dir" && ctest --output-on-failure -j "$jobs" -L "$labels" -R "${ASAN_TESTS:-.}"); then
     echo "ASan + UBSan tests: FAILED"; status=1
   fi
 fi

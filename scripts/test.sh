@@ -13,16 +13,17 @@
 # Step 2 takes its settings from the environment: see scripts/test-hardening.sh.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
+TIMEFORMAT='== %R s wall, %U s user + %S s sys CPU'  # printed after each step (bash `time`)
 echo "== format (scripts/check-format.sh)"
-bash "$root/scripts/check-format.sh"
+time bash "$root/scripts/check-format.sh"
 echo "== Release tests (build)"
-(cd "$root/build" && ctest --output-on-failure -j "$(nproc)" "$@")
+time (cd "$root/build" && ctest --output-on-failure -j "$(nproc)" "$@")
 if [[ "${ROCKSWEEP_SKIP_SLURM:-0}" != 1 ]]; then
   echo "== Slurm batches (scripts/test-slurm.sh)"
-  bash "$root/scripts/test-slurm.sh"
+  time bash "$root/scripts/test-slurm.sh"
 fi
 if [[ "${ROCKSWEEP_SKIP_HARDENING:-0}" == 1 ]]; then
   echo "== hardening skipped (ROCKSWEEP_SKIP_HARDENING=1)"
   exit 0
 fi
-ASAN_LABELS=${ASAN_LABELS:-unit|hardening} FUZZ_SECONDS=${FUZZ_SECONDS:-15} bash "$root/scripts/test-hardening.sh"
+time ASAN_LABELS=${ASAN_LABELS:-unit|hardening} FUZZ_SECONDS=${FUZZ_SECONDS:-15} bash "$root/scripts/test-hardening.sh"

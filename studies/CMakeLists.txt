@@ -23,3 +23,5 @@ target_link_libraries(rocksweep_studies
   PUBLIC rocksweep_engine rocksweep_common nlohmann_json::nlohmann_json
   PRIVATE rocksweep_results Threads::Threads)
 rocksweep_set_warnings(rocksweep_studies)
+# Unity build: held_out.cpp and stability.cpp each define their own kInf in an anonymous namespace.
+set_source_files_properties(src/held_out.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
