@@ -34,7 +34,8 @@ run_asan=1 run_fuzz=1
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 
-flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo
+# File by file (-DCMAKE_UNITY_BUILD=OFF): the sanitizer trees have not been verified as unity builds yet.
+flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_UNITY_BUILD=OFF
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG")
 # The sanitized tests run 2-10x slower than Release: raise the per-test limit (default 300 s).
 test_flags=(-DROCKSWEEP_TEST_TIMEOUT=900)
