@@ -161,33 +161,43 @@ last_check() {
 export ROCKSWEEP=$bin
 unset ROCKSWEEP_STAGE_DIR ROCKSWEEP_LAUNCHER ROCKSWEEP_SHARDS
 
-# Two sweeps of a free two-sphere collision (no gravity, no ground; 4 s simulated at dt = 1 us):
+# Two sweeps of a free two-sphere collision (no gravity, no ground; dt = 1 us, the simulated time set by the probe below):
 # "small" has 6 points x 2 replicates; "long" has one point and enough replicates to keep one
-# worker busy for about 70 s on this machine, so that Slurm's time limit (1 minute, the least it
+# worker busy for about 80 s on this machine, so that Slurm's time limit (1 minute, the least it
 # has) falls mid-sweep.
-spec() {  # spec NAME VELOCITIES REPLICATES
+spec() {  # spec NAME VELOCITIES REPLICATES END_TIME_S
   cat <<EOF
 {"name": "$1", "description": "Slurm test sweep (tests/slurm/slurm_batches.sh)",
  "base_scene": {"materials": {"rock": {"youngs_modulus_Pa": 1e9, "poisson_ratio": 0.25, "density_kg_m3": 2600, "restitution": 0.9}},
    "ground": {"type": "none"}, "gravity_m_s2": 0,
    "particles": [{"position_m": [0, 0, 0], "radius_m": 0.01, "velocity_m_s": [1, 0, 0]},
                  {"position_m": [0.03, 0, 0], "radius_m": 0.01, "velocity_m_s": [-1, 0, 0]}],
-   "numerics": {"end_time_s": 4, "dt_s": 1e-6, "energy_tolerance": 0.5}},
+   "numerics": {"end_time_s": $4, "dt_s": 1e-6, "energy_tolerance": 0.5, "ballistic_flight": false}},
  "parameters": [{"path": "particles[0].velocity_m_s", "values": $2}],
  "replicates": $3}
 EOF
 }
-spec small '[[1,0,0],[1.5,0,0],[2,0,0],[2.5,0,0],[3,0,0],[3.5,0,0]]' 2 >"$dir/small.json"
+# Jobs must last: engine 0.5 flies free spheres ballistically to the end (4 s took 0.03-0.05 s,
+# and a 12-job sweep ended before the time-limit warning arrived), so the scenes step every
+# microsecond ("ballistic_flight": false), and the engine's speed still varies. A one-job probe
+# measures the step rate here; the simulated time is then chosen so that one job lasts ~0.5 s
+# (load only makes it longer): a shard's 4 jobs outlast the poll that SIGKILLs it after its first.
+spec probe '[[2,0,0]]' 1 4 >"$dir/probe.json"
+"$bin" run "$dir/probe.json" --db "$dir/probe.db" --workers 1 --quiet
+probe_s=$(sqlite3 "$dir/probe.db" "SELECT wall_time_s FROM jobs")
+end_s=$(awk "BEGIN { e = int(4 * 0.5 / $probe_s) + 1; if (e < 4) e = 4; if (e > 2000) e = 2000; print e }")
+say "probe: 4 s simulated in $(printf %.3f "$probe_s") s wall; the test sweeps simulate $end_s s per job"
+spec small '[[1,0,0],[1.5,0,0],[2,0,0],[2.5,0,0],[3,0,0],[3.5,0,0]]' 2 "$end_s" >"$dir/small.json"
 
 # --- local references -------------------------------------------------------------------------
-# One worker, and the fastest job: sized on it, the long sweep lasts at least ~70 s however loaded
+# One worker, and the fastest job: sized on it, the long sweep lasts at least ~80 s however loaded
 # the machine is (load only makes it longer).
 "$bin" run "$dir/small.json" --db "$dir/ref-small.db" --workers 1 --quiet
 job_s=$(sqlite3 "$dir/ref-small.db" "SELECT min(wall_time_s) FROM jobs JOIN sweep_jobs USING(job_id) WHERE params_json LIKE '%[2,0,0]%'")
-long_jobs=$(awk "BEGIN { print int(70 / $job_s) + 1 }")
+long_jobs=$(awk "BEGIN { print int(80 / $job_s) + 1 }")
 ((long_jobs >= 40)) || long_jobs=40
-spec long '[[2,0,0]]' "$long_jobs" >"$dir/long.json"
-say "small sweep: 12 jobs run locally, the long sweep's job in $(printf %.3f "$job_s") s; long sweep: $long_jobs jobs (>= 70 s on one worker)"
+spec long '[[2,0,0]]' "$long_jobs" "$end_s" >"$dir/long.json"
+say "small sweep: 12 jobs run locally, the long sweep's job in $(printf %.3f "$job_s") s; long sweep: $long_jobs jobs (>= 80 s on one worker)"
 "$bin" run "$dir/long.json" --db "$dir/ref-long.db" --workers 1 --quiet &
 ref_pid=$!
 
@@ -224,33 +234,32 @@ done
 
 # --- 1 + 2: time limit without and with the warning, aligned with slurmctld's 30 s check --------
 # The limit is enforced at slurmctld's periodic check, so a 1-minute job ends 60-90 s after it
-# starts. Submitted 2 s before a check, it ends at ~62 s, and the warning of the other job
-# (@30 s: sent at the first check once "now + 30 s" passes the warning time) comes at ~2 s.
+# starts. Submitted 5 s before a check (Slurm takes up to ~2 s to start a job on a loaded
+# machine; a job started after the check meets its limit 30 s later), it ends at ~65 s, and the
+# warning of the other job (@30 s: sent at the first check once "now + 30 s" passes the warning
+# time) comes at ~4 s, or at ~34 s if the job started late. Both jobs run the long sweep (>= 80 s
+# on one worker), so the warning and the limit fall mid-sweep either way.
 say "waiting for slurmctld's time-limit check to submit just before the next one"
 for _ in $(seq 400); do [[ -n "$(last_check)" ]] && break; sleep 0.1; done
 [[ -n "$(last_check)" ]] || fail "no 'Testing job time limits' line in slurmctld.log (SlurmctldDebug=debug2)"
 next=$(last_check)
-while before "$(calc "$next - 2")" "$(date +%s.%N)"; do next=$(calc "$next + 30.1"); done
-sleep "$(calc "$next - 2 - $(date +%s.%N)")"
+while before "$(calc "$next - 5")" "$(date +%s.%N)"; do next=$(calc "$next + 30.1"); done
+sleep "$(calc "$next - 5 - $(date +%s.%N)")"
 t_limit=$(date +%s.%N)
 a1=$(submit --time=1 --cpus-per-task=1 -o "$dir/jobs/limit-1.log" "$job_script" "$dir/long.json" "$dir/long.db")
 b1=$(ROCKSWEEP_STAGE_DIR=$dir/node-local submit --time=1 --signal=B:USR1@30 --cpus-per-task=1 -o "$dir/jobs/warned-1.log" \
-  "$job_script" "$dir/small.json" "$dir/warned.db")
-say "submitted job $a1 (--time=1, long sweep, store in place) and job $b1 (--time=1 --signal=B:USR1@30, small sweep, staged)"
+  "$job_script" "$dir/long.json" "$dir/warned.db")
+say "submitted job $a1 (--time=1, long sweep, store in place) and job $b1 (--time=1 --signal=B:USR1@30, long sweep, staged)"
 
 wait_job "$b1" 120
 t_b1=$(since "$t_limit")
 grep -q "time-limit warning (SIGUSR1)" "$dir/jobs/warned-1.log" || fail "job $b1 never saw the warning: $(cat "$dir/jobs/warned-1.log")"
 grep -q "store copied back to $dir/warned.db" "$dir/jobs/warned-1.log" || fail "job $b1 did not copy its store back"
 b1_done=$(count "$dir/warned.db" done)
-((b1_done > 0 && b1_done < 12)) || fail "job $b1: $b1_done of 12 done after the warning (want some, not all)"
-((b1_done + $(count "$dir/warned.db" pending) == 12)) || fail "job $b1 left jobs neither done nor pending"
-say "job $b1: warned, stopped taking jobs, $b1_done/12 done, ended $(job_state "$b1") after $(printf %.1f "$t_b1") s; resubmitting"
-b2=$(ROCKSWEEP_STAGE_DIR=$dir/node-local submit --cpus-per-task=1 -o "$dir/jobs/warned-2.log" "$job_script" "$dir/small.json" "$dir/warned.db")
-
-wait_job "$b2" 120
-[[ "$(job_state "$b2")" == COMPLETED ]] || fail "job $b2: $(job_state "$b2")"
-same_store "$dir/warned.db" "$dir/ref-small.db" "warned job + resubmission (staged store)"
+((b1_done > 0 && b1_done < long_jobs)) || fail "job $b1: $b1_done of $long_jobs done after the warning (want some, not all)"
+((b1_done + $(count "$dir/warned.db" pending) == long_jobs)) || fail "job $b1 left jobs neither done nor pending"
+say "job $b1: warned, stopped taking jobs, $b1_done/$long_jobs done, ended $(job_state "$b1") after $(printf %.1f "$t_b1") s; resubmitting"
+b2=$(ROCKSWEEP_STAGE_DIR=$dir/node-local submit --cpus-per-task=2 -o "$dir/jobs/warned-2.log" "$job_script" "$dir/long.json" "$dir/warned.db")
 
 # --- 1 continued: the time-limited job -----------------------------------------------------------
 wait_job "$a1" 150
@@ -263,13 +272,16 @@ a1_running=$(count "$dir/long.db" running)
 say "job $a1: killed by Slurm at its time limit (TIMEOUT) after $(printf %.1f "$t_a1") s with $a1_done/$long_jobs done, $a1_running left running; resubmitting"
 a2=$(submit --cpus-per-task=2 -o "$dir/jobs/limit-2.log" "$job_script" "$dir/long.json" "$dir/long.db")
 
-wait_job "$a2" 240
-[[ "$(job_state "$a2")" == COMPLETED ]] || fail "job $a2: $(job_state "$a2")"
+wait_job "$b2" 240
+[[ "$(job_state "$b2")" == COMPLETED ]] || fail "job $b2: $(job_state "$b2")"
 wait "$ref_pid" || fail "the local reference run of the long sweep failed"
 ref_pid=""
+same_store "$dir/warned.db" "$dir/ref-long.db" "warned job + resubmission (staged store)"
+wait_job "$a2" 240
+[[ "$(job_state "$a2")" == COMPLETED ]] || fail "job $a2: $(job_state "$a2")"
 same_store "$dir/long.db" "$dir/ref-long.db" "time-limited job + resubmission"
 total=$(since "$t_start")
 echo "slurm summary: jobs: small sweep 12, long sweep $long_jobs (fastest job $(printf %.3f "$job_s") s); kills: time limit 1 (job $a1," \
-  "TIMEOUT after $(printf %.1f "$t_a1") s, $a1_done/$long_jobs done), warning 1 (job $b1, $b1_done/12 done), SIGKILL 1 (array" \
+  "TIMEOUT after $(printf %.1f "$t_a1") s, $a1_done/$long_jobs done), warning 1 (job $b1, $b1_done/$long_jobs done), SIGKILL 1 (array" \
   "shard 2, $shard2_done/4 done); resubmissions: 3; MPI: srun and mpirun, 2 tasks; all 5 final stores equal the local runs;" \
   "total $(printf %.0f "$total") s"
