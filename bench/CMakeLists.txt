@@ -14,3 +14,8 @@ if(CCD_LIBRARY AND CCD_INCLUDE_DIR)
   target_link_libraries(rocksweep_polyhedra_bench PRIVATE ${CCD_LIBRARY})
 endif()
 rocksweep_set_warnings(rocksweep_polyhedra_bench)
+
+# A box pile against a sphere pile in one run (bench/box_pile_bench.cpp, docs/POLYHEDRA.md).
+add_executable(rocksweep_box_pile_bench box_pile_bench.cpp)
+target_link_libraries(rocksweep_box_pile_bench PRIVATE rocksweep_engine)
+rocksweep_set_warnings(rocksweep_box_pile_bench)

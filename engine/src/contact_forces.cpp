@@ -11,10 +11,6 @@
 namespace rocksweep::engine {
 
 namespace {
-// A sleeper wakes only for a touching body this many times faster than the sleep speed (hysteresis:
-// neighbours still settling at about the sleep speed would otherwise keep waking it).
-constexpr double kWakeFactor = 4.0;
-
 // Projects the stored tangential displacement onto the current tangent plane, keeping its length
 // (the contact frame rotates with the pair).
 inline Vec3 rotateHistory(const Vec3& h, const Vec3& n) {
@@ -77,6 +73,8 @@ void Simulation::computeForcesT() {
   double damp_J = 0.0, fric_J = 0.0, max_ov = 0.0;
   std::int64_t ov_i = -1, ov_j = -1;  // the worst pair (j = -1: the ground), for the failure message
   std::uint8_t* zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;  // sleeping flags, if sleeping is on
+  // A sleeper wakes only for a touching body kWakeFactor times faster than the sleep speed
+  // (hysteresis: neighbours still settling at about the sleep speed would otherwise keep waking it).
   const double wake_speed = kWakeFactor * sleep_speed_;
   const std::uint8_t* brk = store_.breakable().data();
   const bool ground_share = config_.ground_work_split == GroundWorkSplit::kCompliance;
@@ -109,8 +107,9 @@ void Simulation::computeForcesT() {
       const Vec3 d = x[j] - xi;
       const double rsum = ri + r[j];
       const double dist2 = d.squaredNorm();
-      if (active[e] == NeighborList::kPassThrough) [[unlikely]] {
-        if (dist2 >= rsum * rsum) active[e] = 0;  // separated: an ordinary pair from now on
+      if (active[e] >= NeighborList::kPassThrough) [[unlikely]] {
+        // Pass-through siblings; or a pair with a polyhedron (shape_forces.cpp).
+        if (active[e] == NeighborList::kPassThrough && dist2 >= rsum * rsum) active[e] = 0;  // separated: ordinary now
         continue;
       }
       if (dist2 >= rsum * rsum) {
@@ -236,8 +235,10 @@ void Simulation::computeForcesT() {
     const PairCoefficients* gcol = pairs + config_.ground_material;  // at(mat, ground) = mat*nm + g
     PairState* gh = ground_history_.data();
     std::uint8_t* gactive = ground_active_.data();
+    const std::int32_t* shp = shapes_ ? store_.shapeIndex().data() : nullptr;  // polyhedra: shape_forces.cpp
     for (std::size_t i = 0; i < n; ++i) {
       if (zz && zz[i]) continue;  // a sleeper's ground contact keeps its state
+      if (shp && shp[i] >= 0) continue;
       const double delta = zg - (x[i].z() - r[i]);
       if (delta <= 0.0) {
         if constexpr (kCommit) {
@@ -344,6 +345,7 @@ void Simulation::computeForces(bool commit) {
   } else {
     rolling ? computeForcesT<true, false, false>() : computeForcesT<false, false, false>();
   }
+  if (shapes_) computeShapeForces(commit);
 }
 
 }  // namespace rocksweep::engine

@@ -6,15 +6,25 @@
 #include <cmath>
 
 #include <rocksweep/engine/contact_law.hpp>
+#include <rocksweep/engine/shape/polyhedral_contact_law.hpp>
 
 namespace rocksweep::engine {
 namespace {
 
 struct VirtualContact {
+  VirtualContact(std::size_t b, bool on_ground, const PairCoefficients* coefficients, double r, double m)
+      : body(b), ground(on_ground), pc(coefficients), r_eff(r), m_eff(m) {}
   std::size_t body = 0;  // index into the virtual bodies (0 is the particle); unused for the ground
   bool ground = false;
   const PairCoefficients* pc = nullptr;
   double r_eff = 0.0, m_eff = 0.0;
+  // Contacts with a polyhedron (docs/POLYHEDRA.md §8): kShapeGround re-evaluates the polyhedron's
+  // vertex contacts with the ground as it moves; kFrozen is a pair on its last normal (from the
+  // particle to the partner), its depth shrinking with their relative displacement along it.
+  enum Kind : std::uint8_t { kSphere = 0, kShapeGround = 1, kFrozen = 2 };
+  std::uint8_t kind = kSphere;
+  Vec3 normal = Vec3::Zero();
+  double depth0 = 0.0;
 };
 
 }  // namespace
@@ -43,7 +53,8 @@ ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
     const HertzMindlin law{pc};
     out.elastic_tangential_J += 0.5 * law.tangentialStiffness(law.sqrtRDelta(r_eff, delta)) * h.spring_m.squaredNorm();
   };
-  if (config_.has_ground) {
+  const bool poly_i = shapes_ && store_.isPolyhedron(i);
+  if (config_.has_ground && !poly_i) {
     const double delta = config_.ground_z_m - (x[i].z() - r[i]);
     if (delta > 0.0) {
       const PairCoefficients& pc = config_.pairs.at(mat[i], config_.ground_material);
@@ -59,7 +70,7 @@ ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
   for (std::size_t a = 0; a + 1 < off.size(); ++a) {
     for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
       const std::size_t b = part[e];
-      if ((a != i && b != i) || act[e] == NeighborList::kPassThrough) continue;
+      if ((a != i && b != i) || act[e] == NeighborList::kPassThrough || act[e] == NeighborList::kShapePair) continue;
       const std::size_t j = a == i ? b : a;
       const double rsum = r[i] + r[j], dist = (x[j] - x[i]).norm();
       if (dist >= rsum) continue;
@@ -69,6 +80,28 @@ ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
       bodies.push_back(j);
       out.elastic_normal_J += HertzMindlin{pc}.normalEnergy_J(r_eff, rsum - dist);
       if (act[e]) tangential(pc, r_eff, rsum - dist, hist[e]);
+    }
+  }
+  if (shapes_) {
+    if (poly_i && config_.has_ground && shape_ground_[i].touching) {
+      const ShapeContact& c = shape_ground_[i];
+      VirtualContact vc{0, true, &config_.pairs.at(mat[i], config_.ground_material), c.r_star_m, m[i]};
+      vc.kind = VirtualContact::kShapeGround;
+      contacts.push_back(vc);
+      out.elastic_normal_J += c.elastic_J;
+      if (c.active) out.elastic_tangential_J += c.state.spring_energy_J;
+    }
+    for (const ShapeContact& c : shape_pairs_) {
+      if (!c.touching || (c.a != i && c.b != i)) continue;
+      const std::size_t j = c.a == i ? c.b : c.a;
+      VirtualContact vc{bodies.size(), false, &config_.pairs.at(mat[i], mat[j]), c.r_star_m, 1.0 / (im[i] + im[j])};
+      vc.kind = VirtualContact::kFrozen;
+      vc.normal = c.a == i ? c.normal : Vec3(-c.normal);
+      vc.depth0 = c.depth_m;
+      contacts.push_back(vc);
+      bodies.push_back(j);
+      out.elastic_normal_J += c.elastic_J;
+      if (c.active) out.elastic_tangential_J += c.state.spring_energy_J;
     }
   }
   out.contacts = contacts.size();
@@ -82,14 +115,41 @@ ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
   // gives (the returned energy is then accurate to ~1e-6; tested).
   double h = INFINITY;
   const double speed_scale = std::sqrt(2.0 * out.elastic_normal_J / m[i]) + pv[0].norm();
-  for (const VirtualContact& c : contacts)
-    h = std::min(h, hertzCollisionTime_s(c.m_eff, c.r_eff, c.pc->e_star_Pa, std::max(speed_scale, 1e-9)) / 400.0);
+  for (const VirtualContact& c : contacts) {
+    // A polyhedron's face on the ground is several Hertz points: a stiffer contact.
+    const double m_c = c.kind == VirtualContact::kShapeGround ? c.m_eff / 8.0 : c.m_eff;
+    h = std::min(h, hertzCollisionTime_s(m_c, c.r_eff, c.pc->e_star_Pa, std::max(speed_scale, 1e-9)) / 400.0);
+  }
   const auto forces = [&](const std::vector<Vec3>& xs, const std::vector<Vec3>& vs, std::vector<Vec3>& acc) {
     std::fill(acc.begin(), acc.end(), Vec3::Zero());
     bool open = true;
     for (const VirtualContact& c : contacts) {
       Vec3 n;
       double delta, vn;
+      if (c.kind != VirtualContact::kSphere) [[unlikely]] {
+        double fn = 0.0;
+        if (c.kind == VirtualContact::kShapeGround) {
+          // The polyhedron moved by dz: the ground plane lowered by dz, from its pose.
+          const shape::Plane plane{Vec3::UnitZ(), config_.ground_z_m - (xs[0].z() - x[i].z())};
+          const shape::ContactGeometry g = narrow_->polyhedronHalfSpace(world_[i], plane);
+          if (!g.touching) continue;
+          const double sqrt_r = std::sqrt(c.r_eff);
+          const double sn = 2.0 * c.pc->e_star_Pa * sqrt_r * g.sum_depth_1_2;
+          n = Vec3(0.0, 0.0, -1.0);
+          vn = vs[0].z();
+          fn = 4.0 / 3.0 * c.pc->e_star_Pa * sqrt_r * g.sum_depth_3_2 - c.pc->damping_factor * std::sqrt(sn * c.m_eff) * vn;
+        } else {
+          n = c.normal;
+          delta = c.depth0 - ((xs[c.body] - x[bodies[c.body]]) - (xs[0] - x[i])).dot(n);
+          if (delta <= 0.0) continue;
+          vn = (vs[c.body] - vs[0]).dot(n);
+          fn = HertzMindlin{*c.pc}.normal(c.r_eff, c.m_eff, delta, vn).fn;
+        }
+        open = false;
+        acc[0] -= (fn * im[i]) * n;
+        if (!c.ground) acc[c.body] += (fn * im[bodies[c.body]]) * n;
+        continue;
+      }
       if (c.ground) {
         n = Vec3(0.0, 0.0, -1.0);
         delta = config_.ground_z_m - (xs[0].z() - r[i]);

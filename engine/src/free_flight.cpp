@@ -1,5 +1,6 @@
 // Free flight (docs/MODEL.md §10): while no awake particle touches anything, every awake
-// particle follows its exact parabola under gravity (a torque-free sphere keeps its spin), so the
+// particle follows its exact parabola under gravity (a torque-free sphere keeps its spin; a
+// polyhedron turns with NO_SQUISH sub-steps; bounding spheres bound its reach), so the
 // flight between impacts is advanced in one jump to just before the first contact that could
 // happen, instead of in thousands of contact-sized steps. KE + PE is conserved exactly.
 #include <rocksweep/engine/simulation.hpp>
@@ -113,6 +114,7 @@ bool Simulation::ballisticJump() {
     x[i] += tau * v[i] + drop;
     v[i] += dv;
   }
+  if (shapes_) rotatePolyhedraFreely(tau);  // a torque-free polyhedron turns about its fixed L
   time_ += tau;
   ++ballistic_jumps_;
   ballistic_time_s_ += tau;

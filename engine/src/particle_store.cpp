@@ -5,7 +5,18 @@
 
 namespace rocksweep::engine {
 
+void ParticleStore::enablePolyhedra() {
+  polyhedra_ = true;
+  const std::size_t n = size();
+  shape_.assign(n, -1);
+  orientation_.assign(n, Quat::Identity());
+  angular_momentum_.assign(n, Vec3::Zero());
+  principal_inertia_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) principal_inertia_[i] = Vec3::Constant(1.0 / inv_inertia_[i]);
+}
+
 std::size_t ParticleStore::append(const ParticleInit& p) {
+  if (p.polyhedron) return appendPolyhedron(p);
   if (!(p.radius_m > 0.0) || !(p.mass_kg > 0.0)) {
     throw std::invalid_argument("ParticleStore::append: radius and mass must be positive");
   }
@@ -23,7 +34,96 @@ std::size_t ParticleStore::append(const ParticleInit& p) {
   generation_.push_back(p.generation);
   breakable_.push_back(p.breakable ? 1 : 0);
   for (std::size_t c = 0; c < extra_.size(); ++c) extra_[c].push_back(extra_defaults_[c]);
+  if (polyhedra_) {
+    shape_.push_back(-1);
+    orientation_.push_back(Quat::Identity());
+    angular_momentum_.push_back(Vec3::Zero());
+    principal_inertia_.push_back(Vec3::Constant(1.0 / inv_inertia_.back()));
+  }
   return id_.size() - 1;
+}
+
+std::size_t ParticleStore::appendPolyhedron(const ParticleInit& p) {
+  const shape::ConvexPolyhedron& s = *p.polyhedron;
+  if (!(p.mass_kg > 0.0) || !(s.volume_m3() > 0.0)) {
+    throw std::invalid_argument("ParticleStore::append: a polyhedron needs a positive mass and volume");
+  }
+  if (!polyhedra_) enablePolyhedra();
+  // One table entry per distinct shape object (particles built from one shape share it).
+  std::int32_t index = -1;
+  if (!shapes_.empty() && shapes_.back() == p.polyhedron) index = static_cast<std::int32_t>(shapes_.size() - 1);
+  if (index < 0) {
+    index = static_cast<std::int32_t>(shapes_.size());
+    shapes_.push_back(p.polyhedron);
+  }
+  const Vec3 inertia = (p.mass_kg / s.volume_m3()) * s.principalInertiaPerDensity_m5();
+  const Quat q = p.orientation.normalized();
+  id_.push_back(next_id_++);
+  position_.push_back(p.position_m);
+  velocity_.push_back(p.velocity_m_s);
+  angular_velocity_.push_back(p.angular_velocity_rad_s);
+  force_.push_back(Vec3::Zero());
+  torque_.push_back(Vec3::Zero());
+  radius_.push_back(s.boundingRadius_m());
+  mass_.push_back(p.mass_kg);
+  inv_mass_.push_back(1.0 / p.mass_kg);
+  inv_inertia_.push_back(1.0 / inertia.maxCoeff());
+  material_.push_back(p.material);
+  generation_.push_back(p.generation);
+  breakable_.push_back(p.breakable ? 1 : 0);
+  for (std::size_t c = 0; c < extra_.size(); ++c) extra_[c].push_back(extra_defaults_[c]);
+  shape_.push_back(index);
+  orientation_.push_back(q);
+  principal_inertia_.push_back(inertia);
+  // L = R I R^T omega
+  angular_momentum_.push_back(q * inertia.cwiseProduct(q.conjugate() * p.angular_velocity_rad_s));
+  return id_.size() - 1;
+}
+
+double ParticleStore::rotationalEnergy_J(std::size_t i) const {
+  if (isPolyhedron(i)) {
+    const Vec3 lb = orientation_[i].conjugate() * angular_momentum_[i];
+    return 0.5 * lb.dot(lb.cwiseQuotient(principal_inertia_[i]));
+  }
+  return 0.5 * angular_velocity_[i].squaredNorm() / inv_inertia_[i];
+}
+
+Vec3 ParticleStore::spinMomentum(std::size_t i) const {
+  if (isPolyhedron(i)) return angular_momentum_[i];
+  return angular_velocity_[i] / inv_inertia_[i];
+}
+
+void ParticleStore::setAngularVelocity(std::size_t i, const Vec3& omega) {
+  angular_velocity_[i] = omega;
+  if (isPolyhedron(i)) {
+    const Quat& q = orientation_[i];
+    angular_momentum_[i] = q * principal_inertia_[i].cwiseProduct(q.conjugate() * omega);
+  }
+}
+
+Eigen::Matrix3d ParticleStore::inertiaWorld(std::size_t i) const {
+  if (!isPolyhedron(i)) return Eigen::Matrix3d::Identity() / inv_inertia_[i];
+  const Eigen::Matrix3d r = orientation_[i].toRotationMatrix();
+  return r * principal_inertia_[i].asDiagonal() * r.transpose();
+}
+
+void ParticleStore::dropUnusedShapes() {
+  // Broken parents leave their shapes behind: drop them once they are the larger part of the table.
+  std::vector<std::int32_t> remap(shapes_.size(), -1);
+  for (std::int32_t k : shape_)
+    if (k >= 0) remap[static_cast<std::size_t>(k)] = 0;
+  std::size_t used = 0;
+  for (std::int32_t r : remap) used += r == 0 ? 1 : 0;
+  if (2 * used > shapes_.size() || shapes_.size() < 64) return;
+  std::size_t next = 0;
+  for (std::size_t k = 0; k < shapes_.size(); ++k) {
+    if (remap[k] < 0) continue;
+    remap[k] = static_cast<std::int32_t>(next);
+    shapes_[next++] = std::move(shapes_[k]);
+  }
+  shapes_.resize(next);
+  for (std::int32_t& k : shape_)
+    if (k >= 0) k = remap[static_cast<std::size_t>(k)];
 }
 
 namespace {
@@ -62,6 +162,13 @@ std::vector<std::int64_t> ParticleStore::remove(std::span<const std::size_t> ind
   compact(generation_, map, kept);
   compact(breakable_, map, kept);
   for (auto& column : extra_) compact(column, map, kept);
+  if (polyhedra_) {
+    compact(shape_, map, kept);
+    compact(orientation_, map, kept);
+    compact(angular_momentum_, map, kept);
+    compact(principal_inertia_, map, kept);
+    dropUnusedShapes();
+  }
   return map;
 }
 
@@ -95,6 +202,14 @@ void ParticleStore::permute(std::span<const std::uint32_t> order) {
   permuteVector(generation_, order, si);
   permuteVector(breakable_, order, sb);
   for (auto& column : extra_) permuteVector(column, order, sd);
+  if (polyhedra_) {
+    std::vector<std::int32_t> s32;
+    std::vector<Quat> sq;
+    permuteVector(shape_, order, s32);
+    permuteVector(orientation_, order, sq);
+    permuteVector(angular_momentum_, order, sv);
+    permuteVector(principal_inertia_, order, sv);
+  }
 }
 
 void ParticleStore::reserve(std::size_t n) {
@@ -112,6 +227,12 @@ void ParticleStore::reserve(std::size_t n) {
   generation_.reserve(n);
   breakable_.reserve(n);
   for (auto& column : extra_) column.reserve(n);
+  if (polyhedra_) {
+    shape_.reserve(n);
+    orientation_.reserve(n);
+    angular_momentum_.reserve(n);
+    principal_inertia_.reserve(n);
+  }
 }
 
 std::size_t ParticleStore::addColumn(const std::string& name, double default_value) {

@@ -84,7 +84,10 @@ json makeResult(const Simulation& sim) {
                        {"impact_angle_deg", r.impact_angle_deg},
                        {"bed_grains", r.bed_grains},
                        {"bed_top_z_m", r.bed_top_z_m}};
+    if (r.block_shape != "sphere") out["rockfall"]["block_shape"] = r.block_shape;
   }
+  // Keys of polyhedra appear only in scenes that have them (a sphere scene's result is unchanged).
+  if (sim.particles().hasPolyhedra()) out["features"]["polyhedra"] = true;
 
   if (c.output_particles) {
     const ParticleStore& p = sim.particles();
@@ -98,6 +101,13 @@ json makeResult(const Simulation& sim) {
                       {"mass_kg", p.mass()[i]},
                       {"material", c.materials[static_cast<std::size_t>(p.material()[i])].name},
                       {"generation", p.generation()[i]}});
+      if (p.isPolyhedron(i)) {
+        const auto& q = p.orientation()[i];
+        list.back()["shape"] = "polyhedron";
+        list.back()["orientation"] = json::array({q.w(), q.x(), q.y(), q.z()});
+        list.back()["volume_m3"] = p.polyhedron(i).volume_m3();
+        list.back()["faces"] = p.polyhedron(i).faceCount();
+      }
     }
     out["particles"] = std::move(list);
   }

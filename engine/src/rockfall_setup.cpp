@@ -7,6 +7,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "shape_input.hpp"
+
 namespace rocksweep::engine {
 
 namespace {
@@ -31,14 +33,28 @@ void setUpRockfall(const nlohmann::json& scene, SceneConfig& c) {
   const Material& rock = c.materials[static_cast<std::size_t>(block_material)];
 
   RockfallInfo& info = c.rockfall_info;
+  ShapeCache shapes;
+  ShapeInput shape = parseShapeInput(block, "$.block", shapes);
   if (block.contains("diameter_m")) {
     info.block_diameter_m = block.at("diameter_m").get<double>();
-  } else {
+  } else if (block.contains("volume_m3")) {
     const double vol = block.at("volume_m3").get<double>();
     info.block_diameter_m = common::equivalentDiameter_m(vol);
+  } else if (shape.polyhedron) {
+    info.block_diameter_m = 2.0 * shape.polyhedron->equivalentRadius_m();
+  } else {
+    throw InputError("$.block", "a sphere needs `diameter_m` or `volume_m3`");
   }
-  const double rb = 0.5 * info.block_diameter_m;
+  double rb = 0.5 * info.block_diameter_m;
   info.block_volume_m3 = 4.0 / 3.0 * std::numbers::pi * rb * rb * rb;
+  if (shape.polyhedron) {
+    // The shape scaled to the given size (its equal-volume diameter), or as it is.
+    const double scale = info.block_diameter_m / (2.0 * shape.polyhedron->equivalentRadius_m());
+    if (std::abs(scale - 1.0) > 1e-15)
+      shape.polyhedron = std::make_shared<const shape::ConvexPolyhedron>(shape.polyhedron->scaled(scale));
+    info.block_volume_m3 = shape.polyhedron->volume_m3();
+    info.block_shape = shape.type;
+  }
   info.block_mass_kg = rock.density_kg_m3 * info.block_volume_m3;
   info.drop_height_m = scene.at("drop_height_m").get<double>();
   info.impact_speed_m_s = std::sqrt(2.0 * c.gravity_m_s2 * info.drop_height_m);
@@ -101,13 +117,18 @@ void setUpRockfall(const nlohmann::json& scene, SceneConfig& c) {
 
   const double theta = info.impact_angle_deg * std::numbers::pi / 180.0;
   ParticleInit b;
+  if (shape.polyhedron) {
+    b.polyhedron = shape.polyhedron;
+    b.orientation = shape.orientation;
+    rb = -lowestVertexZ_m(*shape.polyhedron, shape.orientation);  // the lowest vertex touches
+  }
   b.position_m = Vec3(0.0, 0.0, contact_z + rb);  // touching: gap 0
   b.velocity_m_s = info.impact_speed_m_s * Vec3(std::sin(theta), 0.0, -std::cos(theta));
   if (block.contains("angular_velocity_rad_s")) {
     const auto& w = block.at("angular_velocity_rad_s");
     b.angular_velocity_rad_s = Vec3(w[0].get<double>(), w[1].get<double>(), w[2].get<double>());
   }
-  b.radius_m = rb;
+  b.radius_m = shape.polyhedron ? shape.polyhedron->boundingRadius_m() : rb;
   b.mass_kg = info.block_mass_kg;
   b.material = block_material;
   b.generation = 0;

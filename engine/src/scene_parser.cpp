@@ -4,6 +4,8 @@
 #include <rocksweep/engine/json_validation.hpp>
 #include <rocksweep/engine/scene_config.hpp>
 
+#include "shape_input.hpp"
+
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -161,6 +163,7 @@ SceneConfig parseScene(const json& scene) {
     const json& list = scene.at("particles");
     c.particles.reserve(list.size());
     double r_max = 0.0;
+    ShapeCache shapes;
     for (std::size_t k = 0; k < list.size(); ++k) {
       const std::string path = "$.particles[" + std::to_string(k) + "]";
       const json& p = list[k];
@@ -169,20 +172,35 @@ SceneConfig parseScene(const json& scene) {
       pi.position_m = vec3(p.at("position_m"));
       if (p.contains("velocity_m_s")) pi.velocity_m_s = vec3(p.at("velocity_m_s"));
       if (p.contains("angular_velocity_rad_s")) pi.angular_velocity_rad_s = vec3(p.at("angular_velocity_rad_s"));
-      pi.radius_m = p.at("radius_m").get<double>();
-      pi.mass_kg = c.materials[static_cast<std::size_t>(pi.material)].density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * pi.radius_m *
-                   pi.radius_m * pi.radius_m;
+      const ShapeInput shape = parseShapeInput(p, path, shapes);
+      const double rho = c.materials[static_cast<std::size_t>(pi.material)].density_kg_m3;
+      double size_r = 0.0, lowest = 0.0;  // equal-volume radius; lowest point below the centre
+      if (shape.polyhedron) {
+        if (p.contains("radius_m"))
+          throw InputError(path + ".radius_m", "only for a sphere (a " + shape.type + " has its own size)");
+        pi.polyhedron = shape.polyhedron;
+        pi.orientation = shape.orientation;
+        pi.radius_m = shape.polyhedron->boundingRadius_m();
+        pi.mass_kg = rho * shape.polyhedron->volume_m3();
+        size_r = shape.polyhedron->equivalentRadius_m();
+        lowest = -lowestVertexZ_m(*shape.polyhedron, shape.orientation);
+      } else {
+        if (!p.contains("radius_m")) throw InputError(path + ".radius_m", "required for a sphere");
+        pi.radius_m = p.at("radius_m").get<double>();
+        pi.mass_kg = rho * 4.0 / 3.0 * std::numbers::pi * pi.radius_m * pi.radius_m * pi.radius_m;
+        size_r = lowest = pi.radius_m;
+      }
       pi.breakable = p.value("breakable", true);
       if (c.has_ground) {
-        const double pen = c.ground_z_m - (pi.position_m.z() - pi.radius_m);
-        if (pen > c.numerics.max_overlap_fraction * pi.radius_m) {
+        const double pen = c.ground_z_m - (pi.position_m.z() - lowest);
+        if (pen > c.numerics.max_overlap_fraction * size_r) {
           throw InputError(path + ".position_m", "particle starts " + std::to_string(pen) + " m inside the ground (at most " +
                                                      std::to_string(c.numerics.max_overlap_fraction) + " of its radius allowed)");
         }
       }
       // The reference of breakage.d_min_fraction: the largest particle that can break (a
       // drop-weight ball is not one).
-      if (pi.breakable) r_max = std::max(r_max, pi.radius_m);
+      if (pi.breakable) r_max = std::max(r_max, size_r);
       c.particles.push_back(pi);
     }
     c.initial_block_diameter_m = 2.0 * r_max;

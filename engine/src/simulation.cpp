@@ -56,6 +56,12 @@ Simulation::Simulation(SceneConfig config) : config_(std::move(config)), rng_(co
   config_.particles.shrink_to_fit();
   ground_history_.assign(store_.size(), PairState{});
   ground_active_.assign(store_.size(), 0);
+  shapes_ = store_.hasPolyhedra();
+  if (shapes_) {
+    narrow_ = std::make_unique<shape::NarrowPhase>();
+    shape_ground_.assign(store_.size(), ShapeContact{});
+    refreshShapes();
+  }
   skin_ = config_.numerics.skin_fraction * r_max;
   fixed_dt_ = config_.numerics.dt_s.has_value();
   end_time_ = config_.numerics.end_time_s.value_or(std::numeric_limits<double>::infinity());
@@ -180,6 +186,12 @@ void Simulation::spatialSort() {
     for (std::size_t k = 0; k < n; ++k) ga[k] = (*flags)[sort_order_[k]];
     flags->swap(ga);
   }
+  if (shapes_) {
+    std::vector<ShapeContact> sg(n);
+    for (std::size_t k = 0; k < n; ++k) sg[k] = shape_ground_[sort_order_[k]];
+    shape_ground_.swap(sg);
+    refreshShapes();
+  }
   nl_.permute(sort_inverse_);
 }
 
@@ -189,6 +201,7 @@ void Simulation::rebuildNeighbors() {
   nl_.build(store_.position(), store_.radius(), skin_);
   const auto x = store_.position();
   x_at_build_.assign(x.begin(), x.end());
+  if (shapes_) rebuildShapePairs();
 }
 
 TimeStepBounds Simulation::timeStepBounds() const {
@@ -204,8 +217,29 @@ TimeStepBounds Simulation::timeStepBounds() const {
   double speed = 0.0;
   for (std::size_t i = 0; i < n; ++i) speed = std::max(speed, v[i].norm() + w[i].norm() * r[i]);
   const double v_rel = (n >= 2 ? 2.0 : 1.0) * speed;  // two particles meeting head-on
+  const std::int32_t* shp = shapes_ ? store_.shapeIndex().data() : nullptr;
   for (std::size_t i = 0; i < n; ++i) {
     const Material& mt = config_.materials[static_cast<std::size_t>(mat[i])];
+    if (shp && shp[i] >= 0) {
+      // A polyhedron (docs/POLYHEDRA.md §4): Rayleigh on the equal-volume radius; Hertz with the
+      // mass lowered by the lever-arm factor beta (the smallest effective mass of an eccentric
+      // contact) or shared by the vertices of a face landing flat, whichever is smaller.
+      const shape::ConvexPolyhedron& ph = store_.polyhedron(i);
+      const double req = ph.equivalentRadius_m();
+      const double rho = m[i] / ph.volume_m3();
+      b.rayleigh_s = std::min(
+          b.rayleigh_s, std::numbers::pi * req * std::sqrt(rho / mt.shearModulus_Pa()) / (0.1631 * mt.poisson_ratio + 0.8766));
+      if (v_rel > 0.0) {
+        const double ms = m[i] / std::max(ph.rotationalMassFactor(), static_cast<double>(ph.maxFaceVertices()));
+        const double es = config_.pairs.at(mat[i], mat[i]).e_star_Pa;
+        b.hertz_s = std::min(b.hertz_s, hertzCollisionTime_s(0.5 * ms, 0.5 * req, es, v_rel));
+        if (config_.has_ground) {
+          const double eg = config_.pairs.at(mat[i], config_.ground_material).e_star_Pa;
+          b.hertz_s = std::min(b.hertz_s, hertzCollisionTime_s(ms, req, eg, speed));
+        }
+      }
+      continue;
+    }
     // Density from the actual mass: a fragment's mass need not be its proxy sphere's.
     const double rho = m[i] / (4.0 / 3.0 * std::numbers::pi * r[i] * r[i] * r[i]);
     const double tr = std::numbers::pi * r[i] * std::sqrt(rho / mt.shearModulus_Pa()) / (0.1631 * mt.poisson_ratio + 0.8766);
@@ -270,7 +304,8 @@ void Simulation::step() {
       if (rt) friction_J_ -= half * rt[i].dot(0.5 * (w_old + w[i]));
       x[i] += dt * v[i];
     }
-    // Sleepers too: the displacement box must see that they stay behind.
+    // Sleepers too: the displacement box must see that they stay behind. (A polyhedron's turn needs
+    // no term: the list holds bounding spheres, which a rotation about the centroid leaves alone.)
     const Vec3 d = x[i] - x0[i];
     max_disp2 = std::max(max_disp2, d.squaredNorm());
     d_lo = d_lo.cwiseMin(d);
@@ -282,6 +317,9 @@ void Simulation::step() {
   // bounds exceed the skin. Ground contacts do not use the list.
   const bool moved = 4.0 * max_disp2 > skin_ * skin_ &&
                      (!config_.numerics.galilean_rebuild || n == 0 || (d_hi - d_lo).squaredNorm() > skin_ * skin_);
+  // Polyhedra: the angular-momentum half kick and the free rotation replace the omega update
+  // above (NO_SQUISH, docs/POLYHEDRA.md §2).
+  if (shapes_) kickPolyhedra(half, dt);
   if (moved) rebuildNeighbors();
   computeForces(true);  // may wake sleepers: zz reads the flags as they are now
   for (std::size_t i = 0; i < n; ++i) {
@@ -291,6 +329,7 @@ void Simulation::step() {
     w[i] += (half * ii[i]) * tq[i];
     if (rt) friction_J_ -= half * rt[i].dot(0.5 * (w_old + w[i]));
   }
+  if (shapes_) kickPolyhedra(half, 0.0);
   time_ += dt;
   ++steps_;
   if (overlap_exceeded_) {
@@ -368,12 +407,14 @@ void Simulation::updateSleep() {
   const auto act = nl_.active();
   for (std::size_t a = 0; a + 1 < off.size(); ++a) {
     for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
-      if (act[e] == NeighborList::kPassThrough) continue;
+      if (act[e] == NeighborList::kPassThrough || act[e] == NeighborList::kShapePair) continue;
       const std::size_t b = part[e];
       const double rsum = r[a] + r[b];
       if ((x[b] - x[a]).squaredNorm() < rsum * rsum) touching[a] = touching[b] = 1;
     }
   }
+  for (const ShapeContact& c : shape_pairs_)
+    if (c.touching) touching[c.a] = touching[c.b] = 1;
   for (std::size_t i = 0; i < n; ++i) touching[i] |= touchesGround(i) ? 1 : 0;
   auto v = store_.velocity();
   auto w = store_.angularVelocity();
@@ -385,12 +426,21 @@ void Simulation::updateSleep() {
     // Calm: slow, touching something, held in balance (net force under half its weight: a slow
     // particle at the top of its flight, touching another in flight, is not at rest) and unable
     // to break.
-    const bool calm = v[i].norm() + w[i].norm() * r[i] < sleep_speed_ && touching[i] &&
-                      f[i].norm() < 0.5 * m[i] * config_.gravity_m_s2 && !(hook_ && hook_->mayStillBreak(i, *this));
+    bool calm = v[i].norm() + w[i].norm() * r[i] < sleep_speed_ && touching[i] &&
+                f[i].norm() < 0.5 * m[i] * config_.gravity_m_s2 && !(hook_ && hook_->mayStillBreak(i, *this));
+    // A polyhedron must be in balance of torques too (not tipping over an edge at its slowest).
+    const bool poly = store_.isPolyhedron(i);
+    if (poly && calm)
+      calm = store_.torque()[i].norm() < 0.5 * m[i] * config_.gravity_m_s2 * store_.polyhedron(i).equivalentRadius_m();
     calm_[i] = calm ? static_cast<std::uint8_t>(std::min(calm_[i] + 1, 2)) : 0;
     if (calm_[i] < 2) continue;
     // The little kinetic energy left is taken out as dissipation (the ledger stays closed).
-    damping_J_ += 0.5 * m[i] * v[i].squaredNorm() + 0.5 * w[i].squaredNorm() / ii[i];
+    if (poly) {
+      damping_J_ += 0.5 * m[i] * v[i].squaredNorm() + store_.rotationalEnergy_J(i);
+      store_.angularMomentum()[i].setZero();
+    } else {
+      damping_J_ += 0.5 * m[i] * v[i].squaredNorm() + 0.5 * w[i].squaredNorm() / ii[i];
+    }
     v[i].setZero();
     w[i].setZero();
     asleep_[i] = 1;
@@ -488,9 +538,10 @@ EnergyLedger Simulation::energy() const {
   const auto ii = store_.invInertia();
   const auto x = store_.position();
   const double zg = config_.has_ground ? config_.ground_z_m : 0.0;
+  const std::int32_t* shp = shapes_ ? store_.shapeIndex().data() : nullptr;
   for (std::size_t i = 0; i < store_.size(); ++i) {
     e.kinetic_translational_J += 0.5 * m[i] * v[i].squaredNorm();
-    e.kinetic_rotational_J += 0.5 * w[i].squaredNorm() / ii[i];
+    e.kinetic_rotational_J += (shp && shp[i] >= 0) ? store_.rotationalEnergy_J(i) : 0.5 * w[i].squaredNorm() / ii[i];
     e.potential_J += m[i] * config_.gravity_m_s2 * (x[i].z() - zg);
   }
   e.elastic_J = elasticEnergyAll();
@@ -503,6 +554,7 @@ EnergyLedger Simulation::energy() const {
 double Simulation::kineticOf(std::size_t i) const {
   const auto v = store_.velocity();
   const auto w = store_.angularVelocity();
+  if (shapes_ && store_.isPolyhedron(i)) return 0.5 * store_.mass()[i] * v[i].squaredNorm() + store_.rotationalEnergy_J(i);
   return 0.5 * store_.mass()[i] * v[i].squaredNorm() + 0.5 * w[i].squaredNorm() / store_.invInertia()[i];
 }
 
@@ -512,7 +564,9 @@ double Simulation::kineticEnergy_J(std::span<const std::size_t> indices) const {
   const auto m = store_.mass();
   const auto ii = store_.invInertia();
   double k = 0.0;
-  for (std::size_t i : indices) k += 0.5 * m[i] * v[i].squaredNorm() + 0.5 * w[i].squaredNorm() / ii[i];
+  for (std::size_t i : indices)
+    k += 0.5 * m[i] * v[i].squaredNorm() +
+         (shapes_ && store_.isPolyhedron(i) ? store_.rotationalEnergy_J(i) : 0.5 * w[i].squaredNorm() / ii[i]);
   return k;
 }
 
@@ -531,7 +585,8 @@ double Simulation::elasticEnergy_J(std::span<const std::size_t> indices) const {
     for (std::uint32_t e = off[i]; e < off[i + 1]; ++e) {
       const std::uint32_t j = part[e];
       if (!sel[i] && !sel[j]) continue;
-      if (nl_.active()[e] == NeighborList::kPassThrough) continue;  // no force, no stored energy
+      // Pass-through: no force, no stored energy; polyhedra: below.
+      if (nl_.active()[e] == NeighborList::kPassThrough || nl_.active()[e] == NeighborList::kShapePair) continue;
       const double rsum = r[i] + r[j];
       const double dist = (x[j] - x[i]).norm();
       if (dist >= rsum) continue;
@@ -545,6 +600,7 @@ double Simulation::elasticEnergy_J(std::span<const std::size_t> indices) const {
   }
   if (config_.has_ground) {
     for (std::size_t i : indices) {
+      if (shapes_ && store_.isPolyhedron(i)) continue;
       const double delta = config_.ground_z_m - (x[i].z() - r[i]);
       if (delta <= 0.0) continue;
       const PairCoefficients& pc = config_.pairs.at(mat[i], config_.ground_material);
@@ -554,6 +610,7 @@ double Simulation::elasticEnergy_J(std::span<const std::size_t> indices) const {
         u += 0.5 * law.tangentialStiffness(law.sqrtRDelta(r[i], delta)) * ground_history_[i].spring_m.squaredNorm();
     }
   }
+  if (shapes_) u += shapeElasticEnergy_J(sel);
   return u;
 }
 
@@ -567,11 +624,13 @@ std::vector<std::size_t> Simulation::contactPartners(std::size_t i) const {
     for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
       const std::size_t b = part[e];
       if (a != i && b != i) continue;
-      if (nl_.active()[e] == NeighborList::kPassThrough) continue;
+      if (nl_.active()[e] == NeighborList::kPassThrough || nl_.active()[e] == NeighborList::kShapePair) continue;
       const double rsum = r[a] + r[b];
       if ((x[b] - x[a]).squaredNorm() < rsum * rsum) out.push_back(a == i ? b : a);
     }
   }
+  for (const ShapeContact& c : shape_pairs_)
+    if (c.touching && (c.a == i || c.b == i)) out.push_back(c.a == i ? c.b : c.a);
   std::sort(out.begin(), out.end());
   return out;
 }
@@ -595,6 +654,7 @@ std::vector<std::size_t> Simulation::passThroughPartners(std::size_t i) const {
 }
 
 bool Simulation::touchesGround(std::size_t i) const {
+  if (shapes_ && store_.isPolyhedron(i)) return config_.has_ground && shape_ground_[i].touching;
   return config_.has_ground && store_.position()[i].z() - store_.radius()[i] < config_.ground_z_m;
 }
 
@@ -607,11 +667,12 @@ std::size_t Simulation::contactCount() const {
   for (std::size_t a = 0; a + 1 < off.size(); ++a) {
     for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
       const std::size_t b = part[e];
-      if (nl_.active()[e] == NeighborList::kPassThrough) continue;
+      if (nl_.active()[e] == NeighborList::kPassThrough || nl_.active()[e] == NeighborList::kShapePair) continue;
       const double rsum = r[a] + r[b];
       if ((x[b] - x[a]).squaredNorm() < rsum * rsum) ++c;
     }
   }
+  for (const ShapeContact& s : shape_pairs_) c += s.touching;
   for (std::size_t i = 0; i < store_.size(); ++i) c += touchesGround(i) ? 1 : 0;
   return c;
 }
@@ -629,7 +690,8 @@ void Simulation::markPassThrough(std::span<const Replacement> replacements,
   std::unordered_map<std::uint64_t, std::size_t> index_of;  // stable id -> index, built on demand
   const auto mark = [&](std::size_t a, std::size_t b) {
     const std::int64_t e = nl_.find(a, b);
-    if (e >= 0 && overlapping(a, b)) nl_.active()[static_cast<std::size_t>(e)] = NeighborList::kPassThrough;
+    if (e >= 0 && nl_.active()[static_cast<std::size_t>(e)] != NeighborList::kShapePair && overlapping(a, b))
+      nl_.active()[static_cast<std::size_t>(e)] = NeighborList::kPassThrough;
   };
   for (std::size_t k = 0; k < replacements.size(); ++k) {
     if (!replacements[k].siblings_pass_through) continue;
@@ -687,6 +749,7 @@ std::vector<std::vector<std::size_t>> Simulation::replace(std::span<const Replac
     compactVector(asleep_, map, kept);
     compactVector(calm_, map, kept);
   }
+  if (shapes_) compactVector(shape_ground_, map, kept);
   nl_.remap(map, kept + n_new);
   std::vector<std::vector<std::size_t>> out;
   out.reserve(replacements.size());
@@ -699,6 +762,10 @@ std::vector<std::vector<std::size_t>> Simulation::replace(std::span<const Replac
   if (sleep_speed_ > 0.0) {
     asleep_.resize(store_.size(), 0);  // fragments start awake
     calm_.resize(store_.size(), 0);
+  }
+  if (shapes_) {
+    shape_ground_.resize(store_.size(), ShapeContact{});
+    refreshShapes();
   }
   if (hook_) {
     loading_work_.assign(store_.size(), 0.0);

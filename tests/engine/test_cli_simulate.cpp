@@ -32,3 +32,25 @@ TEST(CliSimulate, WritesResultAndMapsBadInputToExitTwo) {
   EXPECT_EQ(runCli({"simulate", (dir / "bad.json").string()}).exit_code, 2);
   EXPECT_EQ(runCli({"simulate", "/nonexistent/scene.json"}).exit_code, 2);
 }
+
+TEST(CliSimulate, PolyhedralParticlesRunAndBadShapesExitTwo) {
+  TempDir dir;
+  nlohmann::json scene;
+  scene["materials"]["rock"] = rocksweep::test::rock();
+  scene["particles"] = nlohmann::json::array({{{"position_m", {0.0, 0.0, 0.5}},
+                                               {"shape", {{"type", "box"}, {"size_m", {1.0, 1.0, 1.0}}}},
+                                               {"orientation", {1.0, 0.0, 0.0, 0.0}}}});
+  scene["numerics"] = {{"end_time_s", 1e-3}};
+  writeFile(dir / "box.json", scene.dump());
+  const auto ok = runCli({"simulate", (dir / "box.json").string(), "--out", (dir / "result.json").string()});
+  ASSERT_EQ(ok.exit_code, 0) << ok.output;
+  const auto result = nlohmann::json::parse(readFile(dir / "result.json"));
+  EXPECT_EQ(result.at("particles").at(0).at("shape"), "polyhedron");
+  EXPECT_TRUE(result.at("features").at("polyhedra").get<bool>());
+
+  scene["particles"][0]["shape"].erase("size_m");
+  writeFile(dir / "bad.json", scene.dump());
+  const auto bad = runCli({"simulate", (dir / "bad.json").string()});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("$.particles[0].shape.size_m"), std::string::npos) << bad.output;
+}

@@ -10,3 +10,12 @@ rocksweep_add_gtest(shape_tests
     test_polyhedral_fragmenter.cpp
   LIBS rocksweep_engine Eigen3::Eigen ${VOROPP_LIBRARY}
   LABELS unit physics)
+
+# Polyhedra in the engine (phase B): scene keys, the issue's physics checks through the
+# Simulation, polyhedral breakage.
+rocksweep_add_gtest(polyhedra_engine_tests
+  SOURCES
+    test_polyhedra_engine.cpp
+    test_polyhedra_scene.cpp
+  LIBS rocksweep_engine Eigen3::Eigen
+  LABELS unit physics)

@@ -62,7 +62,8 @@ TEST(NarrowPhase, FaceOnFace) {
     if (d < 0.01) {
       EXPECT_NEAR(g.area_m2, 0.7 * 0.8, 1e-5) << d;
     }
-    EXPECT_EQ(g.sum_depth_3_2, std::pow(g.depth_m, 1.5)) << d;
+    // Four Hertz points, the corners of the footprint, each at the full depth.
+    EXPECT_NEAR(g.sum_depth_3_2, 4.0 * std::pow(g.depth_m, 1.5), 1e-9 * std::pow(g.depth_m, 1.5)) << d;
   }
 }
 
@@ -88,7 +89,8 @@ TEST(NarrowPhase, EdgeOnCrossedEdge) {
 
 TEST(NarrowPhase, VertexOnFace) {
   // B's corner points down into A's top face: a trirectangular corner of legs sqrt(3) d,
-  // volume sqrt(3)/2 d^3, normal exactly A's face normal, centroid 3/4 of the way up from the tip.
+  // volume sqrt(3)/2 d^3, normal exactly A's face normal; one Hertz point, the tip's line, at half
+  // the depth.
   const ConvexPolyhedron cube = ConvexPolyhedron::box(Vec3(1, 1, 1));
   const Quat qb = Quat::FromTwoVectors(Vec3(1, 1, 1).normalized(), -Vec3::UnitZ());
   const double d = 2e-3;
@@ -98,7 +100,8 @@ TEST(NarrowPhase, VertexOnFace) {
   EXPECT_NEAR(g.volume_m3, kS3 / 2 * d * d * d, 1e-9 * d * d * d);
   EXPECT_NEAR(g.depth_m, d, 1e-9 * d);
   EXPECT_LT((g.normal - Vec3::UnitZ()).norm(), 1e-12);
-  EXPECT_LT((g.point_m - Vec3(0.1, -0.2, 0.5 - d / 4)).norm(), 1e-12);
+  EXPECT_LT((g.point_m - Vec3(0.1, -0.2, 0.5 - d / 2)).norm(), 1e-12);
+  EXPECT_NEAR(g.sum_depth_3_2, std::pow(d, 1.5), 1e-9 * std::pow(d, 1.5));
 }
 
 TEST(NarrowPhase, TinyBodyOnALargeOne) {

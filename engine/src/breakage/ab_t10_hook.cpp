@@ -236,6 +236,10 @@ class AbT10Hook final : public BreakageHook {
                           {"last_event_time_s", t.last_event_s},
                           {"max_t10_pct", t.max_t10_pct},
                           {"max_initial_e_cum_J_kg", max_initial_e_cum_}};
+    if (t.polyhedral_events > 0) {  // only in scenes with polyhedra: a sphere scene's result is unchanged
+      result["breakage"]["polyhedral_events"] = t.polyhedral_events;
+      result["breakage"]["small_cells_to_fines"] = t.small_cells;
+    }
   }
 
  private:

@@ -22,16 +22,6 @@ double diameterOf(const ParticleStore& s, std::size_t i, const std::vector<Mater
   return std::cbrt(6.0 * s.mass()[i] / (std::numbers::pi * rho));
 }
 
-// One event before the engine replaces the parent.
-struct Pending {
-  std::size_t parent = 0;
-  double mass_kg = 0.0, inertia_kg_m2 = 0.0, origin = 0.0;
-  Eigen::Vector3d x{0, 0, 0}, v{0, 0, 0}, w{0, 0, 0};  // v after the virtual unloading
-  double fines_kg = 0.0;                               // curve + cap + trapped
-  int generation = 0;
-  double items_J = 0.0;  // the event's energy items before the audit
-};
-
 }  // namespace
 
 std::vector<std::pair<std::string, double>> EventTotals::energyItems() const {
@@ -73,6 +63,11 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
   std::vector<Pending> pend;
   for (std::size_t k = 0; k < cand.size(); ++k) {
     const std::size_t i = cand[k];
+    const bool poly_parent = s.isPolyhedron(i);
+    if (poly_parent && p_.polyhedral_fragments) {
+      preparePolyhedral(host, step, i, prob[k], col, reps, pend, virtual_damping);
+      continue;
+    }
     const auto x = s.position();
     const Eigen::Vector3d xi = x[i];
     const double d = diameterOf(s, i, materials);
@@ -127,6 +122,14 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
     e.parent = i;
     e.mass_kg = mass;
     e.inertia_kg_m2 = 1.0 / s.invInertia()[i];
+    // A polyhedral parent broken into sphere proxies: its tensor gives the spin (docs/POLYHEDRA.md §9).
+    const Eigen::Matrix3d parent_tensor = poly_parent ? s.inertiaWorld(i) : Eigen::Matrix3d::Zero();
+    if (poly_parent) {
+      e.polyhedral = true;
+      e.inertia_kg_m2 = parent_tensor.trace() / 3.0;
+      e.spin_L = s.spinMomentum(i);
+      e.kinetic_J = 0.5 * mass * s.velocity()[i].squaredNorm() + s.rotationalEnergy_J(i);
+    }
     e.origin = s.column(col.origin)[i];
     e.x = xi;
     e.v = s.velocity()[i];
@@ -141,6 +144,7 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
     rel.velocity_m_s = e.v;
     rel.spin_rad_s = e.w;
     rel.parent_inertia_kg_m2 = e.inertia_kg_m2;
+    if (poly_parent) rel.parent_inertia_tensor = &parent_tensor;
     rel.velocity_factor = p_.fragment_velocity_factor;
 
     e.fines_kg = out.fines.mass_kg;
@@ -183,6 +187,10 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
       for (ReleaseBody& b : rel.bodies) b.inertia_kg_m2 *= (share - orbital) / spin_sum;
     rel.fines_mass_kg = e.fines_kg;
     const Release r = releaseFragments(rel);
+    if (poly_parent) {
+      e.fines_p = r.fines_momentum_kg_m_s;
+      e.fines_L = r.fines_angular_momentum_kg_m2_s;
+    }
     const double fines_pe = potential(e.fines_kg, e.x.z());
     t_.fines_kinetic_J += r.fines_kinetic_J;
     t_.fines_potential_J += fines_pe;
@@ -247,22 +255,31 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
       const Eigen::Vector3d v_cm = p / m_sum;
       double k_rel = 0.0;
       for (std::size_t j : idx[k])
-        k_rel += 0.5 * mass[j] * (vel[j] - v_cm).squaredNorm() + 0.5 * spin[j].squaredNorm() / inv_i[j];
+        k_rel += 0.5 * mass[j] * (vel[j] - v_cm).squaredNorm() +
+                 (s2.isPolyhedron(j) ? s2.rotationalEnergy_J(j) : 0.5 * spin[j].squaredNorm() / inv_i[j]);
       const double take = std::min(-items, k_rel);
       const double lambda = k_rel > 0.0 ? std::sqrt((k_rel - take) / k_rel) : 1.0;
-      for (std::size_t j : idx[k]) vel[j] = v_cm + lambda * (vel[j] - v_cm), spin[j] *= lambda;
+      for (std::size_t j : idx[k]) {
+        vel[j] = v_cm + lambda * (vel[j] - v_cm), spin[j] *= lambda;
+        if (s2.isPolyhedron(j)) s2.angularMomentum()[j] *= lambda;
+      }
       ++t_.audit_corrections;
       t_.audit_J += take;
       items += take;
-      const double ke_parent = 0.5 * e.mass_kg * e.v.squaredNorm() + 0.5 * e.inertia_kg_m2 * e.w.squaredNorm();
+      const double ke_parent =
+          e.polyhedral ? e.kinetic_J : 0.5 * e.mass_kg * e.v.squaredNorm() + 0.5 * e.inertia_kg_m2 * e.w.squaredNorm();
       t_.audit_max_excess_rel = std::max(t_.audit_max_excess_rel, -items / std::max(ke_parent, 1e-300));
     }
     step_items += items;
     // Conservation check of the event (exact for factor 1 without an audit correction).
     if (idx[k].empty()) continue;  // all of it went to fines: nothing left to check
     Eigen::Vector3d p = e.fines_kg * e.v, l = e.x.cross(e.fines_kg * e.v) + (e.fines_kg / e.mass_kg) * e.inertia_kg_m2 * e.w;
-    for (std::size_t j : idx[k]) p += mass[j] * vel[j], l += pos[j].cross(mass[j] * vel[j]) + spin[j] / inv_i[j];
-    const Eigen::Vector3d p0 = e.mass_kg * e.v, l0 = e.x.cross(p0) + e.inertia_kg_m2 * e.w;
+    if (e.polyhedral) p = e.fines_p, l = e.fines_L;  // the fines' exact share (about the origin)
+    for (std::size_t j : idx[k])
+      p += mass[j] * vel[j],
+          l += pos[j].cross(mass[j] * vel[j]) + (s2.isPolyhedron(j) ? s2.spinMomentum(j) : Eigen::Vector3d(spin[j] / inv_i[j]));
+    const Eigen::Vector3d p0 = e.mass_kg * e.v,
+                          l0 = e.x.cross(p0) + (e.polyhedral ? e.spin_L : Eigen::Vector3d(e.inertia_kg_m2 * e.w));
     const double p_scale = std::max(p0.norm(), 1e-300);
     const double l_scale = std::max(e.x.norm() * p0.norm() + l0.norm(), 1e-300);
     t_.max_momentum_error_rel = std::max(t_.max_momentum_error_rel, (p - p0).norm() / p_scale);

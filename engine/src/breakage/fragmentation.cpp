@@ -25,6 +25,7 @@ BreakageParams parseBreakageParams(const nlohmann::json& block) {
   p.fracture_energy =
       block.value("fracture_energy", std::string("threshold")) == "none" ? FractureEnergy::kNone : FractureEnergy::kThreshold;
   p.siblings_pass_through = block.value("sibling_contacts", std::string("pass_through")) != "shrink";
+  p.polyhedral_fragments = block.value("fragment_shape", std::string("polyhedron")) != "sphere";
   return p;
 }
 

@@ -81,6 +81,12 @@ double ConvexPolyhedron::rotationalMassFactor() const {
   return i_min > 0.0 ? 1.0 + volume_m3_ * bounding_radius_m_ * bounding_radius_m_ / i_min : 1.0;
 }
 
+std::size_t ConvexPolyhedron::maxFaceVertices() const {
+  std::size_t most = 0;
+  for (std::size_t f = 0; f + 1 < face_offsets_.size(); ++f) most = std::max<std::size_t>(most, face_offsets_[f + 1] - face_offsets_[f]);
+  return most;
+}
+
 PlacedPolyhedron ConvexPolyhedron::build(std::span<const Vec3> in_vertices, std::span<const int> in_faces) {
   if (in_vertices.size() < 4) throw std::invalid_argument("polyhedron: fewer than 4 vertices");
   const double scale = extent(in_vertices);
@@ -176,6 +182,19 @@ PlacedPolyhedron ConvexPolyhedron::build(std::span<const Vec3> in_vertices, std:
   s.edges_.erase(std::unique(s.edges_.begin(), s.edges_.end()), s.edges_.end());
   if (s.planes_.size() < 4) throw std::invalid_argument("polyhedron: fewer than 4 faces");
   return out;
+}
+
+ConvexPolyhedron ConvexPolyhedron::scaled(double factor) const {
+  if (!(factor > 0.0) || !std::isfinite(factor)) throw std::invalid_argument("polyhedron: scale factor must be > 0");
+  ConvexPolyhedron s = *this;
+  for (Vec3& v : s.vertices_) v *= factor;
+  for (Plane& p : s.planes_) p.offset_m *= factor;
+  const double f3 = factor * factor * factor;
+  s.volume_m3_ *= f3;
+  s.principal_inertia_m5_ *= f3 * factor * factor;
+  s.bounding_radius_m_ *= factor;
+  s.equivalent_radius_m_ *= factor;
+  return s;
 }
 
 PlacedPolyhedron ConvexPolyhedron::fromFaceLoops(std::span<const Vec3> vertices, std::span<const int> faces) {

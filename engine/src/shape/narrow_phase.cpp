@@ -12,12 +12,13 @@ namespace {
 constexpr double kOnPlane = 1e-12;
 
 // Smallest signed distance of the body's vertices (offset by `shift`) to the plane, stopping as
-// soon as one vertex is inside: > 0 means the plane separates the body from the plane's owner.
-double minDistance(std::span<const Vec3> arms, const Vec3& shift, const Plane& p) {
+// soon as one vertex is deeper than `floor`: > floor means the plane separates the body from the
+// plane's owner (floor = -kOnPlane x size: siblings that share a face, as the clipping counts them).
+double minDistance(std::span<const Vec3> arms, const Vec3& shift, const Plane& p, double floor) {
   double lo = std::numeric_limits<double>::infinity();
   for (const Vec3& a : arms) {
     lo = std::min(lo, p.signedDistance(a + shift));
-    if (lo <= 0.0) break;
+    if (lo <= floor) break;
   }
   return lo;
 }
@@ -224,11 +225,12 @@ ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, cons
   const Vec3 ab = b.centre_m() - a.centre_m();
   const double ra = a.boundingRadius_m(), rb = b.boundingRadius_m();
   if (ab.squaredNorm() >= (ra + rb) * (ra + rb)) return {};
+  const double floor = -kOnPlane * (ra + rb);  // a shared face separates (the clipping agrees)
   // The last separating face, tried first with the other body's vertices.
   if (cache.kind == SeparationCache::kFaceOfA && static_cast<std::size_t>(cache.face) < a.normals().size()) {
-    if (minDistance(b.arms(), ab, a.planeAt(static_cast<std::size_t>(cache.face), a.centre_m())) > 0.0) return {};
+    if (minDistance(b.arms(), ab, a.planeAt(static_cast<std::size_t>(cache.face), a.centre_m()), floor) > floor) return {};
   } else if (cache.kind == SeparationCache::kFaceOfB && static_cast<std::size_t>(cache.face) < b.normals().size()) {
-    if (minDistance(a.arms(), -ab, b.planeAt(static_cast<std::size_t>(cache.face), b.centre_m())) > 0.0) return {};
+    if (minDistance(a.arms(), -ab, b.planeAt(static_cast<std::size_t>(cache.face), b.centre_m()), floor) > floor) return {};
   } else if (cache.kind == SeparationCache::kAxis) {
     if (separates(a.arms(), b.arms(), ab, cache.axis)) return {};
   }
@@ -247,7 +249,7 @@ ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, cons
   for (std::size_t f = 0; f < small.normals().size(); ++f) {
     const Plane p = small.planeAt(f, origin);
     const double dc = p.signedDistance(to_large);
-    if (dc - rl > 0.0 || (dc + rl > 0.0 && minDistance(large.arms(), to_large, p) > 0.0)) {
+    if (dc - rl > 0.0 || (dc + rl > floor && minDistance(large.arms(), to_large, p, floor) > floor)) {
       cache = {small_kind, static_cast<std::int32_t>(f)};
       return {};
     }
@@ -310,8 +312,51 @@ ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, cons
   }
   const Vec3 fallback = ab.squaredNorm() > 0.0 ? Vec3(ab.normalized()) : Vec3::UnitZ();
   ContactGeometry g = finish(integrate(), a_small ? fallback : Vec3(-fallback), origin);
+  if (g.touching) vertexPoints(origin, eps, g);
   if (!a_small) g.normal = -g.normal;
   return g;
+}
+
+void NarrowPhase::vertexPoints(const Vec3& origin, double eps, ContactGeometry& g) {
+  // The faces of the overlap I as planes (local frame), from its polygons' vector areas.
+  planes_.clear();
+  for (std::size_t k = 0; k < polys_.size(); ++k) {
+    const double an = poly_area_[k].norm();
+    if (!(an > 0.0)) continue;
+    const Vec3 nk = poly_area_[k] / an;
+    planes_.push_back({nk, nk.dot(pts_[polys_[k].begin])});
+  }
+  const Vec3& n = g.normal;  // either sign: only the line through a point matters
+  points_.clear();
+  const auto add = [&](const Vec3& x) {
+    // The segment of the line x + t n inside I: its length is the local depth, its middle the point.
+    double lo = -std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const Plane& p : planes_) {
+      const double c = p.normal.dot(n);
+      if (std::abs(c) < 1e-12) continue;
+      const double t = (p.offset_m - p.normal.dot(x)) / c;
+      if (c > 0.0)
+        hi = std::min(hi, t);
+      else
+        lo = std::max(lo, t);
+    }
+    if (!(hi - lo > eps) || !std::isfinite(hi - lo)) return;  // a rim vertex: no depth on its line
+    const Vec3 mid = x + 0.5 * (lo + hi) * n;
+    for (const auto& q : points_)  // the vertices at both ends of one line: one point
+      if ((q.first - mid).squaredNorm() <= 1e4 * eps * eps) return;
+    points_.emplace_back(mid, hi - lo);
+  };
+  for (const Vec3& x : pts_) add(x);
+  double s12 = 0.0, s32 = 0.0, s52 = 0.0;
+  Vec3 moment = Vec3::Zero();
+  for (const auto& [mid, d] : points_) {
+    const double r = std::sqrt(d), d32 = d * r;
+    s12 += r, s32 += d32, s52 += d * d32;
+    moment += d32 * mid;
+  }
+  if (!(s32 > 0.0)) return;  // edge across edge: every line through a vertex has no depth
+  g.sum_depth_1_2 = s12, g.sum_depth_3_2 = s32, g.sum_depth_5_2 = s52;
+  g.point_m = origin + moment / s32;
 }
 
 ContactGeometry NarrowPhase::polyhedronSphere(const WorldPolyhedron& a, const Vec3& centre_m, double radius_m) {

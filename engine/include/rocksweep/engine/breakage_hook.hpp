@@ -142,6 +142,9 @@ class BreakageHost {
   virtual double time_s() const = 0;
   // Kinetic + potential + elastic energy of the whole system now, J (the ledger's stored terms).
   virtual double storedEnergy_J() const = 0;
+  // A translation that takes polyhedron i out of the ground and the bodies it touches (zero if it
+  // touches nothing or is a sphere): its polyhedral fragments move by it and stay tiled.
+  virtual Vec3 pushOut_m(std::size_t) const { return Vec3::Zero(); }
 };
 
 class BreakageHook {

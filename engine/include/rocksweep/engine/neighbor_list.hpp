@@ -53,6 +53,9 @@ class NeighborList {
   std::span<const std::uint8_t> active() const { return active_; }
   std::uint64_t builds() const { return builds_; }
   static constexpr std::uint8_t kPassThrough = 2;
+  // kShapePair: a pair with a polyhedron in it; its contact state lives with the Simulation's
+  // polyhedral contacts (docs/POLYHEDRA.md §8) and the sphere code skips it.
+  static constexpr std::uint8_t kShapePair = 3;
   // Entry of pair (i, j) (either order), or -1 if the pair is not in the list.
   std::int64_t find(std::size_t i, std::size_t j) const;
 

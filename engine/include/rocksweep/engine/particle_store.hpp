@@ -1,17 +1,22 @@
 #pragma once
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
 
 #include <Eigen/Dense>
 
+#include <rocksweep/engine/shape/convex_polyhedron.hpp>
+
 namespace rocksweep::engine {
 
 using Vec3 = Eigen::Vector3d;
+using Quat = Eigen::Quaterniond;
 
-// Everything needed to create one spherical particle (or the sphere proxy of a fragment).
+// Everything needed to create one particle: a sphere, a fragment's sphere proxy, or a convex
+// polyhedron (a rigid body with a full inertia tensor, docs/POLYHEDRA.md §8).
 struct ParticleInit {
   Vec3 position_m = Vec3::Zero();
   Vec3 velocity_m_s = Vec3::Zero();
@@ -24,6 +29,12 @@ struct ParticleInit {
   // Moment of inertia about any axis through the centre, kg m^2; 0 = solid sphere (2/5 m r^2).
   // A fragment's sphere proxy takes its cell's mean principal moment.
   double inertia_kg_m2 = 0.0;
+  // A convex polyhedron in its body frame (centroid at the origin, principal axes); null: a sphere.
+  // For a polyhedron radius_m is ignored (the store keeps the bounding radius), the inertia is the
+  // shape's at the density mass / volume, position_m is the centroid, angular_velocity_rad_s is
+  // in world axes, and `orientation` turns the body frame into the world frame.
+  std::shared_ptr<const shape::ConvexPolyhedron> polyhedron;
+  Quat orientation = Quat::Identity();
 };
 
 // Structure-of-arrays particle storage. Every column has size() entries; index i refers to the
@@ -36,7 +47,13 @@ struct ParticleInit {
 // column's default value for appended particles. This is the recommended place for per-particle
 // breakage state (strength, cumulative specific energy, e_max, ...).
 //
-// The rotational inertia is scalar: a solid sphere's 2/5 m r^2 unless ParticleInit gives another.
+// The rotational inertia of a sphere is scalar: a solid sphere's 2/5 m r^2 unless ParticleInit gives
+// another. Polyhedra (docs/POLYHEDRA.md §8) add columns that a sphere-only store never allocates:
+// shape index (-1 for a sphere) into a table of shared shapes, orientation (body -> world), world
+// angular momentum L (the state; angularVelocity() holds omega = R I^-1 R^T L, kept in step by the
+// integrator) and principal moments I (kg m^2). radius() of a polyhedron is its bounding radius,
+// invInertia() 1 / its largest principal moment (so 0.5 |omega|^2 / invInertia bounds its
+// rotational energy from above; exact values: rotationalEnergy_J, spinMomentum).
 class ParticleStore {
  public:
   std::size_t size() const noexcept { return id_.size(); }
@@ -84,6 +101,28 @@ class ParticleStore {
   std::span<const std::uint8_t> breakable() const { return breakable_; }
   std::span<std::uint8_t> breakable() { return breakable_; }
 
+  // Polyhedra. The spans below are empty until the first polyhedron is appended.
+  bool hasPolyhedra() const noexcept { return polyhedra_; }
+  bool isPolyhedron(std::size_t i) const { return polyhedra_ && shape_[i] >= 0; }
+  std::span<const std::int32_t> shapeIndex() const { return shape_; }
+  const shape::ConvexPolyhedron& polyhedron(std::size_t i) const { return *shapes_[static_cast<std::size_t>(shape_[i])]; }
+  const std::shared_ptr<const shape::ConvexPolyhedron>& polyhedronPointer(std::size_t i) const {
+    return shapes_[static_cast<std::size_t>(shape_[i])];
+  }
+  std::size_t shapeCount() const noexcept { return shapes_.size(); }
+  std::span<Quat> orientation() { return orientation_; }
+  std::span<const Quat> orientation() const { return orientation_; }
+  std::span<Vec3> angularMomentum() { return angular_momentum_; }
+  std::span<const Vec3> angularMomentum() const { return angular_momentum_; }
+  std::span<const Vec3> principalInertia() const { return principal_inertia_; }
+  // Either kind: rotational kinetic energy, J, and spin angular momentum about the centre (world).
+  double rotationalEnergy_J(std::size_t i) const;
+  Vec3 spinMomentum(std::size_t i) const;
+  // Sets the angular velocity (world); for a polyhedron also its angular momentum.
+  void setAngularVelocity(std::size_t i, const Vec3& omega);
+  // World inertia tensor about the centre, kg m^2 (a sphere: I times the identity).
+  Eigen::Matrix3d inertiaWorld(std::size_t i) const;
+
   // Index of the particle with stable id `id`, or -1 (linear search: for tests and rare lookups).
   std::int64_t indexOf(std::uint64_t id) const;
   std::uint64_t nextId() const noexcept { return next_id_; }
@@ -94,6 +133,14 @@ class ParticleStore {
   std::vector<double> radius_, mass_, inv_mass_, inv_inertia_;
   std::vector<int> material_, generation_;
   std::vector<std::uint8_t> breakable_;
+  bool polyhedra_ = false;
+  std::vector<std::int32_t> shape_;
+  std::vector<Quat> orientation_;
+  std::vector<Vec3> angular_momentum_, principal_inertia_;
+  std::vector<std::shared_ptr<const shape::ConvexPolyhedron>> shapes_;  // the shape table
+  void enablePolyhedra();
+  std::size_t appendPolyhedron(const ParticleInit& p);
+  void dropUnusedShapes();
   std::vector<std::string> extra_names_;
   std::vector<double> extra_defaults_;
   std::vector<std::vector<double>> extra_;

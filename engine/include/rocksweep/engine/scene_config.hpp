@@ -53,6 +53,7 @@ struct RockfallInfo {
   double impact_angle_deg = 0.0;
   std::size_t bed_grains = 0;
   double bed_top_z_m = 0.0;
+  std::string block_shape = "sphere";  // "box" or "polyhedron": a rigid polyhedral block
 };
 
 // A validated, resolved scene: names replaced by indices, defaults filled in, the rockfall block

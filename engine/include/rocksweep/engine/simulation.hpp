@@ -12,6 +12,8 @@
 #include <rocksweep/engine/neighbor_list.hpp>
 #include <rocksweep/engine/particle_store.hpp>
 #include <rocksweep/engine/scene_config.hpp>
+#include <rocksweep/engine/shape/narrow_phase.hpp>
+#include <rocksweep/engine/shape_contact.hpp>
 
 namespace rocksweep::engine {
 
@@ -30,6 +32,9 @@ struct TimeStepBounds {
 // One DEM simulation of spheres on a ground plane: Hertz-Mindlin (no slip) normal + tangential
 // with history and Coulomb cap, restitution-calibrated damping, optional rolling resistance,
 // gravity, velocity Verlet. Single-threaded; deterministic for a given SceneConfig.
+// Convex polyhedra (docs/POLYHEDRA.md §8) are rigid bodies with a full inertia tensor (NO_SQUISH
+// rotation), in contact with the ground, each other and spheres through the polyhedral narrow
+// phase and PolyhedralHertzLaw; a scene without polyhedra never runs any of that code.
 //
 // Performance notes: the half neighbour list is rebuilt only when relative displacements may
 // exceed the skin (classic skin/2 rule AND the Galilean displacement-box rule); every 20th
@@ -96,8 +101,10 @@ class Simulation final : public BreakageHost {
   double groundZ_m() const override { return config_.ground_z_m; }
   double time_s() const override { return time_; }
   double storedEnergy_J() const override { return energy().stored_J(); }
+  Vec3 pushOut_m(std::size_t i) const override;
 
  private:
+  static constexpr double kWakeFactor = 4.0;  // a sleeper wakes for a body this many times its sleep speed
   void rebuildNeighbors();
   // After replace(): pairs of one replacement's fragments, and fragments with the bodies their
   // parent passed through (stable ids), that overlap become NeighborList::kPassThrough.
@@ -118,6 +125,16 @@ class Simulation final : public BreakageHost {
   void updateBreakageActivity();
   void closeLoadingEpisodes();  // tells the hook that every loading episode is over
   double elasticEnergyAll() const;
+  // Polyhedra (shape_forces.cpp).
+  void refreshShapes();      // index list and scratch after the particle set changed
+  void rebuildShapePairs();  // after a neighbour build: pairs with a polyhedron, state carried by id
+  void updatePoses();
+  void kickPolyhedra(double half_dt_s, double rotate_dt_s);  // L += half dt tau, then free rotation
+  void rotatePolyhedraFreely(double tau_s);                  // torque-free, over a free flight
+  void computeShapeForces(bool commit);
+  template <bool kBreakage, bool kCommit>
+  void computeShapeForcesT();
+  double shapeElasticEnergy_J(std::span<const std::uint8_t> selected) const;
   double kineticOf(std::size_t i) const;
   void fail(std::string reason);
 
@@ -143,6 +160,16 @@ class Simulation final : public BreakageHost {
   std::vector<double> loading_work_, max_contact_work_;
   std::vector<Vec3> max_contact_point_;
   std::vector<std::uint32_t> sort_order_, sort_inverse_, sort_key_, sort_count_;
+  // Polyhedra: all empty in a sphere-only scene (only polyhedra break into polyhedra, so a scene
+  // without any at the start never has one).
+  bool shapes_ = false;
+  bool poses_stale_ = true;
+  std::vector<std::uint32_t> poly_index_;           // particles that are polyhedra
+  std::vector<shape::WorldPolyhedron> world_;       // per particle: a polyhedron at its pose
+  std::vector<Eigen::Matrix3d> inv_inertia_world_;  // per particle (polyhedra)
+  std::vector<ShapeContact> shape_pairs_;           // neighbour pairs with a polyhedron
+  std::vector<ShapeContact> shape_ground_;          // per particle: a polyhedron on the ground
+  std::unique_ptr<shape::NarrowPhase> narrow_;
   std::unique_ptr<BreakageHook> hook_;
   std::unique_ptr<SnapshotWriter> snapshots_;
   std::mt19937_64 rng_;

@@ -14,6 +14,7 @@
 
 #include <rocksweep/engine/breakage/fragmentation.hpp>
 #include <rocksweep/engine/breakage_hook.hpp>
+#include <rocksweep/engine/particle_store.hpp>
 
 namespace rocksweep::engine::breakage {
 
@@ -38,6 +39,8 @@ struct EventTotals {
   double max_push_m = 0.0, min_proxy_fraction = 1.0, fit_error_sum = 0.0, max_t10_pct = 0.0;
   double first_event_s = -1.0, last_event_s = -1.0;  // simulated times (-1: none yet)
   int max_generation = 0;
+  // Polyhedral parents cut into polyhedral cells (docs/POLYHEDRA.md §9).
+  std::size_t polyhedral_events = 0, small_cells = 0;
 
   std::vector<std::pair<std::string, double>> energyItems() const;
 };
@@ -57,6 +60,25 @@ class BreakageEvents {
                const std::vector<double>& probability, const BreakageColumns& col);
 
  private:
+  // One event before the engine replaces the parent.
+  struct Pending {
+    std::size_t parent = 0;
+    double mass_kg = 0.0, inertia_kg_m2 = 0.0, origin = 0.0;
+    Eigen::Vector3d x{0, 0, 0}, v{0, 0, 0}, w{0, 0, 0};  // v after the virtual unloading
+    double fines_kg = 0.0;                               // curve + cap + trapped
+    int generation = 0;
+    double items_J = 0.0;  // the event's energy items before the audit
+    // A polyhedral parent: its spin angular momentum and kinetic energy (world), and what its
+    // fines carry (the conservation check of the event).
+    bool polyhedral = false;
+    Eigen::Vector3d spin_L{0, 0, 0}, fines_p{0, 0, 0}, fines_L{0, 0, 0};
+    double kinetic_J = 0.0;
+  };
+  // The polyhedral path of execute() (polyhedral_event.cpp): unloading, cut, release, items.
+  void preparePolyhedral(BreakageHost& host, const BreakageStepData& step, std::size_t i, double probability,
+                         const BreakageColumns& col, std::vector<Replacement>& reps, std::vector<Pending>& pend,
+                         double& virtual_damping);
+
   BreakageParams p_;
   std::mt19937_64* rng_;
   bool has_ground_;

@@ -20,8 +20,10 @@ struct ReleaseInput {
   Eigen::Vector3d velocity_m_s{0, 0, 0};
   Eigen::Vector3d spin_rad_s{0, 0, 0};
   double parent_inertia_kg_m2 = 0.0;  // scalar (a sphere or a proxy)
-  double fines_mass_kg = 0.0;         // mass that leaves the dynamics at the parent's centre
-  double velocity_factor = 1.0;       // breakage.fragment_velocity_factor
+  // A polyhedral parent's world inertia tensor (replaces the scalar in L = I w and the energy).
+  const Eigen::Matrix3d* parent_inertia_tensor = nullptr;
+  double fines_mass_kg = 0.0;    // mass that leaves the dynamics at the parent's centre
+  double velocity_factor = 1.0;  // breakage.fragment_velocity_factor
   std::vector<ReleaseBody> bodies;
 };
 

@@ -41,6 +41,9 @@ struct BreakageParams {
   // shrinks until no sibling overlaps (engine model 0.2; proxies denser than rock).
   bool siblings_pass_through = true;
   FractureEnergy fracture_energy = FractureEnergy::kThreshold;
+  // breakage.fragment_shape: a polyhedral parent breaks into polyhedral cells (true) or into
+  // sphere proxies (false). A sphere always breaks into sphere proxies.
+  bool polyhedral_fragments = true;
 };
 
 // Reads an already schema-validated breakage block.

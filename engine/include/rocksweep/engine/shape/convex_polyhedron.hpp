@@ -42,6 +42,9 @@ class ConvexPolyhedron {
   static ConvexPolyhedron box(const Vec3& size_m);
   static ConvexPolyhedron regularTetrahedron(double edge_m);
   static ConvexPolyhedron regularOctahedron(double edge_m);
+  // The same body scaled by `factor` > 0 about its centroid (same frame and faces; volume x f^3,
+  // moments x f^5): a polyhedral fragment that leaves part of its cell's mass to fines.
+  ConvexPolyhedron scaled(double factor) const;
 
   // Body-frame geometry.
   std::span<const Vec3> vertices() const { return vertices_; }
@@ -66,6 +69,8 @@ class ConvexPolyhedron {
   // beta = 1 + V r_b^2 / I_min >= 1: how much a lever arm can lower a contact's effective mass
   // (1/m_eff <= beta/m); divides the mass in the time-step bound.
   double rotationalMassFactor() const;
+  // The most vertices on one face: the Hertz points of a face landing flat on the ground.
+  std::size_t maxFaceVertices() const;
 
  private:
   static PlacedPolyhedron build(std::span<const Vec3> vertices, std::span<const int> faces);

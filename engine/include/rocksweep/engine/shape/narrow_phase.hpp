@@ -81,8 +81,10 @@ class NarrowPhase {
   ContactGeometry polyhedronHalfSpace(const WorldPolyhedron& a, const Plane& solid);
   // Overlap I of two polyhedra, clipped exactly. Normal: of the directions {S_A/|S_A|, the face
   // normals of I}, the one along which I is thinnest (S_A: the vector area of I's faces on A's
-  // boundary); depth: that thickness; point: I's centroid. Face on face this is the face normal
-  // and the gap, corner on face the face's normal, edge across edge their common normal.
+  // boundary); depth: that thickness. Face on face this is the face normal and the gap, corner on
+  // face the face's normal, edge across edge their common normal. Hertz points: the lines along
+  // the normal through I's vertices, each with I's depth on its line (docs/POLYHEDRA.md §3); where
+  // all those depths are zero (edge across edge), one point, I's centroid, at the thickness.
   ContactGeometry polyhedronPolyhedron(const WorldPolyhedron& a, const WorldPolyhedron& b, SeparationCache& cache);
   // A and the sphere (centre, radius) as B: the closest point of A to the centre; the point is
   // midway between A's surface point and the sphere's deepest point.
@@ -102,12 +104,18 @@ class NarrowPhase {
   bool clip(const Plane& p, double eps);  // false: nothing strictly inside is left
   Integrals integrate();
   ContactGeometry finish(const Integrals& in, const Vec3& n_clipped_to_other, const Vec3& origin) const;
+  // The lines along the normal through the vertices of the overlap I as Hertz points, each with
+  // I's depth on that line, at its middle (as on the ground: a face on a face is held by the
+  // corners of the overlap's footprint, a corner in a face by its tip).
+  void vertexPoints(const Vec3& origin, double eps, ContactGeometry& g);
 
   std::vector<Vec3> pts_, next_pts_, cap_, poly_area_;
   std::vector<Poly> polys_, next_polys_;
   std::vector<double> dist_;
   std::vector<std::pair<double, int>> order_, cuts_;
   std::vector<int> near_a_, near_b_;
+  std::vector<Plane> planes_;
+  std::vector<std::pair<Vec3, double>> points_;
 };
 
 }  // namespace rocksweep::engine::shape

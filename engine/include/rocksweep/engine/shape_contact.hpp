@@ -1,0 +1,28 @@
+#pragma once
+// Per-contact state of a contact that involves a polyhedron (docs/POLYHEDRA.md §8): a pair of
+// the neighbour list with a polyhedron in it, or a polyhedron on the ground.
+#include <cstdint>
+
+#include <rocksweep/engine/neighbor_list.hpp>
+#include <rocksweep/engine/shape/narrow_phase.hpp>
+
+namespace rocksweep::engine {
+
+struct ShapeContact {
+  // Body A and body B (current indices). A is the polyhedron of a polyhedron-sphere pair, else the
+  // body with the smaller stable id, so that the state's orientation never depends on the indices.
+  std::uint32_t a = 0, b = 0;
+  std::uint64_t id_a = 0, id_b = 0;  // stable ids: the state follows the pair over rebuilds
+  // Tangential spring (B relative to A) and the last forces on B, booked as for spheres.
+  PairState state;
+  double elastic_J = 0.0;        // normal elastic energy at the last evaluation
+  Vec3 normal = Vec3::UnitZ();   // from A towards B (the ground: downwards), last evaluation
+  double depth_m = 0.0;          // penetration along the normal, last evaluation
+  Vec3 point_m = Vec3::Zero();   // where the force acted (world), last evaluation
+  double r_star_m = 0.0;         // the law's equivalent radius
+  shape::SeparationCache cache;  // what separated the pair last time (pairs of polyhedra)
+  std::uint8_t active = 0;       // 1: the state holds a contact (its forces start the next trapezoid)
+  std::uint8_t touching = 0;     // 1: touching at the last evaluation (elastic energy, partners)
+};
+
+}  // namespace rocksweep::engine

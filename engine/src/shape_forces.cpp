@@ -1,0 +1,334 @@
+// Contacts of polyhedra in the Simulation (docs/POLYHEDRA.md §3, §4, §8): polyhedron-ground,
+// polyhedron-polyhedron and polyhedron-sphere, through the narrow phase and PolyhedralHertzLaw,
+// booked in the ledger and the breakage loading work as the sphere kernel books its contacts.
+// Runs only in scenes with polyhedra, after the sphere kernel (which skips these contacts).
+#include <rocksweep/engine/simulation.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <rocksweep/engine/shape/polyhedral_contact_law.hpp>
+#include <rocksweep/engine/shape/rigid_rotation.hpp>
+
+namespace rocksweep::engine {
+namespace {
+
+using shape::BodyState;
+using shape::ContactGeometry;
+using shape::ContactResponse;
+using shape::PolyhedralHertzLaw;
+
+const PairState kNoState{};
+
+bool keyLess(const ShapeContact& x, const ShapeContact& y) { return x.id_a != y.id_a ? x.id_a < y.id_a : x.id_b < y.id_b; }
+
+}  // namespace
+
+void Simulation::refreshShapes() {
+  const std::size_t n = store_.size();
+  const auto shp = store_.shapeIndex();
+  poly_index_.clear();
+  for (std::size_t i = 0; i < n; ++i)
+    if (shp[i] >= 0) poly_index_.push_back(static_cast<std::uint32_t>(i));
+  world_.resize(n);
+  inv_inertia_world_.resize(n, Eigen::Matrix3d::Zero());
+  poses_stale_ = true;
+}
+
+void Simulation::rebuildShapePairs() {
+  std::vector<ShapeContact> old;
+  old.swap(shape_pairs_);
+  std::sort(old.begin(), old.end(), keyLess);
+  const auto shp = store_.shapeIndex();
+  const auto ids = store_.id();
+  const auto off = nl_.offsets();
+  const auto part = nl_.partners();
+  auto act = nl_.active();
+  for (std::size_t i = 0; i + 1 < off.size(); ++i) {
+    for (std::uint32_t e = off[i]; e < off[i + 1]; ++e) {
+      const std::uint32_t j = part[e];
+      if (shp[i] < 0 && shp[j] < 0) continue;
+      act[e] = NeighborList::kShapePair;
+      // A: the polyhedron of a mixed pair, else the smaller stable id.
+      const bool i_first = shp[j] < 0 || (shp[i] >= 0 && ids[i] < ids[j]);
+      ShapeContact c;
+      c.a = i_first ? static_cast<std::uint32_t>(i) : j;
+      c.b = i_first ? j : static_cast<std::uint32_t>(i);
+      c.id_a = ids[c.a];
+      c.id_b = ids[c.b];
+      const auto it = std::lower_bound(old.begin(), old.end(), c, keyLess);
+      if (it != old.end() && it->id_a == c.id_a && it->id_b == c.id_b) {
+        const std::uint32_t a = c.a, b = c.b;
+        c = *it;
+        c.a = a, c.b = b;
+      }
+      shape_pairs_.push_back(c);
+    }
+  }
+}
+
+void Simulation::updatePoses() {
+  const auto x = store_.position();
+  const auto q = store_.orientation();
+  const auto inertia = store_.principalInertia();
+  const std::uint8_t* zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;
+  for (std::uint32_t i : poly_index_) {
+    if (!poses_stale_ && zz && zz[i]) continue;  // a sleeper's pose has not changed
+    world_[i].set(store_.polyhedron(i), x[i], q[i]);
+    inv_inertia_world_[i] = shape::inverseInertiaWorld(q[i], inertia[i].cwiseInverse());
+  }
+  poses_stale_ = false;
+}
+
+void Simulation::kickPolyhedra(double half_dt_s, double rotate_dt_s) {
+  auto w = store_.angularVelocity();
+  auto q = store_.orientation();
+  auto l = store_.angularMomentum();
+  const auto inertia = store_.principalInertia();
+  const auto tq = store_.torque();
+  const std::uint8_t* zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;
+  for (std::uint32_t i : poly_index_) {
+    if (zz && zz[i]) continue;
+    l[i] += half_dt_s * tq[i];
+    if (rotate_dt_s > 0.0) shape::freeRotation(q[i], l[i], inertia[i], rotate_dt_s);
+    w[i] = shape::angularVelocity(q[i], l[i], inertia[i].cwiseInverse());
+  }
+}
+
+void Simulation::rotatePolyhedraFreely(double tau_s) {
+  // Torque-free rotation over a free flight, in NO_SQUISH steps of at most 1e-3 rad.
+  auto w = store_.angularVelocity();
+  auto q = store_.orientation();
+  const auto l = store_.angularMomentum();
+  const auto inertia = store_.principalInertia();
+  const std::uint8_t* zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;
+  for (std::uint32_t i : poly_index_) {
+    if (zz && zz[i]) continue;
+    const double wn = w[i].norm();
+    if (!(wn > 0.0)) continue;
+    const double steps = std::ceil(tau_s * wn / 1e-3);
+    const double h = tau_s / steps;
+    for (double k = 0.0; k < steps; k += 1.0) shape::freeRotation(q[i], l[i], inertia[i], h);
+    w[i] = shape::angularVelocity(q[i], l[i], inertia[i].cwiseInverse());
+  }
+  poses_stale_ = true;
+}
+
+template <bool kBreakage, bool kCommit>
+void Simulation::computeShapeForcesT() {
+  updatePoses();
+  const Vec3* x = store_.position().data();
+  const Vec3* v = store_.velocity().data();
+  const Vec3* w = store_.angularVelocity().data();
+  const double* r = store_.radius().data();
+  const double* im = store_.invMass().data();
+  const double* ii = store_.invInertia().data();
+  const int* mat = store_.material().data();
+  const std::int32_t* shp = store_.shapeIndex().data();
+  const std::uint8_t* brk = store_.breakable().data();
+  Vec3* f = store_.force().data();
+  Vec3* tq = store_.torque().data();
+  const double dt = dt_;
+  std::uint8_t* zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;
+  const double wake_speed = kWakeFactor * sleep_speed_;
+  const bool ground_share = config_.ground_work_split == GroundWorkSplit::kCompliance;
+  double* load = kBreakage ? loading_work_.data() : nullptr;
+  double* maxw = kBreakage ? max_contact_work_.data() : nullptr;
+  Vec3* maxp = kBreakage ? max_contact_point_.data() : nullptr;
+  double damp_J = 0.0, fric_J = 0.0, max_ov = 0.0;
+  std::int64_t ov_i = -1, ov_j = -1;
+  std::size_t awake_contacts = 0;
+  std::uint64_t ground_impacts = 0;
+
+  const auto body = [&](std::size_t i) {
+    BodyState s;
+    s.centre_m = x[i];
+    s.velocity_m_s = v[i];
+    s.angular_velocity_rad_s = w[i];
+    s.inv_mass_1_kg = im[i];
+    s.inv_inertia_world = shp[i] >= 0 ? inv_inertia_world_[i] : Eigen::Matrix3d(ii[i] * Eigen::Matrix3d::Identity());
+    return s;
+  };
+  const auto sizeOf = [&](std::size_t i) { return shp[i] >= 0 ? store_.polyhedron(i).equivalentRadius_m() : r[i]; };
+  // Velocity of B's material point at p relative to A's (B = the ground when b < 0).
+  const auto relativeVelocity = [&](std::size_t a, std::int64_t b, const Vec3& p) {
+    Vec3 u = -(v[a] + w[a].cross(p - x[a]));
+    if (b >= 0) u += v[b] + w[b].cross(p - x[b]);
+    return u;
+  };
+  // A contact that has just opened: the second half of the last forces' trapezoids; the spring
+  // energy left is lost with it (as for spheres).
+  const auto close = [&](ShapeContact& c, std::size_t a, std::int64_t b) {
+    c.touching = 0;
+    c.elastic_J = 0.0;
+    if constexpr (kCommit) {
+      if (c.active) {
+        const Vec3 u = relativeVelocity(a, b, c.point_m);
+        damp_J -= 0.5 * dt * c.state.damping_force_N.dot(u);
+        fric_J += -0.5 * dt * c.state.spring_force_N.dot(u) + c.state.spring_energy_J;
+        c.active = 0;
+      }
+    }
+  };
+  // A touching contact: the law's response, the ledger and the loading work. Returns the response.
+  const auto touch = [&](ShapeContact& c, const ContactGeometry& g, std::size_t a, std::int64_t b, const BodyState& sa,
+                         const BodyState& sb, const PairCoefficients& pc, double share_a) {
+    const PolyhedralHertzLaw law(pc);
+    const ContactResponse res = law.respond(g, c.r_star_m, sa, sb, c.active ? c.state.spring_m : Vec3::Zero(), dt, kCommit);
+    const PairState& old = c.active ? c.state : kNoState;
+    const double u_old = c.active ? c.elastic_J : 0.0;
+    if constexpr (kCommit) {
+      const double vn = res.normal_velocity_m_s;
+      if (zz && (zz[a] | (b >= 0 ? zz[b] : std::uint8_t{0})) && std::abs(vn) > wake_speed) {
+        zz[a] = 0;
+        if (b >= 0) zz[b] = 0;
+        ++wake_ups_;
+      }
+      const Vec3& u = res.relative_velocity_m_s;
+      damp_J -= 0.5 * dt * (res.damping_force_N + old.damping_force_N).dot(u);
+      fric_J += -0.5 * dt * (res.spring_force_N + old.spring_force_N).dot(u) - (res.spring_energy_J - old.spring_energy_J);
+      if constexpr (kBreakage) {
+        if (vn < 0.0 && (brk[a] | (b >= 0 ? brk[b] : std::uint8_t{0}))) {
+          // F_n d(delta) while the overlap grows: the elastic part exactly (the energy stored
+          // since the last evaluation), the damping part by the trapezoid rule.
+          const double work = std::max(0.0, res.elastic_energy_J - u_old) +
+                              0.5 * (res.damping_force_N.dot(g.normal) + old.damping_force_N.dot(g.normal)) * (-vn) * dt;
+          const double wa = work * share_a, wb = work - wa;
+          load[a] += wa;
+          if (wa > maxw[a]) maxw[a] = wa, maxp[a] = g.point_m;
+          if (b >= 0) {
+            const auto bb = static_cast<std::size_t>(b);
+            load[bb] += wb;
+            if (wb > maxw[bb]) maxw[bb] = wb, maxp[bb] = g.point_m;
+          }
+        }
+      }
+      c.state.spring_m = res.spring_m;
+      c.state.spring_energy_J = res.spring_energy_J;
+      ++awake_contacts;
+    } else {
+      if (!c.active) c.state = PairState{};
+    }
+    c.state.damping_force_N = res.damping_force_N;
+    c.state.spring_force_N = res.spring_force_N;
+    c.elastic_J = res.elastic_energy_J;
+    c.normal = g.normal;
+    c.depth_m = g.depth_m;
+    c.point_m = g.point_m;
+    c.active = 1;
+    c.touching = 1;
+    return res;
+  };
+
+  if (config_.has_ground) {
+    const double zg = config_.ground_z_m;
+    const shape::Plane ground{Vec3::UnitZ(), zg};
+    const BodyState rest;  // the ground: at rest, infinite mass
+    for (std::uint32_t i : poly_index_) {
+      if (zz && zz[i]) continue;  // a sleeper's ground contact keeps its state
+      ShapeContact& c = shape_ground_[i];
+      ContactGeometry g;
+      if (x[i].z() - r[i] < zg) g = narrow_->polyhedronHalfSpace(world_[i], ground);
+      if (!g.touching) {
+        close(c, i, -1);
+        continue;
+      }
+      const PairCoefficients& pc = config_.pairs.at(mat[i], config_.ground_material);
+      const double r_eq = store_.polyhedron(i).equivalentRadius_m();
+      c.r_star_m = r_eq;
+      if constexpr (kCommit) ground_impacts += c.active ? 0 : 1;
+      const ContactResponse res = touch(c, g, i, -1, body(i), rest, pc, ground_share ? pc.load_share_first : 1.0);
+      f[i] -= res.force_on_b_N;
+      tq[i] += res.torque_on_a_N_m;
+      if constexpr (kCommit) {
+        if (g.depth_m > max_ov * r_eq) max_ov = g.depth_m / r_eq, ov_i = static_cast<std::int64_t>(i), ov_j = -1;
+      }
+    }
+  }
+
+  for (ShapeContact& c : shape_pairs_) {
+    const std::size_t a = c.a, b = c.b;
+    if (zz && zz[a] && zz[b]) continue;  // two sleepers: nothing moves, nothing changes
+    const double rs = r[a] + r[b];
+    ContactGeometry g;
+    if ((x[b] - x[a]).squaredNorm() < rs * rs) {
+      g = shp[b] >= 0 ? narrow_->polyhedronPolyhedron(world_[a], world_[b], c.cache)
+                      : narrow_->polyhedronSphere(world_[a], x[b], r[b]);
+    }
+    if (!g.touching) {
+      close(c, a, static_cast<std::int64_t>(b));
+      continue;
+    }
+    const PairCoefficients& pc = config_.pairs.at(mat[a], mat[b]);
+    const double ra = sizeOf(a), rb = sizeOf(b);
+    c.r_star_m = PolyhedralHertzLaw::equivalentRadius(ra, rb);
+    const ContactResponse res = touch(c, g, a, static_cast<std::int64_t>(b), body(a), body(b), pc, pc.load_share_first);
+    f[b] += res.force_on_b_N;
+    f[a] -= res.force_on_b_N;
+    tq[a] += res.torque_on_a_N_m;
+    tq[b] += res.torque_on_b_N_m;
+    if constexpr (kCommit) {
+      const double rmin = std::min(ra, rb);
+      if (g.depth_m > max_ov * rmin)
+        max_ov = g.depth_m / rmin, ov_i = static_cast<std::int64_t>(a), ov_j = static_cast<std::int64_t>(b);
+    }
+  }
+
+  if constexpr (kCommit) {
+    damping_J_ += damp_J;
+    friction_J_ += fric_J;
+    max_overlap_fraction_seen_ = std::max(max_overlap_fraction_seen_, max_ov);
+    awake_contacts_ += awake_contacts;
+    ground_impacts_ += ground_impacts;
+    if (max_ov > config_.numerics.max_overlap_fraction && !overlap_exceeded_) {
+      overlap_exceeded_ = true;
+      overlap_pair_ = {ov_i, ov_j};
+    }
+  }
+}
+
+void Simulation::computeShapeForces(bool commit) {
+  if (commit) {
+    breakage_active_ ? computeShapeForcesT<true, true>() : computeShapeForcesT<false, true>();
+  } else {
+    computeShapeForcesT<false, false>();
+  }
+}
+
+double Simulation::shapeElasticEnergy_J(std::span<const std::uint8_t> selected) const {
+  double u = 0.0;
+  for (const ShapeContact& c : shape_pairs_)
+    if (c.touching && (selected[c.a] || selected[c.b])) u += c.elastic_J + c.state.spring_energy_J;
+  for (std::uint32_t i : poly_index_) {
+    const ShapeContact& c = shape_ground_[i];
+    if (c.touching && selected[i]) u += c.elastic_J + c.state.spring_energy_J;
+  }
+  return u;
+}
+
+}  // namespace rocksweep::engine
+
+namespace rocksweep::engine {
+
+Vec3 Simulation::pushOut_m(std::size_t i) const {
+  if (!shapes_ || !store_.isPolyhedron(i)) return Vec3::Zero();
+  // Constraints u . d >= depth (d: away from what it touches); cyclic projections onto them. A
+  // body pressed from opposite sides keeps some overlap (booked as new contact energy).
+  std::vector<std::pair<Vec3, double>> limits;
+  if (config_.has_ground && shape_ground_[i].touching) limits.emplace_back(Vec3::UnitZ(), shape_ground_[i].depth_m);
+  for (const ShapeContact& c : shape_pairs_)
+    if (c.touching && (c.a == i || c.b == i)) limits.emplace_back(c.a == i ? Vec3(-c.normal) : c.normal, c.depth_m);
+  Vec3 u = Vec3::Zero();
+  for (int sweep = 0; sweep < 100; ++sweep) {
+    bool inside = true;
+    for (const auto& [d, depth] : limits) {
+      const double gap = depth - u.dot(d);
+      if (gap > 1e-12 * depth) u += gap * d, inside = false;
+    }
+    if (inside) break;
+  }
+  return u;
+}
+
+}  // namespace rocksweep::engine
