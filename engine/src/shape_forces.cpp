@@ -19,7 +19,7 @@ using shape::ContactGeometry;
 using shape::ContactResponse;
 using shape::PolyhedralHertzLaw;
 
-const PairState kNoState{};
+const PairState kNoShapeState{};
 
 bool keyLess(const ShapeContact& x, const ShapeContact& y) { return x.id_a != y.id_a ? x.id_a < y.id_a : x.id_b < y.id_b; }
 
@@ -176,7 +176,7 @@ void Simulation::computeShapeForcesT() {
                          const BodyState& sb, const PairCoefficients& pc, double share_a) {
     const PolyhedralHertzLaw law(pc);
     const ContactResponse res = law.respond(g, c.r_star_m, sa, sb, c.active ? c.state.spring_m : Vec3::Zero(), dt, kCommit);
-    const PairState& old = c.active ? c.state : kNoState;
+    const PairState& old = c.active ? c.state : kNoShapeState;
     const double u_old = c.active ? c.elastic_J : 0.0;
     if constexpr (kCommit) {
       const double vn = res.normal_velocity_m_s;

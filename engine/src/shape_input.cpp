@@ -11,7 +11,7 @@
 namespace rocksweep::engine {
 
 namespace {
-Vec3 vec3(const nlohmann::json& a) { return Vec3(a.at(0).get<double>(), a.at(1).get<double>(), a.at(2).get<double>()); }
+Vec3 shapeVec3(const nlohmann::json& a) { return Vec3(a.at(0).get<double>(), a.at(1).get<double>(), a.at(2).get<double>()); }
 }  // namespace
 
 ShapeInput parseShapeInput(const nlohmann::json& object, const std::string& path, ShapeCache& cache) {
@@ -34,10 +34,10 @@ ShapeInput parseShapeInput(const nlohmann::json& object, const std::string& path
         out.orientation = it->second.orientation;
       } else {
         if (box) {
-          out.polyhedron = std::make_shared<const shape::ConvexPolyhedron>(shape::ConvexPolyhedron::box(vec3(sh.at("size_m"))));
+          out.polyhedron = std::make_shared<const shape::ConvexPolyhedron>(shape::ConvexPolyhedron::box(shapeVec3(sh.at("size_m"))));
         } else {
           std::vector<Vec3> pts;
-          for (const auto& v : sh.at("vertices_m")) pts.push_back(vec3(v));
+          for (const auto& v : sh.at("vertices_m")) pts.push_back(shapeVec3(v));
           try {
             shape::PlacedPolyhedron placed = shape::ConvexPolyhedron::fromPoints(pts);
             out.polyhedron = std::make_shared<const shape::ConvexPolyhedron>(std::move(placed.shape));
