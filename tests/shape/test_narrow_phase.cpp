@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include <voro++/voro++.hh>
@@ -264,4 +265,38 @@ TEST(NarrowPhase, SphereOnFaceEdgeVertexAndInside) {
   ASSERT_TRUE(g.touching);
   EXPECT_NEAR(g.depth_m, r + 0.05, 1e-12);
   EXPECT_LT((g.normal - Vec3::UnitX()).norm(), 1e-12);
+}
+
+TEST(NarrowPhase, PairEnergyNeverFallsBelowOnePointAtTheThickness) {
+  // Shallow contacts of random hulls: the Hertz points on the lines through the overlap's
+  // vertices are used only where they hold more energy than one point at the overlap's
+  // thickness (docs/POLYHEDRA.md §3). Slivers of lines with almost no depth had left a pair that
+  // was interpenetrating nearly without force, and the energy jumped when the lines came back.
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  NarrowPhase np;
+  int touching = 0, single = 0;
+  for (int k = 0; k < 400; ++k) {
+    const ConvexPolyhedron a = randomCell(rng, 1.0), b = randomCell(rng, 0.3 + 0.7 * u(rng));
+    const WorldPolyhedron wa(a, Vec3::Zero(), randomRotation(rng));
+    const Quat qb = randomRotation(rng);
+    const Vec3 dir = Vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5).normalized();
+    // B moved in along dir from just outside A's support until they touch, then a little deeper.
+    double lo = 0.0, hi = a.boundingRadius_m() + b.boundingRadius_m();
+    for (int it = 0; it < 60; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      SeparationCache c;
+      (np.polyhedronPolyhedron(wa, WorldPolyhedron(b, dir * mid, qb), c).touching ? lo : hi) = mid;
+    }
+    const double depth = 1e-3 * (0.1 + u(rng));
+    SeparationCache cache;
+    const ContactGeometry g = np.polyhedronPolyhedron(wa, WorldPolyhedron(b, dir * (hi - depth), qb), cache);
+    if (!g.touching) continue;
+    ++touching;
+    const double one_point = std::pow(g.depth_m, 2.5);
+    EXPECT_GE(g.sum_depth_5_2, one_point * (1.0 - 1e-12)) << k;
+    if (g.sum_depth_5_2 == one_point) ++single;
+  }
+  EXPECT_GT(touching, 300);
+  std::printf("%d shallow contacts, %d held by one point at the thickness\n", touching, single);
 }

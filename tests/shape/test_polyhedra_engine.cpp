@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include <rocksweep/engine/scene_config.hpp>
@@ -77,6 +78,40 @@ TEST(PolyhedraEngine, ElasticFrictionlessTumblingBoxConservesEnergy) {
   EXPECT_GE(impacts, 3u);
   EXPECT_LT(worst, 1e-3);
   EXPECT_EQ(sim.energy().damping_J, 0.0);
+}
+
+TEST(PolyhedraEngine, ElasticBoxesStrikingEdgeAcrossEdgeKeepTheirEnergy) {
+  // e = 1, mu = 0, no gravity: a box with an edge up (along y) struck by a box with an edge down
+  // (along x, turned a little off square). Edge across edge every line through a vertex of the
+  // overlap has (nearly) no depth. Before the pair energy was made continuous (docs/POLYHEDRA.md
+  // §3) the force fell to that of such slivers while the edges went on interpenetrating.
+  const double pi = std::numbers::pi;
+  for (const double twist : {0.0, 0.05, 0.3}) {
+    const Quaterniond qa(Eigen::AngleAxisd(pi / 4, Vector3d::UnitY()));
+    const Quaterniond qb(Eigen::AngleAxisd(twist, Vector3d::UnitZ()) * Eigen::AngleAxisd(pi / 4 + 0.01, Vector3d::UnitX()));
+    auto a = boxParticle({0.5, 0.5, 0.5}, {0, 0, 0});
+    a["orientation"] = quatJson(qa);
+    auto b = boxParticle({0.4, 0.4, 0.4}, {0.01, -0.02, 0.75});
+    b["orientation"] = quatJson(qb);
+    b["velocity_m_s"] = {0.0, 0.0, -3.0};
+    auto scene = polyScene(nlohmann::json::array({a, b}), 0.3, 1.0, 0.0);
+    scene["ground"] = {{"type", "none"}};
+    scene["gravity_m_s2"] = 0.0;
+    scene["numerics"]["dt_s"] = 1e-6;
+    Simulation sim(parseScene(scene));
+    const double e0 = sim.energy().stored_J();
+    double worst = 0.0, deepest = 0.0;
+    while (sim.time_s() < 0.3) {
+      sim.step();
+      ASSERT_FALSE(sim.failed()) << sim.failure();
+      worst = std::max(worst, std::abs(sim.energy().stored_J() - e0) / e0);
+      deepest = std::max(deepest, sim.maxOverlapFraction());
+    }
+    EXPECT_GT(sim.particles().velocity()[1].z(), 0.0) << "twist " << twist;  // the upper box bounced back
+    std::printf("twist %.2f: worst relative energy error %.3e, max overlap %.4f, vz %.3f %.3f\n", twist, worst, deepest,
+                sim.particles().velocity()[0].z(), sim.particles().velocity()[1].z());
+    EXPECT_LT(worst, 1e-3) << "twist " << twist;
+  }
 }
 
 TEST(PolyhedraEngine, TorqueFreeBoxFlipsAboutItsIntermediateAxis) {

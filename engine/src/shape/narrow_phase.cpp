@@ -354,7 +354,12 @@ void NarrowPhase::vertexPoints(const Vec3& origin, double eps, ContactGeometry& 
     s12 += r, s32 += d32, s52 += d * d32;
     moment += d32 * mid;
   }
-  if (!(s32 > 0.0)) return;  // edge across edge: every line through a vertex has no depth
+  // Edge across edge every line through a vertex has no depth, and near it only slivers: the
+  // lines then hold less energy than one point at the thickness, which is kept. Taking whichever
+  // holds more keeps the pair's energy continuous as the overlap changes shape (a switch to lines
+  // of near-zero depth dropped the force while the bodies went on interpenetrating, and the
+  // lines' later return made energy: docs/POLYHEDRA.md §3).
+  if (!(s52 > g.sum_depth_5_2)) return;
   g.sum_depth_1_2 = s12, g.sum_depth_3_2 = s32, g.sum_depth_5_2 = s52;
   g.point_m = origin + moment / s32;
 }
