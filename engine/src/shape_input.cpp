@@ -34,7 +34,8 @@ ShapeInput parseShapeInput(const nlohmann::json& object, const std::string& path
         out.orientation = it->second.orientation;
       } else {
         if (box) {
-          out.polyhedron = std::make_shared<const shape::ConvexPolyhedron>(shape::ConvexPolyhedron::box(shapeVec3(sh.at("size_m"))));
+          out.polyhedron =
+              std::make_shared<const shape::ConvexPolyhedron>(shape::ConvexPolyhedron::box(shapeVec3(sh.at("size_m"))));
         } else {
           std::vector<Vec3> pts;
           for (const auto& v : sh.at("vertices_m")) pts.push_back(shapeVec3(v));
