@@ -7,6 +7,9 @@
 namespace rocksweep::common {
 
 double equivalentDiameter_m(double volume_m3) { return std::cbrt(6.0 * volume_m3 / std::numbers::pi); }
+double equivalentDiameter_m(double mass_kg, double density_kg_m3) {
+  return std::cbrt(6.0 * mass_kg / (std::numbers::pi * density_kg_m3));
+}
 
 double sphereVolume_m3(double diameter_m) { return std::numbers::pi / 6.0 * diameter_m * diameter_m * diameter_m; }
 

@@ -6,6 +6,7 @@
 #include <numbers>
 #include <string>
 
+#include <rocksweep/common/scene_facts.hpp>
 #include <rocksweep/engine/breakage/breakage_event.hpp>
 #include <rocksweep/engine/breakage/breakage_factory.hpp>
 #include <rocksweep/engine/breakage/psd.hpp>
@@ -164,7 +165,7 @@ class AbT10Hook final : public BreakageHook {
     }
     std::sort(vm.begin(), vm.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
     for (const auto& [vol, mass] : vm) {
-      const double d = std::cbrt(6.0 * vol / std::numbers::pi);
+      const double d = common::equivalentDiameter_m(vol);
       frags.push_back({{"volume_m3", vol}, {"mass_kg", mass}, {"diameter_m", d}});
       pieces.push_back({d, mass});
       fragment_mass += mass;
@@ -249,7 +250,7 @@ class AbT10Hook final : public BreakageHook {
   static constexpr int kPsdPoints = 41;
 
   double diameter(const ParticleStore& s, std::size_t i) const {
-    return std::cbrt(6.0 * s.mass()[i] / (std::numbers::pi * density(s, i)));
+    return common::equivalentDiameter_m(s.mass()[i], density(s, i));
   }
   double density(const ParticleStore& s, std::size_t i) const {
     return (*materials_)[static_cast<std::size_t>(s.material()[i])].density_kg_m3;

@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 
+#include <rocksweep/common/scene_facts.hpp>
 #include <rocksweep/engine/breakage/ab_t10.hpp>
 #include <rocksweep/engine/breakage/fragment_placement.hpp>
 #include <rocksweep/engine/breakage/fragment_release.hpp>
@@ -19,7 +20,7 @@ constexpr double kTrappedFraction = 0.5;  // a proxy with less room than this x 
 
 double diameterOf(const ParticleStore& s, std::size_t i, const std::vector<Material>& materials) {
   const double rho = materials[static_cast<std::size_t>(s.material()[i])].density_kg_m3;
-  return std::cbrt(6.0 * s.mass()[i] / (std::numbers::pi * rho));
+  return common::equivalentDiameter_m(s.mass()[i], rho);
 }
 
 }  // namespace

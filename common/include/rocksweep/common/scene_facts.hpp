@@ -9,6 +9,8 @@ namespace rocksweep::common {
 // Equivalent-sphere diameter of a volume, d = (6 V / pi)^(1/3) (the PSD size of every fragment
 // and of a block given by volume_m3).
 double equivalentDiameter_m(double volume_m3);
+// The same of a mass at a density, (6 m / (pi rho))^(1/3).
+double equivalentDiameter_m(double mass_kg, double density_kg_m3);
 
 // Volume of a sphere of diameter d, pi d^3 / 6.
 double sphereVolume_m3(double diameter_m);
