@@ -6,11 +6,14 @@
 // The sphere pile runs the engine's sphere path (rocksweep vs LIGGGHTS on a sphere pile:
 // bench/run_vs_liggghts.sh), so the ratio places a box pile against LIGGGHTS' sphere pile too.
 // usage: rocksweep_box_pile_bench [N] [STEPS]   (defaults 10000, 100)
+// Measured (engine 0.5.2, loaded 2-core VM, median of 3 runs of `1000 60`): boxes/spheres 148 in
+// thread CPU time (111 wall); docs/POLYHEDRA.md §13.
 #include <rocksweep/engine/scene_config.hpp>
 #include <rocksweep/engine/simulation.hpp>
 
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <cstdio>
 #include <memory>
 #include <numbers>
@@ -21,8 +24,17 @@ using namespace rocksweep::engine;
 
 namespace {
 
+// CPU time of this thread: steadier than wall time on a shared machine (the VM's 2 cores are
+// often fully taken by other work; the wall time then measures the scheduler).
+double threadCpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 struct Timing {
   double seconds = 0.0;
+  double cpu_s = 0.0;
   std::size_t contacts = 0;
   bool ok = false;
 };
@@ -65,8 +77,10 @@ Timing runPile(bool boxes, std::size_t n, std::uint64_t steps) {
   }
   Simulation sim(std::move(c));
   const auto t0 = std::chrono::steady_clock::now();
+  const double c0 = threadCpu_s();
   sim.run();
   Timing t;
+  t.cpu_s = threadCpu_s() - c0;
   t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   t.contacts = sim.contactCount();
   t.ok = !sim.failed();
@@ -84,8 +98,8 @@ int main(int argc, char** argv) {
   const auto per = [&](const Timing& t) { return 1e6 * t.seconds / (static_cast<double>(n) * static_cast<double>(steps)); };
   std::printf(
       "N=%zu steps=%llu spheres: %.3f s (%.3g us per body-step, %zu contacts) boxes: %.3f s (%.3g us per body-step, %zu "
-      "contacts) ratio boxes/spheres %.1f status %s\n",
+      "contacts) ratio boxes/spheres %.1f cpu: spheres %.3f s boxes %.3f s ratio %.1f status %s\n",
       n, static_cast<unsigned long long>(steps), s.seconds, per(s), s.contacts, b.seconds, per(b), b.contacts,
-      b.seconds / s.seconds, s.ok && b.ok ? "ok" : "failed");
+      b.seconds / s.seconds, s.cpu_s, b.cpu_s, b.cpu_s / s.cpu_s, s.ok && b.ok ? "ok" : "failed");
   return s.ok && b.ok ? 0 : 1;
 }

@@ -48,6 +48,107 @@ void writeDataset(hid_t group, const char* name, hid_t mem_type, hid_t file_type
   }
 }
 
+void writeDoubles(hid_t group, const char* name, const std::vector<double>& v, hsize_t rows, hsize_t cols) {
+  const hsize_t dims[2] = {rows, cols};
+  writeDataset(group, name, H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, cols == 1 ? 1 : 2, dims, v.data());
+}
+
+// Rows of a Vec3 column, for the particles in `sel` (all when null).
+std::vector<double> rows3(std::span<const Vec3> col, const std::vector<std::size_t>* sel) {
+  const std::size_t n = sel ? sel->size() : col.size();
+  std::vector<double> buf(3 * n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec3& x = col[sel ? (*sel)[k] : k];
+    for (int a = 0; a < 3; ++a) buf[3 * k + a] = x[a];
+  }
+  return buf;
+}
+
+template <class T>
+std::vector<T> pick(std::span<const T> col, const std::vector<std::size_t>& sel) {
+  std::vector<T> out(sel.size());
+  for (std::size_t k = 0; k < sel.size(); ++k) out[k] = col[sel[k]];
+  return out;
+}
+
+// The point datasets of the spheres: every particle (sel null) in a scene without polyhedra.
+void writeSpheres(hid_t group, const ParticleStore& p, const std::vector<std::size_t>* sel) {
+  const std::size_t n = sel ? sel->size() : p.size();
+  const hsize_t dims3[2] = {n, 3};
+  const hsize_t dims1[1] = {n};
+  writeDataset(group, "position_m", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, 2, dims3, rows3(p.position(), sel).data());
+  writeDataset(group, "velocity_m_s", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, 2, dims3, rows3(p.velocity(), sel).data());
+  if (!sel) {
+    writeDataset(group, "radius_m", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, 1, dims1, p.radius().data());
+    writeDataset(group, "generation", H5T_NATIVE_INT, H5T_STD_I32LE, 1, dims1, p.generation().data());
+    writeDataset(group, "id", H5T_NATIVE_UINT64, H5T_STD_U64LE, 1, dims1, p.id().data());
+    return;
+  }
+  writeDataset(group, "radius_m", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, 1, dims1, pick(p.radius(), *sel).data());
+  writeDataset(group, "generation", H5T_NATIVE_INT, H5T_STD_I32LE, 1, dims1, pick(p.generation(), *sel).data());
+  writeDataset(group, "id", H5T_NATIVE_UINT64, H5T_STD_U64LE, 1, dims1, pick(p.id(), *sel).data());
+}
+
+// The polyhedra of a frame as one XDMF Polyhedron mesh at their current pose: world vertices
+// (each body's own, so no vertex is shared between bodies) and the topology stream, per body
+// [face count, then per face: vertex count, vertex indices], faces counter-clockwise seen from
+// outside (the order VTK's polyhedron cells expect).
+struct PolyhedronMesh {
+  std::vector<double> vertices_m;
+  std::vector<std::int64_t> topology;
+  std::size_t vertexCount() const { return vertices_m.size() / 3; }
+};
+
+PolyhedronMesh polyhedronMesh(const ParticleStore& p, const std::vector<std::size_t>& bodies) {
+  PolyhedronMesh m;
+  for (const std::size_t i : bodies) {
+    const shape::ConvexPolyhedron& s = p.polyhedron(i);
+    const auto base = static_cast<std::int64_t>(m.vertexCount());
+    const Eigen::Matrix3d rot = p.orientation()[i].toRotationMatrix();
+    for (const Vec3& v : s.vertices()) {
+      const Vec3 x = p.position()[i] + rot * v;
+      m.vertices_m.insert(m.vertices_m.end(), {x.x(), x.y(), x.z()});
+    }
+    m.topology.push_back(static_cast<std::int64_t>(s.faceCount()));
+    for (std::size_t f = 0; f < s.faceCount(); ++f) {
+      const auto loop = s.face(f);
+      m.topology.push_back(static_cast<std::int64_t>(loop.size()));
+      for (const int v : loop) m.topology.push_back(base + v);
+    }
+  }
+  return m;
+}
+
+// Subgroup `polyhedra`: per body id, generation, mass_kg, volume_m3, position_m (centroid),
+// velocity_m_s, orientation_wxyz (body -> world); the mesh: vertices_m, topology.
+PolyhedronMesh writePolyhedra(hid_t frame, const ParticleStore& p, const std::vector<std::size_t>& bodies) {
+  H5Handle group{H5Gcreate2(frame, "polyhedra", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+  check(group.id, "create polyhedra group");
+  const std::size_t n = bodies.size();
+  const hsize_t dims1[1] = {n};
+  writeDataset(group.id, "id", H5T_NATIVE_UINT64, H5T_STD_U64LE, 1, dims1, pick(p.id(), bodies).data());
+  writeDataset(group.id, "generation", H5T_NATIVE_INT, H5T_STD_I32LE, 1, dims1, pick(p.generation(), bodies).data());
+  writeDoubles(group.id, "mass_kg", pick(p.mass(), bodies), n, 1);
+  std::vector<double> volume(n), quat(4 * n);
+  for (std::size_t k = 0; k < n; ++k) {
+    volume[k] = p.polyhedron(bodies[k]).volume_m3();
+    const Quat& q = p.orientation()[bodies[k]];
+    quat[4 * k] = q.w();
+    quat[4 * k + 1] = q.x();
+    quat[4 * k + 2] = q.y();
+    quat[4 * k + 3] = q.z();
+  }
+  writeDoubles(group.id, "volume_m3", volume, n, 1);
+  writeDoubles(group.id, "position_m", rows3(p.position(), &bodies), n, 3);
+  writeDoubles(group.id, "velocity_m_s", rows3(p.velocity(), &bodies), n, 3);
+  writeDoubles(group.id, "orientation_wxyz", quat, n, 4);
+  PolyhedronMesh mesh = polyhedronMesh(p, bodies);
+  writeDoubles(group.id, "vertices_m", mesh.vertices_m, mesh.vertexCount(), 3);
+  const hsize_t dims_t[1] = {mesh.topology.size()};
+  writeDataset(group.id, "topology", H5T_NATIVE_INT64, H5T_STD_I64LE, 1, dims_t, mesh.topology.data());
+  return mesh;
+}
+
 }  // namespace
 
 SnapshotWriter::SnapshotWriter(std::filesystem::path h5_path) : path_(std::move(h5_path)) {
@@ -73,24 +174,22 @@ void SnapshotWriter::write(const ParticleStore& p, double time_s) {
   std::snprintf(name, sizeof name, "step_%06zu", frames_.size());
   H5Handle group{H5Gcreate2(static_cast<hid_t>(file_), name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
   check(group.id, "create snapshot group");
-  const std::size_t n = p.size();
-  std::vector<double> buf(3 * n);
-  const hsize_t dims3[2] = {n, 3};
-  const hsize_t dims1[1] = {n};
-  for (std::size_t i = 0; i < n; ++i)
-    for (int a = 0; a < 3; ++a) buf[3 * i + a] = p.position()[i][a];
-  writeDataset(group.id, "position_m", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, 2, dims3, buf.data());
-  for (std::size_t i = 0; i < n; ++i)
-    for (int a = 0; a < 3; ++a) buf[3 * i + a] = p.velocity()[i][a];
-  writeDataset(group.id, "velocity_m_s", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, 2, dims3, buf.data());
-  writeDataset(group.id, "radius_m", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, 1, dims1, p.radius().data());
-  writeDataset(group.id, "generation", H5T_NATIVE_INT, H5T_STD_I32LE, 1, dims1, p.generation().data());
-  writeDataset(group.id, "id", H5T_NATIVE_UINT64, H5T_STD_U64LE, 1, dims1, p.id().data());
+  Frame frame{name, time_s, p.size(), std::nullopt};
+  if (!p.hasPolyhedra()) {
+    writeSpheres(group.id, p, nullptr);  // what a sphere-only scene has always written
+  } else {
+    std::vector<std::size_t> spheres, bodies;
+    for (std::size_t i = 0; i < p.size(); ++i) (p.isPolyhedron(i) ? bodies : spheres).push_back(i);
+    writeSpheres(group.id, p, &spheres);
+    const PolyhedronMesh mesh = writePolyhedra(group.id, p, bodies);
+    frame.n = spheres.size();
+    frame.polyhedra = Frame::Polyhedra{bodies.size(), mesh.vertexCount(), mesh.topology.size()};
+  }
   H5Handle aspace{H5Screate(H5S_SCALAR), H5Sclose};
   H5Handle attr{H5Acreate2(group.id, "time_s", H5T_IEEE_F64LE, aspace.id, H5P_DEFAULT, H5P_DEFAULT), H5Aclose};
   check(attr.id, "create time attribute");
   H5Awrite(attr.id, H5T_NATIVE_DOUBLE, &time_s);
-  frames_.push_back({name, time_s, n});
+  frames_.push_back(std::move(frame));
 }
 
 std::filesystem::path SnapshotWriter::xdmfPath() const {
@@ -111,23 +210,59 @@ void SnapshotWriter::finish() {
   const std::string h5 = path_.filename().string();  // relative: the pair can be moved together
   out << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"3.0\">\n<Domain>\n"
       << "<Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-  auto item = [&](const Frame& f, const char* set, const char* dims, const char* type, int prec) {
+  auto item = [&](const std::string& path, const std::string& dims, const char* type, int prec) {
     out << "<DataItem Dimensions=\"" << dims << "\" NumberType=\"" << type << "\" Precision=\"" << prec << "\" Format=\"HDF\">"
-        << h5 << ":/" << f.group << "/" << set << "</DataItem>";
+        << h5 << ":/" << path << "</DataItem>";
+  };
+  auto spheres = [&](const Frame& f, const std::string& name) {
+    const std::string n = std::to_string(f.n), n3 = n + " 3", g = f.group + "/";
+    out << "<Grid Name=\"" << name << "\" GridType=\"Uniform\">\n";
+    if (!f.polyhedra) out << "<Time Value=\"" << f.time_s << "\"/>\n";
+    out << "<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\" NodesPerElement=\"1\"/>\n"
+        << "<Geometry GeometryType=\"XYZ\">";
+    item(g + "position_m", n3, "Float", 8);
+    out << "</Geometry>\n<Attribute Name=\"radius_m\" AttributeType=\"Scalar\" Center=\"Node\">";
+    item(g + "radius_m", n, "Float", 8);
+    out << "</Attribute>\n<Attribute Name=\"velocity_m_s\" AttributeType=\"Vector\" Center=\"Node\">";
+    item(g + "velocity_m_s", n3, "Float", 8);
+    out << "</Attribute>\n<Attribute Name=\"generation\" AttributeType=\"Scalar\" Center=\"Node\">";
+    item(g + "generation", n, "Int", 4);
+    out << "</Attribute>\n</Grid>\n";
+  };
+  // One cell per body; its attributes are cell data (docs/POLYHEDRA.md §12).
+  auto polyhedra = [&](const Frame& f) {
+    const Frame::Polyhedra& ph = *f.polyhedra;
+    const std::string n = std::to_string(ph.bodies), g = f.group + "/polyhedra/";
+    out << "<Grid Name=\"polyhedra\" GridType=\"Uniform\">\n<Topology TopologyType=\"Polyhedron\" NumberOfElements=\"" << n
+        << "\">";
+    item(g + "topology", std::to_string(ph.topology), "Int", 8);
+    out << "</Topology>\n<Geometry GeometryType=\"XYZ\">";
+    item(g + "vertices_m", std::to_string(ph.vertices) + " 3", "Float", 8);
+    out << "</Geometry>\n";
+    auto cell = [&](const char* set, const char* kind, const std::string& dims, const char* type, int prec) {
+      out << "<Attribute Name=\"" << set << "\" AttributeType=\"" << kind << "\" Center=\"Cell\">";
+      item(g + set, dims, type, prec);
+      out << "</Attribute>\n";
+    };
+    cell("id", "Scalar", n, "UInt", 8);
+    cell("mass_kg", "Scalar", n, "Float", 8);
+    cell("volume_m3", "Scalar", n, "Float", 8);
+    cell("generation", "Scalar", n, "Int", 4);
+    cell("velocity_m_s", "Vector", n + " 3", "Float", 8);
+    out << "</Grid>\n";
   };
   for (const Frame& f : frames_) {
-    const std::string n = std::to_string(f.n), n3 = n + " 3";
-    out << "<Grid Name=\"" << f.group << "\" GridType=\"Uniform\">\n<Time Value=\"" << f.time_s << "\"/>\n"
-        << "<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\" NodesPerElement=\"1\"/>\n"
-        << "<Geometry GeometryType=\"XYZ\">";
-    item(f, "position_m", n3.c_str(), "Float", 8);
-    out << "</Geometry>\n<Attribute Name=\"radius_m\" AttributeType=\"Scalar\" Center=\"Node\">";
-    item(f, "radius_m", n.c_str(), "Float", 8);
-    out << "</Attribute>\n<Attribute Name=\"velocity_m_s\" AttributeType=\"Vector\" Center=\"Node\">";
-    item(f, "velocity_m_s", n3.c_str(), "Float", 8);
-    out << "</Attribute>\n<Attribute Name=\"generation\" AttributeType=\"Scalar\" Center=\"Node\">";
-    item(f, "generation", n.c_str(), "Int", 4);
-    out << "</Attribute>\n</Grid>\n";
+    if (!f.polyhedra) {
+      spheres(f, f.group);
+      continue;
+    }
+    // A scene with polyhedra: per time a spatial collection of the spheres (points) and the
+    // polyhedra (cells); an empty part is left out, so a reader never meets a zero-sized mesh.
+    out << "<Grid Name=\"" << f.group << "\" GridType=\"Collection\" CollectionType=\"Spatial\">\n<Time Value=\""
+        << f.time_s << "\"/>\n";
+    if (f.n > 0 || f.polyhedra->bodies == 0) spheres(f, "spheres");
+    if (f.polyhedra->bodies > 0) polyhedra(f);
+    out << "</Grid>\n";
   }
   out << "</Grid>\n</Domain>\n</Xdmf>\n";
 }

@@ -12,10 +12,11 @@ rocksweep_add_gtest(shape_tests
   LABELS unit physics)
 
 # Polyhedra in the engine (phase B): scene keys, the issue's physics checks through the
-# Simulation, polyhedral breakage.
+# Simulation, polyhedral breakage, snapshots (read back with the HDF5 C API).
 rocksweep_add_gtest(polyhedra_engine_tests
   SOURCES
     test_polyhedra_engine.cpp
     test_polyhedra_scene.cpp
-  LIBS rocksweep_engine Eigen3::Eigen
+    test_polyhedra_snapshots.cpp
+  LIBS rocksweep_engine Eigen3::Eigen HDF5::HDF5
   LABELS unit physics)

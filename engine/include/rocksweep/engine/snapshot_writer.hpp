@@ -1,6 +1,7 @@
 #pragma once
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,10 @@ namespace rocksweep::engine {
 // radius_m [N], generation [N], id [N]; attribute time_s) plus an XDMF file beside it (same stem,
 // .xdmf) that ParaView opens directly as a temporal point collection. Written only when a scene
 // asks for `output.snapshots`. Throws std::runtime_error on I/O failure.
+// Once the store has held a polyhedron, those datasets hold the spheres only and a subgroup
+// `polyhedra` holds the polyhedra as one XDMF Polyhedron mesh at their current pose, one cell per
+// body with its id, mass and volume (docs/POLYHEDRA.md §12); a sphere-only scene writes exactly
+// what it wrote before.
 class SnapshotWriter {
  public:
   explicit SnapshotWriter(std::filesystem::path h5_path);
@@ -27,9 +32,13 @@ class SnapshotWriter {
 
  private:
   struct Frame {
+    struct Polyhedra {
+      std::size_t bodies, vertices, topology;  // counts: cells, mesh vertices, topology entries
+    };
     std::string group;
     double time_s;
-    std::size_t n;
+    std::size_t n;  // spheres
+    std::optional<Polyhedra> polyhedra;
   };
   std::filesystem::path path_;
   std::int64_t file_ = -1;  // hid_t
