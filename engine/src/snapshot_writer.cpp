@@ -258,8 +258,8 @@ void SnapshotWriter::finish() {
     }
     // A scene with polyhedra: per time a spatial collection of the spheres (points) and the
     // polyhedra (cells); an empty part is left out, so a reader never meets a zero-sized mesh.
-    out << "<Grid Name=\"" << f.group << "\" GridType=\"Collection\" CollectionType=\"Spatial\">\n<Time Value=\""
-        << f.time_s << "\"/>\n";
+    out << "<Grid Name=\"" << f.group << "\" GridType=\"Collection\" CollectionType=\"Spatial\">\n<Time Value=\"" << f.time_s
+        << "\"/>\n";
     if (f.n > 0 || f.polyhedra->bodies == 0) spheres(f, "spheres");
     if (f.polyhedra->bodies > 0) polyhedra(f);
     out << "</Grid>\n";
