@@ -20,6 +20,7 @@ add_library(rocksweep_sweep
   src/store_check.cpp
   src/store_queries.cpp
   src/store_contents.cpp
+  src/store_metrics.cpp
   src/store_import.cpp
   src/store_merge.cpp
   src/shard.cpp

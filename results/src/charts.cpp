@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <fstream>
 #include <set>
 #include <stdexcept>
@@ -28,24 +29,32 @@ void writeText(const std::filesystem::path& path, const std::string& text) {
   if (!out) throw std::runtime_error("cannot write " + path.string());
 }
 
+// 53-bit seeds as "0x..." text: a spreadsheet reads a 16-digit decimal as a double and rounds it.
+std::string seedHex(std::uint64_t seed) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "0x%014llx", static_cast<unsigned long long>(seed));
+  return buf;
+}
+
 std::string jobsCsv(const std::vector<JobMetrics>& jobs) {
-  std::string s = csvLine({"job_id", "seed", "block_diameter_m", "drop_height_m", "froude", "relative_breakage", "breakage_B",
-                           "breakage_potential_Bp", "d50_m", "characteristic_length", "n_fragments", "largest_fragment_fraction",
-                           "resolved_mass_fraction", "d50_resolved"});
+  std::string s = csvLine({"job_id", "replicate", "seed_hex", "model_version", "block_diameter_m", "drop_height_m", "froude",
+                           "relative_breakage", "breakage_B", "breakage_potential_Bp", "d50_m", "H_over_d50", "n_fragments",
+                           "largest_fragment_fraction", "fines_fraction", "resolved_mass_fraction", "d_min_m", "d50_resolved"});
   for (const auto& j : jobs) {
-    s += csvLine({j.job_id, std::to_string(j.seed), formatNumber(j.block_diameter_m), formatNumber(j.drop_height_m),
-                  formatNumber(j.froude), formatNumber(j.breakage.relative_breakage), formatNumber(j.breakage.breakage),
+    s += csvLine({j.job_id, j.replicate ? std::to_string(*j.replicate) : "", seedHex(j.seed), j.model_version,
+                  formatNumber(j.block_diameter_m), formatNumber(j.drop_height_m), formatNumber(j.froude),
+                  formatNumber(j.breakage.relative_breakage), formatNumber(j.breakage.breakage),
                   formatNumber(j.breakage.breakage_potential), formatNumber(j.d50_m), formatNumber(j.characteristic_length),
-                  std::to_string(j.n_fragments), formatNumber(j.largest_fragment_fraction),
-                  formatNumber(j.resolved_mass_fraction), j.d50_resolved ? "1" : "0"});
+                  std::to_string(j.n_fragments), formatNumber(j.largest_fragment_fraction), formatNumber(j.fines_fraction),
+                  formatNumber(j.resolved_mass_fraction), formatNumber(j.d_min_m), j.d50_resolved ? "1" : "0"});
   }
   return s;
 }
 
 // Column order is fixed: the .gp scripts address columns by number.
 std::string fig5Csv(const std::vector<detail::PsdSeries>& series) {
-  std::string s = csvLine({"panel", "series", "block_diameter_m", "drop_height_m", "froude", "size_m", "passing_mean",
-                           "passing_min", "passing_max", "n_replicates"});
+  std::string s = csvLine({"panel", "series", "block_diameter_m", "drop_height_m", "froude", "size_m", "passing_fraction_mean",
+                           "passing_fraction_min", "passing_fraction_max", "n_replicates"});
   for (const auto& ps : series) {
     for (std::size_t k = 0; k < ps.sizes_m.size(); ++k) {
       s += csvLine({std::to_string(ps.panel), std::to_string(ps.series), formatNumber(ps.group->block_diameter_m),
@@ -70,11 +79,11 @@ std::string fig6Csv(const std::vector<GroupSummary>& groups, const std::vector<d
                            "d50_mean_m",
                            "d50_min_m",
                            "d50_max_m",
-                           "length_mean",
-                           "length_min",
-                           "length_max",
+                           "H_over_d50_mean",
+                           "H_over_d50_min",
+                           "H_over_d50_max",
                            "n_fragments_mean",
-                           "largest_fraction_mean",
+                           "largest_fragment_fraction_mean",
                            "resolved_mass_fraction_mean",
                            "resolved_mass_fraction_min",
                            "resolved_mass_fraction_max",
@@ -103,6 +112,49 @@ std::string fig6Csv(const std::vector<GroupSummary>& groups, const std::vector<d
                   std::to_string(g.d50_resolved)});
   }
   return s;
+}
+
+// The unit of every CSV column ("1": dimensionless; "" for labels and ids), for charts.json: the
+// names carry SI units where there is one, and this says so for the rest.
+nlohmann::json csvUnits() {
+  const nlohmann::json none = "";
+  const nlohmann::json one = "1";
+  nlohmann::json jobs = {{"job_id", none},
+                         {"replicate", one},
+                         {"seed_hex", none},
+                         {"model_version", none},
+                         {"block_diameter_m", "m"},
+                         {"drop_height_m", "m"},
+                         {"froude", one},
+                         {"relative_breakage", one},
+                         {"breakage_B", one},
+                         {"breakage_potential_Bp", one},
+                         {"d50_m", "m"},
+                         {"H_over_d50", one},
+                         {"n_fragments", one},
+                         {"largest_fragment_fraction", one},
+                         {"fines_fraction", one},
+                         {"resolved_mass_fraction", one},
+                         {"d_min_m", "m"},
+                         {"d50_resolved", one}};
+  nlohmann::json fig5 = {{"panel", none},
+                         {"series", none},
+                         {"block_diameter_m", "m"},
+                         {"drop_height_m", "m"},
+                         {"froude", one},
+                         {"size_m", "m"},
+                         {"passing_fraction_mean", one},
+                         {"passing_fraction_min", one},
+                         {"passing_fraction_max", one},
+                         {"n_replicates", one}};
+  nlohmann::json fig6 = {{"series", none}, {"block_diameter_m", "m"}, {"drop_height_m", "m"},
+                         {"froude", one},  {"n_replicates", one},     {"d50_resolved_replicates", one}};
+  for (const char* k : {"br_mean", "br_min", "br_max", "br_stddev", "H_over_d50_mean", "H_over_d50_min", "H_over_d50_max",
+                        "n_fragments_mean", "largest_fragment_fraction_mean", "resolved_mass_fraction_mean",
+                        "resolved_mass_fraction_min", "resolved_mass_fraction_max"})
+    fig6[k] = one;
+  for (const char* k : {"d50_mean_m", "d50_min_m", "d50_max_m"}) fig6[k] = "m";
+  return {{"jobs.csv", jobs}, {"fig5_psd.csv", fig5}, {"fig6_relative_breakage.csv", fig6}};
 }
 
 }  // namespace
@@ -207,6 +259,11 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
       {"analysis_psd", "exact mass CDF of the stored fragments; fines lumped at the scene's minimum fragment size"},
       {"spread", "replicate min-max (bars and bands); br_stddev is the sample standard deviation"},
   };
+  std::set<std::string> versions;
+  for (const auto& j : a.jobs) versions.insert(j.model_version);
+  meta["format_version"] = kChartsFormatVersion;
+  meta["model_versions"] = versions;
+  meta["csv_units"] = csvUnits();
   if (contents.sweep_id) meta["sweep_id"] = *contents.sweep_id;
   meta["design_fit"] = designFitsJson(a.groups);  // results/design_fit.hpp
   emit("charts.json", meta.dump(2) + "\n");

@@ -74,9 +74,9 @@ std::string fig5Script(const std::vector<PsdSeries>& series, const std::vector<d
     << "  set multiplot layout " << rows << "," << cols << " title \"Fragment size distribution after impact"
     << "\\n{/*0.8 " << subtitle << "}\" font \",15\"\n"
     << "  set logscale x\n  set format x \"%g\"\n  set mxtics 10\n"
-    << "  set yrange [0:100]\n  set ytics 0,20,100\n  set mytics 2\n"
+    << "  set yrange [0:1]\n  set ytics 0,0.2,1\n  set mytics 2\n"
     << "  set grid xtics ytics mxtics lc rgb \"#d9d9d9\" lw 0.6\n"
-    << "  set xlabel \"Fragment size d (m)\"\n  set ylabel \"Passing (% by mass)\"\n"
+    << "  set xlabel \"Fragment size d (m)\"\n  set ylabel \"Passing (mass fraction)\"\n"
     << "  set key left top box opaque samplen 2 spacing 1.1 font \",10\"\n"
     << "  set style fill transparent solid 0.18 noborder\n";
   for (std::size_t p = 1; p <= n; ++p) {
@@ -97,9 +97,9 @@ std::string fig5Script(const std::vector<PsdSeries>& series, const std::vector<d
       if (ps.panel != p) continue;
       const std::string rgb = ramp(++rank, n_in_panel);
       const std::string sel = "($1==" + std::to_string(p) + " && $2==" + std::to_string(ps.series) + " ? $6 : NaN)";
-      s << (first ? "" : ", \\\n") << "    \"fig5_psd.csv\" skip 1 using " << sel
-        << ":(100*$8):(100*$9) with filledcurves lc rgb \"" << rgb << "\" notitle, \\\n"
-        << "    \"fig5_psd.csv\" skip 1 using " << sel << ":(100*$7) with lines lw 2.2 lc rgb \"" << rgb
+      s << (first ? "" : ", \\\n") << "    \"fig5_psd.csv\" skip 1 using " << sel << ":8:9 with filledcurves lc rgb \"" << rgb
+        << "\" notitle, \\\n"
+        << "    \"fig5_psd.csv\" skip 1 using " << sel << ":7 with lines lw 2.2 lc rgb \"" << rgb
         << "\" title \"H_i = " << lengthLabel(ps.group->drop_height_m)
         << "  (Fr = " << formatNumber(std::round(ps.group->froude * 100.0) / 100.0) << ")\"";
       first = false;

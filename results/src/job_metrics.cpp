@@ -38,6 +38,11 @@ JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate
   m.block_diameter_m = job.block_diameter_m;
   m.drop_height_m = job.drop_height_m;
   m.seed = job.seed;
+  m.model_version = job.model_version;
+  if (job.params.is_object()) {
+    const auto rep = job.params.find("replicate");
+    if (rep != job.params.end() && rep->is_number_integer()) m.replicate = rep->get<std::int64_t>();
+  }
   m.froude = 2.0 * job.drop_height_m / job.block_diameter_m;  // v^2/(g d) with v^2 = 2 g H
   const nlohmann::json& r = job.result;
   try {
@@ -70,6 +75,7 @@ JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate
         fines_size_m = b->at("d_min_m").get<double>();
       }
       m.d_min_m = fines_size_m;
+      m.fines_fraction = total_mass > 0.0 ? fines / total_mass : 0.0;
       const auto resolved = r.find("resolved_mass_fraction");
       m.resolved_mass_fraction = resolved != r.end() && resolved->is_number() ? resolved->get<double>()
                                  : total_mass > 0.0                           ? 1.0 - fines / total_mass
@@ -112,12 +118,7 @@ nlohmann::json summaryMetrics(const JobRecord& job) {
   fractal.kind = UltimateCurve::Kind::kFractal;
   const JobMetrics einav = computeJobMetrics(job, fractal);
   const nlohmann::json& r = job.result;
-  double fragments_kg = 0.0;
-  if (hasArray(r, "fragments"))
-    for (const auto& f : r.at("fragments")) fragments_kg += f.value("mass_kg", 0.0);
-  const double fines_kg = r.value("fines_mass_kg", 0.0);
-  const double total_kg = fragments_kg + fines_kg;
-  const double fines_fraction = total_kg > 0.0 ? fines_kg / total_kg : 0.0;
+  const double fines_fraction = paper.fines_fraction;
   const auto resolved = r.find("resolved_mass_fraction");
   return {
       {"froude", paper.froude},

@@ -1,6 +1,8 @@
 #include <rocksweep/sweep/job_id.hpp>
 #include <rocksweep/sweep/store.hpp>
 
+#include "store_metrics.hpp"
+
 #include <rocksweep/common/input_error.hpp>
 #include <rocksweep/engine/version.hpp>
 
@@ -39,6 +41,30 @@ CREATE INDEX jobs_by_state ON jobs(state);
 CREATE INDEX jobs_by_finished_at ON jobs(finished_at);
 CREATE INDEX sweep_jobs_by_job ON sweep_jobs(job_id);
 )sql",
+    // 2: per-job metrics (results::summaryMetrics, filled by the writer) and the reading views.
+    R"sql(
+CREATE TABLE metrics(job_id TEXT PRIMARY KEY REFERENCES jobs(job_id), metrics_version INTEGER NOT NULL,
+  block_diameter_m REAL, drop_height_m REAL, froude REAL, relative_breakage REAL, relative_breakage_fractal REAL,
+  d50_m REAL, H_over_d50 REAL, fines_fraction REAL, resolved_mass_fraction REAL, n_fragments INTEGER,
+  largest_fragment_fraction REAL);
+CREATE VIEW v_jobs AS
+  SELECT j.job_id, s.sweep_id, w.name AS sweep_name, j.state, j.model_version, CAST(j.seed AS TEXT) AS seed_text,
+    json_extract(s.params_json, '$.replicate') AS replicate,
+    coalesce(m.block_diameter_m, json_extract(s.params_json, '$."block.diameter_m"')) AS block_diameter_m,
+    coalesce(m.drop_height_m, json_extract(s.params_json, '$.drop_height_m')) AS drop_height_m,
+    s.params_json, s.derived_json, m.froude, m.relative_breakage, m.relative_breakage_fractal, m.d50_m, m.H_over_d50,
+    m.fines_fraction, m.resolved_mass_fraction, m.n_fragments, m.largest_fragment_fraction, j.attempts, j.wall_time_s,
+    j.failure_reason
+  FROM jobs j
+  LEFT JOIN sweep_jobs s ON s.job_id = j.job_id AND s.sweep_id = (SELECT max(x.sweep_id) FROM sweep_jobs x WHERE x.job_id = j.job_id)
+  LEFT JOIN sweeps w ON w.sweep_id = s.sweep_id
+  LEFT JOIN metrics m ON m.job_id = j.job_id;
+CREATE VIEW v_psd AS
+  SELECT r.job_id, CAST(p.key AS INTEGER) AS point, json_extract(p.value, '$.size_m') AS size_m,
+    json_extract(p.value, '$.passing') AS passing_fraction
+  FROM jobs j JOIN results r ON r.job_id = j.job_id, json_each(r.result_json, '$.psd') p
+  WHERE j.state = 'done';
+)sql",
 };
 constexpr int kMigrationCount = static_cast<int>(sizeof(kMigrations) / sizeof(kMigrations[0]));
 static_assert(kMigrationCount == kStoreSchemaVersion);
@@ -75,8 +101,11 @@ struct Store::Statements {
         add_job(db, "INSERT OR IGNORE INTO jobs(job_id, scene_json, model_version, seed, state) VALUES(?, ?, ?, ?, 'pending')"),
         add_link(db,
                  "INSERT OR IGNORE INTO sweep_jobs(sweep_id, job_id, params_json, derived_json, ordinal) "
-                 "VALUES(?, ?, ?, ?, (SELECT coalesce(max(ordinal), -1) + 1 FROM sweep_jobs WHERE sweep_id=?))") {}
-  SQLite::Statement started, finished, put_result, drop_result, add_job, add_link;
+                 "VALUES(?, ?, ?, ?, (SELECT coalesce(max(ordinal), -1) + 1 FROM sweep_jobs WHERE sweep_id=?))"),
+        drop_metrics(db, "DELETE FROM metrics WHERE job_id=?"),
+        scene_of(db, "SELECT scene_json FROM jobs WHERE job_id=?"),
+        put_metrics(db, metricsInsertSql()) {}
+  SQLite::Statement started, finished, put_result, drop_result, add_job, add_link, drop_metrics, scene_of, put_metrics;
   // After a failed step (disk full, I/O error) a statement must be reset before its next use.
   void resetAll() noexcept {
     started.tryReset();
@@ -85,6 +114,9 @@ struct Store::Statements {
     drop_result.tryReset();
     add_job.tryReset();
     add_link.tryReset();
+    drop_metrics.tryReset();
+    scene_of.tryReset();
+    put_metrics.tryReset();
   }
 };
 
@@ -107,9 +139,10 @@ Store::Store(const std::filesystem::path& path, Mode mode) {
       db_->exec("PRAGMA foreign_keys=ON");
       migrate();
       stmts_ = std::make_unique<Statements>(*db_);
-    } else if (version < kStoreSchemaVersion) {
-      throw common::InputError("", name + " is not a rocksweep store of schema version " + std::to_string(kStoreSchemaVersion) +
-                                       " (user_version " + std::to_string(version) + ")");
+      refreshMetrics();
+    } else if (version < 1) {
+      // Older schemas stay readable (readers need only version 1's tables); the next writer migrates.
+      throw common::InputError("", name + " is not a rocksweep store (user_version " + std::to_string(version) + ")");
     }
   } catch (const SQLite::Exception& e) {
     // A damaged store of ours is a finding (`rocksweep check` reports it, exit 1); anything else
@@ -208,9 +241,10 @@ std::vector<std::string> Store::requeueDamagedResults(std::int64_t sweep_id) {
     }
   }
   SQLite::Statement drop(*db_, "DELETE FROM results WHERE job_id=?");
+  SQLite::Statement drop_metrics(*db_, "DELETE FROM metrics WHERE job_id=?");
   SQLite::Statement pend(*db_, "UPDATE jobs SET state='pending' WHERE job_id=?");
   for (const auto& id : damaged) {
-    for (auto* st : {&drop, &pend}) {
+    for (auto* st : {&drop, &drop_metrics, &pend}) {
       st->bind(1, id);
       st->exec();
       st->reset();
@@ -284,6 +318,20 @@ void Store::apply(const std::vector<JobEvent>& events) {
     s.finished.bind(6, e.job_id);
     s.finished.exec();
     s.finished.reset();
+    // A done job's metrics are committed with its result; a failed one has none.
+    s.drop_metrics.bind(1, e.job_id);
+    s.drop_metrics.exec();
+    s.drop_metrics.reset();
+    if (!o.failed && !o.result_json.empty()) {
+      s.scene_of.bind(1, e.job_id);
+      if (s.scene_of.executeStep()) {
+        const std::string scene = s.scene_of.getColumn(0).getString();
+        bindMetricsRow(s.put_metrics, e.job_id, metricsRow(e.job_id, scene, o.result_json));
+        s.put_metrics.exec();
+        s.put_metrics.reset();
+      }
+      s.scene_of.reset();
+    }
   }
   tx.commit();
 }

@@ -45,6 +45,7 @@ results::StoreContents readFinishedJobs(Store& store, const std::string& store_n
         ++out.skipped_not_rockfall;
         continue;
       }
+      rec->model_version = row.model_version;
       out.jobs.push_back(std::move(*rec));
     } catch (const nlohmann::json::exception& e) {
       throw InputError("", "'" + store_name + "': scene or result of job " + row.job_id + ": " + e.what());

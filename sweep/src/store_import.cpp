@@ -143,6 +143,7 @@ void Store::importJobs(std::int64_t sweep_id, const std::vector<StoredJob>& jobs
       put_result.reset();
     }
   }
+  refreshMetricsInTransaction();
   tx.commit();
 }
 

@@ -150,6 +150,9 @@ int buildSyntheticStore(const std::filesystem::path& db_path, const std::vector<
   db.exec("INSERT INTO jobs(job_id,scene_json,model_version,seed,state) VALUES('pending1','" +
           syntheticScene(p0.block_diameter_m, p0.drop_height_m, 8, d_min_fraction).dump() + "','synthetic',8,'pending')");
   tx.commit();
+  // Rows inserted by hand have no metrics: opening the store for writing fills them, as the first
+  // write to a migrated store does.
+  sweep::Store(db_path, sweep::Store::Mode::ReadWrite);
   int done = 0;
   for (const auto& p : points) done += p.replicates;
   return done;

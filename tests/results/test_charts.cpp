@@ -71,6 +71,15 @@ class ChartsFromStore : public ::testing::Test {
     while (q.executeStep()) out[q.getColumn(0).getString()] = nlohmann::json::parse(q.getColumn(1).getString());
     return out;
   }
+  std::pair<std::uint64_t, std::int64_t> storedSeedAndReplicate(const std::string& job_id) const {
+    SQLite::Database db(db_.string());
+    SQLite::Statement q(db,
+                        "SELECT j.seed, json_extract(s.params_json, '$.replicate') FROM jobs j JOIN sweep_jobs s USING(job_id) "
+                        "WHERE job_id=?");
+    q.bind(1, job_id);
+    if (!q.executeStep()) throw std::runtime_error("no job " + job_id);
+    return {static_cast<std::uint64_t>(q.getColumn(0).getInt64()), q.getColumn(1).getInt64()};
+  }
   std::filesystem::path dir_, db_;
   int n_done_ = 0;
 };
@@ -92,7 +101,14 @@ TEST_F(ChartsFromStore, CsvValuesEqualTheStore) {
     const double d_i = jobs.num(i, "block_diameter_m");
     EXPECT_DOUBLE_EQ(jobs.num(i, "froude"), 2.0 * jobs.num(i, "drop_height_m") / d_i);
     EXPECT_NEAR(jobs.num(i, "relative_breakage"), independentBr(r, d_i), 1e-9);
-    EXPECT_DOUBLE_EQ(jobs.num(i, "characteristic_length"), jobs.num(i, "drop_height_m") / jobs.num(i, "d50_m"));
+    EXPECT_DOUBLE_EQ(jobs.num(i, "H_over_d50"), jobs.num(i, "drop_height_m") / jobs.num(i, "d50_m"));
+    // Seeds as "0x" text (no spreadsheet rounds them), the replicate index and the model version.
+    const std::string hex = jobs.str(i, "seed_hex");
+    ASSERT_EQ(hex.rfind("0x", 0), 0u) << hex;
+    const auto [seed, replicate] = storedSeedAndReplicate(jobs.str(i, "job_id"));
+    EXPECT_EQ(std::stoull(hex.substr(2), nullptr, 16), seed);
+    EXPECT_EQ(jobs.str(i, "replicate"), std::to_string(replicate));
+    EXPECT_EQ(jobs.str(i, "model_version"), "synthetic");
     // Resolved mass: the result's key where the engine wrote it, else 1 - fines fraction.
     double fragments_kg = 0.0;
     for (const auto& f : r["fragments"]) fragments_kg += f["mass_kg"].get<double>();
@@ -122,9 +138,9 @@ TEST_F(ChartsFromStore, CsvValuesEqualTheStore) {
       lo = std::min(lo, p);
       hi = std::max(hi, p);
     }
-    EXPECT_NEAR(fig5.num(row, "passing_mean"), sum / static_cast<double>(reps.size()), 1e-15);
-    EXPECT_EQ(fig5.num(row, "passing_min"), lo);
-    EXPECT_EQ(fig5.num(row, "passing_max"), hi);
+    EXPECT_NEAR(fig5.num(row, "passing_fraction_mean"), sum / static_cast<double>(reps.size()), 1e-15);
+    EXPECT_EQ(fig5.num(row, "passing_fraction_min"), lo);
+    EXPECT_EQ(fig5.num(row, "passing_fraction_max"), hi);
     EXPECT_EQ(fig5.num(row, "n_replicates"), static_cast<double>(reps.size()));
   }
   EXPECT_EQ(fig5.rows.size(), smallSweep().size() * 40);
@@ -219,6 +235,32 @@ TEST_F(ChartsFromStore, FractalUltimateCurveIsSelectable) {
   EXPECT_DOUBLE_EQ(frac.jobs[0].breakage.breakage, paper.jobs[0].breakage.breakage);  // same [d_m, d_M]
 }
 
+// CSV hygiene (charts format 2): every column of every CSV has its unit in charts.json, the
+// names carry theirs where there is one, and no column keeps a version-1 name.
+TEST_F(ChartsFromStore, EveryCsvColumnHasAUnitInChartsJson) {
+  ChartOptions o;
+  o.render = false;
+  writeCharts(contentsOf(db_), dir_ / "charts", o);
+  const auto meta = nlohmann::json::parse(std::ifstream(dir_ / "charts" / "charts.json"));
+  EXPECT_EQ(meta.at("format_version"), kChartsFormatVersion);
+  EXPECT_EQ(meta.at("model_versions"), nlohmann::json::array({"synthetic"}));
+  for (const char* file : {"jobs.csv", "fig5_psd.csv", "fig6_relative_breakage.csv"}) {
+    const auto csv = readCsv(dir_ / "charts" / file);
+    const auto& units = meta.at("csv_units").at(file);
+    EXPECT_EQ(units.size(), csv.column.size()) << file;
+    for (const auto& column : csv.column) {
+      const std::string& name = column.first;
+      ASSERT_TRUE(units.contains(name)) << file << ": column " << name << " has no unit";
+      const std::string u = units.at(name);
+      if (u == "m") {
+        EXPECT_TRUE(name.size() > 2 && name.compare(name.size() - 2, 2, "_m") == 0) << name << " is in m";
+      }
+      for (const char* old_name : {"characteristic_length", "passing_mean", "length_mean", "seed"})
+        EXPECT_NE(name, old_name) << file;
+    }
+  }
+}
+
 TEST(StoreReader, BadStoresAreInputErrors) {
   const auto dir = freshTempDir("bad-stores");
   EXPECT_THROW(analyseStore(contentsOf(dir / "missing.db"), UltimateCurve{}), common::InputError);
@@ -228,13 +270,13 @@ TEST(StoreReader, BadStoresAreInputErrors) {
   EXPECT_THROW(analyseStore(contentsOf(dir / "empty.db"), UltimateCurve{}), common::InputError);  // no jobs
   {
     SQLite::Database db((dir / "v2.db").string(), SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
-    db.exec("PRAGMA user_version = 2");
+    db.exec("PRAGMA user_version = 99");
   }
   try {
     analyseStore(contentsOf(dir / "v2.db"), UltimateCurve{});
     ADD_FAILURE();
   } catch (const common::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("schema version 2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("schema version 99"), std::string::npos) << e.what();
   }
   std::filesystem::remove_all(dir);
 }

@@ -71,6 +71,63 @@ TEST(ResultsCli, ChartsAndPredictOnAStore) {
   std::filesystem::remove_all(dir);
 }
 
+// The HDF5 export as a user opens it: h5dump (Debian's hdf5-tools, installed by
+// scripts/install-deps.sh) lists /metrics, and every dataset has a `units` attribute.
+TEST(ResultsCli, Hdf5ExportHasMetricsWithUnits) {
+  const auto dir = freshTempDir("cli-hdf5");
+  const int done = testing::buildSyntheticStore(dir / "s.db", {{0.5, 5, 2}, {1, 20, 2}});
+  const auto exp = rocksweep("export --db " + q(dir / "s.db") + " --hdf5 " + q(dir / "s.h5"), dir / "log1");
+  ASSERT_EQ(exp.exit_code, 0) << exp.output;
+  if (std::system("command -v h5dump > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "h5dump (Debian package hdf5-tools) is not installed; scripts/install-deps.sh installs it";
+  const std::string cmd = "h5dump -A " + q(dir / "s.h5") + " > " + q(dir / "dump.txt") + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream in(dir / "dump.txt");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  // Each DATASET block, up to the next one, holds its units attribute.
+  std::size_t datasets = 0;
+  std::map<std::string, std::string> units;
+  std::string group;
+  for (std::size_t at = text.find("DATASET \""); at != std::string::npos; at = text.find("DATASET \"", at + 1)) {
+    ++datasets;
+    const auto name_end = text.find('"', at + 9);
+    const std::string name = text.substr(at + 9, name_end - at - 9);
+    const auto group_at = text.rfind("GROUP \"", at);
+    const std::string grp = text.substr(group_at + 7, text.find('"', group_at + 7) - group_at - 7);
+    const auto next = text.find("DATASET \"", at + 1);
+    const std::string block = text.substr(at, next == std::string::npos ? std::string::npos : next - at);
+    const auto attr = block.find("ATTRIBUTE \"units\"");
+    ASSERT_NE(attr, std::string::npos) << grp << "/" << name << " has no units attribute:\n" << block;
+    const auto value = block.find("(0): \"", attr);
+    ASSERT_NE(value, std::string::npos) << block;
+    units[grp + "/" + name] = block.substr(value + 6, block.find('"', value + 6) - value - 6);
+  }
+  EXPECT_GT(datasets, 20u);
+  EXPECT_EQ(units.at("metrics/d50_m"), "m");
+  EXPECT_EQ(units.at("metrics/relative_breakage"), "1");
+  EXPECT_EQ(units.at("metrics/H_over_d50"), "1");
+  EXPECT_EQ(units.at("metrics/fines_fraction"), "1");
+  EXPECT_EQ(units.at("fragments/volume_m3"), "m3");
+  EXPECT_EQ(units.at("fragments/mass_kg"), "kg");
+  EXPECT_EQ(units.at("jobs/job_id"), "none");
+  EXPECT_EQ(units.at("parameters/drop_height_m"), "m");
+  EXPECT_EQ(units.at("summary/fines_mass_kg"), "kg");
+  EXPECT_EQ(units.at("summary/n_fragments"), "1");
+  for (const char* m : {"froude", "relative_breakage_fractal", "resolved_mass_fraction", "n_fragments",
+                        "largest_fragment_fraction", "block_diameter_m", "drop_height_m"})
+    EXPECT_TRUE(units.count(std::string("metrics/") + m)) << m;
+  // One row per done job: the charted ones and the done job whose result failed (NaN metrics).
+  const std::string col = "h5dump -d /metrics/d50_m " + q(dir / "s.h5") + " > " + q(dir / "d50.txt");
+  ASSERT_EQ(std::system(col.c_str()), 0);
+  std::ifstream d50(dir / "d50.txt");
+  std::stringstream d50s;
+  d50s << d50.rdbuf();
+  EXPECT_NE(d50s.str().find("( " + std::to_string(done + 1) + " )"), std::string::npos) << d50s.str();
+  std::filesystem::remove_all(dir);
+}
+
 // The real chain: sweep the smoke example with the engine, then charts and predict from its store.
 TEST(ResultsCli, RelativeBreakageGrowsWithHeightOnTheSmokeSweep) {
   const std::filesystem::path spec = std::filesystem::path(ROCKSWEEP_SOURCE_DIR) / "schemas/examples/smoke.json";

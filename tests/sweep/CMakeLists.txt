@@ -10,8 +10,11 @@ rocksweep_add_gtest(sweep_tests
     test_scheduler.cpp
     test_shard_merge.cpp
     test_adaptive_replicates.cpp
-  LIBS rocksweep_sweep SQLiteCpp
+    test_store_metrics.cpp
+  LIBS rocksweep_sweep rocksweep_results SQLiteCpp
   LABELS unit)
+# Compiled alone: its helpers (finished, ...) share names with the other files' anonymous helpers.
+set_source_files_properties(test_store_metrics.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 # Integration tests: the real `rocksweep` executable on real small sweeps (engine included).
 rocksweep_add_gtest(sweep_cli_tests

@@ -1,5 +1,6 @@
 #pragma once
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,8 @@ struct JobMetrics {
   double block_diameter_m = 0.0;
   double drop_height_m = 0.0;
   std::uint64_t seed = 0;
+  std::string model_version;               // the engine model the job ran on ("" when unknown)
+  std::optional<std::int64_t> replicate;   // the sweep's replicate index (none for explicit seeds)
   double froude = 0.0;                     // v^2 / (g d_i) = 2 H / d_i (dimensionless)
   BreakageIntegrals breakage;              // B, B_p, B_r (paper eq. 4)
   double d50_m = 0.0;                      // mass median fragment size, interpolated in ln d
@@ -24,10 +27,11 @@ struct JobMetrics {
   // Mass in particles / breakable mass (the result's key; else 1 - fines fraction): how much of
   // the PSD the engine resolved rather than spread along a progeny curve below d_min.
   double resolved_mass_fraction = 1.0;
-  double d_min_m = 0.0;      // the result's breakage.d_min_m (0 when absent)
-  bool d50_resolved = true;  // d50 at or above d_min: a simulated size, not the fines' curve
-  PsdCurve analysis_psd;     // exact above d_min, the stored psd below (see computeJobMetrics)
-  PsdCurve plot_psd;         // the engine's stored `psd` (else analysis_psd), drawn in Fig. 5
+  double fines_fraction = 0.0;  // fines mass / (fragments + fines) mass
+  double d_min_m = 0.0;         // the result's breakage.d_min_m (0 when absent)
+  bool d50_resolved = true;     // d50 at or above d_min: a simulated size, not the fines' curve
+  PsdCurve analysis_psd;        // exact above d_min, the stored psd below (see computeJobMetrics)
+  PsdCurve plot_psd;            // the engine's stored `psd` (else analysis_psd), drawn in Fig. 5
 };
 
 // Derives the metrics of one job. The analysis PSD is exact at and above the minimum fragment
@@ -46,6 +50,15 @@ JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate
 // parameters. resolved_mass_fraction is the result's own key when the engine writes it, else
 // 1 - fines_fraction. Throws like computeJobMetrics.
 nlohmann::json summaryMetrics(const JobRecord& job);
+
+// Version of what summaryMetrics computes: bump it when a definition changes, so stores recompute
+// their `metrics` rows (sweep::Store::refreshMetrics) instead of keeping the old numbers.
+inline constexpr int kMetricsVersion = 1;
+
+// Version of the charts' output files (CSV columns, charts.json; results/README.md): 2 since the
+// CSVs carry replicate, seed_hex, model_version, H_over_d50 and passing_fraction_* (1 had seed as
+// a number, characteristic_length and passing_* with no version field).
+inline constexpr int kChartsFormatVersion = 2;
 
 // Mean, sample standard deviation (0 for one value), min and max.
 struct Spread {

@@ -16,6 +16,7 @@ struct JobRecord {
   double block_diameter_m = 0.0;  // the result's rockfall.block_diameter_m (else the scene's block)
   double drop_height_m = 0.0;     // the result's rockfall.drop_height_m (else the scene's)
   std::uint64_t seed = 0;
+  std::string model_version;  // jobs.model_version (set by the store reader; "" elsewhere)
   nlohmann::json params;      // sweep_jobs.params_json (null when the job is in no sweep)
   nlohmann::json result;      // results.result_json
   std::string scene_variant;  // canonical scene without seed, size, height: groups variants

@@ -21,7 +21,7 @@ namespace rocksweep::sweep {
 // recomputed bit-identically), never a half-written result read as done. Every write is one
 // BEGIN IMMEDIATE transaction, and a job's result and its `done` state share one.
 // Not thread-safe: one thread owns a Store (the writer thread during a run).
-inline constexpr int kStoreSchemaVersion = 1;
+inline constexpr int kStoreSchemaVersion = 2;
 
 struct QueuedJob {
   std::string job_id;
@@ -128,6 +128,13 @@ class Store {
       const std::vector<std::string>& job_ids);
   int schemaVersion();
 
+  // The `metrics` table (schema 2, sweep/STORE.md): one row per done job (NULLs where it is not a
+  // rockfall job with an ok result), results::summaryMetrics of its result at results::kMetricsVersion. refreshMetrics() computes
+  // the rows that are missing or of another metrics version (run by every ReadWrite open, so a migrated store is backfilled);
+  // returns how many it wrote. storedMetrics() reads them (empty before schema 2): job id -> column -> value.
+  std::size_t refreshMetrics();
+  std::map<std::string, std::map<std::string, double>> storedMetrics();
+
   // For the readers (sweep/src/store_queries.cpp): status, check, export, charts.
   std::optional<StoredSweep> sweep(std::int64_t sweep_id);
   std::optional<LatestRun> latestRun();
@@ -145,6 +152,7 @@ class Store {
 
  private:
   void migrate();
+  std::size_t refreshMetricsInTransaction();
   struct Statements;
   std::unique_ptr<SQLite::Database> db_;
   std::unique_ptr<Statements> stmts_;
