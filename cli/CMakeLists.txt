@@ -9,6 +9,7 @@ add_executable(rocksweep
   results_commands.cpp
   study_commands.cpp
   completion_command.cpp
+  report_command.cpp
 )
 target_link_libraries(rocksweep PRIVATE rocksweep_common rocksweep_engine rocksweep_sweep rocksweep_studies rocksweep_results
                                         CLI11::CLI11)

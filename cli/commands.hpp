@@ -10,6 +10,7 @@ void registerValidateCommand(CLI::App& app);    // validate (paper Table 3)
 void registerSweepCommands(CLI::App& app);      // plan, run, status, export, check
 void registerMergeCommand(CLI::App& app);       // merge (shard stores)
 void registerResultsCommands(CLI::App& app);    // charts, predict
+void registerReportCommand(CLI::App& app);      // report (one HTML file)
 void registerStudyCommands(CLI::App& app);      // convergence, stability
 void registerCompletionCommand(CLI::App& app);  // completion (hidden: bash completion script)
 }  // namespace rocksweep::cli

@@ -65,6 +65,7 @@ int main(int argc, char** argv) {
   rocksweep::cli::registerSweepCommands(app);
   rocksweep::cli::registerMergeCommand(app);
   rocksweep::cli::registerResultsCommands(app);
+  rocksweep::cli::registerReportCommand(app);
   rocksweep::cli::registerStudyCommands(app);
   rocksweep::cli::registerCompletionCommand(app);
   try {

@@ -6,6 +6,7 @@
 #include <rocksweep/sweep/store_contents.hpp>
 #include <rocksweep/results/design_fit.hpp>
 #include <rocksweep/results/predict.hpp>
+#include <rocksweep/results/predict_distribution.hpp>
 
 #include <nlohmann/json.hpp>
 
@@ -122,7 +123,8 @@ void registerCharts(CLI::App& app) {
 }
 
 void registerPredict(CLI::App& app) {
-  auto* cmd = app.add_subcommand("predict", "Interpolate B_r and d50 at (D, H) from a stored sweep");
+  auto* cmd = app.add_subcommand(
+      "predict", "Interpolate B_r, d50, the whole PSD and the fitted block-size distributions at (D, H) from a stored sweep");
   auto opts = std::make_shared<AnalysisOptions>();
   auto d = std::make_shared<double>(0.0);
   auto h = std::make_shared<double>(0.0);
@@ -134,6 +136,7 @@ void registerPredict(CLI::App& app) {
   cmd->callback([opts, d, h, as_json] {
     const res::StoreAnalysis a = res::analyseStore(opts->contents(), opts->curve());
     const res::Prediction p = res::predict(a.groups, *d, *h);
+    const nlohmann::json distribution = res::distributionJson(res::predictDistribution(a, p));
     // The design equation at the same point, beside the interpolation (results/design_fit.hpp).
     const auto interval = res::meanInterval(p.relative_breakage, p.relative_breakage_uncertainty, p.min_replicates);
     nlohmann::json fits = nlohmann::json::object();
@@ -179,6 +182,7 @@ void registerPredict(CLI::App& app) {
           {"support", support}};
       nlohmann::json out = j;
       out.update(fits);
+      out.update(distribution);
       std::cout << out.dump(2) << "\n";
       return;
     }
@@ -198,6 +202,27 @@ void registerPredict(CLI::App& app) {
         s << f["relative_breakage"].get<double>() << ", 95 % band [" << f["band_95"][0].get<double>() << ", "
           << f["band_95"][1].get<double>() << "] (x0 = " << f["x0"].get<double>() << ", k = " << f["k"].get<double>() << ")\n";
     }
+    auto param = [&](const char* what, const nlohmann::json& v, const char* unit) {
+      s << "  " << what << " = " << v["value"].get<double>() << unit;
+      if (v["interval_95"].is_array())
+        s << ", 95 % [" << v["interval_95"][0].get<double>() << ", " << v["interval_95"][1].get<double>() << "]" << unit;
+      s << "\n";
+    };
+    if (distribution["power_law"].is_object()) {
+      s << "number-volume power law N(>=V) = a (V / 1 m3)^-b:\n";
+      param("b", distribution["power_law"]["exponent"], "");
+      param("a", distribution["power_law"]["coefficient"], "");
+    }
+    if (distribution["rosin_rammler"].is_object()) {
+      s << "Rosin-Rammler F(d) = 1 - exp(-(d / size)^n) on mass:\n";
+      param("size", distribution["rosin_rammler"]["size_m"], " m");
+      param("n", distribution["rosin_rammler"]["uniformity"], "");
+    }
+    s << "PSD (mass fraction passing; --json lists 41 sizes with 95 % intervals):";
+    for (std::size_t k = 0; k < distribution["psd"].size(); k += 8)
+      s << " " << distribution["psd"][k]["size_m"].get<double>()
+        << " m: " << distribution["psd"][k]["passing_fraction"].get<double>() << ";";
+    s << "\n";
     s << "interpolated between " << p.support.size() << " swept point(s):\n";
     for (const auto& sp : p.support) {
       s << "  d_i = " << sp.block_diameter_m << " m, H_i = " << sp.drop_height_m << " m, weight " << sp.weight

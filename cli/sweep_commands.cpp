@@ -2,7 +2,9 @@
 #include "cli_support.hpp"
 #include "commands.hpp"
 
+#include <rocksweep/results/fragment_export.hpp>
 #include <rocksweep/sweep/hdf5_export.hpp>
+#include <rocksweep/sweep/store_contents.hpp>
 #include <rocksweep/sweep/run_sweep.hpp>
 #include <rocksweep/sweep/status.hpp>
 #include <rocksweep/sweep/store.hpp>
@@ -175,22 +177,45 @@ void registerSweepCommands(CLI::App& app) {
   }
   {
     struct Opts {
-      std::string db, out;
+      std::string db, out, fragments;
       bool json = false;
     };
     auto o = std::make_shared<Opts>();
-    auto* cmd = app.add_subcommand(
-        "export", "Export every done job's parameters, summary, PSD and fragments to HDF5 (layout: sweep/STORE.md)");
+    auto* cmd = app.add_subcommand("export",
+                                   "Export every done job's parameters, metrics, PSD and fragments to HDF5 (layout: "
+                                   "sweep/STORE.md) and/or block-size distributions per (d_i, H_i) point for trajectory "
+                                   "codes (--fragments; results/README.md)");
     cmd->add_option("--db", o->db, "store")->required();
-    cmd->add_option("--hdf5", o->out, "output HDF5 file (its folder must exist)")->required();
+    cmd->add_option("--hdf5", o->out, "output HDF5 file (its folder must exist)")->default_str("none");
+    cmd->add_option("--fragments", o->fragments,
+                    "folder for one file set per (d_i, H_i) point: fragment volumes and masses (fines as a row), the "
+                    "number-volume (RBSD) table, volume classes, fitted power law and Rosin-Rammler (created if its "
+                    "parent exists)")
+        ->default_str("none");
     cmd->add_flag("--json", o->json, "machine-readable output");
     cmd->callback([o] {
-      common::requireOutputFile(o->out, "--hdf5");
-      const auto n = forOption("--db", [&] { return sweep::exportHdf5(o->db, o->out); });
-      if (o->json)
-        std::cout << nlohmann::json{{"store", o->db}, {"hdf5", o->out}, {"jobs", n}}.dump(2) << "\n";
-      else
-        std::cout << "exported " << n << " jobs to " << o->out << "\n";
+      if (o->out.empty() && o->fragments.empty()) throw common::InputError("--hdf5", "give --hdf5 FILE, --fragments DIR or both");
+      if (!o->out.empty()) common::requireOutputFile(o->out, "--hdf5");
+      if (!o->fragments.empty()) common::makeOutputDir(o->fragments, "--fragments");
+      nlohmann::json j = {{"store", o->db}};
+      if (!o->out.empty()) {
+        const auto n = forOption("--db", [&] { return sweep::exportHdf5(o->db, o->out); });
+        j["hdf5"] = o->out;
+        j["jobs"] = n;
+        if (!o->json) std::cout << "exported " << n << " jobs to " << o->out << "\n";
+      }
+      if (!o->fragments.empty()) {
+        const auto contents = forOption("--db", [&] { return sweep::readFinishedJobs(o->db); });
+        const auto r = results::writeFragmentExport(contents, o->fragments);
+        nlohmann::json files = nlohmann::json::array();
+        for (const auto& f : r.files) files.push_back((std::filesystem::path(o->fragments) / f).string());
+        j["fragments"] = {{"dir", o->fragments}, {"points", r.n_points}, {"jobs", r.n_jobs}, {"files", files}};
+        if (!j.contains("jobs")) j["jobs"] = r.n_jobs;
+        if (!o->json)
+          std::cout << "block-size distributions of " << r.n_points << " (d_i, H_i) points (" << r.n_jobs << " jobs) in "
+                    << o->fragments << ": points.csv, fragments.json and one folder per point\n";
+      }
+      if (o->json) std::cout << j.dump(2) << "\n";
     });
   }
   {

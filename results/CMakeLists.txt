@@ -12,6 +12,10 @@ add_library(rocksweep_results
   src/charts.cpp
   src/predict.cpp
   src/design_fit.cpp
+  src/fragment_fits.cpp
+  src/fragment_export.cpp
+  src/predict_distribution.cpp
+  src/report_html.cpp
 )
 add_library(rocksweep::results ALIAS rocksweep_results)
 target_include_directories(rocksweep_results
@@ -21,3 +25,6 @@ target_link_libraries(rocksweep_results
   PUBLIC rocksweep_common nlohmann_json::nlohmann_json
   PRIVATE Eigen3::Eigen Boost::boost)
 rocksweep_set_warnings(rocksweep_results)
+# Compiled alone: their file-local helpers (writeText, num, ...) share names with charts.cpp's.
+set_source_files_properties(src/fragment_fits.cpp src/fragment_export.cpp src/predict_distribution.cpp src/report_html.cpp
+  PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

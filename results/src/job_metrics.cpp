@@ -56,8 +56,10 @@ JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate
     if (has_fragments) {
       std::vector<double> diameters;
       std::vector<double> masses;
+      std::vector<double> volumes;
       for (const auto& f : r.at("fragments")) {
         const double volume = f.value("volume_m3", 0.0);
+        volumes.push_back(volume);
         const double d = f.contains("diameter_m") ? f.at("diameter_m").get<double>() : common::equivalentDiameter_m(volume);
         // One material per block: volume fractions equal mass fractions when mass is absent.
         const double mass = f.contains("mass_kg") ? f.at("mass_kg").get<double>() : volume;
@@ -76,6 +78,7 @@ JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate
       }
       m.d_min_m = fines_size_m;
       m.fines_fraction = total_mass > 0.0 ? fines / total_mass : 0.0;
+      m.fits = fitFragments(volumes, diameters, masses, fines, fines_size_m);
       const auto resolved = r.find("resolved_mass_fraction");
       m.resolved_mass_fraction = resolved != r.end() && resolved->is_number() ? resolved->get<double>()
                                  : total_mass > 0.0                           ? 1.0 - fines / total_mass
@@ -182,6 +185,28 @@ std::vector<GroupSummary> groupReplicates(const std::vector<JobMetrics>& jobs) {
     g.n_fragments = Spread::of(nf);
     g.largest_fragment_fraction = Spread::of(lf);
     g.resolved_mass_fraction = Spread::of(rm);
+    std::vector<double> pl_b, pl_a, rr_s, rr_n;
+    for (const std::size_t i : members) {
+      const FragmentFits& f = jobs[i].fits;
+      if (f.number_volume.ok) {
+        pl_b.push_back(f.number_volume.exponent);
+        pl_a.push_back(std::log(f.number_volume.coefficient));
+      }
+      if (f.mass.ok) {
+        rr_s.push_back(std::log(f.mass.size_m / jobs[i].block_diameter_m));
+        rr_n.push_back(f.mass.uniformity);
+      }
+    }
+    g.n_power_law = pl_b.size();
+    g.n_rosin_rammler = rr_s.size();
+    if (!pl_b.empty()) {
+      g.power_law_exponent = Spread::of(pl_b);
+      g.power_law_ln_coefficient = Spread::of(pl_a);
+    }
+    if (!rr_s.empty()) {
+      g.rosin_rammler_ln_relative_size = Spread::of(rr_s);
+      g.rosin_rammler_uniformity = Spread::of(rr_n);
+    }
     out.push_back(std::move(g));
   }
   return out;  // std::map order on log keys = sorted by d_i, then H_i

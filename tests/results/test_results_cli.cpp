@@ -57,6 +57,23 @@ TEST(ResultsCli, ChartsAndPredictOnAStore) {
     EXPECT_TRUE(j[fit].contains("band_95") || j[fit].contains("error")) << j[fit].dump();
   }
   EXPECT_TRUE(j.contains("relative_breakage_interval_95"));
+  // The whole PSD and the fitted block-size distributions, with the replicates' intervals.
+  ASSERT_EQ(j["psd"].size(), 41u) << pred.output;
+  EXPECT_NEAR(j["psd"].back()["size_m"].get<double>(), 0.7, 1e-12);
+  EXPECT_NEAR(j["psd"].back()["passing_fraction"].get<double>(), 1.0, 1e-12);
+  EXPECT_TRUE(j["psd"][20]["passing_fraction_interval_95"].is_array());
+  EXPECT_GT(j["power_law"]["exponent"]["value"].get<double>(), 0.0);
+  EXPECT_GT(j["rosin_rammler"]["size_m"]["value"].get<double>(), 0.0);
+
+  const auto frag = rocksweep("export --db " + q(dir / "s.db") + " --fragments " + q(dir / "frag") + " --json", dir / "log5");
+  ASSERT_EQ(frag.exit_code, 0) << frag.output;
+  const auto fj = nlohmann::json::parse(frag.output);
+  EXPECT_EQ(fj["fragments"]["points"], 5);
+  EXPECT_TRUE(std::filesystem::exists(dir / "frag" / "points.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "frag" / "d1m_H20m" / "number_volume.csv"));
+  const auto neither = rocksweep("export --db " + q(dir / "s.db"), dir / "log6");
+  EXPECT_EQ(neither.exit_code, 2) << neither.output;
+  EXPECT_NE(neither.output.find("--fragments"), std::string::npos) << neither.output;
   const auto meta = nlohmann::json::parse(std::ifstream(dir / "out" / "charts.json"));
   EXPECT_EQ(meta["design_fit"]["form"], "B_r = 1 - exp(-(x / x0)^k)");
   EXPECT_TRUE(meta["design_fit"]["froude"].contains("x0") || meta["design_fit"]["froude"].contains("error"));

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include <rocksweep/results/fragment_fits.hpp>
 #include <rocksweep/results/psd.hpp>
 #include <rocksweep/results/relative_breakage.hpp>
 #include <rocksweep/results/job_record.hpp>
@@ -32,6 +33,7 @@ struct JobMetrics {
   bool d50_resolved = true;     // d50 at or above d_min: a simulated size, not the fines' curve
   PsdCurve analysis_psd;        // exact above d_min, the stored psd below (see computeJobMetrics)
   PsdCurve plot_psd;            // the engine's stored `psd` (else analysis_psd), drawn in Fig. 5
+  FragmentFits fits;            // number-volume power law and Rosin-Rammler of the fragment list
 };
 
 // Derives the metrics of one job. The analysis PSD is exact at and above the minimum fragment
@@ -82,6 +84,10 @@ struct GroupSummary {
   Spread largest_fragment_fraction;
   Spread resolved_mass_fraction;
   std::size_t d50_resolved = 0;  // members whose d50 is at or above their d_min
+  // Over the members whose fit exists (n_* of them; the Spread is zero when none): the power law's
+  // exponent and ln coefficient, Rosin–Rammler's ln(size / d_i) and uniformity.
+  std::size_t n_power_law = 0, n_rosin_rammler = 0;
+  Spread power_law_exponent, power_law_ln_coefficient, rosin_rammler_ln_relative_size, rosin_rammler_uniformity;
 };
 
 // Groups jobs by (d_i, H_i) (equal to 1e-9 relative), sorted by d_i then H_i.
