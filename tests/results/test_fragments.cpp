@@ -116,7 +116,9 @@ TEST(FragmentExport, OneFileSetPerPointThatAddsUpToTheStore) {
     }
     // The counts per replicate of each stored result.
     for (const auto& rec : contents.jobs)
-      if (fragment_rows.count(rec.job_id)) EXPECT_EQ(fragment_rows[rec.job_id], static_cast<int>(rec.result["fragments"].size()));
+      if (fragment_rows.count(rec.job_id)) {
+        EXPECT_EQ(fragment_rows[rec.job_id], static_cast<int>(rec.result["fragments"].size()));
+      }
     const auto nv = readCsv(folder / "number_volume.csv");
     ASSERT_FALSE(nv.rows.empty());
     EXPECT_DOUBLE_EQ(nv.num(0, "volume_m3"), largest);
