@@ -36,6 +36,17 @@ std::vector<std::pair<std::string, double>> EventTotals::energyItems() const {
 BreakageEvents::BreakageEvents(BreakageParams params, const BreakageContext& ctx)
     : p_(std::move(params)), rng_(ctx.rng), has_ground_(ctx.has_ground), ground_z_(ctx.ground_z_m), gravity_(ctx.gravity_m_s2) {}
 
+ContactUnloading BreakageEvents::unloadParent(BreakageHost& host, std::size_t i, double mass_kg, double d_m,
+                                              double& virtual_damping) {
+  const double fracture = p_.fracture_energy == FractureEnergy::kThreshold ? mass_kg * minSpecificEnergy(p_.rule, d_m) : 0.0;
+  const ContactUnloading un = host.unloadContacts(i, fracture);
+  virtual_damping += un.damping_J;
+  t_.virtual_damping_J += un.damping_J;
+  t_.unloaded_contacts += un.contacts;
+  t_.fracture_unpaid_J += fracture - un.withheld_J;
+  return un;
+}
+
 void BreakageEvents::setBlockDiameter(double d_m) { d_min_ = effectiveMinSize(p_, d_m); }
 
 void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, const std::vector<std::size_t>& ready,
@@ -112,13 +123,7 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
     t_.fit_error_sum += out.tessellation_fit_error;
     t_.merged_cells += out.merged_cells;
     t_.max_t10_pct = std::max(t_.max_t10_pct, out.t10_pct);
-    // What the intact contacts would give back, less the fracture work.
-    const double fracture = p_.fracture_energy == FractureEnergy::kThreshold ? mass * minSpecificEnergy(p_.rule, d) : 0.0;
-    const ContactUnloading un = host.unloadContacts(i, fracture);
-    virtual_damping += un.damping_J;
-    t_.virtual_damping_J += un.damping_J;
-    t_.unloaded_contacts += un.contacts;
-    t_.fracture_unpaid_J += fracture - un.withheld_J;
+    const ContactUnloading un = unloadParent(host, i, mass, d, virtual_damping);
     Pending e;
     e.parent = i;
     e.mass_kg = mass;

@@ -19,12 +19,7 @@ void BreakageEvents::preparePolyhedral(BreakageHost& host, const BreakageStepDat
   const shape::ConvexPolyhedron& body = s.polyhedron(i);
   const double mass = s.mass()[i];
   const double d = 2.0 * body.equivalentRadius_m();
-  const double fracture = p_.fracture_energy == FractureEnergy::kThreshold ? mass * minSpecificEnergy(p_.rule, d) : 0.0;
-  const ContactUnloading un = host.unloadContacts(i, fracture);
-  virtual_damping += un.damping_J;
-  t_.virtual_damping_J += un.damping_J;
-  t_.unloaded_contacts += un.contacts;
-  t_.fracture_unpaid_J += fracture - un.withheld_J;
+  const ContactUnloading un = unloadParent(host, i, mass, d, virtual_damping);
 
   PolyhedralParent parent;
   parent.shape = &body;

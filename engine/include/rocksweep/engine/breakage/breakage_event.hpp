@@ -75,6 +75,9 @@ class BreakageEvents {
     double kinetic_J = 0.0;
   };
   // The polyhedral path of execute() (polyhedral_event.cpp): unloading, cut, release, items.
+  // The parent's contacts given back virtually, less the fracture work m E_min(d) (docs/MODEL.md §6),
+  // booked in the tallies: the same for sphere and polyhedral parents.
+  ContactUnloading unloadParent(BreakageHost& host, std::size_t i, double mass_kg, double d_m, double& virtual_damping);
   void preparePolyhedral(BreakageHost& host, const BreakageStepData& step, std::size_t i, double probability,
                          const BreakageColumns& col, std::vector<Replacement>& reps, std::vector<Pending>& pend,
                          double& virtual_damping);
