@@ -7,25 +7,31 @@
 #  2. libFuzzer harnesses, each for FUZZ_SECONDS (default 45) from the seed corpora in fuzz/corpus/.
 #     A crash fails the script; its reproducer is left in <build dir>/findings/<harness>/.
 # HARDENING_COMPILER picks how the two are built:
-#   gcc (default): step 1 in build-asan (GCC, -DROCKSWEEP_SANITIZE=ON), step 2 in build-fuzz
-#     (clang, -DROCKSWEEP_FUZZ=ON, libraries and harnesses only).
-#   clang: one tree, build-hardening (clang, -DROCKSWEEP_FUZZ=ON: ASan + UBSan + fuzzer coverage on
-#     every target), builds the tests and the harnesses once; about 2x faster to build than the two.
-# Both use -O1 -g1 and build only the targets the selected tests and harnesses need.
-# Measured (2-core VM, GCC): the whole suite costs ~2 min more build and ~1 min more ctest than the
-# subset (docs/HARDENING.md).
+#   clang (default): one tree, build-hardening (clang, -DROCKSWEEP_FUZZ=ON: ASan + UBSan + fuzzer
+#     coverage on every target), builds the tests and the harnesses once.
+#   gcc: step 1 in build-asan (GCC, -DROCKSWEEP_SANITIZE=ON), step 2 in build-fuzz (clang,
+#     -DROCKSWEEP_FUZZ=ON, libraries and harnesses only): two builds of the libraries.
+# Both use -O1 -g1, the unity build of the top-level CMakeLists.txt, and build only the targets the
+# selected tests and harnesses need. CI's last GCC per-file run took 2200 s to build the two trees
+# (docs/HARDENING.md "CI time").
 # Env: FUZZ_SECONDS, JOBS (default nproc), SKIP_ASAN=1, SKIP_FUZZ=1, HARDENING_COMPILER,
 #      ASAN_LABELS (ctest -L regex, default "." = the whole suite; "unit|hardening" builds and runs
-#      only the fast subset),
+#      only the fast subset), ASAN_EXCLUDE (ctest -E regex; default the slow runs below, "" none),
 #      ASAN_TESTS (ctest -R regex).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
 jobs=${JOBS:-$(nproc)}
 fuzz_seconds=${FUZZ_SECONDS:-45}
-compiler=${HARDENING_COMPILER:-gcc}
+compiler=${HARDENING_COMPILER:-clang}
 TIMEFORMAT='== %R s wall, %U s user + %S s sys CPU'  # printed after each build, test and fuzz step
 labels=${ASAN_LABELS:-.}
+# Left to the Release suite: runs that repeat, at a size ASan makes minutes long, code that faster
+# tests of the selection reach (CalibrateCli's worker-count check took 269 s under ASan in CI).
+slow_tests=(
+  CalibrateCli.ResultsDoNotDependOnTheWorkerCount
+)
+exclude_tests=${ASAN_EXCLUDE-$(IFS='|'; echo "^(${slow_tests[*]})\$")}
 run_asan=1 run_fuzz=1
 [[ "${SKIP_ASAN:-0}" == 1 ]] && run_asan=0
 [[ "${SKIP_FUZZ:-0}" == 1 ]] && run_fuzz=0
@@ -34,8 +40,7 @@ run_asan=1 run_fuzz=1
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 
-# File by file (-DCMAKE_UNITY_BUILD=OFF): the sanitizer trees have not been verified as unity builds yet.
-flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_UNITY_BUILD=OFF
+flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG")
 # The sanitized tests run 2-10x slower than Release: raise the per-test limit (default 300 s).
 test_flags=(-DROCKSWEEP_TEST_TIMEOUT=900)
@@ -77,8 +82,10 @@ esac
 
 status=0
 if ((run_asan)); then
-  echo "== ASan + UBSan tests ($asan_dir, ctest -L \"$labels\")"
-  if ! time (cd "$asan_dir" && ctest --output-on-failure -j "$jobs" -L "$labels" -R "${ASAN_TESTS:-.}"); then
+  select=(-L "$labels" -R "${ASAN_TESTS:-.}")
+  [[ -n "$exclude_tests" ]] && select+=(-E "$exclude_tests")
+  echo "== ASan + UBSan tests ($asan_dir, ctest ${select[*]})"
+  if ! time (cd "$asan_dir" && ctest --output-on-failure -j "$jobs" "${select[@]}"); then
     echo "ASan + UBSan tests: FAILED"; status=1
   fi
 fi

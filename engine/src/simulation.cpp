@@ -322,6 +322,16 @@ void Simulation::step() {
   if (shapes_) kickPolyhedra(half, dt);
   if (moved) rebuildNeighbors();
   computeForces(true);  // may wake sleepers: zz reads the flags as they are now
+  // A rebuild may have re-sorted the store (spatialSort swaps every column for a new buffer):
+  // the pointers taken above are stale after it.
+  v = store_.velocity().data();
+  w = store_.angularVelocity().data();
+  f = store_.force().data();
+  tq = store_.torque().data();
+  im = store_.invMass().data();
+  ii = store_.invInertia().data();
+  zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;
+  rt = rolling_torque_.empty() ? nullptr : rolling_torque_.data();
   for (std::size_t i = 0; i < n; ++i) {
     if (zz && zz[i]) continue;
     v[i] += (half * im[i]) * f[i];

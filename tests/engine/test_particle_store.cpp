@@ -77,6 +77,36 @@ TEST(SimulationSort, LargeSceneIsSortedInSpaceWithoutChangingThePhysics) {
   for (std::size_t k = 0; k < ids.size(); ++k) EXPECT_EQ(ids[k], k);
 }
 
+TEST(SimulationSort, ReSortingDuringAStepKeepsTheKickExact) {
+  // 1200 spheres in free fall, stepped (no ballistic shortcut) and rebuilt at every skin crossing,
+  // so the store is re-sorted in mid-step several times. Velocity Verlet is exact for a constant
+  // force: each sphere must end on its parabola with no spin. (The second half kick once went to
+  // the columns' old buffers after a re-sort.)
+  nlohmann::json s;
+  s["materials"]["rock"] = rock(0.5, 0.5, 52e6);
+  s["particles"] = nlohmann::json::array();
+  for (int k = 0; k < 1200; ++k) {
+    const int i = (k * 577) % 1200;
+    s["particles"].push_back(particle(0.3 * (i % 10), 0.3 * ((i / 10) % 10), 100.0 + 0.3 * (i / 100), 0.05));
+  }
+  s["numerics"] = {{"end_time_s", 0.3}, {"ballistic_flight", false}};
+  auto cfg = parseScene(s);
+  cfg.numerics.galilean_rebuild = false;
+  Simulation sim(std::move(cfg));
+  sim.run();
+  ASSERT_FALSE(sim.failed()) << sim.failure();
+  const auto ids = sim.particles().id();
+  ASSERT_FALSE(std::is_sorted(ids.begin(), ids.end()));  // it was re-sorted
+  const double t = sim.time_s(), g = 9.81;
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    const int i = static_cast<int>((ids[k] * 577) % 1200);
+    const double z0 = 100.0 + 0.3 * (i / 100);
+    ASSERT_NEAR(sim.particles().position()[k].z(), z0 - 0.5 * g * t * t, 1e-9) << "id " << ids[k];
+    ASSERT_NEAR(sim.particles().velocity()[k].z(), -g * t, 1e-9) << "id " << ids[k];
+    ASSERT_EQ(sim.particles().angularVelocity()[k].norm(), 0.0) << "id " << ids[k];
+  }
+}
+
 TEST(SimulationReplace, SwapsParticlesRebuildsContactsAndKeepsOthersHistory) {
   // Spheres on the ground, 0 and 1 touching and sliding; replace sphere 2 by two smaller ones.
   nlohmann::json s;
