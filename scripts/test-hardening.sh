@@ -26,10 +26,19 @@ fuzz_seconds=${FUZZ_SECONDS:-45}
 compiler=${HARDENING_COMPILER:-clang}
 TIMEFORMAT='== %R s wall, %U s user + %S s sys CPU'  # printed after each build, test and fuzz step
 labels=${ASAN_LABELS:-.}
-# Left to the Release suite: runs that repeat, at a size ASan makes minutes long, code that faster
-# tests of the selection reach (CalibrateCli's worker-count check took 269 s under ASan in CI).
+# Left to the Release suite: full-length rockfall and drop-weight runs that repeat, at a size
+# ASan makes minutes long, code that faster tests of the selection reach (BreakageEvent's
+# re-breaking fragments stays in). CPU s under the clang tree on the loaded 2-core VM (engine
+# 0.6.1; the clang selection with them took 1323 s; CalibrateCli's worker-count check, 269 s in CI):
 slow_tests=(
-  CalibrateCli.ResultsDoNotDependOnTheWorkerCount
+  RockfallBreakage.HigherDropGivesLowerD50                   # 321 s
+  BreakageEvent.AFragmentCloudAtTheTopOfItsReboundIsNotAtRest # 293 s
+  Examples.SceneExamplesRunAndResultsValidate                # 182 s
+  BreakageEvent.TheIssueScene1mFrom50mKeepsItsBooks          # 180 s
+  CalibrateCli.TheSimulatedDropWeightTestReproducesItsT10Law # 96 s
+  CalibrateCli.ResultsDoNotDependOnTheWorkerCount            # 269 s (CI, GCC tree)
+  PolyhedraEngine.ElasticBoxesStrikingEdgeAcrossEdgeKeepTheirEnergy # 112 s (narrow phase: NarrowPhase.*)
+  PolyhedraDynamics.StackOfThreeCubesStands                  # 79 s (resting contact: the cube drop)
 )
 exclude_tests=${ASAN_EXCLUDE-$(IFS='|'; echo "^(${slow_tests[*]})\$")}
 run_asan=1 run_fuzz=1
@@ -46,7 +55,8 @@ flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo
 test_flags=(-DROCKSWEEP_TEST_TIMEOUT=900)
 # The whole suite needs every target; the fast subset needs the sanitized CLI (the hardening tests
 # drive it) and every executable holding unit or hardening tests.
-test_targets=(rocksweep common_tests engine_tests overlap_regression_tests breakage_tests sweep_tests results_tests hardening_tests)
+test_targets=(rocksweep common_tests engine_tests overlap_regression_tests breakage_tests shape_tests
+  polyhedra_engine_tests sweep_tests results_tests hardening_tests)
 [[ "$labels" == "." ]] && test_targets=(all)
 fuzz_targets=(fuzz_scene fuzz_sweep_spec fuzz_store)
 

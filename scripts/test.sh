@@ -4,11 +4,10 @@
 #  1. every GoogleTest case of the Release build in build/ under ctest (extra args go to this ctest);
 #  1b. scripts/test-slurm.sh: sweeps as Slurm batches on a single-node Slurm it starts itself
 #     (ROCKSWEEP_SKIP_SLURM=1 skips it);
-#  2. scripts/test-hardening.sh: the ASan + UBSan build running the unit and hardening labels again
-#     (ASAN_LABELS=. for the whole suite: since engine 0.5 runs go to their physical end, the
-#     integration and studies labels take ~200 CPU s in Release, 7x the 0.4.1 suite, and CI
-#     took 62 min on 0.4.1 with the whole suite under ASan), then each of
-#     the three libFuzzer harnesses for FUZZ_SECONDS (15 s here unless set).
+#  2. scripts/test-hardening.sh: one clang tree (ASan + UBSan + fuzzer coverage) running the unit and
+#     hardening labels again, less the slow full-length runs it names (ASAN_LABELS=. and
+#     ASAN_EXCLUDE= for everything; CI time: docs/HARDENING.md), then each of the three libFuzzer
+#     harnesses for FUZZ_SECONDS (15 s here unless set).
 # ROCKSWEEP_SKIP_HARDENING=1 runs step 1 only (a quick local check; CI runs both).
 # Step 2 takes its settings from the environment: see scripts/test-hardening.sh.
 set -euo pipefail
