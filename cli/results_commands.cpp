@@ -69,22 +69,34 @@ void registerCharts(CLI::App& app) {
   auto formats = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"png", "svg", "pdf"});
   auto no_render = std::make_shared<bool>(false);
   auto as_json = std::make_shared<bool>(false);
+  auto compare = std::make_shared<std::string>();
   opts->add(cmd);
   cmd->add_option("--out", *out, "Output folder (created if its parent exists)")->required();
+  cmd->add_option("--compare", *compare,
+                  "A second store drawn on Figs. 6a/6b (dashed, open markers), e.g. another parameter set "
+                  "or fragment shape; every finished job of it")
+      ->default_str("none");
   cmd->add_option("--formats", *formats, "Chart formats: png svg pdf")->delimiter(',');
   cmd->add_flag("--no-render", *no_render, "Write CSVs and gnuplot scripts only");
   cmd->add_flag("--json", *as_json, "Print what was written as JSON");
-  cmd->callback([opts, out, formats, no_render, as_json] {
+  cmd->callback([opts, out, formats, no_render, as_json, compare] {
     res::ChartOptions o;
     o.ultimate = opts->curve();
     o.formats = *formats;
     o.render = !*no_render;
+    // Both stores are read and checked before the output folder is made: bad input writes nothing.
+    const res::StoreContents contents = opts->contents();
+    std::optional<res::StoreContents> compared;
+    if (!compare->empty()) {
+      compared = forOption("--compare", [&] { return sweep::readFinishedJobs(*compare); });
+      res::analyseStore(*compared, o.ultimate, "--compare");
+    }
     common::makeOutputDir(*out, "--out");
-    const res::ChartReport r = res::writeCharts(opts->contents(), *out, o);
+    const res::ChartReport r = res::writeCharts(contents, *out, o, compared);
     if (*as_json) {
       nlohmann::json files = nlohmann::json::array();
       for (const auto& f : r.files) files.push_back((std::filesystem::path(*out) / f).string());
-      std::cout << nlohmann::json{{"store", opts->db},
+      nlohmann::json j{{"store", opts->db},
                                   {"out", *out},
                                   {"jobs", r.n_jobs},
                                   {"points", r.n_groups},
@@ -93,14 +105,23 @@ void registerCharts(CLI::App& app) {
                                   {"jobs_by_state", r.jobs_by_state},
                                   {"ultimate_curve", o.ultimate.describe()},
                                   {"seconds", r.seconds},
-                                  {"files", files}}
-                       .dump(2)
-                << "\n";
+                                  {"parameter_set", r.parameter_set},
+                                  {"files", files}};
+      if (compared)
+        j["compare"] = {{"store", *compare},
+                        {"jobs", r.compare_jobs},
+                        {"points", r.compare_points},
+                        {"parameter_set", r.compare_parameter_set}};
+      std::cout << j.dump(2) << "\n";
       return;
     }
     std::cout << "charts: " << r.n_jobs << " jobs, " << r.n_groups << " (d_i, H_i) points -> " << *out << " in " << std::fixed
               << std::setprecision(2) << r.seconds << " s\n"
-              << "F_u: " << o.ultimate.describe() << "\n";
+              << "parameter set: " << r.parameter_set << "\n";
+    if (compared)
+      std::cout << "compared (Figs. 6a/6b, dashed): " << *compare << ": " << r.compare_jobs << " jobs, " << r.compare_points
+                << " points; " << r.compare_parameter_set << "\n";
+    std::cout << "F_u: " << o.ultimate.describe() << "\n";
     for (const char* state : {"pending", "running", "failed"}) {
       const auto it = r.jobs_by_state.find(state);
       if (it != r.jobs_by_state.end() && it->second > 0) {

@@ -9,6 +9,7 @@ add_library(rocksweep_results
   src/chart_data.cpp
   src/gnuplot_scripts.cpp
   src/gnuplot_runner.cpp
+  src/parameter_set.cpp
   src/charts.cpp
   src/predict.cpp
   src/design_fit.cpp

@@ -157,9 +157,42 @@ nlohmann::json csvUnits() {
   return {{"jobs.csv", jobs}, {"fig5_psd.csv", fig5}, {"fig6_relative_breakage.csv", fig6}};
 }
 
+// charts.json "compare": the second store's set, version and every point it adds to Figs. 6a/6b.
+nlohmann::json compareJson(const StoreContents& contents, const StoreAnalysis& b) {
+  nlohmann::json points = nlohmann::json::array();
+  for (const auto& g : b.groups) {
+    points.push_back({{"block_diameter_m", g.block_diameter_m},
+                      {"drop_height_m", g.drop_height_m},
+                      {"froude", g.froude},
+                      {"n_replicates", g.members.size()},
+                      {"br_mean", g.relative_breakage.mean},
+                      {"br_min", g.relative_breakage.min},
+                      {"br_max", g.relative_breakage.max},
+                      {"br_stddev", g.relative_breakage.stddev},
+                      {"d50_mean_m", g.d50_m.mean},
+                      {"H_over_d50_mean", g.characteristic_length.mean},
+                      {"resolved_mass_fraction_mean", g.resolved_mass_fraction.mean}});
+  }
+  std::size_t above = 0;
+  for (const auto& g : b.groups) above += g.relative_breakage.mean > 1.0 ? 1 : 0;
+  return {{"store", std::filesystem::absolute(contents.store).string()},
+          {"parameter_set", b.parameter_set.toJson()},
+          {"model_versions", b.parameter_set.model_versions},
+          {"n_jobs", b.jobs.size()},
+          {"n_points", b.groups.size()},
+          {"skipped_failed", b.skipped_failed},
+          {"skipped_not_rockfall", b.skipped_not_rockfall},
+          {"scene_variants", b.scene_variants},
+          {"jobs_by_state", b.jobs_by_state},
+          {"points_with_br_above_1", above},
+          {"csv", "compare_relative_breakage.csv"},
+          {"points", points},
+          {"design_fit", designFitsJson(b.groups)}};
+}
+
 }  // namespace
 
-StoreAnalysis analyseStore(const StoreContents& contents, const UltimateCurve& ultimate) {
+StoreAnalysis analyseStore(const StoreContents& contents, const UltimateCurve& ultimate, const std::string& option) {
   try {
     ultimate.validate();
   } catch (const std::invalid_argument& e) {
@@ -174,7 +207,7 @@ StoreAnalysis analyseStore(const StoreContents& contents, const UltimateCurve& u
     for (const auto& [state, n] : contents.jobs_by_state) {
       states += (states.empty() ? "" : ", ") + state + " " + std::to_string(n);
     }
-    throw InputError("--db", "'" + contents.store +
+    throw InputError(option, "'" + contents.store +
                                  "' holds no finished rockfall job (jobs: " + (states.empty() ? std::string("none") : states) +
                                  "; done but not ok: " + std::to_string(contents.skipped_failed) +
                                  ", not rockfall: " + std::to_string(contents.skipped_not_rockfall) + ")");
@@ -192,10 +225,12 @@ StoreAnalysis analyseStore(const StoreContents& contents, const UltimateCurve& u
     return x.seed != y.seed ? x.seed < y.seed : x.job_id < y.job_id;
   });
   a.groups = groupReplicates(a.jobs);
+  a.parameter_set = describeParameterSet(contents);
   return a;
 }
 
-ChartReport writeCharts(const StoreContents& contents, const std::filesystem::path& out_dir, const ChartOptions& options) {
+ChartReport writeCharts(const StoreContents& contents, const std::filesystem::path& out_dir, const ChartOptions& options,
+                        const std::optional<StoreContents>& compare) {
   const auto t0 = std::chrono::steady_clock::now();
   for (const auto& f : options.formats) {
     if (f != "png" && f != "svg" && f != "pdf") {
@@ -205,6 +240,8 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
   // Find gnuplot before any work, so a missing one fails fast and clearly.
   const std::filesystem::path gnuplot = options.render ? detail::findGnuplot() : std::filesystem::path{};
   const StoreAnalysis a = analyseStore(contents, options.ultimate);
+  const std::optional<StoreAnalysis> b =
+      compare ? std::optional<StoreAnalysis>(analyseStore(*compare, options.ultimate, "--compare")) : std::nullopt;
 
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
@@ -213,6 +250,14 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
   std::vector<double> sizes;
   for (const auto& g : a.groups) sizes.push_back(g.block_diameter_m);
   const std::vector<double> panel_sizes = detail::distinctSorted(sizes);
+  // Colours of Fig. 6: the store's sizes, then the sizes only the compared store has.
+  std::vector<double> colour_sizes = panel_sizes;
+  if (b) {
+    std::vector<double> extra;
+    for (const auto& g : b->groups)
+      if (detail::indexOf(panel_sizes, g.block_diameter_m) == 0) extra.push_back(g.block_diameter_m);
+    for (const double d : detail::distinctSorted(extra)) colour_sizes.push_back(d);
+  }
   const std::vector<detail::PsdSeries> series = detail::buildPsdSeries(a.jobs, a.groups);
   const std::size_t max_reps = std::max_element(a.groups.begin(), a.groups.end(), [](const auto& x, const auto& y) {
                                  return x.members.size() < y.members.size();
@@ -223,8 +268,25 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
           ? "F_u: all mass in " + formatNumber(u.band_lower_fraction) + "-" + formatNumber(u.band_upper_fraction) + " d_i"
           : "F_u = (d/d_i)^{" + formatNumber(3.0 - u.fractal_dimension) + "}, d_m = " + formatNumber(u.fractal_lower_fraction) +
                 " d_i";
-  const std::string subtitle = std::to_string(a.jobs.size()) + " simulations, up to " + std::to_string(max_reps) +
-                               " replicates per point (spread: min-max); " + fu;
+  const std::string counts = std::to_string(a.jobs.size()) + " simulations, up to " + std::to_string(max_reps) +
+                             " replicates per point (spread: min-max); " + fu;
+  // Every chart names the parameter set and the engine model version it shows.
+  const std::vector<std::string> subtitle{counts, "Parameter set: " + detail::gnuplotLiteral(a.parameter_set.text())};
+  std::vector<std::string> subtitle6 = subtitle;
+  std::optional<detail::Fig6Compare> fig6_compare;
+  if (b) {
+    subtitle6 = {counts, "solid, filled: " + detail::gnuplotLiteral(a.parameter_set.text()),
+                 "dashed, open: " + detail::gnuplotLiteral(b->parameter_set.text()) + " (" +
+                     detail::gnuplotLiteral(std::filesystem::path(compare->store).filename().string()) + ", " +
+                     std::to_string(b->jobs.size()) + " simulations)"};
+    detail::Fig6Compare c;
+    for (const auto& g : b->groups) c.series.push_back(detail::indexOf(colour_sizes, g.block_diameter_m));
+    std::sort(c.series.begin(), c.series.end());
+    c.series.erase(std::unique(c.series.begin(), c.series.end()), c.series.end());
+    c.primary_key = detail::gnuplotLiteral(a.parameter_set.label() + ", " + a.parameter_set.versionText());
+    c.compare_key = detail::gnuplotLiteral(b->parameter_set.label() + ", " + b->parameter_set.versionText());
+    fig6_compare = c;
+  }
 
   ChartReport report;
   report.n_jobs = a.jobs.size();
@@ -232,6 +294,12 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
   report.scene_variants = a.scene_variants;
   report.jobs_by_state = a.jobs_by_state;
   for (const auto& g : a.groups) report.points_above_ultimate += g.relative_breakage.mean > 1.0 ? 1 : 0;
+  report.parameter_set = a.parameter_set.text();
+  if (b) {
+    report.compare_parameter_set = b->parameter_set.text();
+    report.compare_jobs = b->jobs.size();
+    report.compare_points = b->groups.size();
+  }
   auto emit = [&](const std::string& name, const std::string& text) {
     writeText(out_dir / name, text);
     report.files.emplace_back(name);
@@ -239,11 +307,15 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
   emit("jobs.csv", jobsCsv(a.jobs));
   emit("fig5_psd.csv", fig5Csv(series));
   emit("fig6_relative_breakage.csv", fig6Csv(a.groups, panel_sizes));
+  if (b) emit("compare_relative_breakage.csv", fig6Csv(b->groups, colour_sizes));
   emit("fig5_psd.gp", detail::fig5Script(series, panel_sizes, subtitle));
   double br_max = 0.0;
   for (const auto& g : a.groups) br_max = std::max(br_max, g.relative_breakage.max);
-  emit("fig6a_br_froude.gp", detail::fig6Script(true, panel_sizes, subtitle, br_max));
-  emit("fig6b_br_length.gp", detail::fig6Script(false, panel_sizes, subtitle, br_max));
+  if (b)
+    for (const auto& g : b->groups) br_max = std::max(br_max, g.relative_breakage.max);
+  const detail::Fig6Compare* c = fig6_compare ? &*fig6_compare : nullptr;
+  emit("fig6a_br_froude.gp", detail::fig6Script(true, colour_sizes, panel_sizes.size(), subtitle6, br_max, c));
+  emit("fig6b_br_length.gp", detail::fig6Script(false, colour_sizes, panel_sizes.size(), subtitle6, br_max, c));
 
   nlohmann::json meta = {
       {"store", std::filesystem::absolute(contents.store).string()},
@@ -263,9 +335,14 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
   for (const auto& j : a.jobs) versions.insert(j.model_version);
   meta["format_version"] = kChartsFormatVersion;
   meta["model_versions"] = versions;
+  meta["parameter_set"] = a.parameter_set.toJson();
   meta["csv_units"] = csvUnits();
   if (contents.sweep_id) meta["sweep_id"] = *contents.sweep_id;
   meta["design_fit"] = designFitsJson(a.groups);  // results/design_fit.hpp
+  if (b) {
+    meta["csv_units"]["compare_relative_breakage.csv"] = meta["csv_units"]["fig6_relative_breakage.csv"];
+    meta["compare"] = compareJson(*compare, *b);
+  }
   emit("charts.json", meta.dump(2) + "\n");
 
   if (options.render) {

@@ -38,6 +38,13 @@ std::string ramp(std::size_t one_based, std::size_t n) {
 
 std::string lengthLabel(double metres) { return formatNumber(metres) + " m"; }
 
+// Title lines below a chart's title, smaller.
+std::string subtitleLines(const std::vector<std::string>& lines) {
+  std::string s;
+  for (const auto& l : lines) s += "\\n{/*0.8 " + l + "}";
+  return s;
+}
+
 // Shared head: formats loop opening, terminal per format.
 std::string head(const std::string& comment, const std::string& stem, const std::string& png_size,
                  const std::string& vector_size_in) {
@@ -58,8 +65,35 @@ std::string head(const std::string& comment, const std::string& stem, const std:
 
 }  // namespace
 
+std::string gnuplotLiteral(const std::string& text) {
+  std::string s;
+  for (const char c : text) {
+    switch (c) {
+      case '"':
+        s += "\\\"";  // \" : a quote that ends no string
+        break;
+      case '\\':
+        s += "\\\\\\\\";  // a literal backslash through the string and the enhanced-text escapes
+        break;
+      case '_':
+      case '^':
+      case '@':
+      case '&':
+      case '~':
+      case '{':
+      case '}':
+        s += "\\\\";  // \\x in the file: enhanced text prints x itself
+        s += c;
+        break;
+      default:
+        s += c;
+    }
+  }
+  return s;
+}
+
 std::string fig5Script(const std::vector<PsdSeries>& series, const std::vector<double>& panel_sizes_m,
-                       const std::string& subtitle) {
+                       const std::vector<std::string>& subtitle) {
   const std::size_t n = panel_sizes_m.size();
   const std::size_t cols = n <= 1 ? 1 : 2;
   const std::size_t rows = (n + cols - 1) / cols;
@@ -72,7 +106,7 @@ std::string fig5Script(const std::vector<PsdSeries>& series, const std::vector<d
            "Data: fig5_psd.csv",
            "fig5_psd", png, pdf)
     << "  set multiplot layout " << rows << "," << cols << " title \"Fragment size distribution after impact"
-    << "\\n{/*0.8 " << subtitle << "}\" font \",15\"\n"
+    << subtitleLines(subtitle) << "\" font \",15\"\n"
     << "  set logscale x\n  set format x \"%g\"\n  set mxtics 10\n"
     << "  set yrange [0:1]\n  set ytics 0,0.2,1\n  set mytics 2\n"
     << "  set grid xtics ytics mxtics lc rgb \"#d9d9d9\" lw 0.6\n"
@@ -110,7 +144,8 @@ std::string fig5Script(const std::vector<PsdSeries>& series, const std::vector<d
   return s.str();
 }
 
-std::string fig6Script(bool froude_axis, const std::vector<double>& block_sizes_m, const std::string& subtitle, double br_max) {
+std::string fig6Script(bool froude_axis, const std::vector<double>& block_sizes_m, std::size_t n_primary,
+                       const std::vector<std::string>& subtitle, double br_max, const Fig6Compare* compare) {
   const std::string stem = froude_axis ? "fig6a_br_froude" : "fig6b_br_length";
   std::ostringstream s;
   s << head(froude_axis ? "Fig. 6a: relative breakage B_r against the Froude number Fr = v^2/(g d_i) = 2 H_i/d_i, "
@@ -123,7 +158,7 @@ std::string fig6Script(bool froude_axis, const std::vector<double>& block_sizes_
     << "  set title \""
     << (froude_axis ? "Relative breakage against dimensionless impact velocity"
                     : "Relative breakage against characteristic length")
-    << "\\n{/*0.8 " << subtitle << "}\"\n"
+    << subtitleLines(subtitle) << "\"\n"
     << "  set logscale x\n  set format x \"%g\"\n  set mxtics 10\n"
     << "  set grid xtics ytics mxtics lc rgb \"#d9d9d9\" lw 0.6\n"
     << "  set yrange [0:" << formatNumber(std::ceil(std::max(1.0, br_max) * 10.0 + 0.5) / 10.0)
@@ -136,17 +171,37 @@ std::string fig6Script(bool froude_axis, const std::vector<double>& block_sizes_
     << "\"\n  set ylabel \"Relative breakage B_r (-)\"\n"
     << "  set key left top box opaque samplen 2 font \",11\" title \"Initial block size\"\n"
     << "  set bars small\n  plot \\\n";
-  for (std::size_t k = 1; k <= block_sizes_m.size(); ++k) {
+  const char* columns = froude_axis ? ":6:7:8 with yerrorlines" : ":6:14:15:7:8 with xyerrorlines";
+  auto curve = [&](const char* csv, std::size_t k, const char* style, bool titled) {
     const std::string sel = "($1==" + std::to_string(k) + " ? $" + (froude_axis ? "4" : "13") + " : NaN)";
-    s << (k == 1 ? "" : ", \\\n") << "    \"fig6_relative_breakage.csv\" skip 1 using " << sel
-      << (froude_axis ? ":6:7:8 with yerrorlines" : ":6:14:15:7:8 with xyerrorlines") << " lw 2 pt 7 ps 1.1 lc rgb \""
-      << colour(k) << "\" title \"d_i = " << lengthLabel(block_sizes_m[k - 1]) << "\"";
+    s << "    \"" << csv << "\" skip 1 using " << sel << columns << " " << style << " lc rgb \"" << colour(k) << "\" ";
+    if (titled)
+      s << "title \"d_i = " << lengthLabel(block_sizes_m[k - 1]) << "\"";
+    else
+      s << "notitle";
+  };
+  for (std::size_t k = 1; k <= n_primary; ++k) {
+    s << (k == 1 ? "" : ", \\\n");
+    curve("fig6_relative_breakage.csv", k, "lw 2 pt 7 ps 1.1", true);
+  }
+  // The compared store: dashed, open markers, the same colour for the same block size.
+  if (compare) {
+    for (const std::size_t k : compare->series) {
+      s << ", \\\n";
+      curve("compare_relative_breakage.csv", k, "lw 1.6 dt 2 pt 6 ps 1.3", k > n_primary);
+    }
+    s << ", \\\n    NaN with linespoints lw 2 pt 7 ps 1.1 lc rgb \"#444444\" title \"" << compare->primary_key << "\""
+      << ", \\\n    NaN with linespoints lw 1.6 dt 2 pt 6 ps 1.3 lc rgb \"#444444\" title \"" << compare->compare_key << "\"";
   }
   // Ringed: a point where some replicate's d50 lies below d_min, on the fines' progeny curve
   // rather than on simulated fragments (column 21 < column 5), so H_i/d50 is not simulated.
-  if (!froude_axis)
+  if (!froude_axis) {
     s << ", \\\n    \"fig6_relative_breakage.csv\" skip 1 using ($21<$5 ? $13 : NaN):6 with points pt 6 ps 2.2 lw 1.5 "
          "lc rgb \"#000000\" title \"d50 below d_{min}\"";
+    if (compare)
+      s << ", \\\n    \"compare_relative_breakage.csv\" skip 1 using ($21<$5 ? $13 : NaN):6 with points pt 6 ps 2.2 lw 1.5 "
+           "lc rgb \"#000000\" notitle";
+  }
   s << "\n  unset output\n}\n";
   return s.str();
 }

@@ -146,6 +146,8 @@ std::string parameterSet(const ReportSweep& sw) {
   std::string s = "<h3>Sweep " + std::to_string(sw.sweep_id) + ": " + esc(sw.name) + "</h3>\n<table class=meta>";
   s += "<tr><th class=l>spec hash</th><td><code>" + esc(sw.spec_hash) + "</code></td></tr>";
   s += "<tr><th class=l>registered</th><td>" + esc(sw.created_at) + "</td></tr>";
+  if (sw.spec.is_object() && sw.spec.contains("parameter_set") && sw.spec["parameter_set"].is_string())
+    s += "<tr><th class=l>parameter set</th><td>" + esc(sw.spec["parameter_set"].get<std::string>()) + "</td></tr>";
   if (sw.spec.is_object()) {
     if (sw.spec.contains("parameters"))
       for (const auto& p : sw.spec["parameters"])
@@ -253,7 +255,7 @@ ReportSummary writeReport(const ReportInputs& in, const std::filesystem::path& o
     << "<tr><th class=l>this rocksweep's model</th><td>" << esc(in.rocksweep_version) << "</td></tr>"
     << "<tr><th class=l>written</th><td>" << utcStamp() << "</td></tr></table>\n";
 
-  h << "<h2>Parameter set</h2>\n";
+  h << "<h2>Parameter set</h2>\n<p>" << esc(a.parameter_set.text()) << "</p>\n";
   for (const auto& sw : in.sweeps) h << parameterSet(sw);
 
   h << "<h2>Jobs</h2>\n";

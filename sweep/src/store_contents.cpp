@@ -3,6 +3,8 @@
 #include <rocksweep/common/input_error.hpp>
 #include <rocksweep/common/json_validation.hpp>
 
+#include <set>
+
 namespace rocksweep::sweep {
 namespace {
 
@@ -46,10 +48,20 @@ results::StoreContents readFinishedJobs(Store& store, const std::string& store_n
         continue;
       }
       rec->model_version = row.model_version;
+      rec->sweep_id = row.sweep_id;
       out.jobs.push_back(std::move(*rec));
     } catch (const nlohmann::json::exception& e) {
       throw InputError("", "'" + store_name + "': scene or result of job " + row.job_id + ": " + e.what());
     }
+  }
+  // The sweeps the jobs were read with, and the parameter set each spec names (sweep.schema.json).
+  std::set<std::int64_t> used;
+  for (const auto& j : out.jobs) used.insert(j.sweep_id);
+  for (const auto& s : store.sweeps()) {
+    if (!used.count(s.sweep_id)) continue;
+    const nlohmann::json spec = parseStored(s.spec_json, "spec_json of sweep " + std::to_string(s.sweep_id), store_name);
+    const auto set = spec.is_object() ? spec.find("parameter_set") : spec.end();
+    out.sweeps[s.sweep_id] = {s.name, spec.is_object() && set != spec.end() && set->is_string() ? set->get<std::string>() : ""};
   }
   return out;
 }

@@ -12,6 +12,8 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <tuple>
+#include <vector>
 
 namespace rocksweep::results {
 namespace {
@@ -86,6 +88,168 @@ TEST(ResultsCli, ChartsAndPredictOnAStore) {
   EXPECT_EQ(missing.exit_code, 2) << missing.output;
   EXPECT_NE(missing.output.find("no store at"), std::string::npos) << missing.output;
   std::filesystem::remove_all(dir);
+}
+
+std::string readText(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A tiny real sweep (the smoke example's scene, 1 replicate): its own name, set name and S.
+std::filesystem::path tinySpec(const std::filesystem::path& dir, const std::string& name, const char* parameter_set,
+                               double selection_S_kg_J, const std::vector<double>& sizes, const std::vector<double>& heights) {
+  auto spec = nlohmann::json::parse(std::ifstream(std::filesystem::path(ROCKSWEEP_SOURCE_DIR) / "schemas/examples/smoke.json"));
+  spec["name"] = name;
+  if (parameter_set)
+    spec["parameter_set"] = parameter_set;
+  else
+    spec.erase("parameter_set");
+  spec["base_scene"]["breakage"]["selection_S_kg_J"] = selection_S_kg_J;
+  spec["parameters"][0]["values"] = sizes;
+  spec["parameters"][1]["values"] = heights;
+  spec["replicates"] = 1;
+  const auto path = dir / (name + ".json");
+  std::ofstream(path) << spec.dump(2);
+  return path;
+}
+
+// Two real stores, run once for the tests below: A (the lab S, named), B (S / 50, named, one
+// block size that A lacks).
+class TwoStores : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = freshTempDir("cli-two-stores");
+    for (const auto& [name, set, S, sizes] :
+         {std::tuple<std::string, const char*, double, std::vector<double>>{"lab", "Lab set for the test", 0.002, {0.5}},
+          {"field", "Field S for the test", 4e-05, {0.5, 0.75}}}) {
+      const auto spec = tinySpec(dir_, name, set, S, sizes, name == "lab" ? std::vector<double>{5, 10} : std::vector<double>{5});
+      const auto run = rocksweep("run " + q(spec) + " --db " + q(dir_ / (name + ".db")), dir_ / (name + ".log"));
+      ASSERT_EQ(run.exit_code, 0) << run.output;
+    }
+  }
+  static void TearDownTestSuite() { std::filesystem::remove_all(dir_); }
+  static inline std::filesystem::path dir_;
+};
+
+// Every chart and charts.json name the parameter set and the engine model version.
+TEST_F(TwoStores, ChartsNameTheParameterSetAndModelVersion) {
+  const auto out = dir_ / "named";
+  const auto charts = rocksweep("charts --db " + q(dir_ / "lab.db") + " --out " + q(out) + " --formats svg", dir_ / "n.log");
+  ASSERT_EQ(charts.exit_code, 0) << charts.output;
+  const auto jobs = readCsv(out / "jobs.csv");
+  ASSERT_EQ(jobs.rows.size(), 2u);
+  const std::string version = jobs.str(0, "model_version");
+  ASSERT_FALSE(version.empty());
+  const auto meta = nlohmann::json::parse(std::ifstream(out / "charts.json"));
+  const auto& ps = meta["parameter_set"];
+  EXPECT_EQ(ps["names"], nlohmann::json::array({"Lab set for the test"})) << ps.dump();
+  EXPECT_EQ(ps["label"], "Lab set for the test");
+  EXPECT_EQ(ps["model_versions"], nlohmann::json::array({version}));
+  EXPECT_EQ(ps["values"]["selection_S_kg_J"], 0.002);
+  EXPECT_EQ(ps["values"]["t10_max_pct"], 47.5);
+  EXPECT_EQ(ps["values"]["d_min_fraction"], 0.1);
+  EXPECT_EQ(ps["values"]["block_shape"], "sphere");
+  EXPECT_EQ(ps["values"]["fragment_shape"], "sphere");
+  const std::string text = ps["text"].get<std::string>();
+  EXPECT_EQ(text.rfind("Lab set for the test (S = 0.002 kg/J, t10_max = 47.5 %", 0), 0u) << text;
+  EXPECT_NE(text.find("sphere block, sphere fragments"), std::string::npos) << text;
+  EXPECT_NE(text.find("; engine model " + version), std::string::npos) << text;
+  EXPECT_NE(charts.output.find("parameter set: " + text), std::string::npos) << charts.output;
+  // The scripts carry it as literal enhanced text; the SVG shows the words.
+  for (const char* stem : {"fig5_psd", "fig6a_br_froude", "fig6b_br_length"}) {
+    const std::string gp = readText(out / (std::string(stem) + ".gp"));
+    EXPECT_NE(gp.find("Parameter set: Lab set for the test (S = 0.002 kg/J, t10\\\\_max = 47.5 %"), std::string::npos)
+        << stem << ":\n"
+        << gp.substr(0, 2000);
+    EXPECT_NE(gp.find("engine model " + version), std::string::npos) << stem;
+    const std::string svg = readText(out / (std::string(stem) + ".svg"));
+    EXPECT_NE(svg.find("Parameter set: Lab set for the test (S = 0.002 kg/J, t10_max = 47.5 %"), std::string::npos) << stem;
+    EXPECT_NE(svg.find("engine model " + version), std::string::npos) << stem;
+  }
+}
+
+// A store whose spec names no set (here one written before the key existed) says so.
+TEST(ResultsCli, UnnamedSetSaysSo) {
+  const auto dir = freshTempDir("cli-unnamed");
+  testing::buildSyntheticStore(dir / "s.db", {{0.5, 5, 2}, {1, 20, 2}});
+  const auto charts = rocksweep("charts --db " + q(dir / "s.db") + " --out " + q(dir / "out") + " --no-render", dir / "log");
+  ASSERT_EQ(charts.exit_code, 0) << charts.output;
+  const auto meta = nlohmann::json::parse(std::ifstream(dir / "out" / "charts.json"));
+  EXPECT_EQ(meta["parameter_set"]["label"], "unnamed set");
+  EXPECT_EQ(meta["parameter_set"]["names"], nlohmann::json::array({nullptr}));
+  EXPECT_EQ(meta["parameter_set"]["text"].get<std::string>().rfind("unnamed set (S = 0.002 kg/J", 0), 0u)
+      << meta["parameter_set"].dump();
+  EXPECT_NE(readText(dir / "out" / "fig6a_br_froude.gp").find("Parameter set: unnamed set (S = 0.002 kg/J"), std::string::npos);
+  EXPECT_NE(readText(dir / "out" / "fig5_psd.gp").find("engine model synthetic"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+// --compare: the second store's points on Figs. 6a/6b (dashed, open), its CSV and charts.json section.
+TEST_F(TwoStores, CompareOverlaysASecondStore) {
+  const auto out = dir_ / "compared";
+  const auto alone = rocksweep("charts --db " + q(dir_ / "field.db") + " --out " + q(dir_ / "field-alone") + " --no-render",
+                               dir_ / "c0.log");
+  ASSERT_EQ(alone.exit_code, 0) << alone.output;
+  const auto charts = rocksweep("charts --db " + q(dir_ / "lab.db") + " --compare " + q(dir_ / "field.db") + " --out " +
+                                    q(out) + " --formats svg",
+                                dir_ / "c.log");
+  ASSERT_EQ(charts.exit_code, 0) << charts.output;
+  // The compared points are the second store's own (as its charts give them), size by size.
+  const auto own = readCsv(dir_ / "field-alone" / "fig6_relative_breakage.csv");
+  const auto cmp = readCsv(out / "compare_relative_breakage.csv");
+  ASSERT_EQ(cmp.rows.size(), 2u);
+  ASSERT_EQ(own.rows.size(), 2u);
+  const auto meta = nlohmann::json::parse(std::ifstream(out / "charts.json"));
+  const auto& c = meta["compare"];
+  ASSERT_EQ(c["points"].size(), 2u) << c.dump();
+  for (std::size_t r = 0; r < 2; ++r) {
+    EXPECT_EQ(cmp.num(r, "block_diameter_m"), own.num(r, "block_diameter_m"));
+    EXPECT_EQ(cmp.num(r, "br_mean"), own.num(r, "br_mean"));
+    EXPECT_EQ(cmp.num(r, "d50_mean_m"), own.num(r, "d50_mean_m"));
+    EXPECT_EQ(c["points"][r]["br_mean"].get<double>(), own.num(r, "br_mean"));
+  }
+  // Colours follow the block size: 0.5 m is the first store's series 1, 0.75 m (only in B) is 2.
+  EXPECT_EQ(cmp.num(0, "series"), 1.0);
+  EXPECT_EQ(cmp.num(1, "series"), 2.0);
+  EXPECT_EQ(c["parameter_set"]["names"], nlohmann::json::array({"Field S for the test"}));
+  EXPECT_EQ(c["parameter_set"]["values"]["selection_S_kg_J"], 4e-05);
+  EXPECT_EQ(c["n_jobs"], 2);
+  EXPECT_EQ(c["csv"], "compare_relative_breakage.csv");
+  EXPECT_TRUE(meta["csv_units"].contains("compare_relative_breakage.csv"));
+  EXPECT_EQ(meta["parameter_set"]["names"], nlohmann::json::array({"Lab set for the test"}));
+  for (const char* stem : {"fig6a_br_froude", "fig6b_br_length"}) {
+    const std::string gp = readText(out / (std::string(stem) + ".gp"));
+    EXPECT_NE(gp.find("\"compare_relative_breakage.csv\" skip 1 using ($1==1 ?"), std::string::npos) << stem;
+    EXPECT_NE(gp.find("\"compare_relative_breakage.csv\" skip 1 using ($1==2 ?"), std::string::npos) << stem;
+    EXPECT_NE(gp.find("dt 2 pt 6"), std::string::npos) << stem;
+    EXPECT_NE(gp.find("title \"d_i = 0.75 m\""), std::string::npos) << stem;
+    const std::string svg = readText(out / (std::string(stem) + ".svg"));
+    EXPECT_NE(svg.find("solid, filled: Lab set for the test (S = 0.002 kg/J"), std::string::npos) << stem;
+    EXPECT_NE(svg.find("dashed, open: Field S for the test (S = 4e-05 kg/J"), std::string::npos) << stem;
+    // Key entries naming each store's set and model version.
+    EXPECT_NE(svg.find("Lab set for the test, engine model "), std::string::npos) << stem;
+    EXPECT_NE(svg.find("Field S for the test, engine model "), std::string::npos) << stem;
+  }
+  // Fig. 5 stays the first store's alone.
+  EXPECT_EQ(readText(out / "fig5_psd.gp").find("compare"), std::string::npos);
+}
+
+// Bad --compare input: exit 2 naming --compare and the file, and no output folder.
+TEST_F(TwoStores, BadCompareWritesNothing) {
+  const auto empty = dir_ / "empty.db";
+  testing::createStore(empty);  // a real store with no job
+  std::ofstream(dir_ / "not-a-store.db") << "hello";
+  int n = 0;
+  for (const auto& b : {dir_ / "missing.db", empty, dir_ / "not-a-store.db"}) {
+    const auto out = dir_ / ("bad-out-" + std::to_string(n++));
+    const auto r = rocksweep("charts --db " + q(dir_ / "lab.db") + " --compare " + q(b) + " --out " + q(out), dir_ / "b.log");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("--compare"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(b.filename().string()), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(out)) << b;
+  }
 }
 
 // The HDF5 export as a user opens it: h5dump (Debian's hdf5-tools, installed by

@@ -75,6 +75,38 @@ TEST(SweepSpec, SameJobInTwoSpecsHasOneId) {
   for (const auto& j : planSweep(b, ".").jobs) EXPECT_TRUE(ids_a.count(j.job_id)) << j.params.dump();
 }
 
+// The parameter set's name labels the charts; it is no part of any scene, so naming (or renaming)
+// the set of an existing spec changes no job id and reruns nothing. Checked on the shipped
+// examples, which name their set, against the same specs without the name.
+TEST(SweepSpec, ParameterSetNameChangesNoJobId) {
+  for (const char* file : {"smoke.json", "default.json"}) {
+    const auto path = std::filesystem::path(ROCKSWEEP_SOURCE_DIR) / "schemas" / "examples" / file;
+    auto named = json::parse(std::ifstream(path));
+    ASSERT_TRUE(named.contains("parameter_set")) << file << " should name its parameter set";
+    auto unnamed = named;
+    unnamed.erase("parameter_set");
+    auto renamed = named;
+    renamed["parameter_set"] = "another name";
+    const auto a = planSweep(named, path.parent_path());
+    const auto b = planSweep(unnamed, path.parent_path());
+    const auto c = planSweep(renamed, path.parent_path());
+    ASSERT_EQ(a.jobs.size(), b.jobs.size()) << file;
+    ASSERT_EQ(a.jobs.size(), c.jobs.size()) << file;
+    for (std::size_t i = 0; i < a.jobs.size(); ++i) {
+      EXPECT_EQ(a.jobs[i].job_id, b.jobs[i].job_id) << file << " job " << i;
+      EXPECT_EQ(a.jobs[i].job_id, c.jobs[i].job_id) << file << " job " << i;
+      EXPECT_EQ(a.jobs[i].seed, b.jobs[i].seed) << file << " job " << i;
+      EXPECT_EQ(a.jobs[i].scene_json.find("parameter_set"), std::string::npos);
+    }
+    // The stored spec keeps the name (the charts read it from there), so its hash differs.
+    EXPECT_EQ(a.spec["parameter_set"], named["parameter_set"]);
+    EXPECT_NE(a.spec_hash, b.spec_hash) << file;
+  }
+  auto bad = rockfallSpec();
+  bad["parameter_set"] = "";
+  EXPECT_EQ(errorPath(bad), "$.parameter_set");
+}
+
 TEST(SweepSpec, ZipRangeAndSeeds) {
   auto s = rockfallSpec();
   s.erase("constraints");
