@@ -97,16 +97,16 @@ void registerCharts(CLI::App& app) {
       nlohmann::json files = nlohmann::json::array();
       for (const auto& f : r.files) files.push_back((std::filesystem::path(*out) / f).string());
       nlohmann::json j{{"store", opts->db},
-                                  {"out", *out},
-                                  {"jobs", r.n_jobs},
-                                  {"points", r.n_groups},
-                                  {"points_with_br_above_1", r.points_above_ultimate},
-                                  {"scene_variants", r.scene_variants},
-                                  {"jobs_by_state", r.jobs_by_state},
-                                  {"ultimate_curve", o.ultimate.describe()},
-                                  {"seconds", r.seconds},
-                                  {"parameter_set", r.parameter_set},
-                                  {"files", files}};
+                       {"out", *out},
+                       {"jobs", r.n_jobs},
+                       {"points", r.n_groups},
+                       {"points_with_br_above_1", r.points_above_ultimate},
+                       {"scene_variants", r.scene_variants},
+                       {"jobs_by_state", r.jobs_by_state},
+                       {"ultimate_curve", o.ultimate.describe()},
+                       {"seconds", r.seconds},
+                       {"parameter_set", r.parameter_set},
+                       {"files", files}};
       if (compared)
         j["compare"] = {{"store", *compare},
                         {"jobs", r.compare_jobs},

@@ -270,15 +270,25 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
                 " d_i";
   const std::string counts = std::to_string(a.jobs.size()) + " simulations, up to " + std::to_string(max_reps) +
                              " replicates per point (spread: min-max); " + fu;
-  // Every chart names the parameter set and the engine model version it shows.
-  const std::vector<std::string> subtitle{counts, "Parameter set: " + detail::gnuplotLiteral(a.parameter_set.text())};
+  // Every chart names the parameter set and the engine model version it shows: name and version
+  // on one line, the values that define the set on the next (one line overflows a 1200 px chart).
+  auto setLines = [](const std::string& prefix, const ParameterSet& ps, const std::string& suffix) {
+    const std::string v = ps.valuesText();
+    std::vector<std::string> lines{prefix + detail::gnuplotLiteral(ps.label() + "; " + ps.versionText() + suffix)};
+    if (!v.empty()) lines.push_back(detail::gnuplotLiteral("(" + v + ")"));
+    return lines;
+  };
+  std::vector<std::string> subtitle{counts};
+  for (auto& l : setLines("Parameter set: ", a.parameter_set, "")) subtitle.push_back(std::move(l));
   std::vector<std::string> subtitle6 = subtitle;
   std::optional<detail::Fig6Compare> fig6_compare;
   if (b) {
-    subtitle6 = {counts, "solid, filled: " + detail::gnuplotLiteral(a.parameter_set.text()),
-                 "dashed, open: " + detail::gnuplotLiteral(b->parameter_set.text()) + " (" +
-                     detail::gnuplotLiteral(std::filesystem::path(compare->store).filename().string()) + ", " +
-                     std::to_string(b->jobs.size()) + " simulations)"};
+    subtitle6 = {counts};
+    for (auto& l : setLines("solid, filled: ", a.parameter_set, "")) subtitle6.push_back(std::move(l));
+    for (auto& l : setLines("dashed, open: ", b->parameter_set,
+                            " (" + std::filesystem::path(compare->store).filename().string() + ", " +
+                                std::to_string(b->jobs.size()) + " simulations)"))
+      subtitle6.push_back(std::move(l));
     detail::Fig6Compare c;
     for (const auto& g : b->groups) c.series.push_back(detail::indexOf(colour_sizes, g.block_diameter_m));
     std::sort(c.series.begin(), c.series.end());

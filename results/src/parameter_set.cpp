@@ -39,9 +39,8 @@ struct KeyLabel {
   const char* unit;
 };
 constexpr KeyLabel kBreakageLabels[] = {
-    {"selection_S_kg_J", "S", " kg/J"},     {"t10_max_pct", "t10_max", " %"}, {"e_min_ref_J_kg", "e_min_ref", " J/kg"},
-    {"d_ref_m", "d_ref", " m"},             {"d_min_fraction", "d_min_fraction", ""},
-    {"d_min_m", "d_min", " m"},
+    {"selection_S_kg_J", "S", " kg/J"}, {"t10_max_pct", "t10_max", " %"},         {"e_min_ref_J_kg", "e_min_ref", " J/kg"},
+    {"d_ref_m", "d_ref", " m"},         {"d_min_fraction", "d_min_fraction", ""}, {"d_min_m", "d_min", " m"},
 };
 // Numerical knobs, not part of what a set means (still listed in charts.json).
 constexpr const char* kNotInText[] = {"laguerre_iterations"};
@@ -131,8 +130,9 @@ std::string ParameterSet::text() const {
 nlohmann::json ParameterSet::toJson() const {
   nlohmann::json named = nlohmann::json::array();
   for (const auto& n : names) named.push_back(n.empty() ? nlohmann::json(nullptr) : nlohmann::json(n));
-  return {{"label", label()},         {"names", named},      {"values", values},
-          {"values_text", valuesText()}, {"model_versions", model_versions}, {"text", text()}};
+  return {
+      {"label", label()}, {"names", named}, {"values", values}, {"values_text", valuesText()}, {"model_versions", model_versions},
+      {"text", text()}};
 }
 
 }  // namespace rocksweep::results

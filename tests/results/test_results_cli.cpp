@@ -160,13 +160,12 @@ TEST_F(TwoStores, ChartsNameTheParameterSetAndModelVersion) {
   // The scripts carry it as literal enhanced text; the SVG shows the words.
   for (const char* stem : {"fig5_psd", "fig6a_br_froude", "fig6b_br_length"}) {
     const std::string gp = readText(out / (std::string(stem) + ".gp"));
-    EXPECT_NE(gp.find("Parameter set: Lab set for the test (S = 0.002 kg/J, t10\\\\_max = 47.5 %"), std::string::npos)
-        << stem << ":\n"
-        << gp.substr(0, 2000);
+    EXPECT_NE(gp.find("Parameter set: Lab set for the test; engine model " + version), std::string::npos) << stem;
+    EXPECT_NE(gp.find("{/*0.8 (S = 0.002 kg/J, t10\\\\_max = 47.5 %"), std::string::npos) << stem << ":\n" << gp.substr(0, 2000);
     EXPECT_NE(gp.find("engine model " + version), std::string::npos) << stem;
     const std::string svg = readText(out / (std::string(stem) + ".svg"));
-    EXPECT_NE(svg.find("Parameter set: Lab set for the test (S = 0.002 kg/J, t10_max = 47.5 %"), std::string::npos) << stem;
-    EXPECT_NE(svg.find("engine model " + version), std::string::npos) << stem;
+    EXPECT_NE(svg.find("Parameter set: Lab set for the test; engine model " + version), std::string::npos) << stem;
+    EXPECT_NE(svg.find("(S = 0.002 kg/J, t10_max = 47.5 %"), std::string::npos) << stem;
   }
 }
 
@@ -181,7 +180,9 @@ TEST(ResultsCli, UnnamedSetSaysSo) {
   EXPECT_EQ(meta["parameter_set"]["names"], nlohmann::json::array({nullptr}));
   EXPECT_EQ(meta["parameter_set"]["text"].get<std::string>().rfind("unnamed set (S = 0.002 kg/J", 0), 0u)
       << meta["parameter_set"].dump();
-  EXPECT_NE(readText(dir / "out" / "fig6a_br_froude.gp").find("Parameter set: unnamed set (S = 0.002 kg/J"), std::string::npos);
+  EXPECT_NE(readText(dir / "out" / "fig6a_br_froude.gp").find("Parameter set: unnamed set; engine model synthetic"),
+            std::string::npos);
+  EXPECT_NE(readText(dir / "out" / "fig6a_br_froude.gp").find("{/*0.8 (S = 0.002 kg/J"), std::string::npos);
   EXPECT_NE(readText(dir / "out" / "fig5_psd.gp").find("engine model synthetic"), std::string::npos);
   std::filesystem::remove_all(dir);
 }
@@ -189,12 +190,12 @@ TEST(ResultsCli, UnnamedSetSaysSo) {
 // --compare: the second store's points on Figs. 6a/6b (dashed, open), its CSV and charts.json section.
 TEST_F(TwoStores, CompareOverlaysASecondStore) {
   const auto out = dir_ / "compared";
-  const auto alone = rocksweep("charts --db " + q(dir_ / "field.db") + " --out " + q(dir_ / "field-alone") + " --no-render",
-                               dir_ / "c0.log");
+  const auto alone =
+      rocksweep("charts --db " + q(dir_ / "field.db") + " --out " + q(dir_ / "field-alone") + " --no-render", dir_ / "c0.log");
   ASSERT_EQ(alone.exit_code, 0) << alone.output;
-  const auto charts = rocksweep("charts --db " + q(dir_ / "lab.db") + " --compare " + q(dir_ / "field.db") + " --out " +
-                                    q(out) + " --formats svg",
-                                dir_ / "c.log");
+  const auto charts = rocksweep(
+      "charts --db " + q(dir_ / "lab.db") + " --compare " + q(dir_ / "field.db") + " --out " + q(out) + " --formats svg",
+      dir_ / "c.log");
   ASSERT_EQ(charts.exit_code, 0) << charts.output;
   // The compared points are the second store's own (as its charts give them), size by size.
   const auto own = readCsv(dir_ / "field-alone" / "fig6_relative_breakage.csv");
@@ -226,8 +227,9 @@ TEST_F(TwoStores, CompareOverlaysASecondStore) {
     EXPECT_NE(gp.find("dt 2 pt 6"), std::string::npos) << stem;
     EXPECT_NE(gp.find("title \"d_i = 0.75 m\""), std::string::npos) << stem;
     const std::string svg = readText(out / (std::string(stem) + ".svg"));
-    EXPECT_NE(svg.find("solid, filled: Lab set for the test (S = 0.002 kg/J"), std::string::npos) << stem;
-    EXPECT_NE(svg.find("dashed, open: Field S for the test (S = 4e-05 kg/J"), std::string::npos) << stem;
+    EXPECT_NE(svg.find("solid, filled: Lab set for the test; engine model "), std::string::npos) << stem;
+    EXPECT_NE(svg.find("dashed, open: Field S for the test; engine model "), std::string::npos) << stem;
+    EXPECT_NE(svg.find("(S = 4e-05 kg/J, t10_max = 47.5 %"), std::string::npos) << stem;
     // Key entries naming each store's set and model version.
     EXPECT_NE(svg.find("Lab set for the test, engine model "), std::string::npos) << stem;
     EXPECT_NE(svg.find("Field S for the test, engine model "), std::string::npos) << stem;

@@ -40,9 +40,9 @@ struct ChartReport {
   std::size_t n_groups = 0;
   std::size_t scene_variants = 0;
   std::map<std::string, std::size_t> jobs_by_state;
-  std::size_t points_above_ultimate = 0;     // points whose mean B_r > 1 (PSD finer than F_u)
-  std::string parameter_set;                 // ParameterSet::text() of the store
-  std::string compare_parameter_set;         // of the compared store ("" without one)
+  std::size_t points_above_ultimate = 0;  // points whose mean B_r > 1 (PSD finer than F_u)
+  std::string parameter_set;              // ParameterSet::text() of the store
+  std::string compare_parameter_set;      // of the compared store ("" without one)
   std::size_t compare_jobs = 0, compare_points = 0;
   std::vector<std::filesystem::path> files;  // everything written, relative to the out dir
   double seconds = 0.0;                      // wall time of the whole call
