@@ -57,6 +57,7 @@ BreakageIntegrals relativeBreakage(const PsdCurve& current, double initial_size_
   // Nodes: the log grid, the band corners of F_u, and each PSD breakpoint (with its left
   // limit for steps), so the trapezoid is exact for the piecewise curves.
   std::vector<double> nodes = logSpacedSizes(d_m, d_M, std::max<std::size_t>(n_steps, 1) + 1);
+  const auto grid_end = static_cast<std::ptrdiff_t>(nodes.size());
   if (ultimate.kind == UltimateCurve::Kind::kPaperBand) {
     nodes.push_back(ultimate.band_upper_fraction * initial_size_m);
   }
@@ -68,7 +69,10 @@ BreakageIntegrals relativeBreakage(const PsdCurve& current, double initial_size_
       if (current.jumpsAt(k)) nodes.push_back(std::max(d_m, s * kLeftLimit));
     }
   }
-  std::sort(nodes.begin(), nodes.end());
+  // The grid is sorted already: sort the few extra nodes and merge (a full sort of the ~2000
+  // nodes was 30 % of the store writer's time per job, bench/sweep_overhead.md).
+  std::sort(nodes.begin() + grid_end, nodes.end());
+  std::inplace_merge(nodes.begin(), nodes.begin() + grid_end, nodes.end());
   nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
 
   // A jump at size s then sits inside the tiny interval [s*kLeftLimit, s] and costs nothing.
