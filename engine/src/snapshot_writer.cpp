@@ -89,10 +89,14 @@ void writeSpheres(hid_t group, const ParticleStore& p, const std::vector<std::si
   writeDataset(group, "id", H5T_NATIVE_UINT64, H5T_STD_U64LE, 1, dims1, pick(p.id(), *sel).data());
 }
 
-// The polyhedra of a frame as one XDMF Polyhedron mesh at their current pose: world vertices
-// (each body's own, so no vertex is shared between bodies) and the topology stream, per body
-// [face count, then per face: vertex count, vertex indices], faces counter-clockwise seen from
-// outside (the order VTK's polyhedron cells expect).
+// The polyhedra of a frame as one XDMF Mixed mesh at their current pose: world vertices (each
+// body's own, so no vertex is shared between bodies) and the topology stream, per body
+// [16 (XDMF's Polyhedron cell code), face count, then per face: vertex count, vertex indices],
+// faces counter-clockwise seen from outside (the order VTK's polyhedron cells expect). Mixed, not
+// TopologyType="Polyhedron": ParaView 5.11's XDMF3 reader reads the latter as zero cells
+// (docs/POLYHEDRA.md §12).
+constexpr std::int64_t kXdmfPolyhedronCode = 16;
+
 struct PolyhedronMesh {
   std::vector<double> vertices_m;
   std::vector<std::int64_t> topology;
@@ -109,6 +113,7 @@ PolyhedronMesh polyhedronMesh(const ParticleStore& p, const std::vector<std::siz
       const Vec3 x = p.position()[i] + rot * v;
       m.vertices_m.insert(m.vertices_m.end(), {x.x(), x.y(), x.z()});
     }
+    m.topology.push_back(kXdmfPolyhedronCode);
     m.topology.push_back(static_cast<std::int64_t>(s.faceCount()));
     for (std::size_t f = 0; f < s.faceCount(); ++f) {
       const auto loop = s.face(f);
@@ -169,6 +174,9 @@ SnapshotWriter::~SnapshotWriter() {
 
 void SnapshotWriter::write(const ParticleStore& p, double time_s) {
   if (file_ < 0) throw std::runtime_error("snapshot file already closed");
+  // The final state of a run that ended on a snapshot time is that snapshot: a second frame at
+  // the same time would show every body twice in ParaView.
+  if (!frames_.empty() && frames_.back().time_s == time_s) return;
   const std::lock_guard lock(hdf5Mutex());
   char name[32];
   std::snprintf(name, sizeof name, "step_%06zu", frames_.size());
@@ -233,7 +241,7 @@ void SnapshotWriter::finish() {
   auto polyhedra = [&](const Frame& f) {
     const Frame::Polyhedra& ph = *f.polyhedra;
     const std::string n = std::to_string(ph.bodies), g = f.group + "/polyhedra/";
-    out << "<Grid Name=\"polyhedra\" GridType=\"Uniform\">\n<Topology TopologyType=\"Polyhedron\" NumberOfElements=\"" << n
+    out << "<Grid Name=\"polyhedra\" GridType=\"Uniform\">\n<Topology TopologyType=\"Mixed\" NumberOfElements=\"" << n
         << "\">";
     item(g + "topology", std::to_string(ph.topology), "Int", 8);
     out << "</Topology>\n<Geometry GeometryType=\"XYZ\">";

@@ -20,3 +20,9 @@ rocksweep_add_gtest(polyhedra_engine_tests
     test_polyhedra_snapshots.cpp
   LIBS rocksweep_engine Eigen3::Eigen HDF5::HDF5
   LABELS unit physics)
+
+# ParaView (pvpython) opens the polyhedral snapshots: skipped where ParaView is not installed.
+add_test(NAME ParaView.ReadsPolyhedralSnapshotsAsPolyhedronCells
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/paraview_check.sh $<TARGET_FILE:rocksweep> ${PROJECT_SOURCE_DIR})
+set_tests_properties(ParaView.ReadsPolyhedralSnapshotsAsPolyhedronCells PROPERTIES
+  LABELS "integration" SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -256,14 +256,16 @@ TEST(PolyhedraSnapshots, WriterPutsBoxAndTetrahedronAtTheirPose) {
   }
   for (const Vector3d& v : tet.vertices()) EXPECT_LT(nearestRow(vx, 8, 4, Vector3d(4, 0, 2) + tet_q * v), 1e-12);
 
-  // Topology: per body a face count, then per face its vertex count and vertices, all of that
-  // body, wound counter-clockwise seen from outside (Newell normal away from the centroid).
+  // Topology (XDMF Mixed): per body the Polyhedron code 16, a face count, then per face its vertex
+  // count and vertices, all of that body, wound counter-clockwise seen from outside (Newell normal
+  // away from the centroid).
   const auto topo = h5.int64s(g + "topology");
-  ASSERT_EQ(topo.size(), (1u + 6u * 5u) + (1u + 4u * 4u));
+  ASSERT_EQ(topo.size(), (2u + 6u * 5u) + (2u + 4u * 4u));
   const std::vector<Vector3d> centre{box_at, {4, 0, 2}};
   const std::size_t first[] = {0, 8, 12};
   std::size_t k = 0;
   for (int b = 0; b < 2; ++b) {
+    EXPECT_EQ(topo[k++], 16) << "body " << b;
     const auto faces = topo[k++];
     EXPECT_EQ(faces, b == 0 ? 6 : 4);
     for (std::int64_t f = 0; f < faces; ++f) {
@@ -284,12 +286,12 @@ TEST(PolyhedraSnapshots, WriterPutsBoxAndTetrahedronAtTheirPose) {
   }
   EXPECT_EQ(k, topo.size());
 
-  // The XDMF: well formed, names those datasets, one Polyhedron cell per body.
+  // The XDMF: well formed, names those datasets, one Polyhedron cell per body in a Mixed topology.
   const auto xml = checkXdmf(tmp / "poly.xdmf", h5, "poly.h5");
   std::size_t polyhedron_topologies = 0, spatial = 0;
   std::set<std::string> cell_attributes;
   for (const XmlElement& e : xml) {
-    if (e.name == "Topology" && e.attributes.at("TopologyType") == "Polyhedron") {
+    if (e.name == "Topology" && e.attributes.at("TopologyType") == "Mixed") {
       ++polyhedron_topologies;
       EXPECT_EQ(e.attributes.at("NumberOfElements"), "2");
     }
@@ -357,7 +359,7 @@ TEST(PolyhedraSnapshots, SceneWithBoxAndSpheresWritesEveryFrameAtThePose) {
   for (const std::string& f : frames) {
     EXPECT_EQ(h5.dims("/" + f + "/position_m"), (std::vector<hsize_t>{3, 3})) << f;
     EXPECT_EQ(h5.dims("/" + f + "/polyhedra/vertices_m"), (std::vector<hsize_t>{8, 3})) << f;
-    EXPECT_EQ(h5.dims("/" + f + "/polyhedra/topology"), (std::vector<hsize_t>{31})) << f;
+    EXPECT_EQ(h5.dims("/" + f + "/polyhedra/topology"), (std::vector<hsize_t>{32})) << f;
   }
   // The last frame is the final state: the box's vertices where the store puts them.
   const std::string last = "/" + *frames.rbegin() + "/polyhedra/";
