@@ -241,8 +241,7 @@ void SnapshotWriter::finish() {
   auto polyhedra = [&](const Frame& f) {
     const Frame::Polyhedra& ph = *f.polyhedra;
     const std::string n = std::to_string(ph.bodies), g = f.group + "/polyhedra/";
-    out << "<Grid Name=\"polyhedra\" GridType=\"Uniform\">\n<Topology TopologyType=\"Mixed\" NumberOfElements=\"" << n
-        << "\">";
+    out << "<Grid Name=\"polyhedra\" GridType=\"Uniform\">\n<Topology TopologyType=\"Mixed\" NumberOfElements=\"" << n << "\">";
     item(g + "topology", std::to_string(ph.topology), "Int", 8);
     out << "</Topology>\n<Geometry GeometryType=\"XYZ\">";
     item(g + "vertices_m", std::to_string(ph.vertices) + " 3", "Float", 8);
