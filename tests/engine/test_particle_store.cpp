@@ -21,6 +21,18 @@ ParticleInit ball(double x, double r = 0.1) {
   p.mass_kg = 1.0;
   return p;
 }
+// 1200 spheres of radius 0.05 m on a 10 x 10 x 12 lattice of pitch `pitch_m` from height `z0_m`,
+// listed in a shuffled order: particle k sits at lattice site (577 k) mod 1200.
+nlohmann::json shuffledLattice(double pitch_m, double z0_m) {
+  nlohmann::json s;
+  s["materials"]["rock"] = rock(0.5, 0.5, 52e6);
+  s["particles"] = nlohmann::json::array();
+  for (int k = 0; k < 1200; ++k) {
+    const int i = (k * 577) % 1200;
+    s["particles"].push_back(particle(pitch_m * (i % 10), pitch_m * ((i / 10) % 10), z0_m + pitch_m * (i / 100), 0.05));
+  }
+  return s;
+}
 }  // namespace
 
 TEST(ParticleStore, AppendRemoveKeepsIdsOrderAndColumns) {
@@ -59,13 +71,7 @@ TEST(ParticleStore, AppendRemoveKeepsIdsOrderAndColumns) {
 TEST(SimulationSort, LargeSceneIsSortedInSpaceWithoutChangingThePhysics) {
   // 1200 particles in a shuffled order: the engine re-sorts them (cache locality); the ledger and
   // the set of ids must not notice.
-  nlohmann::json s;
-  s["materials"]["rock"] = rock(0.5, 0.5, 52e6);
-  s["particles"] = nlohmann::json::array();
-  for (int k = 0; k < 1200; ++k) {
-    const int i = (k * 577) % 1200;
-    s["particles"].push_back(particle(0.105 * (i % 10), 0.105 * ((i / 10) % 10), 0.06 + 0.105 * (i / 100), 0.05));
-  }
+  nlohmann::json s = shuffledLattice(0.105, 0.06);
   s["numerics"] = {{"end_time_s", 0.2}};
   Simulation sim(parseScene(s));
   sim.run();
@@ -82,13 +88,7 @@ TEST(SimulationSort, ReSortingDuringAStepKeepsTheKickExact) {
   // so the store is re-sorted in mid-step several times. Velocity Verlet is exact for a constant
   // force: each sphere must end on its parabola with no spin. (The second half kick once went to
   // the columns' old buffers after a re-sort.)
-  nlohmann::json s;
-  s["materials"]["rock"] = rock(0.5, 0.5, 52e6);
-  s["particles"] = nlohmann::json::array();
-  for (int k = 0; k < 1200; ++k) {
-    const int i = (k * 577) % 1200;
-    s["particles"].push_back(particle(0.3 * (i % 10), 0.3 * ((i / 10) % 10), 100.0 + 0.3 * (i / 100), 0.05));
-  }
+  nlohmann::json s = shuffledLattice(0.3, 100.0);
   s["numerics"] = {{"end_time_s", 0.3}, {"ballistic_flight", false}};
   auto cfg = parseScene(s);
   cfg.numerics.galilean_rebuild = false;
