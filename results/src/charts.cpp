@@ -157,6 +157,18 @@ nlohmann::json csvUnits() {
   return {{"jobs.csv", jobs}, {"fig5_psd.csv", fig5}, {"fig6_relative_breakage.csv", fig6}};
 }
 
+// What charts.json says of each store it read (the charted one and a compared one alike).
+nlohmann::json storeSummaryJson(const StoreContents& contents, const StoreAnalysis& s, std::size_t points_above_1) {
+  return {{"store", std::filesystem::absolute(contents.store).string()},
+          {"n_jobs", s.jobs.size()},
+          {"n_points", s.groups.size()},
+          {"skipped_failed", s.skipped_failed},
+          {"skipped_not_rockfall", s.skipped_not_rockfall},
+          {"scene_variants", s.scene_variants},
+          {"jobs_by_state", s.jobs_by_state},
+          {"points_with_br_above_1", points_above_1}};
+}
+
 // charts.json "compare": the second store's set, version and every point it adds to Figs. 6a/6b.
 nlohmann::json compareJson(const StoreContents& contents, const StoreAnalysis& b) {
   nlohmann::json points = nlohmann::json::array();
@@ -175,19 +187,13 @@ nlohmann::json compareJson(const StoreContents& contents, const StoreAnalysis& b
   }
   std::size_t above = 0;
   for (const auto& g : b.groups) above += g.relative_breakage.mean > 1.0 ? 1 : 0;
-  return {{"store", std::filesystem::absolute(contents.store).string()},
-          {"parameter_set", b.parameter_set.toJson()},
-          {"model_versions", b.parameter_set.model_versions},
-          {"n_jobs", b.jobs.size()},
-          {"n_points", b.groups.size()},
-          {"skipped_failed", b.skipped_failed},
-          {"skipped_not_rockfall", b.skipped_not_rockfall},
-          {"scene_variants", b.scene_variants},
-          {"jobs_by_state", b.jobs_by_state},
-          {"points_with_br_above_1", above},
-          {"csv", "compare_relative_breakage.csv"},
-          {"points", points},
-          {"design_fit", designFitsJson(b.groups)}};
+  nlohmann::json j = storeSummaryJson(contents, b, above);
+  j["parameter_set"] = b.parameter_set.toJson();
+  j["model_versions"] = b.parameter_set.model_versions;
+  j["csv"] = "compare_relative_breakage.csv";
+  j["points"] = std::move(points);
+  j["design_fit"] = designFitsJson(b.groups);
+  return j;
 }
 
 }  // namespace
@@ -327,20 +333,13 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
   emit("fig6a_br_froude.gp", detail::fig6Script(true, colour_sizes, panel_sizes.size(), subtitle6, br_max, c));
   emit("fig6b_br_length.gp", detail::fig6Script(false, colour_sizes, panel_sizes.size(), subtitle6, br_max, c));
 
-  nlohmann::json meta = {
-      {"store", std::filesystem::absolute(contents.store).string()},
-      {"n_jobs", a.jobs.size()},
-      {"n_points", a.groups.size()},
-      {"skipped_failed", a.skipped_failed},
-      {"skipped_not_rockfall", a.skipped_not_rockfall},
-      {"scene_variants", a.scene_variants},
-      {"jobs_by_state", a.jobs_by_state},
-      {"points_with_br_above_1", report.points_above_ultimate},
+  nlohmann::json meta = storeSummaryJson(contents, a, report.points_above_ultimate);
+  meta.update({
       {"ultimate_curve", options.ultimate.describe()},
       {"psd_size", "equivalent-sphere diameter d = (6V/pi)^(1/3), m"},
       {"analysis_psd", "exact mass CDF of the stored fragments; fines lumped at the scene's minimum fragment size"},
       {"spread", "replicate min-max (bars and bands); br_stddev is the sample standard deviation"},
-  };
+  });
   std::set<std::string> versions;
   for (const auto& j : a.jobs) versions.insert(j.model_version);
   meta["format_version"] = kChartsFormatVersion;
