@@ -39,6 +39,14 @@ double timeToClose(double gap, double w0, double g) {
 
 }  // namespace
 
+double Simulation::lowestPoint_m(std::size_t i) const {
+  const Eigen::Matrix3d rot = store_.orientation()[i].toRotationMatrix();
+  const Eigen::RowVector3d row = rot.row(2);
+  double lo = std::numeric_limits<double>::infinity();
+  for (const Vec3& p : store_.polyhedron(i).vertices()) lo = std::min(lo, row.dot(p));
+  return store_.position()[i].z() + lo;
+}
+
 bool Simulation::ballisticJump() {
   const std::size_t n = store_.size();
   const double dt = dt_;
@@ -56,7 +64,18 @@ bool Simulation::ballisticJump() {
       continue;
     }
     any_awake = true;
-    if (config_.has_ground) t = std::min(t, timeToPlane(x[i].z() - r[i] - config_.ground_z_m, v[i].z(), g));
+    if (!config_.has_ground) continue;
+    const double h = x[i].z() - r[i] - config_.ground_z_m;
+    if (h >= 0.0) {
+      t = std::min(t, timeToPlane(h, v[i].z(), g));
+    } else {
+      // The bounding sphere reaches below the surface (a polyhedron near the ground; a sphere there
+      // touches it and never jumps): the lowest vertex bounds the fall, and turning lowers it at
+      // most at |w| r. (The sphere's bound alone let a fragment jump 0.7-2.4 mm into the ground.)
+      const double gap = shapes_ && store_.isPolyhedron(i) ? lowestPoint_m(i) - config_.ground_z_m : 0.0;
+      if (!(gap > 0.0)) return false;
+      t = std::min(t, timeToClose(gap, store_.angularVelocity()[i].norm() * r[i] - v[i].z(), g));
+    }
   }
   // No finite bound (nothing can ever meet and no end time): nothing to gain from a jump.
   const auto worth = [&] { return std::isfinite(t) && t - kStepsBeforeContact * dt > kMinJumpSteps * dt; };

@@ -209,3 +209,35 @@ TEST(PolyhedraEngine, SphereComesToRestOnABox) {
   EXPECT_LT(sim.particles().velocity()[1].norm(), 0.05);
   EXPECT_LT(sim.energy().balanceError(), 1e-2);
 }
+
+TEST(PolyhedraEngine, AFreeFlightNeverJumpsAPlateIntoTheGround) {
+  // A 1 x 1 x 0.05 m plate 5 cm above the ground, slightly tilted and turning: its bounding sphere
+  // (r 0.71 m) already reaches below the surface, so a jump bounded by that sphere alone overshot
+  // the landing (engine 0.6.1). Elastic and frictionless: the run with free-flight jumps must
+  // land, bounce and balance its energy as the run stepped all the way.
+  const Quaterniond q(Eigen::AngleAxisd(0.02, Vector3d(1, 0, 0)));
+  auto p = boxParticle({1.0, 1.0, 0.05}, {0, 0, 0.075}, q);
+  p["angular_velocity_rad_s"] = {0.0, 0.3, 0.0};
+  struct Outcome {
+    double balance, z;
+    std::uint64_t impacts, jumps;
+  };
+  auto run = [&](bool flight) {
+    auto scene = polyScene(nlohmann::json::array({p}), 0.6, 1.0, 0.0);
+    scene["numerics"]["ballistic_flight"] = flight;
+    scene["numerics"]["dt_s"] = 2.5e-5;
+    Simulation sim(parseScene(scene));
+    sim.run();
+    EXPECT_FALSE(sim.failed()) << sim.failure();
+    return Outcome{std::abs(sim.energy().balanceError()), sim.particles().position()[0].z(), sim.groundImpacts(),
+                   sim.ballisticJumps()};
+  };
+  const Outcome on = run(true), off = run(false);
+  EXPECT_GT(on.jumps, 0u);  // the flights were jumped
+  EXPECT_EQ(off.jumps, 0u);
+  EXPECT_GE(off.impacts, 1u);
+  EXPECT_EQ(on.impacts, off.impacts);
+  EXPECT_LT(on.balance, 1e-3);
+  EXPECT_LT(off.balance, 1e-3);
+  EXPECT_NEAR(on.z, off.z, 1e-4);  // where the plate is at the end: the stepped run's place
+}

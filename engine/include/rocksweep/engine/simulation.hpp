@@ -119,6 +119,7 @@ class Simulation final : public BreakageHost {
   bool checkStopRules();
   void updateSleep();  // at stop checks: puts calm, unbreakable, touching particles to sleep
   // Free flight (free_flight.cpp): true if it advanced the particles along their parabolas.
+  double lowestPoint_m(std::size_t i) const;  // a polyhedron's lowest vertex (world z)
   bool ballisticJump();
   // At checks: whether any particle may still break; if none, the force kernel keeps no
   // loading-work books and the hook is not called (nothing it could do would matter).
