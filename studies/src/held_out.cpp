@@ -26,6 +26,7 @@ using common::InputError;
 using nlohmann::json;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kMaxFailedShare = 0.25;  // of a candidate's runs on one case
 
 json::json_pointer pointer(const std::string& dotted) {
   std::string p = "/" + dotted;
@@ -71,7 +72,10 @@ Runs tally(const std::vector<json>& results, const json& c) {
 }
 
 double caseError(const Runs& r, const json& c, const std::string& objective) {
-  if (r.failed || r.counts.empty()) return kInf;
+  // Scored on its ok runs; a set that fails more than kMaxFailedShare of them is not eligible
+  // (failed runs are engine failures, never results: docs/FIELD_VALIDATION.md).
+  const double n = static_cast<double>(r.counts.size() + r.failed);
+  if (r.counts.empty() || static_cast<double>(r.failed) > kMaxFailedShare * n) return kInf;
   double mean = 0;
   for (double x : r.counts) mean += x;
   mean /= static_cast<double>(r.counts.size());
@@ -144,6 +148,9 @@ std::size_t chooseCandidate(const std::vector<std::vector<double>>& errors, cons
     s /= static_cast<double>(cases.size());
     if (s < best_score) best = c, best_score = s;
   }
+  if (!std::isfinite(best_score))
+    throw std::runtime_error("no candidate set is eligible on the choosing cases (each failed more than " +
+                             std::to_string(static_cast<int>(100 * kMaxFailedShare)) + " % of its runs on one of them)");
   return best;
 }
 
@@ -220,17 +227,20 @@ json runHeldOut(const json& file, const HeldOutOptions& options) {
   std::vector<std::size_t> all(ncase);
   for (std::size_t i = 0; i < ncase; ++i) all[i] = i;
   for (std::size_t c = 0; c < nc; ++c) {
-    json errs = json::array();
+    json errs = json::array(), failed = json::array();
     for (std::size_t i = 0; i < ncase; ++i) {
       std::vector<json> rs(sel.begin() + static_cast<long>((c * ncase + i) * sel_seeds),
                            sel.begin() + static_cast<long>((c * ncase + i + 1) * sel_seeds));
-      errors[c][i] = caseError(tally(rs, cases[i]), cases[i], objective);
+      const Runs tallied = tally(rs, cases[i]);
+      errors[c][i] = caseError(tallied, cases[i], objective);
       errs.push_back(finiteOrNull(errors[c][i]));
+      failed.push_back(tallied.failed);
     }
     double mean_all = 0;
     for (double e : errors[c]) mean_all += e;
     selection.push_back({{"candidate", candidates[c].name},
                          {"case_errors", errs},
+                         {"case_failed_runs", failed},
                          {"objective_all", finiteOrNull(mean_all / static_cast<double>(ncase))}});
   }
 
@@ -285,6 +295,7 @@ json runHeldOut(const json& file, const HeldOutOptions& options) {
           {"objective", objective},
           {"selection_seeds", sel_seeds},
           {"prediction_seeds", pred_seeds},
+          {"max_failed_share", kMaxFailedShare},
           {"candidates", cand},
           {"selection", selection},
           {"held_out", held},
@@ -301,7 +312,9 @@ std::string heldOutMarkdown(const json& r) {
     << "Engine model " << r["model_version"].get<std::string>() << ". Objective `" << r["objective"].get<std::string>()
     << "` over " << r["candidates"].size() << " candidate sets, " << r["selection_seeds"] << " seeds per case to choose; "
     << r["prediction_seeds"] << " fresh seeds per case to predict. Each case is predicted by the set chosen on the other cases "
-    << "(held-out); the set chosen on all cases (in-sample) is shown below it, never instead.\n\n";
+    << "(held-out); the set chosen on all cases (in-sample) is shown below it, never instead. A set is scored on its ok "
+    << "runs and is not eligible on a case where more than " << f(json(100.0 * r.value("max_failed_share", 0.0)))
+    << " % of them failed (failed runs in brackets below).\n\n";
   auto table = [&](const json& preds, bool held) {
     o << "| case | set" << (held ? " (chosen on)" : "")
       << " | count: measured | mean | median | 10-90 % | measured at percentile | "
@@ -309,7 +322,9 @@ std::string heldOutMarkdown(const json& r) {
     for (const auto& p : preds) {
       const auto& c = p["count"];
       const auto& l = p["largest_m3"];
-      o << "| " << p["case"].get<std::string>() << " | " << p["candidate"].get<std::string>();
+      o << "| " << p["case"].get<std::string>();
+      if (p.value("failed_runs", std::size_t{0}) > 0) o << " (" << p["failed_runs"].get<std::size_t>() << " failed)";
+      o << " | " << p["candidate"].get<std::string>();
       if (held) {
         o << " (";
         for (std::size_t i = 0; i < p["training_cases"].size(); ++i)
@@ -332,7 +347,12 @@ std::string heldOutMarkdown(const json& r) {
   o << "---|\n";
   for (const auto& s : r["selection"]) {
     o << "| " << s["candidate"].get<std::string>() << " |";
-    for (const auto& e : s["case_errors"]) o << " " << f(e) << " |";
+    for (std::size_t i = 0; i < s["case_errors"].size(); ++i) {
+      o << " " << f(s["case_errors"][i]);
+      if (s.contains("case_failed_runs") && s["case_failed_runs"][i].get<std::size_t>() > 0)
+        o << " (" << s["case_failed_runs"][i].get<std::size_t>() << " failed)";
+      o << " |";
+    }
     o << " " << f(s["objective_all"]) << " |\n";
   }
   return o.str();

@@ -68,6 +68,8 @@ TEST(HeldOut, ChooseUsesOnlyTheTrainingCases) {
   EXPECT_EQ(chooseCandidate({e[0], e[1]}, {1, 2}), 1u);
   EXPECT_EQ(chooseCandidate({e[0], e[1]}, {0, 1, 2}), 0u);
   EXPECT_EQ(chooseCandidate(e, {0, 1, 2}), 0u) << "a set that failed on one case never wins where that case counts";
+  // Nothing eligible: refused, never the first set by default.
+  EXPECT_THROW(chooseCandidate({{INFINITY, 1.0}, {2.0, INFINITY}}, {0, 1}), std::runtime_error);
   const auto d = distributionOf({9, 10, 11, 12}, 10);
   EXPECT_DOUBLE_EQ(d.mean, 10.5);
   EXPECT_DOUBLE_EQ(d.median, 10.5);
@@ -105,6 +107,46 @@ TEST(HeldOut, RiggedGridNeverLetsACaseChooseItsOwnParametersAndTheReportValidate
   EXPECT_EQ(r["model_version"].get<std::string>().empty(), false);
   const std::string md = heldOutMarkdown(r);
   EXPECT_LT(md.find("## Held-out"), md.find("## In-sample")) << "held-out first";
+}
+
+TEST(HeldOut, AFewFailedRunsAreLeftOutAndASetFailingTooOftenIsNotEligible) {
+  // The rigged outcomes, but one seed in 4 fails for every set (the sphere runs' overlap-guard
+  // rate), and set B fails every run on case II. A is scored on its ok runs and still wins where
+  // it did; B, failing on II, can be chosen only where II does not count (for II itself).
+  json file = {{"name", "rigged-failures"},
+               {"base_scene", rockfallBase()},
+               {"cases", threeCases()},
+               {"seeds", 8},
+               {"held_out",
+                {{"prediction_seeds", 8},
+                 {"candidates", {{"grid", {{{"path", "breakage.selection_S_kg_J"}, {"values", {1e-5, 2e-5}}}}}}}}}};
+  HeldOutOptions o;
+  o.workers = 2;
+  o.run = [](const json& scene) {
+    const auto seed = scene.at("seed").get<std::uint64_t>();
+    const bool b = scene.at("breakage").at("selection_S_kg_J").get<double>() > 1.5e-5;
+    const double v = scene.at("block").at("volume_m3").get<double>();
+    if (seed % 4 == 1 || (b && v > 1 && v < 5)) return json{{"status", "failed"}, {"failure", "overlap"}};
+    return rigged(scene);
+  };
+  const json r = runHeldOut(file, o);
+  rocksweep::common::validateAgainstSchema(r, "held_out_report");
+  const std::string a = "breakage.selection_S_kg_J=1e-05", b = "breakage.selection_S_kg_J=2e-05";
+  EXPECT_EQ(r["held_out"][0]["candidate"], a) << "B is not eligible on II, so I is chosen by A";
+  EXPECT_EQ(r["held_out"][1]["candidate"], a);
+  EXPECT_EQ(r["in_sample"]["candidate"], a);
+  EXPECT_TRUE(r["selection"][1]["case_errors"][1].is_null());
+  EXPECT_FALSE(r["selection"][0]["case_errors"][1].is_null()) << "A's few failures leave it eligible";
+  EXPECT_EQ(r["selection"][1]["case_failed_runs"][1], 8);
+  EXPECT_GT(r["selection"][0]["case_failed_runs"][0].get<int>(), 0);
+  EXPECT_GT(r["held_out"][0]["failed_runs"].get<int>(), 0);
+  EXPECT_NE(heldOutMarkdown(r).find("failed)"), std::string::npos);
+  // Every set failing on a choosing case: refused with a reason, not the first set by default.
+  o.run = [](const json& scene) {
+    if (scene.at("block").at("volume_m3").get<double>() > 1) return json{{"status", "failed"}, {"failure", "overlap"}};
+    return rigged(scene);
+  };
+  EXPECT_THROW(runHeldOut(file, o), std::runtime_error);
 }
 
 TEST(HeldOut, SmallRealGridThroughTheCliInSeconds) {
