@@ -39,6 +39,8 @@ slow_tests=(
   CalibrateCli.ResultsDoNotDependOnTheWorkerCount            # 269 s (CI, GCC tree)
   PolyhedraEngine.ElasticBoxesStrikingEdgeAcrossEdgeKeepTheirEnergy # 112 s (narrow phase: NarrowPhase.*)
   PolyhedraDynamics.StackOfThreeCubesStands                  # 79 s (resting contact: the cube drop)
+  NarrowPhase.PairEnergyNeverFallsBelowOnePointAtTheThickness # 26 s (400 random clips; NarrowPhase.* stay)
+  PolyhedraEngine.StackOfThreeCubesStands                    # 15 s (PolyhedraEngine's cube drop stays)
 )
 exclude_tests=${ASAN_EXCLUDE-$(IFS='|'; echo "^(${slow_tests[*]})\$")}
 run_asan=1 run_fuzz=1

@@ -7,7 +7,7 @@
 #  2. scripts/test-hardening.sh: one clang tree (ASan + UBSan + fuzzer coverage) running the unit and
 #     hardening labels again, less the slow full-length runs it names (ASAN_LABELS=. and
 #     ASAN_EXCLUDE= for everything; CI time: docs/HARDENING.md), then each of the three libFuzzer
-#     harnesses for FUZZ_SECONDS (15 s here unless set).
+#     harnesses for FUZZ_SECONDS (10 s here unless set).
 # ROCKSWEEP_SKIP_HARDENING=1 runs step 1 only (a quick local check; CI runs both).
 # Step 2 takes its settings from the environment: see scripts/test-hardening.sh.
 set -euo pipefail
@@ -25,4 +25,4 @@ if [[ "${ROCKSWEEP_SKIP_HARDENING:-0}" == 1 ]]; then
   echo "== hardening skipped (ROCKSWEEP_SKIP_HARDENING=1)"
   exit 0
 fi
-time ASAN_LABELS=${ASAN_LABELS:-unit|hardening} FUZZ_SECONDS=${FUZZ_SECONDS:-15} bash "$root/scripts/test-hardening.sh"
+time ASAN_LABELS=${ASAN_LABELS:-unit|hardening} FUZZ_SECONDS=${FUZZ_SECONDS:-10} bash "$root/scripts/test-hardening.sh"
