@@ -3,7 +3,11 @@
 // polyhedron turns with NO_SQUISH sub-steps; bounding spheres bound its reach), so the
 // flight between impacts is advanced in one jump to just before the first contact that could
 // happen, instead of in thousands of contact-sized steps. KE + PE is conserved exactly.
+// Snapshot times do not bound a jump: a frame that falls inside one is written at the exact flight
+// pose of its time, so a scene steps the same with or without snapshots.
+#include <rocksweep/engine/shape/rigid_rotation.hpp>
 #include <rocksweep/engine/simulation.hpp>
+#include <rocksweep/engine/snapshot_writer.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -31,6 +35,17 @@ double timeToTouch(const Vec3& d, const Vec3& u, double s) {
   return c / (-b + std::sqrt(disc));  // (-b - sqrt(disc)) / a without cancellation
 }
 
+// Torque-free turn of one body over tau by the rule of Simulation::rotatePolyhedraFreely (NO_SQUISH
+// sub-steps of at most 1e-3 rad); w becomes the angular velocity at the new pose.
+void rotateFreely(Quat& q, Vec3& w, const Vec3& l, const Vec3& inertia, double tau_s) {
+  const double wn = w.norm();
+  if (!(wn > 0.0)) return;
+  const double steps = std::ceil(tau_s * wn / 1e-3);
+  const double h = tau_s / steps;
+  for (double k = 0.0; k < steps; k += 1.0) shape::freeRotation(q, l, inertia, h);
+  w = shape::angularVelocity(q, l, inertia.cwiseInverse());
+}
+
 // Time for a gap to close at speed w0 growing by g per second: gap = w0 t + g t^2 / 2.
 double timeToClose(double gap, double w0, double g) {
   if (g > 0.0) return (-w0 + std::sqrt(w0 * w0 + 2.0 * g * gap)) / g;
@@ -56,7 +71,6 @@ bool Simulation::ballisticJump() {
   std::span<Vec3> v = store_.velocity();
   std::span<const double> r = store_.radius();
   double t = end_time_ - time_;
-  if (snapshots_) t = std::min(t, next_snapshot_time_ - time_);
   bool any_awake = false, any_asleep = false;
   for (std::size_t i = 0; i < n; ++i) {
     if (zz && zz[i]) {
@@ -127,6 +141,7 @@ bool Simulation::ballisticJump() {
   }
   if (!worth()) return false;
   const double tau = t - kStepsBeforeContact * dt;
+  if (snapshots_) writeFlightSnapshots(tau);
   const Vec3 drop(0.0, 0.0, -0.5 * g * tau * tau), dv(0.0, 0.0, -g * tau);
   for (std::size_t i = 0; i < n; ++i) {
     if (zz && zz[i]) continue;
@@ -141,6 +156,41 @@ bool Simulation::ballisticJump() {
   updateTimeStep(false);  // the landing speed may need a shorter step
   computeForces(false);
   return true;
+}
+
+void Simulation::writeFlightSnapshots(double tau_s) {
+  const double end = time_ + tau_s;
+  if (!(next_snapshot_time_ <= end)) return;
+  const std::size_t n = store_.size();
+  const double g = config_.gravity_m_s2;
+  const std::uint8_t* zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;
+  const auto x = store_.position();
+  const auto v = store_.velocity();
+  // Copies: the frames are drawn from these, the store stays at the start of the jump.
+  std::vector<Vec3> xs(x.begin(), x.end()), vs(v.begin(), v.end());
+  std::vector<Quat> qs(store_.orientation().begin(), store_.orientation().end());
+  std::vector<Vec3> ws;
+  for (const std::uint32_t i : poly_index_) ws.push_back(store_.angularVelocity()[i]);
+  const auto l = store_.angularMomentum();
+  const auto inertia = store_.principalInertia();
+  double turned = 0.0;  // the flight time the copies' orientations are at
+  while (next_snapshot_time_ <= end) {
+    const double s = next_snapshot_time_ - time_;
+    // The jump's own formula at time s (sleepers stay where they are).
+    const Vec3 drop(0.0, 0.0, -0.5 * g * s * s), dv(0.0, 0.0, -g * s);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (zz && zz[i]) continue;
+      xs[i] = x[i] + (s * v[i] + drop);
+      vs[i] = v[i] + dv;
+    }
+    for (std::size_t k = 0; k < poly_index_.size(); ++k) {
+      const std::uint32_t i = poly_index_[k];
+      if (!(zz && zz[i])) rotateFreely(qs[i], ws[k], l[i], inertia[i], s - turned);
+    }
+    turned = s;
+    snapshots_->write(store_, SnapshotPose{xs, vs, qs}, next_snapshot_time_);
+    advanceSnapshotTime();
+  }
 }
 
 }  // namespace rocksweep::engine

@@ -376,8 +376,15 @@ void Simulation::step() {
   }
   if (snapshots_ && time_ >= next_snapshot_time_) {
     snapshots_->write(store_, time_);
-    next_snapshot_time_ += config_.snapshots->every_s;
+    advanceSnapshotTime();
   }
+}
+
+void Simulation::advanceSnapshotTime() {
+  const double every = config_.snapshots->every_s;
+  // start + k every, not a running sum: the frame times of a long run stay on the requested grid.
+  next_snapshot_time_ = every > 0.0 ? snapshot_start_s_ + static_cast<double>(++snapshot_grid_) * every
+                                    : std::numeric_limits<double>::infinity();
 }
 
 bool Simulation::periodicChecks() {
@@ -499,8 +506,9 @@ StopReason Simulation::run() {
     // Created here, not in the constructor: nothing is written before the scene is fully accepted.
     snapshots_ = std::make_unique<SnapshotWriter>(config_.snapshots->path);
     snapshots_->write(store_, time_);
-    next_snapshot_time_ =
-        time_ + (config_.snapshots->every_s > 0.0 ? config_.snapshots->every_s : std::numeric_limits<double>::infinity());
+    snapshot_start_s_ = time_;
+    snapshot_grid_ = 0;
+    advanceSnapshotTime();
   }
   while (true) {
     if (time_ >= end_time_ * (1.0 - 1e-12)) {

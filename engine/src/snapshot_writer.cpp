@@ -72,12 +72,12 @@ std::vector<T> pick(std::span<const T> col, const std::vector<std::size_t>& sel)
 }
 
 // The point datasets of the spheres: every particle (sel null) in a scene without polyhedra.
-void writeSpheres(hid_t group, const ParticleStore& p, const std::vector<std::size_t>* sel) {
+void writeSpheres(hid_t group, const ParticleStore& p, const SnapshotPose& pose, const std::vector<std::size_t>* sel) {
   const std::size_t n = sel ? sel->size() : p.size();
   const hsize_t dims3[2] = {n, 3};
   const hsize_t dims1[1] = {n};
-  writeDataset(group, "position_m", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, 2, dims3, rows3(p.position(), sel).data());
-  writeDataset(group, "velocity_m_s", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, 2, dims3, rows3(p.velocity(), sel).data());
+  writeDataset(group, "position_m", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, 2, dims3, rows3(pose.position_m, sel).data());
+  writeDataset(group, "velocity_m_s", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, 2, dims3, rows3(pose.velocity_m_s, sel).data());
   if (!sel) {
     writeDataset(group, "radius_m", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, 1, dims1, p.radius().data());
     writeDataset(group, "generation", H5T_NATIVE_INT, H5T_STD_I32LE, 1, dims1, p.generation().data());
@@ -103,14 +103,14 @@ struct PolyhedronMesh {
   std::size_t vertexCount() const { return vertices_m.size() / 3; }
 };
 
-PolyhedronMesh polyhedronMesh(const ParticleStore& p, const std::vector<std::size_t>& bodies) {
+PolyhedronMesh polyhedronMesh(const ParticleStore& p, const SnapshotPose& pose, const std::vector<std::size_t>& bodies) {
   PolyhedronMesh m;
   for (const std::size_t i : bodies) {
     const shape::ConvexPolyhedron& s = p.polyhedron(i);
     const auto base = static_cast<std::int64_t>(m.vertexCount());
-    const Eigen::Matrix3d rot = p.orientation()[i].toRotationMatrix();
+    const Eigen::Matrix3d rot = pose.orientation[i].toRotationMatrix();
     for (const Vec3& v : s.vertices()) {
-      const Vec3 x = p.position()[i] + rot * v;
+      const Vec3 x = pose.position_m[i] + rot * v;
       m.vertices_m.insert(m.vertices_m.end(), {x.x(), x.y(), x.z()});
     }
     m.topology.push_back(kXdmfPolyhedronCode);
@@ -126,7 +126,8 @@ PolyhedronMesh polyhedronMesh(const ParticleStore& p, const std::vector<std::siz
 
 // Subgroup `polyhedra`: per body id, generation, mass_kg, volume_m3, position_m (centroid),
 // velocity_m_s, orientation_wxyz (body -> world); the mesh: vertices_m, topology.
-PolyhedronMesh writePolyhedra(hid_t frame, const ParticleStore& p, const std::vector<std::size_t>& bodies) {
+PolyhedronMesh writePolyhedra(hid_t frame, const ParticleStore& p, const SnapshotPose& pose,
+                              const std::vector<std::size_t>& bodies) {
   H5Handle group{H5Gcreate2(frame, "polyhedra", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
   check(group.id, "create polyhedra group");
   const std::size_t n = bodies.size();
@@ -137,17 +138,17 @@ PolyhedronMesh writePolyhedra(hid_t frame, const ParticleStore& p, const std::ve
   std::vector<double> volume(n), quat(4 * n);
   for (std::size_t k = 0; k < n; ++k) {
     volume[k] = p.polyhedron(bodies[k]).volume_m3();
-    const Quat& q = p.orientation()[bodies[k]];
+    const Quat& q = pose.orientation[bodies[k]];
     quat[4 * k] = q.w();
     quat[4 * k + 1] = q.x();
     quat[4 * k + 2] = q.y();
     quat[4 * k + 3] = q.z();
   }
   writeDoubles(group.id, "volume_m3", volume, n, 1);
-  writeDoubles(group.id, "position_m", rows3(p.position(), &bodies), n, 3);
-  writeDoubles(group.id, "velocity_m_s", rows3(p.velocity(), &bodies), n, 3);
+  writeDoubles(group.id, "position_m", rows3(pose.position_m, &bodies), n, 3);
+  writeDoubles(group.id, "velocity_m_s", rows3(pose.velocity_m_s, &bodies), n, 3);
   writeDoubles(group.id, "orientation_wxyz", quat, n, 4);
-  PolyhedronMesh mesh = polyhedronMesh(p, bodies);
+  PolyhedronMesh mesh = polyhedronMesh(p, pose, bodies);
   writeDoubles(group.id, "vertices_m", mesh.vertices_m, mesh.vertexCount(), 3);
   const hsize_t dims_t[1] = {mesh.topology.size()};
   writeDataset(group.id, "topology", H5T_NATIVE_INT64, H5T_STD_I64LE, 1, dims_t, mesh.topology.data());
@@ -173,6 +174,13 @@ SnapshotWriter::~SnapshotWriter() {
 }
 
 void SnapshotWriter::write(const ParticleStore& p, double time_s) {
+  write(p, SnapshotPose{p.position(), p.velocity(), p.orientation()}, time_s);
+}
+
+void SnapshotWriter::write(const ParticleStore& p, const SnapshotPose& pose, double time_s) {
+  if (pose.position_m.size() != p.size() || pose.velocity_m_s.size() != p.size() ||
+      (p.hasPolyhedra() && pose.orientation.size() != p.size()))
+    throw std::invalid_argument("snapshot pose does not match the particle store");
   if (file_ < 0) throw std::runtime_error("snapshot file already closed");
   // The final state of a run that ended on a snapshot time is that snapshot: a second frame at
   // the same time would show every body twice in ParaView.
@@ -184,12 +192,12 @@ void SnapshotWriter::write(const ParticleStore& p, double time_s) {
   check(group.id, "create snapshot group");
   Frame frame{name, time_s, p.size(), std::nullopt};
   if (!p.hasPolyhedra()) {
-    writeSpheres(group.id, p, nullptr);  // what a sphere-only scene has always written
+    writeSpheres(group.id, p, pose, nullptr);  // what a sphere-only scene has always written
   } else {
     std::vector<std::size_t> spheres, bodies;
     for (std::size_t i = 0; i < p.size(); ++i) (p.isPolyhedron(i) ? bodies : spheres).push_back(i);
-    writeSpheres(group.id, p, &spheres);
-    const PolyhedronMesh mesh = writePolyhedra(group.id, p, bodies);
+    writeSpheres(group.id, p, pose, &spheres);
+    const PolyhedronMesh mesh = writePolyhedra(group.id, p, pose, bodies);
     frame.n = spheres.size();
     frame.polyhedra = Frame::Polyhedra{bodies.size(), mesh.vertexCount(), mesh.topology.size()};
   }

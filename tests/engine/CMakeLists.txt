@@ -24,3 +24,9 @@ rocksweep_add_gtest(overlap_regression_tests
   SOURCES test_overlap_regression.cpp
   LIBS rocksweep_engine Eigen3::Eigen ${VOROPP_LIBRARY}
   LABELS unit)
+
+# Snapshots never change a run; frames inside a free-flight jump (read back with the HDF5 C API).
+rocksweep_add_gtest(snapshot_flight_tests
+  SOURCES test_snapshot_flight.cpp
+  LIBS rocksweep_engine Eigen3::Eigen HDF5::HDF5 ${VOROPP_LIBRARY}
+  LABELS unit physics)

@@ -121,6 +121,10 @@ class Simulation final : public BreakageHost {
   // Free flight (free_flight.cpp): true if it advanced the particles along their parabolas.
   double lowestPoint_m(std::size_t i) const;  // a polyhedron's lowest vertex (world z)
   bool ballisticJump();
+  // Frames at the snapshot times within the next tau_s of free flight, at the exact flight pose,
+  // leaving the state alone: writing snapshots never changes a run (docs/MODEL.md §10).
+  void writeFlightSnapshots(double tau_s);
+  void advanceSnapshotTime();  // to the next time of the grid start + k every_s
   // At checks: whether any particle may still break; if none, the force kernel keeps no
   // loading-work books and the hook is not called (nothing it could do would matter).
   void updateBreakageActivity();
@@ -184,6 +188,8 @@ class Simulation final : public BreakageHost {
   double end_time_ = 0.0;
   std::uint64_t max_steps_ = 0;
   double next_snapshot_time_ = 0.0;
+  double snapshot_start_s_ = 0.0;
+  std::uint64_t snapshot_grid_ = 0;  // k of next_snapshot_time_
 
   double initial_energy_ = 0.0;
   double damping_J_ = 0.0, friction_J_ = 0.0, breakage_J_ = 0.0;

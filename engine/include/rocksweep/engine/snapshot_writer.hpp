@@ -2,6 +2,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,14 @@ namespace rocksweep::engine {
 // `polyhedra` holds the polyhedra as one XDMF Polyhedron mesh at their current pose, one cell per
 // body with its id, mass and volume (docs/POLYHEDRA.md §12); a sphere-only scene writes exactly
 // what it wrote before.
+// The moving columns of one frame (one entry per particle of the store, same order; orientation
+// only once the store has held a polyhedron): a frame inside a free-flight jump is written at the
+// exact flight pose without moving the simulation's state (docs/MODEL.md §10).
+struct SnapshotPose {
+  std::span<const Vec3> position_m, velocity_m_s;
+  std::span<const Quat> orientation;
+};
+
 class SnapshotWriter {
  public:
   explicit SnapshotWriter(std::filesystem::path h5_path);
@@ -24,7 +33,10 @@ class SnapshotWriter {
   SnapshotWriter(const SnapshotWriter&) = delete;
   SnapshotWriter& operator=(const SnapshotWriter&) = delete;
 
+  // A frame at the store's state; the second form takes the positions, velocities and
+  // orientations from `pose` and everything else (radius, id, shape, ...) from the store.
   void write(const ParticleStore& particles, double time_s);
+  void write(const ParticleStore& particles, const SnapshotPose& pose, double time_s);
   // Closes the HDF5 file and writes the XDMF index (idempotent).
   void finish();
   std::size_t count() const { return frames_.size(); }
