@@ -40,8 +40,14 @@ std::uint64_t selectionSeed(std::size_t c, std::size_t s) { return static_cast<s
 std::uint64_t predictionSeed(std::size_t c, std::size_t s) { return 1000000000ull * (c + 1) + s; }
 
 json caseScene(const json& base, const Candidate& cand, const json& c, std::uint64_t seed) {
+  return heldOutCaseScene(base, cand.set, c, seed);
+}
+
+}  // namespace
+
+json heldOutCaseScene(const json& base, const json& set, const json& c, std::uint64_t seed) {
   json scene = base;
-  for (auto it = cand.set.begin(); it != cand.set.end(); ++it) scene[pointer(it.key())] = it.value();
+  for (auto it = set.begin(); it != set.end(); ++it) scene[pointer(it.key())] = it.value();
   scene["block"] = scene.value("block", json::object());
   scene["block"].erase("diameter_m");
   scene["block"]["volume_m3"] = c.at("block_volume_m3");
@@ -49,6 +55,8 @@ json caseScene(const json& base, const Candidate& cand, const json& c, std::uint
   scene["seed"] = seed;
   return scene;
 }
+
+namespace {
 
 struct Runs {
   std::vector<double> counts, largest;

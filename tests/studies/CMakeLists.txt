@@ -4,5 +4,6 @@ rocksweep_add_gtest(studies_tests
     test_convergence.cpp
     test_study_cli.cpp
     test_held_out.cpp
+    test_held_out_guard.cpp
   LIBS rocksweep_studies rocksweep_results rocksweep_common
   LABELS studies)

@@ -1,5 +1,6 @@
 #pragma once
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -28,6 +29,11 @@ std::vector<Candidate> expandCandidates(const nlohmann::json& candidates);
 // with a non-finite error on one of them never wins). errors[c][i] must not be read for any other
 // case: this is what keeps a held-out case out of its own choice.
 std::size_t chooseCandidate(const std::vector<std::vector<double>>& errors, const std::vector<std::size_t>& cases);
+
+// The scene of one case: the base scene with the candidate's set (dotted paths), the case's block
+// volume and drop height, and the seed.
+nlohmann::json heldOutCaseScene(const nlohmann::json& base, const nlohmann::json& set, const nlohmann::json& c,
+                                std::uint64_t seed);
 
 // Summary of a predictive distribution and where the measured value falls in it.
 struct Distribution {

@@ -1,0 +1,77 @@
+// Guard of the committed held-out validation (docs/validation/held_out.json, docs/FIELD_VALIDATION.md):
+// it must be the current engine model's, and a few fresh seeds of the set it chose on all cases
+// must still land inside its committed predictive intervals. A model change that moves the field
+// numbers fails here until the validation is re-run and committed.
+#include <rocksweep/studies/field_validation.hpp>
+#include <rocksweep/studies/held_out.hpp>
+
+#include <rocksweep/engine/simulate.hpp>
+#include <rocksweep/engine/version.hpp>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <vector>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+json readJson(const fs::path& p) {
+  std::ifstream in(p);
+  EXPECT_TRUE(in.good()) << p;
+  return json::parse(in);
+}
+
+}  // namespace
+
+TEST(HeldOutGuard, CommittedValidationIsTheCurrentModelsAndFreshSeedsStayInsideItsIntervals) {
+  const fs::path src(ROCKSWEEP_SOURCE_DIR);
+  const json report = readJson(src / "docs/validation/held_out.json");
+  const json file = readJson(src / "schemas/examples/validation_table3.json");
+  ASSERT_EQ(report.at("model_version").get<std::string>(), rocksweep::engine::kModelVersion)
+      << "the engine model changed: re-run `rocksweep validate schemas/examples/validation_table3.json --held-out --out "
+         "docs/validation` and update docs/FIELD_VALIDATION.md";
+  const std::string chosen = report.at("in_sample").at("candidate");
+  json set;
+  for (const auto& c : report.at("candidates"))
+    if (c.at("name") == chosen) set = c.at("set");
+  ASSERT_FALSE(set.is_null()) << chosen;
+  const json& cases = file.at("cases");
+  const json& preds = report.at("in_sample").at("predictions");
+  ASSERT_EQ(preds.size(), cases.size());
+  // 4 seeds per case, none of the report's (its seeds are below 4e9).
+  constexpr int kSeeds = 4;
+  std::vector<std::future<json>> runs;
+  for (std::size_t i = 0; i < cases.size(); ++i)
+    for (int s = 0; s < kSeeds; ++s)
+      runs.push_back(std::async(std::launch::async, [&, i, s] {
+        return rocksweep::engine::runScene(
+            rocksweep::studies::heldOutCaseScene(file.at("base_scene"), set, cases[i], 7'000'000'000ull + 10 * i + s));
+      }));
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    std::vector<double> counts, largest;
+    for (int s = 0; s < kSeeds; ++s) {
+      const json r = runs[i * kSeeds + static_cast<std::size_t>(s)].get();
+      if (r.value("status", "") != "ok") continue;  // failures are counted by the report, not here
+      const auto n = rocksweep::studies::countFragments(r, cases[i].at("min_measured_volume_m3").get<double>());
+      counts.push_back(n.above);
+      largest.push_back(n.largest_m3);
+    }
+    ASSERT_GE(counts.size(), 2u) << "case " << cases[i].at("name") << ": most fresh seeds failed";
+    double mean = 0;
+    for (double c : counts) mean += c / static_cast<double>(counts.size());
+    std::sort(largest.begin(), largest.end());
+    const double med = largest[largest.size() / 2];
+    const json& cnt = preds[i].at("count");
+    const json& big = preds[i].at("largest_m3");
+    EXPECT_GE(mean, cnt.at("p10").get<double>()) << "case " << cases[i].at("name");
+    EXPECT_LE(mean, cnt.at("p90").get<double>()) << "case " << cases[i].at("name");
+    EXPECT_GE(med, big.at("p10").get<double>() * (1 - 1e-9)) << "case " << cases[i].at("name");
+    EXPECT_LE(med, big.at("p90").get<double>() * (1 + 1e-9)) << "case " << cases[i].at("name");
+  }
+}
