@@ -383,8 +383,8 @@ void Simulation::step() {
 void Simulation::advanceSnapshotTime() {
   const double every = config_.snapshots->every_s;
   // start + k every, not a running sum: the frame times of a long run stay on the requested grid.
-  next_snapshot_time_ = every > 0.0 ? snapshot_start_s_ + static_cast<double>(++snapshot_grid_) * every
-                                    : std::numeric_limits<double>::infinity();
+  next_snapshot_time_ =
+      every > 0.0 ? snapshot_start_s_ + static_cast<double>(++snapshot_grid_) * every : std::numeric_limits<double>::infinity();
 }
 
 bool Simulation::periodicChecks() {
