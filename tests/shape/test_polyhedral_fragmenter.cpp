@@ -129,3 +129,43 @@ TEST(PolyhedralFragmenter, OneTargetIsTheWholeParent) {
   ASSERT_EQ(res.fragments.size(), 1u);
   EXPECT_EQ(res.fragments[0].cell.shape.volume_m3(), box.volume_m3());
 }
+
+TEST(PolyhedralFragmenter, SiblingsPressedTogetherArePushedApartAlongTheirNormal) {
+  // Face-sharing cells of a box, each pair turned by a few mrad and pressed 0.01-1 mm together:
+  // the slivers a fragment cloud makes. Moving B a little along the contact normal must shrink
+  // the overlap; a reversed normal (the overlap's vector areas can point the other way for a
+  // sliver) pulled such a pair together while the force grew (engine 0.7.0, docs/POLYHEDRA.md §3).
+  const ConvexPolyhedron box = ConvexPolyhedron::box(Vec3(1.0, 1.0, 1.0));
+  std::mt19937_64 rng(3);
+  const auto t = targets(60, box.volume_m3(), 4);
+  const PolyhedralFragmentation res = tessellatePolyhedron(box, t, Vec3(0, 0, -0.5), PowerFitOptions{}, rng);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  NarrowPhase np;
+  int pairs = 0, bad = 0;
+  for (std::size_t i = 0; i < res.fragments.size(); ++i)
+    for (std::size_t j = i + 1; j < res.fragments.size(); ++j) {
+      const auto& fa = res.fragments[i].cell;
+      const auto& fb = res.fragments[j].cell;
+      const WorldPolyhedron wa(fa.shape, fa.position_m, fa.orientation);
+      SeparationCache c0;
+      if (!np.polyhedronPolyhedron(wa, WorldPolyhedron(fb.shape, fb.position_m, fb.orientation), c0).touching &&
+          (fb.position_m - fa.position_m).norm() > fa.shape.boundingRadius_m() + fb.shape.boundingRadius_m())
+        continue;
+      for (int trial = 0; trial < 4; ++trial) {
+        const Vec3 axis = Vec3(u(rng), u(rng), u(rng)).normalized();
+        const Quat qb = Quat(Eigen::AngleAxisd(3e-3 * u(rng), axis)) * fb.orientation;
+        const Vec3 ab = (fb.position_m - fa.position_m).normalized();
+        const Vec3 xb = fb.position_m - std::pow(10.0, -5.0 + 2.0 * (0.5 + 0.5 * u(rng))) * ab;
+        SeparationCache c;
+        const ContactGeometry g = np.polyhedronPolyhedron(wa, WorldPolyhedron(fb.shape, xb, qb), c);
+        if (!g.touching || !(g.volume_m3 > 0.0)) continue;
+        ++pairs;
+        SeparationCache c2;
+        const ContactGeometry moved =
+            np.polyhedronPolyhedron(wa, WorldPolyhedron(fb.shape, xb + 0.05 * g.depth_m * g.normal, qb), c2);
+        if (!(moved.volume_m3 < g.volume_m3)) ++bad;
+      }
+    }
+  EXPECT_GT(pairs, 100);
+  EXPECT_EQ(bad, 0) << "of " << pairs << " pressed sibling pairs";
+}
