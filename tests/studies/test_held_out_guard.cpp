@@ -1,7 +1,7 @@
 // Guard of the committed held-out validation (docs/validation/held_out.json, docs/FIELD_VALIDATION.md):
-// it must be of a model version whose sphere results are the current engine's, and a few fresh seeds of the set it chose on all cases
-// must still land inside its committed predictive intervals. A model change that moves the field
-// numbers fails here until the validation is re-run and committed.
+// it must be of a model version whose sphere results are the current engine's, and a few fresh seeds of the set it chose on all
+// cases must still land inside its committed predictive intervals. A model change that moves the field numbers fails here until
+// the validation is re-run and committed.
 #include <rocksweep/studies/field_validation.hpp>
 #include <rocksweep/studies/held_out.hpp>
 
