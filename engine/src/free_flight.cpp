@@ -35,8 +35,8 @@ double timeToTouch(const Vec3& d, const Vec3& u, double s) {
   return c / (-b + std::sqrt(disc));  // (-b - sqrt(disc)) / a without cancellation
 }
 
-// Torque-free turn of one body over tau by the rule of Simulation::rotatePolyhedraFreely (NO_SQUISH
-// sub-steps of at most 1e-3 rad); w becomes the angular velocity at the new pose.
+// Torque-free turn of one body over tau (NO_SQUISH sub-steps of at most 1e-3 rad); w becomes the
+// angular velocity at the new pose. Used by the jump and by its snapshot frames alike.
 void rotateFreely(Quat& q, Vec3& w, const Vec3& l, const Vec3& inertia, double tau_s) {
   const double wn = w.norm();
   if (!(wn > 0.0)) return;
@@ -60,6 +60,17 @@ double Simulation::lowestPoint_m(std::size_t i) const {
   double lo = std::numeric_limits<double>::infinity();
   for (const Vec3& p : store_.polyhedron(i).vertices()) lo = std::min(lo, row.dot(p));
   return store_.position()[i].z() + lo;
+}
+
+void Simulation::rotatePolyhedraFreely(double tau_s) {
+  auto w = store_.angularVelocity();
+  auto q = store_.orientation();
+  const auto l = store_.angularMomentum();
+  const auto inertia = store_.principalInertia();
+  const std::uint8_t* zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;
+  for (std::uint32_t i : poly_index_)
+    if (!(zz && zz[i])) rotateFreely(q[i], w[i], l[i], inertia[i], tau_s);
+  poses_stale_ = true;
 }
 
 bool Simulation::ballisticJump() {

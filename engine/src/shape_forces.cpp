@@ -96,25 +96,6 @@ void Simulation::kickPolyhedra(double half_dt_s, double rotate_dt_s) {
   }
 }
 
-void Simulation::rotatePolyhedraFreely(double tau_s) {
-  // Torque-free rotation over a free flight, in NO_SQUISH steps of at most 1e-3 rad.
-  auto w = store_.angularVelocity();
-  auto q = store_.orientation();
-  const auto l = store_.angularMomentum();
-  const auto inertia = store_.principalInertia();
-  const std::uint8_t* zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;
-  for (std::uint32_t i : poly_index_) {
-    if (zz && zz[i]) continue;
-    const double wn = w[i].norm();
-    if (!(wn > 0.0)) continue;
-    const double steps = std::ceil(tau_s * wn / 1e-3);
-    const double h = tau_s / steps;
-    for (double k = 0.0; k < steps; k += 1.0) shape::freeRotation(q[i], l[i], inertia[i], h);
-    w[i] = shape::angularVelocity(q[i], l[i], inertia[i].cwiseInverse());
-  }
-  poses_stale_ = true;
-}
-
 template <bool kBreakage, bool kCommit>
 void Simulation::computeShapeForcesT() {
   updatePoses();

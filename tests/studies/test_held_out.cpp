@@ -59,6 +59,17 @@ json rigged(const json& scene) {
   return {{"status", "ok"}, {"fragments", frags}};
 }
 
+// A validation file over the rigged candidates A (S = 1e-5) and B (S = 2e-5).
+json riggedFile(const std::string& name, int seeds, int prediction_seeds) {
+  return {{"name", name},
+          {"base_scene", rockfallBase()},
+          {"cases", threeCases()},
+          {"seeds", seeds},
+          {"held_out",
+           {{"prediction_seeds", prediction_seeds},
+            {"candidates", {{"grid", {{{"path", "breakage.selection_S_kg_J"}, {"values", {1e-5, 2e-5}}}}}}}}}};
+}
+
 }  // namespace
 
 TEST(HeldOut, ChooseUsesOnlyTheTrainingCases) {
@@ -79,13 +90,7 @@ TEST(HeldOut, ChooseUsesOnlyTheTrainingCases) {
 }
 
 TEST(HeldOut, RiggedGridNeverLetsACaseChooseItsOwnParametersAndTheReportValidates) {
-  json file = {{"name", "rigged"},
-               {"base_scene", rockfallBase()},
-               {"cases", threeCases()},
-               {"seeds", 3},
-               {"held_out",
-                {{"prediction_seeds", 6},
-                 {"candidates", {{"grid", {{{"path", "breakage.selection_S_kg_J"}, {"values", {1e-5, 2e-5}}}}}}}}}};
+  json file = riggedFile("rigged", 3, 6);
   rocksweep::common::validateAgainstSchema(file, "validation");
   HeldOutOptions o;
   o.workers = 2;
@@ -113,13 +118,7 @@ TEST(HeldOut, AFewFailedRunsAreLeftOutAndASetFailingTooOftenIsNotEligible) {
   // The rigged outcomes, but one seed in 4 fails for every set (the sphere runs' overlap-guard
   // rate), and set B fails every run on case II. A is scored on its ok runs and still wins where
   // it did; B, failing on II, can be chosen only where II does not count (for II itself).
-  json file = {{"name", "rigged-failures"},
-               {"base_scene", rockfallBase()},
-               {"cases", threeCases()},
-               {"seeds", 8},
-               {"held_out",
-                {{"prediction_seeds", 8},
-                 {"candidates", {{"grid", {{{"path", "breakage.selection_S_kg_J"}, {"values", {1e-5, 2e-5}}}}}}}}}};
+  json file = riggedFile("rigged-failures", 8, 8);
   HeldOutOptions o;
   o.workers = 2;
   o.run = [](const json& scene) {
