@@ -317,7 +317,7 @@ ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, cons
   // The sign: A -> B is the direction along which the bodies overlap least (A's far side minus
   // B's near side); the overlap's vector areas can point the other way for a thin sliver, and a
   // reversed normal pulls the bodies together while the force grows (engine 0.7.0: a 2 kg pair
-  // went from 14 J to 3.8 kJ of contact energy in 13 steps, separating at the point by 9-84 m/s).
+  // went from 14 J to 3.8 kJ of contact energy in 11 steps, separating at the point by 9-84 m/s).
   if (g.touching) {
     const auto pa = projection(a.arms(), Vec3::Zero(), g.normal);
     const auto pb = projection(b.arms(), ab, g.normal);
