@@ -6,8 +6,10 @@
 #  3. a job array of 3 shards, one SIGKILLed mid-run (scancel -s KILL) and resubmitted alone, then
 #     `rocksweep merge` in a dependent job;
 #  4. MPI in an allocation of 2 tasks, through srun --mpi=pmix and through mpirun.
-# Every final store must equal an uninterrupted local run's byte for byte (job ids, states, result
-# bytes). It starts munged, slurmctld and slurmd on localhost from a slurm.conf generated in a temp
+# Every final store of the small sweep must equal an uninterrupted local run's byte for byte (job
+# ids, states, result bytes); the long sweep's two stores, each interrupted another way and resumed,
+# must be complete and equal each other byte for byte (a local run of it would cost CI another
+# ~120-200 CPU s; the small sweep and the SIGKILL tests of tests/sweep compare with uninterrupted runs). It starts munged, slurmctld and slurmd on localhost from a slurm.conf generated in a temp
 # dir (one node, 2 CPUs, no accounting, non-default ports) and stops them on exit, pass or fail.
 # Needs root (SlurmUser=root) and the Debian packages slurm-wlm, munge, sqlite3, openmpi-bin: without
 # them it prints why and exits 77 (skipped), except in CI (CI=true) or with ROCKSWEEP_REQUIRE_SLURM=1,
@@ -46,13 +48,11 @@ chmod 755 "$dir"
 mkdir -p "$dir"/{munge,state,spool,log,jobs,node-local}
 chmod 755 "$dir/munge"
 export SLURM_CONF=$dir/slurm.conf
-ref_pid=""
 
 teardown() {
   local rc=$?
   set +e
   trap - EXIT INT TERM
-  [[ -n "$ref_pid" ]] && kill "$ref_pid" 2>/dev/null && wait "$ref_pid" 2>/dev/null
   if [[ -f "$dir/slurmctld.pid" ]]; then
     scancel --quiet --full --signal=KILL --user=root 2>/dev/null
     scancel --quiet --user=root 2>/dev/null
@@ -138,9 +138,10 @@ say "munged, slurmctld (port $port) and slurmd up; node $node idle with 2 CPUs"
 rows() {
   sqlite3 "$1" "SELECT j.job_id || ' ' || j.state || ' ' || coalesce(r.result_json, '-') FROM jobs j LEFT JOIN results r USING(job_id) ORDER BY j.job_id"
 }
-same_store() {  # same_store STORE REFERENCE WHAT
-  cmp -s <(rows "$1") <(rows "$2") || { diff <(rows "$1") <(rows "$2") | head -n 5; fail "$3: store differs from the uninterrupted local run"; }
-  say "$3: store equals the uninterrupted local run byte for byte ($(rows "$1" | wc -l) jobs)"
+same_store() {  # same_store STORE REFERENCE WHAT [REFERENCE'S NAME]
+  local ref=${4:-the uninterrupted local run}
+  cmp -s <(rows "$1") <(rows "$2") || { diff <(rows "$1") <(rows "$2") | head -n 5; fail "$3: store differs from $ref"; }
+  say "$3: store equals $ref byte for byte ($(rows "$1" | wc -l) jobs)"
 }
 count() { sqlite3 "$1" "SELECT count(*) FROM jobs WHERE state='$2'" 2>/dev/null || echo 0; }
 submit() { sbatch --parsable "$@" | cut -d';' -f1; }
@@ -163,7 +164,7 @@ unset ROCKSWEEP_STAGE_DIR ROCKSWEEP_LAUNCHER ROCKSWEEP_SHARDS
 
 # Two sweeps of a free two-sphere collision (no gravity, no ground; dt = 1 us, the simulated time set by the probe below):
 # "small" has 6 points x 2 replicates; "long" has one point and enough replicates to keep one
-# worker busy for about 80 s on this machine, so that Slurm's time limit (1 minute, the least it
+# worker busy for at least 120 s on this machine, so that Slurm's time limit (1 minute, the least it
 # has) falls mid-sweep.
 spec() {  # spec NAME VELOCITIES REPLICATES END_TIME_S
   cat <<EOF
@@ -190,16 +191,17 @@ say "probe: 4 s simulated in $(printf %.3f "$probe_s") s wall; the test sweeps s
 spec small '[[1,0,0],[1.5,0,0],[2,0,0],[2.5,0,0],[3,0,0],[3.5,0,0]]' 2 "$end_s" >"$dir/small.json"
 
 # --- local references -------------------------------------------------------------------------
-# One worker, and the fastest job: sized on it, the long sweep lasts at least ~80 s however loaded
-# the machine is (load only makes it longer).
+# One worker, and the fastest job seen (the reference runs' or the probe's): sized on it, the long
+# sweep lasts at least ~120 s on one worker. The time-limited job below must still be running when
+# its limit comes (65-90 s after it starts), and this machine's speed drifts: one CI run measured
+# 0.65 s per job here and then ran the long sweep at 0.42 s per job, so an 80 s sizing ended in 52 s.
 "$bin" run "$dir/small.json" --db "$dir/ref-small.db" --workers 1 --quiet
 job_s=$(sqlite3 "$dir/ref-small.db" "SELECT min(wall_time_s) FROM jobs JOIN sweep_jobs USING(job_id) WHERE params_json LIKE '%[2,0,0]%'")
-long_jobs=$(awk "BEGIN { print int(80 / $job_s) + 1 }")
-((long_jobs >= 40)) || long_jobs=40
+job_s=$(awk "BEGIN { p = $probe_s * $end_s / 4; print (p < $job_s ? p : $job_s) }")
+long_jobs=$(awk "BEGIN { print int(120 / $job_s) + 1 }")
+((long_jobs >= 60)) || long_jobs=60
 spec long '[[2,0,0]]' "$long_jobs" "$end_s" >"$dir/long.json"
-say "small sweep: 12 jobs run locally, the long sweep's job in $(printf %.3f "$job_s") s; long sweep: $long_jobs jobs (>= 80 s on one worker)"
-"$bin" run "$dir/long.json" --db "$dir/ref-long.db" --workers 1 --quiet &
-ref_pid=$!
+say "small sweep: 12 jobs run locally, the long sweep's job in $(printf %.3f "$job_s") s; long sweep: $long_jobs jobs (>= 120 s on one worker)"
 
 # --- 3: job array of 3 shards; shard 2 SIGKILLed mid-run and resubmitted alone; merge -----------
 arr=$(submit --array=1-3 --cpus-per-task=1 -o "$dir/jobs/array-%A_%a.log" "$job_script" "$dir/small.json" "$dir/array.db")
@@ -237,7 +239,7 @@ done
 # starts. Submitted 5 s before a check (Slurm takes up to ~2 s to start a job on a loaded
 # machine; a job started after the check meets its limit 30 s later), it ends at ~65 s, and the
 # warning of the other job (@30 s: sent at the first check once "now + 30 s" passes the warning
-# time) comes at ~4 s, or at ~34 s if the job started late. Both jobs run the long sweep (>= 80 s
+# time) comes at ~4 s, or at ~34 s if the job started late. Both jobs run the long sweep (>= 120 s
 # on one worker), so the warning and the limit fall mid-sweep either way.
 say "waiting for slurmctld's time-limit check to submit just before the next one"
 for _ in $(seq 400); do [[ -n "$(last_check)" ]] && break; sleep 0.1; done
@@ -259,29 +261,31 @@ b1_done=$(count "$dir/warned.db" done)
 ((b1_done > 0 && b1_done < long_jobs)) || fail "job $b1: $b1_done of $long_jobs done after the warning (want some, not all)"
 ((b1_done + $(count "$dir/warned.db" pending) == long_jobs)) || fail "job $b1 left jobs neither done nor pending"
 say "job $b1: warned, stopped taking jobs, $b1_done/$long_jobs done, ended $(job_state "$b1") after $(printf %.1f "$t_b1") s; resubmitting"
-b2=$(ROCKSWEEP_STAGE_DIR=$dir/node-local submit --cpus-per-task=2 -o "$dir/jobs/warned-2.log" "$job_script" "$dir/long.json" "$dir/warned.db")
+# One CPU each: the node has two, so the resubmission runs beside the time-limited job instead of
+# waiting for it (a 2-CPU job would wait, and the node would idle on one CPU for ~60 s).
+b2=$(ROCKSWEEP_STAGE_DIR=$dir/node-local submit --cpus-per-task=1 -o "$dir/jobs/warned-2.log" "$job_script" "$dir/long.json" "$dir/warned.db")
 
 # --- 1 continued: the time-limited job -----------------------------------------------------------
 wait_job "$a1" 150
 t_a1=$(since "$t_limit")
-[[ "$(job_state "$a1")" == TIMEOUT ]] || fail "job $a1 ended $(job_state "$a1"), not TIMEOUT: $(cat "$dir/jobs/limit-1.log")"
+[[ "$(job_state "$a1")" == TIMEOUT ]] ||
+  fail "job $a1 ended $(job_state "$a1") after $(printf %.1f "$t_a1") s, not TIMEOUT ($(count "$dir/long.db" done)/$long_jobs done): $(cat "$dir/jobs/limit-1.log")"
 grep -q "terminated (SIGTERM" "$dir/jobs/limit-1.log" || fail "job $a1: no SIGTERM seen: $(cat "$dir/jobs/limit-1.log")"
 a1_done=$(count "$dir/long.db" done)
 ((a1_done > 0 && a1_done < long_jobs)) || fail "job $a1: $a1_done of $long_jobs done at the time limit (want some, not all)"
 a1_running=$(count "$dir/long.db" running)
 say "job $a1: killed by Slurm at its time limit (TIMEOUT) after $(printf %.1f "$t_a1") s with $a1_done/$long_jobs done, $a1_running left running; resubmitting"
-a2=$(submit --cpus-per-task=2 -o "$dir/jobs/limit-2.log" "$job_script" "$dir/long.json" "$dir/long.db")
+a2=$(submit --cpus-per-task=1 -o "$dir/jobs/limit-2.log" "$job_script" "$dir/long.json" "$dir/long.db")
 
-wait_job "$b2" 240
+wait_job "$b2" 480
 [[ "$(job_state "$b2")" == COMPLETED ]] || fail "job $b2: $(job_state "$b2")"
-wait "$ref_pid" || fail "the local reference run of the long sweep failed"
-ref_pid=""
-same_store "$dir/warned.db" "$dir/ref-long.db" "warned job + resubmission (staged store)"
-wait_job "$a2" 240
+((b2_done = $(count "$dir/warned.db" done), b2_done == long_jobs)) || fail "warned job + resubmission: $b2_done of $long_jobs done"
+say "warned job + resubmission (staged store): $long_jobs/$long_jobs done"
+wait_job "$a2" 480
 [[ "$(job_state "$a2")" == COMPLETED ]] || fail "job $a2: $(job_state "$a2")"
-same_store "$dir/long.db" "$dir/ref-long.db" "time-limited job + resubmission"
+same_store "$dir/long.db" "$dir/warned.db" "time-limited job + resubmission" "the warned job + resubmission's"
 total=$(since "$t_start")
 echo "slurm summary: jobs: small sweep 12, long sweep $long_jobs (fastest job $(printf %.3f "$job_s") s); kills: time limit 1 (job $a1," \
   "TIMEOUT after $(printf %.1f "$t_a1") s, $a1_done/$long_jobs done), warning 1 (job $b1, $b1_done/$long_jobs done), SIGKILL 1 (array" \
-  "shard 2, $shard2_done/4 done); resubmissions: 3; MPI: srun and mpirun, 2 tasks; all 5 final stores equal the local runs;" \
+  "shard 2, $shard2_done/4 done); resubmissions: 3; MPI: srun and mpirun, 2 tasks; the 3 small-sweep stores equal the local run, the 2 long-sweep stores each other;" \
   "total $(printf %.0f "$total") s"
