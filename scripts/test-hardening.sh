@@ -42,7 +42,8 @@ slow_tests=(
   NarrowPhase.PairEnergyNeverFallsBelowOnePointAtTheThickness # 26 s (400 random clips; NarrowPhase.* stay)
   PolyhedraEngine.StackOfThreeCubesStands                    # 15 s (PolyhedraEngine's cube drop stays)
 )
-exclude_tests=${ASAN_EXCLUDE-$(IFS='|'; echo "^(${slow_tests[*]})\$")}
+default_exclude=$(IFS='|'; echo "^(${slow_tests[*]})\$")
+exclude_tests=${ASAN_EXCLUDE-$default_exclude}
 run_asan=1 run_fuzz=1
 [[ "${SKIP_ASAN:-0}" == 1 ]] && run_asan=0
 [[ "${SKIP_FUZZ:-0}" == 1 ]] && run_fuzz=0
@@ -57,8 +58,12 @@ flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo
 test_flags=(-DROCKSWEEP_TEST_TIMEOUT=900)
 # The whole suite needs every target; the fast subset needs the sanitized CLI (the hardening tests
 # drive it) and every executable holding unit or hardening tests.
-test_targets=(rocksweep common_tests engine_tests overlap_regression_tests breakage_tests shape_tests
-  polyhedra_engine_tests sweep_tests results_tests hardening_tests)
+# The executables holding unit or hardening tests, read from tests/*/CMakeLists.txt (rocksweep_add_gtest
+# NAME ... LABELS ...), so a new one cannot be left out of the sanitized build.
+mapfile -t labelled_tests < <(awk '/rocksweep_add_gtest\(/ { n = $0; sub(/.*rocksweep_add_gtest\(/, "", n); sub(/[ \t].*/, "", n) }
+  /^[ \t]*LABELS/ && /(unit|hardening)/ && n != "" { print n; n = "" }' tests/*/CMakeLists.txt)
+((${#labelled_tests[@]} >= 10)) || { echo "found only ${#labelled_tests[@]} unit/hardening test executables in tests/*/CMakeLists.txt" >&2; exit 2; }
+test_targets=(rocksweep "${labelled_tests[@]}")
 [[ "$labels" == "." ]] && test_targets=(all)
 fuzz_targets=(fuzz_scene fuzz_sweep_spec fuzz_store)
 
@@ -92,13 +97,39 @@ case "$compiler" in
   *) echo "HARDENING_COMPILER must be gcc or clang, not '$compiler'" >&2; exit 2 ;;
 esac
 
+# The default selection (unit|hardening less the slow runs) runs each executable in a few gtest
+# shards instead of one process per case: under ASan a process costs ~0.2 s to start, ~50 s over
+# the ~260 cases (docs/HARDENING.md). ParaView.* is labelled integration inside shape_tests.
+run_shards() {
+  local filter="-$(IFS=':'; echo "${slow_tests[*]}"):ParaView.*" logs="$root/$asan_dir/gtest-logs" shards=3
+  rm -rf "$logs" && mkdir -p "$logs"
+  local tasks=()
+  for t in "${labelled_tests[@]}"; do
+    for ((k = 0; k < shards; ++k)); do tasks+=("$t $k"); done
+  done
+  printf '%s\n' "${tasks[@]}" | ROOT=$root DIR=$asan_dir LOGS=$logs FILTER=$filter SHARDS=$shards xargs -P "$jobs" -L 1 bash -c '
+    exe=$(find "$ROOT/$DIR/tests" -name "$0" -type f -perm -u+x | head -n 1)
+    log=$LOGS/$0-$1.log
+    [[ -n "$exe" ]] || { echo "$0: not built" >&2; exit 1; }
+    start=$(date +%s.%N)
+    if (cd "$(dirname "$exe")" && GTEST_TOTAL_SHARDS=$SHARDS GTEST_SHARD_INDEX=$1 timeout 1800 "$exe" --gtest_filter="$FILTER" >"$log" 2>&1); then
+      printf "%-26s shard %s/%s: %s passed, %.0f s\n" "$0" "$1" "$SHARDS" "$(grep -o "\[  PASSED  \] [0-9]*" "$log" | tail -n 1 | grep -o "[0-9]*$")" "$(awk -v a="$start" -v b="$(date +%s.%N)" "BEGIN { print b - a }")"
+    else
+      echo "$0 shard $1/$SHARDS: FAILED"; grep -E "^\[  FAILED  \]|ERROR: AddressSanitizer|runtime error:|Failure$" "$log" | head -n 20; tail -n 40 "$log"; exit 1
+    fi'
+}
 status=0
 if ((run_asan)); then
-  select=(-L "$labels" -R "${ASAN_TESTS:-.}")
-  [[ -n "$exclude_tests" ]] && select+=(-E "$exclude_tests")
-  echo "== ASan + UBSan tests ($asan_dir, ctest ${select[*]})"
-  if ! time (cd "$asan_dir" && ctest --output-on-failure -j "$jobs" "${select[@]}"); then
-    echo "ASan + UBSan tests: FAILED"; status=1
+  if [[ "$labels" == "unit|hardening" && -z "${ASAN_TESTS:-}" && "$exclude_tests" == "$default_exclude" ]]; then
+    echo "== ASan + UBSan tests ($asan_dir: ${#labelled_tests[@]} executables x 3 gtest shards, less the slow runs)"
+    if ! time run_shards; then echo "ASan + UBSan tests: FAILED"; status=1; fi
+  else
+    select=(-L "$labels" -R "${ASAN_TESTS:-.}")
+    [[ -n "$exclude_tests" ]] && select+=(-E "$exclude_tests")
+    echo "== ASan + UBSan tests ($asan_dir, ctest ${select[*]})"
+    if ! time (cd "$asan_dir" && ctest --output-on-failure -j "$jobs" "${select[@]}"); then
+      echo "ASan + UBSan tests: FAILED"; status=1
+    fi
   fi
 fi
 
