@@ -64,6 +64,7 @@ void parseNumerics(const json& scene, SceneConfig& c) {
   o.skin_fraction = n.value("skin_fraction", o.skin_fraction);
   o.stiffness_scale = n.value("stiffness_scale", o.stiffness_scale);
   o.energy_tolerance = n.value("energy_tolerance", o.energy_tolerance);
+  o.max_overlap_fraction = n.value("max_overlap_fraction", o.max_overlap_fraction);
   if (n.contains("sleep_speed_m_s")) o.sleep_speed_m_s = n.at("sleep_speed_m_s").get<double>();
   o.ballistic_flight = n.value("ballistic_flight", o.ballistic_flight);
 }

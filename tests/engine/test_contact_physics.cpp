@@ -1,5 +1,6 @@
 // Contact law against analytic results: restitution, Hertz duration/overlap, energy, friction.
 #include <rocksweep/engine/scene_config.hpp>
+#include <rocksweep/engine/simulate.hpp>
 #include <rocksweep/engine/simulation.hpp>
 
 #include <gtest/gtest.h>
@@ -11,6 +12,7 @@
 
 using namespace rocksweep::engine;
 using namespace rocksweep::test;
+using nlohmann::json;
 
 namespace {
 
@@ -186,4 +188,39 @@ TEST(Gravity, FreeFallFollowsBallisticsExactly) {
   EXPECT_NEAR(sim.particles().position()[0].z(), 10.0 + 2.0 * t - 0.5 * 9.81 * t * t, 1e-9);
   EXPECT_NEAR(sim.particles().position()[0].x(), t, 1e-12);
   EXPECT_LT(sim.energy().balanceError(), 1e-12);
+}
+
+// The overlap guard (numerics.max_overlap_fraction, docs/MODEL.md §12): a pebble wedged between
+// the ground and a heavy ball is pressed past 0.2 of its radius while the energy ledger stays
+// closed (the squeeze of an unbreakable piece under a heavy fragment); the run fails only past
+// the guard, which a scene may set lower.
+TEST(OverlapGuard, APebbleWedgedUnderAHeavyBallFailsTheRunOnlyPastTheGuard) {
+  auto scene = [](double speed_m_s) {
+    json s = json::parse(R"({
+      "materials": {"rock": {"youngs_modulus_Pa": 52e9, "poisson_ratio": 0.25, "density_kg_m3": 2930,
+                             "friction": 0.5, "restitution": 0.5}},
+      "gravity_m_s2": 9.81,
+      "particles": [{"position_m": [0, 0, 0.005], "radius_m": 0.005},
+                    {"position_m": [0, 0, 0.2101], "radius_m": 0.2}],
+      "numerics": {"end_time_s": 0.02, "dt_fraction": 0.1},
+      "seed": 1})");
+    s["particles"][1]["velocity_m_s"] = json::array({0.0, 0.0, -speed_m_s});
+    return s;
+  };
+  const json ok = rocksweep::engine::runScene(scene(2.0));
+  ASSERT_EQ(ok.at("status"), "ok") << ok.value("failure", "");
+  const double ov = ok.at("numerics").at("max_overlap_fraction").get<double>();
+  EXPECT_GT(ov, 0.2);
+  EXPECT_LT(ov, 0.5);
+  EXPECT_LT(ok.at("energy").at("balance_error").get<double>(), 1e-6);
+  json strict = scene(2.0);
+  strict["numerics"]["max_overlap_fraction"] = 0.2;
+  const json failed = rocksweep::engine::runScene(strict);
+  EXPECT_EQ(failed.at("status"), "failed");
+  EXPECT_NE(failed.value("failure", "").find("overlap exceeded 0.2 of the smaller radius"), std::string::npos)
+      << failed.value("failure", "");
+  const json crushed = rocksweep::engine::runScene(scene(6.0));
+  EXPECT_EQ(crushed.at("status"), "failed");
+  EXPECT_NE(crushed.value("failure", "").find("overlap exceeded 0.5 of the smaller radius"), std::string::npos)
+      << crushed.value("failure", "");
 }

@@ -21,7 +21,7 @@ struct NumericsConfig {
   double skin_fraction = 0.1;         // Verlet skin / largest radius (initial; updated by replace())
   double stiffness_scale = 1.0;       // already applied to the materials
   double energy_tolerance = 0.01;     // relative energy growth that fails the run
-  double max_overlap_fraction = 0.2;  // overlap / smaller radius that fails the run
+  double max_overlap_fraction = 0.5;  // overlap / smaller radius that fails the run (docs/MODEL.md §12)
   bool galilean_rebuild = true;       // also skip rebuilds while particles move together
   // Sleeping: a particle slower than this (|v| + |w| r, m/s) that touches something and can no
   // longer break, at two stop checks in a row, is frozen until a touching body moves 4x faster.
