@@ -74,7 +74,7 @@ TEST(PolyhedraScene, BadShapeInputNamesItsPath) {
   p["shape"]["type"] = "cylinder";
   EXPECT_NE(errorPath(boxScene(p)).find("$.particles[0].shape"), std::string::npos);
   p = box;
-  p["position_m"] = {0.0, 0.0, 0.2};  // 0.3 m inside the ground
+  p["position_m"] = {0.0, 0.0, 0.1};  // 0.4 m inside the ground: more than max_overlap_fraction (0.5) x 0.62 m
   EXPECT_EQ(errorPath(boxScene(p)), "$.particles[0].position_m");
   json s = rockfallBox(json::object());
   s["block"].erase("shape");
