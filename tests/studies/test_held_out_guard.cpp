@@ -87,3 +87,28 @@ TEST(HeldOutGuard, CommittedValidationIsTheCurrentModelsAndFreshSeedsStayInsideI
     EXPECT_LE(med, big.at("p90").get<double>() * (1 + 1e-9)) << "case " << cases[i].at("name");
   }
 }
+
+// The charts of the main job are only as validated as their parameters: the default sweep must use
+// the set the committed held-out validation chose on all three cases, with the validation's other
+// breakage parameters, and say which set it is.
+TEST(HeldOutGuard, TheDefaultSweepUsesTheSetTheValidationChose) {
+  const fs::path src(ROCKSWEEP_SOURCE_DIR);
+  const json report = readJson(src / "docs/validation/held_out.json");
+  const json validation = readJson(src / "schemas/examples/validation_table3.json");
+  const json sweep = readJson(src / "schemas/examples/default.json");
+  const std::string chosen = report.at("in_sample").at("candidate");
+  json set;
+  for (const auto& c : report.at("candidates"))
+    if (c.at("name") == chosen) set = c.at("set");
+  ASSERT_FALSE(set.is_null()) << chosen;
+  json expected = validation.at("base_scene").at("breakage");
+  for (const auto& [path, value] : set.items()) {
+    ASSERT_EQ(path.rfind("breakage.", 0), 0u) << "a candidate outside breakage: " << path;
+    expected[path.substr(9)] = value;
+  }
+  const json& got = sweep.at("base_scene").at("breakage");
+  EXPECT_EQ(got, expected) << "default.json breakage " << got.dump() << " against the validated " << expected.dump();
+  EXPECT_EQ(sweep.at("base_scene").at("materials"), validation.at("base_scene").at("materials"));
+  EXPECT_NE(sweep.at("parameter_set").get<std::string>().find("held-out"), std::string::npos)
+      << "the charts' parameter_set should say the set is the held-out validation's";
+}
