@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Hardening checks (issue 8; docs/HARDENING.md). scripts/test.sh runs this after the Release suite
-# (with FUZZ_SECONDS=15), so CI runs it too.
+# (with FUZZ_SECONDS=10 and ASAN_LABELS="unit|hardening", run as gtest shards: see run_shards), so CI runs it too.
 #  1. ASan + UBSan build running the whole GoogleTest suite (all labels: unit, hardening, the CLI
 #     integration suites, studies) on the sanitized libraries and CLI. ASAN_LABELS="unit|hardening"
 #     runs the fast subset (every unit test, fault injection, corrupt stores, hostile input, MPI).
