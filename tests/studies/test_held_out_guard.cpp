@@ -29,6 +29,14 @@ json readJson(const fs::path& p) {
   return json::parse(in);
 }
 
+// The set the report chose on all cases (its in-sample candidate); null if the report names none.
+json chosenSet(const json& report) {
+  const std::string chosen = report.at("in_sample").at("candidate");
+  for (const auto& c : report.at("candidates"))
+    if (c.at("name") == chosen) return c.at("set");
+  return nullptr;
+}
+
 }  // namespace
 
 TEST(HeldOutGuard, CommittedValidationIsTheCurrentModelsAndFreshSeedsStayInsideItsIntervals) {
@@ -48,11 +56,8 @@ TEST(HeldOutGuard, CommittedValidationIsTheCurrentModelsAndFreshSeedsStayInsideI
       << "sphere results changed since the committed report (" << report.at("model_version").get<std::string>()
       << "): re-run `rocksweep validate schemas/examples/validation_table3.json --held-out --out docs/validation` and "
          "update docs/FIELD_VALIDATION.md";
-  const std::string chosen = report.at("in_sample").at("candidate");
-  json set;
-  for (const auto& c : report.at("candidates"))
-    if (c.at("name") == chosen) set = c.at("set");
-  ASSERT_FALSE(set.is_null()) << chosen;
+  const json set = chosenSet(report);
+  ASSERT_FALSE(set.is_null()) << report.at("in_sample").at("candidate");
   const json& cases = file.at("cases");
   const json& preds = report.at("in_sample").at("predictions");
   ASSERT_EQ(preds.size(), cases.size());
@@ -96,11 +101,8 @@ TEST(HeldOutGuard, TheDefaultSweepUsesTheSetTheValidationChose) {
   const json report = readJson(src / "docs/validation/held_out.json");
   const json validation = readJson(src / "schemas/examples/validation_table3.json");
   const json sweep = readJson(src / "schemas/examples/default.json");
-  const std::string chosen = report.at("in_sample").at("candidate");
-  json set;
-  for (const auto& c : report.at("candidates"))
-    if (c.at("name") == chosen) set = c.at("set");
-  ASSERT_FALSE(set.is_null()) << chosen;
+  const json set = chosenSet(report);
+  ASSERT_FALSE(set.is_null()) << report.at("in_sample").at("candidate");
   json expected = validation.at("base_scene").at("breakage");
   for (const auto& [path, value] : set.items()) {
     ASSERT_EQ(path.rfind("breakage.", 0), 0u) << "a candidate outside breakage: " << path;
