@@ -166,15 +166,20 @@ void registerPredict(CLI::App& app) {
       const double x = froude ? p.froude : p.drop_height_m / p.d50_m;
       try {
         const auto fit = res::fitDesignEquation(res::designPoints(a.groups, froude), froude ? "froude" : "h_over_d50");
-        if (!fit.inRange(x)) {
+        if (!fit.inRange(x) || !fit.inSizeRange(p.block_diameter_m)) {
           fits[name] = {
               {"x", x},
-              {"error", "outside the fit's range [" + std::to_string(fit.x_min) + ", " + std::to_string(fit.x_max) + "]"}};
+              {"error", "outside the fit's range: x in [" + std::to_string(fit.x_min) + ", " + std::to_string(fit.x_max) +
+                            "], d_i in [" + std::to_string(fit.d_min_m) + ", " + std::to_string(fit.d_max_m) + "] m"}};
           continue;
         }
-        const auto band = fit.band(x);
-        fits[name] = {
-            {"x", x}, {"relative_breakage", fit.value(x)}, {"band_95", {band.low, band.high}}, {"x0", fit.x0}, {"k", fit.k}};
+        const auto band = fit.band(x, p.block_diameter_m);
+        fits[name] = {{"x", x},
+                      {"relative_breakage", fit.value(x, p.block_diameter_m)},
+                      {"band_95", {band.low, band.high}},
+                      {"x0", fit.x0},
+                      {"k", fit.k},
+                      {"beta", fit.beta}};
       } catch (const std::invalid_argument& e) {
         fits[name] = {{"x", x}, {"error", e.what()}};
       }

@@ -48,6 +48,8 @@ json makeResult(const Simulation& sim) {
                      {"end_time_source", c.rockfall_time_cap ? "rockfall_cap" : (c.numerics.end_time_s ? "scene" : "none")},
                      {"ballistic_jumps", sim.ballisticJumps()},
                      {"ground_impacts", sim.groundImpacts()},
+                     {"stop_rule", c.numerics.stop_when_no_further_breakage ? "no_further_breakage" : "at_rest"},
+                     {"no_further_breakage_time_s", sim.noFurtherBreakageTime_s()},
                      {"ballistic_time_s", sim.ballisticTime_s()},
                      {"breakage_active_steps", sim.breakageActiveSteps()},
                      {"wall_time_s", sim.wallTime_s()},

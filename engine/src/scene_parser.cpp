@@ -67,6 +67,7 @@ void parseNumerics(const json& scene, SceneConfig& c) {
   o.max_overlap_fraction = n.value("max_overlap_fraction", o.max_overlap_fraction);
   if (n.contains("sleep_speed_m_s")) o.sleep_speed_m_s = n.at("sleep_speed_m_s").get<double>();
   o.ballistic_flight = n.value("ballistic_flight", o.ballistic_flight);
+  o.stop_when_no_further_breakage = n.value("stop_rule", std::string("no_further_breakage")) == "no_further_breakage";
 }
 
 }  // namespace

@@ -489,14 +489,14 @@ bool Simulation::checkStopRules() {
     stop_reason_ = StopReason::kAtRest;
     return true;
   }
-  if (hook_ && !toward_ground) {
-    for (std::size_t i = 0; i < store_.size(); ++i) {
-      if (hook_->mayStillBreak(i, *this)) return false;
-    }
-    stop_reason_ = StopReason::kNoFurtherBreakage;
-    return true;
+  if (!hook_ || toward_ground) return false;
+  for (std::size_t i = 0; i < store_.size(); ++i) {
+    if (hook_->mayStillBreak(i, *this)) return false;
   }
-  return false;
+  if (no_further_breakage_time_s_ < 0.0) no_further_breakage_time_s_ = time_;
+  if (!config_.numerics.stop_when_no_further_breakage) return false;
+  stop_reason_ = StopReason::kNoFurtherBreakage;
+  return true;
 }
 
 StopReason Simulation::run() {

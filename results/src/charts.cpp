@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <set>
@@ -154,7 +155,43 @@ nlohmann::json csvUnits() {
                         "resolved_mass_fraction_min", "resolved_mass_fraction_max"})
     fig6[k] = one;
   for (const char* k : {"d50_mean_m", "d50_min_m", "d50_max_m"}) fig6[k] = "m";
-  return {{"jobs.csv", jobs}, {"fig5_psd.csv", fig5}, {"fig6_relative_breakage.csv", fig6}};
+  const nlohmann::json fit = {{"axis", "1: Fr, 2: H_i/d50"},
+                              {"series", none},
+                              {"block_diameter_m", "m"},
+                              {"x", one},
+                              {"br_fit", one},
+                              {"band_low", one},
+                              {"band_high", one}};
+  return {{"jobs.csv", jobs}, {"fig5_psd.csv", fig5}, {"fig6_relative_breakage.csv", fig6}, {"fig6_fit.csv", fit}};
+}
+
+// The design equation's curves on Figs. 6a/6b: per axis (1 Fr, 2 H_i/d50) and block size, the
+// fit and its 95 % band over the x span of that size's points (results/design_fit.hpp).
+std::string fig6FitCsv(const std::vector<GroupSummary>& groups, const std::vector<double>& sizes) {
+  std::string s = csvLine({"axis", "series", "block_diameter_m", "x", "br_fit", "band_low", "band_high"});
+  for (const bool froude : {true, false}) {
+    const std::vector<DesignPoint> pts = designPoints(groups, froude);
+    DesignFit fit;
+    try {
+      fit = fitDesignEquation(pts, froude ? "froude" : "h_over_d50");
+    } catch (const std::invalid_argument&) {
+      continue;  // charts.json says why
+    }
+    for (const double d : sizes) {
+      double lo = INFINITY, hi = 0.0;
+      for (const auto& q : pts)
+        if (q.block_diameter_m == d) lo = std::min(lo, q.x), hi = std::max(hi, q.x);
+      if (!(hi > 0.0)) continue;
+      constexpr int kSteps = 40;
+      for (int i = 0; i <= kSteps; ++i) {
+        const double x = lo * std::pow(hi / lo, static_cast<double>(i) / kSteps);
+        const Interval b = fit.band(x, d);
+        s += csvLine({froude ? "1" : "2", std::to_string(detail::indexOf(sizes, d)), formatNumber(d), formatNumber(x),
+                      formatNumber(fit.value(x, d)), formatNumber(b.low), formatNumber(b.high)});
+      }
+    }
+  }
+  return s;
 }
 
 // What charts.json says of each store it read (the charted one and a compared one alike).
@@ -323,6 +360,8 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
   emit("jobs.csv", jobsCsv(a.jobs));
   emit("fig5_psd.csv", fig5Csv(series));
   emit("fig6_relative_breakage.csv", fig6Csv(a.groups, panel_sizes));
+  const std::string fit_csv = fig6FitCsv(a.groups, panel_sizes);
+  emit("fig6_fit.csv", fit_csv);
   if (b) emit("compare_relative_breakage.csv", fig6Csv(b->groups, colour_sizes));
   emit("fig5_psd.gp", detail::fig5Script(series, panel_sizes, subtitle));
   double br_max = 0.0;
@@ -330,8 +369,9 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
   if (b)
     for (const auto& g : b->groups) br_max = std::max(br_max, g.relative_breakage.max);
   const detail::Fig6Compare* c = fig6_compare ? &*fig6_compare : nullptr;
-  emit("fig6a_br_froude.gp", detail::fig6Script(true, colour_sizes, panel_sizes.size(), subtitle6, br_max, c));
-  emit("fig6b_br_length.gp", detail::fig6Script(false, colour_sizes, panel_sizes.size(), subtitle6, br_max, c));
+  const bool fit_a = fit_csv.find("\n1,") != std::string::npos, fit_b = fit_csv.find("\n2,") != std::string::npos;
+  emit("fig6a_br_froude.gp", detail::fig6Script(true, colour_sizes, panel_sizes.size(), subtitle6, br_max, c, fit_a));
+  emit("fig6b_br_length.gp", detail::fig6Script(false, colour_sizes, panel_sizes.size(), subtitle6, br_max, c, fit_b));
 
   nlohmann::json meta = storeSummaryJson(contents, a, report.points_above_ultimate);
   meta.update({

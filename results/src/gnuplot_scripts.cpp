@@ -145,7 +145,7 @@ std::string fig5Script(const std::vector<PsdSeries>& series, const std::vector<d
 }
 
 std::string fig6Script(bool froude_axis, const std::vector<double>& block_sizes_m, std::size_t n_primary,
-                       const std::vector<std::string>& subtitle, double br_max, const Fig6Compare* compare) {
+                       const std::vector<std::string>& subtitle, double br_max, const Fig6Compare* compare, bool draw_fit) {
   const std::string stem = froude_axis ? "fig6a_br_froude" : "fig6b_br_length";
   std::ostringstream s;
   s << head(froude_axis ? "Fig. 6a: relative breakage B_r against the Froude number Fr = v^2/(g d_i) = 2 H_i/d_i, "
@@ -180,6 +180,15 @@ std::string fig6Script(bool froude_axis, const std::vector<double>& block_sizes_
     else
       s << "notitle";
   };
+  // The design equation (fig6_fit.csv): a thin line and its 95 % band per block size, beneath the points.
+  const std::string axis = froude_axis ? "1" : "2";
+  for (std::size_t k = 1; draw_fit && k <= n_primary; ++k) {
+    const std::string sel = "($1==" + axis + " && $2==" + std::to_string(k) + " ? $4 : NaN)";
+    s << "    \"fig6_fit.csv\" skip 1 using " << sel << ":6:7 with filledcurves fs transparent solid 0.12 noborder lc rgb \""
+      << colour(k) << "\" notitle, \\\n"
+      << "    \"fig6_fit.csv\" skip 1 using " << sel << ":5 with lines lw 1.2 dt 4 lc rgb \"" << colour(k) << "\" notitle, \\\n";
+  }
+  if (draw_fit) s << "    NaN with lines lw 1.2 dt 4 lc rgb \"#444444\" title \"design equation, 95 % band\", \\\n";
   for (std::size_t k = 1; k <= n_primary; ++k) {
     s << (k == 1 ? "" : ", \\\n");
     curve("fig6_relative_breakage.csv", k, "lw 2 pt 7 ps 1.1", true);

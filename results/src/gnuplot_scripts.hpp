@@ -24,8 +24,9 @@ struct Fig6Compare {
 // Fig. 6a (froude_axis) or 6b (H_i/d50 axis) from fig6_relative_breakage.csv; the y axis runs
 // from 0 to above max(1, br_max), the largest replicate B_r. block_sizes_m: the colours, the
 // primary store's sizes first (its CSV's series 1..n_primary), then sizes only `compare` has.
+// draw_fit: fig6_fit.csv holds the design equation for this axis (it may not fit).
 std::string fig6Script(bool froude_axis, const std::vector<double>& block_sizes_m, std::size_t n_primary,
-                       const std::vector<std::string>& subtitle, double br_max, const Fig6Compare* compare);
+                       const std::vector<std::string>& subtitle, double br_max, const Fig6Compare* compare, bool draw_fit);
 
 // `text` as literal enhanced text inside a gnuplot double-quoted string (no sub/superscripts).
 std::string gnuplotLiteral(const std::string& text);

@@ -170,8 +170,8 @@ std::string fitTable(const nlohmann::json& fits) {
     if (!fits.contains(axis)) continue;
     const auto& f = fits[axis];
     if (f.contains("error")) {
-      rows.push_back(
-          {axis == std::string("froude") ? "Fr" : "H/d50", "–", "–", "–", "–", "–", esc(f["error"].get<std::string>())});
+      rows.push_back({axis == std::string("froude") ? "Fr" : "H/d50", "–", "–", "–", "–", "–", "–", "–",
+                      esc(f["error"].get<std::string>())});
       continue;
     }
     auto interval = [&](const char* k) {
@@ -180,10 +180,11 @@ std::string fitTable(const nlohmann::json& fits) {
     };
     rows.push_back(
         {axis == std::string("froude") ? "Fr" : "H/d50", num(f.value("x0", NAN)), interval("x0"), num(f.value("k", NAN)),
-         interval("k"), num(f.value("chi2", NAN)),
+         interval("k"), f.value("block_size_term", false) ? num(f.value("beta", NAN)) : std::string("–"), interval("beta"),
+         num(f.value("chi2", NAN)),
          f.contains("validity_range") ? num(f["validity_range"][0]) + " – " + num(f["validity_range"][1]) : std::string("–")});
   }
-  return table({"x", "x0", "x0 95 %", "k", "k 95 %", "χ²", "validity range of x"}, rows);
+  return table({"x", "x0", "x0 95 %", "k", "k 95 %", "β (d_i/1 m)", "β 95 %", "χ²", "validity range of x"}, rows);
 }
 
 std::string fragmentTable(const nlohmann::json& points) {
@@ -290,7 +291,7 @@ ReportSummary writeReport(const ReportInputs& in, const std::filesystem::path& o
     ++n_charts;
   }
 
-  h << "<h2>Design equation fits</h2>\n<p>B_r = 1 − exp[−(x/x0)^k], weighted least squares on the points' mean B_r "
+  h << "<h2>Design equation fits</h2>\n<p>B_r = 1 − exp[−(x (d_i/1 m)^β / x0)^k], weighted least squares on the points' mean B_r "
        "(results/README.md, design equation).</p>\n"
     << fitTable(meta.value("design_fit", nlohmann::json::object()));
   h << "<h2>Block-size distributions (fits)</h2>\n<p>Per point, pooled over replicates: N(≥V) = a·(V/1 m³)^(−b) "

@@ -77,7 +77,7 @@ TEST(ResultsCli, ChartsAndPredictOnAStore) {
   EXPECT_EQ(neither.exit_code, 2) << neither.output;
   EXPECT_NE(neither.output.find("--fragments"), std::string::npos) << neither.output;
   const auto meta = nlohmann::json::parse(std::ifstream(dir / "out" / "charts.json"));
-  EXPECT_EQ(meta["design_fit"]["form"], "B_r = 1 - exp(-(x / x0)^k)");
+  EXPECT_EQ(meta["design_fit"]["form"], "B_r = 1 - exp(-(x (d_i / 1 m)^beta / x0)^k)");
   EXPECT_TRUE(meta["design_fit"]["froude"].contains("x0") || meta["design_fit"]["froude"].contains("error"));
 
   const auto outside = rocksweep("predict --db " + q(dir / "s.db") + " --block-diameter-m 0.7 --drop-height-m 40", dir / "log3");

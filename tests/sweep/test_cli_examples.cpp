@@ -46,6 +46,10 @@ TEST(SweepExamples, EverySweepExampleValidates) {
 }
 
 TEST(SweepExamples, SmokeIsAboutTwentyJobsAndDefaultFollowsTable4) {
+  // The whole Table 4 grid (56 points at 3 replicates to start) is table4_field.json; the main job
+  // is its quick subset with the same scene.
+  const auto full = rocksweep::sweep::planSweepFile(kExamples / "table4_field.json");
+  EXPECT_EQ(full.jobs.size(), 56u * 3u);
   const auto smoke = rocksweep::sweep::planSweepFile(kExamples / "smoke.json");
   EXPECT_GE(smoke.jobs.size(), 16u);
   EXPECT_LE(smoke.jobs.size(), 24u);

@@ -97,9 +97,10 @@ class AbT10Hook final : public BreakageHook {
       if (!breakable[i]) continue;
       // e_cum holds the excess over E_min summed over loading episodes (Vogel-Peukert k (E - E_min)),
       // so P = 1 - exp(-S (d/d_ref) e_cum): add E_min back before the rule subtracts it.
+      if (!doomed && !grew) continue;
       const double prob = breakageProbability(p_.rule, d, e_cum[i] + minSpecificEnergy(p_.rule, d));
       if (!doomed) {
-        if (!grew || !(prob > strength[i])) continue;
+        if (!(prob > strength[i])) continue;
         if (!canBreak(d, d_min_)) {
           // Too small for two fragments above d_min: it stays a particle (LIGGGHTS-PFM's
           // min_break_rad rule); its mass stays resolved.

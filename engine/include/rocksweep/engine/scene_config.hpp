@@ -30,6 +30,9 @@ struct NumericsConfig {
   // Free flight: while no awake particle touches anything, all particles are advanced along
   // their exact ballistic paths to just before the first possible contact (docs/MODEL.md §10).
   bool ballistic_flight = true;
+  // Rockfall scenes stop once nothing can break any more (docs/MODEL.md §8); false
+  // (`numerics.stop_rule: "at_rest"`) runs on to rest or the cap, for run-out and for checking the rule.
+  bool stop_when_no_further_breakage = true;
 };
 
 // Who takes the loading work of a contact with the ground plane (breakage energy, docs/MODEL.md §3).

@@ -59,6 +59,8 @@ class Simulation final : public BreakageHost {
   bool failed() const { return !failure_.empty(); }
   const std::string& failure() const { return failure_; }
   StopReason stopReason() const { return stop_reason_; }
+  // First time the no-further-breakage bound held (-1: never), also when the run went on past it.
+  double noFurtherBreakageTime_s() const { return no_further_breakage_time_s_; }
 
   // Current ledger (stored terms evaluated now).
   EnergyLedger energy() const;
@@ -198,6 +200,7 @@ class Simulation final : public BreakageHost {
   std::array<std::int64_t, 2> overlap_pair_{-1, -1};  // indices of the first pair past the limit
   std::string failure_;
   StopReason stop_reason_ = StopReason::kNone;
+  double no_further_breakage_time_s_ = -1.0;  // first stop check at which nothing could break
   double wall_time_s_ = 0.0;
 };
 

@@ -60,7 +60,7 @@ inline constexpr int kMetricsVersion = 1;
 // Version of the charts' output files (CSV columns, charts.json; results/README.md): 2 since the
 // CSVs carry replicate, seed_hex, model_version, H_over_d50 and passing_fraction_* (1 had seed as
 // a number, characteristic_length and passing_* with no version field).
-inline constexpr int kChartsFormatVersion = 2;
+inline constexpr int kChartsFormatVersion = 3;
 
 // Mean, sample standard deviation (0 for one value), min and max.
 struct Spread {
