@@ -15,7 +15,7 @@
 # selected tests and harnesses need. CI's last GCC per-file run took 2200 s to build the two trees
 # (docs/HARDENING.md "CI time").
 # Env: FUZZ_SECONDS, JOBS (default nproc), SKIP_ASAN=1, SKIP_FUZZ=1, HARDENING_COMPILER,
-#      HARDENING_BUILD_ONLY=1 (build the tree(s) and stop: scripts/test.sh builds it beside the Release suite),
+#      HARDENING_BUILD_ONLY=1 (build the tree(s) and stop),
 #      ASAN_LABELS (ctest -L regex, default "." = the whole suite; "unit|hardening" builds and runs
 #      only the fast subset), ASAN_EXCLUDE (ctest -E regex; default the slow runs below, "" none),
 #      ASAN_TESTS (ctest -R regex).

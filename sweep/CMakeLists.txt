@@ -45,6 +45,6 @@ endif()
 rocksweep_set_warnings(rocksweep_sweep)
 
 # Scheduler overhead benchmark (bench/sweep_overhead.cpp): 10,000 tiny jobs through the store.
-add_executable(sweep_overhead_bench ${PROJECT_SOURCE_DIR}/bench/sweep_overhead.cpp)
+add_executable(sweep_overhead_bench EXCLUDE_FROM_ALL ${PROJECT_SOURCE_DIR}/bench/sweep_overhead.cpp)  # bench/sweep_overhead.md
 target_link_libraries(sweep_overhead_bench PRIVATE rocksweep_sweep)
 rocksweep_set_warnings(sweep_overhead_bench)

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <set>
 #include <stdexcept>
 
@@ -37,19 +38,62 @@ std::string seedHex(std::uint64_t seed) {
   return buf;
 }
 
-std::string jobsCsv(const std::vector<JobMetrics>& jobs) {
-  std::string s = csvLine({"job_id", "replicate", "seed_hex", "model_version", "block_diameter_m", "drop_height_m", "froude",
-                           "relative_breakage", "breakage_B", "breakage_potential_Bp", "d50_m", "H_over_d50", "n_fragments",
-                           "largest_fragment_fraction", "fines_fraction", "resolved_mass_fraction", "d_min_m", "d50_resolved"});
+// Both readings of B_r (Einav, eq. 4) per job: the paper's band F_u and Einav's fractal F_u; the
+// `relative_breakage` column is the one the charts use (--ultimate).
+struct Readings {
+  std::map<std::string, double> paper_band, fractal;  // by job id
+};
+
+std::string jobsCsv(const std::vector<JobMetrics>& jobs, const Readings& r) {
+  std::string s = csvLine({"job_id",
+                           "replicate",
+                           "seed_hex",
+                           "model_version",
+                           "block_diameter_m",
+                           "drop_height_m",
+                           "froude",
+                           "relative_breakage",
+                           "breakage_B",
+                           "breakage_potential_Bp",
+                           "d50_m",
+                           "H_over_d50",
+                           "n_fragments",
+                           "largest_fragment_fraction",
+                           "fines_fraction",
+                           "resolved_mass_fraction",
+                           "d_min_m",
+                           "d50_resolved",
+                           "relative_breakage_paper_band",
+                           "relative_breakage_fractal"});
   for (const auto& j : jobs) {
-    s += csvLine({j.job_id, j.replicate ? std::to_string(*j.replicate) : "", seedHex(j.seed), j.model_version,
-                  formatNumber(j.block_diameter_m), formatNumber(j.drop_height_m), formatNumber(j.froude),
-                  formatNumber(j.breakage.relative_breakage), formatNumber(j.breakage.breakage),
-                  formatNumber(j.breakage.breakage_potential), formatNumber(j.d50_m), formatNumber(j.characteristic_length),
-                  std::to_string(j.n_fragments), formatNumber(j.largest_fragment_fraction), formatNumber(j.fines_fraction),
-                  formatNumber(j.resolved_mass_fraction), formatNumber(j.d_min_m), j.d50_resolved ? "1" : "0"});
+    s += csvLine({j.job_id,
+                  j.replicate ? std::to_string(*j.replicate) : "",
+                  seedHex(j.seed),
+                  j.model_version,
+                  formatNumber(j.block_diameter_m),
+                  formatNumber(j.drop_height_m),
+                  formatNumber(j.froude),
+                  formatNumber(j.breakage.relative_breakage),
+                  formatNumber(j.breakage.breakage),
+                  formatNumber(j.breakage.breakage_potential),
+                  formatNumber(j.d50_m),
+                  formatNumber(j.characteristic_length),
+                  std::to_string(j.n_fragments),
+                  formatNumber(j.largest_fragment_fraction),
+                  formatNumber(j.fines_fraction),
+                  formatNumber(j.resolved_mass_fraction),
+                  formatNumber(j.d_min_m),
+                  j.d50_resolved ? "1" : "0",
+                  formatNumber(r.paper_band.at(j.job_id)),
+                  formatNumber(r.fractal.at(j.job_id))});
   }
   return s;
+}
+
+double meanOver(const GroupSummary& g, const std::vector<JobMetrics>& jobs, const std::map<std::string, double>& by_id) {
+  double sum = 0.0;
+  for (const std::size_t m : g.members) sum += by_id.at(jobs[m].job_id);
+  return g.members.empty() ? 0.0 : sum / static_cast<double>(g.members.size());
 }
 
 // Column order is fixed: the .gp scripts address columns by number.
@@ -67,7 +111,8 @@ std::string fig5Csv(const std::vector<detail::PsdSeries>& series) {
   return s;
 }
 
-std::string fig6Csv(const std::vector<GroupSummary>& groups, const std::vector<double>& sizes) {
+std::string fig6Csv(const std::vector<GroupSummary>& groups, const std::vector<double>& sizes,
+                    const std::vector<JobMetrics>& jobs, const Readings& r) {
   std::string s = csvLine({"series",
                            "block_diameter_m",
                            "drop_height_m",
@@ -88,7 +133,9 @@ std::string fig6Csv(const std::vector<GroupSummary>& groups, const std::vector<d
                            "resolved_mass_fraction_mean",
                            "resolved_mass_fraction_min",
                            "resolved_mass_fraction_max",
-                           "d50_resolved_replicates"});
+                           "d50_resolved_replicates",
+                           "br_paper_band_mean",
+                           "br_fractal_mean"});
   for (const auto& g : groups) {
     s += csvLine({std::to_string(detail::indexOf(sizes, g.block_diameter_m)),
                   formatNumber(g.block_diameter_m),
@@ -110,7 +157,9 @@ std::string fig6Csv(const std::vector<GroupSummary>& groups, const std::vector<d
                   formatNumber(g.resolved_mass_fraction.mean),
                   formatNumber(g.resolved_mass_fraction.min),
                   formatNumber(g.resolved_mass_fraction.max),
-                  std::to_string(g.d50_resolved)});
+                  std::to_string(g.d50_resolved),
+                  formatNumber(meanOver(g, jobs, r.paper_band)),
+                  formatNumber(meanOver(g, jobs, r.fractal))});
   }
   return s;
 }
@@ -137,7 +186,9 @@ nlohmann::json csvUnits() {
                          {"fines_fraction", one},
                          {"resolved_mass_fraction", one},
                          {"d_min_m", "m"},
-                         {"d50_resolved", one}};
+                         {"d50_resolved", one},
+                         {"relative_breakage_paper_band", one},
+                         {"relative_breakage_fractal", one}};
   nlohmann::json fig5 = {{"panel", none},
                          {"series", none},
                          {"block_diameter_m", "m"},
@@ -152,7 +203,7 @@ nlohmann::json csvUnits() {
                          {"froude", one},  {"n_replicates", one},     {"d50_resolved_replicates", one}};
   for (const char* k : {"br_mean", "br_min", "br_max", "br_stddev", "H_over_d50_mean", "H_over_d50_min", "H_over_d50_max",
                         "n_fragments_mean", "largest_fragment_fraction_mean", "resolved_mass_fraction_mean",
-                        "resolved_mass_fraction_min", "resolved_mass_fraction_max"})
+                        "resolved_mass_fraction_min", "resolved_mass_fraction_max", "br_paper_band_mean", "br_fractal_mean"})
     fig6[k] = one;
   for (const char* k : {"d50_mean_m", "d50_min_m", "d50_max_m"}) fig6[k] = "m";
   const nlohmann::json fit = {{"axis", "1: Fr, 2: H_i/d50"},
@@ -285,6 +336,20 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
   const StoreAnalysis a = analyseStore(contents, options.ultimate);
   const std::optional<StoreAnalysis> b =
       compare ? std::optional<StoreAnalysis>(analyseStore(*compare, options.ultimate, "--compare")) : std::nullopt;
+  auto readingsOf = [&](const StoreContents& c, const StoreAnalysis& s0, const char* option) {
+    UltimateCurve other = options.ultimate;
+    other.kind = options.ultimate.kind == UltimateCurve::Kind::kPaperBand ? UltimateCurve::Kind::kFractal
+                                                                          : UltimateCurve::Kind::kPaperBand;
+    const StoreAnalysis s1 = analyseStore(c, other, option);
+    Readings r;
+    for (const auto* an : {&s0, &s1}) {
+      const bool paper = (an == &s0) == (options.ultimate.kind == UltimateCurve::Kind::kPaperBand);
+      for (const auto& j : an->jobs) (paper ? r.paper_band : r.fractal)[j.job_id] = j.breakage.relative_breakage;
+    }
+    return r;
+  };
+  const Readings ra = readingsOf(contents, a, "--db");
+  const std::optional<Readings> rb = b ? std::optional<Readings>(readingsOf(*compare, *b, "--compare")) : std::nullopt;
 
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
@@ -357,12 +422,12 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
     writeText(out_dir / name, text);
     report.files.emplace_back(name);
   };
-  emit("jobs.csv", jobsCsv(a.jobs));
+  emit("jobs.csv", jobsCsv(a.jobs, ra));
   emit("fig5_psd.csv", fig5Csv(series));
-  emit("fig6_relative_breakage.csv", fig6Csv(a.groups, panel_sizes));
+  emit("fig6_relative_breakage.csv", fig6Csv(a.groups, panel_sizes, a.jobs, ra));
   const std::string fit_csv = fig6FitCsv(a.groups, panel_sizes);
   emit("fig6_fit.csv", fit_csv);
-  if (b) emit("compare_relative_breakage.csv", fig6Csv(b->groups, colour_sizes));
+  if (b) emit("compare_relative_breakage.csv", fig6Csv(b->groups, colour_sizes, b->jobs, *rb));
   emit("fig5_psd.gp", detail::fig5Script(series, panel_sizes, subtitle));
   double br_max = 0.0;
   for (const auto& g : a.groups) br_max = std::max(br_max, g.relative_breakage.max);

@@ -145,6 +145,13 @@ TEST_F(ChartsFromStore, CsvValuesEqualTheStore) {
   }
   EXPECT_EQ(fig5.rows.size(), smallSweep().size() * 40);
 
+  // Both readings of B_r: the charted one is the paper band (default); with the same lower limit B is
+  // the same integral and only B_p differs, 2.4464 (band 0.05-0.15) against 1.5528 (fractal, 2.5).
+  for (std::size_t i = 0; i < jobs.rows.size(); ++i) {
+    const double paper = jobs.num(i, "relative_breakage_paper_band");
+    EXPECT_EQ(jobs.num(i, "relative_breakage"), paper);
+    EXPECT_NEAR(jobs.num(i, "relative_breakage_fractal"), paper * 2.4464 / 1.5528, 1e-3 * paper + 1e-12);
+  }
   // Fig. 6: replicate mean/min/max of the per-job values; B_r grows with H for every size.
   const auto fig6 = readCsv(dir_ / "charts" / "fig6_relative_breakage.csv");
   ASSERT_EQ(fig6.rows.size(), smallSweep().size());
@@ -163,6 +170,8 @@ TEST_F(ChartsFromStore, CsvValuesEqualTheStore) {
       hi = std::max(hi, br);
     }
     EXPECT_NEAR(fig6.num(row, "br_mean"), sum / n, 1e-14);
+    EXPECT_NEAR(fig6.num(row, "br_paper_band_mean"), sum / n, 1e-14);
+    EXPECT_GE(fig6.num(row, "br_fractal_mean"), fig6.num(row, "br_paper_band_mean"));
     EXPECT_NEAR(fig6.num(row, "resolved_mass_fraction_mean"), resolved / n, 1e-14);
     EXPECT_EQ(fig6.num(row, "d50_resolved_replicates"), d50_resolved);
     EXPECT_EQ(fig6.num(row, "br_min"), lo);
