@@ -10,6 +10,10 @@ function(rocksweep_add_gtest name)
     ROCKSWEEP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     ROCKSWEEP_BINARY="$<TARGET_FILE:rocksweep>")
   rocksweep_set_warnings(${name})
+  # The test code itself is set-up and checks; what it runs (engine, sweep, results) is in the
+  # libraries at the build's -O3. -O1 here builds a test unity file in ~70 % of the time (40.0 s
+  # against 28.6 s for engine_tests' first, GCC 12), the largest share of a clean Release build.
+  target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
   gtest_discover_tests(${name} TEST_LIST ${name}_TESTS
     PROPERTIES TIMEOUT ${ROCKSWEEP_TEST_TIMEOUT} DISCOVERY_TIMEOUT 60)
   # Labels are set by a second include file run after the discovered tests are added:
