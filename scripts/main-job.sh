@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The main job: the default design-chart sweep (paper Table 4, 2.5 <= Fr <= 100, replicates) into
+# The main job: the default design-chart sweep (a 20-point field-set subset of the paper's Table 4, replicates by precision) into
 # results/default.db, then the charts into results/charts/ and the one-file report results/report.html.
 # Interrupt it and run it again: it resumes.
 set -euo pipefail
