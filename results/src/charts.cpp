@@ -218,27 +218,22 @@ nlohmann::json csvUnits() {
 
 // The design equation's curves on Figs. 6a/6b: per axis (1 Fr, 2 H_i/d50) and block size, the
 // fit and its 95 % band over the x span of that size's points (results/design_fit.hpp).
-std::string fig6FitCsv(const std::vector<GroupSummary>& groups, const std::vector<double>& sizes) {
+std::string fig6FitCsv(const std::vector<double>& sizes, const DesignFits& fits) {
   std::string s = csvLine({"axis", "series", "block_diameter_m", "x", "br_fit", "band_low", "band_high"});
   for (const bool froude : {true, false}) {
-    const std::vector<DesignPoint> pts = designPoints(groups, froude);
-    DesignFit fit;
-    try {
-      fit = fitDesignEquation(pts, froude ? "froude" : "h_over_d50");
-    } catch (const std::invalid_argument&) {
-      continue;  // charts.json says why
-    }
+    const std::optional<DesignFit>& fit = fits.of(froude);
+    if (!fit) continue;  // charts.json says why
     for (const double d : sizes) {
       double lo = INFINITY, hi = 0.0;
-      for (const auto& q : pts)
+      for (const auto& q : fit->points)
         if (q.block_diameter_m == d) lo = std::min(lo, q.x), hi = std::max(hi, q.x);
       if (!(hi > 0.0)) continue;
       constexpr int kSteps = 40;
       for (int i = 0; i <= kSteps; ++i) {
         const double x = lo * std::pow(hi / lo, static_cast<double>(i) / kSteps);
-        const Interval b = fit.band(x, d);
+        const Interval b = fit->band(x, d);
         s += csvLine({froude ? "1" : "2", std::to_string(detail::indexOf(sizes, d)), formatNumber(d), formatNumber(x),
-                      formatNumber(fit.value(x, d)), formatNumber(b.low), formatNumber(b.high)});
+                      formatNumber(fit->value(x, d)), formatNumber(b.low), formatNumber(b.high)});
       }
     }
   }
@@ -336,16 +331,15 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
   const StoreAnalysis a = analyseStore(contents, options.ultimate);
   const std::optional<StoreAnalysis> b =
       compare ? std::optional<StoreAnalysis>(analyseStore(*compare, options.ultimate, "--compare")) : std::nullopt;
-  auto readingsOf = [&](const StoreContents& c, const StoreAnalysis& s0, const char* option) {
+  // The other reading of B_r: the same stores analysed with the other F_u.
+  auto readingsOf = [&](const StoreContents& c, const StoreAnalysis& charted, const char* option) {
+    const bool charted_is_band = options.ultimate.kind == UltimateCurve::Kind::kPaperBand;
     UltimateCurve other = options.ultimate;
-    other.kind = options.ultimate.kind == UltimateCurve::Kind::kPaperBand ? UltimateCurve::Kind::kFractal
-                                                                          : UltimateCurve::Kind::kPaperBand;
-    const StoreAnalysis s1 = analyseStore(c, other, option);
+    other.kind = charted_is_band ? UltimateCurve::Kind::kFractal : UltimateCurve::Kind::kPaperBand;
     Readings r;
-    for (const auto* an : {&s0, &s1}) {
-      const bool paper = (an == &s0) == (options.ultimate.kind == UltimateCurve::Kind::kPaperBand);
-      for (const auto& j : an->jobs) (paper ? r.paper_band : r.fractal)[j.job_id] = j.breakage.relative_breakage;
-    }
+    for (const auto& j : charted.jobs) (charted_is_band ? r.paper_band : r.fractal)[j.job_id] = j.breakage.relative_breakage;
+    for (const auto& j : analyseStore(c, other, option).jobs)
+      (charted_is_band ? r.fractal : r.paper_band)[j.job_id] = j.breakage.relative_breakage;
     return r;
   };
   const Readings ra = readingsOf(contents, a, "--db");
@@ -425,8 +419,8 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
   emit("jobs.csv", jobsCsv(a.jobs, ra));
   emit("fig5_psd.csv", fig5Csv(series));
   emit("fig6_relative_breakage.csv", fig6Csv(a.groups, panel_sizes, a.jobs, ra));
-  const std::string fit_csv = fig6FitCsv(a.groups, panel_sizes);
-  emit("fig6_fit.csv", fit_csv);
+  const DesignFits fits = fitDesignEquations(a.groups);
+  emit("fig6_fit.csv", fig6FitCsv(panel_sizes, fits));
   if (b) emit("compare_relative_breakage.csv", fig6Csv(b->groups, colour_sizes, b->jobs, *rb));
   emit("fig5_psd.gp", detail::fig5Script(series, panel_sizes, subtitle));
   double br_max = 0.0;
@@ -434,9 +428,10 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
   if (b)
     for (const auto& g : b->groups) br_max = std::max(br_max, g.relative_breakage.max);
   const detail::Fig6Compare* c = fig6_compare ? &*fig6_compare : nullptr;
-  const bool fit_a = fit_csv.find("\n1,") != std::string::npos, fit_b = fit_csv.find("\n2,") != std::string::npos;
-  emit("fig6a_br_froude.gp", detail::fig6Script(true, colour_sizes, panel_sizes.size(), subtitle6, br_max, c, fit_a));
-  emit("fig6b_br_length.gp", detail::fig6Script(false, colour_sizes, panel_sizes.size(), subtitle6, br_max, c, fit_b));
+  emit("fig6a_br_froude.gp",
+       detail::fig6Script(true, colour_sizes, panel_sizes.size(), subtitle6, br_max, c, fits.froude.has_value()));
+  emit("fig6b_br_length.gp",
+       detail::fig6Script(false, colour_sizes, panel_sizes.size(), subtitle6, br_max, c, fits.h_over_d50.has_value()));
 
   nlohmann::json meta = storeSummaryJson(contents, a, report.points_above_ultimate);
   meta.update({
@@ -452,7 +447,7 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
   meta["parameter_set"] = a.parameter_set.toJson();
   meta["csv_units"] = csvUnits();
   if (contents.sweep_id) meta["sweep_id"] = *contents.sweep_id;
-  meta["design_fit"] = designFitsJson(a.groups);  // results/design_fit.hpp
+  meta["design_fit"] = fits.toJson();  // results/design_fit.hpp
   if (b) {
     meta["csv_units"]["compare_relative_breakage.csv"] = meta["csv_units"]["fig6_relative_breakage.csv"];
     meta["compare"] = compareJson(*compare, *b);

@@ -236,18 +236,26 @@ DesignFit fitDesignEquation(const std::vector<DesignPoint>& input, const std::st
   return fit;
 }
 
-nlohmann::json designFitsJson(const std::vector<GroupSummary>& groups) {
-  nlohmann::json out = {{"form", kForm}};
+DesignFits fitDesignEquations(const std::vector<GroupSummary>& groups) {
+  DesignFits out;
   for (const bool froude : {true, false}) {
-    const char* name = froude ? "froude" : "h_over_d50";
     try {
-      out[name] = fitDesignEquation(designPoints(groups, froude), name).toJson();
+      (froude ? out.froude : out.h_over_d50) = fitDesignEquation(designPoints(groups, froude), froude ? "froude" : "h_over_d50");
     } catch (const std::invalid_argument& e) {
-      out[name] = {{"error", e.what()}};
+      (froude ? out.froude_error : out.h_over_d50_error) = e.what();
     }
   }
   return out;
 }
+
+nlohmann::json DesignFits::toJson() const {
+  nlohmann::json out = {{"form", kForm}};
+  out["froude"] = froude ? froude->toJson() : nlohmann::json{{"error", froude_error}};
+  out["h_over_d50"] = h_over_d50 ? h_over_d50->toJson() : nlohmann::json{{"error", h_over_d50_error}};
+  return out;
+}
+
+nlohmann::json designFitsJson(const std::vector<GroupSummary>& groups) { return fitDesignEquations(groups).toJson(); }
 
 std::optional<Interval> meanInterval(double value, double stddev, std::size_t n) {
   if (n < 2) return std::nullopt;

@@ -71,9 +71,16 @@ std::vector<DesignPoint> designPoints(const std::vector<GroupSummary>& groups, b
 // points, x <= 0, no convergence).
 DesignFit fitDesignEquation(const std::vector<DesignPoint>& points, const std::string& variable);
 
-// Both fits of a store's groups as JSON for charts.json: {"form", "froude": fit or {"error"},
-// "h_over_d50": ...}.
-nlohmann::json designFitsJson(const std::vector<GroupSummary>& groups);
+// Both fits of a store's groups (against Fr and against H_i/d50), each the fit or why there is none.
+struct DesignFits {
+  std::optional<DesignFit> froude, h_over_d50;
+  std::string froude_error, h_over_d50_error;
+  const std::optional<DesignFit>& of(bool froude_axis) const { return froude_axis ? froude : h_over_d50; }
+  // For charts.json: {"form", "froude": fit or {"error"}, "h_over_d50": ...}.
+  nlohmann::json toJson() const;
+};
+DesignFits fitDesignEquations(const std::vector<GroupSummary>& groups);
+nlohmann::json designFitsJson(const std::vector<GroupSummary>& groups);  // fitDesignEquations(groups).toJson()
 
 // The 95 % interval of an interpolated replicate mean: value +- t(n-1) * stddev / sqrt(n), n the
 // fewest replicates among the supports; std::nullopt for n < 2.
