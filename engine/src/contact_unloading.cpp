@@ -94,10 +94,10 @@ ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
     for (const ShapeContact& c : shape_pairs_) {
       if (!c.touching || (c.a != i && c.b != i)) continue;
       const std::size_t j = c.a == i ? c.b : c.a;
-      VirtualContact vc{bodies.size(), false, &config_.pairs.at(mat[i], mat[j]), c.r_star_m, 1.0 / (im[i] + im[j])};
+      VirtualContact vc{bodies.size(), false, &config_.pairs.at(mat[i], mat[j]), c.hertz_r_star_m, 1.0 / (im[i] + im[j])};
       vc.kind = VirtualContact::kFrozen;
       vc.normal = c.a == i ? c.normal : Vec3(-c.normal);
-      vc.depth0 = c.depth_m;
+      vc.depth0 = c.hertz_depth_m;
       contacts.push_back(vc);
       bodies.push_back(j);
       out.elastic_normal_J += c.elastic_J;

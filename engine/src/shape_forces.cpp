@@ -196,6 +196,8 @@ void Simulation::computeShapeForcesT() {
     c.elastic_J = res.elastic_energy_J;
     c.normal = g.normal;
     c.depth_m = g.depth_m;
+    c.hertz_depth_m = res.hertz_depth_m;
+    c.hertz_r_star_m = res.hertz_r_star_m;
     c.point_m = g.point_m;
     c.active = 1;
     c.touching = 1;

@@ -58,13 +58,17 @@ TEST(NarrowPhase, FaceOnFace) {
     // d is exact to the rounding of the position 1 - d (1e-16 m).
     EXPECT_NEAR(g.volume_m3, 0.7 * 0.8 * d, 1e-12 * d + 1e-16) << d;
     EXPECT_NEAR(g.depth_m, d, 1e-12 * d + 2e-16) << d;
-    EXPECT_LT((g.normal - Vec3::UnitZ()).norm(), 1e-12) << d;
     EXPECT_LT((g.point_m - Vec3(0.15, 0.1, 0.5 - 0.5 * d)).norm(), 1e-12) << d;
     if (d < 0.01) {
       EXPECT_NEAR(g.area_m2, 0.7 * 0.8, 1e-5) << d;
     }
-    // Four Hertz points, the corners of the footprint, each at the full depth.
-    EXPECT_NEAR(g.sum_depth_3_2, 4.0 * std::pow(g.depth_m, 1.5), 1e-9 * std::pow(g.depth_m, 1.5)) << d;
+    // h = 2 V / |S|, S of A's faces inside B: the footprint (0.7 x 0.8, +z) and the strips of A's
+    // faces x = +0.5 (0.8 d, +x) and y = +0.5 (0.7 d, +y); so the volume depth is 2 d to O(d^2).
+    ASSERT_TRUE(g.has_volume_depth);
+    const double s = Vec3(0.8 * d, 0.7 * d, 0.56).norm();
+    EXPECT_NEAR(g.volume_depth_m, 2.0 * 0.56 * d / s, 1e-12 * d + 1e-16) << d;
+    // The side strips make h depend on the lateral offset too: the normal turns by O(d).
+    EXPECT_LT((g.normal - Vec3::UnitZ()).norm(), 0.5 * d) << d;
   }
 }
 
@@ -80,6 +84,8 @@ TEST(NarrowPhase, EdgeOnCrossedEdge) {
   EXPECT_NEAR(g.depth_m, d, 1e-9 * d);
   EXPECT_LT((g.normal - Vec3::UnitZ()).norm(), 1e-9);
   EXPECT_LT((g.point_m - Vec3(0, 0, kS2 / 2 - d / 2)).norm(), 1e-12);
+  // A's part of I's surface projects onto the diamond |x| + |y| <= d: |S| = 2 d^2, h = 2 d / 3.
+  EXPECT_NEAR(g.volume_depth_m, 2.0 * d / 3.0, 1e-9 * d);
   // With a gap instead, no face separates them (only the edge-edge axis): still no contact.
   SeparationCache cache;
   NarrowPhase np;
@@ -90,8 +96,8 @@ TEST(NarrowPhase, EdgeOnCrossedEdge) {
 
 TEST(NarrowPhase, VertexOnFace) {
   // B's corner points down into A's top face: a trirectangular corner of legs sqrt(3) d,
-  // volume sqrt(3)/2 d^3, normal exactly A's face normal; one Hertz point, the tip's line, at half
-  // the depth.
+  // volume sqrt(3)/2 d^3 over a triangle of area 3 sqrt(3)/2 d^2 (so h = 2 d / 3), normal exactly
+  // A's face normal, the point I's centroid at a quarter of the depth.
   const ConvexPolyhedron cube = ConvexPolyhedron::box(Vec3(1, 1, 1));
   const Quat qb = Quat::FromTwoVectors(Vec3(1, 1, 1).normalized(), -Vec3::UnitZ());
   const double d = 2e-3;
@@ -101,8 +107,8 @@ TEST(NarrowPhase, VertexOnFace) {
   EXPECT_NEAR(g.volume_m3, kS3 / 2 * d * d * d, 1e-9 * d * d * d);
   EXPECT_NEAR(g.depth_m, d, 1e-9 * d);
   EXPECT_LT((g.normal - Vec3::UnitZ()).norm(), 1e-12);
-  EXPECT_LT((g.point_m - Vec3(0.1, -0.2, 0.5 - d / 2)).norm(), 1e-12);
-  EXPECT_NEAR(g.sum_depth_3_2, std::pow(d, 1.5), 1e-9 * std::pow(d, 1.5));
+  EXPECT_LT((g.point_m - Vec3(0.1, -0.2, 0.5 - d / 4)).norm(), 1e-12);
+  EXPECT_NEAR(g.volume_depth_m, 2.0 * d / 3.0, 1e-9 * d);
 }
 
 TEST(NarrowPhase, TinyBodyOnALargeOne) {
@@ -267,36 +273,61 @@ TEST(NarrowPhase, SphereOnFaceEdgeVertexAndInside) {
   EXPECT_LT((g.normal - Vec3::UnitX()).norm(), 1e-12);
 }
 
-TEST(NarrowPhase, PairEnergyNeverFallsBelowOnePointAtTheThickness) {
-  // Shallow contacts of random hulls: the Hertz points on the lines through the overlap's
-  // vertices are used only where they hold more energy than one point at the overlap's
-  // thickness (docs/POLYHEDRA.md §3). Slivers of lines with almost no depth had left a pair that
-  // was interpenetrating nearly without force, and the energy jumped when the lines came back.
+TEST(NarrowPhase, VolumeDepthGradientIsTheDerivativeOfTheVolumeDepth) {
+  // The pair law's force and torque are -U'(h) times this gradient, so the law is conservative
+  // exactly when the gradient is the derivative of h (docs/POLYHEDRA.md §3). Shallow and deeper
+  // contacts of random hulls (up to 3:1), both bodies' roles: central differences of h for
+  // translations of B and for turns of B about the gradient's origin.
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   NarrowPhase np;
-  int touching = 0, single = 0;
-  for (int k = 0; k < 400; ++k) {
+  int checked = 0, off = 0;
+  double worst = 0.0;
+  for (int k = 0; k < 300; ++k) {
     const ConvexPolyhedron a = randomCell(rng, 1.0), b = randomCell(rng, 0.3 + 0.7 * u(rng));
-    const WorldPolyhedron wa(a, Vec3::Zero(), randomRotation(rng));
+    const bool b_small_first = k % 2 == 0;  // which body is clipped: swap the roles half the time
+    const ConvexPolyhedron& sa = b_small_first ? a : b;
+    const ConvexPolyhedron& sb = b_small_first ? b : a;
+    const WorldPolyhedron wa(sa, Vec3::Zero(), randomRotation(rng));
     const Quat qb = randomRotation(rng);
     const Vec3 dir = Vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5).normalized();
-    // B moved in along dir from just outside A's support until they touch, then a little deeper.
-    double lo = 0.0, hi = a.boundingRadius_m() + b.boundingRadius_m();
+    double lo = 0.0, hi = sa.boundingRadius_m() + sb.boundingRadius_m();
     for (int it = 0; it < 60; ++it) {
       const double mid = 0.5 * (lo + hi);
       SeparationCache c;
-      (np.polyhedronPolyhedron(wa, WorldPolyhedron(b, dir * mid, qb), c).touching ? lo : hi) = mid;
+      (np.polyhedronPolyhedron(wa, WorldPolyhedron(sb, dir * mid, qb), c).touching ? lo : hi) = mid;
     }
-    const double depth = 1e-3 * (0.1 + u(rng));
+    const double depth = (k % 3 == 0 ? 3e-2 : 1e-3) * (0.1 + u(rng));
+    const Vec3 xb = dir * (hi - depth);
     SeparationCache cache;
-    const ContactGeometry g = np.polyhedronPolyhedron(wa, WorldPolyhedron(b, dir * (hi - depth), qb), cache);
-    if (!g.touching) continue;
-    ++touching;
-    const double one_point = std::pow(g.depth_m, 2.5);
-    EXPECT_GE(g.sum_depth_5_2, one_point * (1.0 - 1e-12)) << k;
-    if (g.sum_depth_5_2 == one_point) ++single;
+    const ContactGeometry g = np.polyhedronPolyhedron(wa, WorldPolyhedron(sb, xb, qb), cache);
+    if (!g.touching || !g.has_volume_depth) continue;
+    const auto h = [&](const Vec3& x, const Quat& q) {
+      SeparationCache c;
+      const ContactGeometry gg = np.polyhedronPolyhedron(wa, WorldPolyhedron(sb, x, q), c);
+      return gg.touching ? gg.volume_depth_m : 0.0;
+    };
+    const double eps = 1e-7;
+    Vec3 fd_x, fd_t;
+    for (int i = 0; i < 3; ++i) {
+      const Vec3 e = Vec3::Unit(i);
+      fd_x[i] = (h(xb + eps * e, qb) - h(xb - eps * e, qb)) / (2 * eps);
+      const Quat rp(Eigen::AngleAxisd(eps, e)), rm(Eigen::AngleAxisd(-eps, e));
+      const Vec3& o = g.gradient_origin_m;
+      fd_t[i] = (h(o + rp * (xb - o), rp * qb) - h(o + rm * (xb - o), rm * qb)) / (2 * eps);
+    }
+    const double scale = g.volume_depth_grad_x.norm() + g.volume_depth_grad_theta.norm();
+    const double err = ((fd_x - g.volume_depth_grad_x).norm() + (fd_t - g.volume_depth_grad_theta).norm()) / scale;
+    ++checked;
+    // A vertex crossing a face within eps of the pose makes h kinked there: rare, and counted.
+    if (err > 1e-5) ++off;
+    else worst = std::max(worst, err);
+    // The normal is the steepest descent of h as B moves: away from A.
+    EXPECT_NEAR(g.normal.dot(-g.volume_depth_grad_x.normalized()), 1.0, 1e-12) << k;
   }
-  EXPECT_GT(touching, 300);
-  std::printf("%d shallow contacts, %d held by one point at the thickness\n", touching, single);
+  std::printf("%d contacts: %d off by > 1e-5, the rest within %.2e\n", checked, off, worst);
+  RecordProperty("worst_relative_error", std::to_string(worst));
+  EXPECT_GT(checked, 250);
+  EXPECT_LE(off, checked / 50);
+  EXPECT_LT(worst, 1e-5);
 }

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
 
 #include "mini_integrator.hpp"
 
@@ -91,6 +94,56 @@ TEST(PolyhedraDynamics, TumblingElasticBoxConservesEnergy) {
   RecordProperty("impacts", std::to_string(impacts));
   EXPECT_GE(impacts, 2);
   EXPECT_LT(worst, 1e-3);
+}
+
+TEST(PolyhedraDynamics, ElasticHullsCollidingInSpaceConserveEnergy) {
+  // Six irregular hulls (0.2-0.4 m) thrown together with spin, no gravity, e = 1, mu = 0: the
+  // pair law alone (edge, vertex and face contacts between arbitrary hulls). Its force is the
+  // gradient of the energy it books, so only the O(dt^2) error of the integrator is left
+  // (docs/POLYHEDRA.md §4; the law before engine 0.9.0 was not conservative).
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::vector<ConvexPolyhedron> shapes;
+  for (int k = 0; k < 6; ++k) {
+    std::vector<Vec3> pts;
+    const double size = 0.2 + 0.04 * k;
+    for (int i = 0; i < 30; ++i) pts.push_back(size * Vec3(n01(rng), 0.7 * n01(rng), 1.2 * n01(rng)).normalized());
+    shapes.push_back(ConvexPolyhedron::fromPoints(pts).shape);
+  }
+  double dt = 1.0;
+  for (const auto& s : shapes) dt = std::min(dt, timeStep(s, 8.0));
+  MiniWorld w(coefficients(1.0, 0.0), coefficients(1.0, 0.0), Plane{Vec3::UnitZ(), -100.0}, 0.0, dt);
+  for (int k = 0; k < 6; ++k) {
+    const Vec3 x(1.2 * std::cos(k * M_PI / 3), 1.2 * std::sin(k * M_PI / 3), 0.1 * (k % 2));
+    w.add(shapes[static_cast<std::size_t>(k)], kRho, x, Quat(n01(rng), n01(rng), n01(rng), n01(rng)).normalized(),
+          -4.0 * x.normalized() + Vec3(n01(rng), n01(rng), n01(rng)), 5.0 * Vec3(n01(rng), n01(rng), n01(rng)));
+  }
+  const auto kinetic = [&] {
+    double k = 0.0;
+    for (int i = 0; i < 6; ++i) {
+      const auto& b = w.body(static_cast<std::size_t>(i));
+      k += 0.5 * b.mass * b.v.squaredNorm() + 0.5 * b.angular_momentum.dot(b.omega());
+    }
+    return k;
+  };
+  const double e0 = w.totalEnergy();
+  double worst = 0.0, stored = 0.0;
+  int contact_steps = 0;
+  while (w.time() < 0.6) {
+    w.step();
+    const double e = w.totalEnergy();
+    worst = std::max(worst, std::abs(e - e0) / e0);
+    const double u = e - kinetic();
+    stored = std::max(stored, u / e0);
+    contact_steps += u > 1e-9 * e0 ? 1 : 0;
+  }
+  RecordProperty("max_energy_error", std::to_string(worst));
+  RecordProperty("steps", std::to_string(static_cast<long>(0.6 / dt)));
+  std::printf("dt %.3g s, %d steps in contact, at most %.3g of the energy in contacts, max |dE|/E %.3g\n", dt,
+              contact_steps, stored, worst);
+  EXPECT_GT(contact_steps, 200);  // they met, and pressed each other hard
+  EXPECT_GT(stored, 0.02);
+  EXPECT_LT(worst, 1e-4);
 }
 
 TEST(PolyhedraDynamics, StackOfThreeCubesStands) {

@@ -175,6 +175,15 @@ TEST(SweepSpec, SemanticErrorsNameThePath) {
   s["parameters"] = json::parse(R"([{"path": "drop_height_m", "range": {"start": 1, "stop": 2, "num": 100000}},
                                    {"path": "block.diameter_m", "range": {"start": 1, "stop": 2, "num": 100000}}])");
   EXPECT_EQ(errorPath(s), "$.parameters");  // 10^10 jobs refused before expansion
+  // A box without its edges (or a polyhedron without vertices) is refused at planning, not left
+  // to fail every job when it runs.
+  s = rockfallSpec();
+  s["base_scene"]["block"]["shape"] = {{"type", "box"}};
+  EXPECT_EQ(errorPath(s), "$.base_scene.block.shape");
+  s["base_scene"]["block"]["shape"] = {{"type", "polyhedron"}};
+  EXPECT_EQ(errorPath(s), "$.base_scene.block.shape");
+  s["base_scene"]["block"]["shape"] = {{"type", "box"}, {"size_m", {1, 1, 1}}};
+  EXPECT_EQ(errorPath(s), "(no error)");
 }
 
 TEST(SweepSpec, BaseSceneFileRelativeToSpecIsInlined) {

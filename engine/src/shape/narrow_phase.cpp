@@ -59,16 +59,18 @@ void NarrowPhase::load(const WorldPolyhedron& body) {
   polys_.clear();
   const ConvexPolyhedron& s = body.shape();
   const auto arms = body.arms();
+  label_.clear();
   for (std::size_t f = 0; f < s.faceCount(); ++f) {
     const auto loop = s.face(f);
-    polys_.push_back({static_cast<std::uint32_t>(pts_.size()), static_cast<std::uint32_t>(loop.size()), 0});
-    for (int i : loop) pts_.push_back(arms[static_cast<std::size_t>(i)]);
+    polys_.push_back({static_cast<std::uint32_t>(pts_.size()), static_cast<std::uint32_t>(loop.size()), 0,
+                      static_cast<std::int32_t>(f)});
+    for (int i : loop) pts_.push_back(arms[static_cast<std::size_t>(i)]), label_.push_back(-1);
   }
 }
 
 // Sutherland-Hodgman on every polygon of the soup, keeping {p.signedDistance <= 0}; the points on
 // the plane (kept vertices on it and edge crossings) close the cut with one new polygon.
-bool NarrowPhase::clip(const Plane& p, double eps) {
+bool NarrowPhase::clip(const Plane& p, double eps, std::int32_t label) {
   const std::size_t n = pts_.size();
   dist_.resize(n);
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
@@ -79,6 +81,7 @@ bool NarrowPhase::clip(const Plane& p, double eps) {
   if (lo >= -eps) return false;  // nothing strictly inside: at most a film of zero volume
   if (hi <= eps) return true;    // nothing outside: the plane does not cut
   next_pts_.clear();
+  next_label_.clear();
   next_polys_.clear();
   cap_.clear();
   for (const Poly& poly : polys_) {
@@ -86,19 +89,27 @@ bool NarrowPhase::clip(const Plane& p, double eps) {
     for (std::uint32_t k = 0; k < poly.count; ++k) {
       const std::uint32_t a = poly.begin + k, b = poly.begin + (k + 1) % poly.count;
       const double da = dist_[a], db = dist_[b];
+      // Each kept point carries the label of its outgoing edge: the old edge's, or this cut's
+      // where the edge runs on the plane to the next point kept (a point leaving the inside).
       if (da <= eps) {
         next_pts_.push_back(pts_[a]);
+        next_label_.push_back(da >= -eps && db > eps ? label : label_[a]);
         if (da >= -eps) cap_.push_back(pts_[a]);
       }
       if ((da < -eps && db > eps) || (da > eps && db < -eps)) {
         const Vec3 x = pts_[a] + (da / (da - db)) * (pts_[b] - pts_[a]);
         next_pts_.push_back(x);
+        next_label_.push_back(da < -eps ? label : label_[a]);
         cap_.push_back(x);
       }
     }
     const auto count = static_cast<std::uint32_t>(next_pts_.size()) - begin;
-    if (count >= 3) next_polys_.push_back({begin, count, poly.owner});
-    else next_pts_.resize(begin);
+    if (count >= 3) {
+      next_polys_.push_back({begin, count, poly.owner, poly.face});
+    } else {
+      next_pts_.resize(begin);
+      next_label_.resize(begin);
+    }
   }
   // The cut polygon: its points sorted by angle about their mean, counter-clockwise about the
   // outward normal p.normal; duplicates (a crossing found from both faces of an edge) dropped.
@@ -122,10 +133,12 @@ bool NarrowPhase::clip(const Plane& p, double eps) {
     }
     while (next_pts_.size() > begin + 1 && (next_pts_.back() - next_pts_[begin]).squaredNorm() <= merge2) next_pts_.pop_back();
     const auto count = static_cast<std::uint32_t>(next_pts_.size()) - begin;
-    if (count >= 3) next_polys_.push_back({begin, count, 1});
+    if (count >= 3) next_polys_.push_back({begin, count, 1, -1});
     else next_pts_.resize(begin);
+    next_label_.resize(next_pts_.size(), -1);  // the cut's own edges: not needed (owner 1)
   }
   pts_.swap(next_pts_);
+  label_.swap(next_label_);
   polys_.swap(next_polys_);
   return polys_.size() >= 4;
 }
@@ -139,16 +152,18 @@ NarrowPhase::Integrals NarrowPhase::integrate() {
   const Vec3 o = pts_[0];
   for (const Poly& poly : polys_) {
     const Vec3 a = pts_[poly.begin] - o;
-    Vec3 area = Vec3::Zero();
+    Vec3 area = Vec3::Zero(), moment = Vec3::Zero();
     for (std::uint32_t j = 1; j + 1 < poly.count; ++j) {
       const Vec3 b = pts_[poly.begin + j] - o, c = pts_[poly.begin + j + 1] - o;
       const Vec3 bxc = (b - a).cross(c - a);
       area += bxc;
+      moment += ((a + b + c) / 3.0).cross(bxc);
       const double vt = a.dot(b.cross(c)) / 6.0;
       out.volume += vt;
       out.first += vt * (a + b + c) / 4.0;
     }
     out.area[poly.owner] += 0.5 * area;
+    out.moment[poly.owner] += 0.5 * (moment + o.cross(area));
     poly_area_.push_back(0.5 * area);
   }
   out.first += out.volume * o;
@@ -305,20 +320,30 @@ ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, cons
   load(small);
   const double eps = kOnPlane * (rs + rl);
   for (const auto& o : cuts_) {
-    if (!clip(large.planeAt(static_cast<std::size_t>(o.second), origin), eps)) {
+    if (!clip(large.planeAt(static_cast<std::size_t>(o.second), origin), eps, o.second)) {
       cache = {large_kind, o.second};
       return {};
     }
   }
   const Vec3 fallback = ab.squaredNorm() > 0.0 ? Vec3(ab.normalized()) : Vec3::UnitZ();
-  ContactGeometry g = finish(integrate(), a_small ? fallback : Vec3(-fallback), origin);
-  if (g.touching) vertexPoints(origin, eps, g);
+  const Integrals in = integrate();
+  ContactGeometry g = finish(in, a_small ? fallback : Vec3(-fallback), origin);
   if (!a_small) g.normal = -g.normal;
-  // The sign: A -> B is the direction along which the bodies overlap least (A's far side minus
-  // B's near side); the overlap's vector areas can point the other way for a thin sliver, and a
-  // reversed normal pulls the bodies together while the force grows (engine 0.7.0: a 2 kg pair
-  // went from 14 J to 3.8 kJ of contact energy in 11 steps, separating at the point by 9-84 m/s).
-  if (g.touching) {
+  if (!g.touching) return g;
+  if (!g.deep) volumeDepth(in, small, large, g);
+  if (g.has_volume_depth) {
+    // Gradient as the large body moves; B's is the opposite when B is the small one (h depends
+    // on the relative pose only, turns taken about the same point).
+    if (!a_small) {
+      g.volume_depth_grad_x = -g.volume_depth_grad_x;
+      g.volume_depth_grad_theta = -g.volume_depth_grad_theta;
+    }
+    const double gn = g.volume_depth_grad_x.norm();
+    if (gn > 0.0) g.normal = -g.volume_depth_grad_x / gn;  // h falls fastest as B moves along it
+  } else {
+    // The sign: A -> B is the direction along which the bodies overlap least (A's far side minus
+    // B's near side); the overlap's vector areas can point the other way for a thin sliver
+    // (engine 0.7.0: a reversed normal pulled a 2 kg pair together from 14 J to 3.8 kJ).
     const auto pa = projection(a.arms(), Vec3::Zero(), g.normal);
     const auto pb = projection(b.arms(), ab, g.normal);
     if (pb.second - pa.first < pa.second - pb.first) g.normal = -g.normal;
@@ -326,51 +351,47 @@ ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, cons
   return g;
 }
 
-void NarrowPhase::vertexPoints(const Vec3& origin, double eps, ContactGeometry& g) {
-  // The faces of the overlap I as planes (local frame), from its polygons' vector areas.
-  planes_.clear();
-  for (std::size_t k = 0; k < polys_.size(); ++k) {
-    const double an = poly_area_[k].norm();
-    if (!(an > 0.0)) continue;
-    const Vec3 nk = poly_area_[k] / an;
-    planes_.push_back({nk, nk.dot(pts_[polys_[k].begin])});
-  }
-  const Vec3& n = g.normal;  // either sign: only the line through a point matters
-  points_.clear();
-  const auto add = [&](const Vec3& x) {
-    // The segment of the line x + t n inside I: its length is the local depth, its middle the point.
-    double lo = -std::numeric_limits<double>::infinity(), hi = -lo;
-    for (const Plane& p : planes_) {
-      const double c = p.normal.dot(n);
-      if (std::abs(c) < 1e-12) continue;
-      const double t = (p.offset_m - p.normal.dot(x)) / c;
-      if (c > 0.0)
-        hi = std::min(hi, t);
-      else
-        lo = std::max(lo, t);
+void NarrowPhase::volumeDepth(const Integrals& in, const WorldPolyhedron& small, const WorldPolyhedron& large,
+                              ContactGeometry& g) const {
+  // Frame at the small body's centre (pts_ are there). The large body moves by dx and turns by
+  // dtheta about that centre. dV = S_L . dx + M_L . dtheta over the large body's part of I's
+  // surface (Feng, Han & Owen 2012). |S| with S = S_small = sum_f n_f A_f over the small body's
+  // faces: each piece A_f = f cut by the large body's planes grows, across an edge on plane g of
+  // in-plane outward normal m, by (n_g . v(x)) / (n_g . m) per unit length (v: the plane's
+  // velocity at x, linear along the edge: its value at the middle).
+  const Vec3& s_small = in.area[0];
+  const double s_norm = s_small.norm();
+  if (!(s_norm > 0.0)) return;
+  const Vec3 s_hat = s_small / s_norm;
+  Vec3 grad_x = Vec3::Zero(), grad_theta = Vec3::Zero();  // of |S|
+  const auto small_normals = small.normals();
+  const auto large_normals = large.normals();
+  for (const Poly& poly : polys_) {
+    if (poly.owner != 0) continue;
+    const Vec3& nf = small_normals[static_cast<std::size_t>(poly.face)];
+    const double sf = s_hat.dot(nf);
+    for (std::uint32_t k = 0; k < poly.count; ++k) {
+      const std::int32_t lab = label_[poly.begin + k];
+      if (lab < 0) continue;
+      const Vec3& p = pts_[poly.begin + k];
+      const Vec3& q = pts_[poly.begin + (k + 1) % poly.count];
+      const Vec3 e = q - p;
+      const Vec3& ng = large_normals[static_cast<std::size_t>(lab)];
+      const double c = ng.dot(e.cross(nf));  // |e| (n_g . m)
+      if (!(c > 1e-12 * e.norm())) continue;  // the planes (nearly) parallel: no edge of P_f there
+      const double w = sf * e.squaredNorm() / c;
+      grad_x += w * ng;
+      grad_theta += w * (0.5 * (p + q)).cross(ng);
     }
-    if (!(hi - lo > eps) || !std::isfinite(hi - lo)) return;  // a rim vertex: no depth on its line
-    const Vec3 mid = x + 0.5 * (lo + hi) * n;
-    for (const auto& q : points_)  // the vertices at both ends of one line: one point
-      if ((q.first - mid).squaredNorm() <= 1e4 * eps * eps) return;
-    points_.emplace_back(mid, hi - lo);
-  };
-  for (const Vec3& x : pts_) add(x);
-  double s12 = 0.0, s32 = 0.0, s52 = 0.0;
-  Vec3 moment = Vec3::Zero();
-  for (const auto& [mid, d] : points_) {
-    const double r = std::sqrt(d), d32 = d * r;
-    s12 += r, s32 += d32, s52 += d * d32;
-    moment += d32 * mid;
   }
-  // Edge across edge every line through a vertex has no depth, and near it only slivers: the
-  // lines then hold less energy than one point at the thickness, which is kept. Taking whichever
-  // holds more keeps the pair's energy continuous as the overlap changes shape (a switch to lines
-  // of near-zero depth dropped the force while the bodies went on interpenetrating, and the
-  // lines' later return made energy: docs/POLYHEDRA.md §3).
-  if (!(s52 > g.sum_depth_5_2)) return;
-  g.sum_depth_1_2 = s12, g.sum_depth_3_2 = s32, g.sum_depth_5_2 = s52;
-  g.point_m = origin + moment / s32;
+  const double v = in.volume;
+  g.has_volume_depth = true;
+  g.volume_depth_m = 2.0 * v / s_norm;
+  // h = 2 V / |S|: dh = 2 (dV / |S| - V d|S| / |S|^2).
+  const double a = 2.0 / s_norm, b = 2.0 * v / (s_norm * s_norm);
+  g.volume_depth_grad_x = a * in.area[1] - b * grad_x;
+  g.volume_depth_grad_theta = a * in.moment[1] - b * grad_theta;
+  g.gradient_origin_m = small.centre_m();
 }
 
 ContactGeometry NarrowPhase::polyhedronSphere(const WorldPolyhedron& a, const Vec3& centre_m, double radius_m) {

@@ -50,12 +50,34 @@ ContactResponse PolyhedralHertzLaw::respond(const ContactGeometry& g, double r_s
                                             const BodyState& b, const Vec3& spring_m, double dt_s, bool advance) const {
   ContactResponse out;
   const Vec3& n = g.normal;
-  // Sums over the Hertz points (one for a pair): F = (4/3) E* sqrt(R*) sum d^{3/2}, normal
-  // stiffness dF/dz = 2 E* sqrt(R*) sum d^{1/2} (every point approaches together), Mindlin alike.
   const double sqrt_r = std::sqrt(r_star_m);
-  const double sqrt_rd = sqrt_r * g.sum_depth_1_2;
+  double sqrt_rd, f_el;
+  Vec3 f_el_on_b = Vec3::Zero(), t_el_on_a = Vec3::Zero(), t_el_on_b = Vec3::Zero();
+  if (g.has_volume_depth) {
+    // Hertz on the volume depth h: U = (8/15) E* sqrt(R*) h^{5/2}, force and torque -U'(h) grad h
+    // (exactly the work of U). Stiffness along n: U''(h) |grad_x h|^2.
+    const double h = g.volume_depth_m, gx = g.volume_depth_grad_x.norm();
+    const double fh = 4.0 / 3.0 * pc_.e_star_Pa * sqrt_r * h * std::sqrt(h);
+    sqrt_rd = sqrt_r * std::sqrt(h) * gx * gx;
+    f_el = fh * gx;
+    f_el_on_b = -fh * g.volume_depth_grad_x;
+    const Vec3 t_o = -fh * g.volume_depth_grad_theta;  // on B, about the gradient's origin
+    t_el_on_b = t_o + (g.gradient_origin_m - b.centre_m).cross(f_el_on_b);
+    t_el_on_a = -t_o - (g.gradient_origin_m - a.centre_m).cross(f_el_on_b);
+    out.elastic_energy_J = 8.0 / 15.0 * pc_.e_star_Pa * sqrt_r * h * h * std::sqrt(h);
+    out.hertz_depth_m = gx > 0.0 ? h / gx : 0.0;
+    out.hertz_r_star_m = r_star_m * std::pow(gx, 5.0);
+  } else {
+    // Sums over the Hertz points: F = (4/3) E* sqrt(R*) sum d^{3/2}, normal stiffness dF/dz =
+    // 2 E* sqrt(R*) sum d^{1/2} (every point approaches together), Mindlin alike.
+    sqrt_rd = sqrt_r * g.sum_depth_1_2;
+    f_el = 4.0 / 3.0 * pc_.e_star_Pa * sqrt_r * g.sum_depth_3_2;
+    f_el_on_b = f_el * n;
+    out.elastic_energy_J = 8.0 / 15.0 * pc_.e_star_Pa * sqrt_r * g.sum_depth_5_2;
+    out.hertz_depth_m = g.depth_m;
+    out.hertz_r_star_m = r_star_m;
+  }
   const double sn = 2.0 * pc_.e_star_Pa * sqrt_rd;
-  const double f_el = 4.0 / 3.0 * pc_.e_star_Pa * sqrt_r * g.sum_depth_3_2;
   const Vec3 ra = g.point_m - a.centre_m, rb = g.point_m - b.centre_m;
   const Vec3 vrel = b.velocity_m_s + b.angular_velocity_rad_s.cross(rb) - a.velocity_m_s - a.angular_velocity_rad_s.cross(ra);
   const double vn = vrel.dot(n);
@@ -84,9 +106,15 @@ ContactResponse PolyhedralHertzLaw::respond(const ContactGeometry& g, double r_s
       ftd *= scale;
     }
   }
-  out.force_on_b_N = fn * n + fs + ftd;
-  out.torque_on_b_N_m = rb.cross(out.force_on_b_N);
-  out.torque_on_a_N_m = -ra.cross(out.force_on_b_N);
+  const Vec3 dissipative = (fn - f_el) * n + fs + ftd;  // damping and friction, at the point
+  out.force_on_b_N = f_el_on_b + dissipative;
+  if (g.has_volume_depth) {
+    out.torque_on_b_N_m = t_el_on_b + rb.cross(dissipative);
+    out.torque_on_a_N_m = t_el_on_a - ra.cross(dissipative);
+  } else {
+    out.torque_on_b_N_m = rb.cross(out.force_on_b_N);
+    out.torque_on_a_N_m = -ra.cross(out.force_on_b_N);
+  }
   out.normal_force_N = fn;
   out.normal_velocity_m_s = vn;
   out.relative_velocity_m_s = vrel;
@@ -94,7 +122,6 @@ ContactResponse PolyhedralHertzLaw::respond(const ContactGeometry& g, double r_s
   out.spring_force_N = fs;
   out.spring_m = ht;
   out.spring_energy_J = 0.5 * st * ht.squaredNorm();
-  out.elastic_energy_J = 8.0 / 15.0 * pc_.e_star_Pa * sqrt_r * g.sum_depth_5_2;
   out.effective_mass_kg = m_eff;
   return out;
 }

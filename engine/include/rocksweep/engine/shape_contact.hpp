@@ -15,11 +15,13 @@ struct ShapeContact {
   std::uint64_t id_a = 0, id_b = 0;  // stable ids: the state follows the pair over rebuilds
   // Tangential spring (B relative to A) and the last forces on B, booked as for spheres.
   PairState state;
-  double elastic_J = 0.0;        // normal elastic energy at the last evaluation
-  Vec3 normal = Vec3::UnitZ();   // from A towards B (the ground: downwards), last evaluation
-  double depth_m = 0.0;          // penetration along the normal, last evaluation
-  Vec3 point_m = Vec3::Zero();   // where the force acted (world), last evaluation
-  double r_star_m = 0.0;         // the law's equivalent radius
+  double elastic_J = 0.0;       // normal elastic energy at the last evaluation
+  Vec3 normal = Vec3::UnitZ();  // from A towards B (the ground: downwards), last evaluation
+  double depth_m = 0.0;         // penetration along the normal, last evaluation
+  Vec3 point_m = Vec3::Zero();  // where the force acted (world), last evaluation
+  double r_star_m = 0.0;        // the law's equivalent radius
+  // The single Hertz spring with the contact's energy and force (ContactResponse), last evaluation.
+  double hertz_depth_m = 0.0, hertz_r_star_m = 0.0;
   shape::SeparationCache cache;  // what separated the pair last time (pairs of polyhedra)
   std::uint8_t active = 0;       // 1: the state holds a contact (its forces start the next trapezoid)
   std::uint8_t touching = 0;     // 1: touching at the last evaluation (elastic energy, partners)

@@ -58,6 +58,15 @@ struct ContactGeometry {
     const double r = std::sqrt(depth);
     sum_depth_1_2 = r, sum_depth_3_2 = depth * r, sum_depth_5_2 = depth * depth * r;
   }
+  // Pairs of polyhedra: the volume depth h = 2 V / |S| (S: the vector area of I's faces on the
+  // clipped body's boundary; a spherical cap gives its depth) and its exact gradient with respect
+  // to B's pose, dh = grad_x . dx_B + grad_theta . dtheta_B with the turn about `gradient_origin_m`.
+  // The pair law books Hertz on h, U(h), and applies -U'(h) grad h: exactly conservative
+  // (docs/POLYHEDRA.md §3-4).
+  bool has_volume_depth = false;
+  double volume_depth_m = 0.0;
+  Vec3 volume_depth_grad_x = Vec3::Zero(), volume_depth_grad_theta = Vec3::Zero();
+  Vec3 gradient_origin_m = Vec3::Zero();
 };
 
 // What separated a pair the last time it was tested (phase B keeps one in each PairState): the
@@ -79,12 +88,10 @@ class NarrowPhase {
   // deepest vertex's, the point the Hertz-force-weighted mean of the vertices (midway to the
   // surface), so the summed force derives from a potential and a resting face feels no torque.
   ContactGeometry polyhedronHalfSpace(const WorldPolyhedron& a, const Plane& solid);
-  // Overlap I of two polyhedra, clipped exactly. Normal: of the directions {S_A/|S_A|, the face
-  // normals of I}, the one along which I is thinnest (S_A: the vector area of I's faces on A's
-  // boundary); depth: that thickness. Face on face this is the face normal and the gap, corner on
-  // face the face's normal, edge across edge their common normal. Hertz points: the lines along
-  // the normal through I's vertices, each with I's depth on its line (docs/POLYHEDRA.md §3); where
-  // all those depths are zero (edge across edge), one point, I's centroid, at the thickness.
+  // Overlap I of two polyhedra, clipped exactly: its volume depth h = 2 V / |S| with the gradient
+  // (above); the normal is the direction in which h falls fastest as B moves (from A to B), the
+  // point I's centroid. Depth: I's thickness along the thinnest of {S/|S|, I's face normals} (the
+  // overlap guard and the push-out; face on face the gap, corner on face the tip's depth).
   ContactGeometry polyhedronPolyhedron(const WorldPolyhedron& a, const WorldPolyhedron& b, SeparationCache& cache);
   // A and the sphere (centre, radius) as B: the closest point of A to the centre; the point is
   // midway between A's surface point and the sphere's deepest point.
@@ -94,28 +101,30 @@ class NarrowPhase {
   struct Poly {
     std::uint32_t begin, count;
     std::uint8_t owner;  // 0: a face of the clipped body, 1: a cut by the other body
+    std::int32_t face;   // owner 0: the clipped body's face
   };
   struct Integrals {
     double volume = 0.0;
     Vec3 first = Vec3::Zero();                       // first moment (local frame)
     Vec3 area[2] = {Vec3::Zero(), Vec3::Zero()};     // vector area per owner
+    Vec3 moment[2] = {Vec3::Zero(), Vec3::Zero()};   // sum of x cross n dA per owner (local frame)
   };
   void load(const WorldPolyhedron& body);
-  bool clip(const Plane& p, double eps);  // false: nothing strictly inside is left
+  // Keeps {p.signedDistance <= 0}; the edges it makes carry `label` (the cutting face). False:
+  // nothing strictly inside is left.
+  bool clip(const Plane& p, double eps, std::int32_t label);
   Integrals integrate();
   ContactGeometry finish(const Integrals& in, const Vec3& n_clipped_to_other, const Vec3& origin) const;
-  // The lines along the normal through the vertices of the overlap I as Hertz points, each with
-  // I's depth on that line, at its middle (as on the ground: a face on a face is held by the
-  // corners of the overlap's footprint, a corner in a face by its tip).
-  void vertexPoints(const Vec3& origin, double eps, ContactGeometry& g);
+  // h = 2 V / |S| of the clipped body `small` and its gradient as the other body `large` moves.
+  void volumeDepth(const Integrals& in, const WorldPolyhedron& small, const WorldPolyhedron& large,
+                   ContactGeometry& g) const;
 
   std::vector<Vec3> pts_, next_pts_, cap_, poly_area_;
+  std::vector<std::int32_t> label_, next_label_;  // per point: the cut its outgoing edge lies on (-1: none)
   std::vector<Poly> polys_, next_polys_;
   std::vector<double> dist_;
   std::vector<std::pair<double, int>> order_, cuts_;
   std::vector<int> near_a_, near_b_;
-  std::vector<Plane> planes_;
-  std::vector<std::pair<Vec3, double>> points_;
 };
 
 }  // namespace rocksweep::engine::shape

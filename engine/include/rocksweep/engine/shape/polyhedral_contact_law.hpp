@@ -1,6 +1,9 @@
 #pragma once
-// Contact law for polyhedra (docs/POLYHEDRA.md §4): Hertz on the overlap depth with an
-// equivalent radius, the engine's restitution damping and Coulomb friction with history.
+// Contact law for polyhedra (docs/POLYHEDRA.md §4): Hertz with an equivalent radius, the
+// engine's restitution damping and Coulomb friction with history. Between two polyhedra the
+// depth is the overlap's volume depth h = 2 V / |S| and the elastic force and torque are the exact
+// gradient of U = (8/15) E* sqrt(R*) h^{5/2} (energy-conserving, after Feng, Han & Owen 2012);
+// with a sphere or the ground, the depths of the Hertz points below:
 //
 //   F_n = (4/3) E* sqrt(R*) delta^{3/2} - c_n v_n,  c_n = 2 sqrt(5/6) |beta| sqrt(S_n m_eff),
 //   S_n = 2 E* sqrt(R* delta),  1/m_eff = 1/m_A + 1/m_B + sum_i (r_i x n) . I_i^-1 (r_i x n),
@@ -44,8 +47,11 @@ struct ContactResponse {
   Vec3 spring_force_N = Vec3::Zero();   // tangential spring after the Coulomb cap
   Vec3 spring_m = Vec3::Zero();         // tangential history after this evaluation
   double spring_energy_J = 0.0;         // 1/2 S_t |spring|^2
-  double elastic_energy_J = 0.0;        // (8/15) E* sqrt(R*) delta^{5/2}
+  double elastic_energy_J = 0.0;        // (8/15) E* sqrt(R*) delta^{5/2} (pairs: h^{5/2})
   double effective_mass_kg = 0.0;
+  // The single Hertz spring along n with this contact's elastic energy and force (the virtual
+  // unloading of a broken body's pair contacts): depth h / |grad h|, radius R* |grad h|^5.
+  double hertz_depth_m = 0.0, hertz_r_star_m = 0.0;
 };
 
 class PolyhedralHertzLaw {
