@@ -296,22 +296,36 @@ namespace rocksweep::engine {
 
 Vec3 Simulation::pushOut_m(std::size_t i) const {
   if (!shapes_ || !store_.isPolyhedron(i)) return Vec3::Zero();
-  // Constraints u . d >= depth (d: away from what it touches); cyclic projections onto them. A
-  // body pressed from opposite sides keeps some overlap (booked as new contact energy).
+  // Constraints u . d >= depth (d: away from what it touches). u is the least-squares solution
+  // over the violated ones (an active set, re-chosen until it holds): the shortest push that clears
+  // every contact when that is possible, and never longer than the deepest contact. A body pressed
+  // from opposite sides keeps part of both overlaps (booked as new contact energy). Cyclic
+  // projections, before engine 0.9.0, ran off along the wedge between two nearly opposite
+  // contacts: a fragment set pushed 5.4 cm into a third body (4.5 MJ of new contact energy).
   std::vector<std::pair<Vec3, double>> limits;
   if (config_.has_ground && shape_ground_[i].touching) limits.emplace_back(Vec3::UnitZ(), shape_ground_[i].depth_m);
   for (const ShapeContact& c : shape_pairs_)
     if (c.touching && (c.a == i || c.b == i)) limits.emplace_back(c.a == i ? Vec3(-c.normal) : c.normal, c.depth_m);
+  double deepest = 0.0;
+  for (const auto& l : limits) deepest = std::max(deepest, l.second);
+  if (!(deepest > 0.0)) return Vec3::Zero();
+  std::vector<std::uint8_t> active(limits.size(), 0);
   Vec3 u = Vec3::Zero();
-  for (int sweep = 0; sweep < 100; ++sweep) {
-    bool inside = true;
-    for (const auto& [d, depth] : limits) {
-      const double gap = depth - u.dot(d);
-      if (gap > 1e-12 * depth) u += gap * d, inside = false;
+  for (int round = 0; round < 20; ++round) {
+    bool changed = false;
+    for (std::size_t k = 0; k < limits.size(); ++k) {
+      const bool violated = limits[k].second - u.dot(limits[k].first) > 1e-9 * deepest;
+      if (violated && !active[k]) active[k] = 1, changed = true;
     }
-    if (inside) break;
+    if (!changed) break;
+    Eigen::Matrix3d m = 1e-12 * Eigen::Matrix3d::Identity();
+    Vec3 b = Vec3::Zero();
+    for (std::size_t k = 0; k < limits.size(); ++k)
+      if (active[k]) m += limits[k].first * limits[k].first.transpose(), b += limits[k].second * limits[k].first;
+    u = m.ldlt().solve(b);
   }
-  return u;
+  const double len = u.norm();
+  return len > deepest ? Vec3(u * (deepest / len)) : u;
 }
 
 }  // namespace rocksweep::engine

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "mini_integrator.hpp"
@@ -144,6 +145,31 @@ TEST(PolyhedraDynamics, ElasticHullsCollidingInSpaceConserveEnergy) {
   EXPECT_GT(contact_steps, 200);  // they met, and pressed each other hard
   EXPECT_GT(stored, 0.02);
   EXPECT_LT(worst, 1e-4);
+}
+
+TEST(PolyhedraDynamics, PairImpactsReboundAtTheRestitutionForEveryContactTypeAndSpeed) {
+  // Two cubes meeting centrally in space, face on face and corner on face, e = 0.5, mu = 0: h is
+  // proportional to the approach for each contact type, so the force goes as its 3/2 power (Hertz)
+  // and the restitution damping gives e at any speed (docs/POLYHEDRA.md §4).
+  const ConvexPolyhedron cube = ConvexPolyhedron::box(Vec3(0.5, 0.5, 0.5));
+  const Quat corner_down = Quat::FromTwoVectors(Vec3(1, 1, 1).normalized(), -Vec3::UnitZ());
+  for (const bool corner : {false, true}) {
+    for (const double speed : {1.0, 5.0}) {
+      const double dt = timeStep(cube, speed) / 2.0;
+      MiniWorld w(coefficients(0.5, 0.0), coefficients(0.5, 0.0), Plane{Vec3::UnitZ(), -100.0}, 0.0, dt);
+      const double gap = 0.01, half = corner ? 0.25 * std::sqrt(3.0) : 0.25;
+      w.add(cube, kRho, Vec3::Zero(), Quat::Identity(), Vec3(0, 0, 0.5 * speed));
+      w.add(cube, kRho, Vec3(0, 0, 0.25 + half + gap), corner ? corner_down : Quat::Identity(), Vec3(0, 0, -0.5 * speed));
+      const double t_end = 2.0 * gap / speed + 0.02;
+      while (w.time() < t_end) w.step();
+      const double after = (w.body(1).v - w.body(0).v).z();
+      const double ratio = after / speed;
+      RecordProperty(std::string(corner ? "corner" : "face") + "_" + std::to_string(static_cast<int>(speed)) + "_m_s",
+                     std::to_string(ratio));
+      std::printf("%s on face at %.0f m/s: e = %.4f\n", corner ? "corner" : "face", speed, ratio);
+      EXPECT_NEAR(ratio, 0.5, 0.025) << (corner ? "corner" : "face") << " at " << speed << " m/s";
+    }
+  }
 }
 
 TEST(PolyhedraDynamics, StackOfThreeCubesStands) {

@@ -52,7 +52,7 @@ TEST(PolyhedraScene, BadShapeInputNamesItsPath) {
   const auto box = boxParticle({1, 1, 1}, {0, 0, 0.5});
   auto p = box;
   p["shape"].erase("size_m");
-  EXPECT_EQ(errorPath(boxScene(p)), "$.particles[0].shape.size_m");
+  EXPECT_EQ(errorPath(boxScene(p)), "$.particles[0].shape");  // the schema: "Missing required property 'size_m'"
   p = box;
   p["shape"] = {{"type", "polyhedron"}, {"vertices_m", {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}}}};  // flat
   EXPECT_EQ(errorPath(boxScene(p)), "$.particles[0].shape.vertices_m");
