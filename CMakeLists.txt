@@ -22,7 +22,6 @@ set(CMAKE_UNITY_BUILD ON CACHE BOOL "Compile each target's sources in batches (u
 
 include(cmake/warnings.cmake)
 include(cmake/embed_schemas.cmake)
-include(cmake/precompiled_headers.cmake)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)

@@ -15,4 +15,3 @@ target_link_libraries(rocksweep_common PUBLIC nlohmann_json::nlohmann_json PRIVA
 rocksweep_set_warnings(rocksweep_common)
 # GCC 12 reports a false -Wrestrict inside valijson's inlined std::string code (GCC bug 105329).
 set_source_files_properties(src/json_validation.cpp PROPERTIES COMPILE_OPTIONS "-Wno-restrict")
-rocksweep_precompile_headers(rocksweep_common <nlohmann/json.hpp> <string> <vector>)

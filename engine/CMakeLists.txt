@@ -29,4 +29,3 @@ set_source_files_properties(src/contact_forces.cpp src/simulation.cpp src/neighb
   PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
 include(${CMAKE_CURRENT_SOURCE_DIR}/breakage.cmake)
 # Breakage sources (engine/src/breakage/*.cpp) are added to rocksweep_engine here.
-rocksweep_precompile_headers(rocksweep_engine <nlohmann/json.hpp> <Eigen/Core> <Eigen/Geometry> <string> <vector>)

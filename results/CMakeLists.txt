@@ -29,4 +29,3 @@ rocksweep_set_warnings(rocksweep_results)
 # Compiled alone: their file-local helpers (writeText, num, ...) share names with charts.cpp's.
 set_source_files_properties(src/fragment_fits.cpp src/fragment_export.cpp src/predict_distribution.cpp src/report_html.cpp
   PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
-rocksweep_precompile_headers(rocksweep_results <nlohmann/json.hpp> <Eigen/Core> <string> <vector>)

@@ -25,4 +25,3 @@ target_link_libraries(rocksweep_studies
 rocksweep_set_warnings(rocksweep_studies)
 # Unity build: held_out.cpp and stability.cpp each define their own kInf in an anonymous namespace.
 set_source_files_properties(src/held_out.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
-rocksweep_precompile_headers(rocksweep_studies <nlohmann/json.hpp> <Eigen/Core> <string> <vector>)

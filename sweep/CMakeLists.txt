@@ -48,4 +48,3 @@ rocksweep_set_warnings(rocksweep_sweep)
 add_executable(sweep_overhead_bench EXCLUDE_FROM_ALL ${PROJECT_SOURCE_DIR}/bench/sweep_overhead.cpp)  # bench/sweep_overhead.md
 target_link_libraries(sweep_overhead_bench PRIVATE rocksweep_sweep)
 rocksweep_set_warnings(sweep_overhead_bench)
-rocksweep_precompile_headers(rocksweep_sweep <nlohmann/json.hpp> <string> <vector>)

@@ -14,7 +14,6 @@ function(rocksweep_add_gtest name)
   # libraries at the build's -O3. -O1 here builds a test unity file in ~70 % of the time (40.0 s
   # against 28.6 s for engine_tests' first, GCC 12), the largest share of a clean Release build.
   target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
-  rocksweep_precompile_headers(${name} <gtest/gtest.h> <nlohmann/json.hpp> <string> <vector>)
   gtest_discover_tests(${name} TEST_LIST ${name}_TESTS
     PROPERTIES TIMEOUT ${ROCKSWEEP_TEST_TIMEOUT} DISCOVERY_TIMEOUT 60)
   # Labels are set by a second include file run after the discovered tests are added:

@@ -241,3 +241,32 @@ TEST(PolyhedraEngine, AFreeFlightNeverJumpsAPlateIntoTheGround) {
   EXPECT_LT(off.balance, 1e-3);
   EXPECT_NEAR(on.z, off.z, 1e-4);  // where the plate is at the end: the stepped run's place
 }
+
+TEST(PolyhedraEngine, PushOutOfAWedgedBodyIsNeverLongerThanItsDeepestContact) {
+  // A prism whose two side faces lean 5 degrees inward, pressed 2 mm face on face by two cubes
+  // flush with them: the contact normals are 170 degrees apart, so clearing both would take a
+  // push of ~11 depths down their wedge (cyclic projections went there: a Table-3 cube run pushed
+  // a fragment set 5.4 cm into a third body).
+  const double a = 0.2, h = 0.1, w0 = 0.1, overlap = 2e-3, th = 5.0 * std::numbers::pi / 180.0, t = std::tan(th);
+  nlohmann::json verts = nlohmann::json::array();
+  for (double z : {-h, h})
+    for (double y : {-0.1, 0.1})
+      for (double sx : {-1.0, 1.0}) verts.push_back({sx * (w0 - z * t), y, z});
+  nlohmann::json mid = {{"position_m", {0, 0, 10}}, {"shape", {{"type", "polyhedron"}, {"vertices_m", verts}}}};
+  // Each cube's face on the prism's face (the prism is placed by its centroid, 2.9 mm below its
+  // box centre: the faces shift by 0.25 mm, so the overlaps are 2 mm +- 0.25).
+  const Vector3d n_left(std::cos(th), 0, -std::sin(th)), n_right(-std::cos(th), 0, -std::sin(th));
+  const Vector3d c(0, 0, 10);
+  auto left = boxParticle({a, a, a}, c + Vector3d(-w0, 0, 0) - (0.5 * a - overlap) * n_left,
+                          Quaterniond(Eigen::AngleAxisd(th, Vector3d::UnitY())));
+  auto right = boxParticle({a, a, a}, c + Vector3d(w0, 0, 0) - (0.5 * a - overlap) * n_right,
+                           Quaterniond(Eigen::AngleAxisd(-th, Vector3d::UnitY())));
+  Simulation sim(parseScene(polyScene(nlohmann::json::array({left, mid, right}), 0.01)));
+  sim.step();
+  ASSERT_EQ(sim.contactCount(), 2u);
+  const Vec3 push = sim.pushOut_m(1);
+  RecordProperty("push_m", std::to_string(push.norm()));
+  std::printf("push %.3g m (%.3g, %.3g, %.3g)\n", push.norm(), push.x(), push.y(), push.z());
+  EXPECT_GT(push.norm(), 0.0);
+  EXPECT_LE(push.norm(), 2.5e-3);  // the deepest contact (2 mm + 0.25 mm)
+}
