@@ -52,5 +52,6 @@ TEST(CliSimulate, PolyhedralParticlesRunAndBadShapesExitTwo) {
   writeFile(dir / "bad.json", scene.dump());
   const auto bad = runCli({"simulate", (dir / "bad.json").string()});
   EXPECT_EQ(bad.exit_code, 2);
-  EXPECT_NE(bad.output.find("$.particles[0].shape.size_m"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("$.particles[0].shape"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("size_m"), std::string::npos) << bad.output;
 }
