@@ -40,8 +40,11 @@ slow_tests=(
   CalibrateCli.ResultsDoNotDependOnTheWorkerCount            # 269 s (CI, GCC tree)
   PolyhedraEngine.ElasticBoxesStrikingEdgeAcrossEdgeKeepTheirEnergy # 112 s (narrow phase: NarrowPhase.*)
   PolyhedraDynamics.StackOfThreeCubesStands                  # 79 s (resting contact: the cube drop)
-  NarrowPhase.PairEnergyNeverFallsBelowOnePointAtTheThickness # 26 s (400 random clips; NarrowPhase.* stay)
   PolyhedraEngine.StackOfThreeCubesStands                    # 15 s (PolyhedraEngine's cube drop stays)
+  # Engine 0.9.0, measured under this tree beside a 2-worker validation (so about twice their cost):
+  StopRule.NoPieceBreaksAfterTheRuleHeldAndStoppingThereChangesNoFragment # 130 s (3 runs to the cap)
+  PolyhedraDynamics.ElasticHullsCollidingInSpaceConserveEnergy            # 168 s (46,500 steps; the tumbling box stays)
+  NarrowPhase.VolumeDepthGradientIsTheDerivativeOfTheVolumeDepth          # 132 s (22,000 clips; NarrowPhase.* stay)
 )
 default_exclude=$(IFS='|'; echo "^(${slow_tests[*]})\$")
 exclude_tests=${ASAN_EXCLUDE-$default_exclude}

@@ -14,6 +14,12 @@ function(rocksweep_add_gtest name)
   # libraries at the build's -O3. -O1 here builds a test unity file in ~70 % of the time (40.0 s
   # against 28.6 s for engine_tests' first, GCC 12), the largest share of a clean Release build.
   target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
+  # Under the sanitizers (scripts/test-hardening.sh) the test code itself is built at -O0: clang
+  # with ASan + UBSan compiled the test unity files in 62 % of the time of -O1 (398 against 644 s,
+  # summed over them); the libraries and the CLI the tests drive keep the tree's -O1.
+  if(ROCKSWEEP_FUZZ OR ROCKSWEEP_SANITIZE)
+    target_compile_options(${name} PRIVATE -O0)
+  endif()
   gtest_discover_tests(${name} TEST_LIST ${name}_TESTS
     PROPERTIES TIMEOUT ${ROCKSWEEP_TEST_TIMEOUT} DISCOVERY_TIMEOUT 60)
   # Labels are set by a second include file run after the discovered tests are added:

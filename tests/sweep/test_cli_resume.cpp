@@ -180,7 +180,7 @@ TEST(SweepCli, ExportWritesOneTablePerQuantity) {
 
 TEST(SweepCli, SecondCtrlCQuitsAtOnceAndTheNextRunFinishes) {
   TempDir dir;
-  writeFile(dir / "spec.json", twoSphereSpec("quit", {.end_time_s = 1.0}));
+  writeFile(dir / "spec.json", twoSphereSpec("quit", {.end_time_s = 2.0, .ballistic_flight = false}));  // ~80 ms a job
   const auto db = dir / "s.db";
   const pid_t pid = startCli({"run", (dir / "spec.json").string(), "--db", db.string(), "--workers", "2"}, dir / "run.log");
   ASSERT_TRUE(waitForDone(db, 1, std::chrono::seconds(60)));
