@@ -41,7 +41,7 @@ bool waitForDone(const std::filesystem::path& db, long long done, std::chrono::s
 
 TEST(SweepCli, SigkillMidSweepThenResumeEqualsUninterruptedRun) {
   TempDir dir;
-  writeFile(dir / "spec.json", twoSphereSpec("resume", {.end_time_s = 1.0}));  // 10^6 steps, ~0.1 s per job, 24 jobs
+  writeFile(dir / "spec.json", twoSphereSpec("resume", {.end_time_s = 1.0}));  // 10^6 steps, ~40 ms per job, 24 jobs
   const auto clean = dir / "clean.db", killed = dir / "killed.db";
   ASSERT_EQ(runCli({"run", (dir / "spec.json").string(), "--db", clean.string(), "--workers", "2", "--quiet"}).exit_code, 0);
 
@@ -180,7 +180,7 @@ TEST(SweepCli, ExportWritesOneTablePerQuantity) {
 
 TEST(SweepCli, SecondCtrlCQuitsAtOnceAndTheNextRunFinishes) {
   TempDir dir;
-  writeFile(dir / "spec.json", twoSphereSpec("quit", {.end_time_s = 2.0, .ballistic_flight = false}));  // ~80 ms a job
+  writeFile(dir / "spec.json", twoSphereSpec("quit", {.end_time_s = 2.0}));  // ~80 ms a job
   const auto db = dir / "s.db";
   const pid_t pid = startCli({"run", (dir / "spec.json").string(), "--db", db.string(), "--workers", "2"}, dir / "run.log");
   ASSERT_TRUE(waitForDone(db, 1, std::chrono::seconds(60)));

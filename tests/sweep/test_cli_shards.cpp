@@ -37,9 +37,7 @@ long long doneIn(const std::filesystem::path& db) {
 
 TEST(SweepCli, ShardsKilledResumedAndMergedEqualTheUninterruptedRun) {
   TempDir dir;
-  writeFile(dir / "spec.json",
-            twoSphereSpec("shards",
-                          {.end_time_s = 1.0, .ballistic_flight = false}));  // 24 jobs, 8 points of 3 replicates, ~40 ms a job
+  writeFile(dir / "spec.json", twoSphereSpec("shards", {.end_time_s = 1.0}));  // 24 jobs, 8 points of 3 replicates, ~40 ms a job
   const auto spec = (dir / "spec.json").string();
   ASSERT_EQ(runCli({"run", spec, "--db", (dir / "full.db").string(), "--workers", "2", "--quiet"}).exit_code, 0);
 
