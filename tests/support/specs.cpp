@@ -20,8 +20,7 @@ std::string twoSphereSpec(const std::string& name, const TwoSphereGrid& g) {
         {"gravity_m_s2", 0},
         {"particles", json::array({{{"position_m", {0, 0, 0}}, {"radius_m", 0.01}, {"velocity_m_s", {1, 0, 0}}},
                                    {{"position_m", {0.03, 0, 0}}, {"radius_m", 0.01}, {"velocity_m_s", {-1, 0, 0}}}})},
-        {"numerics",
-         {{"end_time_s", g.end_time_s}, {"dt_s", 1e-6}, {"energy_tolerance", 0.5}, {"ballistic_flight", g.ballistic_flight}}}}},
+        {"numerics", {{"end_time_s", g.end_time_s}, {"dt_s", 1e-6}, {"energy_tolerance", 0.5}, {"ballistic_flight", false}}}}},
       {"parameters", parameters},
       {"replicates", g.replicates}};
   return spec.dump(2);

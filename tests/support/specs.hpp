@@ -14,7 +14,6 @@ struct TwoSphereGrid {
   int radii = 2;
   int replicates = 3;
   double end_time_s = 0.01;
-  bool ballistic_flight = false;
 };
 std::string twoSphereSpec(const std::string& name, const TwoSphereGrid& grid = {});
 
