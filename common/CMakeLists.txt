@@ -3,6 +3,7 @@
 # the few scene facts (equivalent diameter, default gravity) read by more than one module.
 add_library(rocksweep_common
   src/json_validation.cpp
+  src/mass_median.cpp
   src/output_paths.cpp
   src/progress.cpp
   src/scene_facts.cpp

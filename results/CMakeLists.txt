@@ -2,6 +2,7 @@
 # (results::StoreContents, read from a store by sweep::readFinishedJobs). No SQLite, never the engine.
 add_library(rocksweep_results
   src/psd.cpp
+  src/interval.cpp
   src/relative_breakage.cpp
   src/job_record.cpp
   src/job_metrics.cpp

@@ -1,6 +1,8 @@
 #include <rocksweep/results/job_metrics.hpp>
 
+#include <rocksweep/common/embedded_schemas.hpp>
 #include <rocksweep/common/input_error.hpp>
+#include <rocksweep/common/mass_median.hpp>
 #include <rocksweep/common/scene_facts.hpp>
 
 #include <algorithm>
@@ -53,6 +55,8 @@ JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate
     }
     double largest_mass = 0.0;
     double total_mass = 0.0;
+    std::vector<common::Piece> pieces;
+    double fines_mass = 0.0;
     if (has_fragments) {
       std::vector<double> diameters;
       std::vector<double> masses;
@@ -83,6 +87,10 @@ JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate
       m.resolved_mass_fraction = resolved != r.end() && resolved->is_number() ? resolved->get<double>()
                                  : total_mass > 0.0                           ? 1.0 - fines / total_mass
                                                                               : 1.0;
+      pieces.reserve(diameters.size());
+      for (std::size_t i = 0; i < diameters.size(); ++i)
+        pieces.push_back({std::min(diameters[i], job.block_diameter_m), masses[i]});
+      fines_mass = fines;
       if (has_psd) {
         m.plot_psd = storedPsd(r.at("psd"));
         m.analysis_psd =
@@ -97,7 +105,16 @@ JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate
     }
 
     m.breakage = relativeBreakage(m.analysis_psd, job.block_diameter_m, ultimate);
-    m.d50_m = m.analysis_psd.sizeAtPassing(0.5);
+    if (has_fragments) {
+      // Inside the fines (the median below d_min): on the analysis curve's fines part, whose
+      // passing at d_min is the fines fraction.
+      const double fines_fraction = total_mass > 0.0 ? fines_mass / total_mass : 0.0;
+      m.d50_m = common::sizeAtPassing(pieces, fines_mass, 0.5, [&](double share) {
+        return std::min(m.d_min_m > 0.0 ? m.d_min_m : job.block_diameter_m, m.analysis_psd.sizeAtPassing(share * fines_fraction));
+      });
+    } else {
+      m.d50_m = m.analysis_psd.sizeAtPassing(0.5);
+    }
     m.d50_resolved = m.d50_m >= m.d_min_m;
     m.characteristic_length = m.d50_m > 0.0 ? job.drop_height_m / m.d50_m : 0.0;
     m.n_fragments = r.contains("n_fragments") ? r.at("n_fragments").get<std::int64_t>()
@@ -132,7 +149,20 @@ nlohmann::json summaryMetrics(const JobRecord& job) {
       {"fines_fraction", fines_fraction},
       {"resolved_mass_fraction", resolved != r.end() && resolved->is_number() ? resolved->get<double>() : 1.0 - fines_fraction},
       {"n_fragments", paper.n_fragments},
-      {"largest_fragment_fraction", paper.largest_fragment_fraction}};
+      {"largest_fragment_fraction", paper.largest_fragment_fraction},
+      {"survival_ratio", paper.largest_fragment_fraction},
+      {"fragmented", isFragmented(paper, defaultFragmentedShare()) ? 1 : 0}};
+}
+
+double defaultFragmentedShare() {
+  static const double share = common::schemaDefault("sweep", "/definitions/fragmented_share").get<double>();
+  return share;
+}
+
+void checkFragmentedShare(double share, const std::string& where) {
+  if (!(share > 0.0 && share < 1.0))
+    throw InputError(where, "fragmented share " + std::to_string(share) +
+                                " outside (0, 1): a job is fragmented when its largest piece holds less than this share of the block");
 }
 
 Spread Spread::of(const std::vector<double>& values) {
@@ -151,7 +181,50 @@ Spread Spread::of(const std::vector<double>& values) {
   return s;
 }
 
+namespace {
+
+// The quantities of one point over its fragmented members (issue 24).
+void summariseIncidence(const std::vector<JobMetrics>& jobs, double share, GroupSummary& g) {
+  g.fragmented_share = share;
+  std::vector<double> sr, br, d50, hl, nf, br_not;
+  for (const std::size_t i : g.members) {
+    sr.push_back(jobs[i].largest_fragment_fraction);
+    if (!isFragmented(jobs[i], share)) {
+      br_not.push_back(jobs[i].breakage.relative_breakage);
+      continue;
+    }
+    g.fragmented_members.push_back(i);
+    br.push_back(jobs[i].breakage.relative_breakage);
+    d50.push_back(jobs[i].d50_m);
+    hl.push_back(jobs[i].characteristic_length);
+    nf.push_back(static_cast<double>(jobs[i].n_fragments));
+  }
+  const std::size_t n = g.members.size(), k = g.fragmented_members.size();
+  g.survival_ratio = Spread::of(sr);
+  g.incidence = static_cast<double>(k) / static_cast<double>(n);
+  g.incidence_95 = wilsonInterval(k, n, 0.95);
+  g.br_not_fragmented_mean = br_not.empty() ? 0.0 : Spread::of(br_not).mean;
+  g.br_fragmented_95 = meanTInterval(br, 0.95, 0.0, 1.0);
+  if (k > 0) {
+    g.br_fragmented = Spread::of(br);
+    g.d50_fragmented_m = Spread::of(d50);
+    g.h_over_d50_fragmented = Spread::of(hl);
+    g.n_fragments_fragmented = Spread::of(nf);
+  }
+  g.expected_br = g.incidence * g.br_fragmented.mean;
+  // Bonferroni: each part at 97.5 %; B_r given fragmentation unknown (one or no member) spans [0, 1].
+  const Interval p = wilsonInterval(k, n, 0.975);
+  const Interval b = meanTInterval(br, 0.975, 0.0, 1.0);
+  g.expected_br_95 = {p.low * b.low, p.high * b.high};
+}
+
+}  // namespace
+
 std::vector<GroupSummary> groupReplicates(const std::vector<JobMetrics>& jobs) {
+  return groupReplicates(jobs, defaultFragmentedShare());
+}
+
+std::vector<GroupSummary> groupReplicates(const std::vector<JobMetrics>& jobs, double fragmented_share) {
   // Key on values rounded to 1e-9 relative in log space, so 0.1+0.2-style round-off merges.
   auto key_of = [](double v) { return std::llround(std::log(v) * 1e9); };
   std::map<std::pair<long long, long long>, std::vector<std::size_t>> buckets;
@@ -207,6 +280,7 @@ std::vector<GroupSummary> groupReplicates(const std::vector<JobMetrics>& jobs) {
       g.rosin_rammler_ln_relative_size = Spread::of(rr_s);
       g.rosin_rammler_uniformity = Spread::of(rr_n);
     }
+    summariseIncidence(jobs, fragmented_share, g);
     out.push_back(std::move(g));
   }
   return out;  // std::map order on log keys = sorted by d_i, then H_i

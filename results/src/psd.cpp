@@ -141,6 +141,7 @@ double PsdCurve::sizeAtPassing(double fraction) const {
   for (std::size_t k = 0; k < sizes_m_.size(); ++k) {
     if (passing_[k] < fraction) continue;
     if (k == 0) return sizes_m_.front();
+    if (hold_[k - 1]) return sizes_m_[k];  // a step: the piece at d_k carries F across `fraction`
     const double df = passing_[k] - passing_[k - 1];
     const double t = df > 0.0 ? (fraction - passing_[k - 1]) / df : 1.0;
     return sizes_m_[k - 1] * std::pow(sizes_m_[k] / sizes_m_[k - 1], t);

@@ -54,20 +54,16 @@ BreakageIntegrals relativeBreakage(const PsdCurve& current, double initial_size_
   const double d_m = ultimate.lowerLimitFraction() * initial_size_m;
   const double d_M = initial_size_m;
 
-  // Nodes: the log grid, the band corners of F_u, and each PSD breakpoint (with its left
-  // limit for steps), so the trapezoid is exact for the piecewise curves.
+  // Nodes: the log grid, the band corners of F_u, and each PSD breakpoint, so that between two
+  // nodes F is constant (a step) or linear in ln d: the midpoint rule is then exact for F (a jump
+  // sits on a node and costs nothing; an unbroken block's B is exactly 0) and the trapezoid for F_u.
   std::vector<double> nodes = logSpacedSizes(d_m, d_M, std::max<std::size_t>(n_steps, 1) + 1);
   const auto grid_end = static_cast<std::ptrdiff_t>(nodes.size());
   if (ultimate.kind == UltimateCurve::Kind::kPaperBand) {
     nodes.push_back(ultimate.band_upper_fraction * initial_size_m);
   }
-  constexpr double kLeftLimit = 1.0 - 1e-12;
-  for (std::size_t k = 0; k < current.sizes_m().size(); ++k) {
-    const double s = current.sizes_m()[k];
-    if (s > d_m && s <= d_M) {
-      nodes.push_back(s);
-      if (current.jumpsAt(k)) nodes.push_back(std::max(d_m, s * kLeftLimit));
-    }
+  for (const double s : current.sizes_m()) {
+    if (s > d_m && s < d_M) nodes.push_back(s);
   }
   // The grid is sorted already: sort the few extra nodes and merge (a full sort of the ~2000
   // nodes was 30 % of the store writer's time per job, bench/sweep_overhead.md).
@@ -75,7 +71,6 @@ BreakageIntegrals relativeBreakage(const PsdCurve& current, double initial_size_
   std::inplace_merge(nodes.begin(), nodes.begin() + grid_end, nodes.end());
   nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
 
-  // A jump at size s then sits inside the tiny interval [s*kLeftLimit, s] and costs nothing.
   // F_0 (the vertical line at d_i) is 0 on [d_m, d_M) and adds nothing to either integral.
   auto f_at = [&](double d) { return std::clamp(current.passingAt(d), 0.0, 1.0); };
   auto fu_at = [&](double d) { return ultimate.passing(d / initial_size_m); };
@@ -85,7 +80,7 @@ BreakageIntegrals relativeBreakage(const PsdCurve& current, double initial_size_
     const double a = nodes[i];
     const double b = nodes[i + 1];
     const double w = 0.5 * std::log(b / a);
-    out.breakage += w * (f_at(a) + f_at(b));
+    out.breakage += 2.0 * w * f_at(std::sqrt(a * b));
     out.breakage_potential += w * (fu_at(a) + fu_at(b));
   }
   out.relative_breakage = out.breakage / out.breakage_potential;

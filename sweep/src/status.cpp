@@ -105,8 +105,15 @@ std::string formatStatus(const nlohmann::json& s) {
       std::size_t at_max = 0;
       for (const auto& p : r["short"]) at_max += p["at_max"].get<bool>();
       o << "    replicates by precision (" << r["quantity"].get<std::string>() << ": standard error <= " << r["standard_error"]
+        << (r.contains("incidence") && r["incidence"].is_object()
+                ? " given fragmentation, incidence +-" + r["incidence"]["half_width"].dump()
+                : std::string())
         << ", " << r["min"] << "-" << r["max"] << " per point): " << r["points"] << " points, " << r["met"] << " met, " << at_max
         << " at the maximum without meeting it, " << r["short"].size() - at_max << " still short\n";
+      if (r.contains("stopped"))
+        for (const auto& p : r["stopped"])
+          o << "      stopped: " << p["params"].dump() << ": " << p["finished"] << " replicates, "
+            << p["reason"].get<std::string>() << "\n";
       std::size_t shown = 0;
       for (const auto& p : r["short"]) {
         if (++shown > 10) {
@@ -114,9 +121,8 @@ std::string formatStatus(const nlohmann::json& s) {
           break;
         }
         o << "      short: " << p["params"].dump() << ": " << p["finished"] << "/" << p["replicates"]
-          << " replicates finished, standard error "
-          << (p["standard_error"].is_null() ? std::string("-") : p["standard_error"].dump())
-          << (p["at_max"].get<bool>() ? " (at max)" : "") << "\n";
+          << " replicates finished, " << p.value("reason", std::string()) << (p["at_max"].get<bool>() ? " (at max)" : "")
+          << "\n";
       }
     }
   }

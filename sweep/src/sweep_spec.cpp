@@ -4,6 +4,7 @@
 #include <rocksweep/sweep/json_path.hpp>
 #include <rocksweep/sweep/sweep_spec.hpp>
 
+#include <rocksweep/common/embedded_schemas.hpp>
 #include <rocksweep/common/input_error.hpp>
 #include <rocksweep/common/json_validation.hpp>
 #include <rocksweep/common/scene_facts.hpp>
@@ -265,9 +266,30 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
   if (has_replicates && spec["replicates"].is_object()) {
     const json& r = spec["replicates"];
     adaptive = ReplicateTarget{r["min"].get<std::int64_t>(), r["max"].get<std::int64_t>(),
-                               r["target"]["quantity"].get<std::string>(), r["target"]["standard_error"].get<double>()};
+                               r["target"]["quantity"].get<std::string>(), r["target"]["standard_error"].get<double>(), std::nullopt};
     if (adaptive->max < adaptive->min)
       throw InputError("$.replicates.max", "max " + std::to_string(adaptive->max) + " < min " + std::to_string(adaptive->min));
+    if (r.contains("incidence")) {
+      const json& inc = r["incidence"];
+      ReplicateTarget::Incidence i;
+      i.half_width = inc["half_width"].get<double>();
+      i.fragmented_share =
+          inc.value("fragmented_share", common::schemaDefault("sweep", "/definitions/fragmented_share").get<double>());
+      i.min_fragmented = inc.value(
+          "min_fragmented",
+          common::schemaDefault("sweep", "/properties/replicates/oneOf/1/properties/incidence/properties/min_fragmented")
+              .get<std::int64_t>());
+      // Fewer replicates say too little about a share: 0 of 3 has a 95 % interval [0, 0.56].
+      constexpr std::int64_t kIncidenceMinReplicates = 10;
+      if (adaptive->min < kIncidenceMinReplicates)
+        throw InputError("$.replicates.min", "min " + std::to_string(adaptive->min) +
+                                                 " with an incidence target: allowed range is [10, max] (the share "
+                                                 "that fragments needs at least 10 replicates)");
+      if (i.min_fragmented > adaptive->max)
+        throw InputError("$.replicates.incidence.min_fragmented", "min_fragmented " + std::to_string(i.min_fragmented) +
+                                                                      " > max " + std::to_string(adaptive->max));
+      adaptive->incidence = i;
+    }
     // Replicates are added one by one later; a derived quantity or constraint that depends on
     // the replicate index would make what is added depend on when.
     for (const auto& [name, expr] : derived)

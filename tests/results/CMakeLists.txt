@@ -2,6 +2,7 @@ rocksweep_add_gtest(results_tests
   SOURCES
     synthetic_store.cpp
     test_psd.cpp
+    test_job_metrics.cpp
     test_relative_breakage.cpp
     test_charts.cpp
     test_predict.cpp

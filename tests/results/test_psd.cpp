@@ -1,4 +1,4 @@
-// PSD curves: exact fragment CDFs, sampled curves, d50 interpolated in log size.
+// PSD curves: exact fragment CDFs, sampled curves, passing sizes (steps at the piece, sampled in log size).
 #include <rocksweep/results/psd.hpp>
 
 #include <gtest/gtest.h>
@@ -19,9 +19,9 @@ TEST(Psd, FragmentStepCurveIsTheMassCdf) {
   EXPECT_DOUBLE_EQ(c.passingAt(0.4), 4.0 / 7.0);
   EXPECT_DOUBLE_EQ(c.passingAt(0.8), 1.0);
   EXPECT_DOUBLE_EQ(c.passingAt(5.0), 1.0);
-  // d50: between (0.1, 3/7) and (0.4, 4/7), linear in ln d.
-  const double t = (0.5 - 3.0 / 7.0) / (1.0 / 7.0);
-  EXPECT_NEAR(c.sizeAtPassing(0.5), 0.1 * std::pow(4.0, t), 1e-12);
+  // d50: the piece that carries the cumulative mass across one half (3/7 -> 4/7 at 0.4 m), not a
+  // size interpolated between pieces (issue 24).
+  EXPECT_DOUBLE_EQ(c.sizeAtPassing(0.5), 0.4);
 }
 
 TEST(Psd, FinesWithoutSizePassEverySize) {

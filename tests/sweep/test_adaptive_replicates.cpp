@@ -4,6 +4,7 @@
 #include "sweep_test_util.hpp"
 
 #include <rocksweep/sweep/adaptive_replicates.hpp>
+#include <rocksweep/results/interval.hpp>
 #include <rocksweep/sweep/run_sweep.hpp>
 #include <rocksweep/sweep/shard.hpp>
 #include <rocksweep/sweep/status.hpp>
@@ -94,7 +95,7 @@ std::map<double, std::vector<double>> valuesByPoint(const std::filesystem::path&
 }  // namespace
 
 TEST(AdaptiveReplicates, RuleStopsAtTheTargetOrTheMaximumAndGrowsAtMostTwofold) {
-  const ReplicateTarget t{3, 20, "result.value", 0.1};
+  const ReplicateTarget t{3, 20, "result.value", 0.1, std::nullopt};
   EXPECT_EQ(replicatesNeeded(t, 0, {}), 3);
   EXPECT_EQ(replicatesNeeded(t, 3, {1.0, 1.01, 0.99}), 3);               // SE 0.006: met
   EXPECT_EQ(replicatesNeeded(t, 3, {0.0, 1.0, 2.0}), 6);                 // s = 1: needs 100, at most twice 3
@@ -142,7 +143,7 @@ TEST(AdaptiveReplicates, KnownSpreadStopsAtTheTargetAndIsTheSameOnOneOrFourWorke
   ASSERT_EQ(run(spec, dir / "w1.db", 1), 0);
   const auto values = valuesByPoint(dir / "w1.db");
   ASSERT_EQ(values.size(), 4u);
-  const ReplicateTarget t{3, 30, "result.value", kTarget};
+  const ReplicateTarget t{3, 30, "result.value", kTarget, std::nullopt};
   for (const auto& [h, v] : values) {
     const auto n = static_cast<std::int64_t>(v.size());
     // Stopped exactly where the rule says: met (or at max) now, and every earlier decision point
@@ -199,4 +200,94 @@ TEST(AdaptiveReplicates, SigkillAtRandomPointsThenResumeEqualsUninterruptedRun) 
   EXPECT_EQ(rows(dir / "killed.db"), expected);
   EXPECT_GE(kills, 4) << "most runs should have been killed mid-way";
   RecordProperty("kills", kills);
+}
+
+// Issue 24: three unbroken blocks (B_r 0, 0, 0) have a standard error of 0 and say nothing of the
+// spread; identical values never meet a target by themselves.
+TEST(AdaptiveReplicates, IdenticalValuesNeverMeetAStandardErrorTarget) {
+  const ReplicateTarget t{3, 20, "br", 0.05, std::nullopt};
+  EXPECT_GT(replicatesNeeded(t, 3, {0.0, 0.0, 0.0}), 3);
+  EXPECT_GT(replicatesNeeded(t, 3, {0.27, 0.27, 0.27}), 3);
+  EXPECT_EQ(replicatesNeeded(t, 20, {0.0, 0.0, 0.0}), 20);  // at max it stops, saying why
+  EXPECT_NE(decideReplicates(t, 20, {{0.0, {}}, {0.0, {}}}).reason.find("at max"), std::string::npos);
+}
+
+namespace {
+
+ReplicateTarget incidenceTarget(std::int64_t min, std::int64_t max, double half_width, double se) {
+  ReplicateTarget t{min, max, "br", se, ReplicateTarget::Incidence{}};
+  t.incidence->half_width = half_width;
+  return t;
+}
+
+// n Bernoulli(p) outcomes; a fragmented one has B_r ~ U(0.15, 0.35).
+std::vector<ReplicateOutcome> bernoulli(std::mt19937_64& rng, std::size_t n, double p) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<ReplicateOutcome> out;
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool broke = u(rng) < p;
+    out.push_back({broke ? 0.15 + 0.2 * u(rng) : 0.0, broke});
+  }
+  return out;
+}
+
+// Runs the rule as the job source does: start at min, add what it asks until it stops.
+std::int64_t replicatesTaken(const ReplicateTarget& t, const std::vector<ReplicateOutcome>& pool) {
+  std::int64_t n = t.min;
+  for (;;) {
+    const std::int64_t need =
+        decideReplicates(t, n, std::vector<ReplicateOutcome>(pool.begin(), pool.begin() + n)).needed;
+    if (need <= n) return n;
+    n = need;
+  }
+}
+
+}  // namespace
+
+TEST(AdaptiveReplicates, TwoOutcomeRuleNeverStopsBelowItsMinimumOnIdenticalOutcomes) {
+  const ReplicateTarget t = incidenceTarget(10, 60, 0.2, 0.02);
+  for (std::int64_t n = 0; n < 10; ++n) {
+    std::vector<ReplicateOutcome> none(static_cast<std::size_t>(n), {0.0, false});
+    std::vector<ReplicateOutcome> all(static_cast<std::size_t>(n), {0.27, true});
+    EXPECT_EQ(decideReplicates(t, n, none).needed, 10) << n;
+    EXPECT_EQ(decideReplicates(t, n, all).needed, 10) << n;
+  }
+  // 0 of 10 fragmented: Wilson [0, 0.278], half-width 0.139 <= 0.2, and no standard error needed.
+  const auto d = decideReplicates(t, 10, std::vector<ReplicateOutcome>(10, {0.0, false}));
+  EXPECT_EQ(d.needed, 10);
+  EXPECT_NE(d.reason.find("incidence 0/10"), std::string::npos) << d.reason;
+  // 10 of 10 with identical B_r: the incidence is met, the standard error of B_r given
+  // fragmentation is not (zero spread is not a measurement).
+  EXPECT_GT(decideReplicates(t, 10, std::vector<ReplicateOutcome>(10, {0.27, true})).needed, 10);
+}
+
+TEST(AdaptiveReplicates, TwoOutcomeRuleStopsWhereTheIncidenceIntervalMeetsItsTarget) {
+  const ReplicateTarget t = incidenceTarget(10, 200, 0.1, 1.0);  // the B_r target never binds
+  std::mt19937_64 rng(24);
+  for (const double p : {0.05, 0.3, 0.5, 0.8}) {
+    for (int trial = 0; trial < 20; ++trial) {
+      const auto pool = bernoulli(rng, 200, p);
+      const std::int64_t n = replicatesTaken(t, pool);
+      std::size_t k = 0;
+      for (std::int64_t i = 0; i < n; ++i) k += *pool[static_cast<std::size_t>(i)].fragmented ? 1 : 0;
+      const auto w = rocksweep::results::wilsonInterval(k, static_cast<std::size_t>(n), 0.95);
+      if (n < t.max) {
+        EXPECT_LE(0.5 * (w.high - w.low), 0.1 + 1e-12) << "p " << p << " n " << n;
+      }
+      // Never more than twice what the worst case (p = 1/2) needs: z^2 / (4 h^2) = 97.
+      EXPECT_LE(n, 2 * 97) << "p " << p;
+    }
+  }
+}
+
+TEST(AdaptiveReplicates, TwoOutcomeRuleRequiresTheStandardErrorGivenFragmentationOnceEnoughBroke) {
+  ReplicateTarget t = incidenceTarget(10, 100, 0.5, 0.005);  // incidence always met at n >= 10
+  // 5 of 10 fragmented with B_r spread 0.1: SE given fragmentation ~0.045 > 0.005.
+  std::vector<ReplicateOutcome> o;
+  for (int i = 0; i < 10; ++i) o.push_back(i % 2 ? ReplicateOutcome{0.1 + 0.05 * i, true} : ReplicateOutcome{0.0, false});
+  const auto d = decideReplicates(t, 10, o);
+  EXPECT_GT(d.needed, 10);
+  EXPECT_NE(d.reason.find("given fragmentation not met"), std::string::npos) << d.reason;
+  t.incidence->min_fragmented = 6;  // too few fragmented for the standard error to be required
+  EXPECT_EQ(decideReplicates(t, 10, o).needed, 10);
 }

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <rocksweep/results/interval.hpp>
 #include <rocksweep/results/job_metrics.hpp>
 
 namespace rocksweep::results {
@@ -31,10 +32,6 @@ struct DesignPoint {
   double standard_error = 0.0;  // of the mean (as weighted, after the floor above)
   std::size_t replicates = 0;
   double block_diameter_m = 0.0;
-};
-
-struct Interval {
-  double low = 0.0, high = 0.0;
 };
 
 struct DesignFit {

@@ -36,9 +36,10 @@ class PsdCurve {
   // F(d). Below the first point: passingBelow().
   double passingAt(double size_m) const;
 
-  // Size at which F reaches `fraction` (d50 = sizeAtPassing(0.5)), interpolated linearly in
-  // ln d between the curve's points (the grading-curve convention). Returns the first point's
-  // size when F already reaches `fraction` there.
+  // Smallest size at which F reaches `fraction`: across a step, the size of the step (the piece
+  // that carries the cumulative mass across it); across a sampled segment, interpolated linearly in
+  // ln d (the grading-curve convention). Returns the first point's size when F already reaches
+  // `fraction` there. A fragment list's d50 comes from common::sizeAtPassing, which this matches.
   double sizeAtPassing(double fraction) const;
 
   const std::vector<double>& sizes_m() const noexcept { return sizes_m_; }

@@ -14,22 +14,40 @@
 
 namespace rocksweep::sweep {
 
-// The per-job value of a replicate target's quantity from the job's scene and result: br, d50_m,
-// h_over_d50, n_fragments, largest_fragment_fraction through results::computeJobMetrics (the
-// charts' own numbers, paper ultimate band), or result.KEY (a numeric top-level result field).
-// std::nullopt when the result does not give it (a failed job, a result without a PSD).
+// What one finished replicate gives the rule: the target quantity (br, d50_m, h_over_d50,
+// n_fragments, largest_fragment_fraction through results::computeJobMetrics, the charts' own
+// numbers, paper ultimate band; or result.KEY, a numeric top-level result field) and, for a
+// rockfall result, whether it fragmented at `fragmented_share`. Both empty for a failed job or a
+// result the charts cannot read.
+struct ReplicateOutcome {
+  std::optional<double> value;
+  std::optional<bool> fragmented;
+};
+ReplicateOutcome replicateOutcome(const ReplicateTarget& target, const nlohmann::json& scene, const nlohmann::json& result);
 std::optional<double> replicateQuantity(const std::string& quantity, const nlohmann::json& scene, const nlohmann::json& result);
 
 // Standard error of the mean of `values`: sample standard deviation / sqrt(n); infinite for n < 2.
 double standardError(const std::vector<double>& values);
 
 // The rule (sweep/README.md, "Replicates by precision"): how many replicates a point needs, given
-// that its first `finished` replicates have all finished and gave `values` (failed ones give none).
-// Returns `finished` when the point is complete: its standard error meets the target (with at
-// least two values) or `finished` >= max. Otherwise more, at most max: at least one more, at most
-// twice as many, and as many as the current spread says the target needs,
-// ceil((s / target)^2 * finished / values) (so failures count against the estimate).
-// A pure function of the results, so runs, resumes, worker counts, shards and MPI decide alike.
+// that its first `finished` replicates have all finished with `outcomes` (failed ones give empty
+// outcomes), and why it stops when it does (`needed` == finished).
+// - Below `min`: min. At or past `max`: stop.
+// - One quantity (no incidence): stop when the standard error of the values meets the target with
+//   at least two values that are not all equal (identical outcomes never meet a target by
+//   themselves: three unbroken blocks give a standard error of 0 and say nothing of the spread).
+// - Incidence: stop when the 95 % Wilson interval of the share that fragmented is no wider than
+//   +- half_width, and, once min_fragmented replicates fragmented, the standard error of the
+//   quantity over them meets the target (values not all equal).
+// Otherwise more: at least one, at most twice as many, as many as the current estimate says
+// (Wilson: n >= z^2 p(1-p)/h^2 at p from the Agresti-Coull estimate; standard error:
+// (s/target)^2 values, divided by the share that gives one). A pure function of the outcomes, so
+// runs, resumes, worker counts, shards and MPI decide alike.
+struct ReplicateDecision {
+  std::int64_t needed = 0;
+  std::string reason;  // why it stops, or what it is still short of
+};
+ReplicateDecision decideReplicates(const ReplicateTarget& target, std::int64_t finished, const std::vector<ReplicateOutcome>& outcomes);
 std::int64_t replicatesNeeded(const ReplicateTarget& target, std::int64_t finished, const std::vector<double>& values);
 
 // The job source of a sweep with replicates by precision. Built from the store at the start of a
@@ -51,7 +69,7 @@ class AdaptiveJobSource final : public JobSource {
   };
   struct Known {
     std::string state;  // in the store at the start (or "new")
-    std::optional<double> value;
+    ReplicateOutcome outcome;
   };
   // Decides point p once none of its replicates is outstanding; queues the replicates it adds
   // and returns them, to be linked to the sweep in the store.
@@ -70,8 +88,10 @@ class AdaptiveJobSource final : public JobSource {
 
 // For `status`: the precision of every point of a sweep with replicates by precision, from the
 // store alone (null when the sweep has integer replicates). {"quantity", "standard_error", "min",
-// "max", "points", "met", "short": [{"params", "replicates", "values", "standard_error",
-// "at_max"}]} where short lists the points not (yet) meeting the target.
+// "max", "incidence" (its target, or null), "points", "met", "short": [...], "stopped": [...]}: each
+// entry {"params", "replicates", "finished", "values", "standard_error", "fragmented",
+// "incidence_95", "at_max", "reason"}; `short` lists the points not (yet) meeting the target,
+// `stopped` those that are complete, with why.
 nlohmann::json replicatePrecision(Store& store, std::int64_t sweep_id, const std::string& spec_json);
 
 }  // namespace rocksweep::sweep

@@ -27,6 +27,14 @@ struct ReplicateTarget {
   std::int64_t min = 3, max = 3;
   std::string quantity;       // br | d50_m | h_over_d50 | n_fragments | largest_fragment_fraction | result.KEY
   double standard_error = 0;  // of the mean over a point's replicates, in the quantity's unit
+  // "incidence": a two-outcome rule (the block fragments or not). Set: the Wilson half-width
+  // target of the incidence, and `standard_error` applies to the fragmented replicates only.
+  struct Incidence {
+    double half_width = 0.2;
+    double fragmented_share = 0.9;    // largest piece / block below it: fragmented
+    std::int64_t min_fragmented = 3;  // before the standard error over them is required
+  };
+  std::optional<Incidence> incidence;
 };
 
 // A parameter point of the plan: its scene without seed (what replicate seeds derive from).

@@ -1,5 +1,6 @@
 #pragma once
 // Mass-passing particle size distribution of a block's fragments plus its fines.
+#include <cstddef>
 #include <vector>
 
 #include <rocksweep/engine/breakage/fragment_sizes.hpp>
@@ -23,11 +24,15 @@ class MassPassing {
  public:
   MassPassing(std::vector<SizedMass> fragments, std::vector<FinesRecord> fines, const TnFamily& family);
   double passing(double size_m) const;
-  // Smallest size with passing >= fraction, searched in [min_size_m, top_size_m] (returns an end
-  // if the fraction lies beyond it).
+  // Size at which passing reaches `fraction` (common::sizeAtPassing: the piece that carries the
+  // cumulative mass across it, or inside the fines' progeny curves, searched in [min_size_m,
+  // top_size_m]).
   double sizeAt(double fraction, double min_size_m, double top_size_m) const;
 
  private:
+  double finesRecordPassingKg(std::size_t k, double size_m) const;  // of fines record k, finer than size_m
+  double finesPassingKg(double size_m) const;                        // of all fines
+
   std::vector<SizedMass> fragments_;
   std::vector<FinesRecord> fines_;
   std::vector<ProgenyCurve> curves_;
