@@ -14,6 +14,7 @@ add_library(rocksweep_results
   src/charts.cpp
   src/predict.cpp
   src/design_fit.cpp
+  src/two_part_fit.cpp
   src/fragment_fits.cpp
   src/fragment_export.cpp
   src/predict_distribution.cpp

@@ -7,6 +7,7 @@ rocksweep_add_gtest(results_tests
     test_charts.cpp
     test_predict.cpp
     test_design_fit.cpp
+    test_two_part_fit.cpp
     test_fragments.cpp
   # rocksweep_sweep only to build and read synthetic stores with the real Store.
   LIBS rocksweep_results rocksweep_sweep SQLiteCpp SQLite::SQLite3
