@@ -22,6 +22,12 @@ namespace {
 
 namespace res = rocksweep::results;
 
+std::string shortNumber(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
 // Options shared by both commands: which store, which sweep, how F_u is built.
 struct AnalysisOptions {
   std::string db;
@@ -31,6 +37,7 @@ struct AnalysisOptions {
   double band_upper = 0.15;
   double alpha = 2.5;
   double fractal_lower = 0.05;
+  double fragmented_share = res::defaultFragmentedShare();
 
   void add(CLI::App* cmd) {
     cmd->add_option("--db", db, "SQLite store written by `rocksweep run`")->required();
@@ -45,7 +52,12 @@ struct AnalysisOptions {
     cmd->add_option("--band-upper", band_upper, "paper F_u: upper band edge, fraction of d_i")->check(CLI::Range(1e-6, 0.999));
     cmd->add_option("--alpha", alpha, "fractal F_u: fractal dimension alpha")->check(CLI::Range(0.01, 2.99));
     cmd->add_option("--fractal-lower", fractal_lower, "fractal F_u: d_m as a fraction of d_i")->check(CLI::Range(1e-6, 0.999));
+    cmd->add_option("--fragmented-share", fragmented_share,
+                    "A job counts as fragmented when its largest piece holds less than this share of the block, in (0, 1)")
+        ->default_str(shortNumber(res::defaultFragmentedShare()));
   }
+  // Refused before anything is read or written (exit 2, naming the option).
+  void check() const { res::checkFragmentedShare(fragmented_share, "--fragmented-share"); }
   res::UltimateCurve curve() const {
     res::UltimateCurve u;
     u.kind = ultimate == "fractal" ? res::UltimateCurve::Kind::kFractal : res::UltimateCurve::Kind::kPaperBand;
@@ -80,8 +92,10 @@ void registerCharts(CLI::App& app) {
   cmd->add_flag("--no-render", *no_render, "Write CSVs and gnuplot scripts only");
   cmd->add_flag("--json", *as_json, "Print what was written as JSON");
   cmd->callback([opts, out, formats, no_render, as_json, compare] {
+    opts->check();
     res::ChartOptions o;
     o.ultimate = opts->curve();
+    o.fragmented_share = opts->fragmented_share;
     o.formats = *formats;
     o.render = !*no_render;
     // Both stores are read and checked before the output folder is made: bad input writes nothing.
@@ -89,7 +103,7 @@ void registerCharts(CLI::App& app) {
     std::optional<res::StoreContents> compared;
     if (!compare->empty()) {
       compared = forOption("--compare", [&] { return sweep::readFinishedJobs(*compare); });
-      res::analyseStore(*compared, o.ultimate, "--compare");
+      res::analyseStore(*compared, o.ultimate, "--compare", o.fragmented_share);
     }
     common::makeOutputDir(*out, "--out");
     const res::ChartReport r = res::writeCharts(contents, *out, o, compared);
@@ -155,35 +169,13 @@ void registerPredict(CLI::App& app) {
   cmd->add_option("--drop-height-m", *h, "Drop height H (m)")->required();
   cmd->add_flag("--json", *as_json, "Print JSON");
   cmd->callback([opts, d, h, as_json] {
-    const res::StoreAnalysis a = res::analyseStore(opts->contents(), opts->curve());
+    opts->check();
+    const res::StoreAnalysis a = res::analyseStore(opts->contents(), opts->curve(), "--db", opts->fragmented_share);
     const res::Prediction p = res::predict(a.groups, *d, *h);
     const nlohmann::json distribution = res::distributionJson(res::predictDistribution(a, p));
     // The design equation at the same point, beside the interpolation (results/design_fit.hpp).
-    const auto interval = res::meanInterval(p.relative_breakage, p.relative_breakage_uncertainty, p.min_replicates);
-    nlohmann::json fits = nlohmann::json::object();
-    for (const bool froude : {true, false}) {
-      const char* name = froude ? "fit_froude" : "fit_h_over_d50";
-      const double x = froude ? p.froude : p.drop_height_m / p.d50_m;
-      try {
-        const auto fit = res::fitDesignEquation(res::designPoints(a.groups, froude), froude ? "froude" : "h_over_d50");
-        if (!fit.inRange(x) || !fit.inSizeRange(p.block_diameter_m)) {
-          fits[name] = {
-              {"x", x},
-              {"error", "outside the fit's range: x in [" + std::to_string(fit.x_min) + ", " + std::to_string(fit.x_max) +
-                            "], d_i in [" + std::to_string(fit.d_min_m) + ", " + std::to_string(fit.d_max_m) + "] m"}};
-          continue;
-        }
-        const auto band = fit.band(x, p.block_diameter_m);
-        fits[name] = {{"x", x},
-                      {"relative_breakage", fit.value(x, p.block_diameter_m)},
-                      {"band_95", {band.low, band.high}},
-                      {"x0", fit.x0},
-                      {"k", fit.k},
-                      {"beta", fit.beta}};
-      } catch (const std::invalid_argument& e) {
-        fits[name] = {{"x", x}, {"error", e.what()}};
-      }
-    }
+    const nlohmann::json design = res::designAt(res::fitDesignEquation(a.groups), p.block_diameter_m, p.drop_height_m);
+    auto pair = [](const res::Interval& i) { return nlohmann::json{i.low, i.high}; };
     if (*as_json) {
       nlohmann::json support = nlohmann::json::array();
       for (const auto& s : p.support) {
@@ -191,42 +183,59 @@ void registerPredict(CLI::App& app) {
                            {"drop_height_m", s.drop_height_m},
                            {"weight", s.weight},
                            {"n_replicates", s.n_replicates},
+                           {"n_fragmented", s.n_fragmented},
+                           {"incidence", s.incidence},
                            {"relative_breakage", s.relative_breakage_mean},
                            {"d50_m", s.d50_mean_m}});
       }
-      const nlohmann::json j = {
+      nlohmann::json out = {
           {"block_diameter_m", p.block_diameter_m},
           {"drop_height_m", p.drop_height_m},
           {"froude", p.froude},
-          {"relative_breakage", p.relative_breakage},
-          {"relative_breakage_uncertainty", p.relative_breakage_uncertainty},
+          {"fragmented_share", opts->fragmented_share},
+          {"incidence", p.incidence},
+          {"incidence_interval_95", pair(p.incidence_95)},
+          {"relative_breakage_given_fragmentation", p.given_fragmentation ? nlohmann::json(p.br_given_fragmentation) : nullptr},
+          {"relative_breakage_given_fragmentation_interval_95",
+           p.given_fragmentation ? pair(p.br_given_fragmentation_95) : nlohmann::json(nullptr)},
+          {"d50_given_fragmentation_m", p.given_fragmentation ? nlohmann::json(p.d50_given_fragmentation_m) : nullptr},
+          {"relative_breakage", p.expected_br},
+          {"relative_breakage_interval_95", pair(p.expected_br_95)},
           {"d50_m", p.d50_m},
-          {"d50_uncertainty_m", p.d50_uncertainty_m},
           {"min_replicates", p.min_replicates},
-          {"relative_breakage_interval_95", interval ? nlohmann::json{interval->low, interval->high} : nlohmann::json(nullptr)},
           {"ultimate_curve", opts->curve().describe()},
+          {"design_equation", design},
           {"support", support}};
-      nlohmann::json out = j;
-      out.update(fits);
       out.update(distribution);
       std::cout << out.dump(2) << "\n";
       return;
     }
     std::ostringstream s;
     s << std::setprecision(4);
-    s << "D = " << p.block_diameter_m << " m, H = " << p.drop_height_m << " m, Fr = " << p.froude << "\n"
-      << "B_r = " << p.relative_breakage << " +/- " << p.relative_breakage_uncertainty
-      << "   (replicate standard deviation, interpolated; fewest replicates at a support point: " << p.min_replicates << ")\n"
-      << "d50 = " << p.d50_m << " m +/- " << p.d50_uncertainty_m << " m\n";
-    if (interval) s << "B_r 95 % interval of the interpolated mean: [" << interval->low << ", " << interval->high << "]\n";
-    for (const auto& [name, f] : fits.items()) {
-      s << "design fit B_r = 1 - exp(-(x/x0)^k), x = " << (name == "fit_froude" ? "Fr" : "H/d50") << " = " << f["x"].get<double>()
-        << ": ";
-      if (f.contains("error"))
-        s << f["error"].get<std::string>() << "\n";
+    s << "D = " << p.block_diameter_m << " m, H = " << p.drop_height_m << " m, Fr = " << p.froude
+      << ", g H = " << design["specific_energy_J_kg"].get<double>() << " J/kg\n"
+      << "interpolated between " << p.support.size() << " swept point(s) (fewest replicates at one: " << p.min_replicates
+      << "):\n"
+      << "  incidence (share whose largest piece < " << opts->fragmented_share << " of the block) = " << p.incidence
+      << ", 95 % [" << p.incidence_95.low << ", " << p.incidence_95.high << "]\n";
+    if (p.given_fragmentation)
+      s << "  given fragmentation: B_r = " << p.br_given_fragmentation << ", 95 % [" << p.br_given_fragmentation_95.low
+        << ", " << p.br_given_fragmentation_95.high << "]; d50 = " << p.d50_given_fragmentation_m << " m\n";
+    else
+      s << "  given fragmentation: none (a supporting point has no fragmented replicate)\n";
+    s << "  expected B_r = incidence x B_r given fragmentation = " << p.expected_br << ", 95 % [" << p.expected_br_95.low << ", "
+      << p.expected_br_95.high << "]\n"
+      << "  d50 over all replicates (an unbroken block counts d_i) = " << p.d50_m << " m\n";
+    s << "design equation: " << design["formula_text"].get<std::string>() << "\n";
+    for (const auto& [key, label] : std::vector<std::pair<std::string, std::string>>{
+             {"incidence", "P"}, {"breakage_given_fragmentation", "B_r|frag"}, {"expected", "E[B_r]"}}) {
+      const auto& v = design[key];
+      s << "  " << label << " = ";
+      if (v.contains("error"))
+        s << v["error"].get<std::string>() << "\n";
       else
-        s << f["relative_breakage"].get<double>() << ", 95 % band [" << f["band_95"][0].get<double>() << ", "
-          << f["band_95"][1].get<double>() << "] (x0 = " << f["x0"].get<double>() << ", k = " << f["k"].get<double>() << ")\n";
+        s << std::setprecision(6) << v["value"].get<double>() << std::setprecision(4) << ", 95 % [" << v["band_95"][0].get<double>()
+          << ", " << v["band_95"][1].get<double>() << "]\n";
     }
     auto param = [&](const char* what, const nlohmann::json& v, const char* unit) {
       s << "  " << what << " = " << v["value"].get<double>() << unit;
@@ -249,11 +258,11 @@ void registerPredict(CLI::App& app) {
       s << " " << distribution["psd"][k]["size_m"].get<double>()
         << " m: " << distribution["psd"][k]["passing_fraction"].get<double>() << ";";
     s << "\n";
-    s << "interpolated between " << p.support.size() << " swept point(s):\n";
+    s << "swept points:\n";
     for (const auto& sp : p.support) {
-      s << "  d_i = " << sp.block_diameter_m << " m, H_i = " << sp.drop_height_m << " m, weight " << sp.weight
-        << ": B_r = " << sp.relative_breakage_mean << ", d50 = " << sp.d50_mean_m << " m (" << sp.n_replicates
-        << " replicates)\n";
+      s << "  d_i = " << sp.block_diameter_m << " m, H_i = " << sp.drop_height_m << " m, weight " << sp.weight << ": "
+        << sp.n_fragmented << " of " << sp.n_replicates << " fragmented, B_r (all replicates) = " << sp.relative_breakage_mean
+        << ", d50 = " << sp.d50_mean_m << " m\n";
     }
     std::cout << s.str();
   });

@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iomanip>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -222,13 +223,21 @@ void registerSweepCommands(CLI::App& app) {
     struct Opts {
       std::string db;
       bool json = false;
+      bool refresh_metrics = false;
     };
     auto o = std::make_shared<Opts>();
     auto* cmd = app.add_subcommand(
         "check", "Verify a store: SQLite integrity, every done job has a complete result, ids match their scenes");
     cmd->add_option("--db", o->db, "store")->required();
     cmd->add_flag("--json", o->json, "machine-readable output");
+    cmd->add_flag("--refresh-metrics", o->refresh_metrics,
+                  "first recompute the metrics rows that an older rocksweep wrote (from the stored results; nothing else changes)");
     cmd->callback([o] {
+      if (o->refresh_metrics && std::filesystem::exists(o->db))  // a missing store is check's own error
+        forOption("--db", [&] {
+          sweep::Store store(o->db, sweep::Store::Mode::ReadWrite);  // opening read-write recomputes stale rows
+          return 0;
+        });
       const auto report = forOption("--db", [&] { return sweep::checkStore(o->db); });
       std::cout << (o->json ? report.dump(2) + "\n" : sweep::formatCheck(report));
       if (!report["ok"].get<bool>()) std::exit(1);

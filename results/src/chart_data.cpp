@@ -33,18 +33,21 @@ std::vector<PsdSeries> buildPsdSeries(const std::vector<JobMetrics>& jobs, const
 
   std::vector<PsdSeries> out;
   for (const auto& g : groups) {
+    const std::vector<std::size_t>& members = g.fragmented_members;
+    if (members.empty()) continue;
     PsdSeries s;
     s.panel = indexOf(panels, g.block_diameter_m);
     s.series = indexOf(series, g.drop_height_m);
     s.group = &g;
-    const PsdCurve& first = jobs[g.members.front()].plot_psd;
-    const bool shared = std::all_of(g.members.begin(), g.members.end(),
+    s.n_curves = members.size();
+    const PsdCurve& first = jobs[members.front()].plot_psd;
+    const bool shared = std::all_of(members.begin(), members.end(),
                                     [&](std::size_t i) { return jobs[i].plot_psd.sizes_m() == first.sizes_m(); });
     if (shared && !first.isStep()) {
       s.sizes_m = first.sizes_m();
     } else {
       double lo = std::numeric_limits<double>::max();
-      for (const std::size_t i : g.members) {
+      for (const std::size_t i : members) {
         if (!jobs[i].plot_psd.sizes_m().empty()) lo = std::min(lo, jobs[i].plot_psd.sizes_m().front());
       }
       lo = std::min(lo, 0.999 * g.block_diameter_m);
@@ -52,7 +55,7 @@ std::vector<PsdSeries> buildPsdSeries(const std::vector<JobMetrics>& jobs, const
     }
     for (const double d : s.sizes_m) {
       std::vector<double> v;
-      for (const std::size_t i : g.members) v.push_back(jobs[i].plot_psd.passingAt(d));
+      for (const std::size_t i : members) v.push_back(jobs[i].plot_psd.passingAt(d));
       const Spread sp = Spread::of(v);
       s.passing_mean.push_back(sp.mean);
       s.passing_min.push_back(sp.min);

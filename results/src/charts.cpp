@@ -44,7 +44,7 @@ struct Readings {
   std::map<std::string, double> paper_band, fractal;  // by job id
 };
 
-std::string jobsCsv(const std::vector<JobMetrics>& jobs, const Readings& r) {
+std::string jobsCsv(const std::vector<JobMetrics>& jobs, const Readings& r, double fragmented_share) {
   std::string s = csvLine({"job_id",
                            "replicate",
                            "seed_hex",
@@ -64,7 +64,9 @@ std::string jobsCsv(const std::vector<JobMetrics>& jobs, const Readings& r) {
                            "d_min_m",
                            "d50_resolved",
                            "relative_breakage_paper_band",
-                           "relative_breakage_fractal"});
+                           "relative_breakage_fractal",
+                           "survival_ratio",
+                           "fragmented"});
   for (const auto& j : jobs) {
     s += csvLine({j.job_id,
                   j.replicate ? std::to_string(*j.replicate) : "",
@@ -85,7 +87,9 @@ std::string jobsCsv(const std::vector<JobMetrics>& jobs, const Readings& r) {
                   formatNumber(j.d_min_m),
                   j.d50_resolved ? "1" : "0",
                   formatNumber(r.paper_band.at(j.job_id)),
-                  formatNumber(r.fractal.at(j.job_id))});
+                  formatNumber(r.fractal.at(j.job_id)),
+                  formatNumber(j.largest_fragment_fraction),
+                  isFragmented(j, fragmented_share) ? "1" : "0"});
   }
   return s;
 }
@@ -99,20 +103,20 @@ double meanOver(const GroupSummary& g, const std::vector<JobMetrics>& jobs, cons
 // Column order is fixed: the .gp scripts address columns by number.
 std::string fig5Csv(const std::vector<detail::PsdSeries>& series) {
   std::string s = csvLine({"panel", "series", "block_diameter_m", "drop_height_m", "froude", "size_m", "passing_fraction_mean",
-                           "passing_fraction_min", "passing_fraction_max", "n_replicates"});
+                           "passing_fraction_min", "passing_fraction_max", "n_replicates", "n_fragmented"});
   for (const auto& ps : series) {
     for (std::size_t k = 0; k < ps.sizes_m.size(); ++k) {
       s += csvLine({std::to_string(ps.panel), std::to_string(ps.series), formatNumber(ps.group->block_diameter_m),
                     formatNumber(ps.group->drop_height_m), formatNumber(ps.group->froude), formatNumber(ps.sizes_m[k]),
                     formatNumber(ps.passing_mean[k]), formatNumber(ps.passing_min[k]), formatNumber(ps.passing_max[k]),
-                    std::to_string(ps.group->members.size())});
+                    std::to_string(ps.group->members.size()), std::to_string(ps.n_curves)});
     }
   }
   return s;
 }
 
 std::string fig6Csv(const std::vector<GroupSummary>& groups, const std::vector<double>& sizes,
-                    const std::vector<JobMetrics>& jobs, const Readings& r) {
+                    const std::vector<JobMetrics>& jobs, const Readings& r, double gravity_m_s2) {
   std::string s = csvLine({"series",
                            "block_diameter_m",
                            "drop_height_m",
@@ -135,8 +139,30 @@ std::string fig6Csv(const std::vector<GroupSummary>& groups, const std::vector<d
                            "resolved_mass_fraction_max",
                            "d50_resolved_replicates",
                            "br_paper_band_mean",
-                           "br_fractal_mean"});
+                           "br_fractal_mean",
+                           "specific_energy_J_kg",
+                           "n_fragmented",
+                           "incidence",
+                           "incidence_low",
+                           "incidence_high",
+                           "survival_ratio_mean",
+                           "br_frag_mean",
+                           "br_frag_low",
+                           "br_frag_high",
+                           "br_frag_min",
+                           "br_frag_max",
+                           "d50_frag_mean_m",
+                           "H_over_d50_frag_mean",
+                           "H_over_d50_frag_min",
+                           "H_over_d50_frag_max",
+                           "expected_br",
+                           "expected_br_low",
+                           "expected_br_high",
+                           "br_not_fragmented_mean"});
   for (const auto& g : groups) {
+    // Quantities given fragmentation are empty where no replicate fragmented (gnuplot skips them).
+    const bool any = !g.fragmented_members.empty();
+    auto given = [&](double v) { return any ? formatNumber(v) : std::string(); };
     s += csvLine({std::to_string(detail::indexOf(sizes, g.block_diameter_m)),
                   formatNumber(g.block_diameter_m),
                   formatNumber(g.drop_height_m),
@@ -159,7 +185,26 @@ std::string fig6Csv(const std::vector<GroupSummary>& groups, const std::vector<d
                   formatNumber(g.resolved_mass_fraction.max),
                   std::to_string(g.d50_resolved),
                   formatNumber(meanOver(g, jobs, r.paper_band)),
-                  formatNumber(meanOver(g, jobs, r.fractal))});
+                  formatNumber(meanOver(g, jobs, r.fractal)),
+                  formatNumber(specificImpactEnergy(g.drop_height_m, gravity_m_s2)),
+                  std::to_string(g.fragmented_members.size()),
+                  formatNumber(g.incidence),
+                  formatNumber(g.incidence_95.low),
+                  formatNumber(g.incidence_95.high),
+                  formatNumber(g.survival_ratio.mean),
+                  given(g.br_fragmented.mean),
+                  given(g.br_fragmented_95.low),
+                  given(g.br_fragmented_95.high),
+                  given(g.br_fragmented.min),
+                  given(g.br_fragmented.max),
+                  given(g.d50_fragmented_m.mean),
+                  given(g.h_over_d50_fragmented.mean),
+                  given(g.h_over_d50_fragmented.min),
+                  given(g.h_over_d50_fragmented.max),
+                  formatNumber(g.expected_br),
+                  formatNumber(g.expected_br_95.low),
+                  formatNumber(g.expected_br_95.high),
+                  formatNumber(g.br_not_fragmented_mean)});
   }
   return s;
 }
@@ -198,43 +243,65 @@ nlohmann::json csvUnits() {
                          {"passing_fraction_mean", one},
                          {"passing_fraction_min", one},
                          {"passing_fraction_max", one},
-                         {"n_replicates", one}};
+                         {"n_replicates", one},
+                         {"n_fragmented", one}};
   nlohmann::json fig6 = {{"series", none}, {"block_diameter_m", "m"}, {"drop_height_m", "m"},
                          {"froude", one},  {"n_replicates", one},     {"d50_resolved_replicates", one}};
   for (const char* k : {"br_mean", "br_min", "br_max", "br_stddev", "H_over_d50_mean", "H_over_d50_min", "H_over_d50_max",
                         "n_fragments_mean", "largest_fragment_fraction_mean", "resolved_mass_fraction_mean",
                         "resolved_mass_fraction_min", "resolved_mass_fraction_max", "br_paper_band_mean", "br_fractal_mean"})
     fig6[k] = one;
-  for (const char* k : {"d50_mean_m", "d50_min_m", "d50_max_m"}) fig6[k] = "m";
-  const nlohmann::json fit = {{"axis", "1: Fr, 2: H_i/d50"},
-                              {"series", none},
-                              {"block_diameter_m", "m"},
-                              {"x", one},
-                              {"br_fit", one},
-                              {"band_low", one},
-                              {"band_high", one}};
-  return {{"jobs.csv", jobs}, {"fig5_psd.csv", fig5}, {"fig6_relative_breakage.csv", fig6}, {"fig6_fit.csv", fit}};
+  for (const char* k : {"d50_mean_m", "d50_min_m", "d50_max_m", "d50_frag_mean_m"}) fig6[k] = "m";
+  for (const char* k : {"n_fragmented", "incidence", "incidence_low", "incidence_high", "survival_ratio_mean", "br_frag_mean",
+                        "br_frag_low", "br_frag_high", "br_frag_min", "br_frag_max", "H_over_d50_frag_mean",
+                        "H_over_d50_frag_min", "H_over_d50_frag_max", "expected_br", "expected_br_low", "expected_br_high",
+                        "br_not_fragmented_mean"})
+    fig6[k] = one;
+  fig6["specific_energy_J_kg"] = "J/kg";
+  jobs["survival_ratio"] = one;
+  jobs["fragmented"] = one;
+  nlohmann::json fit = {{"series", none}, {"block_diameter_m", "m"}, {"specific_energy_J_kg", "J/kg"}, {"froude", one}};
+  for (const char* k : {"incidence", "incidence_low", "incidence_high", "br_frag", "br_frag_low", "br_frag_high", "expected_br",
+                        "expected_br_low", "expected_br_high"})
+    fit[k] = one;
+  return {{"jobs.csv", jobs}, {"fig5_psd.csv", fig5}, {"fig6_relative_breakage.csv", fig6}, {"design_curves.csv", fit}};
 }
 
-// The design equation's curves on Figs. 6a/6b: per axis (1 Fr, 2 H_i/d50) and block size, the
-// fit and its 95 % band over the x span of that size's points (results/design_fit.hpp).
-std::string fig6FitCsv(const std::vector<double>& sizes, const DesignFits& fits) {
-  std::string s = csvLine({"axis", "series", "block_diameter_m", "x", "br_fit", "band_low", "band_high"});
-  for (const bool froude : {true, false}) {
-    const std::optional<DesignFit>& fit = fits.of(froude);
-    if (!fit) continue;  // charts.json says why
-    for (const double d : sizes) {
-      double lo = INFINITY, hi = 0.0;
-      for (const auto& q : fit->points)
-        if (q.block_diameter_m == d) lo = std::min(lo, q.x), hi = std::max(hi, q.x);
-      if (!(hi > 0.0)) continue;
-      constexpr int kSteps = 40;
-      for (int i = 0; i <= kSteps; ++i) {
-        const double x = lo * std::pow(hi / lo, static_cast<double>(i) / kSteps);
-        const Interval b = fit->band(x, d);
-        s += csvLine({froude ? "1" : "2", std::to_string(detail::indexOf(sizes, d)), formatNumber(d), formatNumber(x),
-                      formatNumber(fit->value(x, d)), formatNumber(b.low), formatNumber(b.high)});
+// The design equation's curves (Figs. 6a and 7): per block size, over the g H span of that size's
+// points inside the fits' range, the incidence, B_r given fragmentation and the expected B_r with
+// their 95 % bands; the parts that did not fit are empty (charts.json says why).
+std::string designCurvesCsv(const std::vector<double>& sizes, const std::vector<GroupSummary>& groups,
+                            const DesignEquation& eq) {
+  std::string s = csvLine({"series", "block_diameter_m", "specific_energy_J_kg", "froude", "incidence", "incidence_low",
+                           "incidence_high", "br_frag", "br_frag_low", "br_frag_high", "expected_br", "expected_br_low",
+                           "expected_br_high"});
+  if (!eq.incidence && !eq.breakage) return s;
+  const double g = eq.gravity_m_s2;
+  for (const double d : sizes) {
+    double lo = INFINITY, hi = 0.0;
+    for (const auto& q : groups)
+      if (q.block_diameter_m == d) {
+        const double e = specificImpactEnergy(q.drop_height_m, g);
+        lo = std::min(lo, e), hi = std::max(hi, e);
       }
+    if (!(hi > 0.0)) continue;
+    constexpr int kSteps = 40;
+    for (int i = 0; i <= kSteps; ++i) {
+      const double e = lo * std::pow(hi / lo, static_cast<double>(i) / kSteps);
+      std::vector<std::string> row{std::to_string(detail::indexOf(sizes, d)), formatNumber(d), formatNumber(e),
+                                   formatNumber(2.0 * e / (g * d))};
+      auto add = [&](bool ok, double v, Interval b) {
+        row.push_back(ok ? formatNumber(v) : "");
+        row.push_back(ok ? formatNumber(b.low) : "");
+        row.push_back(ok ? formatNumber(b.high) : "");
+      };
+      const bool inc = eq.incidence && eq.incidence->inRange(d, e);
+      const bool brk = eq.breakage && eq.breakage->inRange(d, e);
+      add(inc, inc ? eq.incidence->probability(d, e) : 0.0, inc ? eq.incidence->band(d, e) : Interval{});
+      add(brk, brk ? eq.breakage->value(d, e) : 0.0, brk ? eq.breakage->band(d, e) : Interval{});
+      const bool both = eq.both && inc && brk;
+      add(both, both ? eq.both->value(d, e) : 0.0, both ? eq.both->interval(d, e) : Interval{});
+      s += csvLine(row);
     }
   }
   return s;
@@ -275,13 +342,15 @@ nlohmann::json compareJson(const StoreContents& contents, const StoreAnalysis& b
   j["model_versions"] = b.parameter_set.model_versions;
   j["csv"] = "compare_relative_breakage.csv";
   j["points"] = std::move(points);
-  j["design_fit"] = designFitsJson(b.groups);
+  j["design_fit"] = fitDesignEquation(b.groups, kStandardGravity).toJson();
   return j;
 }
 
 }  // namespace
 
-StoreAnalysis analyseStore(const StoreContents& contents, const UltimateCurve& ultimate, const std::string& option) {
+StoreAnalysis analyseStore(const StoreContents& contents, const UltimateCurve& ultimate, const std::string& option,
+                           double fragmented_share) {
+  checkFragmentedShare(fragmented_share, "--fragmented-share");
   try {
     ultimate.validate();
   } catch (const std::invalid_argument& e) {
@@ -313,7 +382,7 @@ StoreAnalysis analyseStore(const StoreContents& contents, const UltimateCurve& u
     if (x.drop_height_m != y.drop_height_m) return x.drop_height_m < y.drop_height_m;
     return x.seed != y.seed ? x.seed < y.seed : x.job_id < y.job_id;
   });
-  a.groups = groupReplicates(a.jobs);
+  a.groups = groupReplicates(a.jobs, fragmented_share);
   a.parameter_set = describeParameterSet(contents);
   return a;
 }
@@ -328,9 +397,10 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
   }
   // Find gnuplot before any work, so a missing one fails fast and clearly.
   const std::filesystem::path gnuplot = options.render ? detail::findGnuplot() : std::filesystem::path{};
-  const StoreAnalysis a = analyseStore(contents, options.ultimate);
+  const StoreAnalysis a = analyseStore(contents, options.ultimate, "--db", options.fragmented_share);
   const std::optional<StoreAnalysis> b =
-      compare ? std::optional<StoreAnalysis>(analyseStore(*compare, options.ultimate, "--compare")) : std::nullopt;
+      compare ? std::optional<StoreAnalysis>(analyseStore(*compare, options.ultimate, "--compare", options.fragmented_share))
+              : std::nullopt;
   // The other reading of B_r: the same stores analysed with the other F_u.
   auto readingsOf = [&](const StoreContents& c, const StoreAnalysis& charted, const char* option) {
     const bool charted_is_band = options.ultimate.kind == UltimateCurve::Kind::kPaperBand;
@@ -338,7 +408,7 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
     other.kind = charted_is_band ? UltimateCurve::Kind::kFractal : UltimateCurve::Kind::kPaperBand;
     Readings r;
     for (const auto& j : charted.jobs) (charted_is_band ? r.paper_band : r.fractal)[j.job_id] = j.breakage.relative_breakage;
-    for (const auto& j : analyseStore(c, other, option).jobs)
+    for (const auto& j : analyseStore(c, other, option, options.fragmented_share).jobs)
       (charted_is_band ? r.fractal : r.paper_band)[j.job_id] = j.breakage.relative_breakage;
     return r;
   };
@@ -416,22 +486,29 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
     writeText(out_dir / name, text);
     report.files.emplace_back(name);
   };
-  emit("jobs.csv", jobsCsv(a.jobs, ra));
+  emit("jobs.csv", jobsCsv(a.jobs, ra, options.fragmented_share));
   emit("fig5_psd.csv", fig5Csv(series));
-  emit("fig6_relative_breakage.csv", fig6Csv(a.groups, panel_sizes, a.jobs, ra));
-  const DesignFits fits = fitDesignEquations(a.groups);
-  emit("fig6_fit.csv", fig6FitCsv(panel_sizes, fits));
-  if (b) emit("compare_relative_breakage.csv", fig6Csv(b->groups, colour_sizes, b->jobs, *rb));
-  emit("fig5_psd.gp", detail::fig5Script(series, panel_sizes, subtitle));
+  const double g = kStandardGravity;
+  emit("fig6_relative_breakage.csv", fig6Csv(a.groups, panel_sizes, a.jobs, ra, g));
+  const DesignEquation eq = fitDesignEquation(a.groups, g);
+  emit("design_curves.csv", designCurvesCsv(panel_sizes, a.groups, eq));
+  if (b) emit("compare_relative_breakage.csv", fig6Csv(b->groups, colour_sizes, b->jobs, *rb, g));
+  emit("fig5_psd.gp", detail::fig5Script(series, panel_sizes, subtitle, options.ultimate));
   double br_max = 0.0;
-  for (const auto& g : a.groups) br_max = std::max(br_max, g.relative_breakage.max);
+  for (const auto& q : a.groups) br_max = std::max(br_max, q.relative_breakage.max);
   if (b)
-    for (const auto& g : b->groups) br_max = std::max(br_max, g.relative_breakage.max);
+    for (const auto& q : b->groups) br_max = std::max(br_max, q.relative_breakage.max);
   const detail::Fig6Compare* c = fig6_compare ? &*fig6_compare : nullptr;
-  emit("fig6a_br_froude.gp",
-       detail::fig6Script(true, colour_sizes, panel_sizes.size(), subtitle6, br_max, c, fits.froude.has_value()));
+  // "no fit: reason" in words on the chart when a part did not fit.
+  const std::string no_fit_6a = eq.breakage ? std::string() : "no fit of B_r given fragmentation: " + eq.breakage_error;
+  const std::string no_fit_6b = "no design curve: the design equation is in d_i and g H_i; H_i/d50 is an outcome";
+  emit("fig6a_br_froude.gp", detail::fig6Script(true, colour_sizes, panel_sizes.size(), subtitle6, br_max, c,
+                                                eq.breakage.has_value(), eq.both.has_value(), no_fit_6a));
   emit("fig6b_br_length.gp",
-       detail::fig6Script(false, colour_sizes, panel_sizes.size(), subtitle6, br_max, c, fits.h_over_d50.has_value()));
+       detail::fig6Script(false, colour_sizes, panel_sizes.size(), subtitle6, br_max, c, false, false, no_fit_6b));
+  emit("fig7_incidence.gp", detail::fig7Script(colour_sizes, panel_sizes.size(), subtitle, eq.incidence.has_value(),
+                                               eq.incidence ? std::string() : "no fit: " + eq.incidence_error,
+                                               a.groups.front().fragmented_share));
 
   nlohmann::json meta = storeSummaryJson(contents, a, report.points_above_ultimate);
   meta.update({
@@ -447,7 +524,13 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
   meta["parameter_set"] = a.parameter_set.toJson();
   meta["csv_units"] = csvUnits();
   if (contents.sweep_id) meta["sweep_id"] = *contents.sweep_id;
-  meta["design_fit"] = fits.toJson();  // results/design_fit.hpp
+  meta["design_fit"] = eq.toJson();  // results/design_fit.hpp
+  meta["design_fit"]["fragmented_share"] = a.groups.front().fragmented_share;
+  meta["fragmented"] = {{"criterion", "largest piece < fragmented_share x block mass (survival ratio below the share)"},
+                        {"fragmented_share", a.groups.front().fragmented_share},
+                        {"incidence_interval", "Wilson score, 95 %"},
+                        {"given_fragmentation_interval", "Student t, 95 %, clipped to [0, 1]"},
+                        {"expected_br_interval", "incidence (Wilson 97.5 %) x B_r given fragmentation (t 97.5 %): >= 95 % joint"}};
   if (b) {
     meta["csv_units"]["compare_relative_breakage.csv"] = meta["csv_units"]["fig6_relative_breakage.csv"];
     meta["compare"] = compareJson(*compare, *b);
@@ -456,7 +539,7 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
 
   if (options.render) {
     std::filesystem::remove(out_dir / "gnuplot.log", ec);
-    for (const char* stem : {"fig5_psd", "fig6a_br_froude", "fig6b_br_length"}) {
+    for (const char* stem : {"fig5_psd", "fig6a_br_froude", "fig6b_br_length", "fig7_incidence"}) {
       detail::runGnuplot(gnuplot, out_dir, std::string(stem) + ".gp", options.formats);
       for (const auto& f : options.formats) report.files.emplace_back(std::string(stem) + "." + f);
     }

@@ -70,6 +70,22 @@ ParameterSet describeParameterSet(const StoreContents& contents) {
     for (const auto& [k, v] : breakage.items())
       if (k != "fragment_shape") addDistinct(lists, k, v);  // the effective one is added below
     const nlohmann::json block = scene.value("block", nlohmann::json::object());
+    // The rock: the block's material (the scene's only one when the block names none), so that a
+    // granite sweep's charts never read like limestone's.
+    const nlohmann::json mats = scene.value("materials", nlohmann::json::object());
+    if (mats.is_object() && !mats.empty()) {
+      const std::string name = block.value("material", mats.begin().key());
+      if (mats.contains(name) && mats[name].is_object()) {
+        const auto& m = mats[name];
+        std::string props;
+        if (m.contains("youngs_modulus_Pa") && m["youngs_modulus_Pa"].is_number())
+          props += "E = " + detail::formatNumber(m["youngs_modulus_Pa"].get<double>() / 1e9) + " GPa";
+        if (m.contains("density_kg_m3") && m["density_kg_m3"].is_number())
+          props += (props.empty() ? "" : ", ") + std::string("rho = ") +
+                   detail::formatNumber(m["density_kg_m3"].get<double>()) + " kg/m3";
+        addDistinct(lists, "rock", props.empty() ? name : name + " (" + props + ")");
+      }
+    }
     const std::string block_shape =
         block.contains("shape") && block["shape"].is_object() ? block["shape"].value("type", "sphere") : "sphere";
     addDistinct(lists, "block_shape", block_shape);
@@ -99,7 +115,8 @@ std::string ParameterSet::label() const {
 
 std::string ParameterSet::valuesText() const {
   std::vector<std::string> parts;
-  std::set<std::string> done{"block_shape", "fragment_shape"};
+  std::set<std::string> done{"block_shape", "fragment_shape", "rock"};
+  if (values.contains("rock")) parts.push_back("rock: " + valuesOf(values["rock"]));
   for (const char* k : kNotInText) done.insert(k);
   for (const auto& l : kBreakageLabels) {
     done.insert(l.key);

@@ -60,6 +60,7 @@ Prediction predict(const std::vector<GroupSummary>& groups, double block_diamete
   }
 
   Prediction p;
+  bool all_fragmented = true;  // every support has a fragmented replicate
   p.block_diameter_m = block_diameter_m;
   p.drop_height_m = drop_height_m;
   p.froude = 2.0 * drop_height_m / block_diameter_m;
@@ -84,8 +85,23 @@ Prediction predict(const std::vector<GroupSummary>& groups, double block_diamete
       if (wh == 0.0) continue;
       const GroupSummary& g = *column[hi];
       const double w = ws * wh;
-      PredictionSupport sup{g.block_diameter_m, g.drop_height_m, w, g.members.size(), g.relative_breakage.mean, g.d50_m.mean};
+      PredictionSupport sup{g.block_diameter_m, g.drop_height_m,         w, g.members.size(), g.relative_breakage.mean,
+                            g.d50_m.mean,       g.fragmented_members.size(), g.incidence};
       p.support.push_back(sup);
+      p.incidence += w * g.incidence;
+      p.incidence_95.low += w * g.incidence_95.low;
+      p.incidence_95.high += w * g.incidence_95.high;
+      p.expected_br += w * g.expected_br;
+      p.expected_br_95.low += w * g.expected_br_95.low;
+      p.expected_br_95.high += w * g.expected_br_95.high;
+      if (!g.fragmented_members.empty()) {
+        p.br_given_fragmentation += w * g.br_fragmented.mean;
+        p.br_given_fragmentation_95.low += w * g.br_fragmented_95.low;
+        p.br_given_fragmentation_95.high += w * g.br_fragmented_95.high;
+        p.d50_given_fragmentation_m += w * std::log(g.d50_fragmented_m.mean);
+      } else {
+        all_fragmented = false;
+      }
       p.relative_breakage += w * g.relative_breakage.mean;
       p.relative_breakage_uncertainty += w * g.relative_breakage.stddev;
       p.d50_m += w * std::log(g.d50_m.mean);
@@ -93,6 +109,12 @@ Prediction predict(const std::vector<GroupSummary>& groups, double block_diamete
     }
   }
   p.d50_m = std::exp(p.d50_m);
+  p.given_fragmentation = all_fragmented;
+  if (all_fragmented) {
+    p.d50_given_fragmentation_m = std::exp(p.d50_given_fragmentation_m);
+  } else {
+    p.br_given_fragmentation = 0.0, p.br_given_fragmentation_95 = {}, p.d50_given_fragmentation_m = 0.0;
+  }
   p.min_replicates = p.support.front().n_replicates;
   for (const auto& s : p.support) p.min_replicates = std::min(p.min_replicates, s.n_replicates);
   return p;

@@ -164,27 +164,33 @@ std::string parameterSet(const ReportSweep& sw) {
   return s;
 }
 
-std::string fitTable(const nlohmann::json& fits) {
+std::string fitTable(const nlohmann::json& fit) {
+  auto interval = [](const nlohmann::json& f, const char* k) {
+    const auto it = f.find(k);
+    return it != f.end() && it->is_array() && it->size() == 2 ? num((*it)[0]) + " – " + num((*it)[1]) : std::string("–");
+  };
   std::vector<std::vector<std::string>> rows;
-  for (const char* axis : {"froude", "h_over_d50"}) {
-    if (!fits.contains(axis)) continue;
-    const auto& f = fits[axis];
-    if (f.contains("error")) {
-      rows.push_back({axis == std::string("froude") ? "Fr" : "H/d50", "–", "–", "–", "–", "–", "–", "–",
-                      esc(f["error"].get<std::string>())});
-      continue;
-    }
-    auto interval = [&](const char* k) {
-      const auto& iv = f.contains(k + std::string("_95")) ? f[k + std::string("_95")] : nlohmann::json();
-      return iv.is_array() && iv.size() == 2 ? num(iv[0]) + " – " + num(iv[1]) : std::string("–");
-    };
-    rows.push_back(
-        {axis == std::string("froude") ? "Fr" : "H/d50", num(f.value("x0", NAN)), interval("x0"), num(f.value("k", NAN)),
-         interval("k"), f.value("block_size_term", false) ? num(f.value("beta", NAN)) : std::string("–"), interval("beta"),
-         num(f.value("chi2", NAN)),
-         f.contains("validity_range") ? num(f["validity_range"][0]) + " – " + num(f["validity_range"][1]) : std::string("–")});
+  const nlohmann::json none = nlohmann::json::object();
+  const auto& inc = fit.value("incidence", none);
+  if (inc.contains("error")) {
+    rows.push_back({"incidence P", "–", "–", "no fit: " + esc(inc["error"].get<std::string>())});
+  } else if (!inc.empty()) {
+    rows.push_back({"incidence P: a (1/(J/kg))", num(inc.value("a", NAN)), interval(inc, "a_95"), ""});
+    rows.push_back({"incidence P: b (d_i/1 m)", num(inc.value("b", NAN)), interval(inc, "b_95"),
+                    "deviance " + num(inc.value("deviance", NAN)) + " on " + num(inc.value("dof", NAN)) + " dof"});
   }
-  return table({"x", "x0", "x0 95 %", "k", "k 95 %", "β (d_i/1 m)", "β 95 %", "χ²", "validity range of x"}, rows);
+  const auto& brk = fit.value("breakage_given_fragmentation", none);
+  if (brk.contains("error")) {
+    rows.push_back({"B_r given fragmentation", "–", "–", "no fit: " + esc(brk["error"].get<std::string>())});
+  } else if (!brk.empty()) {
+    rows.push_back({"B_r|frag: B_inf (plateau)", num(brk.value("b_inf", NAN)), interval(brk, "b_inf_95"),
+                    esc(brk.value("plateau_note", std::string()))});
+    rows.push_back({"B_r|frag: E0 (J/kg)", num(brk.value("e0", NAN)), interval(brk, "e0_95"), ""});
+    rows.push_back({"B_r|frag: c (d_i/1 m)", num(brk.value("c", NAN)), interval(brk, "c_95"),
+                    "reduced χ² " + num(brk.value("reduced_chi2", NAN))});
+  }
+  return table({"coefficient", "value", "95 %", "note"}, rows) + "<p><code>" +
+         esc(fit.value("formula_text", std::string())) + "</code></p>\n";
 }
 
 std::string fragmentTable(const nlohmann::json& points) {
@@ -277,12 +283,18 @@ ReportSummary writeReport(const ReportInputs& in, const std::filesystem::path& o
 
   h << "<h2>Charts</h2>\n";
   const std::pair<const char*, const char*> charts[] = {
-      {"fig5_psd",
-       "Fig. 5: fragment size distributions (mass fraction passing), one panel per block size d_i, one curve per drop height "
-       "(replicate mean, band: min–max)."},
+      {"fig7_incidence",
+       "Fig. 7: breakage incidence, the share of replicates that fragmented (bars: 95 % Wilson interval), against g H_i and "
+       "against Fr, with the fitted P = 1 − exp[−a (d_i/1 m)^b g H_i]."},
       {"fig6a_br_froude",
-       "Fig. 6a: relative breakage B_r against the Froude number Fr = 2H_i/d_i (replicate mean, bars: min–max)."},
-      {"fig6b_br_length", "Fig. 6b: B_r against H_i/d50; ringed points have d50 below the minimum fragment size."}};
+       "Fig. 6a: relative breakage B_r of the blocks that fragmented against Fr = 2H_i/d_i (bars: 95 % interval of the mean), "
+       "with the expected B_r = incidence × B_r given fragmentation (open squares) and the fitted curves."},
+      {"fig6b_br_length",
+       "Fig. 6b: B_r of the blocks that fragmented against their H_i/d50; ringed points have d50 below the minimum fragment "
+       "size."},
+      {"fig5_psd",
+       "Fig. 5: fragment size distributions of the blocks that fragmented (mass fraction passing), one panel per block size, "
+       "one curve per drop height (mean, band: min–max; the key says how many replicates stayed unbroken); dashed: F_u."}};
   std::size_t n_charts = 0;
   for (const auto& [stem, caption] : charts) {
     h << "<figure id=" << stem << ">"
@@ -291,8 +303,10 @@ ReportSummary writeReport(const ReportInputs& in, const std::filesystem::path& o
     ++n_charts;
   }
 
-  h << "<h2>Design equation fits</h2>\n<p>B_r = 1 − exp[−(x (d_i/1 m)^β / x0)^k], weighted least squares on the points' mean B_r "
-       "(results/README.md, design equation).</p>\n"
+  h << "<h2>Design equation</h2>\n<p>Two parts (results/README.md, design equation): the incidence P = 1 − exp[−a "
+       "(d_i/1 m)^b g H_i], binomial maximum likelihood on every point; B_r given fragmentation = B_inf [1 − exp(−(g H_i "
+       "(d_i/1 m)^c / E0))], weighted least squares on the fragmented replicates' means; expected B_r = P × B_r|frag. Valid "
+       "only inside the range of the fitted points.</p>\n"
     << fitTable(meta.value("design_fit", nlohmann::json::object()));
   h << "<h2>Block-size distributions (fits)</h2>\n<p>Per point, pooled over replicates: N(≥V) = a·(V/1 m³)^(−b) "
        "fitted to the number of fragments per replicate against volume, and Rosin–Rammler F(d) = 1 − exp[−(d/size)^n] "
@@ -308,7 +322,8 @@ ReportSummary writeReport(const ReportInputs& in, const std::filesystem::path& o
 
   h << "<h2>Resolution and precision of every point</h2>\n<p>Resolved mass: the share of the block's mass still in simulated "
        "particles (the rest is fines spread on the progeny curve below d_min). d50 resolved: replicates whose d50 is at or above "
-       "d_min. B_r 95 %: the interval of the replicate mean (Student t).";
+       "d_min. Incidence: the share of replicates that fragmented (95 % Wilson interval); B_r given fragmentation over those "
+       "(95 % Student t); expected B_r = incidence × B_r given fragmentation (a joint interval, inside [0, 1]).";
   if (in.precision.is_object())
     h << " Target: standard error of " << esc(in.precision.value("quantity", std::string("?"))) << " ≤ "
       << num(in.precision.value("standard_error", NAN)) << ".";
@@ -318,8 +333,8 @@ ReportSummary writeReport(const ReportInputs& in, const std::filesystem::path& o
     for (const auto& s : in.precision["short"]) short_points.insert(s.value("params", nlohmann::json::object()).dump());
   std::vector<std::vector<std::string>> rows;
   std::size_t unresolved = 0;
+  auto range = [](const Interval& i) { return num(i.low) + " – " + num(i.high); };
   for (const auto& g : a.groups) {
-    const auto iv = meanInterval(g.relative_breakage.mean, g.relative_breakage.stddev, g.members.size());
     const bool d50_ok = g.d50_resolved == g.members.size();
     const bool mass_ok = g.resolved_mass_fraction.mean >= 0.5;
     unresolved += d50_ok ? 0 : 1;
@@ -327,7 +342,7 @@ ReportSummary writeReport(const ReportInputs& in, const std::filesystem::path& o
                              ? "<span class=ok>resolved</span>"
                              : std::string("<span class=warn>") + (d50_ok ? "" : "d50 below d_min") +
                                    (d50_ok || mass_ok ? "" : "; ") + (mass_ok ? "" : "resolved mass < 50 %") + "</span>";
-    std::string precision = iv ? num(iv->low) + " – " + num(iv->high) : std::string("one replicate");
+    std::string precision;
     if (in.precision.is_object()) {
       bool is_short = false;
       for (const auto& s : short_points) {
@@ -337,17 +352,21 @@ ReportSummary writeReport(const ReportInputs& in, const std::filesystem::path& o
             std::abs(p["drop_height_m"].get<double>() - g.drop_height_m) <= 1e-9 * g.drop_height_m)
           is_short = true;
       }
-      precision += is_short ? " <span class=bad>target not met</span>" : " <span class=ok>target met</span>";
+      precision = is_short ? "<span class=bad>target not met</span>" : "<span class=ok>target met</span>";
     }
-    rows.push_back({num(g.block_diameter_m), num(g.drop_height_m), num(g.froude), std::to_string(g.members.size()),
-                    num(g.relative_breakage.mean), precision,
+    const std::size_t k = g.fragmented_members.size();
+    rows.push_back({num(g.block_diameter_m), num(g.drop_height_m), num(g.froude),
+                    std::to_string(k) + " / " + std::to_string(g.members.size()),
+                    num(g.incidence) + " (" + range(g.incidence_95) + ")",
+                    k ? num(g.br_fragmented.mean) + " (" + range(g.br_fragmented_95) + ")" : std::string("–"),
+                    num(g.expected_br) + " (" + range(g.expected_br_95) + ")", precision,
                     num(g.resolved_mass_fraction.mean) + " (" + num(g.resolved_mass_fraction.min) + "–" +
                         num(g.resolved_mass_fraction.max) + ")",
                     std::to_string(g.d50_resolved) + " / " + std::to_string(g.members.size()), status});
   }
   h << "<p>" << unresolved << " of " << a.groups.size() << " points have a replicate whose d50 lies below d_min.</p>\n"
-    << table({"d_i (m)", "H_i (m)", "Fr", "replicates", "B_r mean", "B_r 95 %", "resolved mass (min–max)", "d50 resolved",
-              "status"},
+    << table({"d_i (m)", "H_i (m)", "Fr", "fragmented", "incidence (95 %)", "B_r given fragmentation (95 %)",
+              "expected B_r (95 %)", "precision target", "resolved mass (min–max)", "d50 resolved", "status"},
              rows, 0);
   h << "<p style='color:#777;font-size:.85em'>Written by <code>rocksweep report</code>; every number is read from the store "
        "(the charts' CSVs: <code>rocksweep charts</code>).</p>\n</body></html>\n";

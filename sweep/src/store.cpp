@@ -65,6 +65,26 @@ CREATE VIEW v_psd AS
   FROM jobs j JOIN results r ON r.job_id = j.job_id, json_each(r.result_json, '$.psd') p
   WHERE j.state = 'done';
 )sql",
+    // 3: incidence per job (issue 24): survival_ratio (largest piece / block) and fragmented (0/1 at
+    // the default fragmented_share); v_jobs shows both.
+    R"sql(
+ALTER TABLE metrics ADD COLUMN survival_ratio REAL;
+ALTER TABLE metrics ADD COLUMN fragmented INTEGER;
+UPDATE metrics SET metrics_version = 0;
+DROP VIEW v_jobs;
+CREATE VIEW v_jobs AS
+  SELECT j.job_id, s.sweep_id, w.name AS sweep_name, j.state, j.model_version, CAST(j.seed AS TEXT) AS seed_text,
+    json_extract(s.params_json, '$.replicate') AS replicate,
+    coalesce(m.block_diameter_m, json_extract(s.params_json, '$."block.diameter_m"')) AS block_diameter_m,
+    coalesce(m.drop_height_m, json_extract(s.params_json, '$.drop_height_m')) AS drop_height_m,
+    s.params_json, s.derived_json, m.froude, m.relative_breakage, m.relative_breakage_fractal, m.d50_m, m.H_over_d50,
+    m.fines_fraction, m.resolved_mass_fraction, m.n_fragments, m.largest_fragment_fraction, m.survival_ratio,
+    m.fragmented, j.attempts, j.wall_time_s, j.failure_reason
+  FROM jobs j
+  LEFT JOIN sweep_jobs s ON s.job_id = j.job_id AND s.sweep_id = (SELECT max(x.sweep_id) FROM sweep_jobs x WHERE x.job_id = j.job_id)
+  LEFT JOIN sweeps w ON w.sweep_id = s.sweep_id
+  LEFT JOIN metrics m ON m.job_id = j.job_id;
+)sql",
 };
 constexpr int kMigrationCount = static_cast<int>(sizeof(kMigrations) / sizeof(kMigrations[0]));
 static_assert(kMigrationCount == kStoreSchemaVersion);

@@ -5,6 +5,8 @@
 #include <rocksweep/sweep/store_check.hpp>
 #include <rocksweep/sweep/store_lock.hpp>
 
+#include <rocksweep/results/job_metrics.hpp>
+
 #include <rocksweep/common/input_error.hpp>
 #include <rocksweep/common/json_validation.hpp>
 
@@ -104,6 +106,18 @@ nlohmann::json checkStore(const std::filesystem::path& store_path) {
   auto r = running.toJson();
   r["warning_only"] = true;  // a killed run leaves these; resuming fixes them, nothing is lost
   report["checks"].push_back(r);
+  // Metrics are derived data: an older rocksweep's rows (e.g. its interpolated d50) are stale, and
+  // `check --refresh-metrics` (or any command that writes the store) recomputes them from the
+  // stored results. The charts always compute from the results, never from these rows.
+  Check metrics{"metrics rows are of this metrics version (" + std::to_string(results::kMetricsVersion) + ")"};
+  if (const std::size_t stale = store.staleMetricsCount(); stale > 0) {
+    metrics.problems = static_cast<std::int64_t>(stale);
+    metrics.examples.push_back(std::to_string(stale) +
+                               " done job(s) with missing or older metrics: rocksweep check --db STORE --refresh-metrics");
+  }
+  auto m = metrics.toJson();
+  m["warning_only"] = true;
+  report["checks"].push_back(m);
   report["ok"] = ok;
   return report;
 }

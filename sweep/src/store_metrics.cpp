@@ -9,6 +9,7 @@
 #include <rocksweep/results/job_record.hpp>
 
 #include <exception>
+#include <iterator>
 
 #include <SQLiteCpp/Statement.h>
 #include <SQLiteCpp/Transaction.h>
@@ -16,7 +17,7 @@
 namespace rocksweep::sweep {
 namespace {
 
-// The metrics table's value columns (schema 2), in insert order; each is a summaryMetrics key or
+// The metrics table's value columns (schema 3), in insert order; each is a summaryMetrics key or
 // the record's block size and drop height.
 const char* const kValueColumns[] = {"block_diameter_m",
                                      "drop_height_m",
@@ -28,7 +29,9 @@ const char* const kValueColumns[] = {"block_diameter_m",
                                      "fines_fraction",
                                      "resolved_mass_fraction",
                                      "n_fragments",
-                                     "largest_fragment_fraction"};
+                                     "largest_fragment_fraction",
+                                     "survival_ratio",
+                                     "fragmented"};
 
 }  // namespace
 
@@ -103,18 +106,29 @@ std::size_t Store::refreshMetrics() {
   return n;
 }
 
+std::size_t Store::staleMetricsCount() {
+  if (schemaVersion() < 3) return static_cast<std::size_t>(db_->execAndGet("SELECT count(*) FROM jobs WHERE state='done'").getInt64());
+  SQLite::Statement q(*db_,
+                      "SELECT count(*) FROM jobs j LEFT JOIN metrics m USING(job_id) WHERE j.state='done' AND "
+                      "(m.job_id IS NULL OR m.metrics_version != ?)");
+  q.bind(1, results::kMetricsVersion);
+  q.executeStep();
+  return static_cast<std::size_t>(q.getColumn(0).getInt64());
+}
+
 std::map<std::string, std::map<std::string, double>> Store::storedMetrics() {
   std::map<std::string, std::map<std::string, double>> out;
   if (schemaVersion() < 2) return out;
   std::string cols = "job_id";
-  for (const char* c : kValueColumns) cols += std::string(", ") + c;
+  // A schema-2 store (read-only, not yet migrated) has no incidence columns.
+  const std::size_t n_cols = schemaVersion() < 3 ? std::size(kValueColumns) - 2 : std::size(kValueColumns);
+  for (std::size_t i = 0; i < n_cols; ++i) cols += std::string(", ") + kValueColumns[i];
   SQLite::Statement q(*db_, "SELECT " + cols + " FROM metrics");
   while (q.executeStep()) {
     auto& row = out[q.getColumn(0).getString()];
-    int k = 1;
-    for (const char* c : kValueColumns) {
-      if (!q.getColumn(k).isNull()) row[c] = q.getColumn(k).getDouble();
-      ++k;
+    for (std::size_t i = 0; i < n_cols; ++i) {
+      const int k = static_cast<int>(i) + 1;
+      if (!q.getColumn(k).isNull()) row[kValueColumns[i]] = q.getColumn(k).getDouble();
     }
   }
   return out;

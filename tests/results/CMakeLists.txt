@@ -6,7 +6,6 @@ rocksweep_add_gtest(results_tests
     test_relative_breakage.cpp
     test_charts.cpp
     test_predict.cpp
-    test_design_fit.cpp
     test_two_part_fit.cpp
     test_fragments.cpp
   # rocksweep_sweep only to build and read synthetic stores with the real Store.

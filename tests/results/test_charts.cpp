@@ -200,7 +200,7 @@ TEST_F(ChartsFromStore, RendersPngSvgPdfWithGnuplot) {
   char sig[8] = {};
   png.read(sig, 8);
   EXPECT_EQ(std::string(sig + 1, 3), "PNG");
-  EXPECT_EQ(report.files.size(), 8u + 9u);  // 4 CSVs, 3 scripts, charts.json; 3 figures x 3 formats
+  EXPECT_EQ(report.files.size(), 9u + 12u);  // 4 CSVs, 4 scripts, charts.json; 4 figures x 3 formats
 }
 
 TEST_F(ChartsFromStore, MissingGnuplotFailsFastWithAClearMessage) {

@@ -39,12 +39,12 @@ TEST(ReportCli, OneSelfContainedFileThatRendersInHeadlessChromium) {
                          html.string(), "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto j = nlohmann::json::parse(r.output.substr(r.output.find('{')));
-  EXPECT_EQ(j.at("charts"), 3);
+  EXPECT_EQ(j.at("charts"), 4);
   EXPECT_EQ(j.at("points"), 5);
   const std::string page = readFile(html);
-  // Self-contained: three inline SVG charts, nothing fetched (no link, src, import or URL but the
+  // Self-contained: four inline SVG charts, nothing fetched (no link, src, import or URL but the
   // SVG namespaces).
-  EXPECT_EQ(count(page, "<svg"), 3u);
+  EXPECT_EQ(count(page, "<svg"), 4u);
   EXPECT_EQ(count(page, "<link"), 0u);
   EXPECT_EQ(count(page, " src="), 0u);
   EXPECT_EQ(count(page, "@import"), 0u);
@@ -53,7 +53,7 @@ TEST(ReportCli, OneSelfContainedFileThatRendersInHeadlessChromium) {
     EXPECT_EQ(it->str().rfind("http://www.w3.org/", 0), 0u) << it->str();
   // What a reviewer needs: the parameter set, model version, spec hash, counts, failures, the
   // fit tables, the validation table and the status of every point.
-  for (const char* s : {"Parameter set", "spec hash", "synthetic", "engine model of the jobs", "diverged", "Design equation fits",
+  for (const char* s : {"Parameter set", "spec hash", "synthetic", "engine model of the jobs", "diverged", "Design equation", "incidence (95 %)",
                         "Block-size distributions", "Case I", "Resolution and precision of every point", "d50 resolved"})
     EXPECT_NE(page.find(s), std::string::npos) << s;
   EXPECT_EQ(count(page, "<tr>"), count(page, "</tr>"));
@@ -68,8 +68,8 @@ TEST(ReportCli, OneSelfContainedFileThatRendersInHeadlessChromium) {
   const std::string log = readFile(dir / "chromium.log");
   ASSERT_EQ(dom.exit_code, 0) << log;
   const std::string loaded = readFile(dir / "dom.html");
-  EXPECT_NE(loaded.find("data-charts=\"3\""), std::string::npos) << loaded.substr(0, 2000);
-  EXPECT_NE(loaded.find("data-charts-rendered=\"3\""), std::string::npos) << "a chart has no drawn extent";
+  EXPECT_NE(loaded.find("data-charts=\"4\""), std::string::npos) << loaded.substr(0, 2000);
+  EXPECT_NE(loaded.find("data-charts-rendered=\"4\""), std::string::npos) << "a chart has no drawn extent";
   EXPECT_NE(loaded.find("data-errors=\"0\""), std::string::npos);
   EXPECT_EQ(log.find(":CONSOLE"), std::string::npos) << log;  // no console message at all
   std::filesystem::remove_all(dir);

@@ -53,12 +53,18 @@ TEST(ResultsCli, ChartsAndPredictOnAStore) {
   EXPECT_GT(j["relative_breakage"].get<double>(), 0.0);
   EXPECT_GT(j["d50_m"].get<double>(), 0.0);
   EXPECT_EQ(j["support"].size(), 4u);
-  // The design equation beside the interpolation: a value and its band, or why not.
-  for (const char* fit : {"fit_froude", "fit_h_over_d50"}) {
-    ASSERT_TRUE(j.contains(fit)) << pred.output;
-    EXPECT_TRUE(j[fit].contains("band_95") || j[fit].contains("error")) << j[fit].dump();
+  // The design equation beside the interpolation: each part a value and its band, or why not.
+  for (const char* part : {"incidence", "breakage_given_fragmentation", "expected"}) {
+    ASSERT_TRUE(j["design_equation"].contains(part)) << pred.output;
+    EXPECT_TRUE(j["design_equation"][part].contains("band_95") || j["design_equation"][part].contains("error"))
+        << j["design_equation"][part].dump();
   }
-  EXPECT_TRUE(j.contains("relative_breakage_interval_95"));
+  // Incidence apart from intensity, every interval inside [0, 1].
+  for (const char* k : {"incidence_interval_95", "relative_breakage_interval_95"}) {
+    ASSERT_TRUE(j[k].is_array()) << k;
+    EXPECT_GE(j[k][0].get<double>(), 0.0) << k;
+    EXPECT_LE(j[k][1].get<double>(), 1.0) << k;
+  }
   // The whole PSD and the fitted block-size distributions, with the replicates' intervals.
   ASSERT_EQ(j["psd"].size(), 41u) << pred.output;
   EXPECT_NEAR(j["psd"].back()["size_m"].get<double>(), 0.7, 1e-12);
@@ -77,8 +83,8 @@ TEST(ResultsCli, ChartsAndPredictOnAStore) {
   EXPECT_EQ(neither.exit_code, 2) << neither.output;
   EXPECT_NE(neither.output.find("--fragments"), std::string::npos) << neither.output;
   const auto meta = nlohmann::json::parse(std::ifstream(dir / "out" / "charts.json"));
-  EXPECT_EQ(meta["design_fit"]["form"], "B_r = 1 - exp(-(x (d_i / 1 m)^beta / x0)^k)");
-  EXPECT_TRUE(meta["design_fit"]["froude"].contains("x0") || meta["design_fit"]["froude"].contains("error"));
+  EXPECT_NE(meta["design_fit"]["form"].get<std::string>().find("P = 1 - exp(-a (d_i/1 m)^b g H_i)"), std::string::npos);
+  EXPECT_TRUE(meta["design_fit"]["incidence"].contains("a") || meta["design_fit"]["incidence"].contains("error"));
 
   const auto outside = rocksweep("predict --db " + q(dir / "s.db") + " --block-diameter-m 0.7 --drop-height-m 40", dir / "log3");
   EXPECT_EQ(outside.exit_code, 2) << outside.output;
@@ -153,19 +159,21 @@ TEST_F(TwoStores, ChartsNameTheParameterSetAndModelVersion) {
   EXPECT_EQ(ps["values"]["block_shape"], "sphere");
   EXPECT_EQ(ps["values"]["fragment_shape"], "sphere");
   const std::string text = ps["text"].get<std::string>();
-  EXPECT_EQ(text.rfind("Lab set for the test (S = 0.002 kg/J, t10_max = 47.5 %", 0), 0u) << text;
+  // The rock first (issue 24: a granite sweep's charts must not read like limestone's), then the set.
+  EXPECT_EQ(text.rfind("Lab set for the test (rock: ", 0), 0u) << text;
+  EXPECT_NE(text.find(" kg/m3), S = 0.002 kg/J, t10_max = 47.5 %"), std::string::npos) << text;
   EXPECT_NE(text.find("sphere block, sphere fragments"), std::string::npos) << text;
   EXPECT_NE(text.find("; engine model " + version), std::string::npos) << text;
   EXPECT_NE(charts.output.find("parameter set: " + text), std::string::npos) << charts.output;
   // The scripts carry it as literal enhanced text; the SVG shows the words.
-  for (const char* stem : {"fig5_psd", "fig6a_br_froude", "fig6b_br_length"}) {
+  for (const char* stem : {"fig5_psd", "fig6a_br_froude", "fig6b_br_length", "fig7_incidence"}) {
     const std::string gp = readText(out / (std::string(stem) + ".gp"));
     EXPECT_NE(gp.find("Parameter set: Lab set for the test; engine model " + version), std::string::npos) << stem;
-    EXPECT_NE(gp.find("{/*0.8 (S = 0.002 kg/J, t10\\\\_max = 47.5 %"), std::string::npos) << stem << ":\n" << gp.substr(0, 2000);
+    EXPECT_NE(gp.find("kg/m3), S = 0.002 kg/J, t10\\\\_max = 47.5 %"), std::string::npos) << stem << ":\n" << gp.substr(0, 2000);
     EXPECT_NE(gp.find("engine model " + version), std::string::npos) << stem;
     const std::string svg = readText(out / (std::string(stem) + ".svg"));
     EXPECT_NE(svg.find("Parameter set: Lab set for the test; engine model " + version), std::string::npos) << stem;
-    EXPECT_NE(svg.find("(S = 0.002 kg/J, t10_max = 47.5 %"), std::string::npos) << stem;
+    EXPECT_NE(svg.find("kg/m3), S = 0.002 kg/J, t10_max = 47.5 %"), std::string::npos) << stem;
   }
 }
 
@@ -178,11 +186,13 @@ TEST(ResultsCli, UnnamedSetSaysSo) {
   const auto meta = nlohmann::json::parse(std::ifstream(dir / "out" / "charts.json"));
   EXPECT_EQ(meta["parameter_set"]["label"], "unnamed set");
   EXPECT_EQ(meta["parameter_set"]["names"], nlohmann::json::array({nullptr}));
-  EXPECT_EQ(meta["parameter_set"]["text"].get<std::string>().rfind("unnamed set (S = 0.002 kg/J", 0), 0u)
+  EXPECT_EQ(meta["parameter_set"]["text"].get<std::string>().rfind("unnamed set (rock: ", 0), 0u)
+      << meta["parameter_set"].dump();
+  EXPECT_NE(meta["parameter_set"]["text"].get<std::string>().find(", S = 0.002 kg/J"), std::string::npos)
       << meta["parameter_set"].dump();
   EXPECT_NE(readText(dir / "out" / "fig6a_br_froude.gp").find("Parameter set: unnamed set; engine model synthetic"),
             std::string::npos);
-  EXPECT_NE(readText(dir / "out" / "fig6a_br_froude.gp").find("{/*0.8 (S = 0.002 kg/J"), std::string::npos);
+  EXPECT_NE(readText(dir / "out" / "fig6a_br_froude.gp").find("{/*0.8 (rock: "), std::string::npos);
   EXPECT_NE(readText(dir / "out" / "fig5_psd.gp").find("engine model synthetic"), std::string::npos);
   std::filesystem::remove_all(dir);
 }
@@ -229,7 +239,7 @@ TEST_F(TwoStores, CompareOverlaysASecondStore) {
     const std::string svg = readText(out / (std::string(stem) + ".svg"));
     EXPECT_NE(svg.find("solid, filled: Lab set for the test; engine model "), std::string::npos) << stem;
     EXPECT_NE(svg.find("dashed, open: Field S for the test; engine model "), std::string::npos) << stem;
-    EXPECT_NE(svg.find("(S = 4e-05 kg/J, t10_max = 47.5 %"), std::string::npos) << stem;
+    EXPECT_NE(svg.find("kg/m3), S = 4e-05 kg/J, t10_max = 47.5 %"), std::string::npos) << stem;
     // Key entries naming each store's set and model version.
     EXPECT_NE(svg.find("Lab set for the test, engine model "), std::string::npos) << stem;
     EXPECT_NE(svg.find("Field S for the test, engine model "), std::string::npos) << stem;

@@ -124,7 +124,7 @@ TEST(StoreMetrics, ASchemaOneStoreIsReadableAndBackfilledByTheNextWriter) {
     EXPECT_EQ(reader.finishedJobs().size(), jobs.size() - 1);
   }
   Store store(dir / "s.db", Store::Mode::ReadWrite);
-  EXPECT_EQ(store.schemaVersion(), 2);
+  EXPECT_EQ(store.schemaVersion(), kStoreSchemaVersion);
   expectMetricsRows(store, jobs);
   // Rows of another metrics version are recomputed.
   store.database().exec("UPDATE metrics SET metrics_version = 0, d50_m = -1");

@@ -27,12 +27,15 @@ struct StoreAnalysis {
 // Computes every job's metrics from what a store reader gave (sweep::readFinishedJobs). Throws
 // InputError when there is no finished rockfall job (under `option`, the store's option), or for
 // an invalid F_u ("--ultimate").
-StoreAnalysis analyseStore(const StoreContents& contents, const UltimateCurve& ultimate, const std::string& option = "--db");
+// Jobs count as fragmented below `fragmented_share` (checked: InputError "--fragmented-share").
+StoreAnalysis analyseStore(const StoreContents& contents, const UltimateCurve& ultimate, const std::string& option = "--db",
+                           double fragmented_share = defaultFragmentedShare());
 
 struct ChartOptions {
   UltimateCurve ultimate;
   std::vector<std::string> formats{"png", "svg", "pdf"};  // any of png, svg, pdf
   bool render = true;                                     // false: write CSVs and .gp scripts only (no gnuplot needed)
+  double fragmented_share = defaultFragmentedShare();     // a job fragmented: largest piece below this share of the block
 };
 
 struct ChartReport {

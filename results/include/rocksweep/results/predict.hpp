@@ -11,8 +11,10 @@ struct PredictionSupport {
   double drop_height_m = 0.0;
   double weight = 0.0;
   std::size_t n_replicates = 0;
-  double relative_breakage_mean = 0.0;
-  double d50_mean_m = 0.0;
+  double relative_breakage_mean = 0.0;  // over all replicates
+  double d50_mean_m = 0.0;              // over all replicates (an unbroken block counts d_i)
+  std::size_t n_fragmented = 0;
+  double incidence = 0.0;
 };
 
 struct Prediction {
@@ -24,6 +26,18 @@ struct Prediction {
   double d50_m = 0.0;                          // interpolated in ln d50
   double d50_uncertainty_m = 0.0;              // interpolated replicate standard deviation
   std::size_t min_replicates = 0;              // fewest replicates among the supports
+  // Incidence and intensity (issue 24), each interpolated with the same weights: the share that
+  // fragmented and its Wilson interval's ends; B_r and d50 given fragmentation (only when every
+  // support has a fragmented replicate: else `given_fragmentation` is false); the expected B_r
+  // (incidence x B_r given fragmentation) and its interval's ends, inside [0, 1].
+  double incidence = 0.0;
+  Interval incidence_95;
+  bool given_fragmentation = false;
+  double br_given_fragmentation = 0.0;
+  Interval br_given_fragmentation_95;
+  double d50_given_fragmentation_m = 0.0;  // interpolated in ln d50
+  double expected_br = 0.0;
+  Interval expected_br_95;
   std::vector<PredictionSupport> support;
 };
 

@@ -6,7 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include <rocksweep/results/design_fit.hpp>  // Interval
+#include <rocksweep/results/interval.hpp>
 
 namespace rocksweep::results {
 

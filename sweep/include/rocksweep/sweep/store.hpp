@@ -21,7 +21,7 @@ namespace rocksweep::sweep {
 // recomputed bit-identically), never a half-written result read as done. Every write is one
 // BEGIN IMMEDIATE transaction, and a job's result and its `done` state share one.
 // Not thread-safe: one thread owns a Store (the writer thread during a run).
-inline constexpr int kStoreSchemaVersion = 2;
+inline constexpr int kStoreSchemaVersion = 3;
 
 struct QueuedJob {
   std::string job_id;
@@ -134,6 +134,9 @@ class Store {
   // returns how many it wrote. storedMetrics() reads them (empty before schema 2): job id -> column -> value.
   std::size_t refreshMetrics();
   std::map<std::string, std::map<std::string, double>> storedMetrics();
+  // Done jobs whose metrics row is missing or of another metrics version (all of them in a store
+  // of schema < 3): what `check` reports and the next ReadWrite open recomputes.
+  std::size_t staleMetricsCount();
 
   // For the readers (sweep/src/store_queries.cpp): status, check, export, charts.
   std::optional<StoredSweep> sweep(std::int64_t sweep_id);
