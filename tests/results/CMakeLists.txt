@@ -11,11 +11,11 @@ rocksweep_add_gtest(results_tests
   # rocksweep_sweep only to build and read synthetic stores with the real Store.
   LIBS rocksweep_results rocksweep_sweep SQLiteCpp SQLite::SQLite3
   LABELS unit)
-set_source_files_properties(test_fragments.cpp test_report_cli.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+set_source_files_properties(test_fragments.cpp test_report_cli.cpp test_incidence_cli.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 # Drives the real `rocksweep` executable (charts, predict; and run on the smoke sweep).
 rocksweep_add_gtest(results_cli_tests
-  SOURCES synthetic_store.cpp test_results_cli.cpp test_report_cli.cpp
+  SOURCES synthetic_store.cpp test_results_cli.cpp test_report_cli.cpp test_incidence_cli.cpp
   LIBS rocksweep_results rocksweep_sweep SQLiteCpp SQLite::SQLite3 nlohmann_json::nlohmann_json
   LABELS integration)
 add_dependencies(results_cli_tests rocksweep)

@@ -82,6 +82,27 @@ nlohmann::json syntheticResult(double d_i, double h, std::uint64_t seed, double 
           {"engine_model_version", "synthetic"}};
 }
 
+nlohmann::json unbrokenResult(double d_i, double d_min_fraction, int psd_points) {
+  const double d_min = d_min_fraction * d_i;
+  const double mass = kDensity * sphereVolume(d_i);
+  nlohmann::json psd = nlohmann::json::array();
+  for (int k = 0; k < psd_points; ++k) {
+    const double s = d_min * std::pow(d_i / d_min, static_cast<double>(k) / (psd_points - 1));
+    psd.push_back({{"size_m", s}, {"passing", k + 1 == psd_points ? 1.0 : 0.0}});
+  }
+  return {{"status", "ok"},
+          {"fragments", nlohmann::json::array({{{"volume_m3", sphereVolume(d_i)}, {"mass_kg", mass}, {"diameter_m", d_i}}})},
+          {"fines_mass_kg", 0.0},
+          {"psd", psd},
+          {"n_fragments", 1},
+          {"largest_fragment_fraction", 1.0},
+          {"breakage_events", 0},
+          {"stop_reason", "at_rest"},
+          {"breakage", {{"d_min_m", d_min}}},
+          {"result_format_version", 1},
+          {"engine_model_version", "synthetic"}};
+}
+
 nlohmann::json syntheticScene(double d_i, double h, std::uint64_t seed, double d_min_fraction) {
   return {{"materials", {{"rock", {{"youngs_modulus_Pa", 52e9}, {"poisson_ratio", 0.25}, {"density_kg_m3", kDensity}}}}},
           {"block", {{"diameter_m", d_i}}},
@@ -129,7 +150,9 @@ int buildSyntheticStore(const std::filesystem::path& db_path, const std::vector<
       link.exec();
       link.reset();
       res.bind(1, id);
-      const std::string text = syntheticResult(p.block_diameter_m, p.drop_height_m, seed, d_min_fraction).dump();
+      const std::string text = (r < p.unbroken ? unbrokenResult(p.block_diameter_m, d_min_fraction)
+                                               : syntheticResult(p.block_diameter_m, p.drop_height_m, seed, d_min_fraction))
+                                   .dump();
       res.bind(2, text);
       res.bind(3, sweep::sha256Hex(text));
       res.exec();

@@ -18,7 +18,11 @@ struct SyntheticPoint {
   double block_diameter_m;
   double drop_height_m;
   int replicates;
+  int unbroken = 0;  // of those, the first `unbroken` stay one piece (fragments: the block itself)
 };
+
+// An unbroken block's result as the engine writes it: one fragment of the whole block, no fines.
+nlohmann::json unbrokenResult(double block_diameter_m, double d_min_fraction, int psd_points = 40);
 
 // One synthetic result: fragments from a mass pool over log size classes (largest first), the
 // remainder below d_min booked as fines, psd sampled at `psd_points` log sizes d_min..d_i.
