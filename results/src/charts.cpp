@@ -163,6 +163,8 @@ std::string fig6Csv(const std::vector<GroupSummary>& groups, const std::vector<d
     // Quantities given fragmentation are empty where no replicate fragmented (gnuplot skips them).
     const bool any = !g.fragmented_members.empty();
     auto given = [&](double v) { return any ? formatNumber(v) : std::string(); };
+    // One fragmented replicate gives a mean but no interval: no bar rather than one over [0, 1].
+    auto interval = [&](double v) { return g.fragmented_members.size() > 1 ? formatNumber(v) : std::string(); };
     s += csvLine({std::to_string(detail::indexOf(sizes, g.block_diameter_m)),
                   formatNumber(g.block_diameter_m),
                   formatNumber(g.drop_height_m),
@@ -193,8 +195,8 @@ std::string fig6Csv(const std::vector<GroupSummary>& groups, const std::vector<d
                   formatNumber(g.incidence_95.high),
                   formatNumber(g.survival_ratio.mean),
                   given(g.br_fragmented.mean),
-                  given(g.br_fragmented_95.low),
-                  given(g.br_fragmented_95.high),
+                  interval(g.br_fragmented_95.low),
+                  interval(g.br_fragmented_95.high),
                   given(g.br_fragmented.min),
                   given(g.br_fragmented.max),
                   given(g.d50_fragmented_m.mean),
@@ -440,14 +442,32 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
           ? "F_u: all mass in " + formatNumber(u.band_lower_fraction) + "-" + formatNumber(u.band_upper_fraction) + " d_i"
           : "F_u = (d/d_i)^{" + formatNumber(3.0 - u.fractal_dimension) + "}, d_m = " + formatNumber(u.fractal_lower_fraction) +
                 " d_i";
-  const std::string counts = std::to_string(a.jobs.size()) + " simulations, up to " + std::to_string(max_reps) +
-                             " replicates per point (spread: min-max); " + fu;
+  std::size_t min_reps = max_reps;
+  for (const auto& q : a.groups) min_reps = std::min(min_reps, q.members.size());
+  const std::string counts = std::to_string(a.jobs.size()) + " simulations, " +
+                             (min_reps == max_reps ? std::to_string(max_reps) : std::to_string(min_reps) + "-" + std::to_string(max_reps)) +
+                             " replicates per point; fragmented: largest piece < " + formatNumber(options.fragmented_share) +
+                             " of the block; " + fu;
   // Every chart names the parameter set and the engine model version it shows: name and version
   // on one line, the values that define the set on the next (one line overflows a 1200 px chart).
   auto setLines = [](const std::string& prefix, const ParameterSet& ps, const std::string& suffix) {
     const std::string v = ps.valuesText();
     std::vector<std::string> lines{prefix + detail::gnuplotLiteral(ps.label() + "; " + ps.versionText() + suffix)};
-    if (!v.empty()) lines.push_back(detail::gnuplotLiteral("(" + v + ")"));
+    // The values on lines of at most ~100 characters, broken after a comma, so that a chart
+    // narrowed by its key keeps every word.
+    std::string text = v.empty() ? v : "(" + v + ")", line;
+    std::size_t start = 0;
+    while (start < text.size()) {
+      std::size_t end = text.find(", ", start);
+      std::string piece = end == std::string::npos ? text.substr(start) : text.substr(start, end + 2 - start);
+      if (!line.empty() && line.size() + piece.size() > 100) {
+        lines.push_back(detail::gnuplotLiteral(line));
+        line.clear();
+      }
+      line += piece;
+      start = end == std::string::npos ? text.size() : end + 2;
+    }
+    if (!line.empty()) lines.push_back(detail::gnuplotLiteral(line));
     return lines;
   };
   std::vector<std::string> subtitle{counts};

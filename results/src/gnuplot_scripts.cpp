@@ -210,6 +210,9 @@ std::string fig6Script(bool froude_axis, const std::vector<double>& block_sizes_
     // Joined in x order (smooth unique sorts by x), bars per point.
     s << "    \"" << csv << "\" skip 1 using " << sel(k, x) << ":30 smooth unique with lines lw " << (open ? "1.4 dt 2" : "2")
       << " lc rgb \"" << rgb << "\" notitle, \\\n";
+    // The marker alone too: a point with one fragmented replicate has no bar to carry it.
+    s << "    \"" << csv << "\" skip 1 using " << sel(k, x) << ":30 with points pt " << (open ? "6" : "7") << " ps 1.1 lc rgb \""
+      << rgb << "\" notitle, \\\n";
     if (froude_axis)
       s << "    \"" << csv << "\" skip 1 using " << sel(k, x) << ":30:31:32 with yerrorbars pt " << (open ? "6" : "7")
         << " ps 1.1 lc rgb \"" << rgb << "\" " << label;
