@@ -254,6 +254,8 @@ TEST(BreakageEngine, APieceAtTheResolutionLimitSurvivesA60MetrePerSecondImpactUn
     EXPECT_DOUBLE_EQ(r.at("resolved_mass_fraction").get<double>(), 1.0);
     EXPECT_EQ(r.at("fines_mass_kg").get<double>(), 0.0);
     EXPECT_TRUE(r.at("d50_resolved").get<bool>());
+    // Issue 24: an unbroken block's d50 is its own size, exactly (the piece that holds the mass).
+    EXPECT_EQ(r.at("d50_m").get<double>(), r.at("fragments")[0].at("diameter_m").get<double>());
     // Nothing in the scene can break, so no breakage books were kept at all.
     EXPECT_EQ(r.at("numerics").at("breakage_active_steps").get<int>(), 0);
   }
