@@ -106,10 +106,13 @@ JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate
 
     m.breakage = relativeBreakage(m.analysis_psd, job.block_diameter_m, ultimate);
     if (has_fragments) {
-      // Inside the fines (the median below d_min): on the analysis curve's fines part, whose
-      // passing at d_min is the fines fraction.
+      // Inside the fines (the median below d_min): the engine's own d50_m, read off the fines'
+      // exact progeny curves, so a result carries one d50; a result without it uses the analysis
+      // curve's fines part, whose passing at d_min is the fines fraction.
       const double fines_fraction = total_mass > 0.0 ? fines_mass / total_mass : 0.0;
+      const auto engine_d50 = r.find("d50_m");
       m.d50_m = common::sizeAtPassing(pieces, fines_mass, 0.5, [&](double share) {
+        if (engine_d50 != r.end() && engine_d50->is_number()) return engine_d50->get<double>();
         return std::min(m.d_min_m > 0.0 ? m.d_min_m : job.block_diameter_m, m.analysis_psd.sizeAtPassing(share * fines_fraction));
       });
     } else {

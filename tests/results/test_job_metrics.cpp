@@ -82,6 +82,16 @@ TEST(JobMetrics, AMedianInsideTheFinesLiesOnTheirCurveBelowDmin) {
   EXPECT_LT(m.d50_m, 0.025);
 }
 
+TEST(JobMetrics, AMedianInsideTheFinesIsTheEnginesOwnSoTheResultCarriesOneD50) {
+  json r = resultOf(1.0, {{0.5, 200.0}}, 800.0, 0.025);
+  r["d50_m"] = 0.00731;  // the engine's, from the fines' exact progeny curves
+  EXPECT_DOUBLE_EQ(computeJobMetrics(record(1.0, 10.0, r), UltimateCurve{}).d50_m, 0.00731);
+  // Above d_min the piece decides, whatever the result says (an older store's value is recomputed).
+  json b = resultOf(1.0, {{0.886, 700.0}, {0.5, 150.0}, {0.3, 100.0}}, 50.0, 0.025);
+  b["d50_m"] = 0.602;
+  EXPECT_DOUBLE_EQ(computeJobMetrics(record(1.0, 10.0, b), UltimateCurve{}).d50_m, 0.886);
+}
+
 TEST(JobMetrics, APointCarriesIncidenceWithItsWilsonIntervalAndTheQuantitiesGivenFragmentation) {
   const double mass = 2930.0 * M_PI / 6.0;
   std::vector<JobMetrics> jobs;
