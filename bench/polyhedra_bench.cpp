@@ -84,7 +84,8 @@ Pair place(const ConvexPolyhedron& sa, const ConvexPolyhedron& sb, double fracti
   for (int i = 0; i < 60; ++i) {
     const double mid = 0.5 * (lo + hi);
     SeparationCache c;
-    const ContactGeometry cg = np.polyhedronPolyhedron(WorldPolyhedron(sa, Vec3::Zero(), qa), WorldPolyhedron(sb, mid * dir, qb), c);
+    const ContactGeometry cg =
+        np.polyhedronPolyhedron(WorldPolyhedron(sa, Vec3::Zero(), qa), WorldPolyhedron(sb, mid * dir, qb), c);
     (cg.volume_m3 > fraction * vmin ? lo : hi) = mid;
   }
   const double d = gap > 0.0 ? hi + gap * std::min(sa.boundingRadius_m(), sb.boundingRadius_m()) : hi;
@@ -242,7 +243,8 @@ int main(int argc, char** argv) {
   const double poly_skin_warm = pairKernel(skin, false, true);
   int by_face = 0, by_axis = 0;
   for (const auto& c : cache)
-    by_face += c.kind == SeparationCache::kFaceOfA || c.kind == SeparationCache::kFaceOfB, by_axis += c.kind == SeparationCache::kAxis;
+    by_face += c.kind == SeparationCache::kFaceOfA || c.kind == SeparationCache::kFaceOfB,
+        by_axis += c.kind == SeparationCache::kAxis;
   const double poly_ratio = pairKernel(ratio100, false, false);
   const Plane ground{Vec3::UnitZ(), 0.0};
   std::vector<WorldPolyhedron> on_ground;
@@ -272,13 +274,14 @@ int main(int argc, char** argv) {
   const double pose = nsPerCall(n, [&] {
     double s = 0.0;
     for (std::size_t k = 0; k < n; ++k) {
-      moved[k].a.set(moved[k].a.shape(), moved[k].a.centre_m(), Quat(Eigen::AngleAxisd(0.1 * static_cast<double>(k), Vec3::UnitZ())));
+      moved[k].a.set(moved[k].a.shape(), moved[k].a.centre_m(),
+                     Quat(Eigen::AngleAxisd(0.1 * static_cast<double>(k), Vec3::UnitZ())));
       s += moved[k].a.arms()[0].x();
     }
     return s;
   });
-  std::printf("polyhedra micro-benchmark: %zu pairs of %zu voro++ cells (mean %.1f faces, %.1f vertices)\n", n,
-              cells.size(), faces / static_cast<double>(cells.size()), verts / static_cast<double>(cells.size()));
+  std::printf("polyhedra micro-benchmark: %zu pairs of %zu voro++ cells (mean %.1f faces, %.1f vertices)\n", n, cells.size(),
+              faces / static_cast<double>(cells.size()), verts / static_cast<double>(cells.size()));
   std::printf("%-52s %10s %10s\n", "kernel", "ns/call", "x engine sphere pair");
   auto row = [&](const char* name, double ns) { std::printf("%-52s %10.0f %10.1f\n", name, ns, ns / sphere_engine); };
   row("sphere-sphere touching: the engine's pair arithmetic", sphere_engine);
@@ -330,8 +333,10 @@ int main(int argc, char** argv) {
     own += g.touching ? 1 : 0;
     ccd_real_t depth;
     ccd_vec3_t dir, pos;
-    if (ccdMPRPenetration(&p.a, &p.b, &ccd, &depth, &dir, &pos) == 0) ratio_mpr.push_back(depth / g.depth_m);
-    else ++fail_mpr;
+    if (ccdMPRPenetration(&p.a, &p.b, &ccd, &depth, &dir, &pos) == 0)
+      ratio_mpr.push_back(depth / g.depth_m);
+    else
+      ++fail_mpr;
     if (ccdGJKPenetration(&p.a, &p.b, &ccd, &depth, &dir, &pos) == 0) {
       ratio_epa.push_back(depth / g.depth_m);
       const Vec3 d(dir.v[0], dir.v[1], dir.v[2]);
@@ -347,10 +352,11 @@ int main(int argc, char** argv) {
   };
   row("libccd MPR penetration (same touching pairs)", mpr);
   row("libccd GJK+EPA penetration (same touching pairs)", gjk);
-  std::printf("libccd depth / clipping depth, median: MPR %.3f, EPA %.3f; EPA normal vs clipping normal, "
-              "median %.1f deg, max %.1f deg; contact found: clipping %d, no contact found: MPR %d, EPA %d of %zu\n",
-              median(ratio_mpr), median(ratio_epa), median(angle_epa),
-              angle_epa.empty() ? 0.0 : *std::max_element(angle_epa.begin(), angle_epa.end()), own, fail_mpr, fail_epa, n);
+  std::printf(
+      "libccd depth / clipping depth, median: MPR %.3f, EPA %.3f; EPA normal vs clipping normal, "
+      "median %.1f deg, max %.1f deg; contact found: clipping %d, no contact found: MPR %d, EPA %d of %zu\n",
+      median(ratio_mpr), median(ratio_epa), median(angle_epa),
+      angle_epa.empty() ? 0.0 : *std::max_element(angle_epa.begin(), angle_epa.end()), own, fail_mpr, fail_epa, n);
 #else
   std::printf("(libccd not found at configure time: MPR/GJK rows skipped)\n");
 #endif

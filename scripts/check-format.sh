@@ -1,14 +1,11 @@
 #!/usr/bin/env bash
 # Checks that the C++ sources follow .clang-format (clang-format 14, Debian's). Run by
 # scripts/test.sh. With --fix it formats them instead.
-# The polyhedral shape files, still being wired into the engine (docs/POLYHEDRA.md §8), are left
-# out until that work lands. Everything else,
-# including every new file, is checked.
+# Every tracked and every new (untracked, not ignored) .cpp/.hpp file is checked: no skip list.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-exclude='^engine/src/shape/|^engine/include/rocksweep/engine/shape/|^tests/shape/|^bench/polyhedra_bench\.cpp$'
 command -v clang-format >/dev/null || { echo "check-format: clang-format is not installed (scripts/install-deps.sh)"; exit 2; }
-mapfile -t files < <({ git ls-files '*.cpp' '*.hpp'; git ls-files --others --exclude-standard '*.cpp' '*.hpp'; } | grep -v -E "$exclude" | sort -u)
+mapfile -t files < <({ git ls-files '*.cpp' '*.hpp'; git ls-files --others --exclude-standard '*.cpp' '*.hpp'; } | sort -u)
 if [[ "${1:-}" == --fix ]]; then
   printf '%s\0' "${files[@]}" | xargs -0 -n 20 -P "$(nproc)" clang-format -i
   echo "formatted ${#files[@]} files"

@@ -20,12 +20,12 @@ BodyState MiniBody::state() const {
   return s;
 }
 
-MiniWorld::MiniWorld(const engine::PairCoefficients& pair, const engine::PairCoefficients& ground_pair,
-                     const Plane& ground, double gravity_m_s2, double dt_s)
+MiniWorld::MiniWorld(const engine::PairCoefficients& pair, const engine::PairCoefficients& ground_pair, const Plane& ground,
+                     double gravity_m_s2, double dt_s)
     : law_(pair), ground_law_(ground_pair), plane_(ground), g_(gravity_m_s2), dt_(dt_s) {}
 
-std::size_t MiniWorld::add(const ConvexPolyhedron& shape, double density, const Vec3& x, const Quat& q,
-                           const Vec3& v, const Vec3& omega) {
+std::size_t MiniWorld::add(const ConvexPolyhedron& shape, double density, const Vec3& x, const Quat& q, const Vec3& v,
+                           const Vec3& omega) {
   MiniBody b;
   b.shape = &shape;
   b.x = x, b.v = v, b.q = q;
@@ -58,7 +58,8 @@ void MiniWorld::computeForces() {
     }
     // A is the body, B the ground: the force on the body is minus the force on B.
     const double r_star = PolyhedralHertzLaw::equivalentRadius(b.shape->equivalentRadius_m(), inf);
-    const ContactResponse c = ground_law_.respond(g, r_star, b.state(), ground_state, rec.active ? rec.spring : Vec3::Zero(), dt_, true);
+    const ContactResponse c =
+        ground_law_.respond(g, r_star, b.state(), ground_state, rec.active ? rec.spring : Vec3::Zero(), dt_, true);
     b.force -= c.force_on_b_N;
     b.torque += c.torque_on_a_N_m;
     rec.active = true;

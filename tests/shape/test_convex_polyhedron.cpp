@@ -21,9 +21,7 @@ void expectConvexAndClosed(const ConvexPolyhedron& s) {
   const double tol = 1e-12 * s.boundingRadius_m();
   for (const Plane& p : s.planes())
     for (const Vec3& v : s.vertices()) EXPECT_LE(p.signedDistance(v), tol);
-  EXPECT_EQ(static_cast<long>(s.vertices().size()) - static_cast<long>(s.edges().size()) +
-                static_cast<long>(s.faceCount()),
-            2);
+  EXPECT_EQ(static_cast<long>(s.vertices().size()) - static_cast<long>(s.edges().size()) + static_cast<long>(s.faceCount()), 2);
   for (std::size_t f = 0; f < s.faceCount(); ++f)
     for (int i : s.face(f)) EXPECT_NEAR(s.planes()[f].signedDistance(s.vertices()[static_cast<std::size_t>(i)]), 0.0, tol);
 }

@@ -15,8 +15,8 @@ using namespace rocksweep::engine::shape;
 namespace {
 const double kS2 = std::sqrt(2.0), kS3 = std::sqrt(3.0);
 
-ContactGeometry pair(const ConvexPolyhedron& sa, const Vec3& xa, const Quat& qa, const ConvexPolyhedron& sb,
-                     const Vec3& xb, const Quat& qb) {
+ContactGeometry pair(const ConvexPolyhedron& sa, const Vec3& xa, const Quat& qa, const ConvexPolyhedron& sb, const Vec3& xb,
+                     const Quat& qb) {
   NarrowPhase np;
   SeparationCache cache;
   return np.polyhedronPolyhedron(WorldPolyhedron(sa, xa, qa), WorldPolyhedron(sb, xb, qb), cache);
@@ -89,8 +89,8 @@ TEST(NarrowPhase, EdgeOnCrossedEdge) {
   // With a gap instead, no face separates them (only the edge-edge axis): still no contact.
   SeparationCache cache;
   NarrowPhase np;
-  const ContactGeometry s = np.polyhedronPolyhedron(WorldPolyhedron(cube, Vec3::Zero(), qa),
-                                                    WorldPolyhedron(cube, Vec3(0, 0, kS2 + d), qb), cache);
+  const ContactGeometry s =
+      np.polyhedronPolyhedron(WorldPolyhedron(cube, Vec3::Zero(), qa), WorldPolyhedron(cube, Vec3(0, 0, kS2 + d), qb), cache);
   EXPECT_FALSE(s.touching);
 }
 
@@ -253,11 +253,11 @@ TEST(NarrowPhase, SphereOnFaceEdgeVertexAndInside) {
   const WorldPolyhedron a(cube, Vec3(1, 1, 1), Quat(Eigen::AngleAxisd(M_PI / 2, Vec3::UnitZ())));
   const double r = 0.1, d = 1e-3;
   struct Case {
-    Vec3 dir;  // outward direction of the feature from A's centre
+    Vec3 dir;      // outward direction of the feature from A's centre
     double reach;  // centre-to-feature distance
   };
-  for (const Case& c : {Case{Vec3::UnitZ(), 0.5}, Case{Vec3(1, 0, 1).normalized(), 0.5 * kS2},
-                        Case{Vec3(1, -1, 1).normalized(), 0.5 * kS3}}) {
+  for (const Case& c :
+       {Case{Vec3::UnitZ(), 0.5}, Case{Vec3(1, 0, 1).normalized(), 0.5 * kS2}, Case{Vec3(1, -1, 1).normalized(), 0.5 * kS3}}) {
     const Vec3 centre = a.centre_m() + (c.reach + r - d) * c.dir;
     const ContactGeometry g = np.polyhedronSphere(a, centre, r);
     ASSERT_TRUE(g.touching);
@@ -320,8 +320,10 @@ TEST(NarrowPhase, VolumeDepthGradientIsTheDerivativeOfTheVolumeDepth) {
     const double err = ((fd_x - g.volume_depth_grad_x).norm() + (fd_t - g.volume_depth_grad_theta).norm()) / scale;
     ++checked;
     // A vertex crossing a face within eps of the pose makes h kinked there: rare, and counted.
-    if (err > 1e-5) ++off;
-    else worst = std::max(worst, err);
+    if (err > 1e-5)
+      ++off;
+    else
+      worst = std::max(worst, err);
     // The normal is the steepest descent of h as B moves: away from A.
     EXPECT_NEAR(g.normal.dot(-g.volume_depth_grad_x.normalized()), 1.0, 1e-12) << k;
   }

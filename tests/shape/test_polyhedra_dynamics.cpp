@@ -26,9 +26,7 @@ engine::Material rock() {
   return m;
 }
 
-engine::PairCoefficients coefficients(double e, double mu) {
-  return engine::makePairCoefficients(rock(), rock(), e, mu, 0.0);
-}
+engine::PairCoefficients coefficients(double e, double mu) { return engine::makePairCoefficients(rock(), rock(), e, mu, 0.0); }
 
 // dt = 1/40 of the Hertz impact time at speed v with the mass lowered by beta (the bound for any
 // eccentric impact of this shape).
@@ -140,8 +138,8 @@ TEST(PolyhedraDynamics, ElasticHullsCollidingInSpaceConserveEnergy) {
   }
   RecordProperty("max_energy_error", std::to_string(worst));
   RecordProperty("steps", std::to_string(static_cast<long>(0.6 / dt)));
-  std::printf("dt %.3g s, %d steps in contact, at most %.3g of the energy in contacts, max |dE|/E %.3g\n", dt,
-              contact_steps, stored, worst);
+  std::printf("dt %.3g s, %d steps in contact, at most %.3g of the energy in contacts, max |dE|/E %.3g\n", dt, contact_steps,
+              stored, worst);
   EXPECT_GT(contact_steps, 200);  // they met, and pressed each other hard
   EXPECT_GT(stored, 0.02);
   EXPECT_LT(worst, 1e-4);

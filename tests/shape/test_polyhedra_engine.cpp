@@ -54,7 +54,7 @@ TEST(PolyhedraEngine, CubeDroppedFlatReboundsAtRestitutionAndRestsFaceDown) {
   const Vector3d x2 = sim.particles().position()[0];
   EXPECT_LT(tiltDeg(sim.particles().orientation()[0]), 1.0);
   EXPECT_LT((x2 - x1).norm(), 1e-3);
-  EXPECT_NEAR(x2.z(), 0.5, 1e-3);  // face down on the ground
+  EXPECT_NEAR(x2.z(), 0.5, 1e-3);                // face down on the ground
   EXPECT_LT(sim.energy().balanceError(), 1e-2);  // the engine's own tolerance
 }
 

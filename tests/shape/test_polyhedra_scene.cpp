@@ -39,8 +39,8 @@ json rockfallBox(const json& block_extra, double height = 10.0) {
   s["block"] = {{"shape", {{"type", "box"}, {"size_m", {1.0, 1.0, 1.0}}}}};
   for (const auto& [k, v] : block_extra.items()) s["block"][k] = v;
   s["drop_height_m"] = height;
-  s["breakage"] = {{"d_ref_m", 0.005},       {"e_min_ref_J_kg", 100}, {"selection_S_kg_J", 0.002}, {"t10_max_pct", 47.5},
-                   {"d_min_fraction", 0.1}, {"laguerre_iterations", 5}};
+  s["breakage"] = {{"d_ref_m", 0.005},    {"e_min_ref_J_kg", 100}, {"selection_S_kg_J", 0.002},
+                   {"t10_max_pct", 47.5}, {"d_min_fraction", 0.1}, {"laguerre_iterations", 5}};
   s["seed"] = 3;
   s["numerics"] = {{"end_time_s", 0.02}};  // the event is at 0.3 ms; the pile's settling is not tested here
   return s;

@@ -135,8 +135,7 @@ std::vector<XmlElement> parseXml(const std::string& xml) {
     const std::string body = self_closing ? tag.substr(0, tag.size() - 1) : tag;
     XmlElement e;
     e.name = body.substr(0, body.find_first_of(" \t\n"));
-    for (std::sregex_iterator it(body.begin(), body.end(), attr), stop; it != stop; ++it)
-      e.attributes[(*it)[1]] = (*it)[2];
+    for (std::sregex_iterator it(body.begin(), body.end(), attr), stop; it != stop; ++it) e.attributes[(*it)[1]] = (*it)[2];
     if (open.empty()) ++roots;
     const std::size_t next = xml.find('<', text_start);
     e.text = xml.substr(text_start, next - text_start);
@@ -342,8 +341,7 @@ TEST(PolyhedraSnapshots, SceneWithBoxAndSpheresWritesEveryFrameAtThePose) {
   const rocksweep::testing::TempDir tmp;
   const Quaterniond q(Eigen::AngleAxisd(0.3, Vector3d(1, 1, 0).normalized()));
   nlohmann::json particles = nlohmann::json::array({boxParticle({0.4, 0.3, 0.2}, {0, 0, 0.6}, q)});
-  for (int k = 0; k < 3; ++k)
-    particles.push_back({{"position_m", {1.0 + 0.5 * k, 0.0, 0.3 + 0.2 * k}}, {"radius_m", 0.1}});
+  for (int k = 0; k < 3; ++k) particles.push_back({{"position_m", {1.0 + 0.5 * k, 0.0, 0.3 + 0.2 * k}}, {"radius_m", 0.1}});
   nlohmann::json scene = polyScene(particles, 0.05);
   scene["output"] = {{"snapshots", {{"path", (tmp / "scene.h5").string()}, {"every_s", 0.01}}}};
   Simulation sim(parseScene(scene));

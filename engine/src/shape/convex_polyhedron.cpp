@@ -83,7 +83,8 @@ double ConvexPolyhedron::rotationalMassFactor() const {
 
 std::size_t ConvexPolyhedron::maxFaceVertices() const {
   std::size_t most = 0;
-  for (std::size_t f = 0; f + 1 < face_offsets_.size(); ++f) most = std::max<std::size_t>(most, face_offsets_[f + 1] - face_offsets_[f]);
+  for (std::size_t f = 0; f + 1 < face_offsets_.size(); ++f)
+    most = std::max<std::size_t>(most, face_offsets_[f + 1] - face_offsets_[f]);
   return most;
 }
 
@@ -104,11 +105,13 @@ PlacedPolyhedron ConvexPolyhedron::build(std::span<const Vec3> in_vertices, std:
   std::vector<int> loop;
   for (std::size_t k = 0; k < in_faces.size();) {
     const int n = in_faces[k];
-    if (n < 0 || k + static_cast<std::size_t>(n) >= in_faces.size()) throw std::invalid_argument("polyhedron: malformed face list");
+    if (n < 0 || k + static_cast<std::size_t>(n) >= in_faces.size())
+      throw std::invalid_argument("polyhedron: malformed face list");
     loop.clear();
     for (int j = 0; j < n; ++j) {
       const int idx = in_faces[k + 1 + static_cast<std::size_t>(j)];
-      if (idx < 0 || static_cast<std::size_t>(idx) >= in_vertices.size()) throw std::invalid_argument("polyhedron: face index out of range");
+      if (idx < 0 || static_cast<std::size_t>(idx) >= in_vertices.size())
+        throw std::invalid_argument("polyhedron: face index out of range");
       const int m = map[static_cast<std::size_t>(idx)];
       if (loop.empty() || loop.back() != m) loop.push_back(m);
     }
@@ -149,13 +152,15 @@ PlacedPolyhedron ConvexPolyhedron::build(std::span<const Vec3> in_vertices, std:
       int& r = renum[static_cast<std::size_t>(faces[k + 1 + static_cast<std::size_t>(j)])];
       if (r < 0) {
         r = static_cast<int>(s.vertices_.size());
-        s.vertices_.push_back(axes.transpose() * (verts[static_cast<std::size_t>(faces[k + 1 + static_cast<std::size_t>(j)])] - mp.centroid_m));
+        s.vertices_.push_back(axes.transpose() *
+                              (verts[static_cast<std::size_t>(faces[k + 1 + static_cast<std::size_t>(j)])] - mp.centroid_m));
       }
     }
   for (const Vec3& v : s.vertices_) s.bounding_radius_m_ = std::max(s.bounding_radius_m_, v.norm());
   const double area_tol = 1e-14 * s.bounding_radius_m_ * s.bounding_radius_m_;
   for (std::size_t k = 0; k < faces.size(); k += static_cast<std::size_t>(faces[k]) + 1) {
-    loop.assign(faces.begin() + static_cast<std::ptrdiff_t>(k + 1), faces.begin() + static_cast<std::ptrdiff_t>(k + 1 + static_cast<std::size_t>(faces[k])));
+    loop.assign(faces.begin() + static_cast<std::ptrdiff_t>(k + 1),
+                faces.begin() + static_cast<std::ptrdiff_t>(k + 1 + static_cast<std::size_t>(faces[k])));
     for (int& i : loop) i = renum[static_cast<std::size_t>(i)];
     Vec3 a2 = newell(s.vertices_, loop);
     const double a2n = a2.norm();

@@ -62,8 +62,8 @@ void NarrowPhase::load(const WorldPolyhedron& body) {
   label_.clear();
   for (std::size_t f = 0; f < s.faceCount(); ++f) {
     const auto loop = s.face(f);
-    polys_.push_back({static_cast<std::uint32_t>(pts_.size()), static_cast<std::uint32_t>(loop.size()), 0,
-                      static_cast<std::int32_t>(f)});
+    polys_.push_back(
+        {static_cast<std::uint32_t>(pts_.size()), static_cast<std::uint32_t>(loop.size()), 0, static_cast<std::int32_t>(f)});
     for (int i : loop) pts_.push_back(arms[static_cast<std::size_t>(i)]), label_.push_back(-1);
   }
 }
@@ -133,8 +133,10 @@ bool NarrowPhase::clip(const Plane& p, double eps, std::int32_t label) {
     }
     while (next_pts_.size() > begin + 1 && (next_pts_.back() - next_pts_[begin]).squaredNorm() <= merge2) next_pts_.pop_back();
     const auto count = static_cast<std::uint32_t>(next_pts_.size()) - begin;
-    if (count >= 3) next_polys_.push_back({begin, count, 1, -1});
-    else next_pts_.resize(begin);
+    if (count >= 3)
+      next_polys_.push_back({begin, count, 1, -1});
+    else
+      next_pts_.resize(begin);
     next_label_.resize(next_pts_.size(), -1);  // the cut's own edges: not needed (owner 1)
   }
   pts_.swap(next_pts_);
@@ -235,8 +237,7 @@ ContactGeometry NarrowPhase::polyhedronHalfSpace(const WorldPolyhedron& a, const
   return g;
 }
 
-ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, const WorldPolyhedron& b,
-                                                  SeparationCache& cache) {
+ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, const WorldPolyhedron& b, SeparationCache& cache) {
   const Vec3 ab = b.centre_m() - a.centre_m();
   const double ra = a.boundingRadius_m(), rb = b.boundingRadius_m();
   if (ab.squaredNorm() >= (ra + rb) * (ra + rb)) return {};
@@ -377,7 +378,7 @@ void NarrowPhase::volumeDepth(const Integrals& in, const WorldPolyhedron& small,
       const Vec3& q = pts_[poly.begin + (k + 1) % poly.count];
       const Vec3 e = q - p;
       const Vec3& ng = large_normals[static_cast<std::size_t>(lab)];
-      const double c = ng.dot(e.cross(nf));  // |e| (n_g . m)
+      const double c = ng.dot(e.cross(nf));   // |e| (n_g . m)
       if (!(c > 1e-12 * e.norm())) continue;  // the planes (nearly) parallel: no edge of P_f there
       const double w = sf * e.squaredNorm() / c;
       grad_x += w * ng;
@@ -408,9 +409,9 @@ ContactGeometry NarrowPhase::polyhedronSphere(const WorldPolyhedron& a, const Ve
     if (d > d_max) d_max = d, f_max = f;
   }
   if (d_max >= radius_m) return {};
-  Vec3 surface = c;  // closest point of A's surface (local frame)
+  Vec3 surface = c;        // closest point of A's surface (local frame)
   Vec3 n = Vec3::UnitZ();  // from A to the sphere
-  double dist;   // signed distance of the centre to A (< 0 inside)
+  double dist;             // signed distance of the centre to A (< 0 inside)
   if (d_max <= 0.0) {
     n = normals[f_max];
     dist = d_max;

@@ -46,8 +46,8 @@ double PolyhedralHertzLaw::collisionTime_s(double effective_mass_kg, double r_st
   return hertzCollisionTime_s(effective_mass_kg, r_star_m, pc_.e_star_Pa, impact_speed_m_s);
 }
 
-ContactResponse PolyhedralHertzLaw::respond(const ContactGeometry& g, double r_star_m, const BodyState& a,
-                                            const BodyState& b, const Vec3& spring_m, double dt_s, bool advance) const {
+ContactResponse PolyhedralHertzLaw::respond(const ContactGeometry& g, double r_star_m, const BodyState& a, const BodyState& b,
+                                            const Vec3& spring_m, double dt_s, bool advance) const {
   ContactResponse out;
   const Vec3& n = g.normal;
   const double sqrt_r = std::sqrt(r_star_m);

@@ -33,8 +33,7 @@ std::vector<Vec3> interiorSamples(const ConvexPolyhedron& p, double s, std::size
 }  // namespace
 
 PolyhedralFragmentation tessellatePolyhedron(const ConvexPolyhedron& parent, std::span<const double> target_volumes_m3,
-                                             const Vec3& contact_point_m, const PowerFitOptions& options,
-                                             std::mt19937_64& rng) {
+                                             const Vec3& contact_point_m, const PowerFitOptions& options, std::mt19937_64& rng) {
   PolyhedralFragmentation out;
   const std::size_t n = target_volumes_m3.size();
   if (n == 0) return out;
@@ -91,8 +90,7 @@ PolyhedralFragmentation tessellatePolyhedron(const ConvexPolyhedron& parent, std
   const int blocks = std::max(1, static_cast<int>(std::cbrt(static_cast<double>(n) / 5.0)));
   // One tessellation; `visit(id, cell, x, y, z)` sees every non-empty cell.
   auto tessellate = [&](const std::vector<double>& weight, auto&& visit) {
-    voro::container_poly con(lo.x(), hi.x(), lo.y(), hi.y(), lo.z(), hi.z(), blocks, blocks, blocks, false, false,
-                             false, 8);
+    voro::container_poly con(lo.x(), hi.x(), lo.y(), hi.y(), lo.z(), hi.z(), blocks, blocks, blocks, false, false, false, 8);
     for (auto& w : walls) con.add_wall(w);
     const double w_min = *std::min_element(weight.begin(), weight.end());
     for (std::size_t i = 0; i < n; ++i)

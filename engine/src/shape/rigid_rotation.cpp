@@ -21,8 +21,8 @@ inline void axisFlow(Eigen::Quaterniond& q, Eigen::Vector3d& lb, int k, double i
 
 }  // namespace
 
-void freeRotation(Eigen::Quaterniond& q, const Eigen::Vector3d& angular_momentum_world,
-                  const Eigen::Vector3d& principal_inertia, double dt) {
+void freeRotation(Eigen::Quaterniond& q, const Eigen::Vector3d& angular_momentum_world, const Eigen::Vector3d& principal_inertia,
+                  double dt) {
   Eigen::Vector3d lb = q.conjugate() * angular_momentum_world;
   const double h = 0.5 * dt;
   axisFlow(q, lb, 0, principal_inertia.x(), h);

@@ -105,9 +105,9 @@ class NarrowPhase {
   };
   struct Integrals {
     double volume = 0.0;
-    Vec3 first = Vec3::Zero();                       // first moment (local frame)
-    Vec3 area[2] = {Vec3::Zero(), Vec3::Zero()};     // vector area per owner
-    Vec3 moment[2] = {Vec3::Zero(), Vec3::Zero()};   // sum of x cross n dA per owner (local frame)
+    Vec3 first = Vec3::Zero();                      // first moment (local frame)
+    Vec3 area[2] = {Vec3::Zero(), Vec3::Zero()};    // vector area per owner
+    Vec3 moment[2] = {Vec3::Zero(), Vec3::Zero()};  // sum of x cross n dA per owner (local frame)
   };
   void load(const WorldPolyhedron& body);
   // Keeps {p.signedDistance <= 0}; the edges it makes carry `label` (the cutting face). False:
@@ -116,8 +116,7 @@ class NarrowPhase {
   Integrals integrate();
   ContactGeometry finish(const Integrals& in, const Vec3& n_clipped_to_other, const Vec3& origin) const;
   // h = 2 V / |S| of the clipped body `small` and its gradient as the other body `large` moves.
-  void volumeDepth(const Integrals& in, const WorldPolyhedron& small, const WorldPolyhedron& large,
-                   ContactGeometry& g) const;
+  void volumeDepth(const Integrals& in, const WorldPolyhedron& small, const WorldPolyhedron& large, ContactGeometry& g) const;
 
   std::vector<Vec3> pts_, next_pts_, cap_, poly_area_;
   std::vector<std::int32_t> label_, next_label_;  // per point: the cut its outgoing edge lies on (-1: none)

@@ -40,14 +40,14 @@ struct ContactResponse {
   Vec3 force_on_b_N = Vec3::Zero();
   Vec3 torque_on_a_N_m = Vec3::Zero();
   Vec3 torque_on_b_N_m = Vec3::Zero();
-  double normal_force_N = 0.0;         // elastic - damping along n (may be < 0: damping tension)
-  double normal_velocity_m_s = 0.0;    // (v_B - v_A) . n at the point; < 0 approaching
+  double normal_force_N = 0.0;                // elastic - damping along n (may be < 0: damping tension)
+  double normal_velocity_m_s = 0.0;           // (v_B - v_A) . n at the point; < 0 approaching
   Vec3 relative_velocity_m_s = Vec3::Zero();  // of B's material point relative to A's
-  Vec3 damping_force_N = Vec3::Zero();  // normal + tangential damping, for the ledger's trapezoid
-  Vec3 spring_force_N = Vec3::Zero();   // tangential spring after the Coulomb cap
-  Vec3 spring_m = Vec3::Zero();         // tangential history after this evaluation
-  double spring_energy_J = 0.0;         // 1/2 S_t |spring|^2
-  double elastic_energy_J = 0.0;        // (8/15) E* sqrt(R*) delta^{5/2} (pairs: h^{5/2})
+  Vec3 damping_force_N = Vec3::Zero();        // normal + tangential damping, for the ledger's trapezoid
+  Vec3 spring_force_N = Vec3::Zero();         // tangential spring after the Coulomb cap
+  Vec3 spring_m = Vec3::Zero();               // tangential history after this evaluation
+  double spring_energy_J = 0.0;               // 1/2 S_t |spring|^2
+  double elastic_energy_J = 0.0;              // (8/15) E* sqrt(R*) delta^{5/2} (pairs: h^{5/2})
   double effective_mass_kg = 0.0;
   // The single Hertz spring along n with this contact's elastic energy and force (the virtual
   // unloading of a broken body's pair contacts): depth h / |grad h|, radius R* |grad h|^5.
@@ -68,8 +68,8 @@ class PolyhedralHertzLaw {
   // for a new contact): it is turned onto the current tangent plane, advanced by v_t dt when
   // `advance` (the engine's commit pass; false for a predictor pass that must not change history),
   // and capped by Coulomb.
-  ContactResponse respond(const ContactGeometry& g, double r_star_m, const BodyState& a, const BodyState& b,
-                          const Vec3& spring_m, double dt_s, bool advance) const;
+  ContactResponse respond(const ContactGeometry& g, double r_star_m, const BodyState& a, const BodyState& b, const Vec3& spring_m,
+                          double dt_s, bool advance) const;
 
   double elasticForce_N(double depth_m, double r_star_m) const;
   double elasticEnergy_J(double depth_m, double r_star_m) const;

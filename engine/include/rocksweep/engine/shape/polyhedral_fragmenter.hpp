@@ -39,7 +39,6 @@ struct PolyhedralFragmentation {
 // of points drawn uniformly inside the parent), one generator per shell. Deterministic for the
 // same generator state.
 PolyhedralFragmentation tessellatePolyhedron(const ConvexPolyhedron& parent, std::span<const double> target_volumes_m3,
-                                             const Vec3& contact_point_m, const PowerFitOptions& options,
-                                             std::mt19937_64& rng);
+                                             const Vec3& contact_point_m, const PowerFitOptions& options, std::mt19937_64& rng);
 
 }  // namespace rocksweep::engine::shape

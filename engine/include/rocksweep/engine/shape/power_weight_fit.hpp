@@ -19,8 +19,8 @@ struct PowerFitOptions {
 
 // One tessellation with the given weights: fills volume[k] (0 for an empty cell) and stiffness[k],
 // an estimate of dV_k/dw_k (0 if unknown), both sized like the weights.
-using PowerPass = std::function<void(const std::vector<double>& weights, std::vector<double>& volume,
-                                     std::vector<double>& stiffness)>;
+using PowerPass =
+    std::function<void(const std::vector<double>& weights, std::vector<double>& volume, std::vector<double>& stiffness)>;
 
 struct PowerFitResult {
   std::vector<double> weights;

@@ -19,8 +19,8 @@ namespace rocksweep::engine::shape {
 
 // Advances q by a torque-free rotation over dt (L_world fixed). principal_inertia > 0 componentwise
 // (kg m^2 or per unit density alike: only ratios L/I matter). q stays normalised.
-void freeRotation(Eigen::Quaterniond& q, const Eigen::Vector3d& angular_momentum_world,
-                  const Eigen::Vector3d& principal_inertia, double dt);
+void freeRotation(Eigen::Quaterniond& q, const Eigen::Vector3d& angular_momentum_world, const Eigen::Vector3d& principal_inertia,
+                  double dt);
 
 // omega = R diag(1/I) R^T L.
 inline Eigen::Vector3d angularVelocity(const Eigen::Quaterniond& q, const Eigen::Vector3d& angular_momentum_world,
