@@ -22,7 +22,7 @@
 #include <rocksweep/engine/contact_law.hpp>
 #include <rocksweep/engine/breakage/fragmentation.hpp>
 #include <rocksweep/engine/breakage/progeny_curve.hpp>
-#include <rocksweep/engine/json_validation.hpp>
+#include <rocksweep/common/json_validation.hpp>
 #include <rocksweep/engine/simulate.hpp>
 #include <rocksweep/studies/parallel_runs.hpp>
 
@@ -144,11 +144,11 @@ void writeCharts(const std::filesystem::path& dir) {
 }
 
 int runCalibration(const std::string& spec_path, const std::string& out_dir, bool json_out, unsigned workers) {
-  const json spec = engine::readJsonFile(spec_path);
-  engine::validateAgainstSchema(spec, "calibrate");
+  const json spec = common::readJsonFile(spec_path);
+  common::validateAgainstSchema(spec, "calibrate");
   // The breakage block and materials must make a valid scene: check one trial scene up front so a
   // bad spec fails with exit code 2 before anything runs or is written.
-  engine::validateAgainstSchema(trialScene(spec, 1.0, std::max(1, spec.value("repeated_impacts", 0)), 0), "scene");
+  common::validateAgainstSchema(trialScene(spec, 1.0, std::max(1, spec.value("repeated_impacts", 0)), 0), "scene");
   const bk::BreakageParams params = bk::parseBreakageParams(spec.at("breakage"));
   const double dg = spec.at("grain_diameter_m"), db = spec.at("ball_diameter_m");
   const double mg = spec.at("rock").at("density_kg_m3").get<double>() * std::numbers::pi / 6.0 * dg * dg * dg;

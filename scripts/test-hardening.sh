@@ -39,7 +39,6 @@ slow_tests=(
   CalibrateCli.TheSimulatedDropWeightTestReproducesItsT10Law # 96 s
   CalibrateCli.ResultsDoNotDependOnTheWorkerCount            # 269 s (CI, GCC tree)
   PolyhedraEngine.ElasticBoxesStrikingEdgeAcrossEdgeKeepTheirEnergy # 112 s (narrow phase: NarrowPhase.*)
-  PolyhedraDynamics.StackOfThreeCubesStands                  # 79 s (resting contact: the cube drop)
   PolyhedraEngine.StackOfThreeCubesStands                    # 15 s (PolyhedraEngine's cube drop stays)
   # Engine 0.9.0, measured under this tree beside a 2-worker validation (so about twice their cost):
   StopRule.NoPieceBreaksAfterTheRuleHeldAndStoppingThereChangesNoFragment # 130 s (3 runs to the cap)

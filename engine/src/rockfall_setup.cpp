@@ -1,6 +1,6 @@
 // Rockfall scene set-up (issue 4): the block starts at first contact with the ground (or bed)
 // with the free-fall speed sqrt(2 g H): the ballistic flight is not integrated.
-#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/common/input_error.hpp>
 #include <rocksweep/engine/scene_config.hpp>
 
 #include <algorithm>
@@ -20,8 +20,8 @@ double sphereMass(double rho, double r) { return rho * 4.0 / 3.0 * std::numbers:
 
 void setUpRockfall(const nlohmann::json& scene, SceneConfig& c) {
   const auto& block = scene.at("block");
-  if (!c.has_ground) throw InputError("$.ground.type", "a rockfall scene needs the ground plane");
-  if (!(c.gravity_m_s2 > 0.0)) throw InputError("$.gravity_m_s2", "a rockfall scene needs gravity > 0");
+  if (!c.has_ground) throw common::InputError("$.ground.type", "a rockfall scene needs the ground plane");
+  if (!(c.gravity_m_s2 > 0.0)) throw common::InputError("$.gravity_m_s2", "a rockfall scene needs gravity > 0");
   // The block material (the parser already checked the name exists, or that only one is defined).
   int block_material = 0;
   if (block.contains("material")) {
@@ -43,7 +43,7 @@ void setUpRockfall(const nlohmann::json& scene, SceneConfig& c) {
   } else if (shape.polyhedron) {
     info.block_diameter_m = 2.0 * shape.polyhedron->equivalentRadius_m();
   } else {
-    throw InputError("$.block", "a sphere needs `diameter_m` or `volume_m3`");
+    throw common::InputError("$.block", "a sphere needs `diameter_m` or `volume_m3`");
   }
   double rb = 0.5 * info.block_diameter_m;
   info.block_volume_m3 = 4.0 / 3.0 * std::numbers::pi * rb * rb * rb;
@@ -75,9 +75,9 @@ void setUpRockfall(const nlohmann::json& scene, SceneConfig& c) {
       for (std::size_t i = 0; i < c.materials.size(); ++i) {
         if (c.materials[i].name == name) bed_material = static_cast<int>(i);
       }
-      if (bed_material < 0) throw InputError("$.ground.bed.material", "unknown material \"" + name + "\"");
+      if (bed_material < 0) throw common::InputError("$.ground.bed.material", "unknown material \"" + name + "\"");
     }
-    if (thickness < dg) throw InputError("$.ground.bed.thickness_m", "must be at least one grain diameter");
+    if (thickness < dg) throw common::InputError("$.ground.bed.thickness_m", "must be at least one grain diameter");
     // Square layers stacked in the hollows of the layer below (FCC-like, layer pitch d/sqrt 2):
     // touching grains, stable under gravity, no initial overlap.
     const double pitch = dg / std::numbers::sqrt2;
@@ -85,9 +85,10 @@ void setUpRockfall(const nlohmann::json& scene, SceneConfig& c) {
     const int per_side = 2 * static_cast<int>(std::floor(half_width / dg)) + 1;
     const double n_est = static_cast<double>(layers) * per_side * per_side;
     if (n_est > static_cast<double>(kMaxBedGrains)) {
-      throw InputError("$.ground.bed.grain_diameter_m", "bed would hold " + std::to_string(static_cast<long long>(n_est)) +
-                                                            " grains (at most " + std::to_string(kMaxBedGrains) +
-                                                            "): use larger grains, a thinner bed or a smaller extent_factor");
+      throw common::InputError("$.ground.bed.grain_diameter_m",
+                               "bed would hold " + std::to_string(static_cast<long long>(n_est)) + " grains (at most " +
+                                   std::to_string(kMaxBedGrains) +
+                                   "): use larger grains, a thinner bed or a smaller extent_factor");
     }
     const double rg = 0.5 * dg;
     const int top = layers - 1;

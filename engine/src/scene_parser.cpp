@@ -1,7 +1,7 @@
 // Scene document -> SceneConfig: schema validation, then the checks a schema cannot express
 // (names that must exist, required combinations), each reported with its JSON path.
-#include <rocksweep/engine/input_error.hpp>
-#include <rocksweep/engine/json_validation.hpp>
+#include <rocksweep/common/input_error.hpp>
+#include <rocksweep/common/json_validation.hpp>
 #include <rocksweep/engine/scene_config.hpp>
 
 #include "shape_input.hpp"
@@ -30,16 +30,16 @@ class MaterialIndex {
     if (obj.is_object() && obj.contains(key)) {
       const auto name = obj.at(key).get<std::string>();
       const auto it = index_.find(name);
-      if (it == index_.end()) throw InputError(path + "." + key, "unknown material \"" + name + "\"" + known());
+      if (it == index_.end()) throw common::InputError(path + "." + key, "unknown material \"" + name + "\"" + known());
       return it->second;
     }
     if (fallback >= 0) return fallback;
     if (only_) return 0;
-    throw InputError(path + "." + key, "required when more than one material is defined" + known());
+    throw common::InputError(path + "." + key, "required when more than one material is defined" + known());
   }
   int byName(const std::string& name, const std::string& path) const {
     const auto it = index_.find(name);
-    if (it == index_.end()) throw InputError(path, "unknown material \"" + name + "\"" + known());
+    if (it == index_.end()) throw common::InputError(path, "unknown material \"" + name + "\"" + known());
     return it->second;
   }
 
@@ -73,7 +73,7 @@ void parseNumerics(const json& scene, SceneConfig& c) {
 }  // namespace
 
 SceneConfig parseScene(const json& scene) {
-  validateAgainstSchema(scene, "scene");
+  common::validateAgainstSchema(scene, "scene");
   SceneConfig c;
   parseNumerics(scene, c);
 
@@ -137,16 +137,16 @@ SceneConfig parseScene(const json& scene) {
   c.rockfall = scene.contains("block");
   const bool has_particles = scene.contains("particles");
   if (c.rockfall && has_particles) {
-    throw InputError("$.particles", "a rockfall scene (`block`) cannot also list `particles`");
+    throw common::InputError("$.particles", "a rockfall scene (`block`) cannot also list `particles`");
   }
   if (!c.rockfall && !has_particles) {
-    throw InputError("$", "a scene needs either `particles` (free scene) or `block` + `drop_height_m` (rockfall scene)");
+    throw common::InputError("$", "a scene needs either `particles` (free scene) or `block` + `drop_height_m` (rockfall scene)");
   }
   if (c.rockfall && !scene.contains("drop_height_m")) {
-    throw InputError("$.drop_height_m", "required with `block`");
+    throw common::InputError("$.drop_height_m", "required with `block`");
   }
   if (!c.rockfall && scene.contains("drop_height_m")) {
-    throw InputError("$.drop_height_m", "only allowed with `block`");
+    throw common::InputError("$.drop_height_m", "only allowed with `block`");
   }
 
   const json ground = scene.value("ground", json::object());
@@ -158,7 +158,7 @@ SceneConfig parseScene(const json& scene) {
                             ? GroundWorkSplit::kParticle
                             : GroundWorkSplit::kCompliance;
   if (ground.contains("bed") && !c.rockfall) {
-    throw InputError("$.ground.bed", "a granular bed is only available in rockfall scenes (`block`)");
+    throw common::InputError("$.ground.bed", "a granular bed is only available in rockfall scenes (`block`)");
   }
 
   if (has_particles) {
@@ -179,7 +179,7 @@ SceneConfig parseScene(const json& scene) {
       double size_r = 0.0, lowest = 0.0;  // equal-volume radius; lowest point below the centre
       if (shape.polyhedron) {
         if (p.contains("radius_m"))
-          throw InputError(path + ".radius_m", "only for a sphere (a " + shape.type + " has its own size)");
+          throw common::InputError(path + ".radius_m", "only for a sphere (a " + shape.type + " has its own size)");
         pi.polyhedron = shape.polyhedron;
         pi.orientation = shape.orientation;
         pi.radius_m = shape.polyhedron->boundingRadius_m();
@@ -187,7 +187,7 @@ SceneConfig parseScene(const json& scene) {
         size_r = shape.polyhedron->equivalentRadius_m();
         lowest = -lowestVertexZ_m(*shape.polyhedron, shape.orientation);
       } else {
-        if (!p.contains("radius_m")) throw InputError(path + ".radius_m", "required for a sphere");
+        if (!p.contains("radius_m")) throw common::InputError(path + ".radius_m", "required for a sphere");
         pi.radius_m = p.at("radius_m").get<double>();
         pi.mass_kg = rho * 4.0 / 3.0 * std::numbers::pi * pi.radius_m * pi.radius_m * pi.radius_m;
         size_r = lowest = pi.radius_m;
@@ -196,8 +196,9 @@ SceneConfig parseScene(const json& scene) {
       if (c.has_ground) {
         const double pen = c.ground_z_m - (pi.position_m.z() - lowest);
         if (pen > c.numerics.max_overlap_fraction * size_r) {
-          throw InputError(path + ".position_m", "particle starts " + std::to_string(pen) + " m inside the ground (at most " +
-                                                     std::to_string(c.numerics.max_overlap_fraction) + " of its radius allowed)");
+          throw common::InputError(path + ".position_m",
+                                   "particle starts " + std::to_string(pen) + " m inside the ground (at most " +
+                                       std::to_string(c.numerics.max_overlap_fraction) + " of its radius allowed)");
         }
       }
       // The reference of breakage.d_min_fraction: the largest particle that can break (a
@@ -207,7 +208,7 @@ SceneConfig parseScene(const json& scene) {
     }
     c.initial_block_diameter_m = 2.0 * r_max;
     if (!c.numerics.end_time_s && !c.numerics.max_steps) {
-      throw InputError("$.numerics", "a particles scene needs `end_time_s` or `max_steps`");
+      throw common::InputError("$.numerics", "a particles scene needs `end_time_s` or `max_steps`");
     }
   } else {
     setUpRockfall(scene, c);
@@ -217,9 +218,9 @@ SceneConfig parseScene(const json& scene) {
   constexpr double kMaxImpliedSteps = 1e9;  // the schema's own max_steps ceiling
   if (c.numerics.dt_s && c.numerics.end_time_s && !c.numerics.max_steps &&
       *c.numerics.end_time_s / *c.numerics.dt_s > kMaxImpliedSteps) {
-    throw InputError("$.numerics.end_time_s", "end_time_s / dt_s asks for " +
-                                                  std::to_string(*c.numerics.end_time_s / *c.numerics.dt_s) +
-                                                  " steps (at most 1e9 allowed; set max_steps to cap a run)");
+    throw common::InputError("$.numerics.end_time_s", "end_time_s / dt_s asks for " +
+                                                          std::to_string(*c.numerics.end_time_s / *c.numerics.dt_s) +
+                                                          " steps (at most 1e9 allowed; set max_steps to cap a run)");
   }
 
   const json output = scene.value("output", json::object());

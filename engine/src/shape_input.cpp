@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/common/input_error.hpp>
 
 namespace rocksweep::engine {
 
@@ -21,11 +21,11 @@ ShapeInput parseShapeInput(const nlohmann::json& object, const std::string& path
     const std::string sp = path + ".shape";
     out.type = sh.at("type").get<std::string>();
     const bool box = out.type == "box", poly = out.type == "polyhedron";
-    if (sh.contains("size_m") && !box) throw InputError(sp + ".size_m", "only for \"type\": \"box\"");
-    if (sh.contains("vertices_m") && !poly) throw InputError(sp + ".vertices_m", "only for \"type\": \"polyhedron\"");
-    if (box && !sh.contains("size_m")) throw InputError(sp + ".size_m", "required for a box: [a, b, c] > 0, m");
+    if (sh.contains("size_m") && !box) throw common::InputError(sp + ".size_m", "only for \"type\": \"box\"");
+    if (sh.contains("vertices_m") && !poly) throw common::InputError(sp + ".vertices_m", "only for \"type\": \"polyhedron\"");
+    if (box && !sh.contains("size_m")) throw common::InputError(sp + ".size_m", "required for a box: [a, b, c] > 0, m");
     if (poly && !sh.contains("vertices_m"))
-      throw InputError(sp + ".vertices_m", "required for a polyhedron: at least 4 points [x, y, z], m");
+      throw common::InputError(sp + ".vertices_m", "required for a polyhedron: at least 4 points [x, y, z], m");
     if (box || poly) {
       const std::string key = sh.dump();
       const auto it = cache.find(key);
@@ -44,7 +44,7 @@ ShapeInput parseShapeInput(const nlohmann::json& object, const std::string& path
             out.polyhedron = std::make_shared<const shape::ConvexPolyhedron>(std::move(placed.shape));
             out.orientation = placed.orientation;  // principal axes in the frame of the vertices
           } catch (const std::invalid_argument& e) {
-            throw InputError(sp + ".vertices_m", std::string("not a solid convex polyhedron: ") + e.what());
+            throw common::InputError(sp + ".vertices_m", std::string("not a solid convex polyhedron: ") + e.what());
           }
         }
         cache.emplace(key, out);
@@ -53,12 +53,12 @@ ShapeInput parseShapeInput(const nlohmann::json& object, const std::string& path
   }
   if (object.contains("orientation")) {
     const std::string op = path + ".orientation";
-    if (!out.polyhedron) throw InputError(op, "only for a box or polyhedron shape");
+    if (!out.polyhedron) throw common::InputError(op, "only for a box or polyhedron shape");
     const auto& q = object.at("orientation");
     const Quat user(q.at(0).get<double>(), q.at(1).get<double>(), q.at(2).get<double>(), q.at(3).get<double>());
     if (!(std::abs(user.norm() - 1.0) <= 1e-6))
-      throw InputError(op,
-                       "must be a unit quaternion [w, x, y, z] (norm " + std::to_string(user.norm()) + ", allowed 1 +- 1e-6)");
+      throw common::InputError(
+          op, "must be a unit quaternion [w, x, y, z] (norm " + std::to_string(user.norm()) + ", allowed 1 +- 1e-6)");
     out.orientation = (user.normalized() * out.orientation).normalized();
   }
   return out;

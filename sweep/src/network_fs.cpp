@@ -1,6 +1,6 @@
 #include <rocksweep/sweep/network_fs.hpp>
 
-#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/common/input_error.hpp>
 
 #include <array>
 #include <cstdio>
@@ -69,7 +69,7 @@ std::string checkStoreFilesystem(const std::filesystem::path& path, bool allow, 
   const std::string what =
       "store " + path.string() + " is on a " + kind->name + " file system (statfs f_type " + hex(kind->magic) + ")";
   if (kind->network && !allow)
-    throw engine::InputError(option,
+    throw common::InputError(option,
                              what +
                                  ": SQLite's locking and the store lock are not reliable there, so a store on it can be "
                                  "corrupted. Put the store on a node-local disk (e.g. $TMPDIR) and copy it back when the run "

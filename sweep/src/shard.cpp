@@ -1,6 +1,6 @@
 #include <rocksweep/sweep/shard.hpp>
 
-#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/common/input_error.hpp>
 
 #include <charconv>
 
@@ -20,9 +20,9 @@ Shard Shard::parse(const std::string& text, const std::string& option) {
   Shard s;
   if (slash == std::string::npos || !parseInt(std::string_view(text).substr(0, slash), s.index) ||
       !parseInt(std::string_view(text).substr(slash + 1), s.count))
-    throw engine::InputError(option, "'" + text + "' is not K/N (shard K of N, e.g. 2/3)");
+    throw common::InputError(option, "'" + text + "' is not K/N (shard K of N, e.g. 2/3)");
   if (s.count < 1 || s.count > 100000 || s.index < 1 || s.index > s.count)
-    throw engine::InputError(option, "'" + text + "': need 1 <= K <= N <= 100000");
+    throw common::InputError(option, "'" + text + "': need 1 <= K <= N <= 100000");
   return s;
 }
 
@@ -40,7 +40,7 @@ SweepPlan shardOf(const SweepPlan& plan, const Shard& shard) {
     if (shard.holds(j.point)) out.jobs.push_back(j);
   if (out.jobs.empty()) {
     const std::size_t points = plan.jobs.empty() ? 0 : plan.jobs.back().point + 1;
-    throw engine::InputError("--shard", "shard " + shard.text() + " holds no job: the sweep has only " + std::to_string(points) +
+    throw common::InputError("--shard", "shard " + shard.text() + " holds no job: the sweep has only " + std::to_string(points) +
                                             " parameter points; use at most that many shards");
   }
   return out;

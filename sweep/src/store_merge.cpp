@@ -5,7 +5,7 @@
 #include <rocksweep/sweep/store_merge.hpp>
 #include <rocksweep/sweep/sweep_spec.hpp>
 
-#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/common/input_error.hpp>
 #include <rocksweep/engine/version.hpp>
 
 #include <algorithm>
@@ -19,7 +19,7 @@
 namespace rocksweep::sweep {
 namespace {
 
-using engine::InputError;
+using common::InputError;
 
 int rank(const std::string& state) { return state == "done" ? 3 : state == "failed" ? 2 : 1; }
 

@@ -1,21 +1,21 @@
 # Polyhedral building blocks (engine/src/shape), standalone: shapes, rotation, narrow phase,
-# contact law, fragmenter, and a test-only integrator that drops and stacks polyhedra.
+# contact law, fragmenter.
 rocksweep_add_gtest(shape_tests
   SOURCES
     test_convex_polyhedron.cpp
     test_rigid_rotation.cpp
     test_narrow_phase.cpp
-    mini_integrator.cpp
-    test_polyhedra_dynamics.cpp
     test_polyhedral_fragmenter.cpp
   LIBS rocksweep_engine Eigen3::Eigen ${VOROPP_LIBRARY}
   LABELS unit physics)
 
 # Polyhedra in the engine (phase B): scene keys, the issue's physics checks through the
-# Simulation, polyhedral breakage, snapshots (read back with the HDF5 C API).
+# Simulation (drop, tumble, stack, incline, pair impacts in space), polyhedral breakage,
+# snapshots (read back with the HDF5 C API).
 rocksweep_add_gtest(polyhedra_engine_tests
   SOURCES
     test_polyhedra_engine.cpp
+    test_polyhedra_dynamics.cpp
     test_polyhedra_scene.cpp
     test_polyhedra_snapshots.cpp
   LIBS rocksweep_engine Eigen3::Eigen HDF5::HDF5

@@ -54,7 +54,9 @@ TEST(PolyhedraEngine, CubeDroppedFlatReboundsAtRestitutionAndRestsFaceDown) {
   const Vector3d x2 = sim.particles().position()[0];
   EXPECT_LT(tiltDeg(sim.particles().orientation()[0]), 1.0);
   EXPECT_LT((x2 - x1).norm(), 1e-3);
-  EXPECT_NEAR(x2.z(), 0.5, 1e-3);                // face down on the ground
+  EXPECT_NEAR(x2.z(), 0.5, 1e-3);  // face down on the ground
+  EXPECT_LT(sim.particles().velocity()[0].norm(), 1e-3);
+  EXPECT_GT(sim.contactCount(), 0u);             // resting on the ground, not hovering
   EXPECT_LT(sim.energy().balanceError(), 1e-2);  // the engine's own tolerance
 }
 
@@ -72,7 +74,7 @@ TEST(PolyhedraEngine, ElasticFrictionlessTumblingBoxConservesEnergy) {
   while (sim.time_s() < 2.0) {
     sim.step();
     ASSERT_FALSE(sim.failed()) << sim.failure();
-    if (sim.steps() % 20 == 0) worst = std::max(worst, std::abs(sim.energy().stored_J() - e0) / e0);
+    worst = std::max(worst, std::abs(sim.energy().stored_J() - e0) / e0);
   }
   impacts = sim.groundImpacts();
   EXPECT_GE(impacts, 3u);
@@ -158,16 +160,21 @@ TEST(PolyhedraEngine, StackOfThreeCubesStands) {
   for (int k = 0; k < 3; ++k) list.push_back(boxParticle({0.5, 0.5, 0.5}, {0, 0, 0.25 + 0.5 * k}));
   Simulation sim(parseScene(polyScene(list, 2.0)));
   const Vector3d top0 = sim.particles().position()[2];
-  sim.run();
-  ASSERT_FALSE(sim.failed()) << sim.failure();
-  EXPECT_LT((sim.particles().position()[2] - top0).norm(), 1e-3);
-  EXPECT_LT(tiltDeg(sim.particles().orientation()[2]), 0.1);
+  double worst = 0.0;  // the top cube's largest displacement over the run
+  while (sim.time_s() < 2.0) {
+    sim.step();
+    ASSERT_FALSE(sim.failed()) << sim.failure();
+    worst = std::max(worst, (sim.particles().position()[2] - top0).norm());
+  }
+  RecordProperty("top_displacement_m", std::to_string(worst));
+  EXPECT_LT(worst, 1e-3);
+  for (std::size_t k = 0; k < 3; ++k) EXPECT_LT(tiltDeg(sim.particles().orientation()[k]), 0.01) << "cube " << k;
 }
 
 namespace {
 
 // A 0.5 m cube at rest on a heavy wedge (a triangular prism lying on the ground) whose top face
-// is tilted at theta; returns how far the cube moved in 1 s.
+// is tilted at theta; returns how far the cube moved down the slope, relative to the wedge, in 1 s.
 double slideOnWedge(double theta_deg, double mu) {
   const double th = theta_deg * std::numbers::pi / 180.0;
   const double len = 4.0, half_w = 1.5, h = len * std::tan(th);
@@ -183,20 +190,25 @@ double slideOnWedge(double theta_deg, double mu) {
   const Vector3d centre = Vector3d(0.5 * len, 0.0, 0.5 * h) + 0.25 * n;
   auto cube = boxParticle({0.5, 0.5, 0.5}, centre, Quaterniond(Eigen::AngleAxisd(th, Vector3d::UnitY())));
   Simulation sim(parseScene(polyScene({wedge, cube}, 1.0, 0.5, mu)));
-  const Vector3d x0 = sim.particles().position()[1];
+  const Vector3d down(std::cos(th), 0.0, -std::sin(th));  // along the slope, downhill
+  const Vector3d x0 = sim.particles().position()[1] - sim.particles().position()[0];
   sim.run();
   EXPECT_FALSE(sim.failed()) << sim.failure();
-  return (sim.particles().position()[1] - x0).norm();
+  return (sim.particles().position()[1] - sim.particles().position()[0] - x0).dot(down);
 }
 
 }  // namespace
 
 TEST(PolyhedraEngine, BoxOnInclineHoldsBelowAndSlidesAboveFrictionAngle) {
   // mu = 0.5: atan(mu) = 26.6 degrees.
-  EXPECT_LT(slideOnWedge(20.0, 0.5), 1e-3);
+  const double held = slideOnWedge(20.0, 0.5);
+  RecordProperty("slide_20deg_m", std::to_string(held));
+  EXPECT_LT(std::abs(held), 1e-3);
   const double th = 35.0 * std::numbers::pi / 180.0;
-  const double expected = 0.5 * 9.81 * (std::sin(th) - 0.5 * std::cos(th));  // g (sin - mu cos) t^2 / 2
-  EXPECT_NEAR(slideOnWedge(35.0, 0.5), expected, 0.1 * expected);
+  const double expected = 0.5 * 9.81 * (std::sin(th) - 0.5 * std::cos(th));  // g (sin - mu cos) t^2 / 2 = 0.80 m
+  const double slid = slideOnWedge(35.0, 0.5);
+  RecordProperty("slide_35deg_m", std::to_string(slid));
+  EXPECT_NEAR(slid, expected, 0.02 * expected);
 }
 
 TEST(PolyhedraEngine, SphereComesToRestOnABox) {

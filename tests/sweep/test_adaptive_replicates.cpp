@@ -9,7 +9,7 @@
 #include <rocksweep/sweep/status.hpp>
 #include <rocksweep/sweep/store_merge.hpp>
 
-#include <rocksweep/engine/input_error.hpp>
+#include <rocksweep/common/input_error.hpp>
 
 #include <SQLiteCpp/Database.h>
 #include <SQLiteCpp/Statement.h>
@@ -31,7 +31,7 @@
 using namespace rocksweep::sweep;
 using namespace rocksweep::sweep::testing;
 using nlohmann::json;
-using rocksweep::engine::InputError;
+using rocksweep::common::InputError;
 
 namespace {
 

@@ -24,7 +24,7 @@ std::optional<FilesystemKind> classifyFilesystem(unsigned long f_type);
 // existing ancestor. std::nullopt when statfs fails or the file system is an ordinary one.
 std::optional<FilesystemKind> storeFilesystem(const std::filesystem::path& path);
 
-// Throws engine::InputError(`option`) when `path` is on a network file system and `allow` is
+// Throws common::InputError(`option`) when `path` is on a network file system and `allow` is
 // false; returns a warning line for FUSE (or for a network FS allowed by the override), else "".
 std::string checkStoreFilesystem(const std::filesystem::path& path, bool allow, const std::string& option);
 

@@ -15,14 +15,14 @@ struct Shard {
   int index = 1;  // K, 1-based like SLURM_ARRAY_TASK_ID
   int count = 1;  // N
 
-  // "K/N"; throws engine::InputError naming `option` when malformed or out of range.
+  // "K/N"; throws common::InputError naming `option` when malformed or out of range.
   static Shard parse(const std::string& text, const std::string& option = "--shard");
   bool holds(std::size_t point) const { return point % static_cast<std::size_t>(count) == static_cast<std::size_t>(index - 1); }
   std::string text() const { return std::to_string(index) + "/" + std::to_string(count); }
 };
 
 // The plan restricted to the shard's points (spec, name and spec_hash unchanged, so the shard
-// stores of one sweep merge). Throws engine::InputError("--shard") when the shard is empty.
+// stores of one sweep merge). Throws common::InputError("--shard") when the shard is empty.
 SweepPlan shardOf(const SweepPlan& plan, const Shard& shard);
 
 // Default store of a shard: results/<name>.shard-K-of-N.db.

@@ -20,7 +20,7 @@ struct MergeReport {
 // `rocksweep merge OUT SHARD...`: one store holding every job of the shards (stores written by
 // `run --shard K/N`, or any stores of the same sweep). The inputs must each hold one sweep with
 // the same spec (spec_hash, which includes the engine model version), and this rocksweep must be
-// of that model version: otherwise engine::InputError (exit 2) naming the input. Each job is
+// of that model version: otherwise common::InputError (exit 2) naming the input. Each job is
 // taken once: done over failed over pending (a job left `running` by a killed shard is pending);
 // the same done job in two inputs must have byte-identical results, else the merge is refused
 // listing the differing jobs. The sweep's planned jobs that no input has finished are pending in
