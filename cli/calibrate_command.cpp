@@ -17,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <rocksweep/common/embedded_schemas.hpp>
 #include <rocksweep/common/scene_facts.hpp>
 #include <rocksweep/engine/breakage/ab_t10.hpp>
 #include <rocksweep/engine/contact_law.hpp>
@@ -33,6 +34,12 @@ using nlohmann::json;
 namespace bk = rocksweep::engine::breakage;
 const double kG = rocksweep::common::defaultGravity_m_s2();  // the scene default the trials use
 constexpr std::array<double, 6> kSieveN{2, 4, 10, 25, 50, 75};
+
+// A calibration spec's value at `key`, or the calibrate schema's default for it.
+template <class T>
+T specValue(const json& spec, const char* key) {
+  return spec.value(key, common::schemaDefault("calibrate", std::string("/properties/") + key).get<T>());
+}
 
 struct Interval {
   double low, high;
@@ -53,7 +60,7 @@ json trialScene(const json& spec, double drop_height_m, int balls, std::uint64_t
   // The ball-grain Hertz contact time.
   const json& rock = spec.at("rock");
   const json& steel = spec.at("steel");
-  const double scale = spec.value("stiffness_scale", 1.0);
+  const double scale = specValue<double>(spec, "stiffness_scale");
   const auto c = [&](const json& m) {
     const double nu = m.at("poisson_ratio");
     return (1.0 - nu * nu) / (scale * m.at("youngs_modulus_Pa").get<double>());
@@ -85,11 +92,13 @@ json trialScene(const json& spec, double drop_height_m, int balls, std::uint64_t
   }
   scene["particles"] = particles;
   scene["breakage"] = spec.at("breakage");
-  if (!scene["breakage"].contains("d_min_fraction")) scene["breakage"]["d_min_fraction"] = 0.1;
+  if (!scene["breakage"].contains("d_min_fraction"))
+    scene["breakage"]["d_min_fraction"] = common::schemaDefault("calibrate", "/properties/breakage/properties/d_min_fraction");
   // Duration: the flight to the last impact plus ~20 contact times.
   const double flight = balls > 1 ? gap_m * (balls - 1) / v : 0.0;
-  scene["numerics"] = {
-      {"stiffness_scale", scale}, {"dt_fraction", spec.value("dt_fraction", 0.05)}, {"end_time_s", flight * 1.5 + 20.0 * tc}};
+  scene["numerics"] = {{"stiffness_scale", scale},
+                       {"dt_fraction", specValue<double>(spec, "dt_fraction")},
+                       {"end_time_s", flight * 1.5 + 20.0 * tc}};
   scene["output"] = {{"particles", false}};
   scene["seed"] = seed;
   return scene;
@@ -148,7 +157,7 @@ int runCalibration(const std::string& spec_path, const std::string& out_dir, boo
   common::validateAgainstSchema(spec, "calibrate");
   // The breakage block and materials must make a valid scene: check one trial scene up front so a
   // bad spec fails with exit code 2 before anything runs or is written.
-  common::validateAgainstSchema(trialScene(spec, 1.0, std::max(1, spec.value("repeated_impacts", 0)), 0), "scene");
+  common::validateAgainstSchema(trialScene(spec, 1.0, std::max(1, specValue<int>(spec, "repeated_impacts")), 0), "scene");
   const bk::BreakageParams params = bk::parseBreakageParams(spec.at("breakage"));
   const double dg = spec.at("grain_diameter_m"), db = spec.at("ball_diameter_m");
   const double mg = spec.at("rock").at("density_kg_m3").get<double>() * std::numbers::pi / 6.0 * dg * dg * dg;
@@ -160,9 +169,9 @@ int runCalibration(const std::string& spec_path, const std::string& out_dir, boo
     for (double h : spec.at("drop_heights_m")) heights.push_back(h), energies.push_back(mb * kG * h / mg);
   }
   const int trials = spec.at("trials_per_energy");
-  const int repeated = spec.value("repeated_impacts", 0);
-  const int repeated_trials = spec.value("repeated_trials_per_energy", 20);
-  const std::uint64_t seed = spec.value("seed", std::uint64_t{0});
+  const int repeated = specValue<int>(spec, "repeated_impacts");
+  const int repeated_trials = specValue<int>(spec, "repeated_trials_per_energy");
+  const std::uint64_t seed = specValue<std::uint64_t>(spec, "seed");
   // Every trial is its own seeded run: run them all on the workers, then tally in trial order,
   // so the numbers do not depend on the worker count.
   std::vector<json> single(energies.size() * static_cast<std::size_t>(trials));

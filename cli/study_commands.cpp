@@ -157,8 +157,8 @@ void runSensitivityCommand(const SensitivityArgs& a) {
     o.field = objectOrFile(spec.at("field"), dir);
     common::validateAgainstSchema(o.field, "validation");
   }
-  o.seeds = a.seeds > 0 ? a.seeds : spec.value("seeds", 6);
-  o.field_seeds = a.field_seeds > 0 ? a.field_seeds : spec.value("field_seeds", 10);
+  o.seeds = a.seeds > 0 ? a.seeds : spec.value("seeds", o.seeds);
+  o.field_seeds = a.field_seeds > 0 ? a.field_seeds : spec.value("field_seeds", o.field_seeds);
   o.workers = a.jobs;
   if (spec.contains("choices")) {
     std::vector<studies::ModelChoice> chosen;

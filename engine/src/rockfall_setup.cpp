@@ -58,7 +58,7 @@ void setUpRockfall(const nlohmann::json& scene, SceneConfig& c) {
   info.block_mass_kg = rock.density_kg_m3 * info.block_volume_m3;
   info.drop_height_m = scene.at("drop_height_m").get<double>();
   info.impact_speed_m_s = std::sqrt(2.0 * c.gravity_m_s2 * info.drop_height_m);
-  info.impact_angle_deg = block.value("impact_angle_deg", 0.0);
+  info.impact_angle_deg = block.value("impact_angle_deg", sceneDefault<double>("/properties/block/properties/impact_angle_deg"));
   c.initial_block_diameter_m = info.block_diameter_m;
 
   double contact_z = c.ground_z_m;
@@ -67,7 +67,9 @@ void setUpRockfall(const nlohmann::json& scene, SceneConfig& c) {
     const auto& bed = ground.at("bed");
     const double dg = bed.at("grain_diameter_m").get<double>();
     const double thickness = bed.at("thickness_m").get<double>();
-    const double half_width = bed.value("extent_factor", 1.5) * info.block_diameter_m;
+    const double half_width =
+        bed.value("extent_factor", sceneDefault<double>("/properties/ground/properties/bed/properties/extent_factor")) *
+        info.block_diameter_m;
     int bed_material = block_material;
     if (bed.contains("material")) {
       const auto name = bed.at("material").get<std::string>();

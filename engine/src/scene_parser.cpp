@@ -67,7 +67,7 @@ void parseNumerics(const json& scene, SceneConfig& c) {
   o.max_overlap_fraction = n.value("max_overlap_fraction", o.max_overlap_fraction);
   if (n.contains("sleep_speed_m_s")) o.sleep_speed_m_s = n.at("sleep_speed_m_s").get<double>();
   o.ballistic_flight = n.value("ballistic_flight", o.ballistic_flight);
-  o.stop_when_no_further_breakage = n.value("stop_rule", std::string("no_further_breakage")) == "no_further_breakage";
+  if (n.contains("stop_rule")) o.stop_when_no_further_breakage = stopsWhenNoFurtherBreakage(n.at("stop_rule").get<std::string>());
 }
 
 }  // namespace
@@ -78,16 +78,16 @@ SceneConfig parseScene(const json& scene) {
   parseNumerics(scene, c);
 
   for (const auto& [name, m] : scene.at("materials").items()) {
-    Material mt;
+    Material mt;  // its defaults are the schema's
     mt.name = name;
     mt.unscaled_youngs_modulus_Pa = m.at("youngs_modulus_Pa").get<double>();
     mt.youngs_modulus_Pa = mt.unscaled_youngs_modulus_Pa * c.numerics.stiffness_scale;
     mt.poisson_ratio = m.at("poisson_ratio").get<double>();
     mt.density_kg_m3 = m.at("density_kg_m3").get<double>();
-    mt.friction = m.value("friction", 0.5);
-    mt.restitution = m.value("restitution", 0.5);
-    mt.rolling_friction = m.value("rolling_friction", 0.0);
-    mt.rigid_tool = m.value("rigid_tool", false);
+    mt.friction = m.value("friction", mt.friction);
+    mt.restitution = m.value("restitution", mt.restitution);
+    mt.rolling_friction = m.value("rolling_friction", mt.rolling_friction);
+    mt.rigid_tool = m.value("rigid_tool", mt.rigid_tool);
     c.materials.push_back(mt);
   }
   const MaterialIndex mats(c.materials);
@@ -132,8 +132,8 @@ SceneConfig parseScene(const json& scene) {
     }
   }
 
-  c.gravity_m_s2 = scene.value("gravity_m_s2", common::defaultGravity_m_s2());
-  c.seed = scene.value("seed", std::uint64_t{0});
+  c.gravity_m_s2 = scene.value("gravity_m_s2", c.gravity_m_s2);
+  c.seed = scene.value("seed", c.seed);
   c.rockfall = scene.contains("block");
   const bool has_particles = scene.contains("particles");
   if (c.rockfall && has_particles) {
@@ -150,13 +150,12 @@ SceneConfig parseScene(const json& scene) {
   }
 
   const json ground = scene.value("ground", json::object());
-  c.has_ground = ground.value("type", std::string("plane")) == "plane";
-  c.ground_z_m = ground.value("z_m", 0.0);
+  if (ground.contains("type")) c.has_ground = ground.at("type") == "plane";
+  c.ground_z_m = ground.value("z_m", c.ground_z_m);
   const int block_material = c.rockfall ? mats.resolve(scene.at("block"), "material", "$.block") : -1;
   c.ground_material = c.has_ground ? mats.resolve(ground, "material", "$.ground", block_material) : 0;
-  c.ground_work_split = ground.value("loading_work_split", std::string("compliance")) == "particle"
-                            ? GroundWorkSplit::kParticle
-                            : GroundWorkSplit::kCompliance;
+  if (ground.contains("loading_work_split"))
+    c.ground_work_split = groundWorkSplitNamed(ground.at("loading_work_split").get<std::string>());
   if (ground.contains("bed") && !c.rockfall) {
     throw common::InputError("$.ground.bed", "a granular bed is only available in rockfall scenes (`block`)");
   }
@@ -192,7 +191,7 @@ SceneConfig parseScene(const json& scene) {
         pi.mass_kg = rho * 4.0 / 3.0 * std::numbers::pi * pi.radius_m * pi.radius_m * pi.radius_m;
         size_r = lowest = pi.radius_m;
       }
-      pi.breakable = p.value("breakable", true);
+      pi.breakable = p.value("breakable", sceneDefault<bool>("/properties/particles/items/properties/breakable"));
       if (c.has_ground) {
         const double pen = c.ground_z_m - (pi.position_m.z() - lowest);
         if (pen > c.numerics.max_overlap_fraction * size_r) {

@@ -1,5 +1,7 @@
 #include <rocksweep/results/parameter_set.hpp>
 
+#include <rocksweep/common/embedded_schemas.hpp>
+
 #include "csv_format.hpp"
 
 #include <algorithm>
@@ -74,7 +76,12 @@ ParameterSet describeParameterSet(const StoreContents& contents) {
         block.contains("shape") && block["shape"].is_object() ? block["shape"].value("type", "sphere") : "sphere";
     addDistinct(lists, "block_shape", block_shape);
     // A sphere always breaks into sphere proxies; a polyhedron into what fragment_shape says.
-    addDistinct(lists, "fragment_shape", block_shape == "sphere" ? "sphere" : breakage.value("fragment_shape", "polyhedron"));
+    addDistinct(lists, "fragment_shape",
+                block_shape == "sphere"
+                    ? "sphere"
+                    : breakage.value(
+                          "fragment_shape",
+                          common::schemaDefault("scene", "/definitions/breakage/properties/fragment_shape").get<std::string>()));
     if (scene.contains("ground") && scene["ground"].is_object())
       for (const auto& [k, v] : scene["ground"].items()) addDistinct(lists, "ground." + k, v);
   }

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include <rocksweep/common/input_error.hpp>
+#include <rocksweep/engine/scene_defaults.hpp>
 #include <rocksweep/studies/parallel_runs.hpp>
 #include <rocksweep/studies/report_files.hpp>
 #include <rocksweep/studies/run_metrics.hpp>
@@ -113,7 +114,7 @@ ConvergenceReport runConvergence(const ConvergenceOptions& o) {
   if (o.seeds < 1) throw InputError("--seeds", "must be at least 1");
   if (!(o.tolerance > 0.0)) throw InputError("--tolerance", "must be > 0");
   if (o.ladder.empty()) throw InputError("ladder", "needs at least the reference setting");
-  const std::uint64_t seed0 = o.scene.value("seed", std::uint64_t{0});
+  const std::uint64_t seed0 = o.scene.value("seed", engine::sceneDefault<std::uint64_t>("/properties/seed"));
   const std::size_t n_set = o.ladder.size();
   const std::size_t n_seed = static_cast<std::size_t>(o.seeds);
 

@@ -1,5 +1,6 @@
 #include <rocksweep/studies/held_out.hpp>
 
+#include <rocksweep/common/embedded_schemas.hpp>
 #include <rocksweep/common/scene_facts.hpp>
 #include <rocksweep/studies/field_validation.hpp>
 
@@ -191,9 +192,13 @@ json runHeldOut(const json& file, const HeldOutOptions& options) {
   const json& cases = file.at("cases");
   const json& ho = file.at("held_out");
   const json& base = file.at("base_scene");
-  const std::string objective = ho.value("objective", std::string("count"));
-  const std::size_t sel_seeds = ho.value("selection_seeds", file.value("seeds", 10));
-  const std::size_t pred_seeds = ho.value("prediction_seeds", 100);
+  const auto schema_default = [](const std::string& pointer) { return common::schemaDefault("validation", pointer); };
+  const std::string objective =
+      ho.value("objective", schema_default("/properties/held_out/properties/objective").get<std::string>());
+  const std::size_t sel_seeds =
+      ho.value("selection_seeds", file.value("seeds", schema_default("/properties/seeds").get<std::size_t>()));
+  const std::size_t pred_seeds =
+      ho.value("prediction_seeds", schema_default("/properties/held_out/properties/prediction_seeds").get<std::size_t>());
   if (cases.size() < 2)
     throw InputError("$.cases", "a held-out validation needs at least 2 cases (one predicted, the others choosing)");
   const auto candidates = expandCandidates(ho.at("candidates"));

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include <rocksweep/common/input_error.hpp>
+#include <rocksweep/engine/scene_defaults.hpp>
 #include <rocksweep/engine/simulate.hpp>
 #include <rocksweep/results/job_metrics.hpp>
 #include <rocksweep/results/job_record.hpp>
@@ -47,7 +48,8 @@ RunMetrics metricsOf(const nlohmann::json& scene, const TimedRun& run) {
   }
   if (!r.contains("rockfall"))
     throw common::InputError("$", "the convergence study needs a rockfall scene (block + drop_height_m)");
-  const auto job = results::makeJobRecord("seed " + std::to_string(scene.value("seed", 0)), scene, nullptr, r);
+  const auto job = results::makeJobRecord(
+      "seed " + std::to_string(scene.value("seed", engine::sceneDefault<int>("/properties/seed"))), scene, nullptr, r);
   if (!job) throw common::InputError("$", "the convergence study needs a rockfall scene (block + drop_height_m)");
   const results::JobMetrics jm = results::computeJobMetrics(*job, results::UltimateCurve{});
   m.relative_breakage = jm.breakage.relative_breakage;

@@ -1,6 +1,7 @@
 #include <rocksweep/studies/stability.hpp>
 
 #include <rocksweep/common/scene_facts.hpp>
+#include <rocksweep/engine/scene_defaults.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -109,7 +110,8 @@ StabilityOutcome checkStabilityResult(const StabilityCase& c, const json& scene,
   o.wall_time_s = numberOr(num, "wall_time_s", 0.0);
   o.max_overlap_fraction = numberOr(num, "max_overlap_fraction", std::nan(""));
   o.energy_error = std::abs(numberOr(r.at("energy"), "balance_error", std::nan("")));
-  o.energy_tolerance = scene.contains("numerics") ? scene["numerics"].value("energy_tolerance", 0.01) : 0.01;
+  o.energy_tolerance = engine::numericsDefault<double>("energy_tolerance");
+  if (scene.contains("numerics")) o.energy_tolerance = scene["numerics"].value("energy_tolerance", o.energy_tolerance);
   o.n_fragments = r.contains("n_fragments") ? r.at("n_fragments").get<double>() : static_cast<double>(r.value("n_particles", 0));
 
   add(o, "status_ok", o.status == "ok", o.status == "ok" ? "ok" : r.value("failure", o.status));
@@ -125,8 +127,9 @@ StabilityOutcome checkStabilityResult(const StabilityCase& c, const json& scene,
   o.mass_error = std::abs(m_end - m0) / m0;
   add(o, "mass", o.mass_error <= kMassTolerance, "relative " + fmt(o.mass_error) + " <= " + fmt(kMassTolerance));
 
-  const bool has_ground = !(scene.contains("ground") && scene["ground"].value("type", "plane") == "none");
-  const double z_ground = scene.contains("ground") ? scene["ground"].value("z_m", 0.0) : 0.0;
+  const json ground = scene.value("ground", json::object());
+  const bool has_ground = ground.value("type", engine::sceneDefault<std::string>("/properties/ground/properties/type")) != "none";
+  const double z_ground = ground.value("z_m", engine::sceneDefault<double>("/properties/ground/properties/z_m"));
   const double g = scene.value("gravity_m_s2", common::defaultGravity_m_s2());
   if (has_ground) {
     double worst = 0.0;

@@ -4,6 +4,7 @@
 #include <rocksweep/sweep/json_path.hpp>
 #include <rocksweep/sweep/sweep_spec.hpp>
 
+#include <rocksweep/common/embedded_schemas.hpp>
 #include <rocksweep/common/input_error.hpp>
 #include <rocksweep/common/json_validation.hpp>
 #include <rocksweep/common/scene_facts.hpp>
@@ -42,7 +43,10 @@ std::vector<json> rangeValues(const json& range, const std::string& at) {
   const double start = range.at("start").get<double>();
   const double stop = range.at("stop").get<double>();
   const auto num = range.at("num").get<std::int64_t>();
-  const bool log = range.value("scale", std::string("linear")) == "log";
+  const bool log =
+      range.value("scale",
+                  common::schemaDefault("sweep", "/definitions/axis/properties/range/properties/scale").get<std::string>()) ==
+      "log";
   if (!std::isfinite(start) || !std::isfinite(stop)) throw InputError(at + ".range", "start and stop must be finite");
   if (log && (start <= 0 || stop <= 0))
     throw InputError(at + (start <= 0 ? ".range.start" : ".range.stop"), "a log-scale range needs start > 0 and stop > 0");
@@ -283,12 +287,13 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
                                                            "\" is a rockfall quantity (needs block and drop_height_m "
                                                            "in the scene); use result.KEY for other scenes");
   }
-  const std::int64_t replicates = has_seeds  ? static_cast<std::int64_t>(spec["seeds"].size())
-                                  : adaptive ? adaptive->min
-                                             : spec.value("replicates", std::int64_t{1});
+  const std::int64_t replicates =
+      has_seeds  ? static_cast<std::int64_t>(spec["seeds"].size())
+      : adaptive ? adaptive->min
+                 : spec.value("replicates", common::schemaDefault("sweep", "/properties/replicates").get<std::int64_t>());
 
   // Count before expanding so a 10^9-point grid is refused in microseconds and bounded memory.
-  const auto max_jobs = spec.value("max_jobs", std::int64_t{100000});
+  const auto max_jobs = spec.value("max_jobs", common::schemaDefault("sweep", "/properties/max_jobs").get<std::int64_t>());
   std::int64_t count = adaptive ? adaptive->max : replicates;  // the most jobs it can come to
   for (const auto& a : axes) {
     count *= static_cast<std::int64_t>(a.size());

@@ -9,23 +9,24 @@
 namespace rocksweep::engine::breakage {
 
 BreakageParams parseBreakageParams(const nlohmann::json& block) {
-  BreakageParams p;
+  BreakageParams p;  // the schema's defaults
   p.rule.d_ref_m = block.at("d_ref_m").get<double>();
   p.rule.e_min_ref_J_kg = block.at("e_min_ref_J_kg").get<double>();
   p.rule.selection_S_kg_J = block.at("selection_S_kg_J").get<double>();
   p.rule.t10_max_pct = block.at("t10_max_pct").get<double>();
   p.d_min_m = block.value("d_min_m", p.d_min_m);
-  p.d_min_fraction = block.value("d_min_fraction", 0.0);
+  p.d_min_fraction = block.value("d_min_fraction", p.d_min_fraction);
   if (block.contains("tn_alpha")) p.family.alpha = block.at("tn_alpha").get<std::array<double, 5>>();
   if (block.contains("tn_beta")) p.family.beta = block.at("tn_beta").get<std::array<double, 5>>();
   p.laguerre_iterations = block.value("laguerre_iterations", p.laguerre_iterations);
   p.max_fragments_per_event = block.value("max_fragments_per_event", p.max_fragments_per_event);
   p.fragment_velocity_factor = block.value("fragment_velocity_factor", p.fragment_velocity_factor);
-  p.t10_rule = block.value("t10_rule", std::string("episode")) == "strength" ? T10Rule::kStrength : T10Rule::kEpisode;
-  p.fracture_energy =
-      block.value("fracture_energy", std::string("threshold")) == "none" ? FractureEnergy::kNone : FractureEnergy::kThreshold;
-  p.siblings_pass_through = block.value("sibling_contacts", std::string("pass_through")) != "shrink";
-  p.polyhedral_fragments = block.value("fragment_shape", std::string("polyhedron")) != "sphere";
+  if (block.contains("t10_rule")) p.t10_rule = t10RuleNamed(block.at("t10_rule").get<std::string>());
+  if (block.contains("fracture_energy")) p.fracture_energy = fractureEnergyNamed(block.at("fracture_energy").get<std::string>());
+  if (block.contains("sibling_contacts"))
+    p.siblings_pass_through = siblingsPassThrough(block.at("sibling_contacts").get<std::string>());
+  if (block.contains("fragment_shape"))
+    p.polyhedral_fragments = polyhedralFragments(block.at("fragment_shape").get<std::string>());
   return p;
 }
 

@@ -2,21 +2,24 @@
 #include <string>
 #include <vector>
 
+#include <rocksweep/engine/scene_defaults.hpp>
+
 namespace rocksweep::engine {
 
 // One material as the engine uses it. youngs_modulus_Pa already includes numerics.stiffness_scale.
+// Defaults: the scene schema's (scene_defaults.hpp).
 struct Material {
   std::string name;
-  double youngs_modulus_Pa = 0.0;           // > 0 (scaled)
-  double unscaled_youngs_modulus_Pa = 0.0;  // as given in the scene
-  double poisson_ratio = 0.25;              // [0, 0.49]
-  double density_kg_m3 = 0.0;               // > 0
-  double friction = 0.5;                    // Coulomb coefficient, >= 0
-  double restitution = 0.5;                 // (0, 1]
-  double rolling_friction = 0.0;            // >= 0; 0 = no rolling resistance
+  double youngs_modulus_Pa = 0.0;                                         // > 0 (scaled)
+  double unscaled_youngs_modulus_Pa = 0.0;                                // as given in the scene
+  double poisson_ratio = 0.25;                                            // [0, 0.49]
+  double density_kg_m3 = 0.0;                                             // > 0
+  double friction = materialDefault<double>("friction");                  // Coulomb coefficient, >= 0
+  double restitution = materialDefault<double>("restitution");            // (0, 1]
+  double rolling_friction = materialDefault<double>("rolling_friction");  // >= 0; 0 = no rolling resistance
   // A rigid tool for breakage energy (the drop-weight test's ball): a body of this material takes
   // no share of a contact's loading work; its partner takes all of it.
-  bool rigid_tool = false;
+  bool rigid_tool = materialDefault<bool>("rigid_tool");
 
   double shearModulus_Pa() const { return youngs_modulus_Pa / (2.0 * (1.0 + poisson_ratio)); }
   // Normal compliance (1 - nu^2) / E, 1/Pa: the share of a contact's loading work a particle takes.

@@ -10,29 +10,36 @@
 #include <rocksweep/engine/contact_law.hpp>
 #include <rocksweep/engine/material.hpp>
 #include <rocksweep/engine/particle_store.hpp>
+#include <rocksweep/engine/scene_defaults.hpp>
 
 namespace rocksweep::engine {
 
+// numerics.stop_rule: "no_further_breakage" or "at_rest".
+inline bool stopsWhenNoFurtherBreakage(const std::string& stop_rule) { return stop_rule == "no_further_breakage"; }
+
+// Defaults: the scene schema's (scene_defaults.hpp).
 struct NumericsConfig {
-  double dt_fraction = 0.2;          // of min(Rayleigh step, Hertz time)
-  std::optional<double> dt_s;        // fixed step, s (overrides dt_fraction)
-  std::optional<double> end_time_s;  // time cap, s
+  double dt_fraction = numericsDefault<double>("dt_fraction");  // of min(Rayleigh step, Hertz time)
+  std::optional<double> dt_s;                                   // fixed step, s (overrides dt_fraction)
+  std::optional<double> end_time_s;                             // time cap, s
   std::optional<std::uint64_t> max_steps;
-  double skin_fraction = 0.1;         // Verlet skin / largest radius (initial; updated by replace())
-  double stiffness_scale = 1.0;       // already applied to the materials
-  double energy_tolerance = 0.01;     // relative energy growth that fails the run
-  double max_overlap_fraction = 0.5;  // overlap / smaller radius that fails the run (docs/MODEL.md §12)
-  bool galilean_rebuild = true;       // also skip rebuilds while particles move together
+  double skin_fraction =
+      numericsDefault<double>("skin_fraction");  // Verlet skin / largest radius (initial; updated by replace())
+  double stiffness_scale = numericsDefault<double>("stiffness_scale");    // already applied to the materials
+  double energy_tolerance = numericsDefault<double>("energy_tolerance");  // relative energy growth that fails the run
+  // Overlap / smaller radius that fails the run (docs/MODEL.md §12).
+  double max_overlap_fraction = numericsDefault<double>("max_overlap_fraction");
+  bool galilean_rebuild = true;  // also skip rebuilds while particles move together
   // Sleeping: a particle slower than this (|v| + |w| r, m/s) that touches something and can no
   // longer break, at two stop checks in a row, is frozen until a touching body moves 4x faster.
   // Unset: 5e-3 x the impact speed in rockfall scenes, off (0) otherwise.
   std::optional<double> sleep_speed_m_s;
   // Free flight: while no awake particle touches anything, all particles are advanced along
   // their exact ballistic paths to just before the first possible contact (docs/MODEL.md §10).
-  bool ballistic_flight = true;
+  bool ballistic_flight = numericsDefault<bool>("ballistic_flight");
   // Rockfall scenes stop once nothing can break any more (docs/MODEL.md §8); false
   // (`numerics.stop_rule: "at_rest"`) runs on to rest or the cap, for run-out and for checking the rule.
-  bool stop_when_no_further_breakage = true;
+  bool stop_when_no_further_breakage = stopsWhenNoFurtherBreakage(numericsDefault<std::string>("stop_rule"));
 };
 
 // Who takes the loading work of a contact with the ground plane (breakage energy, docs/MODEL.md §3).
@@ -40,6 +47,10 @@ enum class GroundWorkSplit {
   kParticle,    // the particle takes all of it: a rigid base (a drop-weight test's anvil)
   kCompliance,  // split by compliance as between two particles: a deformable surface of its material
 };
+// ground.loading_work_split: "particle" or "compliance".
+inline GroundWorkSplit groundWorkSplitNamed(const std::string& name) {
+  return name == "particle" ? GroundWorkSplit::kParticle : GroundWorkSplit::kCompliance;
+}
 
 struct SnapshotConfig {
   std::string path;      // HDF5 file; XDMF is written next to it (same stem, .xdmf)
@@ -64,16 +75,17 @@ struct RockfallInfo {
 struct SceneConfig {
   std::vector<Material> materials;
   PairTable pairs;  // (n_materials x n_materials)
-  bool has_ground = true;
-  double ground_z_m = 0.0;
+  bool has_ground = sceneDefault<std::string>("/properties/ground/properties/type") == "plane";
+  double ground_z_m = sceneDefault<double>("/properties/ground/properties/z_m");
   int ground_material = 0;
-  GroundWorkSplit ground_work_split = GroundWorkSplit::kCompliance;
+  GroundWorkSplit ground_work_split =
+      groundWorkSplitNamed(sceneDefault<std::string>("/properties/ground/properties/loading_work_split"));
   double gravity_m_s2 = common::defaultGravity_m_s2();
   std::vector<ParticleInit> particles;
   NumericsConfig numerics;
   bool output_particles = true;
   std::optional<SnapshotConfig> snapshots;
-  std::uint64_t seed = 0;
+  std::uint64_t seed = sceneDefault<std::uint64_t>("/properties/seed");
   bool rockfall = false;
   RockfallInfo rockfall_info;
   double initial_block_diameter_m = 0.0;

@@ -10,6 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <rocksweep/common/embedded_schemas.hpp>
+
 namespace rocksweep::studies {
 
 struct ModelChoice {
@@ -30,8 +32,9 @@ struct SensitivityOptions {
   nlohmann::json sweep_scene;                     // a rockfall breakage scene (the default sweep's base)
   std::vector<std::pair<double, double>> points;  // (block diameter m, drop height m)
   nlohmann::json field;                           // a validation file (schemas/validation.schema.json); null: skip
-  int seeds = 6;
-  int field_seeds = 10;
+  // The sensitivity schema's defaults (a spec's seeds / field_seeds).
+  int seeds = common::schemaDefault("sensitivity", "/properties/seeds").get<int>();
+  int field_seeds = common::schemaDefault("sensitivity", "/properties/field_seeds").get<int>();
   unsigned workers = 1;
   std::vector<ModelChoice> choices = defaultModelChoices();
 };

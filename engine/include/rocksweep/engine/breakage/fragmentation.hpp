@@ -3,6 +3,7 @@
 // fragments with exact mass bookkeeping.
 #include <cstddef>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -12,6 +13,7 @@
 #include <rocksweep/engine/breakage/fragment_sizes.hpp>
 #include <rocksweep/engine/breakage/laguerre_fragmenter.hpp>
 #include <rocksweep/engine/breakage/progeny_curve.hpp>
+#include <rocksweep/engine/scene_defaults.hpp>
 
 namespace rocksweep::engine::breakage {
 
@@ -24,26 +26,37 @@ enum class T10Rule { kEpisode, kStrength };
 // 2004: the minimum specific energy for breakage), taken from the energy the contacts give back.
 enum class FractureEnergy { kThreshold, kNone };
 
-// The scene's `breakage` block (schemas/scene.schema.json #/definitions/breakage), with defaults.
+// The settings the breakage block's names stand for.
+inline T10Rule t10RuleNamed(const std::string& t10_rule) {
+  return t10_rule == "strength" ? T10Rule::kStrength : T10Rule::kEpisode;
+}
+inline FractureEnergy fractureEnergyNamed(const std::string& fracture_energy) {
+  return fracture_energy == "none" ? FractureEnergy::kNone : FractureEnergy::kThreshold;
+}
+inline bool siblingsPassThrough(const std::string& sibling_contacts) { return sibling_contacts != "shrink"; }
+inline bool polyhedralFragments(const std::string& fragment_shape) { return fragment_shape != "sphere"; }
+
+// The scene's `breakage` block (schemas/scene.schema.json #/definitions/breakage), with the
+// schema's defaults (scene_defaults.hpp).
 struct BreakageParams {
   AbT10Params rule;
   TnFamily family;
-  double d_min_m = 0.00025;     // absolute minimum fragment size
-  double d_min_fraction = 0.0;  // relative to the initial block; 0 = not given
-  int laguerre_iterations = 20;
-  std::size_t max_fragments_per_event = 2000;
+  double d_min_m = breakageDefault<double>("d_min_m");  // absolute minimum fragment size
+  double d_min_fraction = 0.0;                          // relative to the initial block; 0 = not given
+  int laguerre_iterations = breakageDefault<int>("laguerre_iterations");
+  std::size_t max_fragments_per_event = breakageDefault<std::size_t>("max_fragments_per_event");
   // Scales the fragments' rigid-body velocity and spin; < 1 destroys (1 - f^2) of their kinetic
   // energy and the event's momentum (a sensitivity option; 1 conserves both).
-  double fragment_velocity_factor = 1.0;
-  T10Rule t10_rule = T10Rule::kEpisode;
+  double fragment_velocity_factor = breakageDefault<double>("fragment_velocity_factor");
+  T10Rule t10_rule = t10RuleNamed(breakageDefault<std::string>("t10_rule"));
   // Sphere proxies of cells that tile the parent overlap: true = overlapping siblings pass through
   // each other until they first separate (proxies keep their true size); false = each proxy
   // shrinks until no sibling overlaps (engine model 0.2; proxies denser than rock).
-  bool siblings_pass_through = true;
-  FractureEnergy fracture_energy = FractureEnergy::kThreshold;
+  bool siblings_pass_through = siblingsPassThrough(breakageDefault<std::string>("sibling_contacts"));
+  FractureEnergy fracture_energy = fractureEnergyNamed(breakageDefault<std::string>("fracture_energy"));
   // breakage.fragment_shape: a polyhedral parent breaks into polyhedral cells (true) or into
   // sphere proxies (false). A sphere always breaks into sphere proxies.
-  bool polyhedral_fragments = true;
+  bool polyhedral_fragments = polyhedralFragments(breakageDefault<std::string>("fragment_shape"));
 };
 
 // Reads an already schema-validated breakage block.
