@@ -1,6 +1,6 @@
 # rocksweep_studies: studies that run the engine directly, outside a sweep store - the numerical
-# convergence ladder, the stability suite and the field validation of paper Table 3. Scenes run
-# through engine::runScene; B_r / d50 / PSD come from rocksweep_results.
+# convergence ladder, the stability suite, the drop-weight calibration and the field validation of
+# paper Table 3. Scenes run through engine::runScene; B_r / d50 / PSD come from rocksweep_results.
 find_package(Threads REQUIRED)
 
 add_library(rocksweep_studies
@@ -14,6 +14,7 @@ add_library(rocksweep_studies
   src/held_out.cpp
   src/field_validation.cpp
   src/sensitivity.cpp
+  src/calibration.cpp
 )
 add_library(rocksweep::studies ALIAS rocksweep_studies)
 target_include_directories(rocksweep_studies
