@@ -11,26 +11,25 @@
 #include <rocksweep/engine/breakage/psd.hpp>
 #include <rocksweep/engine/simulate.hpp>
 
+#include "support/scenes.hpp"
+
 using nlohmann::json;
 using namespace rocksweep::engine;
+using rocksweep::testing::rock;
+using rocksweep::testing::table2Breakage;
 
 namespace {
 
 json rockfallScene(double diameter_m, double height_m, double d_min_fraction, std::uint64_t seed) {
   json scene = json::parse(R"({
-    "materials": {"rock": {"youngs_modulus_Pa": 52e9, "poisson_ratio": 0.25, "density_kg_m3": 2930,
-                           "restitution": 0.5, "friction": 0.5}},
     "numerics": {"stiffness_scale": 0.1, "dt_fraction": 0.1, "end_time_s": 0.15},
     "output": {"particles": false, "counts_above_volume_m3": [1e-4, 1e-3]}
   })");
   scene["block"] = {{"diameter_m", diameter_m}};
   scene["drop_height_m"] = height_m;
   scene["seed"] = seed;
-  scene["breakage"] = {{"d_ref_m", 0.005},
-                       {"e_min_ref_J_kg", 100},
-                       {"selection_S_kg_J", 0.002},
-                       {"t10_max_pct", 47.5},
-                       {"d_min_fraction", d_min_fraction}};
+  scene["materials"]["rock"] = rock();
+  scene["breakage"] = table2Breakage({{"d_min_fraction", d_min_fraction}});
   return scene;
 }
 
@@ -163,9 +162,7 @@ TEST(FragmentPlacement, RelaxationKeepsProxiesLargerAndStillSeparated) {
 TEST(BreakageEngine, BreakingOnNeighboursAuditsFragmentsAndNeighbours) {
   // A 0.3 m rock hits four unbreakable grains resting on the ground: its fragments are inserted
   // next to (and kept clear of) the neighbours it was pressing on.
-  const json scene = json::parse(R"({
-    "materials": {"rock": {"youngs_modulus_Pa": 52e9, "poisson_ratio": 0.25, "density_kg_m3": 2930,
-                           "restitution": 0.5, "friction": 0.5}},
+  json scene = json::parse(R"({
     "particles": [
       {"position_m": [0.06, 0.06, 0.05], "radius_m": 0.05, "breakable": false},
       {"position_m": [-0.06, 0.06, 0.05], "radius_m": 0.05, "breakable": false},
@@ -179,6 +176,7 @@ TEST(BreakageEngine, BreakingOnNeighboursAuditsFragmentsAndNeighbours) {
     "output": {"particles": false},
     "seed": 4
   })");
+  scene["materials"]["rock"] = rock();
   const json r = runScene(scene);
   ASSERT_EQ(r.at("status"), "ok") << r.value("failure", "");
   EXPECT_GE(r.at("breakage_events").get<int>(), 1);
@@ -237,14 +235,13 @@ TEST(BreakageEngine, APieceAtTheResolutionLimitSurvivesA60MetrePerSecondImpactUn
   // break (LIGGGHTS-PFM's min_break_rad rule) however hard it is hit: driven into the ground at
   // 60 m/s (1800 J/kg >> E_min(4 cm) = 12.5 J/kg), its criterion is met but its mass stays resolved.
   json scene = json::parse(R"({
-    "materials": {"rock": {"youngs_modulus_Pa": 52e9, "poisson_ratio": 0.25, "density_kg_m3": 2930,
-                           "restitution": 0.5, "friction": 0.5}},
     "gravity_m_s2": 0.0,
     "particles": [{"position_m": [0, 0, 0.0201], "radius_m": 0.02, "velocity_m_s": [0, 0, -60]}],
     "numerics": {"end_time_s": 0.002, "dt_fraction": 0.1},
     "breakage": {"d_ref_m": 0.005, "e_min_ref_J_kg": 100, "selection_S_kg_J": 0.002, "t10_max_pct": 47.5,
                  "d_min_m": 0.035}
   })");
+  scene["materials"]["rock"] = rock();
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     scene["seed"] = seed;
     const json r = runScene(scene);
@@ -304,13 +301,12 @@ TEST(BreakageEngine, ProgenyDoesNotDependOnTheTimeStep) {
   // (fines fraction within 0.02 over 6 seeds; at the first impact P saturates, so the fines are
   // set by t10 = A P(e) and the episode's energy, which the step must not change).
   json scene = json::parse(R"({
-    "materials": {"rock": {"youngs_modulus_Pa": 52e9, "poisson_ratio": 0.25, "density_kg_m3": 2930,
-                           "restitution": 0.5, "friction": 0.5}},
     "block": {"diameter_m": 1.0}, "drop_height_m": 10,
     "breakage": {"d_ref_m": 0.005, "e_min_ref_J_kg": 100, "selection_S_kg_J": 0.0002, "t10_max_pct": 47.5,
                  "d_min_fraction": 0.075, "laguerre_iterations": 5},
     "numerics": {"end_time_s": 0.01}
   })");
+  scene["materials"]["rock"] = rock();
   double fines[3] = {0.0, 0.0, 0.0}, t10[3] = {0.0, 0.0, 0.0};
   int broken[3] = {0, 0, 0};
   const double dt_fraction[3] = {0.05, 0.1, 0.2};

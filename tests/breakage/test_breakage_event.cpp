@@ -13,23 +13,19 @@
 #include <rocksweep/engine/breakage/fragment_release.hpp>
 #include <rocksweep/engine/simulate.hpp>
 
+#include "support/scenes.hpp"
+
 using nlohmann::json;
 using namespace rocksweep::engine;
 using namespace rocksweep::engine::breakage;
+using rocksweep::testing::kRockDensity_kg_m3;
+using rocksweep::testing::rock;
+using rocksweep::testing::table2Breakage;
 
 namespace {
 
-json rock(double e = 0.5, double mu = 0.5) {
-  return {{"youngs_modulus_Pa", 52e9}, {"poisson_ratio", 0.25}, {"density_kg_m3", 2930.0}, {"restitution", e}, {"friction", mu}};
-}
-
 json table2(double d_min_fraction = 0.1) {
-  return {{"d_ref_m", 0.005},
-          {"e_min_ref_J_kg", 100},
-          {"selection_S_kg_J", 0.002},
-          {"t10_max_pct", 47.5},
-          {"d_min_fraction", d_min_fraction},
-          {"laguerre_iterations", 5}};
+  return table2Breakage({{"d_min_fraction", d_min_fraction}, {"laguerre_iterations", 5}});
 }
 
 double sumOfCauses(const json& r) {
@@ -113,7 +109,7 @@ TEST(BreakageEvent, HeadOnPairConservesMomentumThroughTheEventAndTheRun) {
   const json r = runScene(s);
   ASSERT_EQ(r.at("status"), "ok") << r.value("failure", "");
   ASSERT_GE(r.at("breakage_events").get<int>(), 1);
-  const double m1 = 2930.0 * 4.0 / 3.0 * M_PI * 0.008, m2 = 2930.0 * 4.0 / 3.0 * M_PI * 0.003375;
+  const double m1 = kRockDensity_kg_m3 * 4.0 / 3.0 * M_PI * 0.008, m2 = kRockDensity_kg_m3 * 4.0 / 3.0 * M_PI * 0.003375;
   const Eigen::Vector3d p0 = m1 * Eigen::Vector3d(20.0, 1.0, 0.0) + m2 * Eigen::Vector3d(-10.0, 0.0, 0.0);
   Eigen::Vector3d p = vec(r.at("breakage").at("fines_momentum_kg_m_s"));
   for (const json& q : r.at("particles")) p += q.at("mass_kg").get<double>() * vec(q.at("velocity_m_s"));

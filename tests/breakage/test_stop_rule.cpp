@@ -6,8 +6,12 @@
 
 #include <rocksweep/engine/simulate.hpp>
 
+#include "support/scenes.hpp"
+
 using nlohmann::json;
 using rocksweep::engine::runScene;
+using rocksweep::testing::rockMaterial;
+using rocksweep::testing::table2Breakage;
 
 namespace {
 
@@ -15,12 +19,10 @@ namespace {
 // resolution so that a run to rest takes seconds.
 json fieldScene(double diameter_m, double height_m, std::uint64_t seed) {
   json s;
-  s["materials"]["limestone"] = {{"youngs_modulus_Pa", 52e9}, {"poisson_ratio", 0.25}, {"density_kg_m3", 2930.0},
-                                 {"friction", 0.5},           {"restitution", 0.5},    {"rolling_friction", 0.2}};
+  s["materials"]["limestone"] = rockMaterial({{"friction", 0.5}, {"restitution", 0.5}, {"rolling_friction", 0.2}});
   s["block"] = {{"diameter_m", diameter_m}};
   s["drop_height_m"] = height_m;
-  s["breakage"] = {
-      {"d_ref_m", 0.005}, {"e_min_ref_J_kg", 100}, {"selection_S_kg_J", 4e-5}, {"t10_max_pct", 4.0}, {"d_min_fraction", 0.1}};
+  s["breakage"] = table2Breakage({{"selection_S_kg_J", 4e-5}, {"t10_max_pct", 4.0}, {"d_min_fraction", 0.1}});
   s["seed"] = seed;
   return s;
 }

@@ -11,6 +11,7 @@
 
 #include "support/cli_run.hpp"
 #include "support/files.hpp"
+#include "support/scenes.hpp"
 #include "support/specs.hpp"
 #include "support/temp_dir.hpp"
 
@@ -93,15 +94,10 @@ class CliJson : public ::testing::Test {
     // A cheap rockfall sweep with breakage: 2 heights x 1 replicate of a 0.2 m block.
     const json s = {{"name", "json"},
                     {"base_scene",
-                     {{"materials", {{"rock", {{"youngs_modulus_Pa", 5e10}, {"poisson_ratio", 0.25}, {"density_kg_m3", 2700}}}}},
+                     {{"materials", {{"rock", rockMaterial()}}},
                       {"block", {{"diameter_m", 0.2}}},
                       {"drop_height_m", 1},
-                      {"breakage",
-                       {{"d_ref_m", 0.005},
-                        {"e_min_ref_J_kg", 100},
-                        {"selection_S_kg_J", 0.002},
-                        {"t10_max_pct", 47.5},
-                        {"d_min_fraction", 0.2}}},
+                      {"breakage", table2Breakage({{"d_min_fraction", 0.2}})},
                       {"numerics", {{"end_time_s", 0.004}}}}},
                     {"parameters", json::array({{{"path", "drop_height_m"}, {"values", {5, 10}}}})}};
     writeFile(spec, s.dump());

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/scenes.hpp"
+
 #include <cmath>
 #include <numbers>
 
@@ -29,9 +31,8 @@ TEST(SchemaFacts, EquivalentDiameterAndBlockSize) {
 }
 
 TEST(SchemaValidation, UnknownKeyIsReportedAtItsPathWithTheNearestKey) {
-  json scene = {{"materials", {{"rock", {{"youngs_modulus_Pa", 5e10}, {"poisson_ratio", 0.25}, {"density_kg_m3", 2700}}}}},
-                {"block", {{"diameter_m", 1.0}}},
-                {"drop_hieght_m", 10.0}};
+  json scene = {
+      {"materials", {{"rock", rocksweep::testing::rockMaterial()}}}, {"block", {{"diameter_m", 1.0}}}, {"drop_hieght_m", 10.0}};
   try {
     validateAgainstSchema(scene, "scene");
     FAIL() << "accepted an unknown key";

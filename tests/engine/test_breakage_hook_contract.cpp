@@ -7,10 +7,10 @@
 
 #include <gtest/gtest.h>
 
-#include "scene_helpers.hpp"
+#include "support/scenes.hpp"
 
 using namespace rocksweep::engine;
-using namespace rocksweep::test;
+using namespace rocksweep::testing;
 using nlohmann::json;
 
 namespace {
@@ -85,8 +85,8 @@ TEST(BreakageHook, EqualSpheresShareLoadingWorkEqually) {
 
 TEST(BreakageHook, ComplianceShareBetweenMaterialsAndTheGroundsSplit) {
   json s;
-  s["materials"]["rock"] = rock(0.5, 0.5, 52e9);
-  s["materials"]["steel"] = {{"youngs_modulus_Pa", 182e9}, {"poisson_ratio", 0.3}, {"density_kg_m3", 7800.0}};
+  s["materials"]["rock"] = rock();
+  s["materials"]["steel"] = steelMaterial();
   s["ground"] = {{"material", "rock"}};
   s["gravity_m_s2"] = 0.0;
   json a = particle(0, 0, 0.5, 0.05, 0, 0, -5.0);
@@ -108,7 +108,8 @@ TEST(BreakageHook, ComplianceShareBetweenMaterialsAndTheGroundsSplit) {
     sim.setBreakageHook(std::move(hook));
     for (int k = 0; k < 200 && h->work[1] == 0.0; ++k) sim.step();
     sim.run();
-    const double c_steel = (1 - 0.09) / 182e9, c_rock = (1 - 0.0625) / 52e9;
+    const double c_steel = (1 - kSteelPoissonRatio * kSteelPoissonRatio) / kSteelYoungsModulus_Pa,
+                 c_rock = (1 - kRockPoissonRatio * kRockPoissonRatio) / kRockYoungsModulus_Pa;
     ASSERT_GT(h->work[1], 0.0);
     EXPECT_NEAR(h->work[0] / (h->work[0] + h->work[1]), c_steel / (c_steel + c_rock), 1e-9);
     const double share = std::string(split) == "particle" ? 1.0 : 0.5;

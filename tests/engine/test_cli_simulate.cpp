@@ -5,7 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "scene_helpers.hpp"
+#include "support/scenes.hpp"
 #include "support/cli_run.hpp"
 #include "support/files.hpp"
 #include "support/temp_dir.hpp"
@@ -14,7 +14,7 @@ using namespace rocksweep::testing;
 
 TEST(CliSimulate, WritesResultAndMapsBadInputToExitTwo) {
   TempDir dir;
-  auto scene = rocksweep::test::headOnScene(0.5, 1.0);
+  auto scene = rocksweep::testing::headOnScene(0.5, 1.0);
   scene["numerics"]["end_time_s"] = 1e-3;
   writeFile(dir / "scene.json", scene.dump());
   const auto written = runCli({"simulate", (dir / "scene.json").string(), "--out", (dir / "result.json").string()});
@@ -36,7 +36,7 @@ TEST(CliSimulate, WritesResultAndMapsBadInputToExitTwo) {
 TEST(CliSimulate, PolyhedralParticlesRunAndBadShapesExitTwo) {
   TempDir dir;
   nlohmann::json scene;
-  scene["materials"]["rock"] = rocksweep::test::rock();
+  scene["materials"]["rock"] = rocksweep::testing::rock();
   scene["particles"] = nlohmann::json::array({{{"position_m", {0.0, 0.0, 0.5}},
                                                {"shape", {{"type", "box"}, {"size_m", {1.0, 1.0, 1.0}}}},
                                                {"orientation", {1.0, 0.0, 0.0, 0.0}}}});

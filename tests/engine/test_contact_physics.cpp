@@ -8,10 +8,10 @@
 #include <cmath>
 #include <numbers>
 
-#include "scene_helpers.hpp"
+#include "support/scenes.hpp"
 
 using namespace rocksweep::engine;
-using namespace rocksweep::test;
+using namespace rocksweep::testing;
 using nlohmann::json;
 
 namespace {
@@ -24,7 +24,7 @@ struct Collision {
 };
 
 // Runs a two-body head-on collision until the spheres separate.
-Collision collide(double e, double v, double E = 52e9) {
+Collision collide(double e, double v, double E = kRockYoungsModulus_Pa) {
   Simulation sim(parseScene(headOnScene(e, v, 0.05, E)));
   const auto x = [&] { return sim.particles().position(); };
   Collision c{};
@@ -66,7 +66,7 @@ TEST(HertzContact, DurationAndEnergyConservationAtUnitRestitution) {
   for (double v : {1.0, 10.0, 63.0}) {
     const Collision c = collide(1.0, v);
     const double m = 0.5 * sphereMass(0.05), R = 0.025;
-    const double E = 1.0 / (2.0 * (1.0 - 0.25 * 0.25) / 52e9);
+    const double E = 1.0 / (2.0 * (1.0 - kRockPoissonRatio * kRockPoissonRatio) / kRockYoungsModulus_Pa);
     EXPECT_NEAR(c.duration_s, hertzDuration(m, R, E, v), 0.02 * hertzDuration(m, R, E, v)) << v;
     EXPECT_NEAR(c.max_overlap_m, hertzMaxOverlap(m, R, E, v), 0.01 * hertzMaxOverlap(m, R, E, v)) << v;
     EXPECT_NEAR(c.restitution, 1.0, 1e-4) << v;
@@ -88,7 +88,7 @@ TEST(HertzContact, SphereOnGroundMaxOverlap) {
       sim.step();
       max_ov = std::max(max_ov, 0.05 - sim.particles().position()[0].z());
     }
-    const double E = 1.0 / (2.0 * (1.0 - 0.25 * 0.25) / 52e9);
+    const double E = 1.0 / (2.0 * (1.0 - kRockPoissonRatio * kRockPoissonRatio) / kRockYoungsModulus_Pa);
     const double expected = hertzMaxOverlap(sphereMass(0.05), 0.05, E, v);
     EXPECT_NEAR(max_ov, expected, 0.02 * expected) << v;
   }
@@ -156,8 +156,7 @@ TEST(Friction, StickingLimitApproachesRolling) {
 TEST(StiffContact, SteelBallOnRockAt63MetresPerSecondIsStable) {
   nlohmann::json s;
   s["materials"]["rock"] = rock(0.5, 0.5);
-  s["materials"]["steel"] = {
-      {"youngs_modulus_Pa", 182e9}, {"poisson_ratio", 0.30}, {"density_kg_m3", 7800.0}, {"restitution", 0.5}, {"friction", 0.3}};
+  s["materials"]["steel"] = steelMaterial({{"restitution", 0.5}, {"friction", 0.3}});
   s["ground"] = {{"material", "rock"}};
   s["particles"] = {
       {{"position_m", {0, 0, 0.025}}, {"radius_m", 0.025}, {"velocity_m_s", {3.0, 0, -63.0}}, {"material", "steel"}}};
@@ -197,13 +196,12 @@ TEST(Gravity, FreeFallFollowsBallisticsExactly) {
 TEST(OverlapGuard, APebbleWedgedUnderAHeavyBallFailsTheRunOnlyPastTheGuard) {
   auto scene = [](double speed_m_s) {
     json s = json::parse(R"({
-      "materials": {"rock": {"youngs_modulus_Pa": 52e9, "poisson_ratio": 0.25, "density_kg_m3": 2930,
-                             "friction": 0.5, "restitution": 0.5}},
       "gravity_m_s2": 9.81,
       "particles": [{"position_m": [0, 0, 0.005], "radius_m": 0.005},
                     {"position_m": [0, 0, 0.2101], "radius_m": 0.2}],
       "numerics": {"end_time_s": 0.02, "dt_fraction": 0.1},
       "seed": 1})");
+    s["materials"]["rock"] = rock();
     s["particles"][1]["velocity_m_s"] = json::array({0.0, 0.0, -speed_m_s});
     return s;
   };

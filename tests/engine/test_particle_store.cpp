@@ -8,10 +8,10 @@
 
 #include <algorithm>
 
-#include "scene_helpers.hpp"
+#include "support/scenes.hpp"
 
 using namespace rocksweep::engine;
-using namespace rocksweep::test;
+using namespace rocksweep::testing;
 
 namespace {
 ParticleInit ball(double x, double r = 0.1) {

@@ -14,11 +14,11 @@
 #include <numbers>
 #include <sstream>
 
-#include "scene_helpers.hpp"
+#include "support/scenes.hpp"
 
 using namespace rocksweep::engine;
 using namespace rocksweep::common;
-using namespace rocksweep::test;
+using namespace rocksweep::testing;
 using nlohmann::json;
 
 namespace {

@@ -8,11 +8,11 @@
 
 #include <random>
 
-#include "scene_helpers.hpp"
+#include "support/scenes.hpp"
 
 using namespace rocksweep::engine;
 using namespace rocksweep::common;
-using namespace rocksweep::test;
+using namespace rocksweep::testing;
 using nlohmann::json;
 
 namespace {

@@ -8,17 +8,17 @@
 
 #include <fstream>
 
-#include "scene_helpers.hpp"
+#include "support/scenes.hpp"
 
 using namespace rocksweep::engine;
-using namespace rocksweep::test;
+using namespace rocksweep::testing;
 using nlohmann::json;
 
 namespace {
 
 json droppedSpheres(double sleep_speed_m_s, bool second_arrives) {
   json s;
-  s["materials"]["rock"] = rock(0.3, 0.5, 52e9 * 1e-3);
+  s["materials"]["rock"] = rock(0.3, 0.5, kRockYoungsModulus_Pa * 1e-3);
   s["particles"] = nlohmann::json::array({particle(0, 0, 0.06, 0.05, 0, 0, -1.0)});
   // A second sphere falls onto the first one after the first has settled.
   if (second_arrives) s["particles"].push_back(particle(0.01, 0, 1.5, 0.05));

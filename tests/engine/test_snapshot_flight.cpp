@@ -14,11 +14,11 @@
 
 #include <rocksweep/engine/simulate.hpp>
 
-#include "scene_helpers.hpp"
+#include "support/scenes.hpp"
 #include "support/temp_dir.hpp"
 
 using namespace rocksweep::engine;
-using namespace rocksweep::test;
+using namespace rocksweep::testing;
 using nlohmann::json;
 
 namespace {
@@ -85,8 +85,6 @@ std::vector<Frame> readFrames(const std::filesystem::path& h5, bool polyhedra) {
 // apart and land again, in free-flight jumps that hold many snapshot times at 2 ms.
 json breakageScene() {
   json s = json::parse(R"({
-    "materials": {"rock": {"youngs_modulus_Pa": 52e9, "poisson_ratio": 0.25, "density_kg_m3": 2930,
-                           "restitution": 0.5, "friction": 0.5, "rolling_friction": 0.2}},
     "block": {"diameter_m": 0.5},
     "drop_height_m": 5,
     "breakage": {"d_ref_m": 0.005, "e_min_ref_J_kg": 100, "selection_S_kg_J": 0.002, "t10_max_pct": 47.5,
@@ -95,6 +93,7 @@ json breakageScene() {
     "output": {"particles": true},
     "seed": 3
   })");
+  s["materials"]["rock"] = rockMaterial({{"restitution", 0.5}, {"friction", 0.5}, {"rolling_friction", 0.2}});
   return s;
 }
 

@@ -2,8 +2,8 @@
 #include <rocksweep/common/input_error.hpp>
 #include <rocksweep/results/charts.hpp>
 
-#include "csv_read.hpp"
-#include "synthetic_store.hpp"
+#include "support/csv.hpp"
+#include "support/synthetic_store.hpp"
 
 #include <SQLiteCpp/SQLiteCpp.h>
 #include <gtest/gtest.h>

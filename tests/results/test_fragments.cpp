@@ -6,8 +6,8 @@
 #include <rocksweep/results/fragment_fits.hpp>
 #include <rocksweep/results/predict_distribution.hpp>
 
-#include "csv_read.hpp"
-#include "synthetic_store.hpp"
+#include "support/csv.hpp"
+#include "support/synthetic_store.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // `rocksweep report`: one self-contained HTML file, opened in a real headless browser (Debian's
 // chromium, installed by scripts/install-deps.sh): it loads, every chart renders, no console error.
-#include "synthetic_store.hpp"
+#include "support/synthetic_store.hpp"
 
 #include "support/cli_run.hpp"
 #include "support/files.hpp"

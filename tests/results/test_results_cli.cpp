@@ -1,6 +1,6 @@
 // Integration: the real `rocksweep` executable, on a synthetic store and on a real smoke sweep.
-#include "csv_read.hpp"
-#include "synthetic_store.hpp"
+#include "support/csv.hpp"
+#include "support/synthetic_store.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

@@ -19,24 +19,24 @@
 #include <rocksweep/engine/shape/polyhedral_contact_law.hpp>
 #include <rocksweep/engine/simulation.hpp>
 
-#include "polyhedra_scenes.hpp"
+#include "support/scenes.hpp"
 
 using namespace rocksweep::engine;
-using namespace rocksweep::test;
+using namespace rocksweep::testing;
 using Eigen::Quaterniond;
 using Eigen::Vector3d;
 using shape::ConvexPolyhedron;
 
 namespace {
 
-constexpr double kRho = 2930.0;
+constexpr double kRho = kRockDensity_kg_m3;
 
 // dt = 1/40 of the Hertz impact time at speed v with the mass lowered by beta (the bound for any
 // eccentric impact of this shape), from the engine's own law.
 double timeStep(const ConvexPolyhedron& s, double v) {
-  Material rock;
-  rock.youngs_modulus_Pa = rock.unscaled_youngs_modulus_Pa = 52e9;
-  rock.poisson_ratio = 0.25;
+  Material rock;  // the scenes' rock (support/scenes.hpp)
+  rock.youngs_modulus_Pa = rock.unscaled_youngs_modulus_Pa = kRockYoungsModulus_Pa;
+  rock.poisson_ratio = kRockPoissonRatio;
   rock.density_kg_m3 = kRho;
   const shape::PolyhedralHertzLaw law(makePairCoefficients(rock, rock, 0.5, 0.5, 0.0));
   const double m = kRho * s.volume_m3() / s.rotationalMassFactor();

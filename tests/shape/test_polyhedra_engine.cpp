@@ -10,10 +10,10 @@
 #include <rocksweep/engine/scene_config.hpp>
 #include <rocksweep/engine/simulation.hpp>
 
-#include "polyhedra_scenes.hpp"
+#include "support/scenes.hpp"
 
 using namespace rocksweep::engine;
-using namespace rocksweep::test;
+using namespace rocksweep::testing;
 using Eigen::Quaterniond;
 using Eigen::Vector3d;
 

@@ -12,10 +12,10 @@
 #include <rocksweep/engine/shape/narrow_phase.hpp>
 #include <rocksweep/engine/simulate.hpp>
 
-#include "polyhedra_scenes.hpp"
+#include "support/scenes.hpp"
 
 using namespace rocksweep::engine;
-using namespace rocksweep::test;
+using namespace rocksweep::testing;
 using Eigen::Quaterniond;
 using Eigen::Vector3d;
 using nlohmann::json;
@@ -35,7 +35,7 @@ json boxScene(const json& particle) { return polyScene(json::array({particle}), 
 
 json rockfallBox(const json& block_extra, double height = 10.0) {
   json s;
-  s["materials"]["limestone"] = polyRock(0.5, 0.5);
+  s["materials"]["limestone"] = rock(0.5, 0.5);
   s["block"] = {{"shape", {{"type", "box"}, {"size_m", {1.0, 1.0, 1.0}}}}};
   for (const auto& [k, v] : block_extra.items()) s["block"][k] = v;
   s["drop_height_m"] = height;
@@ -94,7 +94,7 @@ TEST(PolyhedraScene, BoxBlockIsScaledToItsVolumeAndStartsTouching) {
   EXPECT_NEAR(b.polyhedron->volume_m3(), 0.5, 1e-12);
   EXPECT_NEAR(c.rockfall_info.block_volume_m3, 0.5, 1e-12);
   EXPECT_EQ(c.rockfall_info.block_shape, "box");
-  EXPECT_NEAR(b.mass_kg, 2930.0 * 0.5, 1e-9);
+  EXPECT_NEAR(b.mass_kg, kRockDensity_kg_m3 * 0.5, 1e-9);
   double lowest = 1e9;
   for (const Vector3d& v : b.polyhedron->vertices()) lowest = std::min(lowest, (b.position_m + b.orientation * v).z());
   EXPECT_NEAR(lowest, 0.0, 1e-12);
@@ -111,13 +111,14 @@ TEST(PolyhedraScene, CutPolyhedronTilesTheParentAndConservesMotion) {
   p.laguerre_iterations = 10;
   breakage::PolyhedralParent parent;
   parent.shape = parent_shape.get();
-  parent.mass_kg = 2930.0 * parent_shape->volume_m3();
+  parent.mass_kg = kRockDensity_kg_m3 * parent_shape->volume_m3();
   parent.position_m = Vector3d(3.0, -2.0, 1.0);
   parent.orientation = Quaterniond(Eigen::AngleAxisd(0.8, Vector3d(0.2, 1, 0.4).normalized()));
   parent.velocity_m_s = Vector3d(1.0, 0.5, -3.0);
   parent.angular_velocity_rad_s = Vector3d(2.0, -1.0, 4.0);
   const Eigen::Matrix3d r = parent.orientation.toRotationMatrix();
-  const Eigen::Matrix3d i_parent = r * (2930.0 * parent_shape->principalInertiaPerDensity_m5()).asDiagonal() * r.transpose();
+  const Eigen::Matrix3d i_parent =
+      r * (kRockDensity_kg_m3 * parent_shape->principalInertiaPerDensity_m5()).asDiagonal() * r.transpose();
   parent.spin_momentum_kg_m2_s = i_parent * parent.angular_velocity_rad_s;
   std::mt19937_64 rng(7);
   const Vector3d contact = parent.position_m + r * Vector3d(0.0, 0.0, -0.2);
@@ -133,12 +134,13 @@ TEST(PolyhedraScene, CutPolyhedronTilesTheParentAndConservesMotion) {
   for (const ParticleInit& f : cut.fragments) {
     ASSERT_TRUE(f.polyhedron);
     m += f.mass_kg;
-    EXPECT_NEAR(f.mass_kg, 2930.0 * f.polyhedron->volume_m3(), 1e-9 * f.mass_kg);
+    EXPECT_NEAR(f.mass_kg, kRockDensity_kg_m3 * f.polyhedron->volume_m3(), 1e-9 * f.mass_kg);
     cell_volume += f.polyhedron->volume_m3() / s3;
     const Vector3d c = f.position_m - parent.position_m;
     first += f.polyhedron->volume_m3() / s3 * c;
     const Eigen::Matrix3d rk = f.orientation.toRotationMatrix();
-    const Eigen::Matrix3d jk = rk * (2930.0 * f.polyhedron->principalInertiaPerDensity_m5()).asDiagonal() * rk.transpose();
+    const Eigen::Matrix3d jk =
+        rk * (kRockDensity_kg_m3 * f.polyhedron->principalInertiaPerDensity_m5()).asDiagonal() * rk.transpose();
     cells_inertia += jk / s5 + f.mass_kg / s3 * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
     mom += f.mass_kg * f.velocity_m_s;
     ang += f.position_m.cross(f.mass_kg * f.velocity_m_s) + jk * f.angular_velocity_rad_s;

@@ -20,11 +20,11 @@
 #include <rocksweep/engine/simulation.hpp>
 #include <rocksweep/engine/snapshot_writer.hpp>
 
-#include "polyhedra_scenes.hpp"
+#include "support/scenes.hpp"
 #include "support/temp_dir.hpp"
 
 using namespace rocksweep::engine;
-using namespace rocksweep::test;
+using namespace rocksweep::testing;
 using Eigen::Quaterniond;
 using Eigen::Vector3d;
 

@@ -1,6 +1,7 @@
 // Convergence study (issue 7) on a tiny ladder: error bookkeeping, Pareto front, report files.
 #include <gtest/gtest.h>
 
+#include "support/scenes.hpp"
 #include "support/temp_dir.hpp"
 
 #include <atomic>
@@ -21,13 +22,13 @@ using nlohmann::json;
 namespace {
 
 json cheapScene() {
-  return json::parse(R"({
-    "materials": { "limestone": { "youngs_modulus_Pa": 52e9, "poisson_ratio": 0.25, "density_kg_m3": 2930,
-                                  "friction": 0.5, "restitution": 0.5 } },
+  json s = json::parse(R"({
     "block": { "diameter_m": 0.5 }, "drop_height_m": 5,
     "breakage": { "d_ref_m": 0.005, "e_min_ref_J_kg": 100, "selection_S_kg_J": 0.002, "t10_max_pct": 47.5,
                   "d_min_m": 0.00025, "d_min_fraction": 0.25 },
     "numerics": { "stiffness_scale": 1, "end_time_s": 0.01 }, "seed": 3 })");
+  s["materials"]["limestone"] = rocksweep::testing::rock();
+  return s;
 }
 
 std::string slurp(const std::filesystem::path& p) {

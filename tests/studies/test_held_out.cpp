@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/scenes.hpp"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -37,10 +39,11 @@ json threeCases() {
 }
 
 json rockfallBase() {
-  return json::parse(R"({"materials": {"limestone": {"youngs_modulus_Pa": 52e9, "poisson_ratio": 0.25, "density_kg_m3": 2930,
-    "friction": 0.5, "restitution": 0.5}}, "block": {"volume_m3": 1.0}, "drop_height_m": 10,
+  json s = json::parse(R"({"block": {"volume_m3": 1.0}, "drop_height_m": 10,
     "breakage": {"d_ref_m": 0.005, "e_min_ref_J_kg": 100, "selection_S_kg_J": 4e-05, "t10_max_pct": 2.75, "d_min_m": 0.00025,
                  "d_min_fraction": 0.025}})");
+  s["materials"]["limestone"] = rocksweep::testing::rock();
+  return s;
 }
 
 // Candidate A (S = 1e-5) hits case I exactly but is 2x high on II and III; B (S = 2e-5) is 10x

@@ -3,6 +3,7 @@
 
 #include "support/cli_run.hpp"
 #include "support/files.hpp"
+#include "support/scenes.hpp"
 #include "support/temp_dir.hpp"
 
 #include <nlohmann/json.hpp>
@@ -27,11 +28,13 @@ int run(const std::vector<std::string>& args, std::string* out = nullptr) {
   return r.exit_code;
 }
 
-const char* kCheapRockfall = R"({
-  "materials": { "limestone": { "youngs_modulus_Pa": 52e9, "poisson_ratio": 0.25, "density_kg_m3": 2930 } },
-  "block": { "diameter_m": 0.5 }, "drop_height_m": 5,
-  "breakage": { "d_ref_m": 0.005, "e_min_ref_J_kg": 100, "selection_S_kg_J": 0.002, "t10_max_pct": 47.5 },
-  "numerics": { "end_time_s": 0.005 } })";
+nlohmann::json cheapRockfall() {
+  return {{"materials", {{"limestone", rockMaterial()}}},
+          {"block", {{"diameter_m", 0.5}}},
+          {"drop_height_m", 5},
+          {"breakage", table2Breakage()},
+          {"numerics", {{"end_time_s", 0.005}}}};
+}
 
 TEST(StudyCli, StabilityOneQuickCaseWritesReports) {
   TempDir tmp;
@@ -47,7 +50,7 @@ TEST(StudyCli, StabilityOneQuickCaseWritesReports) {
 TEST(StudyCli, ConvergenceRunsTheDefaultLadderAndRejectsBadInput) {
   TempDir tmp;
   const fs::path scene = tmp / "scene.json", dir = tmp / "convergence";
-  writeFile(scene, kCheapRockfall);
+  writeFile(scene, cheapRockfall().dump());
   std::string out;
   // Coarse reference fragments keep the 21-setting default ladder cheap.
   ASSERT_EQ(run({"convergence", scene.string(), "--out", dir.string(), "--seeds", "1", "--reference-d-min", "0.3", "--jobs", "2"},
@@ -62,9 +65,10 @@ TEST(StudyCli, ConvergenceRunsTheDefaultLadderAndRejectsBadInput) {
   EXPECT_EQ(lines, 22);  // header + 21 settings
 
   const fs::path no_breakage = tmp / "nobreak.json";
-  writeFile(no_breakage, R"({
-    "materials": { "limestone": { "youngs_modulus_Pa": 52e9, "poisson_ratio": 0.25, "density_kg_m3": 2930 } },
-    "block": { "diameter_m": 0.5 }, "drop_height_m": 5 })");
+  nlohmann::json without_breakage = cheapRockfall();
+  without_breakage.erase("breakage");
+  without_breakage.erase("numerics");
+  writeFile(no_breakage, without_breakage.dump());
   EXPECT_EQ(run({"convergence", no_breakage.string(), "--out", dir.string()}), 2);
   EXPECT_EQ(run({"convergence", scene.string(), "--out", dir.string(), "--seeds", "0"}), 2);
   EXPECT_EQ(run({"convergence", scene.string(), "--out", dir.string(), "--tolerance", "-1"}), 2);
@@ -75,7 +79,7 @@ TEST(StudyCli, ConvergenceRunsTheDefaultLadderAndRejectsBadInput) {
 TEST(StudyCli, SensitivityRunsEachChoiceAgainstTheBaselineAndRejectsUnknownChoices) {
   TempDir tmp;
   // Coarse fragments (d_min 30 % of the block) keep each run to a tenth of a second.
-  auto scene = nlohmann::json::parse(kCheapRockfall);
+  auto scene = cheapRockfall();
   scene["breakage"]["d_min_fraction"] = 0.3;
   std::ofstream(tmp / "scene.json") << scene.dump();
   std::ofstream(tmp / "spec.json") << R"({"scene": "scene.json", "points": [[0.5, 5.0]], "seeds": 2,

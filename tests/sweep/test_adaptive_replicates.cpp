@@ -1,7 +1,7 @@
 // Replicates by precision: the decision rule, a sweep over a synthetic quantity of known spread
 // (the engine replaced by a fake job), identity across worker counts, shards and SIGKILL + resume,
 // and what `status` reports.
-#include "sweep_test_util.hpp"
+#include "support/sweep_plans.hpp"
 
 #include <rocksweep/sweep/adaptive_replicates.hpp>
 #include <rocksweep/sweep/run_sweep.hpp>
@@ -29,7 +29,7 @@
 #include <unistd.h>
 
 using namespace rocksweep::sweep;
-using namespace rocksweep::sweep::testing;
+using namespace rocksweep::testing;
 using nlohmann::json;
 using rocksweep::common::InputError;
 
@@ -49,8 +49,7 @@ json noisyResult(const json& scene, int sleep_ms) {
 
 json adaptiveSpec(const std::string& name, std::int64_t min = 3, std::int64_t max = 30) {
   return {{"name", name},
-          {"base_scene", json::parse(R"({"materials": {"rock": {"youngs_modulus_Pa": 5.2e10, "poisson_ratio": 0.25,
-                                          "density_kg_m3": 2930}}, "block": {"diameter_m": 1}})")},
+          {"base_scene", {{"materials", {{"rock", rockMaterial()}}}, {"block", {{"diameter_m", 1}}}}},
           // sigma 0.005, 0.03, 0.06, 0.3: SE 0.02 needs about 1, 3, 9 and 225 replicates
           {"parameters", json::array({{{"path", "drop_height_m"}, {"values", {0.5, 3, 6, 30}}}})},
           {"replicates", {{"min", min}, {"max", max}, {"target", {{"quantity", "result.value"}, {"standard_error", kTarget}}}}}};

@@ -4,7 +4,7 @@
 #include "support/specs.hpp"
 #include "support/store_rows.hpp"
 #include "support/temp_dir.hpp"
-#include "sweep_test_util.hpp"
+#include "support/sweep_plans.hpp"
 
 #include <rocksweep/common/embedded_schemas.hpp>
 #include <rocksweep/common/json_validation.hpp>
@@ -12,7 +12,7 @@
 
 #include <gtest/gtest.h>
 
-using namespace rocksweep::sweep::testing;
+using namespace rocksweep::testing;
 using namespace rocksweep::testing;
 
 namespace {

@@ -5,14 +5,14 @@
 #include "support/specs.hpp"
 #include "support/store_rows.hpp"
 #include "support/temp_dir.hpp"
-#include "sweep_test_util.hpp"
+#include "support/sweep_plans.hpp"
 
 #include <gtest/gtest.h>
 
 #include <functional>
 
 using nlohmann::json;
-using namespace rocksweep::sweep::testing;
+using namespace rocksweep::testing;
 using namespace rocksweep::testing;
 
 namespace {

@@ -5,7 +5,7 @@
 #include "support/specs.hpp"
 #include "support/store_rows.hpp"
 #include "support/temp_dir.hpp"
-#include "sweep_test_util.hpp"
+#include "support/sweep_plans.hpp"
 
 #include <rocksweep/sweep/mpi_transport.hpp>
 #include <rocksweep/sweep/store_lock.hpp>
@@ -18,7 +18,7 @@
 #include <thread>
 
 using nlohmann::json;
-using namespace rocksweep::sweep::testing;
+using namespace rocksweep::testing;
 using namespace rocksweep::testing;
 
 namespace {

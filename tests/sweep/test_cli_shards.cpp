@@ -5,7 +5,7 @@
 #include "support/specs.hpp"
 #include "support/store_rows.hpp"
 #include "support/temp_dir.hpp"
-#include "sweep_test_util.hpp"
+#include "support/sweep_plans.hpp"
 
 #include <SQLiteCpp/Database.h>
 #include <SQLiteCpp/Statement.h>
@@ -18,7 +18,7 @@
 #include <fstream>
 #include <thread>
 
-using namespace rocksweep::sweep::testing;
+using namespace rocksweep::testing;
 using namespace rocksweep::testing;
 
 namespace {

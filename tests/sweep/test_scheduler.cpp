@@ -1,7 +1,7 @@
 #include <rocksweep/sweep/local_transport.hpp>
 #include <rocksweep/sweep/scheduler.hpp>
 
-#include "sweep_test_util.hpp"
+#include "support/sweep_plans.hpp"
 
 #include <SQLiteCpp/Statement.h>
 #include <gtest/gtest.h>
@@ -10,9 +10,9 @@
 #include <thread>
 
 using namespace rocksweep::sweep;
-using rocksweep::sweep::testing::fakeResult;
-using rocksweep::sweep::testing::smallPlan;
-using rocksweep::sweep::testing::TempDir;
+using rocksweep::testing::fakeResult;
+using rocksweep::testing::smallPlan;
+using rocksweep::testing::TempDir;
 
 namespace {
 

@@ -1,6 +1,6 @@
 // Shards (run --shard K/N), merging shard stores, and the network file-system check, with the
 // engine replaced by a deterministic fake job so that these are fast unit tests.
-#include "sweep_test_util.hpp"
+#include "support/sweep_plans.hpp"
 
 #include <rocksweep/sweep/job_id.hpp>
 #include <rocksweep/sweep/network_fs.hpp>
@@ -22,7 +22,6 @@
 #include <sstream>
 
 using namespace rocksweep::sweep;
-using namespace rocksweep::sweep::testing;
 using namespace rocksweep::testing;
 using nlohmann::json;
 using rocksweep::common::InputError;
@@ -33,8 +32,7 @@ json smallSpec(const std::string& name, int points, int replicates) {
   json values = json::array();
   for (int i = 0; i < points; ++i) values.push_back(1.0 + i);
   return {{"name", name},
-          {"base_scene", json::parse(R"({"materials": {"rock": {"youngs_modulus_Pa": 5.2e10, "poisson_ratio": 0.25,
-                                          "density_kg_m3": 2930}}, "block": {"diameter_m": 1}})")},
+          {"base_scene", {{"materials", {{"rock", rockMaterial()}}}, {"block", {{"diameter_m", 1}}}}},
           {"parameters", json::array({{{"path", "drop_height_m"}, {"values", values}}})},
           {"replicates", replicates}};
 }

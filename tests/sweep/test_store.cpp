@@ -2,14 +2,14 @@
 #include <rocksweep/sweep/store_check.hpp>
 #include <rocksweep/sweep/store_lock.hpp>
 
-#include "sweep_test_util.hpp"
+#include "support/sweep_plans.hpp"
 
 #include <SQLiteCpp/Database.h>
 #include <gtest/gtest.h>
 
 using namespace rocksweep::sweep;
-using rocksweep::sweep::testing::smallPlan;
-using rocksweep::sweep::testing::TempDir;
+using rocksweep::testing::smallPlan;
+using rocksweep::testing::TempDir;
 
 namespace {
 JobEvent started(const std::string& id) { return {JobEvent::Kind::Started, id, "w0", utcNow(), {}, {}}; }

@@ -6,7 +6,7 @@
 
 #include "support/cli_run.hpp"
 #include "support/files.hpp"
-#include "sweep_test_util.hpp"
+#include "support/sweep_plans.hpp"
 
 #include <SQLiteCpp/Database.h>
 #include <SQLiteCpp/Statement.h>
@@ -18,8 +18,8 @@
 #include <sstream>
 
 using namespace rocksweep::sweep;
-using rocksweep::sweep::testing::smallPlan;
-using rocksweep::sweep::testing::TempDir;
+using rocksweep::testing::smallPlan;
+using rocksweep::testing::TempDir;
 
 namespace {
 

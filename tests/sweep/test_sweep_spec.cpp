@@ -9,7 +9,7 @@
 #include <fstream>
 #include <set>
 
-#include "sweep_test_util.hpp"
+#include "support/sweep_plans.hpp"
 
 using nlohmann::json;
 using rocksweep::common::InputError;
@@ -18,10 +18,9 @@ using namespace rocksweep::sweep;
 namespace {
 
 json rockfallSpec() {
-  return json::parse(R"({
+  json spec = json::parse(R"({
     "name": "t",
     "base_scene": {
-      "materials": {"rock": {"youngs_modulus_Pa": 5.2e10, "poisson_ratio": 0.25, "density_kg_m3": 2930}},
       "block": {"diameter_m": 1}, "drop_height_m": 10
     },
     "parameters": [
@@ -32,6 +31,8 @@ json rockfallSpec() {
     "derived": {"froude": "2 * drop_height_m / block_diameter_m"},
     "constraints": [{"quantity": "froude", "min": 2.5, "max": 100}]
   })");
+  spec["base_scene"]["materials"]["rock"] = rocksweep::testing::rockMaterial();
+  return spec;
 }
 
 std::string errorPath(const json& spec) {
@@ -187,7 +188,7 @@ TEST(SweepSpec, SemanticErrorsNameThePath) {
 }
 
 TEST(SweepSpec, BaseSceneFileRelativeToSpecIsInlined) {
-  rocksweep::sweep::testing::TempDir dir;
+  rocksweep::testing::TempDir dir;
   auto spec = rockfallSpec();
   std::filesystem::create_directories(dir / "scenes");
   {

@@ -12,7 +12,7 @@
 
 #include <rocksweep/results/job_record.hpp>
 
-namespace rocksweep::results::testing {
+namespace rocksweep::testing {
 
 struct SyntheticPoint {
   double block_diameter_m;
@@ -39,6 +39,6 @@ int buildSyntheticStore(const std::filesystem::path& db, const std::vector<Synth
 std::filesystem::path freshTempDir(const std::string& name);
 
 // What the charts read from a store (sweep::readFinishedJobs).
-StoreContents contentsOf(const std::filesystem::path& db, std::optional<std::int64_t> sweep_id = std::nullopt);
+results::StoreContents contentsOf(const std::filesystem::path& db, std::optional<std::int64_t> sweep_id = std::nullopt);
 
-}  // namespace rocksweep::results::testing
+}  // namespace rocksweep::testing

@@ -1,4 +1,6 @@
-#include "synthetic_store.hpp"
+#include "support/synthetic_store.hpp"
+
+#include "support/scenes.hpp"
 
 #include <rocksweep/sweep/job_id.hpp>
 #include <rocksweep/sweep/store.hpp>
@@ -15,10 +17,10 @@
 #include <random>
 #include <unistd.h>
 
-namespace rocksweep::results::testing {
+namespace rocksweep::testing {
 namespace {
 
-constexpr double kDensity = 2930.0;  // paper Table 1 limestone, kg/m^3
+constexpr double kDensity = kRockDensity_kg_m3;  // the rock of the scenes, kg/m^3
 
 double uniform01(std::mt19937_64& rng) {  // from raw bits: identical on every platform
   return static_cast<double>(rng() >> 11) * 0x1.0p-53;
@@ -83,7 +85,7 @@ nlohmann::json syntheticResult(double d_i, double h, std::uint64_t seed, double 
 }
 
 nlohmann::json syntheticScene(double d_i, double h, std::uint64_t seed, double d_min_fraction) {
-  return {{"materials", {{"rock", {{"youngs_modulus_Pa", 52e9}, {"poisson_ratio", 0.25}, {"density_kg_m3", kDensity}}}}},
+  return {{"materials", {{"rock", rockMaterial()}}},
           {"block", {{"diameter_m", d_i}}},
           {"drop_height_m", h},
           {"gravity_m_s2", 9.81},
@@ -164,8 +166,8 @@ std::filesystem::path freshTempDir(const std::string& name) {
   return tmpl;
 }
 
-StoreContents contentsOf(const std::filesystem::path& db, std::optional<std::int64_t> sweep_id) {
+results::StoreContents contentsOf(const std::filesystem::path& db, std::optional<std::int64_t> sweep_id) {
   return sweep::readFinishedJobs(db, sweep_id);
 }
 
-}  // namespace rocksweep::results::testing
+}  // namespace rocksweep::testing

@@ -1,7 +1,8 @@
 #pragma once
-// Helpers shared by the sweep unit tests: a small plan and a stand-in for the engine.
+// Helpers shared by the sweep tests: a small plan and a stand-in for the engine.
 #include <rocksweep/sweep/sweep_spec.hpp>
 
+#include "support/scenes.hpp"
 #include "support/temp_dir.hpp"
 
 #include <atomic>
@@ -11,21 +12,17 @@
 
 #include <unistd.h>
 
-namespace rocksweep::sweep::testing {
-
-using rocksweep::testing::TempDir;
+namespace rocksweep::testing {
 
 // `points` drop heights x `replicates` of a rockfall scene (never run by the engine here).
-inline SweepPlan smallPlan(int points, int replicates, const std::string& name = "unit") {
+inline sweep::SweepPlan smallPlan(int points, int replicates, const std::string& name = "unit") {
   nlohmann::json values = nlohmann::json::array();
   for (int i = 0; i < points; ++i) values.push_back(1.0 + i);
-  nlohmann::json spec = {
-      {"name", name},
-      {"base_scene", nlohmann::json::parse(R"({"materials": {"rock": {"youngs_modulus_Pa": 5.2e10, "poisson_ratio": 0.25,
-                                               "density_kg_m3": 2930}}, "block": {"diameter_m": 1}})")},
-      {"parameters", nlohmann::json::array({{{"path", "drop_height_m"}, {"values", values}}})},
-      {"replicates", replicates}};
-  return planSweep(spec, ".");
+  nlohmann::json spec = {{"name", name},
+                         {"base_scene", {{"materials", {{"rock", rockMaterial()}}}, {"block", {{"diameter_m", 1}}}}},
+                         {"parameters", nlohmann::json::array({{{"path", "drop_height_m"}, {"values", values}}})},
+                         {"replicates", replicates}};
+  return sweep::planSweep(spec, ".");
 }
 
 // A deterministic stand-in for the engine: the result depends only on the scene.
@@ -38,4 +35,4 @@ inline nlohmann::json fakeResult(const nlohmann::json& scene) {
           {"numerics", {{"steps", 10}, {"wall_time_s", 0.123}}}};
 }
 
-}  // namespace rocksweep::sweep::testing
+}  // namespace rocksweep::testing

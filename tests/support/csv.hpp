@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace rocksweep::results::testing {
+namespace rocksweep::testing {
 
 struct Csv {
   std::map<std::string, std::size_t> column;
@@ -36,4 +36,4 @@ inline Csv readCsv(const std::filesystem::path& path) {
   return csv;
 }
 
-}  // namespace rocksweep::results::testing
+}  // namespace rocksweep::testing
