@@ -1,7 +1,7 @@
 // Scene document -> SceneConfig: schema validation, then the checks a schema cannot express
 // (names that must exist, required combinations), each reported with its JSON path.
-#include <rocksweep/engine/input_error.hpp>
-#include <rocksweep/engine/json_validation.hpp>
+#include <rocksweep/common/input_error.hpp>
+#include <rocksweep/common/json_validation.hpp>
 #include <rocksweep/engine/scene_config.hpp>
 
 #include "shape_input.hpp"
@@ -30,16 +30,16 @@ class MaterialIndex {
     if (obj.is_object() && obj.contains(key)) {
       const auto name = obj.at(key).get<std::string>();
       const auto it = index_.find(name);
-      if (it == index_.end()) throw InputError(path + "." + key, "unknown material \"" + name + "\"" + known());
+      if (it == index_.end()) throw common::InputError(path + "." + key, "unknown material \"" + name + "\"" + known());
       return it->second;
     }
     if (fallback >= 0) return fallback;
     if (only_) return 0;
-    throw InputError(path + "." + key, "required when more than one material is defined" + known());
+    throw common::InputError(path + "." + key, "required when more than one material is defined" + known());
   }
   int byName(const std::string& name, const std::string& path) const {
     const auto it = index_.find(name);
-    if (it == index_.end()) throw InputError(path, "unknown material \"" + name + "\"" + known());
+    if (it == index_.end()) throw common::InputError(path, "unknown material \"" + name + "\"" + known());
     return it->second;
   }
 
@@ -67,27 +67,27 @@ void parseNumerics(const json& scene, SceneConfig& c) {
   o.max_overlap_fraction = n.value("max_overlap_fraction", o.max_overlap_fraction);
   if (n.contains("sleep_speed_m_s")) o.sleep_speed_m_s = n.at("sleep_speed_m_s").get<double>();
   o.ballistic_flight = n.value("ballistic_flight", o.ballistic_flight);
-  o.stop_when_no_further_breakage = n.value("stop_rule", std::string("no_further_breakage")) == "no_further_breakage";
+  if (n.contains("stop_rule")) o.stop_when_no_further_breakage = stopsWhenNoFurtherBreakage(n.at("stop_rule").get<std::string>());
 }
 
 }  // namespace
 
 SceneConfig parseScene(const json& scene) {
-  validateAgainstSchema(scene, "scene");
+  common::validateAgainstSchema(scene, "scene");
   SceneConfig c;
   parseNumerics(scene, c);
 
   for (const auto& [name, m] : scene.at("materials").items()) {
-    Material mt;
+    Material mt;  // its defaults are the schema's
     mt.name = name;
     mt.unscaled_youngs_modulus_Pa = m.at("youngs_modulus_Pa").get<double>();
     mt.youngs_modulus_Pa = mt.unscaled_youngs_modulus_Pa * c.numerics.stiffness_scale;
     mt.poisson_ratio = m.at("poisson_ratio").get<double>();
     mt.density_kg_m3 = m.at("density_kg_m3").get<double>();
-    mt.friction = m.value("friction", 0.5);
-    mt.restitution = m.value("restitution", 0.5);
-    mt.rolling_friction = m.value("rolling_friction", 0.0);
-    mt.rigid_tool = m.value("rigid_tool", false);
+    mt.friction = m.value("friction", mt.friction);
+    mt.restitution = m.value("restitution", mt.restitution);
+    mt.rolling_friction = m.value("rolling_friction", mt.rolling_friction);
+    mt.rigid_tool = m.value("rigid_tool", mt.rigid_tool);
     c.materials.push_back(mt);
   }
   const MaterialIndex mats(c.materials);
@@ -132,33 +132,32 @@ SceneConfig parseScene(const json& scene) {
     }
   }
 
-  c.gravity_m_s2 = scene.value("gravity_m_s2", common::defaultGravity_m_s2());
-  c.seed = scene.value("seed", std::uint64_t{0});
+  c.gravity_m_s2 = scene.value("gravity_m_s2", c.gravity_m_s2);
+  c.seed = scene.value("seed", c.seed);
   c.rockfall = scene.contains("block");
   const bool has_particles = scene.contains("particles");
   if (c.rockfall && has_particles) {
-    throw InputError("$.particles", "a rockfall scene (`block`) cannot also list `particles`");
+    throw common::InputError("$.particles", "a rockfall scene (`block`) cannot also list `particles`");
   }
   if (!c.rockfall && !has_particles) {
-    throw InputError("$", "a scene needs either `particles` (free scene) or `block` + `drop_height_m` (rockfall scene)");
+    throw common::InputError("$", "a scene needs either `particles` (free scene) or `block` + `drop_height_m` (rockfall scene)");
   }
   if (c.rockfall && !scene.contains("drop_height_m")) {
-    throw InputError("$.drop_height_m", "required with `block`");
+    throw common::InputError("$.drop_height_m", "required with `block`");
   }
   if (!c.rockfall && scene.contains("drop_height_m")) {
-    throw InputError("$.drop_height_m", "only allowed with `block`");
+    throw common::InputError("$.drop_height_m", "only allowed with `block`");
   }
 
   const json ground = scene.value("ground", json::object());
-  c.has_ground = ground.value("type", std::string("plane")) == "plane";
-  c.ground_z_m = ground.value("z_m", 0.0);
+  if (ground.contains("type")) c.has_ground = ground.at("type") == "plane";
+  c.ground_z_m = ground.value("z_m", c.ground_z_m);
   const int block_material = c.rockfall ? mats.resolve(scene.at("block"), "material", "$.block") : -1;
   c.ground_material = c.has_ground ? mats.resolve(ground, "material", "$.ground", block_material) : 0;
-  c.ground_work_split = ground.value("loading_work_split", std::string("compliance")) == "particle"
-                            ? GroundWorkSplit::kParticle
-                            : GroundWorkSplit::kCompliance;
+  if (ground.contains("loading_work_split"))
+    c.ground_work_split = groundWorkSplitNamed(ground.at("loading_work_split").get<std::string>());
   if (ground.contains("bed") && !c.rockfall) {
-    throw InputError("$.ground.bed", "a granular bed is only available in rockfall scenes (`block`)");
+    throw common::InputError("$.ground.bed", "a granular bed is only available in rockfall scenes (`block`)");
   }
 
   if (has_particles) {
@@ -179,7 +178,7 @@ SceneConfig parseScene(const json& scene) {
       double size_r = 0.0, lowest = 0.0;  // equal-volume radius; lowest point below the centre
       if (shape.polyhedron) {
         if (p.contains("radius_m"))
-          throw InputError(path + ".radius_m", "only for a sphere (a " + shape.type + " has its own size)");
+          throw common::InputError(path + ".radius_m", "only for a sphere (a " + shape.type + " has its own size)");
         pi.polyhedron = shape.polyhedron;
         pi.orientation = shape.orientation;
         pi.radius_m = shape.polyhedron->boundingRadius_m();
@@ -187,17 +186,18 @@ SceneConfig parseScene(const json& scene) {
         size_r = shape.polyhedron->equivalentRadius_m();
         lowest = -lowestVertexZ_m(*shape.polyhedron, shape.orientation);
       } else {
-        if (!p.contains("radius_m")) throw InputError(path + ".radius_m", "required for a sphere");
+        if (!p.contains("radius_m")) throw common::InputError(path + ".radius_m", "required for a sphere");
         pi.radius_m = p.at("radius_m").get<double>();
         pi.mass_kg = rho * 4.0 / 3.0 * std::numbers::pi * pi.radius_m * pi.radius_m * pi.radius_m;
         size_r = lowest = pi.radius_m;
       }
-      pi.breakable = p.value("breakable", true);
+      pi.breakable = p.value("breakable", sceneDefault<bool>("/properties/particles/items/properties/breakable"));
       if (c.has_ground) {
         const double pen = c.ground_z_m - (pi.position_m.z() - lowest);
         if (pen > c.numerics.max_overlap_fraction * size_r) {
-          throw InputError(path + ".position_m", "particle starts " + std::to_string(pen) + " m inside the ground (at most " +
-                                                     std::to_string(c.numerics.max_overlap_fraction) + " of its radius allowed)");
+          throw common::InputError(path + ".position_m",
+                                   "particle starts " + std::to_string(pen) + " m inside the ground (at most " +
+                                       std::to_string(c.numerics.max_overlap_fraction) + " of its radius allowed)");
         }
       }
       // The reference of breakage.d_min_fraction: the largest particle that can break (a
@@ -207,7 +207,7 @@ SceneConfig parseScene(const json& scene) {
     }
     c.initial_block_diameter_m = 2.0 * r_max;
     if (!c.numerics.end_time_s && !c.numerics.max_steps) {
-      throw InputError("$.numerics", "a particles scene needs `end_time_s` or `max_steps`");
+      throw common::InputError("$.numerics", "a particles scene needs `end_time_s` or `max_steps`");
     }
   } else {
     setUpRockfall(scene, c);
@@ -217,9 +217,9 @@ SceneConfig parseScene(const json& scene) {
   constexpr double kMaxImpliedSteps = 1e9;  // the schema's own max_steps ceiling
   if (c.numerics.dt_s && c.numerics.end_time_s && !c.numerics.max_steps &&
       *c.numerics.end_time_s / *c.numerics.dt_s > kMaxImpliedSteps) {
-    throw InputError("$.numerics.end_time_s", "end_time_s / dt_s asks for " +
-                                                  std::to_string(*c.numerics.end_time_s / *c.numerics.dt_s) +
-                                                  " steps (at most 1e9 allowed; set max_steps to cap a run)");
+    throw common::InputError("$.numerics.end_time_s", "end_time_s / dt_s asks for " +
+                                                          std::to_string(*c.numerics.end_time_s / *c.numerics.dt_s) +
+                                                          " steps (at most 1e9 allowed; set max_steps to cap a run)");
   }
 
   const json output = scene.value("output", json::object());

@@ -1,8 +1,8 @@
 // Issue 24 through the real `rocksweep`: an unbroken block's d50 is d_i in the store, the charts
 // and predict; an old store's metrics are recomputed; predict's printed formula gives its printed
 // value; bad incidence input is refused at planning and leaves the store as it was.
-#include "csv_read.hpp"
-#include "synthetic_store.hpp"
+#include "support/csv.hpp"
+#include "support/synthetic_store.hpp"
 
 #include <rocksweep/sweep/store.hpp>
 
