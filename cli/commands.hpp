@@ -12,5 +12,5 @@ void registerMergeCommand(CLI::App& app);       // merge (shard stores)
 void registerResultsCommands(CLI::App& app);    // charts, predict
 void registerReportCommand(CLI::App& app);      // report (one HTML file)
 void registerStudyCommands(CLI::App& app);      // convergence, stability
-void registerCompletionCommand(CLI::App& app);  // completion (hidden: bash completion script)
+void registerCompletionCommand(CLI::App& app);  // completion (bash completion script)
 }  // namespace rocksweep::cli

@@ -15,7 +15,7 @@ commands=$("$bin" --help | awk '/^Subcommands:/{on=1; next} on && NF {print $1}'
     echo ".fi"
   done
   echo "[FILES]"
-  echo "A sweep store is one SQLite file (default results/<name>.db); its schema is sweep/STORE.md."
+  echo "A sweep store is one SQLite file (default out/<name>.db, out/ created in the working folder); its schema is sweep/STORE.md."
   echo "[SEE ALSO]"
   echo "README.md, CONTRIBUTING.md, sweep/README.md and sweep/STORE.md in the source tree."
 } > "$include"

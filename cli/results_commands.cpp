@@ -3,6 +3,7 @@
 
 #include <rocksweep/common/input_error.hpp>
 #include <rocksweep/results/charts.hpp>
+#include <rocksweep/sweep/store.hpp>
 #include <rocksweep/sweep/store_contents.hpp>
 #include <rocksweep/results/design_fit.hpp>
 #include <rocksweep/results/predict.hpp>
@@ -31,11 +32,13 @@ struct AnalysisOptions {
   double band_upper = 0.15;
   double alpha = 2.5;
   double fractal_lower = 0.05;
+  bool pool = false;
 
   void add(CLI::App* cmd) {
     cmd->add_option("--db", db, "SQLite store written by `rocksweep run`")->required();
     cmd->add_option("--sweep-id", sweep_id, "Only jobs of this sweep (`rocksweep status` lists them)")
-        ->default_str("every finished job");
+        ->default_str("the store's one sweep");
+    cmd->add_flag("--pool", pool, "Pool the jobs of every sweep of a store that holds several (default: refused)");
     cmd->add_option("--ultimate", ultimate,
                     "Ultimate gradation F_u of B_r: 'paper' (all mass in 5-15 % of d_i, the "
                     "paper's reading) or 'fractal' (F_u = (d/d_i)^(3-alpha))")
@@ -58,7 +61,11 @@ struct AnalysisOptions {
   std::optional<std::int64_t> sweep() const { return sweep_id >= 0 ? std::optional<std::int64_t>(sweep_id) : std::nullopt; }
   // The store's finished rockfall jobs (errors name --db or --sweep-id).
   res::StoreContents contents() const {
-    return forOption("--db", [&] { return sweep::readFinishedJobs(db, sweep()); });
+    return forOption("--db", [&] {
+      sweep::Store store(db, sweep::Store::Mode::ReadOnly);
+      sweep::requireOneSweepOrPool(store, db, sweep(), pool);
+      return sweep::readFinishedJobs(store, db, sweep());
+    });
   }
 };
 
@@ -76,7 +83,9 @@ void registerCharts(CLI::App& app) {
                   "A second store drawn on Figs. 6a/6b (dashed, open markers), e.g. another parameter set "
                   "or fragment shape; every finished job of it")
       ->default_str("none");
-  cmd->add_option("--formats", *formats, "Chart formats: png svg pdf")->delimiter(',');
+  cmd->add_option("--formats", *formats, "Chart formats, comma-separated")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"png", "svg", "pdf"}));
   cmd->add_flag("--no-render", *no_render, "Write CSVs and gnuplot scripts only");
   cmd->add_flag("--json", *as_json, "Print what was written as JSON");
   cmd->callback([opts, out, formats, no_render, as_json, compare] {

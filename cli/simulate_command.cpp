@@ -2,10 +2,13 @@
 #include "commands.hpp"
 
 #include <rocksweep/common/json_validation.hpp>
+#include <rocksweep/common/unit_warnings.hpp>
 #include <rocksweep/engine/simulate.hpp>
 #include <rocksweep/results/job_metrics.hpp>
 #include <rocksweep/results/job_record.hpp>
+#include <rocksweep/sweep/run_sweep.hpp>
 
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -23,8 +26,8 @@ struct SimulateOptions {
 
 // rocksweep simulate SCENE.json [--out RESULT.json]: one scene, result JSON to stdout or a file.
 // A rockfall result gains `metrics` (B_r, d50, H/d50, Fr, fines: results::summaryMetrics), the
-// numbers a sweep stores per job. Exit 0 also for a diverged run (status "failed" in the result);
-// bad input exits 2.
+// numbers a sweep stores per job. A diverged run (status "failed") still writes its result and
+// exits 3, as `run` does when jobs fail; bad input exits 2.
 void registerSimulateCommand(CLI::App& app) {
   auto opts = std::make_shared<SimulateOptions>();
   auto* cmd = app.add_subcommand("simulate", "Run one DEM scene (schemas/scene.schema.json) and print its result (JSON)");
@@ -33,6 +36,11 @@ void registerSimulateCommand(CLI::App& app) {
   cmd->callback([opts]() {
     if (!opts->out.empty()) common::requireOutputFile(opts->out, "--out");
     const auto scene = common::readJsonFile(opts->scene);
+    if (scene.is_object() && scene.contains("base_scene") && scene.contains("parameters"))
+      throw common::InputError("$", "'" + opts->scene +
+                                        "' is a sweep spec (base_scene + parameters), not a scene: run it with `rocksweep run " +
+                                        opts->scene + "` (`rocksweep plan` lists its jobs)");
+    common::printUnitWarnings(common::unitWarnings(scene), std::cerr);
     auto result = engine::runScene(scene);
     if (result.value("status", "") == "ok") {
       if (const auto job = results::makeJobRecord("simulate", scene, nullptr, result); job && result.contains("fragments"))
@@ -44,6 +52,12 @@ void registerSimulateCommand(CLI::App& app) {
     } else {
       std::ofstream f(opts->out);
       if (!f || !(f << text)) throw std::runtime_error("cannot write " + opts->out);
+    }
+    if (result.value("status", "") != "ok") {
+      std::cout.flush();
+      std::cerr << "rocksweep: the run failed: " << result.value("failure", std::string("no reason given")) << " (exit "
+                << sweep::kExitJobsFailed << ")\n";
+      std::exit(sweep::kExitJobsFailed);
     }
   });
 }

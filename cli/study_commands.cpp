@@ -11,6 +11,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <rocksweep/common/input_error.hpp>
 #include <rocksweep/common/json_validation.hpp>
@@ -75,6 +76,7 @@ void runConvergenceCommand(const ConvergenceArgs& a) {
   // A sweep spec stands for its base scene, so the default sweep can be studied as it is.
   if (o.scene.is_object() && o.scene.contains("base_scene")) o.scene = o.scene.at("base_scene");
   common::validateAgainstSchema(o.scene, "scene");
+  common::makeOutputDir(a.out, "--out");  // after the input is read: a refused command creates nothing
   o.seeds = a.seeds;
   o.tolerance = a.tolerance;
   o.workers = a.jobs;
@@ -173,6 +175,7 @@ void runSensitivityCommand(const SensitivityArgs& a) {
     }
     o.choices = chosen;
   }
+  common::makeOutputDir(a.out, "--out");  // after the input is read: a refused command creates nothing
   const studies::SensitivityReport report = studies::runSensitivity(o);
   const std::string table = studies::writeSensitivityReport(report, a.out);
   if (a.json) {
@@ -198,10 +201,7 @@ void registerStudyCommands(CLI::App& app) {
       ->check(CLI::Range(0.001, 0.9));
   c->add_option("--jobs", conv->jobs, "Runs at once (threads)")->check(CLI::Range(1u, 256u));
   c->add_flag("--json", conv->json, "print the report as JSON instead of the table");
-  c->callback([conv] {
-    common::makeOutputDir(conv->out, "--out");
-    runConvergenceCommand(*conv);
-  });
+  c->callback([conv] { runConvergenceCommand(*conv); });
 
   auto sens = std::make_shared<SensitivityArgs>();
   CLI::App* m =
@@ -212,16 +212,20 @@ void registerStudyCommands(CLI::App& app) {
   m->add_option("--field-seeds", sens->field_seeds, "Seeds per field case (default: the spec's)")->check(CLI::Range(1, 1000));
   m->add_option("--jobs", sens->jobs, "Runs at once (threads)")->check(CLI::Range(1u, 256u))->capture_default_str();
   m->add_flag("--json", sens->json, "print the report as JSON instead of the table");
-  m->callback([sens] {
-    common::makeOutputDir(sens->out, "--out");
-    runSensitivityCommand(*sens);
-  });
+  m->callback([sens] { runSensitivityCommand(*sens); });
 
   auto stab = std::make_shared<StabilityArgs>();
   CLI::App* s = app.add_subcommand("stability", "Stiff and extreme-case stability suite with pass criteria");
   s->add_option("--out", stab->out, "Output directory (stability.md, stability.csv)")->required();
   s->add_flag("--quick", stab->quick, "Small versions of the cases (as run by ctest)");
-  s->add_option("--case", stab->only, "Run only the case of this name")->default_str("every case");
+  // The names of both suites, so that a name is checked (and completed) before anything runs.
+  std::vector<std::string> case_names;
+  for (const bool quick : {false, true})
+    for (const auto& c : studies::stabilitySuite(quick))
+      if (std::find(case_names.begin(), case_names.end(), c.name) == case_names.end()) case_names.push_back(c.name);
+  s->add_option("--case", stab->only, "Run only the case of this name")
+      ->check(CLI::IsMember(case_names))
+      ->default_str("every case");
   s->add_flag("--json", stab->json, "print the outcomes as JSON instead of the table");
   s->callback([stab] {
     common::makeOutputDir(stab->out, "--out");

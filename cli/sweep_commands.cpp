@@ -2,6 +2,7 @@
 #include "cli_support.hpp"
 #include "commands.hpp"
 
+#include <rocksweep/common/unit_warnings.hpp>
 #include <rocksweep/results/fragment_export.hpp>
 #include <rocksweep/sweep/hdf5_export.hpp>
 #include <rocksweep/sweep/store_contents.hpp>
@@ -16,6 +17,7 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 namespace rocksweep::cli {
@@ -40,6 +42,7 @@ void printPlan(const sweep::SweepPlan& plan, const std::string& db_arg, bool as_
     forOption("--db", [&] {
       sweep::Store store(db, sweep::Store::Mode::ReadOnly);  // plan never writes
       states = store.statesOf(ids);
+      std::cerr << sweep::otherSweepsNote(store, db, plan, true) << std::flush;
     });
   }
   std::map<std::string, std::size_t> by_state;
@@ -114,10 +117,14 @@ void registerSweepCommands(CLI::App& app) {
     auto* cmd =
         app.add_subcommand("plan", "Validate a sweep spec and list its jobs (and how many are done) without running anything");
     cmd->add_option("spec", o->spec, "sweep spec (JSON)")->required();
-    cmd->add_option("--db", o->db, "store to compare with")->default_str("results/<name>.db");
+    cmd->add_option("--db", o->db, "store to compare with")->default_str("out/<name>.db");
     cmd->add_flag("--json", o->json, "machine-readable output");
     cmd->add_option("--limit", o->limit, "table rows to print");
-    cmd->callback([o] { printPlan(sweep::planSweepFile(o->spec), o->db, o->json, o->limit); });
+    cmd->callback([o] {
+      const auto plan = sweep::planSweepFile(o->spec);
+      common::printUnitWarnings(plan.warnings, std::cerr);
+      printPlan(plan, o->db, o->json, o->limit);
+    });
   }
   {
     struct Opts {
@@ -129,7 +136,8 @@ void registerSweepCommands(CLI::App& app) {
     auto* cmd = app.add_subcommand(
         "run", "Run (or resume) a sweep into its store; under mpirun: rank 0 schedules, the other ranks run jobs");
     cmd->add_option("spec", o->spec, "sweep spec (JSON)")->required();
-    cmd->add_option("--db", o->db, "store (its folder must exist)")->default_str("results/<name>.db");
+    cmd->add_option("--db", o->db, "store (its folder must exist; out/ is created for the default)")
+        ->default_str("out/<name>.db");
     cmd->add_option("--workers", o->workers, "worker threads (ignored under mpirun)")
         ->check(CLI::Range(1, 4096))
         ->default_str("all cores");
@@ -138,7 +146,7 @@ void registerSweepCommands(CLI::App& app) {
     cmd->add_flag("--json", o->json, "print the final summary as JSON (progress still goes to stderr)");
     cmd->add_option("--shard", o->shard,
                     "run only shard K of N (K/N, e.g. $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT) into its own "
-                    "store (default results/<name>.shard-K-of-N.db); `rocksweep merge` combines them")
+                    "store (default out/<name>.shard-K-of-N.db); `rocksweep merge` combines them")
         ->default_str("the whole sweep");
     cmd->add_flag("--allow-network-fs", o->allow_network_fs,
                   "write the store on NFS/Lustre/GPFS/CIFS anyway (not safe for SQLite)");
@@ -196,6 +204,9 @@ void registerSweepCommands(CLI::App& app) {
     cmd->callback([o] {
       if (o->out.empty() && o->fragments.empty()) throw common::InputError("--hdf5", "give --hdf5 FILE, --fragments DIR or both");
       if (!o->out.empty()) common::requireOutputFile(o->out, "--hdf5");
+      // The store is read before --fragments is made: a refused export creates nothing.
+      std::optional<results::StoreContents> contents;
+      if (!o->fragments.empty()) contents = forOption("--db", [&] { return sweep::readFinishedJobs(o->db); });
       if (!o->fragments.empty()) common::makeOutputDir(o->fragments, "--fragments");
       nlohmann::json j = {{"store", o->db}};
       if (!o->out.empty()) {
@@ -205,8 +216,7 @@ void registerSweepCommands(CLI::App& app) {
         if (!o->json) std::cout << "exported " << n << " jobs to " << o->out << "\n";
       }
       if (!o->fragments.empty()) {
-        const auto contents = forOption("--db", [&] { return sweep::readFinishedJobs(o->db); });
-        const auto r = results::writeFragmentExport(contents, o->fragments);
+        const auto r = results::writeFragmentExport(*contents, o->fragments);
         nlohmann::json files = nlohmann::json::array();
         for (const auto& f : r.files) files.push_back((std::filesystem::path(o->fragments) / f).string());
         j["fragments"] = {{"dir", o->fragments}, {"points", r.n_points}, {"jobs", r.n_jobs}, {"files", files}};

@@ -7,6 +7,7 @@
 
 #include <rocksweep/common/json_validation.hpp>
 #include <rocksweep/common/progress.hpp>
+#include <rocksweep/common/unit_warnings.hpp>
 #include <rocksweep/studies/field_validation.hpp>
 #include <rocksweep/studies/held_out.hpp>
 #include <rocksweep/studies/report_files.hpp>
@@ -28,15 +29,30 @@ struct Opts {
   bool json = false, quiet = false, held_out = false;
 };
 
-// Progress of `total` runs on a common::ProgressLine, redrawn at most every line.every().
+// Progress of a study's runs on a common::ProgressLine: the first line at the first start, then
+// at most every line.every() and at the end; the ETA from a common::EtaModel over the run groups.
 class RunProgress {
  public:
-  explicit RunProgress(bool quiet) : line_(std::cerr, quiet), t0_(std::chrono::steady_clock::now()), last_(t0_ - line_.every()) {}
-  void operator()(std::size_t finished, std::size_t failed, std::size_t total) {
+  RunProgress(bool quiet, unsigned workers)
+      : line_(std::cerr, quiet), eta_(workers), t0_(std::chrono::steady_clock::now()), last_(t0_ - line_.every()) {}
+  void operator()(const studies::RunEvent& e) {
     const auto now = std::chrono::steady_clock::now();
-    if (finished < total && now - last_ < line_.every()) return;
+    const double t = std::chrono::duration<double>(now - t0_).count();
+    if (e.finished) {
+      --c_.running;
+      ++(e.failed ? c_.failed : c_.done);
+      eta_.finished(e.run, t);
+    } else {
+      ++c_.running;
+      eta_.started(e.run, e.group, t);
+    }
+    c_.total = e.total;
+    const std::size_t seen = c_.done + c_.failed + c_.running;
+    if (c_.done + c_.failed < c_.total && now - last_ < line_.every()) return;
     last_ = now;
-    line_.show({total, finished - failed, failed, 0, std::chrono::duration<double>(now - t0_).count()});
+    c_.elapsed_s = t;
+    c_.eta_s = eta_.etaSeconds(t, c_.total - std::min(c_.total, seen));
+    line_.show(c_);
   }
   ~RunProgress() { line_.finish(); }
   RunProgress(const RunProgress&) = delete;
@@ -44,13 +60,15 @@ class RunProgress {
 
  private:
   common::ProgressLine line_;
+  common::EtaModel eta_;
+  common::ProgressCounts c_;
   std::chrono::steady_clock::time_point t0_, last_;
 };
 
 void runValidate(const Opts& o, const nlohmann::json& spec) {
   studies::ValidationReport report;
   {
-    RunProgress progress(o.quiet);
+    RunProgress progress(o.quiet, static_cast<unsigned>(o.workers));
     report = studies::runFieldValidation(spec, static_cast<unsigned>(o.workers), std::ref(progress));
   }
   const auto json = studies::validationJson(report);
@@ -69,8 +87,8 @@ void runHeldOutValidate(const Opts& o, const nlohmann::json& spec) {
   ho.workers = static_cast<unsigned>(o.workers);
   nlohmann::json report;
   {
-    RunProgress progress(o.quiet);
-    ho.progress = [&progress](std::size_t done, std::size_t total) { progress(done, 0, total); };
+    RunProgress progress(o.quiet, static_cast<unsigned>(o.workers));
+    ho.progress = std::ref(progress);
     report = studies::runHeldOut(spec, ho);
   }
   std::cout << (o.json ? report.dump(2) + "\n" : studies::heldOutMarkdown(report));
@@ -96,8 +114,11 @@ void registerValidateCommand(CLI::App& app) {
   cmd->add_flag("--json", o->json, "print the report as JSON instead of the table");
   cmd->add_flag("--quiet", o->quiet, "no progress output");
   cmd->callback([o] {
-    if (!o->out.empty()) common::makeOutputDir(o->out, "--out");
     const auto spec = common::readJsonFile(o->file);
+    common::validateAgainstSchema(spec, "validation");  // before --out is made: bad input creates nothing
+    if (spec.contains("base_scene"))
+      common::printUnitWarnings(common::unitWarnings(spec["base_scene"], "$.base_scene"), std::cerr);
+    if (!o->out.empty()) common::makeOutputDir(o->out, "--out");
     o->held_out ? runHeldOutValidate(*o, spec) : runValidate(*o, spec);
   });
 }

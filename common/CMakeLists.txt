@@ -1,12 +1,14 @@
 # rocksweep_common: what every module needs and nothing else - bounded JSON reading, schema
 # validation against the embedded schemas (and their defaults), InputError, name suggestions, and
-# the few scene facts (equivalent diameter, default gravity) read by more than one module.
+# the few scene facts (equivalent diameter, default gravity) read by more than one module, and the
+# warnings for scene values that look like another unit.
 add_library(rocksweep_common
   src/json_validation.cpp
   src/output_paths.cpp
   src/progress.cpp
   src/scene_facts.cpp
   src/suggest.cpp
+  src/unit_warnings.cpp
   ${ROCKSWEEP_EMBEDDED_SCHEMAS_CPP}
 )
 add_library(rocksweep::common ALIAS rocksweep_common)

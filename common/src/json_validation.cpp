@@ -227,6 +227,20 @@ void validateAgainstSchema(const nlohmann::json& document, const std::string& sc
                                            (near.empty() ? "" : "; did you mean '" + near + "'?") + " (allowed keys: " + allowed +
                                            ") [" + schema_name + " schema]");
   }
+  // {"not": {"required": [a, b]}}: keys that exclude each other. valijson only says "should not
+  // validate against schema specified in 'not' constraint".
+  if (at.schema && best.description.find("'not' constraint") != std::string::npos) {
+    const auto& n = (*at.schema).value("not", nlohmann::json::object());
+    if (n.contains("required") && n["required"].is_array() && !n["required"].empty()) {
+      std::string keys;
+      for (std::size_t i = 0; i < n["required"].size(); ++i)
+        keys += std::string(i == 0                          ? ""
+                            : i + 1 == n["required"].size() ? " and "
+                                                            : ", ") +
+                "'" + n["required"][i].get<std::string>() + "'";
+      throw InputError(path, keys + " exclude each other: give only one of them [" + schema_name + " schema]");
+    }
+  }
   std::string message = best.description;
   const std::string hint = allowedHint(at);
   if (!hint.empty()) message += " (" + hint + ")";

@@ -21,6 +21,8 @@ void attachBreakageHook(Simulation& sim, const nlohmann::json& scene) {
   sim.setBreakageHook(makeBreakageHook(sim.config().breakage, ctx));
 }
 
+void checkScene(const nlohmann::json& scene) { (void)parseScene(scene); }
+
 nlohmann::json runScene(const nlohmann::json& scene) {
   Simulation sim(parseScene(scene));
   attachBreakageHook(sim, scene);

@@ -300,11 +300,19 @@ ReportSummary writeReport(const ReportInputs& in, const std::filesystem::path& o
     << fragmentTable(fragment_fits);
 
   h << "<h2>Validation</h2>\n";
-  if (in.validation)
-    h << "<p>From <code>" << esc(in.validation_source) << "</code>.</p>\n" << validation;
-  else
+  if (in.validation) {
+    h << "<p>From <code>" << esc(in.validation_source) << "</code>.</p>\n";
+    // The set it validated, for the reader to hold against the parameter set of the charts above.
+    const auto set = in.validation->find("breakage");
+    if (set != in.validation->end() && set->is_object())
+      h << "<p>Parameter set validated (its base scene's breakage block): <code>" << esc(set->dump()) << "</code>.</p>\n";
+    else
+      h << "<p class=warn>The validation file does not say which parameter set it validated.</p>\n";
+    h << validation;
+  } else {
     h << "<p class=warn>No validation file given (<code>rocksweep report --validation "
-         "results/validation/validation.json</code> after <code>rocksweep validate FILE --out results/validation</code>).</p>\n";
+         "out/validation/validation.json</code> after <code>rocksweep validate FILE --out out/validation</code>).</p>\n";
+  }
 
   h << "<h2>Resolution and precision of every point</h2>\n<p>Resolved mass: the share of the block's mass still in simulated "
        "particles (the rest is fines spread on the progeny curve below d_min). d50 resolved: replicates whose d50 is at or above "

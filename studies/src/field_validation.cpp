@@ -9,10 +9,11 @@
 #include <rocksweep/studies/report_files.hpp>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <mutex>
+#include <set>
+#include <stdexcept>
 #include <sstream>
 
 namespace rocksweep::studies {
@@ -90,6 +91,7 @@ ValidationReport runFieldValidation(const json& spec, unsigned workers, const Va
   const json& base = spec.at("base_scene");
   ValidationReport report;
   report.name = spec.value("name", "");
+  report.breakage = base.value("breakage", json(nullptr));
   report.seeds = spec.value("seeds", common::schemaDefault("validation", "/properties/seeds").get<int>());
   report.goal_relative_error =
       spec.value("goal_relative_error", common::schemaDefault("validation", "/properties/goal_relative_error").get<double>());
@@ -105,17 +107,17 @@ ValidationReport runFieldValidation(const json& spec, unsigned workers, const Va
 
   const std::size_t seeds = static_cast<std::size_t>(report.seeds);
   std::vector<json> results(cases.size() * seeds);
-  std::atomic<std::size_t> finished{0}, failed{0};
   std::mutex progress_mutex;
+  auto tell = [&](std::size_t k, bool finished, bool failed) {
+    if (!progress) return;
+    const std::lock_guard lock(progress_mutex);
+    progress({std::to_string(k), std::to_string(k / seeds), finished, failed, results.size()});
+  };
   forEachIndex(results.size(), workers, [&](std::size_t k) {
     const std::size_t ci = k / seeds;
+    tell(k, false, false);
     results[k] = engine::runScene(caseScene(base, cases[ci], ci, static_cast<int>(k % seeds)));
-    if (results[k].value("status", "") != "ok") ++failed;
-    const std::size_t done = ++finished;
-    if (progress) {
-      const std::lock_guard lock(progress_mutex);
-      progress(done, failed.load(), results.size());
-    }
+    tell(k, true, results[k].value("status", "") != "ok");
   });
 
   report.cases.resize(cases.size());
@@ -214,7 +216,45 @@ json validationJson(const ValidationReport& report) {
           {"seeds", report.seeds},
           {"goal_relative_error", report.goal_relative_error},
           {"all_within_goal", report.all_within_goal},
+          {"breakage", report.breakage},
           {"cases", cases}};
+}
+
+std::optional<std::vector<std::string>> parameterSetDifferences(const json& validated, const json& spec) {
+  const json* base = spec.is_object() && spec.contains("base_scene") ? &spec["base_scene"] : nullptr;
+  if (!base || !base->is_object() || !base->contains("breakage") || !(*base)["breakage"].is_object()) return std::nullopt;
+  const json& swept_block = (*base)["breakage"];
+  std::set<std::string> swept;
+  auto note = [&](const json& member) {
+    const std::string path = member.is_object() ? member.value("path", "") : "";
+    if (path.rfind("breakage.", 0) == 0) swept.insert(path.substr(9, path.find_first_of(".[", 9) - 9));
+    if (path == "breakage") swept.insert("*");
+  };
+  for (const auto& p : spec.value("parameters", json::array())) {
+    note(p);
+    for (const auto& z : p.value("zip", json::array())) note(z);
+  }
+  if (swept.count("*")) return std::vector<std::string>{};
+  std::set<std::string> keys;
+  for (const json* b : {&validated, &swept_block})
+    if (b->is_object())
+      for (auto it = b->begin(); it != b->end(); ++it) keys.insert(it.key());
+  auto valueOf = [](const json& block, const std::string& key) -> json {
+    if (block.is_object() && block.contains(key)) return block[key];
+    try {
+      return common::schemaDefault("scene", "/definitions/breakage/properties/" + key);
+    } catch (const std::logic_error&) {
+      return nullptr;  // no default: absent
+    }
+  };
+  std::vector<std::string> out;
+  for (const auto& k : keys) {
+    if (swept.count(k)) continue;
+    const json a = valueOf(validated, k), b = valueOf(swept_block, k);
+    const bool same = a.is_number() && b.is_number() ? a.get<double>() == b.get<double>() : a == b;
+    if (!same) out.push_back(k + " " + (a.is_null() ? "absent" : a.dump()) + " vs " + (b.is_null() ? "absent" : b.dump()));
+  }
+  return out;
 }
 
 }  // namespace rocksweep::studies

@@ -12,10 +12,10 @@
 #include <rocksweep/engine/version.hpp>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <numbers>
 #include <sstream>
 
@@ -219,16 +219,19 @@ json runHeldOut(const json& file, const HeldOutOptions& options) {
   // Selection runs: every candidate on every case.
   const std::size_t nc = candidates.size(), ncase = cases.size();
   std::vector<json> sel(nc * ncase * sel_seeds);
-  const std::size_t total = sel.size() + 2 * ncase * pred_seeds;
-  std::atomic<std::size_t> done{0};
-  auto tick = [&] {
-    const auto d = ++done;
-    if (options.progress && (d % 10 == 0 || d == total)) options.progress(d, total);
+  std::size_t total = sel.size() + 2 * ncase * pred_seeds;  // until the shared predictions are known
+  std::mutex progress_mutex;
+  auto tell = [&](const std::string& id, std::size_t c, std::size_t i, bool finished, const json* result) {
+    if (!options.progress) return;
+    const std::lock_guard lock(progress_mutex);
+    options.progress(
+        {id, std::to_string(c) + "/" + std::to_string(i), finished, result && result->value("status", "") != "ok", total});
   };
   forEachIndex(sel.size(), std::max(1u, options.workers), [&](std::size_t k) {
     const std::size_t c = k / (ncase * sel_seeds), i = (k / sel_seeds) % ncase, s = k % sel_seeds;
+    tell("s" + std::to_string(k), c, i, false, nullptr);
     sel[k] = run(caseScene(base, candidates[c], cases[i], selectionSeed(i, s)));
-    tick();
+    tell("s" + std::to_string(k), c, i, true, &sel[k]);
   });
   std::vector<std::vector<double>> errors(nc, std::vector<double>(ncase));
   json selection = json::array();
@@ -267,12 +270,13 @@ json runHeldOut(const json& file, const HeldOutOptions& options) {
   for (std::size_t h = 0; h < ncase; ++h) pred[{chosen[h], h}], pred[{in_sample, h}];
   std::vector<std::pair<std::size_t, std::size_t>> keys;
   for (auto& [key, v] : pred) v.resize(pred_seeds), keys.push_back(key);
-  done += (2 * ncase - keys.size()) * pred_seeds;  // pairs shared by both choices run once
+  total = sel.size() + keys.size() * pred_seeds;  // pairs shared by both choices run once
   forEachIndex(keys.size() * pred_seeds, std::max(1u, options.workers), [&](std::size_t k) {
     const auto key = keys[k / pred_seeds];
-    pred[key][k % pred_seeds] =
-        run(caseScene(base, candidates[key.first], cases[key.second], predictionSeed(key.second, k % pred_seeds)));
-    tick();
+    tell("p" + std::to_string(k), key.first, key.second, false, nullptr);
+    json& r = pred[key][k % pred_seeds];
+    r = run(caseScene(base, candidates[key.first], cases[key.second], predictionSeed(key.second, k % pred_seeds)));
+    tell("p" + std::to_string(k), key.first, key.second, true, &r);
   });
   auto prediction = [&](std::size_t c, std::size_t h) {
     const Runs r = tally(pred.at({c, h}), cases[h]);

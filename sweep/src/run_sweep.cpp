@@ -1,17 +1,22 @@
 #include <rocksweep/sweep/adaptive_replicates.hpp>
+#include <rocksweep/sweep/json_path.hpp>
 #include <rocksweep/sweep/local_transport.hpp>
 #include <rocksweep/sweep/mpi_transport.hpp>
 #include <rocksweep/sweep/network_fs.hpp>
 #include <rocksweep/sweep/run_sweep.hpp>
 #include <rocksweep/sweep/scheduler.hpp>
 #include <rocksweep/sweep/store.hpp>
+#include <rocksweep/sweep/store_contents.hpp>
 #include <rocksweep/sweep/store_lock.hpp>
 #include <rocksweep/sweep/sweep_spec.hpp>
 
+#include <rocksweep/common/output_paths.hpp>
 #include <rocksweep/common/progress.hpp>
+#include <rocksweep/common/unit_warnings.hpp>
 #include <rocksweep/engine/simulate.hpp>
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -75,11 +80,35 @@ class StopSignals {
 
 std::string clock(double s) { return common::ProgressLine::clock(s); }
 
+// The ETA's features of a job: the plan's swept numbers read from its scene, on a log scale where
+// positive (costs follow sizes and heights by factors, not sums).
+std::function<std::vector<double>(const nlohmann::json&)> costFeatures(const SweepPlan& plan) {
+  std::vector<JsonPath> paths;
+  if (!plan.points.empty())
+    for (auto it = plan.points.front().params.begin(); it != plan.points.front().params.end(); ++it) {
+      std::string error;
+      if (auto path = JsonPath::parse(it.key(), error); path && it.value().is_number()) paths.push_back(*path);
+    }
+  if (paths.empty()) return {};
+  return [paths](const nlohmann::json& scene) {
+    std::vector<double> f;
+    for (const auto& path : paths) {
+      const nlohmann::json* v = path.find(scene);
+      const double x = v && v->is_number() ? v->get<double>() : 0.0;
+      f.push_back(x > 0.0 ? std::log(x) : x);
+    }
+    return f;
+  };
+}
+
 // Progress on stderr (common::ProgressLine), plus what the stop signals do.
 class ProgressPrinter {
  public:
-  ProgressPrinter(std::ostream& err, bool quiet, std::size_t already_done)
-      : err_(err), quiet_(quiet), line_(err, quiet, " (" + std::to_string(already_done) + " done before this run)") {}
+  ProgressPrinter(std::ostream& err, bool quiet, std::size_t already_done, bool adaptive)
+      : err_(err),
+        quiet_(quiet),
+        adaptive_(adaptive),
+        line_(err, quiet, " (" + std::to_string(already_done) + " done before this run)") {}
   std::chrono::milliseconds every() const { return line_.every(); }
   void operator()(const Progress& p) {
     if (quiet_) return;
@@ -90,21 +119,42 @@ class ProgressPrinter {
       err_ << (sig == 1 ? "stopping: no new jobs; waiting for running jobs (Ctrl-C again to quit now; they re-run next time)\n"
                         : "quitting now; running jobs will re-run next time\n");
     }
-    line_.show({p.total, p.done, p.failed, p.running, p.elapsed_s});
+    line_.show({p.total, p.done, p.failed, p.running, p.elapsed_s, p.eta_s, adaptive_});
   }
   void finish() { line_.finish(); }
 
  private:
   std::ostream& err_;
   bool quiet_;
+  bool adaptive_;  // replicates by precision: jobs may be added, the ETA covers the queued ones
   common::ProgressLine line_;
   int seen_signals_ = 0;
 };
 
 }  // namespace
 
-std::filesystem::path defaultStorePath(const std::string& sweep_name) {
-  return std::filesystem::path("results") / (sweep_name + ".db");
+std::filesystem::path defaultStorePath(const std::string& sweep_name) { return common::kOutputFolder / (sweep_name + ".db"); }
+
+std::string otherSweepsNote(Store& store, const std::filesystem::path& db, const SweepPlan& plan, bool planning) {
+  std::vector<StoredSweep> others;
+  bool registered = false;  // this spec is a sweep of the store already (a resume)
+  for (auto& s : store.sweeps()) {
+    if (s.spec_hash == plan.spec_hash)
+      registered = true;
+    else
+      others.push_back(std::move(s));
+  }
+  if (others.empty()) return {};
+  std::string same_name;
+  for (const auto& s : others)
+    if (s.name == plan.name)
+      same_name = " (sweep " + std::to_string(s.sweep_id) + " is an earlier version of this spec or engine model)";
+  const std::string what = registered ? ""
+                           : planning ? "; `run` would add sweep '" + plan.name + "' beside it"
+                                      : "; this run adds sweep '" + plan.name + "' beside it";
+  return "note: store " + db.string() + " holds " + std::to_string(others.size()) + " other sweep" +
+         (others.size() > 1 ? "s: " : ": ") + sweepList(others) + same_name + what +
+         ". charts, predict and report then need --sweep-id N (or --pool to pool them)\n";
 }
 
 int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& err) {
@@ -118,15 +168,17 @@ int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& er
   bool workers_released = false;  // runScheduler stops every worker itself
   try {
     const SweepPlan full_plan = planSweepFile(options.spec_path);
+    common::printUnitWarnings(full_plan.warnings, err);
     const SweepPlan plan = options.shard ? shardOf(full_plan, *options.shard) : full_plan;
     const auto db =
         options.db_path.value_or(options.shard ? defaultShardStorePath(plan.name, *options.shard) : defaultStorePath(plan.name));
     err << checkStoreFilesystem(db, options.allow_network_fs, "--db") << std::flush;
-    // The default folder (results/) is ours to create; a folder the user named must exist (the CLI
+    // The default folder (out/) is ours to create; a folder the user named must exist (the CLI
     // checks it before calling, common/output_paths.hpp).
     if (!options.db_path && db.has_parent_path()) std::filesystem::create_directories(db.parent_path());
     StoreLock lock(db);
     Store store(db, Store::Mode::ReadWrite);
+    err << otherSweepsNote(store, db, plan, false) << std::flush;
     const auto sweep_id = store.registerSweep(plan);
     const int requeued = store.requeueRunning();
     if (const auto damaged = store.requeueDamagedResults(sweep_id); !damaged.empty())
@@ -166,11 +218,12 @@ int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& er
     }
     const auto run_id = store.beginRun(sweep_id, mode, workers);
     StopSignals signals;
-    ProgressPrinter printer(err, options.quiet, static_cast<std::size_t>(counts.at("done")));
+    ProgressPrinter printer(err, options.quiet, static_cast<std::size_t>(counts.at("done")), plan.adaptive.has_value());
     SchedulerOptions so;
     so.stop_signals = &g_stop_signals;
     so.on_progress = [&printer](const Progress& p) { printer(p); };
     so.progress_every = printer.every();
+    so.cost_features = costFeatures(plan);
     workers_released = true;
     const RunSummary summary = runScheduler(store, *source, *transport, so);
     printer.finish();

@@ -1,10 +1,15 @@
 #include <rocksweep/sweep/scheduler.hpp>
 
+#include <rocksweep/common/progress.hpp>
+
+#include <algorithm>
+
 #include <condition_variable>
 #include <exception>
 #include <mutex>
 #include <set>
 #include <thread>
+#include <unordered_map>
 #include <utility>
 
 namespace rocksweep::sweep {
@@ -78,6 +83,36 @@ class StoreWriter {
   std::thread thread_;  // last: starts after the members it uses
 };
 
+// The ETA's model of the jobs (common::EtaModel): each job's cost group is its scene without the
+// seed (a parameter point: replicates cost alike), with the point's features.
+class EtaTracker {
+ public:
+  EtaTracker(std::size_t workers, const SchedulerOptions& options) : model_(workers), features_(options.cost_features) {}
+  void queued(const std::string& job_id, const std::string& scene_json) {
+    auto scene = nlohmann::json::parse(scene_json, nullptr, false);
+    std::vector<double> features;
+    if (features_ && scene.is_object()) features = features_(scene);
+    if (scene.is_object()) scene.erase("seed");
+    const std::string group = scene.dump();
+    model_.queued(group, features);
+    group_of_[job_id] = group;
+  }
+  void started(const std::string& job_id, const std::string& scene_json, double now_s) {
+    if (!group_of_.count(job_id)) queued(job_id, scene_json);
+    model_.started(job_id, group_of_.at(job_id), now_s);
+  }
+  void finished(const std::string& job_id, double now_s) {
+    model_.finished(job_id, now_s);
+    group_of_.erase(job_id);
+  }
+  double etaSeconds(double now_s) const { return model_.etaSeconds(now_s); }
+
+ private:
+  common::EtaModel model_;
+  std::function<std::vector<double>(const nlohmann::json&)> features_;
+  std::unordered_map<std::string, std::string> group_of_;  // job id -> cost group, until it finishes
+};
+
 }  // namespace
 
 RunSummary runScheduler(Store& store, JobSource& jobs, MasterTransport& transport, const SchedulerOptions& options) {
@@ -85,7 +120,15 @@ RunSummary runScheduler(Store& store, JobSource& jobs, MasterTransport& transpor
   Progress& p = summary.progress;
   p.total = jobs.queued();
   const auto t0 = std::chrono::steady_clock::now();
-  auto last_report = t0;
+  auto last_report = t0 - options.progress_every;  // the first line at once: "ETA unknown" says the run has begun
+  auto seconds = [&t0] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  EtaTracker eta(static_cast<std::size_t>(std::max(transport.workerCount(), 1)), options);
+  if (options.on_progress) jobs.forEachWaiting([&eta](const QueuedJob& q) { eta.queued(q.job_id, q.scene_json); });
+  auto report = [&] {
+    p.elapsed_s = seconds();
+    p.eta_s = eta.etaSeconds(p.elapsed_s);
+    options.on_progress(p);
+  };
   auto signals = [&] { return options.stop_signals ? options.stop_signals->load() : 0; };
 
   StoreWriter writer(store);
@@ -97,6 +140,7 @@ RunSummary runScheduler(Store& store, JobSource& jobs, MasterTransport& transpor
       if (auto job = jobs.next()) {
         // Started goes into the writer queue before the job can finish: the FIFO keeps the order.
         writer.push({JobEvent::Kind::Started, job->job_id, transport.workerName(worker), utcNow(), {}, {}});
+        if (options.on_progress) eta.started(job->job_id, job->scene_json, seconds());
         transport.assign(worker, {job->job_id, job->scene_json});
         ++p.running;
         return;
@@ -118,13 +162,14 @@ RunSummary runScheduler(Store& store, JobSource& jobs, MasterTransport& transpor
     const auto now = std::chrono::steady_clock::now();
     p.elapsed_s = std::chrono::duration<double>(now - t0).count();
     if (options.on_progress && now - last_report >= options.progress_every) {
-      options.on_progress(p);
+      report();
       last_report = now;
     }
     if (msg) {
       if (msg->outcome) {
         --p.running;
         (msg->outcome->failed ? p.failed : p.done) += 1;
+        if (options.on_progress) eta.finished(msg->outcome->job_id, seconds());
         auto added = jobs.finished(*msg->outcome);
         p.total = jobs.queued();
         JobEvent e;
@@ -135,6 +180,7 @@ RunSummary runScheduler(Store& store, JobSource& jobs, MasterTransport& transpor
         e.outcome = std::move(*msg->outcome);
         writer.push(std::move(e));
         for (auto& job : added) {
+          if (options.on_progress) eta.queued(job.job_id, job.scene_json);
           JobEvent a;
           a.kind = JobEvent::Kind::Added;
           a.job_id = job.job_id;
@@ -150,7 +196,7 @@ RunSummary runScheduler(Store& store, JobSource& jobs, MasterTransport& transpor
   summary.interrupted = signals() > 0;
   p.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   writer.close();
-  if (options.on_progress) options.on_progress(p);
+  if (options.on_progress) report();
   if (auto err = writer.error()) std::rethrow_exception(err);
   return summary;
 }

@@ -1,5 +1,6 @@
 #include <rocksweep/sweep/shard.hpp>
 
+#include <rocksweep/common/output_paths.hpp>
 #include <rocksweep/engine/input_error.hpp>
 
 #include <charconv>
@@ -47,7 +48,7 @@ SweepPlan shardOf(const SweepPlan& plan, const Shard& shard) {
 }
 
 std::filesystem::path defaultShardStorePath(const std::string& sweep_name, const Shard& shard) {
-  return std::filesystem::path("results") /
+  return common::kOutputFolder /
          (sweep_name + ".shard-" + std::to_string(shard.index) + "-of-" + std::to_string(shard.count) + ".db");
 }
 

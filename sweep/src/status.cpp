@@ -21,6 +21,14 @@ nlohmann::json countsJson(const std::map<std::string, std::int64_t>& c) {
   return j;
 }
 
+// A standard error as a reader wants it: 3 significant digits (0.1, not 0.09999999999999999).
+std::string digits3(const nlohmann::json& v) {
+  if (!v.is_number()) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v.get<double>());
+  return buf;
+}
+
 std::string duration(double s) {
   if (!std::isfinite(s)) return "unknown";
   const auto t = static_cast<long long>(std::llround(s));
@@ -104,8 +112,9 @@ std::string formatStatus(const nlohmann::json& s) {
       const auto& r = sw["replicates"];
       std::size_t at_max = 0;
       for (const auto& p : r["short"]) at_max += p["at_max"].get<bool>();
-      o << "    replicates by precision (" << r["quantity"].get<std::string>() << ": standard error <= " << r["standard_error"]
-        << ", " << r["min"] << "-" << r["max"] << " per point): " << r["points"] << " points, " << r["met"] << " met, " << at_max
+      o << "    replicates by precision (" << r["quantity"].get<std::string>()
+        << ": standard error <= " << digits3(r["standard_error"]) << ", " << r["min"] << "-" << r["max"]
+        << " per point): " << r["points"] << " points, " << r["met"] << " met, " << at_max
         << " at the maximum without meeting it, " << r["short"].size() - at_max << " still short\n";
       std::size_t shown = 0;
       for (const auto& p : r["short"]) {
@@ -114,8 +123,7 @@ std::string formatStatus(const nlohmann::json& s) {
           break;
         }
         o << "      short: " << p["params"].dump() << ": " << p["finished"] << "/" << p["replicates"]
-          << " replicates finished, standard error "
-          << (p["standard_error"].is_null() ? std::string("-") : p["standard_error"].dump())
+          << " replicates finished, standard error " << digits3(p["standard_error"])
           << (p["at_max"].get<bool>() ? " (at max)" : "") << "\n";
       }
     }

@@ -126,8 +126,12 @@ Store::Store(const std::filesystem::path& path, Mode mode) {
   if (mode == Mode::ReadOnly && !std::filesystem::exists(path, ec)) throw common::InputError("", "no store at " + name);
   if (std::filesystem::is_directory(path, ec)) throw common::InputError("", name + " is a folder, not a store");
   try {
-    const int flags = mode == Mode::ReadOnly ? SQLite::OPEN_READONLY : (SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
+    // A reader opens read-write too (SQLite falls back to read-only on a write-protected file) and
+    // sets query_only: the last connection to close checkpoints the WAL and removes -wal and -shm,
+    // which a read-only connection cannot, so `status` or `charts` would leave them behind.
+    const int flags = mode == Mode::ReadOnly ? SQLite::OPEN_READWRITE : (SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
     db_ = std::make_unique<SQLite::Database>(path, flags, 10000);  // busy_timeout: readers wait for a commit
+    if (mode == Mode::ReadOnly) db_->exec("PRAGMA query_only=ON");
     int version = schemaVersion();
     if (version > kStoreSchemaVersion)
       throw common::InputError("", name + " has store schema version " + std::to_string(version) +

@@ -66,6 +66,20 @@ results::StoreContents readFinishedJobs(Store& store, const std::string& store_n
   return out;
 }
 
+std::string sweepList(const std::vector<StoredSweep>& sweeps) {
+  std::string list;
+  for (const auto& s : sweeps) list += (list.empty() ? "" : ", ") + std::to_string(s.sweep_id) + " '" + s.name + "'";
+  return list;
+}
+
+void requireOneSweepOrPool(Store& store, const std::string& store_name, std::optional<std::int64_t> sweep_id, bool pool) {
+  if (sweep_id || pool) return;
+  const auto sweeps = store.sweeps();
+  if (sweeps.size() < 2) return;
+  throw InputError("--db", "store '" + store_name + "' holds " + std::to_string(sweeps.size()) + " sweeps (" + sweepList(sweeps) +
+                               "); show one with --sweep-id N, or pool the jobs of all of them with --pool");
+}
+
 results::StoreContents readFinishedJobs(const std::filesystem::path& db, std::optional<std::int64_t> sweep_id) {
   Store store(db, Store::Mode::ReadOnly);
   return readFinishedJobs(store, db.string(), sweep_id);

@@ -7,6 +7,7 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 namespace rocksweep::sweep {
@@ -26,16 +27,25 @@ std::filesystem::path StoreLock::lockPath(const std::filesystem::path& store_pat
   return std::filesystem::path(store_path.string() + "-lock");
 }
 
-StoreLock::StoreLock(const std::filesystem::path& store_path) {
-  const auto path = lockPath(store_path);
-  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw std::runtime_error("cannot open lock file " + path.string() + ": " + std::strerror(errno));
-  if (flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    const std::string who = readHolder(fd_);
+StoreLock::StoreLock(const std::filesystem::path& store_path) : path_(lockPath(store_path)) {
+  for (;;) {
+    fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw std::runtime_error("cannot open lock file " + path_.string() + ": " + std::strerror(errno));
+    if (flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      const std::string who = readHolder(fd_);
+      ::close(fd_);
+      fd_ = -1;
+      throw StoreBusy("store " + store_path.string() + " is in use by another rocksweep run (" + who +
+                      "); wait for it to finish or stop it, then run again");
+    }
+    // A holder that let go between our open and flock removed the file we locked: a lock on a
+    // removed file guards nothing, so lock the file now at the path instead.
+    struct stat locked = {};
+    struct stat named = {};
+    if (fstat(fd_, &locked) == 0 && ::stat(path_.c_str(), &named) == 0 && locked.st_dev == named.st_dev &&
+        locked.st_ino == named.st_ino)
+      break;
     ::close(fd_);
-    fd_ = -1;
-    throw StoreBusy("store " + store_path.string() + " is in use by another rocksweep run (" + who +
-                    "); wait for it to finish or stop it, then run again");
   }
   char host[256] = {};
   gethostname(host, sizeof host - 1);
@@ -47,7 +57,9 @@ StoreLock::StoreLock(const std::filesystem::path& store_path) {
 
 StoreLock::~StoreLock() {
   if (fd_ >= 0) {
-    // Leave the file (unlinking would race with a process that just opened it); drop the lock.
+    // Removed while still locked: a process that opened it meanwhile finds, once it has the lock,
+    // that the path no longer names its file, and retries (the constructor's check).
+    ::unlink(path_.c_str());
     flock(fd_, LOCK_UN);
     ::close(fd_);
   }

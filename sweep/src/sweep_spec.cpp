@@ -7,6 +7,7 @@
 #include <rocksweep/common/input_error.hpp>
 #include <rocksweep/common/json_validation.hpp>
 #include <rocksweep/common/scene_facts.hpp>
+#include <rocksweep/engine/simulate.hpp>
 #include <rocksweep/engine/version.hpp>
 
 #include <cmath>
@@ -216,8 +217,18 @@ class QuantityResolver {
         throw InputError(m.valuePath(index[a]), "value " + m.values[index[a]].dump() + " gives an invalid scene (job " +
                                                     params.dump() + "): " + e.what());
     }
-  throw InputError("$.base_scene" + (p.size() > 1 ? p.substr(1) : std::string()),
-                   std::string("resolved scene is invalid (job ") + params.dump() + "): " + e.what());
+  throw InputError("$.base_scene" + (p.size() > 1 ? p.substr(1) : std::string()), e.message() + " (job " + params.dump() + ")");
+}
+
+// Where a value of a resolved scene sits in the spec: the swept value that set it, or the base scene.
+std::string specPathOf(const std::string& scene_path, const std::vector<Axis>& axes, const std::vector<std::size_t>& index) {
+  for (std::size_t a = 0; a < axes.size(); ++a)
+    for (const auto& m : axes[a].members) {
+      const std::string prefix = "$." + m.path.text();
+      if (scene_path == prefix || scene_path.rfind(prefix + ".", 0) == 0 || scene_path.rfind(prefix + "[", 0) == 0)
+        return m.valuePath(index[a]);
+    }
+  return "$.base_scene" + scene_path.substr(1);
 }
 
 // Every job of a sweep would write the same snapshot file: refuse unless the path holds
@@ -301,6 +312,7 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
   plan.name = spec["name"].get<std::string>();
   plan.grid_jobs = static_cast<std::size_t>(count / (adaptive ? adaptive->max : replicates) * replicates);
   std::unordered_map<std::string, json> seen_ids;
+  std::set<std::string> warned;  // spec paths already in plan.warnings
   std::vector<std::size_t> index(axes.size(), 0);
   std::size_t points = 0;  // parameter points that kept at least one job
   for (bool more = true; more;) {
@@ -317,15 +329,25 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
     const json point_canonical = canonicalize(point);
     // Every swept value is checked against the scene schema before constraints filter points,
     // so an invalid value is an error, never silently excluded. Replicates differ only in seed.
+    // The engine's own checks too (a material name, the rockfall set-up): what runScene would
+    // refuse fails every job of the point, so it is refused here, before any store is written.
     {
       json probe = point_canonical;
       probe["seed"] = fixed_seed ? base["seed"] : json(0);
       try {
-        common::validateAgainstSchema(probe, "scene");
+        engine::checkScene(probe);
       } catch (const InputError& e) {
         rethrowSceneError(e, axes, index, params);
       }
       checkSnapshotPath(probe);
+      if (probe.contains("block") && !probe.contains("breakage"))
+        throw InputError("$.base_scene.breakage",
+                         "a rockfall sweep needs a breakage block: without one no block breaks, and charts, report, "
+                         "predict and export have no fragments to show (schemas/examples/smoke.json has one)");
+      for (auto& w : common::unitWarnings(probe)) {
+        w.path = specPathOf(w.path, axes, index);
+        if (warned.insert(w.path).second) plan.warnings.push_back(std::move(w));
+      }
     }
     const std::size_t jobs_before = plan.jobs.size();
     for (std::int64_t r = 0; r < replicates; ++r) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <regex>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -190,6 +191,8 @@ TEST(CliTraps, F13ValidateShowsProgress) {
   const auto r = runCli({"validate", (dir / "v.json").string(), "--workers", "2"});
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(has(r, "progress: 2/2 done, 0 failed")) << r.output;
+  // The first line comes at the first start, with the runs that are running (issue 30, trap 9).
+  EXPECT_TRUE(std::regex_search(r.output, std::regex("progress: 0/2 done, 0 failed, [12] running"))) << r.output;
 }
 
 TEST(CliTraps, F14TheFirstExampleBreaksAndPrintsBrAndD50) {

@@ -50,7 +50,9 @@ struct Refusal {
 void expectRefused(const TempDir& dir, const Refusal& c) {
   const auto file = dir / (c.name + ".json");
   writeFile(file, c.text);
-  const auto r = runCli({c.command, file.string()}, measured());
+  auto limits = measured();
+  limits.cwd = dir.path();  // where a default store (out/<name>.db) would appear
+  const auto r = runCli({c.command, file.string()}, limits);
   std::printf("[hostile] %-28s exit %d, peak RSS %ld KiB, %.3f s\n", c.name.c_str(), r.exit_code, r.peak_rss_kib, r.wall_s);
   EXPECT_FALSE(r.timed_out) << c.name;
   EXPECT_EQ(r.exit_code, 2) << c.name << ": " << r.output;
@@ -143,7 +145,7 @@ TEST(HostileInput, SpecsWithAbsurdGridsAreRefusedInBoundedTimeAndMemory) {
   };
   for (const auto& c : cases) {
     expectRefused(dir, c);
-    EXPECT_FALSE(std::filesystem::exists(dir / "results")) << c.name << ": a refused spec must leave no store";
+    EXPECT_FALSE(std::filesystem::exists(dir / "out")) << c.name << ": a refused spec must leave no store";
   }
 }
 

@@ -133,7 +133,9 @@ TEST(SweepCli, EditedSpecRunsOnlyNewJobsAndPlanCountsDone) {
   ASSERT_EQ(runCli({"run", (dir / "spec.json").string(), "--db", db, "--quiet"}).exit_code, 0);
   spec["replicates"] = 4;  // 8 new jobs
   writeFile(dir / "spec.json", spec.dump());
-  const auto plan = runCli({"plan", (dir / "spec.json").string(), "--db", db, "--json"});
+  // stdout only: the note that the store holds the spec's earlier version goes to stderr.
+  const auto plan =
+      runShell("'" + rocksweepBinary() + "' plan '" + (dir / "spec.json").string() + "' --db '" + db + "' --json 2>/dev/null");
   ASSERT_EQ(plan.exit_code, 0) << plan.output;
   const auto p = json::parse(plan.output);
   EXPECT_EQ(p["jobs"], 32);
@@ -142,6 +144,7 @@ TEST(SweepCli, EditedSpecRunsOnlyNewJobsAndPlanCountsDone) {
   const auto r = runCli({"run", (dir / "spec.json").string(), "--db", db});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("running 8 on"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("sweep 1 is an earlier version of this spec"), std::string::npos) << r.output;
   EXPECT_EQ(countRows(db, "SELECT count(*) FROM jobs WHERE state='done'"), 32);
   EXPECT_EQ(countRows(db, "SELECT sum(attempts) FROM jobs"), 32);  // nothing ran twice
 }

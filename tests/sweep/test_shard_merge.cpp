@@ -34,7 +34,8 @@ json smallSpec(const std::string& name, int points, int replicates) {
   for (int i = 0; i < points; ++i) values.push_back(1.0 + i);
   return {{"name", name},
           {"base_scene", json::parse(R"({"materials": {"rock": {"youngs_modulus_Pa": 5.2e10, "poisson_ratio": 0.25,
-                                          "density_kg_m3": 2930}}, "block": {"diameter_m": 1}})")},
+                                          "density_kg_m3": 2930}}, "block": {"diameter_m": 1},
+                                          "breakage": {"d_ref_m": 0.005, "e_min_ref_J_kg": 100, "selection_S_kg_J": 0.002, "t10_max_pct": 47.5, "d_min_fraction": 0.2}})")},
           {"parameters", json::array({{{"path", "drop_height_m"}, {"values", values}}})},
           {"replicates", replicates}};
 }

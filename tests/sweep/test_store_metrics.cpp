@@ -159,8 +159,9 @@ TEST(StoreMetrics, StoreMdViewExamplesRunWithTheSqlite3Cli) {
       if (line.rfind("# columns: ", 0) == 0) headers.push_back(line.substr(11));
   }
   ASSERT_GE(headers.size(), 3u);
-  for (auto p = script.find("results/default.db"); p != std::string::npos; p = script.find("results/default.db", p))
-    script.replace(p, 18, (dir / "default.db").string());
+  const std::string example_db = "out/default.db", test_db = (dir / "default.db").string();
+  for (auto p = script.find(example_db); p != std::string::npos; p = script.find(example_db, p + test_db.size()))
+    script.replace(p, example_db.size(), test_db);
   rocksweep::testing::writeFile(dir / "examples.sh", "set -eu\n" + script + "\n");
   const auto run = rocksweep::testing::runShell("bash " + (dir / "examples.sh").string() + " 2>&1");
   ASSERT_EQ(run.exit_code, 0) << run.output;

@@ -22,7 +22,8 @@ json rockfallSpec() {
     "name": "t",
     "base_scene": {
       "materials": {"rock": {"youngs_modulus_Pa": 5.2e10, "poisson_ratio": 0.25, "density_kg_m3": 2930}},
-      "block": {"diameter_m": 1}, "drop_height_m": 10
+      "block": {"diameter_m": 1}, "drop_height_m": 10,
+      "breakage": {"d_ref_m": 0.005, "e_min_ref_J_kg": 100, "selection_S_kg_J": 0.002, "t10_max_pct": 47.5, "d_min_fraction": 0.2}
     },
     "parameters": [
       {"path": "block.diameter_m", "values": [0.5, 1, 2, 4]},

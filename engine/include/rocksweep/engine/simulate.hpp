@@ -13,6 +13,11 @@ namespace rocksweep::engine {
 // any thread. Reentrant: concurrent calls on different threads share no mutable state.
 nlohmann::json runScene(const nlohmann::json& scene);
 
+// Every input check runScene makes before it steps (schema, material names, rockfall and bed
+// set-up, shapes): throws the InputError runScene would throw; runs nothing. A sweep planner
+// calls it so that a scene every job of which would fail is refused before any job runs.
+void checkScene(const nlohmann::json& scene);
+
 class Simulation;
 // Gives `sim` the breakage hook of its config's `breakage` block (none when the block is absent).
 // `scene` is the document the config came from; it must outlive the simulation.

@@ -6,10 +6,13 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include <rocksweep/studies/parallel_runs.hpp>
 
 namespace rocksweep::studies {
 
@@ -33,6 +36,7 @@ struct ValidationReport {
   double goal_relative_error = 0.0;
   std::vector<ValidationCaseResult> cases;
   bool all_within_goal = false;
+  nlohmann::json breakage;  // the base scene's breakage block: the parameter set validated
 };
 
 // The minimum fragment size the engine applies to a rockfall breakage scene: breakage.d_min_m of
@@ -51,8 +55,8 @@ struct FragmentCount {
 };
 FragmentCount countFragments(const nlohmann::json& result, double min_volume_m3);
 
-// Progress of the runs: finished (ok + failed), failed, total.
-using ValidationProgress = std::function<void(std::size_t finished, std::size_t failed, std::size_t total)>;
+// Progress of the runs: each start and finish; a run's group is its field case.
+using ValidationProgress = RunProgress;
 
 // Reads and checks a validation file (schemas/validation.schema.json), then runs every case.
 // Throws common::InputError before any run for bad input, including a counting threshold below the
@@ -64,5 +68,13 @@ ValidationReport runFieldValidation(const nlohmann::json& spec, unsigned workers
 std::string formatValidationTable(const ValidationReport& report);
 std::string validationCsv(const ValidationReport& report);
 nlohmann::json validationJson(const ValidationReport& report);
+
+// How the parameter set of a validation (validation.json's "breakage") differs from a sweep's
+// (its spec's base_scene.breakage): one "KEY VALIDATED (validation) vs SWEPT (sweep)" per key,
+// a key absent on one side taken at its schema default; keys the sweep varies (parameters on
+// "breakage.KEY") are not compared. nullopt when the spec holds no base_scene.breakage (the set
+// cannot be told).
+std::optional<std::vector<std::string>> parameterSetDifferences(const nlohmann::json& validated_breakage,
+                                                                const nlohmann::json& sweep_spec);
 
 }  // namespace rocksweep::studies

@@ -8,6 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <rocksweep/studies/parallel_runs.hpp>
+
 namespace rocksweep::studies {
 
 // Held-out field validation (`rocksweep validate FILE --held-out`): a test, not a fit. For each
@@ -49,7 +51,7 @@ struct HeldOutOptions {
   // scene -> result; default engine::runScene. Injectable so the choice logic is tested on rigged
   // outcomes.
   std::function<nlohmann::json(const nlohmann::json&)> run;
-  std::function<void(std::size_t done, std::size_t total)> progress;
+  RunProgress progress;  // a run's group: its candidate and case; total shrinks once shared predictions are known
 };
 
 // Runs the study on a validated validation file (schemas/validation.schema.json with held_out).

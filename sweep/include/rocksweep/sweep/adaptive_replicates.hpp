@@ -43,6 +43,9 @@ class AdaptiveJobSource final : public JobSource {
   bool exhausted() const override;
   std::vector<NewJob> finished(const JobOutcome& outcome) override;
   std::size_t queued() const override { return queued_total_; }
+  void forEachWaiting(const std::function<void(const QueuedJob&)>& fn) const override {
+    for (std::size_t i = head_; i < queue_.size(); ++i) fn(queue_[i]);
+  }
 
  private:
   struct Point {

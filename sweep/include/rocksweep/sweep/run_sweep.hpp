@@ -2,6 +2,7 @@
 #include <filesystem>
 #include <iosfwd>
 #include <optional>
+#include <string>
 
 #include <rocksweep/sweep/shard.hpp>
 #include <rocksweep/sweep/transport.hpp>
@@ -10,7 +11,7 @@ namespace rocksweep::sweep {
 
 struct RunSweepOptions {
   std::filesystem::path spec_path;
-  std::optional<std::filesystem::path> db_path;  // default: results/<spec name>.db
+  std::optional<std::filesystem::path> db_path;  // default: out/<spec name>.db
   int workers = 0;                               // local threads; 0 = hardware cores
   bool retry_failed = false;
   bool quiet = false;             // no progress output
@@ -31,7 +32,15 @@ struct RunSweepOptions {
 inline constexpr int kExitJobsFailed = 3;
 int runSweep(const RunSweepOptions& options, std::ostream& out, std::ostream& err);
 
-// Default store of a sweep: results/<name>.db.
+// Default store of a sweep: out/<name>.db (common::kOutputFolder).
 std::filesystem::path defaultStorePath(const std::string& sweep_name);
+
+class Store;
+struct SweepPlan;
+// "note: store DB holds 1 other sweep: 1 'smoke'; this run adds sweep 'x' beside it. ...\n" when
+// the store holds sweeps of other specs than `plan` (other specs, or this one on another engine
+// model; `planning`: "`run` would add"); "" when it holds none. plan and run print it, so that a
+// second sweep never joins a store unsaid.
+std::string otherSweepsNote(Store& store, const std::filesystem::path& db, const SweepPlan& plan, bool planning);
 
 }  // namespace rocksweep::sweep

@@ -16,6 +16,7 @@ struct Progress {
   std::size_t failed = 0;   // finished failed in this run
   std::size_t running = 0;  // assigned, not yet reported
   double elapsed_s = 0;
+  double eta_s = -1;  // common::EtaModel over the jobs' parameter points; < 0 while unknown
 };
 
 struct SchedulerOptions {
@@ -25,6 +26,9 @@ struct SchedulerOptions {
   const std::atomic<int>* stop_signals = nullptr;
   std::function<void(const Progress&)> on_progress;  // called from the scheduler thread
   std::chrono::milliseconds progress_every{250};
+  // The ETA's features of a job (common::EtaModel): its swept numbers, from its scene. Empty: none
+  // (each parameter point then costs what it measured, an unmeasured one the mean of the measured).
+  std::function<std::vector<double>(const nlohmann::json& scene)> cost_features;
 };
 
 struct RunSummary {
@@ -45,6 +49,8 @@ class JobSource {
   // A job finished; returns jobs to register in the store, which next() then hands out.
   virtual std::vector<NewJob> finished(const JobOutcome&) { return {}; }
   virtual std::size_t queued() const = 0;  // jobs queued so far (the progress total)
+  // Calls fn for each job queued and not handed out yet, in order (the ETA's view of the plan).
+  virtual void forEachWaiting(const std::function<void(const QueuedJob&)>& fn) const = 0;
 };
 
 // A fixed list, in order.
@@ -57,6 +63,9 @@ class JobList final : public JobSource {
   }
   bool exhausted() const override { return next_ >= jobs_.size(); }
   std::size_t queued() const override { return jobs_.size(); }
+  void forEachWaiting(const std::function<void(const QueuedJob&)>& fn) const override {
+    for (std::size_t i = next_; i < jobs_.size(); ++i) fn(jobs_[i]);
+  }
 
  private:
   const std::vector<QueuedJob>& jobs_;

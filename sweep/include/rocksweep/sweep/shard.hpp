@@ -25,7 +25,7 @@ struct Shard {
 // stores of one sweep merge). Throws engine::InputError("--shard") when the shard is empty.
 SweepPlan shardOf(const SweepPlan& plan, const Shard& shard);
 
-// Default store of a shard: results/<name>.shard-K-of-N.db.
+// Default store of a shard: out/<name>.shard-K-of-N.db.
 std::filesystem::path defaultShardStorePath(const std::string& sweep_name, const Shard& shard);
 
 }  // namespace rocksweep::sweep

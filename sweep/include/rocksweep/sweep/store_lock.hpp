@@ -8,7 +8,9 @@ namespace rocksweep::sweep {
 
 // Exclusive advisory lock (flock) on "<store>-lock", held for the whole of a `run`. The kernel
 // drops it when the process dies, even by SIGKILL, so a killed run never leaves a stale lock.
-// The file holds "pid host started_at" of the holder for the refusal message and `status`.
+// The file holds "pid host started_at" of the holder for the refusal message and `status`; the
+// holder removes it when it lets go, so a finished run leaves only the store (a killed run leaves
+// the file, unlocked: the next run takes it over).
 // flock is per host: keep stores on a local disk (not NFS), as SQLite itself requires.
 class StoreLock {
  public:
@@ -23,6 +25,7 @@ class StoreLock {
   static std::optional<std::string> holder(const std::filesystem::path& store_path);
 
  private:
+  std::filesystem::path path_;
   int fd_ = -1;
 };
 

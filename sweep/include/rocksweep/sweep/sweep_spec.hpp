@@ -8,6 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <rocksweep/common/unit_warnings.hpp>
+
 namespace rocksweep::sweep {
 
 // One job of a sweep: a fully resolved scene (seed included) and where it sits in the sweep.
@@ -49,10 +51,16 @@ struct SweepPlan {
   std::optional<ReplicateTarget> adaptive;
   std::vector<PlanPoint> points;  // index = PlannedJob::point
   std::function<PlannedJob(std::size_t point, std::int64_t replicate)> make_replicate;
+  // Values that look like another unit (common/unit_warnings.hpp), at their place in the spec:
+  // the base scene or the swept value; each once. The callers print them.
+  std::vector<common::UnitWarning> warnings;
 };
 
 // Validates (schema, then semantic rules) and expands. Throws common::InputError naming the JSON
-// path of the spec ("$.parameters[1].range.num") and the rule broken.
+// path of the spec ("$.parameters[1].range.num") and the rule broken. What would fail every job is
+// refused here, before a store is touched: every point's scene passes the engine's own checks
+// (engine::checkScene: materials, set-up), and a rockfall scene needs a breakage block (without
+// one no block breaks and the charts, report, predict and export have nothing to show).
 SweepPlan planSweep(const nlohmann::json& spec, const std::filesystem::path& spec_dir);
 SweepPlan planSweepFile(const std::filesystem::path& spec_path);
 
