@@ -41,8 +41,8 @@ std::vector<PsdSeries> buildPsdSeries(const std::vector<JobMetrics>& jobs, const
     s.group = &g;
     s.n_curves = members.size();
     const PsdCurve& first = jobs[members.front()].plot_psd;
-    const bool shared = std::all_of(members.begin(), members.end(),
-                                    [&](std::size_t i) { return jobs[i].plot_psd.sizes_m() == first.sizes_m(); });
+    const bool shared =
+        std::all_of(members.begin(), members.end(), [&](std::size_t i) { return jobs[i].plot_psd.sizes_m() == first.sizes_m(); });
     if (shared && !first.isStep()) {
       s.sizes_m = first.sizes_m();
     } else {

@@ -254,10 +254,10 @@ nlohmann::json csvUnits() {
                         "resolved_mass_fraction_min", "resolved_mass_fraction_max", "br_paper_band_mean", "br_fractal_mean"})
     fig6[k] = one;
   for (const char* k : {"d50_mean_m", "d50_min_m", "d50_max_m", "d50_frag_mean_m"}) fig6[k] = "m";
-  for (const char* k : {"n_fragmented", "incidence", "incidence_low", "incidence_high", "survival_ratio_mean", "br_frag_mean",
-                        "br_frag_low", "br_frag_high", "br_frag_min", "br_frag_max", "H_over_d50_frag_mean",
-                        "H_over_d50_frag_min", "H_over_d50_frag_max", "expected_br", "expected_br_low", "expected_br_high",
-                        "br_not_fragmented_mean"})
+  for (const char* k :
+       {"n_fragmented", "incidence", "incidence_low", "incidence_high", "survival_ratio_mean", "br_frag_mean", "br_frag_low",
+        "br_frag_high", "br_frag_min", "br_frag_max", "H_over_d50_frag_mean", "H_over_d50_frag_min", "H_over_d50_frag_max",
+        "expected_br", "expected_br_low", "expected_br_high", "br_not_fragmented_mean"})
     fig6[k] = one;
   fig6["specific_energy_J_kg"] = "J/kg";
   jobs["survival_ratio"] = one;
@@ -272,11 +272,10 @@ nlohmann::json csvUnits() {
 // The design equation's curves (Figs. 6a and 7): per block size, over the g H span of that size's
 // points inside the fits' range, the incidence, B_r given fragmentation and the expected B_r with
 // their 95 % bands; the parts that did not fit are empty (charts.json says why).
-std::string designCurvesCsv(const std::vector<double>& sizes, const std::vector<GroupSummary>& groups,
-                            const DesignEquation& eq) {
-  std::string s = csvLine({"series", "block_diameter_m", "specific_energy_J_kg", "froude", "incidence", "incidence_low",
-                           "incidence_high", "br_frag", "br_frag_low", "br_frag_high", "expected_br", "expected_br_low",
-                           "expected_br_high"});
+std::string designCurvesCsv(const std::vector<double>& sizes, const std::vector<GroupSummary>& groups, const DesignEquation& eq) {
+  std::string s =
+      csvLine({"series", "block_diameter_m", "specific_energy_J_kg", "froude", "incidence", "incidence_low", "incidence_high",
+               "br_frag", "br_frag_low", "br_frag_high", "expected_br", "expected_br_low", "expected_br_high"});
   if (!eq.incidence && !eq.breakage) return s;
   const double g = eq.gravity_m_s2;
   for (const double d : sizes) {
@@ -444,10 +443,10 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
                 " d_i";
   std::size_t min_reps = max_reps;
   for (const auto& q : a.groups) min_reps = std::min(min_reps, q.members.size());
-  const std::string counts = std::to_string(a.jobs.size()) + " simulations, " +
-                             (min_reps == max_reps ? std::to_string(max_reps) : std::to_string(min_reps) + "-" + std::to_string(max_reps)) +
-                             " replicates per point; fragmented: largest piece < " + formatNumber(options.fragmented_share) +
-                             " of the block; " + fu;
+  const std::string counts =
+      std::to_string(a.jobs.size()) + " simulations, " +
+      (min_reps == max_reps ? std::to_string(max_reps) : std::to_string(min_reps) + "-" + std::to_string(max_reps)) +
+      " replicates per point; fragmented: largest piece < " + formatNumber(options.fragmented_share) + " of the block; " + fu;
   // Every chart names the parameter set and the engine model version it shows: name and version
   // on one line, the values that define the set on the next (one line overflows a 1200 px chart).
   auto setLines = [](const std::string& prefix, const ParameterSet& ps, const std::string& suffix) {
@@ -526,9 +525,9 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
                                                 eq.breakage.has_value(), eq.both.has_value(), no_fit_6a));
   emit("fig6b_br_length.gp",
        detail::fig6Script(false, colour_sizes, panel_sizes.size(), subtitle6, br_max, c, false, false, no_fit_6b));
-  emit("fig7_incidence.gp", detail::fig7Script(colour_sizes, panel_sizes.size(), subtitle, eq.incidence.has_value(),
-                                               eq.incidence ? std::string() : "no fit: " + eq.incidence_error,
-                                               a.groups.front().fragmented_share));
+  emit("fig7_incidence.gp",
+       detail::fig7Script(colour_sizes, panel_sizes.size(), subtitle, eq.incidence.has_value(),
+                          eq.incidence ? std::string() : "no fit: " + eq.incidence_error, a.groups.front().fragmented_share));
 
   nlohmann::json meta = storeSummaryJson(contents, a, report.points_above_ultimate);
   meta.update({
@@ -546,11 +545,12 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
   if (contents.sweep_id) meta["sweep_id"] = *contents.sweep_id;
   meta["design_fit"] = eq.toJson();  // results/design_fit.hpp
   meta["design_fit"]["fragmented_share"] = a.groups.front().fragmented_share;
-  meta["fragmented"] = {{"criterion", "largest piece < fragmented_share x block mass (survival ratio below the share)"},
-                        {"fragmented_share", a.groups.front().fragmented_share},
-                        {"incidence_interval", "Wilson score, 95 %"},
-                        {"given_fragmentation_interval", "Student t, 95 %, clipped to [0, 1]"},
-                        {"expected_br_interval", "incidence (Wilson 97.5 %) x B_r given fragmentation (t 97.5 %): >= 95 % joint"}};
+  meta["fragmented"] = {
+      {"criterion", "largest piece < fragmented_share x block mass (survival ratio below the share)"},
+      {"fragmented_share", a.groups.front().fragmented_share},
+      {"incidence_interval", "Wilson score, 95 %"},
+      {"given_fragmentation_interval", "Student t, 95 %, clipped to [0, 1]"},
+      {"expected_br_interval", "incidence (Wilson 97.5 %) x B_r given fragmentation (t 97.5 %): >= 95 % joint"}};
   if (b) {
     meta["csv_units"]["compare_relative_breakage.csv"] = meta["csv_units"]["fig6_relative_breakage.csv"];
     meta["compare"] = compareJson(*compare, *b);

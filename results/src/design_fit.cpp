@@ -13,8 +13,8 @@ namespace rocksweep::results {
 std::vector<IncidencePoint> incidencePoints(const std::vector<GroupSummary>& groups, double gravity_m_s2) {
   std::vector<IncidencePoint> out;
   for (const auto& g : groups)
-    out.push_back({g.block_diameter_m, specificImpactEnergy(g.drop_height_m, gravity_m_s2), g.members.size(),
-                   g.fragmented_members.size()});
+    out.push_back(
+        {g.block_diameter_m, specificImpactEnergy(g.drop_height_m, gravity_m_s2), g.members.size(), g.fragmented_members.size()});
   return out;
 }
 
@@ -47,8 +47,9 @@ DesignEquation fitDesignEquation(const std::vector<GroupSummary>& groups, double
 }
 
 nlohmann::json DesignEquation::toJson() const {
-  nlohmann::json j = {{"form", "P = 1 - exp(-a (d_i/1 m)^b g H_i); B_r|frag = B_inf [1 - exp(-(g H_i (d_i/1 m)^c / E0))]; "
-                               "E[B_r] = P x B_r|frag"},
+  nlohmann::json j = {{"form",
+                       "P = 1 - exp(-a (d_i/1 m)^b g H_i); B_r|frag = B_inf [1 - exp(-(g H_i (d_i/1 m)^c / E0))]; "
+                       "E[B_r] = P x B_r|frag"},
                       {"gravity_m_per_s2", gravity_m_s2},
                       {"formula_text", formulaText()}};
   j["incidence"] = incidence ? incidence->toJson() : nlohmann::json{{"error", incidence_error}};

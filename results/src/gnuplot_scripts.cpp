@@ -125,8 +125,9 @@ std::string fig5Script(const std::vector<PsdSeries>& series, const std::vector<d
   // F_u at size x of a block d (the B_r reference, results/README.md).
   if (ultimate.kind == UltimateCurve::Kind::kPaperBand) {
     const double a = ultimate.band_lower_fraction, b = ultimate.band_upper_fraction;
-    s << "  fu(x, d) = x >= " << formatNumber(b) << "*d ? 1 : (x < " << formatNumber(a) << "*d ? 0 : "
-      << (a == b ? std::string("1") : "log(x/(" + formatNumber(a) + "*d))/log(" + formatNumber(b / a) + ")") << ")\n";
+    s << "  fu(x, d) = x >= " << formatNumber(b) << "*d ? 1 : (x < " << formatNumber(a)
+      << "*d ? 0 : " << (a == b ? std::string("1") : "log(x/(" + formatNumber(a) + "*d))/log(" + formatNumber(b / a) + ")")
+      << ")\n";
   } else {
     s << "  fu(x, d) = x >= d ? 1 : (x/d)**" << formatNumber(3.0 - ultimate.fractal_dimension) << "\n";
   }
@@ -142,9 +143,10 @@ std::string fig5Script(const std::vector<PsdSeries>& series, const std::vector<d
       const std::string sel = "($1==" + std::to_string(p) + " && $2==" + std::to_string(ps.series) + " ? $6 : NaN)";
       const std::size_t unbroken = ps.group->members.size() - ps.n_curves;
       s << "    \"fig5_psd.csv\" skip 1 using " << sel << ":8:9 with filledcurves lc rgb \"" << rgb << "\" notitle, \\\n"
-        << "    \"fig5_psd.csv\" skip 1 using " << sel << ":7 with lines lw 2.2 lc rgb \"" << rgb << "\" title \"H_i = "
-        << lengthLabel(ps.group->drop_height_m) << " (Fr " << formatNumber(std::round(ps.group->froude * 100.0) / 100.0)
-        << "): " << unbroken << " of " << ps.group->members.size() << " unbroken\", \\\n";
+        << "    \"fig5_psd.csv\" skip 1 using " << sel << ":7 with lines lw 2.2 lc rgb \"" << rgb
+        << "\" title \"H_i = " << lengthLabel(ps.group->drop_height_m) << " (Fr "
+        << formatNumber(std::round(ps.group->froude * 100.0) / 100.0) << "): " << unbroken << " of " << ps.group->members.size()
+        << " unbroken\", \\\n";
     }
     s << "    fu(x, " << formatNumber(d_i) << ") with lines dt 2 lw 1.5 lc rgb \"#555555\" title \"F_u (B_r = 1)\"\n";
   }
@@ -182,19 +184,18 @@ std::string fig6Script(bool froude_axis, const std::vector<double>& block_sizes_
     << "  set key outside right top box opaque samplen 2 font \",10\" title \"Initial block size\"\n"
     << "  set bars small\n";
   if (!no_fit.empty())
-    s << "  set label 2 \"" << gnuplotLiteral(no_fit) << "\" at graph 0.01, graph 0.97 left font \",10\" textcolor rgb \"#8B0000\"\n";
+    s << "  set label 2 \"" << gnuplotLiteral(no_fit)
+      << "\" at graph 0.01, graph 0.97 left font \",10\" textcolor rgb \"#8B0000\"\n";
   s << "  plot \\\n";
   const std::string x = froude_axis ? "4" : "36";
-  auto sel = [&](std::size_t k, const std::string& col) {
-    return "($1==" + std::to_string(k) + " ? $" + col + " : NaN)";
-  };
+  auto sel = [&](std::size_t k, const std::string& col) { return "($1==" + std::to_string(k) + " ? $" + col + " : NaN)"; };
   // The design equation (design_curves.csv) beneath the points: B_r given fragmentation with its
   // 95 % band (solid), the expected B_r (dotted).
   for (std::size_t k = 1; froude_axis && k <= n_primary; ++k) {
     const std::string c = "($1==" + std::to_string(k) + " ? $4 : NaN)";
     if (draw_breakage_fit)
-      s << "    \"design_curves.csv\" skip 1 using " << c << ":9:10 with filledcurves fs transparent solid 0.12 noborder lc rgb \""
-        << colour(k) << "\" notitle, \\\n"
+      s << "    \"design_curves.csv\" skip 1 using " << c
+        << ":9:10 with filledcurves fs transparent solid 0.12 noborder lc rgb \"" << colour(k) << "\" notitle, \\\n"
         << "    \"design_curves.csv\" skip 1 using " << c << ":8 with lines lw 1.2 lc rgb \"" << colour(k) << "\" notitle, \\\n";
     if (draw_expected_fit)
       s << "    \"design_curves.csv\" skip 1 using " << c << ":11 with lines lw 1.2 dt 3 lc rgb \"" << colour(k)
@@ -265,7 +266,8 @@ std::string fig7Script(const std::vector<double>& block_sizes_m, std::size_t n_p
     << "  set ylabel \"Incidence P (share fragmented)\"\n  set bars small\n"
     << "  set key right bottom box opaque samplen 2 font \",10\"\n";
   if (!no_fit.empty())
-    s << "  set label 2 \"" << gnuplotLiteral(no_fit) << "\" at graph 0.01, graph 0.97 left font \",10\" textcolor rgb \"#8B0000\"\n";
+    s << "  set label 2 \"" << gnuplotLiteral(no_fit)
+      << "\" at graph 0.01, graph 0.97 left font \",10\" textcolor rgb \"#8B0000\"\n";
   for (const bool energy : {true, false}) {
     const std::string x = energy ? "24" : "4";
     const std::string xf = energy ? "3" : "4";
@@ -282,8 +284,8 @@ std::string fig7Script(const std::vector<double>& block_sizes_m, std::size_t n_p
     for (std::size_t k = 1; k <= n_primary; ++k) {
       const std::string c = "($1==" + std::to_string(k) + " ? $" + x + " : NaN)";
       s << (k == 1 ? "" : ", \\\n") << "    \"fig6_relative_breakage.csv\" skip 1 using " << c
-        << ":26:27:28 with yerrorlines lw 1.6 pt 7 ps 1.0 lc rgb \"" << colour(k) << "\" title \"d_i = "
-        << lengthLabel(block_sizes_m[k - 1]) << "\"";
+        << ":26:27:28 with yerrorlines lw 1.6 pt 7 ps 1.0 lc rgb \"" << colour(k)
+        << "\" title \"d_i = " << lengthLabel(block_sizes_m[k - 1]) << "\"";
     }
     s << "\n";
   }

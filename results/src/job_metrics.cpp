@@ -164,8 +164,9 @@ double defaultFragmentedShare() {
 
 void checkFragmentedShare(double share, const std::string& where) {
   if (!(share > 0.0 && share < 1.0))
-    throw InputError(where, "fragmented share " + std::to_string(share) +
-                                " outside (0, 1): a job is fragmented when its largest piece holds less than this share of the block");
+    throw InputError(where,
+                     "fragmented share " + std::to_string(share) +
+                         " outside (0, 1): a job is fragmented when its largest piece holds less than this share of the block");
 }
 
 Spread Spread::of(const std::vector<double>& values) {

@@ -83,8 +83,8 @@ ParameterSet describeParameterSet(const StoreContents& contents) {
         if (m.contains("youngs_modulus_Pa") && m["youngs_modulus_Pa"].is_number())
           props += "E = " + detail::formatNumber(m["youngs_modulus_Pa"].get<double>() / 1e9) + " GPa";
         if (m.contains("density_kg_m3") && m["density_kg_m3"].is_number())
-          props += (props.empty() ? "" : ", ") + std::string("rho = ") +
-                   detail::formatNumber(m["density_kg_m3"].get<double>()) + " kg/m3";
+          props += (props.empty() ? "" : ", ") + std::string("rho = ") + detail::formatNumber(m["density_kg_m3"].get<double>()) +
+                   " kg/m3";
         addDistinct(lists, "rock", props.empty() ? name : name + " (" + props + ")");
       }
     }

@@ -85,8 +85,9 @@ Prediction predict(const std::vector<GroupSummary>& groups, double block_diamete
       if (wh == 0.0) continue;
       const GroupSummary& g = *column[hi];
       const double w = ws * wh;
-      PredictionSupport sup{g.block_diameter_m, g.drop_height_m,         w, g.members.size(), g.relative_breakage.mean,
-                            g.d50_m.mean,       g.fragmented_members.size(), g.incidence};
+      PredictionSupport sup{
+          g.block_diameter_m,          g.drop_height_m, w, g.members.size(), g.relative_breakage.mean, g.d50_m.mean,
+          g.fragmented_members.size(), g.incidence};
       p.support.push_back(sup);
       p.incidence += w * g.incidence;
       p.incidence_95.low += w * g.incidence_95.low;

@@ -189,8 +189,8 @@ std::string fitTable(const nlohmann::json& fit) {
     rows.push_back({"B_r|frag: c (d_i/1 m)", num(brk.value("c", NAN)), interval(brk, "c_95"),
                     "reduced χ² " + num(brk.value("reduced_chi2", NAN))});
   }
-  return table({"coefficient", "value", "95 %", "note"}, rows) + "<p><code>" +
-         esc(fit.value("formula_text", std::string())) + "</code></p>\n";
+  return table({"coefficient", "value", "95 %", "note"}, rows) + "<p><code>" + esc(fit.value("formula_text", std::string())) +
+         "</code></p>\n";
 }
 
 std::string fragmentTable(const nlohmann::json& points) {
@@ -314,11 +314,19 @@ ReportSummary writeReport(const ReportInputs& in, const std::filesystem::path& o
     << fragmentTable(fragment_fits);
 
   h << "<h2>Validation</h2>\n";
-  if (in.validation)
-    h << "<p>From <code>" << esc(in.validation_source) << "</code>.</p>\n" << validation;
-  else
+  if (in.validation) {
+    h << "<p>From <code>" << esc(in.validation_source) << "</code>.</p>\n";
+    // The set it validated, for the reader to hold against the parameter set of the charts above.
+    const auto set = in.validation->find("breakage");
+    if (set != in.validation->end() && set->is_object())
+      h << "<p>Parameter set validated (its base scene's breakage block): <code>" << esc(set->dump()) << "</code>.</p>\n";
+    else
+      h << "<p class=warn>The validation file does not say which parameter set it validated.</p>\n";
+    h << validation;
+  } else {
     h << "<p class=warn>No validation file given (<code>rocksweep report --validation "
-         "results/validation/validation.json</code> after <code>rocksweep validate FILE --out results/validation</code>).</p>\n";
+         "out/validation/validation.json</code> after <code>rocksweep validate FILE --out out/validation</code>).</p>\n";
+  }
 
   h << "<h2>Resolution and precision of every point</h2>\n<p>Resolved mass: the share of the block's mass still in simulated "
        "particles (the rest is fines spread on the progeny curve below d_min). d50 resolved: replicates whose d50 is at or above "

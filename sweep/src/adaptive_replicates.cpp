@@ -104,7 +104,8 @@ std::int64_t grow(std::int64_t finished, double estimate, std::int64_t max) {
 
 }  // namespace
 
-ReplicateDecision decideReplicates(const ReplicateTarget& t, std::int64_t finished, const std::vector<ReplicateOutcome>& outcomes) {
+ReplicateDecision decideReplicates(const ReplicateTarget& t, std::int64_t finished,
+                                   const std::vector<ReplicateOutcome>& outcomes) {
   if (finished < t.min) return {t.min, "below min"};
   const std::string se_target = "standard error of " + t.quantity + " <= " + fixed(t.standard_error, 3);
   if (!t.incidence) {
@@ -113,7 +114,8 @@ ReplicateDecision decideReplicates(const ReplicateTarget& t, std::int64_t finish
       if (o.value) values.push_back(*o.value);
     const SeCheck c = checkSe(values, t.standard_error);
     if (c.met) return {finished, se_target + " met (" + fixed(c.se, 3) + ")"};
-    if (finished >= t.max) return {finished, "at max " + std::to_string(t.max) + ", " + se_target + " not met"};
+    const std::string now = std::isfinite(c.se) ? " (now " + fixed(c.se, 3) + ")" : std::string();
+    if (finished >= t.max) return {finished, "at max " + std::to_string(t.max) + ", " + se_target + " not met" + now};
     const double m = static_cast<double>(std::max<std::size_t>(values.size(), 1));
     const double estimate = c.values_needed * static_cast<double>(finished) / m;
     return {grow(finished, estimate, t.max), values.size() >= 2 && allEqual(values) ? "identical values" : se_target};
@@ -136,9 +138,9 @@ ReplicateDecision decideReplicates(const ReplicateTarget& t, std::int64_t finish
   const bool se_met = !se_required || c.met;
   const std::string inc_text = "incidence " + std::to_string(k) + "/" + std::to_string(n) + " +-" + fixed(half, 2) +
                                (incidence_met ? " <= " : " > ") + fixed(inc.half_width, 2);
-  const std::string se_text =
-      !se_required ? "fewer than " + std::to_string(inc.min_fragmented) + " fragmented, no standard error required"
-                   : se_target + " given fragmentation " + (c.met ? "met (" + fixed(c.se, 3) + ")" : "not met");
+  const std::string se_text = !se_required
+                                  ? "fewer than " + std::to_string(inc.min_fragmented) + " fragmented, no standard error required"
+                                  : se_target + " given fragmentation " + (c.met ? "met (" + fixed(c.se, 3) + ")" : "not met");
   if (incidence_met && se_met) return {finished, inc_text + "; " + se_text};
   if (finished >= t.max) return {finished, "at max " + std::to_string(t.max) + ": " + inc_text + "; " + se_text};
   double estimate = 0.0;
@@ -149,7 +151,8 @@ ReplicateDecision decideReplicates(const ReplicateTarget& t, std::int64_t finish
   }
   if (!se_met && k > 0) {
     const double share = static_cast<double>(k) / static_cast<double>(std::max<std::size_t>(n, 1));
-    estimate = std::max(estimate, c.values_needed / share * static_cast<double>(finished) / std::max(1.0, static_cast<double>(n)));
+    estimate =
+        std::max(estimate, c.values_needed / share * static_cast<double>(finished) / std::max(1.0, static_cast<double>(n)));
   }
   return {grow(finished, estimate, t.max), inc_text + "; " + se_text};
 }
@@ -251,7 +254,8 @@ std::vector<NewJob> AdaptiveJobSource::finished(const JobOutcome& outcome) {
   const std::size_t p = w->second.first;
   Known k{outcome.failed ? "failed" : "done", {}};
   if (!outcome.failed)
-    if (auto res = parseObject(outcome.result_json)) k.outcome = replicateOutcome(*plan_.adaptive, jobs_.at(w->second).scene, *res);
+    if (auto res = parseObject(outcome.result_json))
+      k.outcome = replicateOutcome(*plan_.adaptive, jobs_.at(w->second).scene, *res);
   known_[outcome.job_id] = k;
   points_[p].outstanding.erase(outcome.job_id);
   return points_[p].outstanding.empty() ? decide(p) : std::vector<NewJob>{};
@@ -265,11 +269,7 @@ nlohmann::json replicatePrecision(Store& store, std::int64_t sweep_id, const std
                     r["target"].value("quantity", std::string()), r["target"].value("standard_error", 0.0), std::nullopt};
   nlohmann::json incidence = nullptr;
   if (r.contains("incidence") && r["incidence"].is_object()) {
-    const auto& inc = r["incidence"];
-    ReplicateTarget::Incidence i;
-    i.half_width = inc.value("half_width", i.half_width);
-    i.fragmented_share = inc.value("fragmented_share", results::defaultFragmentedShare());
-    i.min_fragmented = inc.value("min_fragmented", i.min_fragmented);
+    const ReplicateTarget::Incidence i = parseIncidence(r["incidence"]);
     t.incidence = i;
     incidence = {{"half_width", i.half_width}, {"fragmented_share", i.fragmented_share}, {"min_fragmented", i.min_fragmented}};
   }

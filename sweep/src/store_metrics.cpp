@@ -107,7 +107,8 @@ std::size_t Store::refreshMetrics() {
 }
 
 std::size_t Store::staleMetricsCount() {
-  if (schemaVersion() < 3) return static_cast<std::size_t>(db_->execAndGet("SELECT count(*) FROM jobs WHERE state='done'").getInt64());
+  if (schemaVersion() < 3)
+    return static_cast<std::size_t>(db_->execAndGet("SELECT count(*) FROM jobs WHERE state='done'").getInt64());
   SQLite::Statement q(*db_,
                       "SELECT count(*) FROM jobs j LEFT JOIN metrics m USING(job_id) WHERE j.state='done' AND "
                       "(m.job_id IS NULL OR m.metrics_version != ?)");

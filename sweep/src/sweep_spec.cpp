@@ -8,6 +8,7 @@
 #include <rocksweep/common/input_error.hpp>
 #include <rocksweep/common/json_validation.hpp>
 #include <rocksweep/common/scene_facts.hpp>
+#include <rocksweep/engine/simulate.hpp>
 #include <rocksweep/engine/version.hpp>
 
 #include <cmath>
@@ -220,8 +221,18 @@ class QuantityResolver {
         throw InputError(m.valuePath(index[a]), "value " + m.values[index[a]].dump() + " gives an invalid scene (job " +
                                                     params.dump() + "): " + e.what());
     }
-  throw InputError("$.base_scene" + (p.size() > 1 ? p.substr(1) : std::string()),
-                   std::string("resolved scene is invalid (job ") + params.dump() + "): " + e.what());
+  throw InputError("$.base_scene" + (p.size() > 1 ? p.substr(1) : std::string()), e.message() + " (job " + params.dump() + ")");
+}
+
+// Where a value of a resolved scene sits in the spec: the swept value that set it, or the base scene.
+std::string specPathOf(const std::string& scene_path, const std::vector<Axis>& axes, const std::vector<std::size_t>& index) {
+  for (std::size_t a = 0; a < axes.size(); ++a)
+    for (const auto& m : axes[a].members) {
+      const std::string prefix = "$." + m.path.text();
+      if (scene_path == prefix || scene_path.rfind(prefix + ".", 0) == 0 || scene_path.rfind(prefix + "[", 0) == 0)
+        return m.valuePath(index[a]);
+    }
+  return "$.base_scene" + scene_path.substr(1);
 }
 
 // Every job of a sweep would write the same snapshot file: refuse unless the path holds
@@ -237,6 +248,18 @@ void checkSnapshotPath(const json& scene) {
 }
 
 }  // namespace
+
+ReplicateTarget::Incidence parseIncidence(const json& inc) {
+  ReplicateTarget::Incidence i;
+  i.half_width = inc.value("half_width", 0.0);
+  i.fragmented_share =
+      inc.value("fragmented_share", common::schemaDefault("sweep", "/definitions/fragmented_share").get<double>());
+  i.min_fragmented =
+      inc.value("min_fragmented",
+                common::schemaDefault("sweep", "/properties/replicates/oneOf/1/properties/incidence/properties/min_fragmented")
+                    .get<std::int64_t>());
+  return i;
+}
 
 SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) {
   if (!spec_in.is_object()) throw InputError("$", "a sweep spec is a JSON object");
@@ -268,20 +291,13 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
   std::optional<ReplicateTarget> adaptive;
   if (has_replicates && spec["replicates"].is_object()) {
     const json& r = spec["replicates"];
-    adaptive = ReplicateTarget{r["min"].get<std::int64_t>(), r["max"].get<std::int64_t>(),
-                               r["target"]["quantity"].get<std::string>(), r["target"]["standard_error"].get<double>(), std::nullopt};
+    adaptive =
+        ReplicateTarget{r["min"].get<std::int64_t>(), r["max"].get<std::int64_t>(), r["target"]["quantity"].get<std::string>(),
+                        r["target"]["standard_error"].get<double>(), std::nullopt};
     if (adaptive->max < adaptive->min)
       throw InputError("$.replicates.max", "max " + std::to_string(adaptive->max) + " < min " + std::to_string(adaptive->min));
     if (r.contains("incidence")) {
-      const json& inc = r["incidence"];
-      ReplicateTarget::Incidence i;
-      i.half_width = inc["half_width"].get<double>();
-      i.fragmented_share =
-          inc.value("fragmented_share", common::schemaDefault("sweep", "/definitions/fragmented_share").get<double>());
-      i.min_fragmented = inc.value(
-          "min_fragmented",
-          common::schemaDefault("sweep", "/properties/replicates/oneOf/1/properties/incidence/properties/min_fragmented")
-              .get<std::int64_t>());
+      const ReplicateTarget::Incidence i = parseIncidence(r["incidence"]);
       // Fewer replicates say too little about a share: 0 of 3 has a 95 % interval [0, 0.56].
       constexpr std::int64_t kIncidenceMinReplicates = 10;
       if (adaptive->min < kIncidenceMinReplicates)
@@ -289,8 +305,8 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
                                                  " with an incidence target: allowed range is [10, max] (the share "
                                                  "that fragments needs at least 10 replicates)");
       if (i.min_fragmented > adaptive->max)
-        throw InputError("$.replicates.incidence.min_fragmented", "min_fragmented " + std::to_string(i.min_fragmented) +
-                                                                      " > max " + std::to_string(adaptive->max));
+        throw InputError("$.replicates.incidence.min_fragmented",
+                         "min_fragmented " + std::to_string(i.min_fragmented) + " > max " + std::to_string(adaptive->max));
       adaptive->incidence = i;
     }
     // Replicates are added one by one later; a derived quantity or constraint that depends on
@@ -327,6 +343,7 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
   plan.name = spec["name"].get<std::string>();
   plan.grid_jobs = static_cast<std::size_t>(count / (adaptive ? adaptive->max : replicates) * replicates);
   std::unordered_map<std::string, json> seen_ids;
+  std::set<std::string> warned;  // spec paths already in plan.warnings
   std::vector<std::size_t> index(axes.size(), 0);
   std::size_t points = 0;  // parameter points that kept at least one job
   for (bool more = true; more;) {
@@ -343,15 +360,25 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
     const json point_canonical = canonicalize(point);
     // Every swept value is checked against the scene schema before constraints filter points,
     // so an invalid value is an error, never silently excluded. Replicates differ only in seed.
+    // The engine's own checks too (a material name, the rockfall set-up): what runScene would
+    // refuse fails every job of the point, so it is refused here, before any store is written.
     {
       json probe = point_canonical;
       probe["seed"] = fixed_seed ? base["seed"] : json(0);
       try {
-        common::validateAgainstSchema(probe, "scene");
+        engine::checkScene(probe);
       } catch (const InputError& e) {
         rethrowSceneError(e, axes, index, params);
       }
       checkSnapshotPath(probe);
+      if (probe.contains("block") && !probe.contains("breakage"))
+        throw InputError("$.base_scene.breakage",
+                         "a rockfall sweep needs a breakage block: without one no block breaks, and charts, report, "
+                         "predict and export have no fragments to show (schemas/examples/smoke.json has one)");
+      for (auto& w : common::unitWarnings(probe)) {
+        w.path = specPathOf(w.path, axes, index);
+        if (warned.insert(w.path).second) plan.warnings.push_back(std::move(w));
+      }
     }
     const std::size_t jobs_before = plan.jobs.size();
     for (std::int64_t r = 0; r < replicates; ++r) {

@@ -57,8 +57,9 @@ TEST(IncidenceCli, AnUnbrokenBlocksD50IsItsSizeInTheStoreTheChartsAndPredict) {
   testing::buildSyntheticStore(dir / "s.db", kPoints);
   {
     SQLite::Database db((dir / "s.db").string(), SQLite::OPEN_READONLY);
-    SQLite::Statement v(db, "SELECT block_diameter_m, d50_m, fragmented, survival_ratio FROM v_jobs WHERE state='done' AND "
-                            "survival_ratio = 1.0");
+    SQLite::Statement v(db,
+                        "SELECT block_diameter_m, d50_m, fragmented, survival_ratio FROM v_jobs WHERE state='done' AND "
+                        "survival_ratio = 1.0");
     int n = 0;
     while (v.executeStep()) {
       ++n;

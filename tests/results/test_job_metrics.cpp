@@ -96,7 +96,8 @@ TEST(JobMetrics, APointCarriesIncidenceWithItsWilsonIntervalAndTheQuantitiesGive
   const double mass = 2930.0 * M_PI / 6.0;
   std::vector<JobMetrics> jobs;
   for (std::uint64_t s = 0; s < 10; ++s) {
-    const json r = s < 3 ? resultOf(1.0, {{0.8, 0.6 * mass}, {0.6, 0.4 * mass}}, 0.0, 0.025) : resultOf(1.0, {{1.0, mass}}, 0.0, 0.025);
+    const json r =
+        s < 3 ? resultOf(1.0, {{0.8, 0.6 * mass}, {0.6, 0.4 * mass}}, 0.0, 0.025) : resultOf(1.0, {{1.0, mass}}, 0.0, 0.025);
     jobs.push_back(computeJobMetrics(record(1.0, 10.0, r, s), UltimateCurve{}));
   }
   const auto groups = groupReplicates(jobs, 0.9);
@@ -135,8 +136,9 @@ TEST(JobMetrics, NoIntervalLeavesZeroToOne) {
     const int n = 1 + trial % 7;
     for (int s = 0; s < n; ++s) {
       const double big = u(rng) < 0.5 ? 1.0 : 0.3 + 0.6 * u(rng);
-      const json r = big == 1.0 ? resultOf(1.0, {{1.0, mass}}, 0.0, 0.025)
-                                : resultOf(1.0, {{0.9, big * mass}, {0.04, (1 - big) * mass * 0.5}}, (1 - big) * mass * 0.5, 0.025);
+      const json r = big == 1.0
+                         ? resultOf(1.0, {{1.0, mass}}, 0.0, 0.025)
+                         : resultOf(1.0, {{0.9, big * mass}, {0.04, (1 - big) * mass * 0.5}}, (1 - big) * mass * 0.5, 0.025);
       jobs.push_back(computeJobMetrics(record(1.0, 10.0, r, static_cast<std::uint64_t>(s)), UltimateCurve{}));
     }
     const GroupSummary g = groupReplicates(jobs, 0.9).at(0);

@@ -53,8 +53,9 @@ TEST(ReportCli, OneSelfContainedFileThatRendersInHeadlessChromium) {
     EXPECT_EQ(it->str().rfind("http://www.w3.org/", 0), 0u) << it->str();
   // What a reviewer needs: the parameter set, model version, spec hash, counts, failures, the
   // fit tables, the validation table and the status of every point.
-  for (const char* s : {"Parameter set", "spec hash", "synthetic", "engine model of the jobs", "diverged", "Design equation", "incidence (95 %)",
-                        "Block-size distributions", "Case I", "Resolution and precision of every point", "d50 resolved"})
+  for (const char* s :
+       {"Parameter set", "spec hash", "synthetic", "engine model of the jobs", "diverged", "Design equation", "incidence (95 %)",
+        "Block-size distributions", "Case I", "Resolution and precision of every point", "d50 resolved"})
     EXPECT_NE(page.find(s), std::string::npos) << s;
   EXPECT_EQ(count(page, "<tr>"), count(page, "</tr>"));
 

@@ -186,8 +186,7 @@ TEST(ResultsCli, UnnamedSetSaysSo) {
   const auto meta = nlohmann::json::parse(std::ifstream(dir / "out" / "charts.json"));
   EXPECT_EQ(meta["parameter_set"]["label"], "unnamed set");
   EXPECT_EQ(meta["parameter_set"]["names"], nlohmann::json::array({nullptr}));
-  EXPECT_EQ(meta["parameter_set"]["text"].get<std::string>().rfind("unnamed set (rock: ", 0), 0u)
-      << meta["parameter_set"].dump();
+  EXPECT_EQ(meta["parameter_set"]["text"].get<std::string>().rfind("unnamed set (rock: ", 0), 0u) << meta["parameter_set"].dump();
   EXPECT_NE(meta["parameter_set"]["text"].get<std::string>().find(", S = 0.002 kg/J"), std::string::npos)
       << meta["parameter_set"].dump();
   EXPECT_NE(readText(dir / "out" / "fig6a_br_froude.gp").find("Parameter set: unnamed set; engine model synthetic"),

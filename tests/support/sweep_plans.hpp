@@ -19,7 +19,10 @@ inline sweep::SweepPlan smallPlan(int points, int replicates, const std::string&
   nlohmann::json values = nlohmann::json::array();
   for (int i = 0; i < points; ++i) values.push_back(1.0 + i);
   nlohmann::json spec = {{"name", name},
-                         {"base_scene", {{"materials", {{"rock", rockMaterial()}}}, {"block", {{"diameter_m", 1}}}}},
+                         {"base_scene",
+                          {{"materials", {{"rock", rockMaterial()}}},
+                           {"block", {{"diameter_m", 1}}},
+                           {"breakage", table2Breakage({{"d_min_fraction", 0.2}})}}},
                          {"parameters", nlohmann::json::array({{{"path", "drop_height_m"}, {"values", values}}})},
                          {"replicates", replicates}};
   return sweep::planSweep(spec, ".");

@@ -32,7 +32,10 @@ json smallSpec(const std::string& name, int points, int replicates) {
   json values = json::array();
   for (int i = 0; i < points; ++i) values.push_back(1.0 + i);
   return {{"name", name},
-          {"base_scene", {{"materials", {{"rock", rockMaterial()}}}, {"block", {{"diameter_m", 1}}}}},
+          {"base_scene",
+           {{"materials", {{"rock", rockMaterial()}}},
+            {"block", {{"diameter_m", 1}}},
+            {"breakage", rocksweep::testing::table2Breakage({{"d_min_fraction", 0.2}})}}},
           {"parameters", json::array({{{"path", "drop_height_m"}, {"values", values}}})},
           {"replicates", replicates}};
 }

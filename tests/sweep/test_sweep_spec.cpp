@@ -32,6 +32,7 @@ json rockfallSpec() {
     "constraints": [{"quantity": "froude", "min": 2.5, "max": 100}]
   })");
   spec["base_scene"]["materials"]["rock"] = rocksweep::testing::rockMaterial();
+  spec["base_scene"]["breakage"] = rocksweep::testing::table2Breakage({{"d_min_fraction", 0.2}});
   return spec;
 }
 

@@ -43,9 +43,7 @@ struct JobMetrics {
 double defaultFragmentedShare();
 // Refuses a share outside (0, 1) with an InputError naming `where`.
 void checkFragmentedShare(double share, const std::string& where);
-inline bool isFragmented(const JobMetrics& m, double fragmented_share) {
-  return m.largest_fragment_fraction < fragmented_share;
-}
+inline bool isFragmented(const JobMetrics& m, double fragmented_share) { return m.largest_fragment_fraction < fragmented_share; }
 
 // Derives the metrics of one job. The analysis PSD is exact at and above the minimum fragment
 // size d_min (the result's breakage.d_min_m, else the scene's): the step CDF of the stored
@@ -60,8 +58,8 @@ JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate
 // the store's `metrics` table, the HDF5 export's /metrics): {froude, relative_breakage (paper
 // band F_u), relative_breakage_fractal (Einav's fractal F_u), d50_m, H_over_d50, fines_fraction,
 // resolved_mass_fraction, n_fragments, largest_fragment_fraction, survival_ratio, fragmented (0/1
-// at the default share)}, both F_u with their default parameters. resolved_mass_fraction is the result's own key when the engine writes it, else
-// 1 - fines_fraction. Throws like computeJobMetrics.
+// at the default share)}, both F_u with their default parameters. resolved_mass_fraction is the result's own key when the engine
+// writes it, else 1 - fines_fraction. Throws like computeJobMetrics.
 nlohmann::json summaryMetrics(const JobRecord& job);
 
 // Version of what summaryMetrics computes: bump it when a definition changes, so stores recompute
@@ -107,7 +105,7 @@ struct GroupSummary {
   Interval incidence_95;
   Spread survival_ratio;  // over all members
   Spread br_fragmented, d50_fragmented_m, h_over_d50_fragmented, n_fragments_fragmented;
-  Interval br_fragmented_95;    // Student t over the fragmented members, inside [0, 1]
+  Interval br_fragmented_95;            // Student t over the fragmented members, inside [0, 1]
   double br_not_fragmented_mean = 0.0;  // what the unfragmented (chipped or intact) blocks left out
   double expected_br = 0.0;
   Interval expected_br_95;

@@ -47,7 +47,8 @@ struct ReplicateDecision {
   std::int64_t needed = 0;
   std::string reason;  // why it stops, or what it is still short of
 };
-ReplicateDecision decideReplicates(const ReplicateTarget& target, std::int64_t finished, const std::vector<ReplicateOutcome>& outcomes);
+ReplicateDecision decideReplicates(const ReplicateTarget& target, std::int64_t finished,
+                                   const std::vector<ReplicateOutcome>& outcomes);
 std::int64_t replicatesNeeded(const ReplicateTarget& target, std::int64_t finished, const std::vector<double>& values);
 
 // The job source of a sweep with replicates by precision. Built from the store at the start of a
@@ -61,6 +62,9 @@ class AdaptiveJobSource final : public JobSource {
   bool exhausted() const override;
   std::vector<NewJob> finished(const JobOutcome& outcome) override;
   std::size_t queued() const override { return queued_total_; }
+  void forEachWaiting(const std::function<void(const QueuedJob&)>& fn) const override {
+    for (std::size_t i = head_; i < queue_.size(); ++i) fn(queue_[i]);
+  }
 
  private:
   struct Point {

@@ -8,6 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <rocksweep/common/unit_warnings.hpp>
+
 namespace rocksweep::sweep {
 
 // One job of a sweep: a fully resolved scene (seed included) and where it sits in the sweep.
@@ -29,13 +31,17 @@ struct ReplicateTarget {
   double standard_error = 0;  // of the mean over a point's replicates, in the quantity's unit
   // "incidence": a two-outcome rule (the block fragments or not). Set: the Wilson half-width
   // target of the incidence, and `standard_error` applies to the fragmented replicates only.
+  // Defaults: sweep.schema.json (parseIncidence reads them).
   struct Incidence {
-    double half_width = 0.2;
-    double fragmented_share = 0.9;    // largest piece / block below it: fragmented
-    std::int64_t min_fragmented = 3;  // before the standard error over them is required
+    double half_width = 0;
+    double fragmented_share = 0;      // largest piece / block below it: fragmented
+    std::int64_t min_fragmented = 0;  // before the standard error over them is required
   };
   std::optional<Incidence> incidence;
 };
+
+// The spec's "replicates.incidence" object with the schema's defaults filled in (validated input).
+ReplicateTarget::Incidence parseIncidence(const nlohmann::json& incidence);
 
 // A parameter point of the plan: its scene without seed (what replicate seeds derive from).
 struct PlanPoint {
@@ -57,10 +63,16 @@ struct SweepPlan {
   std::optional<ReplicateTarget> adaptive;
   std::vector<PlanPoint> points;  // index = PlannedJob::point
   std::function<PlannedJob(std::size_t point, std::int64_t replicate)> make_replicate;
+  // Values that look like another unit (common/unit_warnings.hpp), at their place in the spec:
+  // the base scene or the swept value; each once. The callers print them.
+  std::vector<common::UnitWarning> warnings;
 };
 
 // Validates (schema, then semantic rules) and expands. Throws common::InputError naming the JSON
-// path of the spec ("$.parameters[1].range.num") and the rule broken.
+// path of the spec ("$.parameters[1].range.num") and the rule broken. What would fail every job is
+// refused here, before a store is touched: every point's scene passes the engine's own checks
+// (engine::checkScene: materials, set-up), and a rockfall scene needs a breakage block (without
+// one no block breaks and the charts, report, predict and export have nothing to show).
 SweepPlan planSweep(const nlohmann::json& spec, const std::filesystem::path& spec_dir);
 SweepPlan planSweepFile(const std::filesystem::path& spec_path);
 

@@ -31,7 +31,7 @@ class MassPassing {
 
  private:
   double finesRecordPassingKg(std::size_t k, double size_m) const;  // of fines record k, finer than size_m
-  double finesPassingKg(double size_m) const;                        // of all fines
+  double finesPassingKg(double size_m) const;                       // of all fines
 
   std::vector<SizedMass> fragments_;
   std::vector<FinesRecord> fines_;
