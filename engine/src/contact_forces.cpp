@@ -11,40 +11,7 @@
 namespace rocksweep::engine {
 
 namespace {
-// Projects the stored tangential displacement onto the current tangent plane, keeping its length
-// (the contact frame rotates with the pair).
-inline Vec3 rotateHistory(const Vec3& h, const Vec3& n) {
-  const double h2 = h.squaredNorm();
-  if (h2 == 0.0) return h;
-  Vec3 p = h - h.dot(n) * n;
-  const double p2 = p.squaredNorm();
-  if (p2 > 0.0) p *= std::sqrt(h2 / p2);
-  return p;
-}
-
 const PairState kNoState{};
-
-// Tangential force: spring -st*ht plus damping -ct*vt, capped at ft_max (Coulomb). Sliding (the
-// spring alone exceeds the cap) shortens the spring to the cap and drops the damping; otherwise a
-// total above the cap is scaled down (the damping alone must not exceed friction either).
-inline void coulomb(Vec3& ht, const Vec3& vt, double st, double ct, double ft_max, Vec3& fs, Vec3& ftd) {
-  const double fs2 = st * st * ht.squaredNorm();
-  if (fs2 > ft_max * ft_max) {
-    ht *= ft_max / std::sqrt(fs2);
-    fs = -st * ht;
-    ftd.setZero();
-    return;
-  }
-  fs = -st * ht;
-  ftd = -ct * vt;
-  const double f2 = (fs + ftd).squaredNorm();
-  if (f2 > ft_max * ft_max) {
-    const double scale = ft_max / std::sqrt(f2);
-    fs *= scale;
-    ftd *= scale;
-  }
-}
-
 }  // namespace
 
 template <bool kRolling, bool kBreakage, bool kCommit>
@@ -147,13 +114,13 @@ void Simulation::computeForcesT() {
       const double fn = nf.fn;  // on j along +n
       const Vec3 vt = vrel - vn * nrm;
       const double st = law.tangentialStiffness(law.sqrtRDelta(r_eff, delta));
-      const double ct = cn * pc.tangential_damping_ratio;  // sqrt(st/sn) = sqrt(4 G*/E*)
-      Vec3 ht = active[e] ? rotateHistory(hist[e].spring_m, nrm) : Vec3::Zero();
+      const double ct = law.tangentialDamping(cn);
+      Vec3 ht = active[e] ? HertzMindlin::rotateHistory(hist[e].spring_m, nrm) : Vec3::Zero();
       if constexpr (kCommit) ht += vt * dt;
-      const double ft_max = pc.friction * std::max(fn, 0.0);  // no friction under (damping) tension
+      const double ft_max = law.frictionCap_N(fn);
       [[maybe_unused]] const double fd_old_n = kBreakage && kCommit && active[e] ? hist[e].damping_force_N.dot(nrm) : 0.0;
       Vec3 fs, ftd;
-      coulomb(ht, vt, st, ct, ft_max, fs, ftd);
+      HertzMindlin::coulomb<SpringNorm::kStiffnessSquared>(ht, vt, st, ct, ft_max, fs, ftd);
       const Vec3 ft = fs + ftd;
       const Vec3 fd = (-cn * vn) * nrm + ftd;  // damping force on j
       if constexpr (!kCommit) {
@@ -165,7 +132,7 @@ void Simulation::computeForcesT() {
       if constexpr (kCommit) {
         // Damping: trapezoid work. Friction: spring work not stored in the spring (sliding, and
         // the Mindlin stiffness change with overlap, which makes the spring non-conservative).
-        const double us = 0.5 * st * ht.squaredNorm();
+        const double us = HertzMindlin::springEnergy_J(st, ht);
         const PairState& old = active[e] ? hist[e] : kNoState;
         damp_J -= 0.5 * dt * (fd + old.damping_force_N).dot(vrel);
         fric_J += -0.5 * dt * (fs + old.spring_force_N).dot(vrel) - (us - old.spring_energy_J);
@@ -264,13 +231,13 @@ void Simulation::computeForcesT() {
       const double fn = nf.fn;
       const Vec3 vt(vc.x(), vc.y(), 0.0);
       const double st = law.tangentialStiffness(law.sqrtRDelta(ri, delta));
-      const double ct = cn * pc.tangential_damping_ratio;
+      const double ct = law.tangentialDamping(cn);
       Vec3 ht = gactive[i] ? Vec3(gh[i].spring_m.x(), gh[i].spring_m.y(), 0.0) : Vec3::Zero();
       if constexpr (kCommit) ht += vt * dt;
-      const double ft_max = pc.friction * std::max(fn, 0.0);
+      const double ft_max = law.frictionCap_N(fn);
       [[maybe_unused]] const double fd_old_n = kBreakage && kCommit && gactive[i] ? gh[i].damping_force_N.z() : 0.0;
       Vec3 fs, ftd;
-      coulomb(ht, vt, st, ct, ft_max, fs, ftd);
+      HertzMindlin::coulomb<SpringNorm::kStiffnessSquared>(ht, vt, st, ct, ft_max, fs, ftd);
       const Vec3 ft = fs + ftd;
       const Vec3 fd = (-cn * vn) * nrm + ftd;  // damping force on the particle
       if constexpr (!kCommit) {
@@ -280,7 +247,7 @@ void Simulation::computeForcesT() {
         gactive[i] = 1;
       }
       if constexpr (kCommit) {
-        const double us = 0.5 * st * ht.squaredNorm();
+        const double us = HertzMindlin::springEnergy_J(st, ht);
         const PairState& old = gactive[i] ? gh[i] : kNoState;
         damp_J -= 0.5 * dt * (fd + old.damping_force_N).dot(vc);
         fric_J += -0.5 * dt * (fs + old.spring_force_N).dot(vc) - (us - old.spring_energy_J);

@@ -51,7 +51,7 @@ ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
   std::vector<VirtualContact> contacts;
   const auto tangential = [&](const PairCoefficients& pc, double r_eff, double delta, const PairState& h) {
     const HertzMindlin law{pc};
-    out.elastic_tangential_J += 0.5 * law.tangentialStiffness(law.sqrtRDelta(r_eff, delta)) * h.spring_m.squaredNorm();
+    out.elastic_tangential_J += HertzMindlin::springEnergy_J(law.tangentialStiffness(law.sqrtRDelta(r_eff, delta)), h.spring_m);
   };
   const bool poly_i = shapes_ && store_.isPolyhedron(i);
   if (config_.has_ground && !poly_i) {
@@ -133,11 +133,12 @@ ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
           const shape::Plane plane{Vec3::UnitZ(), config_.ground_z_m - (xs[0].z() - x[i].z())};
           const shape::ContactGeometry g = narrow_->polyhedronHalfSpace(world_[i], plane);
           if (!g.touching) continue;
+          const HertzMindlin law{*c.pc};
           const double sqrt_r = std::sqrt(c.r_eff);
-          const double sn = 2.0 * c.pc->e_star_Pa * sqrt_r * g.sum_depth_1_2;
+          const double sn = law.pointsStiffness(sqrt_r, g.sum_depth_1_2);
           n = Vec3(0.0, 0.0, -1.0);
           vn = vs[0].z();
-          fn = 4.0 / 3.0 * c.pc->e_star_Pa * sqrt_r * g.sum_depth_3_2 - c.pc->damping_factor * std::sqrt(sn * c.m_eff) * vn;
+          fn = law.normalForce_N(law.pointsForce_N(sqrt_r, g.sum_depth_3_2), law.normalDamping(sn, c.m_eff), vn);
         } else {
           n = c.normal;
           delta = c.depth0 - ((xs[c.body] - x[bodies[c.body]]) - (xs[0] - x[i])).dot(n);

@@ -613,7 +613,8 @@ double Simulation::elasticEnergy_J(std::span<const std::size_t> indices) const {
       const HertzMindlin law{pc};
       const double r_eff = r[i] * r[j] / rsum;
       u += law.normalEnergy_J(r_eff, delta);
-      if (nl_.active()[e]) u += 0.5 * law.tangentialStiffness(law.sqrtRDelta(r_eff, delta)) * hist[e].spring_m.squaredNorm();
+      if (nl_.active()[e])
+        u += HertzMindlin::springEnergy_J(law.tangentialStiffness(law.sqrtRDelta(r_eff, delta)), hist[e].spring_m);
     }
   }
   if (config_.has_ground) {
@@ -625,7 +626,7 @@ double Simulation::elasticEnergy_J(std::span<const std::size_t> indices) const {
       const HertzMindlin law{pc};
       u += law.normalEnergy_J(r[i], delta);
       if (ground_active_[i])
-        u += 0.5 * law.tangentialStiffness(law.sqrtRDelta(r[i], delta)) * ground_history_[i].spring_m.squaredNorm();
+        u += HertzMindlin::springEnergy_J(law.tangentialStiffness(law.sqrtRDelta(r[i], delta)), ground_history_[i].spring_m);
     }
   }
   if (shapes_) u += shapeElasticEnergy_J(sel);

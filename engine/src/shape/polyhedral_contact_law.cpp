@@ -1,25 +1,11 @@
 #include <rocksweep/engine/shape/polyhedral_contact_law.hpp>
 
-#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include <rocksweep/engine/contact_law.hpp>
 
 namespace rocksweep::engine::shape {
-namespace {
-
-// The stored spring turned onto the current tangent plane, keeping its length (as for spheres).
-Vec3 rotateHistory(const Vec3& h, const Vec3& n) {
-  const double h2 = h.squaredNorm();
-  if (h2 == 0.0) return h;
-  Vec3 p = h - h.dot(n) * n;
-  const double p2 = p.squaredNorm();
-  if (p2 > 0.0) p *= std::sqrt(h2 / p2);
-  return p;
-}
-
-}  // namespace
 
 double PolyhedralHertzLaw::equivalentRadius(double r_a_m, double r_b_m) {
   if (std::isinf(r_b_m)) return r_a_m;
@@ -35,11 +21,11 @@ double PolyhedralHertzLaw::effectiveMass(const ContactGeometry& g, const BodySta
 }
 
 double PolyhedralHertzLaw::elasticForce_N(double depth_m, double r_star_m) const {
-  return depth_m > 0.0 ? 4.0 / 3.0 * pc_.e_star_Pa * std::sqrt(r_star_m) * depth_m * std::sqrt(depth_m) : 0.0;
+  return depth_m > 0.0 ? HertzMindlin{pc_}.depthForce_N(std::sqrt(r_star_m), depth_m) : 0.0;
 }
 
 double PolyhedralHertzLaw::elasticEnergy_J(double depth_m, double r_star_m) const {
-  return depth_m > 0.0 ? 8.0 / 15.0 * pc_.e_star_Pa * std::sqrt(r_star_m) * depth_m * depth_m * std::sqrt(depth_m) : 0.0;
+  return depth_m > 0.0 ? HertzMindlin{pc_}.depthEnergy_J(std::sqrt(r_star_m), depth_m) : 0.0;
 }
 
 double PolyhedralHertzLaw::collisionTime_s(double effective_mass_kg, double r_star_m, double impact_speed_m_s) const {
@@ -49,6 +35,7 @@ double PolyhedralHertzLaw::collisionTime_s(double effective_mass_kg, double r_st
 ContactResponse PolyhedralHertzLaw::respond(const ContactGeometry& g, double r_star_m, const BodyState& a, const BodyState& b,
                                             const Vec3& spring_m, double dt_s, bool advance) const {
   ContactResponse out;
+  const HertzMindlin law{pc_};
   const Vec3& n = g.normal;
   const double sqrt_r = std::sqrt(r_star_m);
   double sqrt_rd, f_el;
@@ -57,55 +44,40 @@ ContactResponse PolyhedralHertzLaw::respond(const ContactGeometry& g, double r_s
     // Hertz on the volume depth h: U = (8/15) E* sqrt(R*) h^{5/2}, force and torque -U'(h) grad h
     // (exactly the work of U). Stiffness along n: U''(h) |grad_x h|^2.
     const double h = g.volume_depth_m, gx = g.volume_depth_grad_x.norm();
-    const double fh = 4.0 / 3.0 * pc_.e_star_Pa * sqrt_r * h * std::sqrt(h);
+    const double fh = law.depthForce_N(sqrt_r, h);
     sqrt_rd = sqrt_r * std::sqrt(h) * gx * gx;
     f_el = fh * gx;
     f_el_on_b = -fh * g.volume_depth_grad_x;
     const Vec3 t_o = -fh * g.volume_depth_grad_theta;  // on B, about the gradient's origin
     t_el_on_b = t_o + (g.gradient_origin_m - b.centre_m).cross(f_el_on_b);
     t_el_on_a = -t_o - (g.gradient_origin_m - a.centre_m).cross(f_el_on_b);
-    out.elastic_energy_J = 8.0 / 15.0 * pc_.e_star_Pa * sqrt_r * h * h * std::sqrt(h);
+    out.elastic_energy_J = law.depthEnergy_J(sqrt_r, h);
     out.hertz_depth_m = gx > 0.0 ? h / gx : 0.0;
     out.hertz_r_star_m = r_star_m * std::pow(gx, 5.0);
   } else {
     // Sums over the Hertz points: F = (4/3) E* sqrt(R*) sum d^{3/2}, normal stiffness dF/dz =
     // 2 E* sqrt(R*) sum d^{1/2} (every point approaches together), Mindlin alike.
     sqrt_rd = sqrt_r * g.sum_depth_1_2;
-    f_el = 4.0 / 3.0 * pc_.e_star_Pa * sqrt_r * g.sum_depth_3_2;
+    f_el = law.pointsForce_N(sqrt_r, g.sum_depth_3_2);
     f_el_on_b = f_el * n;
-    out.elastic_energy_J = 8.0 / 15.0 * pc_.e_star_Pa * sqrt_r * g.sum_depth_5_2;
+    out.elastic_energy_J = law.pointsEnergy_J(sqrt_r, g.sum_depth_5_2);
     out.hertz_depth_m = g.depth_m;
     out.hertz_r_star_m = r_star_m;
   }
-  const double sn = 2.0 * pc_.e_star_Pa * sqrt_rd;
+  const double sn = law.normalStiffness(sqrt_rd);
   const Vec3 ra = g.point_m - a.centre_m, rb = g.point_m - b.centre_m;
   const Vec3 vrel = b.velocity_m_s + b.angular_velocity_rad_s.cross(rb) - a.velocity_m_s - a.angular_velocity_rad_s.cross(ra);
   const double vn = vrel.dot(n);
   const double m_eff = effectiveMass(g, a, b);
-  const double cn = pc_.damping_factor * std::sqrt(sn * m_eff);
-  const double fn = f_el - cn * vn;
+  const double cn = law.normalDamping(sn, m_eff);
+  const double fn = law.normalForce_N(f_el, cn, vn);
   const Vec3 vt = vrel - vn * n;
-  const double st = 8.0 * pc_.g_star_Pa * sqrt_rd;
-  const double ct = cn * pc_.tangential_damping_ratio;
-  Vec3 ht = rotateHistory(spring_m, n);
+  const double st = law.tangentialStiffness(sqrt_rd);
+  const double ct = law.tangentialDamping(cn);
+  Vec3 ht = HertzMindlin::rotateHistory(spring_m, n);
   if (advance) ht += vt * dt_s;
-  // Coulomb, as the sphere law: sliding shortens the spring to the cap and drops the damping;
-  // otherwise a total above the cap is scaled down.
-  const double ft_max = pc_.friction * std::max(fn, 0.0);
-  Vec3 fs = -st * ht, ftd = -ct * vt;
-  if (fs.squaredNorm() > ft_max * ft_max) {
-    const double len = fs.norm();
-    ht *= ft_max / len;
-    fs = -st * ht;
-    ftd.setZero();
-  } else {
-    const double f2 = (fs + ftd).squaredNorm();
-    if (f2 > ft_max * ft_max) {
-      const double scale = ft_max / std::sqrt(f2);
-      fs *= scale;
-      ftd *= scale;
-    }
-  }
+  Vec3 fs, ftd;
+  HertzMindlin::coulomb<SpringNorm::kForce>(ht, vt, st, ct, law.frictionCap_N(fn), fs, ftd);
   const Vec3 dissipative = (fn - f_el) * n + fs + ftd;  // damping and friction, at the point
   out.force_on_b_N = f_el_on_b + dissipative;
   if (g.has_volume_depth) {
@@ -121,7 +93,7 @@ ContactResponse PolyhedralHertzLaw::respond(const ContactGeometry& g, double r_s
   out.damping_force_N = (-cn * vn) * n + ftd;
   out.spring_force_N = fs;
   out.spring_m = ht;
-  out.spring_energy_J = 0.5 * st * ht.squaredNorm();
+  out.spring_energy_J = HertzMindlin::springEnergy_J(st, ht);
   out.effective_mass_kg = m_eff;
   return out;
 }
