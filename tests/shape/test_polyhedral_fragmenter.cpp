@@ -2,10 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include <rocksweep/engine/shape/narrow_phase.hpp>
 #include <rocksweep/engine/shape/polyhedral_fragmenter.hpp>
+#include <rocksweep/engine/shape/power_weight_fit.hpp>
 
 using namespace rocksweep::engine::shape;
 
@@ -168,4 +170,55 @@ TEST(PolyhedralFragmenter, SiblingsPressedTogetherArePushedApartAlongTheirNormal
     }
   EXPECT_GT(pairs, 100);
   EXPECT_EQ(bad, 0) << "of " << pairs << " pressed sibling pairs";
+}
+
+// The weight fit both fragmenters share, on a synthetic domain without voro++: cell k's volume is
+// V/n + a (w_k - mean w) (volumes sum to V), dV_k/dw_k estimated as a.
+namespace {
+constexpr double kA = 0.5, kV = 2.0;
+const PowerPass kLinearPass = [](const std::vector<double>& w, std::vector<double>& volume, std::vector<double>& stiffness) {
+  double mean = 0.0;
+  for (double x : w) mean += x / static_cast<double>(w.size());
+  for (std::size_t k = 0; k < w.size(); ++k) {
+    volume[k] = kV / static_cast<double>(w.size()) + kA * (w[k] - mean);
+    stiffness[k] = kA;
+  }
+};
+}  // namespace
+
+TEST(LaguerreWeightFit, ReachesTheTargetsAndReportsItsError) {
+  const std::vector<double> t{0.2, 0.3, 0.5, 1.0};
+  PowerFitOptions options;
+  options.target_error = 1e-6;
+  options.iterations = 200;
+  const PowerFitResult fit = fitPowerWeights(t, std::vector<double>(4, 0.0), kV, kLinearPass, options);
+  EXPECT_LT(fit.error, 1e-6);
+  std::vector<double> volume(4), stiffness(4);
+  kLinearPass(fit.weights, volume, stiffness);
+  EXPECT_EQ(fit.error, powerFitError(volume, t, kV));
+  for (std::size_t k = 0; k < 4; ++k) EXPECT_NEAR(volume[k], t[k], 1e-6);
+  EXPECT_GT(fit.passes, 2);
+}
+
+TEST(LaguerreWeightFit, MinimumIterationsStepEvenBelowTheTargetError) {
+  const std::vector<double> t{0.5, 1.5};
+  // Start with an error of 0.1 % (cells 0.501 and 1.499): below the target error of 1 %.
+  const std::vector<double> w0{-2.0 + 0.004, 0.0};
+  PowerFitOptions options;
+  const PowerFitResult none = fitPowerWeights(t, w0, kV, kLinearPass, options);
+  EXPECT_EQ(none.passes, 1);  // the start only
+  EXPECT_EQ(none.weights, w0);
+  options.min_iterations = 1;  // the sphere fragmenter's
+  const PowerFitResult one = fitPowerWeights(t, w0, kV, kLinearPass, options);
+  EXPECT_EQ(one.passes, 2);
+  EXPECT_LT(one.error, none.error);
+}
+
+TEST(LaguerreWeightFit, TargetsAreSortedStablyAndScaledToTheDomain) {
+  const std::vector<double> t{3.0, 1.0, 2.0, 1.0};
+  const SortedTargets s = sortAndScaleTargets(t, 14.0);
+  EXPECT_EQ(s.order, (std::vector<std::size_t>{1, 3, 2, 0}));
+  EXPECT_EQ(s.volume_m3, (std::vector<double>{2.0, 2.0, 4.0, 6.0}));
+  const std::vector<double> w = equalVolumeWeights(std::vector<double>{4.0 / 3.0 * std::numbers::pi * 8.0});
+  EXPECT_NEAR(w[0], 4.0, 1e-14);  // r = 2
 }

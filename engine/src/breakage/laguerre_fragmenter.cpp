@@ -9,6 +9,7 @@
 #include <voro++/voro++.hh>
 
 #include <rocksweep/engine/breakage/random.hpp>
+#include <rocksweep/engine/shape/power_weight_fit.hpp>
 
 namespace rocksweep::engine::breakage {
 namespace {
@@ -131,13 +132,9 @@ LaguerreResult tessellateSphere(double radius_m, const std::vector<double>& targ
     return out;
   }
   // Targets rescaled to fill the sphere: the fines' share is spread over every cell.
-  const double target_sum = std::accumulate(target_volumes_m3.begin(), target_volumes_m3.end(), 0.0);
-  std::vector<std::size_t> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return target_volumes_m3[a] < target_volumes_m3[b]; });
-  std::vector<double> target(n);
-  for (std::size_t i = 0; i < n; ++i) target[i] = target_volumes_m3[order[i]] * v_sphere / target_sum;
+  const shape::SortedTargets sorted = shape::sortAndScaleTargets(target_volumes_m3, v_sphere);
+  const std::vector<std::size_t>& order = sorted.order;
+  const std::vector<double>& target = sorted.volume_m3;
 
   // Generators in successive lens shells around the contact point, smallest targets first.
   const Eigen::Vector3d dir = contact_direction.normalized();
@@ -159,15 +156,13 @@ LaguerreResult tessellateSphere(double radius_m, const std::vector<double>& targ
     q_lo = q_hi;
   }
 
-  std::vector<double> weight(n);
-  for (std::size_t i = 0; i < n; ++i) weight[i] = std::pow(3.0 * target[i] / (4.0 * std::numbers::pi), 2.0 / 3.0);
-
   const double box = radius_m * (1.0 + 4.0 * options.sphere_tolerance);
   const int blocks = std::max(1, static_cast<int>(std::cbrt(static_cast<double>(n) / 5.0)));
   std::vector<voro::wall_plane> walls = coarseSphereWalls(radius_m);
-  std::vector<double> volume(n, 0.0), stiffness(n, 0.0);
-
-  auto tessellate = [&](std::vector<CellGeometry>* geometry) {
+  // One tessellation with the weights w: volumes (and, in a fitting pass, the stiffness estimate)
+  // into `volume` and `stiffness`, zeroed by the caller; with `geometry`, the accurate final pass.
+  auto tessellate = [&](const std::vector<double>& weight, std::vector<CellGeometry>* geometry, std::vector<double>& volume,
+                        std::vector<double>& stiffness) {
     voro::container_poly con(-box, box, -box, box, -box, box, blocks, blocks, blocks, false, false, false, 8);
     for (auto& w : walls) con.add_wall(w);
     // The fitting iterations only need volumes to steer weights; the final pass is accurate.
@@ -175,8 +170,6 @@ LaguerreResult tessellateSphere(double radius_m, const std::vector<double>& targ
     const double w_min = *std::min_element(weight.begin(), weight.end());
     for (std::size_t i = 0; i < n; ++i)
       con.put(static_cast<int>(i), pos[i].x(), pos[i].y(), pos[i].z(), std::sqrt(weight[i] - w_min));
-    std::fill(volume.begin(), volume.end(), 0.0);
-    std::fill(stiffness.begin(), stiffness.end(), 0.0);
     voro::c_loop_all loop(con);
     if (geometry) {
       geometry->assign(n, CellGeometry{});
@@ -203,41 +196,22 @@ LaguerreResult tessellateSphere(double radius_m, const std::vector<double>& targ
           loop.pos(x, y, z);
           if (!clipToSphere(cell, x, y, z, radius_m, tol, 200)) continue;
           volume[id] = cell.volume();
-          const double r_eq = std::cbrt(3.0 * volume[id] / (4.0 * std::numbers::pi));
-          if (r_eq > 0.0) stiffness[id] = cell.surface_area() / (4.0 * r_eq);
+          stiffness[id] = shape::powerCellStiffness(volume[id], cell.surface_area());
         } while (loop.inc());
     }
-    double err = 0.0;
-    for (std::size_t i = 0; i < n; ++i) err += std::abs(volume[i] - target[i]);
-    return err / v_sphere;
   };
 
-  // Damped Jacobi-Newton with backtracking: a step that raises the error is undone and the
-  // relaxation halved (all neighbours move at once, so full diagonal steps can overshoot).
-  std::vector<double> best_weight = weight, best_volume, best_stiffness;
-  double best_err = tessellate(nullptr);
-  best_volume = volume, best_stiffness = stiffness;
-  double relax = options.relaxation;
-  for (int it = 0; it < options.iterations; ++it) {
-    for (std::size_t i = 0; i < n; ++i) {
-      // An empty cell has no faces: it grows by a size-scaled step instead.
-      const double step =
-          best_stiffness[i] > 0.0 ? (target[i] - best_volume[i]) / best_stiffness[i] : std::pow(target[i], 2.0 / 3.0);
-      weight[i] = best_weight[i] + relax * step;
-    }
-    const double err = tessellate(nullptr);
-    if (err < best_err) {
-      best_err = err, best_weight = weight;
-      best_volume = volume, best_stiffness = stiffness;
-      relax = std::min(options.relaxation, 1.5 * relax);
-    } else {
-      relax *= 0.5;
-    }
-    if (best_err < options.target_error) break;  // good enough: stop paying for tessellations
-  }
-  weight = best_weight;
+  // The weight fit (shape/power_weight_fit.hpp), at least one step as this fragmenter has always taken.
+  const shape::PowerPass pass = [&](const std::vector<double>& w, std::vector<double>& volume, std::vector<double>& stiffness) {
+    tessellate(w, nullptr, volume, stiffness);
+  };
+  const shape::PowerFitOptions fit_options{options.iterations, options.relaxation, options.target_error, 1};
+  const shape::PowerFitResult fit =
+      shape::fitPowerWeights(target, shape::equalVolumeWeights(target), v_sphere, pass, fit_options);
+  std::vector<double> volume(n, 0.0), stiffness(n, 0.0);
   std::vector<CellGeometry> geometry;
-  out.fit_error = tessellate(&geometry);
+  tessellate(fit.weights, &geometry, volume, stiffness);
+  out.fit_error = shape::powerFitError(volume, target, v_sphere);
 
   const double raw = std::accumulate(volume.begin(), volume.end(), 0.0);
   out.raw_volume_m3 = raw;

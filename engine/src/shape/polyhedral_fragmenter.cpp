@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
-#include <numeric>
 
 #include <voro++/voro++.hh>
 
@@ -48,13 +46,9 @@ PolyhedralFragmentation tessellatePolyhedron(const ConvexPolyhedron& parent, std
   // Work in units of the parent's bounding radius: voro++ 0.4.6 has an absolute tolerance (1e-11).
   const double s = 1.0 / parent.boundingRadius_m();
   const double v_parent = parent.volume_m3() * s * s * s;
-  const double target_sum = std::accumulate(target_volumes_m3.begin(), target_volumes_m3.end(), 0.0);
-  std::vector<std::size_t> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return target_volumes_m3[a] < target_volumes_m3[b]; });
-  std::vector<double> target(n);
-  for (std::size_t i = 0; i < n; ++i) target[i] = target_volumes_m3[order[i]] * v_parent / target_sum;
+  const SortedTargets sorted = sortAndScaleTargets(target_volumes_m3, v_parent);
+  const std::vector<std::size_t>& order = sorted.order;
+  const std::vector<double>& target = sorted.volume_m3;
 
   // Generators: shell i holds the samples ranked (by distance to the contact point) within the
   // cumulative volume fraction [q_lo, q_hi) of targets 0..i; one sample of it, unused, per target.
@@ -110,9 +104,7 @@ PolyhedralFragmentation tessellatePolyhedron(const ConvexPolyhedron& parent, std
       stiffness[id] = powerCellStiffness(volume[id], cell.surface_area());
     });
   };
-  std::vector<double> weight(n);
-  for (std::size_t i = 0; i < n; ++i) weight[i] = std::pow(3.0 * target[i] / (4.0 * std::numbers::pi), 2.0 / 3.0);
-  const PowerFitResult fit = fitPowerWeights(target, weight, v_parent, pass, options);
+  const PowerFitResult fit = fitPowerWeights(target, equalVolumeWeights(target), v_parent, pass, options);
   out.fit_error = fit.error;
   out.tessellations = fit.passes + 1;
 

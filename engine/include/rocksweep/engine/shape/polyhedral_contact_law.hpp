@@ -19,6 +19,8 @@
 // every penetrating vertex is a Hertz point (the vertex contacts of sphero-polyhedra, e.g. LAMMPS
 // body/rounded/polyhedron): forces and stiffnesses add (sums of delta_v^{3/2}, delta_v^{1/2}),
 // so the ground force derives from a potential, with one damping and one spring at their resultant.
+// The formulas are the sphere law's value type (HertzMindlin, contact_law.hpp); this class adds the
+// geometry (Hertz points, volume depth, lever arms).
 #include <Eigen/Core>
 
 #include <rocksweep/engine/material.hpp>

@@ -1,10 +1,11 @@
 #pragma once
 // Fitting the weights of a Laguerre (power) diagram so that its cell volumes follow target
-// volumes, independent of the domain being tessellated (a sphere, a convex polyhedron): the domain
-// supplies one tessellation pass, this drives the iteration (docs/POLYHEDRA.md §5). The scheme of
-// the sphere fragmenter (breakage/laguerre_fragmenter.cpp): damped diagonal Newton,
+// volumes, independent of the domain being tessellated: the sphere fragmenter
+// (breakage/laguerre_fragmenter.cpp) and the polyhedral one (shape/polyhedral_fragmenter.cpp) each
+// supply one tessellation pass, this drives the iteration (docs/POLYHEDRA.md §5): damped diagonal Newton,
 // w_k += eta (V_k* - V_k) / (dV_k/dw_k), with backtracking (a step that raises the error is undone
 // and eta halved, since all neighbours move at once).
+#include <cstddef>
 #include <functional>
 #include <span>
 #include <vector>
@@ -15,6 +16,7 @@ struct PowerFitOptions {
   int iterations = 20;         // weight-fitting passes (0: the initial weights only)
   double relaxation = 0.8;     // eta
   double target_error = 0.01;  // stop once sum |V_k - V_k*| / V_domain falls below this
+  int min_iterations = 0;      // passes taken even below target_error (the sphere fragmenter: 1)
 };
 
 // One tessellation with the given weights: fills volume[k] (0 for an empty cell) and stiffness[k],
@@ -28,8 +30,22 @@ struct PowerFitResult {
   int passes = 0;      // tessellations run
 };
 
-// targets: V_k* (summing to the domain volume); weights: the start (e.g. r_k^2 of the equal-volume
-// spheres). Returns the best weights found.
+// The targets sorted small to large (stable: order[i] is the input index of the i-th) and
+// rescaled to sum to the domain's volume.
+struct SortedTargets {
+  std::vector<std::size_t> order;
+  std::vector<double> volume_m3;
+};
+SortedTargets sortAndScaleTargets(std::span<const double> target_volumes_m3, double domain_volume_m3);
+
+// Start weights: r_k^2 of the equal-volume spheres.
+std::vector<double> equalVolumeWeights(std::span<const double> volumes_m3);
+
+// The fit's error sum |V_k - V_k*| / V_domain.
+double powerFitError(std::span<const double> volumes, std::span<const double> targets, double domain_volume_m3);
+
+// targets: V_k* (summing to the domain volume); weights: the start (e.g. equalVolumeWeights).
+// Returns the best weights found.
 PowerFitResult fitPowerWeights(std::span<const double> targets, std::vector<double> weights, double domain_volume_m3,
                                const PowerPass& pass, const PowerFitOptions& options);
 
