@@ -1,7 +1,9 @@
 // Issue 24 through the real `rocksweep`: an unbroken block's d50 is d_i in the store, the charts
 // and predict; an old store's metrics are recomputed; predict's printed formula gives its printed
 // value; bad incidence input is refused at planning and leaves the store as it was.
+#include "support/cli_run.hpp"
 #include "support/csv.hpp"
+#include "support/files.hpp"
 #include "support/synthetic_store.hpp"
 
 #include <rocksweep/sweep/store.hpp>
@@ -10,8 +12,6 @@
 #include <SQLiteCpp/Statement.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
-
-#include <sys/wait.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -25,28 +25,8 @@ namespace {
 using testing::freshTempDir;
 using testing::readCsv;
 
-struct Run {
-  int exit_code;
-  std::string output;
-};
-
-Run rocksweep(const std::string& args, const std::filesystem::path& log) {
-  const std::string cmd = std::string("'") + ROCKSWEEP_BINARY + "' " + args + " > '" + log.string() + "' 2>&1";
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(log);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
-}
-
-std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
-
-std::string fileBytes(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using testing::readFile;
+using testing::runCli;
 
 // Incidence that rises with height: 4 of 6 unbroken from 5 m, 1 of 6 from 20 m.
 const std::vector<testing::SyntheticPoint> kPoints = {{0.5, 5, 6, 6}, {0.5, 10, 6, 4}, {0.5, 20, 6, 2},
@@ -68,7 +48,7 @@ TEST(IncidenceCli, AnUnbrokenBlocksD50IsItsSizeInTheStoreTheChartsAndPredict) {
     }
     EXPECT_EQ(n, 6 + 4 + 2 + 4 + 2 + 1);
   }
-  const auto charts = rocksweep("charts --db " + q(dir / "s.db") + " --out " + q(dir / "out") + " --no-render", dir / "log1");
+  const auto charts = runCli({"charts", "--db", (dir / "s.db").string(), "--out", (dir / "out").string(), "--no-render"});
   ASSERT_EQ(charts.exit_code, 0) << charts.output;
   const auto jobs = readCsv(dir / "out" / "jobs.csv");
   for (std::size_t i = 0; i < jobs.rows.size(); ++i)
@@ -82,7 +62,7 @@ TEST(IncidenceCli, AnUnbrokenBlocksD50IsItsSizeInTheStoreTheChartsAndPredict) {
   EXPECT_DOUBLE_EQ(fig6.num(0, "d50_mean_m"), 0.5);
   EXPECT_DOUBLE_EQ(fig6.num(5, "incidence"), 5.0 / 6.0);
   const auto pred =
-      rocksweep("predict --db " + q(dir / "s.db") + " --block-diameter-m 0.5 --drop-height-m 5 --json", dir / "log2");
+      runCli({"predict", "--db", (dir / "s.db").string(), "--block-diameter-m", "0.5", "--drop-height-m", "5", "--json"});
   ASSERT_EQ(pred.exit_code, 0) << pred.output;
   const auto j = nlohmann::json::parse(pred.output);
   EXPECT_DOUBLE_EQ(j["d50_m"].get<double>(), 0.5);
@@ -103,10 +83,10 @@ TEST(IncidenceCli, AnOldStoresMetricsAreFlaggedAndRecomputedToTheNumbersAFreshSt
   }
   // (The synthetic ids are no scene hashes, so check fails on them anyway; stale metrics are a
   // warning of their own.)
-  const auto check = rocksweep("check --db " + q(dir / "s.db"), dir / "log1");
+  const auto check = runCli({"check", "--db", (dir / "s.db").string()});
   EXPECT_NE(check.output.find("[warn] metrics rows are of this metrics version"), std::string::npos) << check.output;
   EXPECT_NE(check.output.find("37 done job(s) with missing or older metrics"), std::string::npos) << check.output;
-  const auto refresh = rocksweep("check --db " + q(dir / "s.db") + " --refresh-metrics", dir / "log2");
+  const auto refresh = runCli({"check", "--db", (dir / "s.db").string(), "--refresh-metrics"});
   EXPECT_NE(refresh.output.find("[ok] metrics rows are of this metrics version"), std::string::npos) << refresh.output;
   sweep::Store after(dir / "s.db", sweep::Store::Mode::ReadOnly);
   EXPECT_EQ(after.storedMetrics(), expected);
@@ -117,7 +97,7 @@ TEST(IncidenceCli, PredictsPrintedFormulaGivesItsPrintedValue) {
   const auto dir = freshTempDir("inc-formula");
   testing::buildSyntheticStore(dir / "s.db", kPoints);
   const double D = 0.7, H = 12.0;
-  const auto pred = rocksweep("predict --db " + q(dir / "s.db") + " --block-diameter-m 0.7 --drop-height-m 12", dir / "log");
+  const auto pred = runCli({"predict", "--db", (dir / "s.db").string(), "--block-diameter-m", "0.7", "--drop-height-m", "12"});
   ASSERT_EQ(pred.exit_code, 0) << pred.output;
   const std::string& t = pred.output;
   auto coefficient = [&](const std::string& name) {
@@ -145,8 +125,8 @@ TEST(IncidenceCli, PredictsPrintedFormulaGivesItsPrintedValue) {
 TEST(IncidenceCli, BadIncidenceInputIsRefusedAtPlanningAndTheStoreIsUnchanged) {
   const auto dir = freshTempDir("inc-bad");
   testing::buildSyntheticStore(dir / "s.db", kPoints);
-  const std::string before = fileBytes(dir / "s.db");
-  const nlohmann::json base = nlohmann::json::parse(fileBytes(ROCKSWEEP_SOURCE_DIR "/schemas/examples/default.json"));
+  const std::string before = readFile(dir / "s.db");
+  const nlohmann::json base = nlohmann::json::parse(readFile(ROCKSWEEP_SOURCE_DIR "/schemas/examples/default.json"));
   struct Case {
     const char* pointer;
     nlohmann::json value;
@@ -165,14 +145,15 @@ TEST(IncidenceCli, BadIncidenceInputIsRefusedAtPlanningAndTheStoreIsUnchanged) {
     const auto file = dir / ("spec" + std::to_string(k++) + ".json");
     std::ofstream(file) << spec.dump();
     for (const char* cmd : {"plan", "run"}) {
-      const auto r = rocksweep(std::string(cmd) + " " + q(file) + " --db " + q(dir / "s.db"), dir / "log");
+      const auto r = runCli({cmd, file.string(), "--db", (dir / "s.db").string()});
       EXPECT_EQ(r.exit_code, 2) << cmd << " " << c.pointer << "\n" << r.output;
       EXPECT_NE(r.output.find(c.path), std::string::npos) << cmd << " " << c.pointer << "\n" << r.output;
     }
   }
-  EXPECT_EQ(fileBytes(dir / "s.db"), before);
+  EXPECT_EQ(readFile(dir / "s.db"), before);
   // The charts' own option: refused before the output folder exists.
-  const auto charts = rocksweep("charts --db " + q(dir / "s.db") + " --out " + q(dir / "o") + " --fragmented-share 1", dir / "l");
+  const auto charts =
+      runCli({"charts", "--db", (dir / "s.db").string(), "--out", (dir / "o").string(), "--fragmented-share", "1"});
   EXPECT_EQ(charts.exit_code, 2) << charts.output;
   EXPECT_NE(charts.output.find("--fragmented-share"), std::string::npos) << charts.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "o"));
