@@ -262,7 +262,8 @@ void registerPredict(CLI::App& app) {
       param("size", distribution["rosin_rammler"]["size_m"], " m");
       param("n", distribution["rosin_rammler"]["uniformity"], "");
     }
-    s << "PSD (mass fraction passing; --json lists 41 sizes with 95 % intervals):";
+    s << "PSD given fragmentation (mass fraction passing; --json lists 41 sizes with 95 % intervals):";
+    if (distribution["psd"].empty()) s << " none (a supporting point has no fragmented replicate)";
     for (std::size_t k = 0; k < distribution["psd"].size(); k += 8)
       s << " " << distribution["psd"][k]["size_m"].get<double>()
         << " m: " << distribution["psd"][k]["passing_fraction"].get<double>() << ";";

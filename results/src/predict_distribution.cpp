@@ -56,12 +56,15 @@ DistributionPrediction predictDistribution(const StoreAnalysis& a, const Predict
   std::vector<Blend> psd(kSizes);
   Blend b, ln_a, ln_rs, n;
   bool power_law = true, rosin = true;
+  bool given = true;  // every support has a fragmented replicate
   for (const auto& s : p.support) {
     const GroupSummary& g = groupAt(a, s.block_diameter_m, s.drop_height_m);
-    for (int k = 0; k < kSizes; ++k) {
+    given = given && !g.fragmented_members.empty();
+    for (int k = 0; given && k < kSizes; ++k) {
       std::vector<double> values;
-      for (const std::size_t i : g.members) values.push_back(a.jobs[i].analysis_psd.passingAt(rel[k] * g.block_diameter_m));
-      psd[k].add(s.weight, Spread::of(values), g.members.size());
+      for (const std::size_t i : g.fragmented_members)
+        values.push_back(a.jobs[i].analysis_psd.passingAt(rel[k] * g.block_diameter_m));
+      psd[k].add(s.weight, Spread::of(values), g.fragmented_members.size());
     }
     power_law = power_law && g.n_power_law > 0;
     rosin = rosin && g.n_rosin_rammler > 0;
@@ -74,7 +77,7 @@ DistributionPrediction predictDistribution(const StoreAnalysis& a, const Predict
       n.add(s.weight, g.rosin_rammler_uniformity, g.n_rosin_rammler);
     }
   }
-  for (int k = 0; k < kSizes; ++k) {
+  for (int k = 0; given && k < kSizes; ++k) {
     out.sizes_m.push_back(rel[k] * p.block_diameter_m);
     PredictedValue v = psd[k].done();
     v.value = std::clamp(v.value, 0.0, 1.0);

@@ -68,6 +68,7 @@ TEST(IncidenceCli, AnUnbrokenBlocksD50IsItsSizeInTheStoreTheChartsAndPredict) {
   EXPECT_DOUBLE_EQ(j["d50_m"].get<double>(), 0.5);
   EXPECT_EQ(j["incidence"].get<double>(), 0.0);
   EXPECT_TRUE(j["relative_breakage_given_fragmentation"].is_null());
+  EXPECT_TRUE(j["psd"].empty());  // the PSD is given fragmentation: none fragmented here
   std::filesystem::remove_all(dir);
 }
 

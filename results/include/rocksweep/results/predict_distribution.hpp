@@ -23,8 +23,10 @@ struct PredictedValue {
 };
 
 struct DistributionPrediction {
-  // The PSD at sizes x * D for 41 relative sizes x from 1e-3 to 1 (log-spaced): each support's
-  // replicate mean of its analysis PSD at x * d_i, combined with predict()'s weights.
+  // The PSD given fragmentation at sizes x * D for 41 relative sizes x from 1e-3 to 1 (log-spaced):
+  // each support's mean over its fragmented replicates of their analysis PSD at x * d_i, combined
+  // with predict()'s weights. Empty when a support has no fragmented replicate (an unbroken block's
+  // PSD is a step at d_i; a mean with it would mix the two outcomes).
   std::vector<double> sizes_m;
   std::vector<PredictedValue> passing_fraction;
   // N(>= V) = a (V / 1 m^3)^(-b): b linear, ln a linear. Rosin–Rammler: ln(size / d_i) linear,
