@@ -527,7 +527,7 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
        detail::fig6Script(false, colour_sizes, panel_sizes.size(), subtitle6, br_max, c, false, false, no_fit_6b));
   emit("fig7_incidence.gp",
        detail::fig7Script(colour_sizes, panel_sizes.size(), subtitle, eq.incidence.has_value(),
-                          eq.incidence ? std::string() : "no fit: " + eq.incidence_error, a.groups.front().fragmented_share));
+                          eq.incidence ? std::string() : "no fit: " + eq.incidence_error, options.fragmented_share));
 
   nlohmann::json meta = storeSummaryJson(contents, a, report.points_above_ultimate);
   meta.update({
@@ -544,10 +544,10 @@ ChartReport writeCharts(const StoreContents& contents, const std::filesystem::pa
   meta["csv_units"] = csvUnits();
   if (contents.sweep_id) meta["sweep_id"] = *contents.sweep_id;
   meta["design_fit"] = eq.toJson();  // results/design_fit.hpp
-  meta["design_fit"]["fragmented_share"] = a.groups.front().fragmented_share;
+  meta["design_fit"]["fragmented_share"] = options.fragmented_share;
   meta["fragmented"] = {
       {"criterion", "largest piece < fragmented_share x block mass (survival ratio below the share)"},
-      {"fragmented_share", a.groups.front().fragmented_share},
+      {"fragmented_share", options.fragmented_share},
       {"incidence_interval", "Wilson score, 95 %"},
       {"given_fragmentation_interval", "Student t, 95 %, clipped to [0, 1]"},
       {"expected_br_interval", "incidence (Wilson 97.5 %) x B_r given fragmentation (t 97.5 %): >= 95 % joint"}};

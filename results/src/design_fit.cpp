@@ -1,7 +1,5 @@
 #include <rocksweep/results/design_fit.hpp>
 
-#include <boost/math/distributions/students_t.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
@@ -55,9 +53,8 @@ nlohmann::json DesignEquation::toJson() const {
   j["incidence"] = incidence ? incidence->toJson() : nlohmann::json{{"error", incidence_error}};
   j["breakage_given_fragmentation"] = breakage ? breakage->toJson() : nlohmann::json{{"error", breakage_error}};
   if (both) {
-    j["expected"] = both->toJson()["expected"];
-    j["validity_range_j_per_kg"] = both->toJson()["validity_range_j_per_kg"];
-    j["block_size_range_m"] = both->toJson()["block_size_range_m"];
+    const nlohmann::json b = both->toJson();
+    for (const char* k : {"expected", "validity_range_j_per_kg", "block_size_range_m"}) j[k] = b.at(k);
   } else {
     j["expected"] = {{"error", "needs both parts: " + (incidence ? breakage_error : incidence_error)}};
   }
@@ -102,13 +99,6 @@ nlohmann::json designAt(const DesignEquation& eq, double d, double h) {
            : "",
       [&] { return both->value(d, e); }, [&] { return both->interval(d, e); });
   return j;
-}
-
-std::optional<Interval> meanInterval(double value, double stddev, std::size_t n) {
-  if (n < 2) return std::nullopt;
-  const double t = boost::math::quantile(boost::math::students_t(static_cast<double>(n - 1)), 0.975);
-  const double h = t * stddev / std::sqrt(static_cast<double>(n));
-  return Interval{value - h, value + h};
 }
 
 }  // namespace rocksweep::results

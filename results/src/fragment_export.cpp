@@ -1,5 +1,5 @@
 #include <rocksweep/results/charts.hpp>
-#include <rocksweep/results/design_fit.hpp>
+#include <rocksweep/results/interval.hpp>
 #include <rocksweep/results/fragment_export.hpp>
 #include <rocksweep/results/fragment_fits.hpp>
 

@@ -189,7 +189,6 @@ namespace {
 
 // The quantities of one point over its fragmented members (issue 24).
 void summariseIncidence(const std::vector<JobMetrics>& jobs, double share, GroupSummary& g) {
-  g.fragmented_share = share;
   std::vector<double> sr, br, d50, hl, nf, br_not;
   for (const std::size_t i : g.members) {
     sr.push_back(jobs[i].largest_fragment_fraction);

@@ -48,12 +48,6 @@ ReplicateOutcome replicateOutcome(const ReplicateTarget& target, const nlohmann:
   return out;
 }
 
-std::optional<double> replicateQuantity(const std::string& quantity, const nlohmann::json& scene, const nlohmann::json& result) {
-  ReplicateTarget t;
-  t.quantity = quantity;
-  return replicateOutcome(t, scene, result).value;
-}
-
 double standardError(const std::vector<double>& values) {
   const auto n = values.size();
   if (n < 2) return std::numeric_limits<double>::infinity();

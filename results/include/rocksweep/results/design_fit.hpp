@@ -41,8 +41,4 @@ DesignEquation fitDesignEquation(const std::vector<GroupSummary>& groups, double
 // or outside the range it was fitted on: a fit never extrapolates).
 nlohmann::json designAt(const DesignEquation& eq, double block_diameter_m, double drop_height_m);
 
-// The 95 % interval of an interpolated replicate mean: value +- t(n-1) * stddev / sqrt(n), n the
-// fewest replicates among the supports; std::nullopt for n < 2.
-std::optional<Interval> meanInterval(double value, double stddev, std::size_t n);
-
 }  // namespace rocksweep::results

@@ -99,7 +99,6 @@ struct GroupSummary {
   // quantities over the fragmented members only (zero Spreads when none did). The expected B_r is
   // incidence x B_r given fragmentation; its interval joins the two at 97.5 % each (Bonferroni), so
   // it holds at >= 95 % and stays inside [0, 1].
-  double fragmented_share = 0.0;
   std::vector<std::size_t> fragmented_members;
   double incidence = 0.0;
   Interval incidence_95;

@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <rocksweep/results/charts.hpp>
-#include <rocksweep/results/design_fit.hpp>
+#include <rocksweep/results/interval.hpp>
 #include <rocksweep/results/predict.hpp>
 
 namespace rocksweep::results {

@@ -24,7 +24,6 @@ struct ReplicateOutcome {
   std::optional<bool> fragmented;
 };
 ReplicateOutcome replicateOutcome(const ReplicateTarget& target, const nlohmann::json& scene, const nlohmann::json& result);
-std::optional<double> replicateQuantity(const std::string& quantity, const nlohmann::json& scene, const nlohmann::json& result);
 
 // Standard error of the mean of `values`: sample standard deviation / sqrt(n); infinite for n < 2.
 double standardError(const std::vector<double>& values);
