@@ -23,6 +23,9 @@ struct VirtualContact {
   // particle to the partner), its depth shrinking with their relative displacement along it.
   enum Kind : std::uint8_t { kSphere = 0, kShapeGround = 1, kFrozen = 2 };
   std::uint8_t kind = kSphere;
+  bool backed = false;  // the partner is held by its other contacts: it takes no impulse (Simulation::isBacked)
+  double energy0_J = 0.0;
+  Vec3 force_on_particle = Vec3::Zero();
   Vec3 normal = Vec3::Zero();
   double depth0 = 0.0;
 };
@@ -32,6 +35,16 @@ struct VirtualContact {
 double Simulation::groundWorkShare(std::size_t i) const {
   if (!config_.has_ground || config_.ground_work_split == GroundWorkSplit::kParticle) return 1.0;
   return config_.pairs.at(store_.material()[i], config_.ground_material).load_share_first;
+}
+
+bool Simulation::isBacked(std::size_t j, const Vec3& n_ij, double fn_ij) const {
+  // j's other contacts (the ground, bodies other than i) push it back toward i with at least half
+  // of i's push: j sits in a force chain, and the intact unloading of i would have given its spring
+  // energy to the side that loads it, not flung j into its support (docs/MODEL.md §6).
+  if (!(fn_ij > 0.0)) return false;
+  const Vec3 gravity(0.0, 0.0, -store_.mass()[j] * config_.gravity_m_s2);
+  const Vec3 others = store_.force()[j] - gravity - fn_ij * n_ij;
+  return -others.dot(n_ij) >= 0.5 * fn_ij;
 }
 
 ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
@@ -59,7 +72,9 @@ ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
     if (delta > 0.0) {
       const PairCoefficients& pc = config_.pairs.at(mat[i], config_.ground_material);
       contacts.push_back({0, true, &pc, r[i], m[i]});
-      out.elastic_normal_J += HertzMindlin{pc}.normalEnergy_J(r[i], delta);
+      contacts.back().energy0_J = HertzMindlin{pc}.normalEnergy_J(r[i], delta);
+      contacts.back().force_on_particle = Vec3(0.0, 0.0, HertzMindlin{pc}.normal(r[i], m[i], delta, -v[i].z()).fn);
+      out.elastic_normal_J += contacts.back().energy0_J;
       if (ground_active_[i]) tangential(pc, r[i], delta, ground_history_[i]);
     }
   }
@@ -76,9 +91,16 @@ ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
       if (dist >= rsum) continue;
       const PairCoefficients& pc = config_.pairs.at(mat[i], mat[j]);
       const double r_eff = r[i] * r[j] / rsum;
-      contacts.push_back({bodies.size(), false, &pc, r_eff, 1.0 / (im[i] + im[j])});
+      const Vec3 n_ij = (x[j] - x[i]) / dist;
+      const double fn_ij = HertzMindlin{pc}.normal(r_eff, 1.0 / (im[i] + im[j]), rsum - dist, (v[j] - v[i]).dot(n_ij)).fn;
+      const bool backed = isBacked(j, n_ij, fn_ij);
+      contacts.push_back({bodies.size(), false, &pc, r_eff, backed ? m[i] : 1.0 / (im[i] + im[j])});
+      contacts.back().backed = backed;
+      contacts.back().energy0_J = HertzMindlin{pc}.normalEnergy_J(r_eff, rsum - dist);
+      contacts.back().force_on_particle = -fn_ij * n_ij;
+      out.backed_partners += backed ? 1 : 0;
       bodies.push_back(j);
-      out.elastic_normal_J += HertzMindlin{pc}.normalEnergy_J(r_eff, rsum - dist);
+      out.elastic_normal_J += contacts.back().energy0_J;
       if (act[e]) tangential(pc, r_eff, rsum - dist, hist[e]);
     }
   }
@@ -106,6 +128,22 @@ ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
   }
   out.contacts = contacts.size();
   if (contacts.empty()) return out;
+  // A sphere squeezed between bodies (its contact forces nearly cancel) is crushed, not unloaded:
+  // the intact particle would have stayed put while the bodies that load it kept loading it, and a
+  // broken one carries no load, so no body takes an impulse from it and its contacts' spring energy
+  // is spent crushing it (the drop-weight test's "all the energy is utilised in breakage"; booked
+  // as `crushing`, docs/MODEL.md §6). Replaying them instead flings the light bodies of the force
+  // chain: the partner on the ground into the ground, the particle out sideways.
+  if (!poly_i && contacts.size() >= 2) {
+    Vec3 net = Vec3::Zero();
+    double magnitude = 0.0;
+    for (const VirtualContact& c : contacts) net += c.force_on_particle, magnitude += c.force_on_particle.norm();
+    if (net.norm() < 0.5 * magnitude) {
+      out.pinned = true;
+      out.crushing_J = out.elastic_normal_J;
+      return out;
+    }
+  }
   const std::size_t nb = bodies.size();
   std::vector<Vec3> px(nb), pv(nb), v0(nb);
   for (std::size_t k = 0; k < nb; ++k) px[k] = x[bodies[k]], pv[k] = v0[k] = v[bodies[k]];
@@ -166,7 +204,7 @@ ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
       open = false;
       const double fn = HertzMindlin{*c.pc}.normal(c.r_eff, c.m_eff, delta, vn).fn;
       acc[0] -= (fn * im[i]) * n;  // on the particle
-      if (!c.ground) acc[c.body] += (fn * im[bodies[c.body]]) * n;
+      if (!c.ground && !c.backed) acc[c.body] += (fn * im[bodies[c.body]]) * n;
     }
     return open;
   };
@@ -197,14 +235,14 @@ ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
   double kinetic1 = 0.0, m_sum = 0.0;
   Vec3 p_sum = Vec3::Zero();
   bool on_ground = false;
-  for (const VirtualContact& c : contacts) on_ground = on_ground || c.ground;
+  for (const VirtualContact& c : contacts) on_ground = on_ground || c.ground || c.backed;
   for (std::size_t k = 0; k < nb; ++k) {
     const double mk = m[bodies[k]];
     kinetic1 += 0.5 * mk * pv[k].squaredNorm();
     p_sum += mk * pv[k], m_sum += mk;
   }
   const double gain = kinetic1 - kinetic0;
-  out.damping_J = out.elastic_normal_J - gain;
+  out.damping_J = out.elastic_normal_J - out.crushing_J - gain;
   const Vec3 v_ref = on_ground ? Vec3::Zero() : Vec3(p_sum / m_sum);
   double k_rel = 0.0;
   for (std::size_t k = 0; k < nb; ++k) k_rel += 0.5 * m[bodies[k]] * (pv[k] - v_ref).squaredNorm();

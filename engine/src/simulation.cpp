@@ -400,10 +400,11 @@ bool Simulation::periodicChecks() {
     }
   }
   const EnergyLedger e = energy();
-  if (e.signedError() > config_.numerics.energy_tolerance) {
+  // Unbooked loss fails like growth: either way the books no longer describe the motion.
+  if (e.balanceError() > config_.numerics.energy_tolerance) {
     std::ostringstream os;
-    os << "energy grew by " << e.signedError() << " of the initial energy (tolerance " << config_.numerics.energy_tolerance
-       << ") at t = " << time_ << " s";
+    os << (e.signedError() > 0.0 ? "energy grew by " : "energy was lost without a cause by ") << std::abs(e.signedError())
+       << " of the initial energy (tolerance " << config_.numerics.energy_tolerance << ") at t = " << time_ << " s";
     fail(os.str());
     return true;
   }

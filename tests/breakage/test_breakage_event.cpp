@@ -292,3 +292,55 @@ TEST(BreakageEvent, AFragmentCloudAtTheTopOfItsReboundIsNotAtRest) {
   EXPECT_GT(r.at("numerics").at("simulated_time_s").get<double>(), 2.0 * 0.5 * v / 9.81);
   EXPECT_GT(r.at("breakage").at("last_event_time_s").get<double>(), 0.8 * v / 9.81);
 }
+
+TEST(BreakageEvent, ASqueezedParticleIsCrushedNotUnloadedIntoItsNeighbours) {
+  // The scene behind issue 25's fast pieces, distilled: a heavy body lands at 7 m/s on a breakable
+  // pebble that sits on another pebble on the ground. Replaying the squeezed pebble's contacts
+  // flung the pebble below into the ground at 9.3 m/s (faster than the impact) and the fragments
+  // with it; crushed, nothing takes an impulse from it and its contacts' energy is `crushing`.
+  json s;
+  s["materials"]["rock"] = rock();
+  s["particles"] = {
+      {{"position_m", {0.0, 0.0, 0.0299}}, {"radius_m", 0.03}, {"breakable", false}},
+      {{"position_m", {0.0, 0.0, 0.0897}}, {"radius_m", 0.03}, {"breakable", true}},
+      {{"position_m", {0.0, 0.0, 0.4196}}, {"radius_m", 0.3}, {"velocity_m_s", {0.0, 0.0, -7.0}}, {"breakable", false}}};
+  s["breakage"] =
+      table2Breakage({{"selection_S_kg_J", 0.2}, {"t10_max_pct", 20.0}, {"d_min_m", 0.003}, {"laguerre_iterations", 5}});
+  s["numerics"] = {{"end_time_s", 2e-4}, {"dt_fraction", 0.1}};
+  s["output"] = {{"particles", true}};
+  s["seed"] = 1;
+  const double t_first = runScene(s).at("breakage").at("first_event_time_s").get<double>();
+  ASSERT_GT(t_first, 0.0);
+  s["numerics"]["end_time_s"] = t_first + 2e-5;  // just after the first event
+  const json r = runScene(s);
+  ASSERT_EQ(r.at("status"), "ok") << r.value("failure", "");
+  ASSERT_EQ(r.at("breakage_events").get<int>(), 1);
+  EXPECT_EQ(r.at("breakage").at("crushed_particles").get<int>(), 1);
+  EXPECT_GT(r.at("energy").at("breakage_by_cause_J").at("crushing").get<double>(), 0.0);
+  EXPECT_LT(r.at("energy").at("breakage_itemisation_error").get<double>(), 1e-12);
+  double below = 1e300, z_below = 1e300, largest_fragment_speed = 0.0, largest_fragment_mass = 0.0;
+  for (const json& p : r.at("particles")) {
+    const double speed = vec(p.at("velocity_m_s")).norm(), z = p.at("position_m")[2].get<double>();
+    if (z < z_below) z_below = z, below = speed;  // the pebble on the ground
+    if (z > 0.06 && z < 0.12 && p.at("mass_kg").get<double>() > largest_fragment_mass)
+      largest_fragment_mass = p.at("mass_kg").get<double>(), largest_fragment_speed = speed;
+  }
+  EXPECT_LT(below, 0.7);                   // was 9.3 m/s
+  EXPECT_LT(largest_fragment_speed, 7.0);  // was 9.6 m/s
+}
+
+TEST(BreakageEvent, ARunThatLosesEnergyWithoutACauseFailsLikeOneThatGains) {
+  // A 1 m block bouncing on the ground from 10 m ends about 0.34 % short in its books at
+  // dt_fraction 0.2 (Verlet on the five-step Hertz contact, O(dt^2)); with a tolerance below that
+  // the run fails and says which way the books went.
+  json s;
+  s["materials"]["rock"] = rock();
+  s["block"] = {{"diameter_m", 1.0}};
+  s["drop_height_m"] = 10.0;
+  s["numerics"] = {{"energy_tolerance", 0.002}};
+  const json r = runScene(s);
+  EXPECT_EQ(r.at("status"), "failed");
+  EXPECT_NE(r.value("failure", "").find("energy was lost without a cause"), std::string::npos) << r.value("failure", "");
+  s["numerics"]["energy_tolerance"] = 0.01;
+  EXPECT_EQ(runScene(s).at("status"), "ok");
+}

@@ -224,6 +224,8 @@ class AbT10Hook final : public BreakageHook {
                           {"audit_max_excess_rel", t.audit_max_excess_rel},
                           {"fracture_energy_unpaid_J", t.fracture_unpaid_J},
                           {"unloaded_contacts", t.unloaded_contacts},
+                          {"crushed_particles", t.pinned},
+                          {"backed_partners", t.backed_partners},
                           {"virtual_damping_J", t.virtual_damping_J},
                           {"max_event_momentum_error_rel", t.max_momentum_error_rel},
                           {"max_event_angular_momentum_error_rel", t.max_angular_momentum_error_rel},

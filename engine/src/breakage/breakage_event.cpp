@@ -30,7 +30,7 @@ std::vector<std::pair<std::string, double>> EventTotals::energyItems() const {
           {"fines_kinetic", fines_kinetic_J}, {"fines_potential", fines_potential_J},
           {"proxy_spin", proxy_spin_J},       {"velocity_factor", velocity_factor_J},
           {"push_out_potential", push_out_J}, {"new_contact_elastic", new_contact_elastic_J},
-          {"audit_correction", audit_J}};
+          {"audit_correction", audit_J},      {"crushing", crushing_J}};
 }
 
 BreakageEvents::BreakageEvents(BreakageParams params, const BreakageContext& ctx)
@@ -141,7 +141,10 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
     e.v = s.velocity()[i];
     e.w = s.angularVelocity()[i];
     e.generation = s.generation()[i] + 1;
-    e.items_J = un.withheld_J + un.elastic_tangential_J;
+    e.items_J = un.withheld_J + un.elastic_tangential_J + un.crushing_J;
+    t_.crushing_J += un.crushing_J;
+    t_.pinned += un.pinned ? 1 : 0;
+    t_.backed_partners += un.backed_partners;
     t_.fracture_J += un.withheld_J;
     t_.tangential_elastic_J += un.elastic_tangential_J;
     ReleaseInput rel;

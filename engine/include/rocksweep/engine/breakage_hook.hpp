@@ -79,6 +79,9 @@ struct ContactUnloading {
   double damping_J = 0.0;             // virtual damping during the unloading (booked as damping)
   double withheld_J = 0.0;            // energy kept back from the return (requested, if available)
   std::size_t contacts = 0;           // contacts unloaded (ground included)
+  std::size_t backed_partners = 0;    // partners held by their other contacts (no impulse)
+  bool pinned = false;                // squeezed: crushed, no impulse to anyone (docs/MODEL.md §6)
+  double crushing_J = 0.0;            // normal spring energy spent crushing a squeezed particle
 };
 
 // One breakage event: the particle at `parent` is removed and `fragments` are appended.

@@ -97,6 +97,7 @@ class Simulation final : public BreakageHost {
   std::vector<std::size_t> passThroughPartners(std::size_t i) const override;
   bool touchesGround(std::size_t i) const override;
   void addBreakageEnergy(double joules) override { breakage_J_ += joules; }
+  bool isBacked(std::size_t j, const Vec3& n_ij, double fn_ij) const;
   ContactUnloading unloadContacts(std::size_t i, double withhold_J) override;
   double groundWorkShare(std::size_t i) const override;
   double gravity_m_s2() const override { return config_.gravity_m_s2; }

@@ -32,7 +32,9 @@ struct EventTotals {
   // Energy items, J (> 0: removed from the stored energy). They sum to the ledger's breakage_J.
   double fracture_J = 0.0, tangential_elastic_J = 0.0, fines_kinetic_J = 0.0, fines_potential_J = 0.0;
   double proxy_spin_J = 0.0, velocity_factor_J = 0.0, push_out_J = 0.0, new_contact_elastic_J = 0.0, audit_J = 0.0;
-  double itemisation_error = 0.0;  // max over steps |measured - sum of items| / stored energy
+  double crushing_J = 0.0;                      // pinned particles: contact energy spent crushing them
+  std::size_t pinned = 0, backed_partners = 0;  // unloadings that pinned the particle; held partners
+  double itemisation_error = 0.0;               // max over steps |measured - sum of items| / stored energy
   double fracture_unpaid_J = 0.0, virtual_damping_J = 0.0, audit_max_excess_rel = 0.0;
   double max_momentum_error_rel = 0.0, max_angular_momentum_error_rel = 0.0;
   Eigen::Vector3d fines_momentum{0, 0, 0}, fines_angular_momentum{0, 0, 0};
