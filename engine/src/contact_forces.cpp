@@ -51,9 +51,18 @@ void Simulation::computeForcesT() {
   double* maxw = kBreakage ? max_contact_work_.data() : nullptr;
   Vec3* maxp = kBreakage ? max_contact_point_.data() : nullptr;
 
-  for (std::size_t i = 0; i < n; ++i) {
-    f[i] = Vec3(0.0, 0.0, -m[i] * g);
-    tq[i].setZero();
+  if (config_.gravity.tilted()) {
+    // A slope turns gravity, not the plane (gravity.hpp).
+    const Vec3 g_vec = config_.gravity.vector_m_s2();
+    for (std::size_t i = 0; i < n; ++i) {
+      f[i] = m[i] * g_vec;
+      tq[i].setZero();
+    }
+  } else {
+    for (std::size_t i = 0; i < n; ++i) {
+      f[i] = Vec3(0.0, 0.0, -m[i] * g);
+      tq[i].setZero();
+    }
   }
   // Rolling torque per particle (part of tq): step() books its work in the kicks that apply it.
   if constexpr (kRolling) rolling_torque_.assign(n, Vec3::Zero());

@@ -1,5 +1,6 @@
 // Free flight (docs/MODEL.md §10): while no awake particle touches anything, every awake
-// particle follows its exact parabola under gravity (a torque-free sphere keeps its spin; a
+// particle follows its exact parabola under gravity (on a slope with a downslope part; the fall
+// onto the plane is set by the normal part) (a torque-free sphere keeps its spin; a
 // polyhedron turns with NO_SQUISH sub-steps; bounding spheres bound its reach), so the
 // flight between impacts is advanced in one jump to just before the first contact that could
 // happen, instead of in thousands of contact-sized steps. KE + PE is conserved exactly.
@@ -52,6 +53,20 @@ double timeToClose(double gap, double w0, double g) {
   return w0 > 0.0 ? gap / w0 : kInf;
 }
 
+// Displacement by gravity and velocity change over a flight of s seconds. Flat ground keeps the
+// untilted expressions, bit for bit; on a slope gravity has a downslope part (gravity.hpp).
+struct FlightChange {
+  Vec3 drop, dv;
+};
+FlightChange flightChange(const Gravity& gravity, double s) {
+  if (gravity.tilted()) {
+    const Vec3 g = gravity.vector_m_s2();
+    return {(0.5 * s * s) * g, s * g};
+  }
+  const double g = gravity.g_m_s2;
+  return {Vec3(0.0, 0.0, -0.5 * g * s * s), Vec3(0.0, 0.0, -g * s)};
+}
+
 }  // namespace
 
 double Simulation::lowestPoint_m(std::size_t i) const {
@@ -77,6 +92,7 @@ bool Simulation::ballisticJump() {
   const std::size_t n = store_.size();
   const double dt = dt_;
   const double g = config_.gravity_m_s2;
+  const double g_normal = config_.gravity.normal_m_s2();  // toward the plane (flat: g)
   const std::uint8_t* zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;
   std::span<Vec3> x = store_.position();
   std::span<Vec3> v = store_.velocity();
@@ -92,14 +108,14 @@ bool Simulation::ballisticJump() {
     if (!config_.has_ground) continue;
     const double h = x[i].z() - r[i] - config_.ground_z_m;
     if (h >= 0.0) {
-      t = std::min(t, timeToPlane(h, v[i].z(), g));
+      t = std::min(t, timeToPlane(h, v[i].z(), g_normal));
     } else {
       // The bounding sphere reaches below the surface (a polyhedron near the ground; a sphere there
       // touches it and never jumps): the lowest vertex bounds the fall, and turning lowers it at
       // most at |w| r. (The sphere's bound alone let a fragment jump 0.7-2.4 mm into the ground.)
       const double gap = shapes_ && store_.isPolyhedron(i) ? lowestPoint_m(i) - config_.ground_z_m : 0.0;
       if (!(gap > 0.0)) return false;
-      t = std::min(t, timeToClose(gap, store_.angularVelocity()[i].norm() * r[i] - v[i].z(), g));
+      t = std::min(t, timeToClose(gap, store_.angularVelocity()[i].norm() * r[i] - v[i].z(), g_normal));
     }
   }
   // No finite bound (nothing can ever meet and no end time): nothing to gain from a jump.
@@ -153,7 +169,7 @@ bool Simulation::ballisticJump() {
   if (!worth()) return false;
   const double tau = t - kStepsBeforeContact * dt;
   if (snapshots_) writeFlightSnapshots(tau);
-  const Vec3 drop(0.0, 0.0, -0.5 * g * tau * tau), dv(0.0, 0.0, -g * tau);
+  const auto [drop, dv] = flightChange(config_.gravity, tau);
   for (std::size_t i = 0; i < n; ++i) {
     if (zz && zz[i]) continue;
     x[i] += tau * v[i] + drop;
@@ -173,7 +189,6 @@ void Simulation::writeFlightSnapshots(double tau_s) {
   const double end = time_ + tau_s;
   if (!(next_snapshot_time_ <= end)) return;
   const std::size_t n = store_.size();
-  const double g = config_.gravity_m_s2;
   const std::uint8_t* zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;
   const auto x = store_.position();
   const auto v = store_.velocity();
@@ -188,7 +203,7 @@ void Simulation::writeFlightSnapshots(double tau_s) {
   while (next_snapshot_time_ <= end) {
     const double s = next_snapshot_time_ - time_;
     // The jump's own formula at time s (sleepers stay where they are).
-    const Vec3 drop(0.0, 0.0, -0.5 * g * s * s), dv(0.0, 0.0, -g * s);
+    const auto [drop, dv] = flightChange(config_.gravity, s);
     for (std::size_t i = 0; i < n; ++i) {
       if (zz && zz[i]) continue;
       xs[i] = x[i] + (s * v[i] + drop);

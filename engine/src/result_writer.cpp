@@ -88,6 +88,15 @@ json makeResult(const Simulation& sim) {
                        {"bed_top_z_m", r.bed_top_z_m}};
     if (r.block_shape != "sphere") out["rockfall"]["block_shape"] = r.block_shape;
   }
+  // A tilted ground: the frame of every position and velocity, and what the slope changes in the
+  // stop rules (absent on flat ground, whose results are unchanged; docs/MODEL.md §8, Slope).
+  if (c.has_ground && c.gravity.tilted()) {
+    out["slope"] = {{"slope_deg", c.slope_deg},
+                    {"slope_azimuth_deg", c.slope_azimuth_deg},
+                    {"frame", "slope"},
+                    {"gravity_m_s2", vec(c.gravity.vector_m_s2())},
+                    {"no_further_breakage", "unbounded"}};
+  }
   // Keys of polyhedra appear only in scenes that have them (a sphere scene's result is unchanged).
   if (sim.particles().hasPolyhedra()) out["features"]["polyhedra"] = true;
 

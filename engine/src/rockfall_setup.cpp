@@ -127,6 +127,13 @@ void setUpRockfall(const nlohmann::json& scene, SceneConfig& c) {
   }
   b.position_m = Vec3(0.0, 0.0, contact_z + rb);  // touching: gap 0
   b.velocity_m_s = info.impact_speed_m_s * Vec3(std::sin(theta), 0.0, -std::cos(theta));
+  if (c.gravity.tilted()) {
+    // The angle is from the slope's normal (the frame's z); the travel along the surface turns by
+    // the azimuth from downslope (+x) about the normal (docs/MODEL.md §8, Slope).
+    const double phi = c.slope_azimuth_deg * std::numbers::pi / 180.0;
+    b.velocity_m_s =
+        info.impact_speed_m_s * Vec3(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), -std::cos(theta));
+  }
   if (block.contains("angular_velocity_rad_s")) {
     const auto& w = block.at("angular_velocity_rad_s");
     b.angular_velocity_rad_s = Vec3(w[0].get<double>(), w[1].get<double>(), w[2].get<double>());
@@ -144,7 +151,8 @@ void setUpRockfall(const nlohmann::json& scene, SceneConfig& c) {
     // only bounds it: twice the flight time of a ball bouncing from the impact speed with the
     // block-ground restitution e, 2 * 2 e v / (g (1 - e)), plus 1 s, at most 120 s (docs/MODEL.md §8).
     const double e = std::min(c.pairs.at(block_material, c.ground_material).restitution, 0.999);
-    const double flights = 2.0 * e * info.impact_speed_m_s / (c.gravity_m_s2 * (1.0 - e));
+    // On a slope the bounces are set by the normal gravity g cos(theta) (flat: g).
+    const double flights = 2.0 * e * info.impact_speed_m_s / (c.gravity.normal_m_s2() * (1.0 - e));
     c.numerics.end_time_s = std::min(kMaxRockfallTime_s, 2.0 * flights + 1.0);
     c.rockfall_time_cap = true;
   }

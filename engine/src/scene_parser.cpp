@@ -159,6 +159,19 @@ SceneConfig parseScene(const json& scene) {
   if (ground.contains("bed") && !c.rockfall) {
     throw common::InputError("$.ground.bed", "a granular bed is only available in rockfall scenes (`block`)");
   }
+  c.slope_deg = ground.value("slope_deg", c.slope_deg);
+  c.slope_azimuth_deg = ground.value("slope_azimuth_deg", c.slope_azimuth_deg);
+  if (c.slope_deg != 0.0 && !c.has_ground)
+    throw common::InputError("$.ground.slope_deg", "a slope tilts the ground plane: it needs `ground.type` \"plane\"");
+  if (c.slope_deg != 0.0 && ground.contains("bed")) {
+    // The bed is a finite patch of loose grains: on a slope its grains slide and its edges roll
+    // off under the tangential gravity before the block arrives, so its state at impact would be
+    // an artefact of its size and of the time it was given (docs/MODEL.md §8, Slope).
+    throw common::InputError("$.ground.bed",
+                             "a granular bed needs flat ground (slope_deg 0): its finite patch of loose grains "
+                             "would slide and spill down a slope before the impact");
+  }
+  c.gravity = Gravity::onSlope(c.gravity_m_s2, c.slope_deg);
 
   if (has_particles) {
     const json& list = scene.at("particles");

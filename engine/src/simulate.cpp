@@ -13,6 +13,7 @@ void attachBreakageHook(Simulation& sim, const nlohmann::json& scene) {
   ctx.scene = &scene;
   ctx.rng = &sim.rng();
   ctx.gravity_m_s2 = sim.config().gravity_m_s2;
+  ctx.gravity = sim.config().gravity;
   ctx.has_ground = sim.config().has_ground;
   ctx.ground_z_m = sim.config().ground_z_m;
   ctx.ground_material = sim.config().ground_material;

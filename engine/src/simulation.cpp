@@ -17,6 +17,7 @@ namespace rocksweep::engine {
 
 namespace {
 constexpr std::uint64_t kCheckInterval = 50;  // steps between energy / stability / stop checks
+constexpr double kSlopeHeldFraction = 0.01;   // of the weight: held on a slope (heldForce_N)
 
 template <class T>
 void compactVector(std::vector<T>& v, std::span<const std::int64_t> map, std::size_t kept) {
@@ -118,6 +119,8 @@ void Simulation::updateBreakageActivity() {
     available += kineticOf(i);
     if (config_.has_ground) available += m[i] * config_.gravity_m_s2 * std::max(0.0, x[i].z() - r[i] - config_.ground_z_m);
   }
+  // An infinite slope bounds nothing: a piece sliding or rolling down it may gain any energy.
+  if (config_.has_ground && config_.gravity.tilted()) available = std::numeric_limits<double>::infinity();
   const bool any = hook_->anyCanBreak(available, *this);
   if (breakage_active_ && !any) closeLoadingEpisodes();
   breakage_active_ = any;
@@ -443,12 +446,11 @@ void Simulation::updateSleep() {
     // Calm: slow, touching something, held in balance (net force under half its weight: a slow
     // particle at the top of its flight, touching another in flight, is not at rest) and unable
     // to break.
-    bool calm = v[i].norm() + w[i].norm() * r[i] < sleep_speed_ && touching[i] &&
-                f[i].norm() < 0.5 * m[i] * config_.gravity_m_s2 && !(hook_ && hook_->mayStillBreak(i, *this));
+    bool calm = v[i].norm() + w[i].norm() * r[i] < sleep_speed_ && touching[i] && f[i].norm() < heldForce_N(m[i]) &&
+                !(hook_ && hook_->mayStillBreak(i, *this));
     // A polyhedron must be in balance of torques too (not tipping over an edge at its slowest).
     const bool poly = store_.isPolyhedron(i);
-    if (poly && calm)
-      calm = store_.torque()[i].norm() < 0.5 * m[i] * config_.gravity_m_s2 * store_.polyhedron(i).equivalentRadius_m();
+    if (poly && calm) calm = store_.torque()[i].norm() < heldForce_N(m[i]) * store_.polyhedron(i).equivalentRadius_m();
     calm_[i] = calm ? static_cast<std::uint8_t>(std::min(calm_[i] + 1, 2)) : 0;
     if (calm_[i] < 2) continue;
     // The little kinetic energy left is taken out as dissipation (the ledger stays closed).
@@ -462,6 +464,14 @@ void Simulation::updateSleep() {
     w[i].setZero();
     asleep_[i] = 1;
   }
+}
+
+double Simulation::heldForce_N(double mass_kg) const {
+  // Flat ground: a body in flight feels its weight, one held feels ~0; half the weight parts them.
+  // On a slope a body sliding down feels m g (sin theta - mu cos theta), any fraction of its weight
+  // near the friction angle: only a net force under 1 % of the weight (a creep below 0.1 m/s^2)
+  // counts as held there (docs/MODEL.md §8, Slope).
+  return (config_.has_ground && config_.gravity.tilted() ? kSlopeHeldFraction : 0.5) * mass_kg * config_.gravity_m_s2;
 }
 
 std::size_t Simulation::sleepingCount() const {
@@ -482,7 +492,7 @@ bool Simulation::checkStopRules() {
   const auto m = store_.mass();
   for (std::size_t i = 0; i < store_.size() && (at_rest || !toward_ground); ++i) {
     const double s = v[i].norm() + w[i].norm() * r[i];
-    if (s >= rest || !(f[i].norm() < 0.5 * m[i] * config_.gravity_m_s2)) at_rest = false;
+    if (s >= rest || !(f[i].norm() < heldForce_N(m[i]))) at_rest = false;
     if (v[i].z() < -rest) toward_ground = true;
   }
   if (at_rest) {
@@ -560,7 +570,7 @@ EnergyLedger Simulation::energy() const {
   for (std::size_t i = 0; i < store_.size(); ++i) {
     e.kinetic_translational_J += 0.5 * m[i] * v[i].squaredNorm();
     e.kinetic_rotational_J += (shp && shp[i] >= 0) ? store_.rotationalEnergy_J(i) : 0.5 * w[i].squaredNorm() / ii[i];
-    e.potential_J += m[i] * config_.gravity_m_s2 * (x[i].z() - zg);
+    e.potential_J += m[i] * config_.gravity_m_s2 * config_.gravity.height_m(x[i], zg);
   }
   e.elastic_J = elasticEnergyAll();
   e.damping_J = damping_J_;

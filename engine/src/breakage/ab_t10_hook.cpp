@@ -27,6 +27,7 @@ class AbT10Hook final : public BreakageHook {
         has_ground_(ctx.has_ground),
         ground_z_(ctx.ground_z_m),
         gravity_(ctx.gravity_m_s2),
+        slope_(ctx.gravity.tilted()),
         block_diameter_(ctx.initial_block_diameter_m),
         materials_(ctx.materials) {
     if (ctx.scene && ctx.scene->contains("output")) {
@@ -137,6 +138,7 @@ class AbT10Hook final : public BreakageHook {
     const double m = s.mass()[i];
     double e = 0.5 * s.velocity()[i].squaredNorm() + 0.5 * s.angularVelocity()[i].squaredNorm() / (s.invInertia()[i] * m);
     if (has_ground_) e += gravity_ * std::max(0.0, s.position()[i].z() - s.radius()[i] - ground_z_);
+    if (has_ground_ && slope_) return true;  // an infinite slope bounds nothing (docs/MODEL.md §8, Slope)
     return e > minSpecificEnergy(p_.rule, d);
   }
 
@@ -272,7 +274,9 @@ class AbT10Hook final : public BreakageHook {
   const BreakageParams& p_;
   std::mt19937_64* rng_;
   bool has_ground_;
-  double ground_z_, gravity_, block_diameter_, d_min_ = 0.0;
+  double ground_z_, gravity_;
+  bool slope_;
+  double block_diameter_, d_min_ = 0.0;
   const std::vector<Material>* materials_ = nullptr;
   std::vector<double> counts_above_;
   BreakageColumns col_;

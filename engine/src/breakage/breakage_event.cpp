@@ -34,7 +34,7 @@ std::vector<std::pair<std::string, double>> EventTotals::energyItems() const {
 }
 
 BreakageEvents::BreakageEvents(BreakageParams params, const BreakageContext& ctx)
-    : p_(std::move(params)), rng_(ctx.rng), has_ground_(ctx.has_ground), ground_z_(ctx.ground_z_m), gravity_(ctx.gravity_m_s2) {}
+    : p_(std::move(params)), rng_(ctx.rng), has_ground_(ctx.has_ground), ground_z_(ctx.ground_z_m), gravity_(ctx.gravity) {}
 
 ContactUnloading BreakageEvents::unloadParent(BreakageHost& host, std::size_t i, double mass_kg, double d_m,
                                               double& virtual_damping) {
@@ -54,7 +54,7 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
   ParticleStore& s = host.particles();
   const std::vector<Material>& materials = host.materials();
   const double z_ref = has_ground_ ? ground_z_ : 0.0;
-  const auto potential = [&](double mass, double z) { return mass * gravity_ * (z - z_ref); };
+  const auto potential = [&](double mass, const Vec3& x) { return mass * gravity_.g_m_s2 * gravity_.height_m(x, z_ref); };
   // Two candidates within reach of each other's fragments (equal-volume spheres at the cells'
   // centroids poke out of the parent by up to their radius) would be placed blind to each other
   // and could share a contact: the second waits.
@@ -178,7 +178,7 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
       b.position_m = place.position_m[f] - c_kept;
       // A proxy spins like its cell on average: the cell's mean principal moment.
       b.inertia_kg_m2 = fr.inertia_kg_m2.trace() / 3.0;
-      push_pe += potential(b.mass_kg, b.position_m.z()) - potential(b.mass_kg, e.x.z() + b.offset_m.z());
+      push_pe += potential(b.mass_kg, b.position_m) - potential(b.mass_kg, e.x + b.offset_m);
       rel.bodies.push_back(b);
       t_.min_proxy_fraction = std::min(t_.min_proxy_fraction, place.radius_m[f] / r_eq[f]);
     }
@@ -197,7 +197,7 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
       e.fines_p = r.fines_momentum_kg_m_s;
       e.fines_L = r.fines_angular_momentum_kg_m2_s;
     }
-    const double fines_pe = potential(e.fines_kg, e.x.z());
+    const double fines_pe = potential(e.fines_kg, e.x);
     t_.fines_kinetic_J += r.fines_kinetic_J;
     t_.fines_potential_J += fines_pe;
     t_.proxy_spin_J += r.proxy_spin_J;

@@ -10,7 +10,7 @@
 namespace rocksweep::engine::breakage {
 
 PolyhedralCut cutPolyhedron(const BreakageParams& p, double d_min_m, const PolyhedralParent& parent, const Vec3& contact_point_m,
-                            double breakage_probability, const Vec3& push_m, double gravity_m_s2, double z_ref_m,
+                            double breakage_probability, const Vec3& push_m, const Gravity& gravity, double z_ref_m,
                             std::mt19937_64& rng) {
   PolyhedralCut out;
   const shape::ConvexPolyhedron& body = *parent.shape;
@@ -63,13 +63,13 @@ PolyhedralCut cutPolyhedron(const BreakageParams& p, double d_min_m, const Polyh
       p_frag += pi.mass_kg * vk;
       l_frag += (x + c).cross(pi.mass_kg * vk) + jk * w;
       ke_frag += 0.5 * pi.mass_kg * vk.squaredNorm() + 0.5 * w.dot(jk * w);
-      pe_frag += pi.mass_kg * gravity_m_s2 * (x.z() + c.z() - z_ref_m);
+      pe_frag += pi.mass_kg * gravity.g_m_s2 * gravity.height_m(x + c, z_ref_m);
       m_frag += pi.mass_kg;
       pi.position_m = x + c + push_m;
       pi.velocity_m_s = f * vk;
       pi.angular_velocity_rad_s = f * w;
       pi.polyhedron = std::move(shape);
-      out.push_out_J += pi.mass_kg * gravity_m_s2 * push_m.z();
+      out.push_out_J += pi.mass_kg * gravity.g_m_s2 * gravity.rise_m(push_m);
       out.fragments.push_back(std::move(pi));
     }
   }
@@ -79,7 +79,7 @@ PolyhedralCut cutPolyhedron(const BreakageParams& p, double d_min_m, const Polyh
   out.fines_momentum_kg_m_s = mass * v - p_frag;
   out.fines_angular_momentum_kg_m2_s = x.cross(mass * v) + parent.spin_momentum_kg_m2_s - l_frag;
   out.fines_kinetic_J = 0.5 * mass * v.squaredNorm() + 0.5 * w.dot(parent.spin_momentum_kg_m2_s) - ke_frag;
-  out.fines_potential_J = mass * gravity_m_s2 * (x.z() - z_ref_m) - pe_frag;
+  out.fines_potential_J = mass * gravity.g_m_s2 * gravity.height_m(x, z_ref_m) - pe_frag;
   out.velocity_factor_J = (1.0 - f * f) * ke_frag;
   return out;
 }

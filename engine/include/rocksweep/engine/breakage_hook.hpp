@@ -28,6 +28,7 @@
 #include <nlohmann/json.hpp>
 
 #include <rocksweep/common/scene_facts.hpp>
+#include <rocksweep/engine/gravity.hpp>
 #include <rocksweep/engine/material.hpp>
 #include <rocksweep/engine/particle_store.hpp>
 
@@ -39,6 +40,7 @@ struct BreakageContext {
   const nlohmann::json* scene = nullptr;             // the whole (validated) scene document
   std::mt19937_64* rng = nullptr;                    // the job's generator (seeded from scene seed)
   double gravity_m_s2 = common::defaultGravity_m_s2();
+  Gravity gravity{common::defaultGravity_m_s2()};  // with its direction: a slope turns it (gravity.hpp)
   bool has_ground = true;
   double ground_z_m = 0.0;
   int ground_material = 0;

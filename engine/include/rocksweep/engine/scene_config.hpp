@@ -8,6 +8,7 @@
 
 #include <rocksweep/common/scene_facts.hpp>
 #include <rocksweep/engine/contact_law.hpp>
+#include <rocksweep/engine/gravity.hpp>
 #include <rocksweep/engine/material.hpp>
 #include <rocksweep/engine/particle_store.hpp>
 #include <rocksweep/engine/scene_defaults.hpp>
@@ -80,7 +81,12 @@ struct SceneConfig {
   int ground_material = 0;
   GroundWorkSplit ground_work_split =
       groundWorkSplitNamed(sceneDefault<std::string>("/properties/ground/properties/loading_work_split"));
-  double gravity_m_s2 = common::defaultGravity_m_s2();
+  double gravity_m_s2 = common::defaultGravity_m_s2();  // magnitude
+  // Tilted ground (docs/MODEL.md §8, Slope): the plane stays z = ground_z_m and gravity turns
+  // (slope frame: x downslope, z along the surface normal).
+  double slope_deg = sceneDefault<double>("/properties/ground/properties/slope_deg");
+  double slope_azimuth_deg = sceneDefault<double>("/properties/ground/properties/slope_azimuth_deg");
+  Gravity gravity{common::defaultGravity_m_s2()};  // gravity_m_s2 along the slope frame's axes
   std::vector<ParticleInit> particles;
   NumericsConfig numerics;
   bool output_particles = true;

@@ -119,7 +119,8 @@ class Simulation final : public BreakageHost {
   void computeForcesT();
   bool periodicChecks();  // true = stop
   bool checkStopRules();
-  void updateSleep();  // at stop checks: puts calm, unbreakable, touching particles to sleep
+  double heldForce_N(double mass_kg) const;  // a slow body under this net force is held (at rest, sleeping)
+  void updateSleep();                        // at stop checks: puts calm, unbreakable, touching particles to sleep
   // Free flight (free_flight.cpp): true if it advanced the particles along their parabolas.
   double lowestPoint_m(std::size_t i) const;  // a polyhedron's lowest vertex (world z)
   bool ballisticJump();

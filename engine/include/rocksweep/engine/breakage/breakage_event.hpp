@@ -85,7 +85,9 @@ class BreakageEvents {
   BreakageParams p_;
   std::mt19937_64* rng_;
   bool has_ground_;
-  double ground_z_, gravity_, d_min_ = 0.0;
+  double ground_z_;
+  Gravity gravity_;
+  double d_min_ = 0.0;
   EventTotals t_;
 };
 

@@ -13,6 +13,7 @@
 #include <Eigen/Geometry>
 
 #include <rocksweep/engine/breakage/fragmentation.hpp>
+#include <rocksweep/engine/gravity.hpp>
 #include <rocksweep/engine/particle_store.hpp>
 
 namespace rocksweep::engine::breakage {
@@ -51,7 +52,7 @@ struct PolyhedralCut {
 // the rock's density and sum(fragments) + fines = parent to 1e-12; siblings do not overlap.
 // Deterministic for the same generator state.
 PolyhedralCut cutPolyhedron(const BreakageParams& p, double d_min_m, const PolyhedralParent& parent, const Vec3& contact_point_m,
-                            double breakage_probability, const Vec3& push_m, double gravity_m_s2, double z_ref_m,
+                            double breakage_probability, const Vec3& push_m, const Gravity& gravity, double z_ref_m,
                             std::mt19937_64& rng);
 
 }  // namespace rocksweep::engine::breakage
