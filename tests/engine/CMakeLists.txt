@@ -9,6 +9,7 @@ rocksweep_add_gtest(engine_tests
           test_breakage_hook_contract.cpp
           test_pass_through.cpp
           test_sleeping.cpp
+          test_slope.cpp
           test_examples.cpp
   LIBS rocksweep_engine
   LABELS unit)

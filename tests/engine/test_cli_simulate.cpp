@@ -55,3 +55,31 @@ TEST(CliSimulate, PolyhedralParticlesRunAndBadShapesExitTwo) {
   EXPECT_NE(bad.output.find("$.particles[0].shape"), std::string::npos) << bad.output;
   EXPECT_NE(bad.output.find("size_m"), std::string::npos) << bad.output;
 }
+
+TEST(CliSimulate, ASlopeOutsideZeroToEightyDegreesExitsTwoNamingItsPathAndWritesNothing) {
+  TempDir dir;
+  nlohmann::json scene;
+  scene["materials"]["rock"] = rock();
+  scene["block"] = {{"diameter_m", 0.3}};
+  scene["drop_height_m"] = 2.0;
+  for (const double bad : {80.0, -5.0}) {
+    scene["ground"] = {{"slope_deg", bad}};
+    writeFile(dir / "slope.json", scene.dump());
+    const auto r = runCli({"simulate", (dir / "slope.json").string(), "--out", (dir / "result.json").string()});
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("$.ground.slope_deg"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("[0, 80)"), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(dir / "result.json"));
+  }
+  // A sweep over the slope with one value out of range: refused before any store exists.
+  nlohmann::json spec = {
+      {"name", "slope"}, {"base_scene", scene}, {"parameters", {{{"path", "ground.slope_deg"}, {"values", {10, 85}}}}}};
+  spec["base_scene"]["ground"] = {{"slope_deg", 10}};
+  spec["base_scene"]["breakage"] = table2Breakage();
+  writeFile(dir / "spec.json", spec.dump());
+  const auto run = runCli({"run", (dir / "spec.json").string(), "--db", (dir / "slope.db").string()});
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("$.parameters[0].values[1]"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("$.ground.slope_deg"), std::string::npos) << run.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "slope.db"));
+}
