@@ -83,3 +83,35 @@ TEST(SweepExamples, SmokeSweepRunsExportsAndChecks) {
   EXPECT_EQ(status.exit_code, 0) << status.output;
   EXPECT_NE(status.output.find("\"total\": 20"), std::string::npos) << status.output;
 }
+
+TEST(SweepExamples, SlopeIsDxHxSlopeAndASlopeSweepOverGroundMaterialRunsAndCharts) {
+  // slope.json: 2 d x 2 H x (flat, 30 deg), the block falling vertically (angle = slope).
+  const auto plan = rocksweep::sweep::planSweepFile(kExamples / "slope.json");
+  ASSERT_EQ(plan.jobs.size(), 8u);
+  int tilted = 0;
+  for (const auto& j : plan.jobs) {
+    EXPECT_EQ(j.params["ground.slope_deg"], j.params["block.impact_angle_deg"]);
+    tilted += j.params["ground.slope_deg"].get<double>() > 0.0 ? 1 : 0;
+  }
+  EXPECT_EQ(tilted, 4);
+  // The same spec cut short (one small point, 0.3 s) with the ground material as an axis too.
+  auto spec = nlohmann::json::parse(readFile(kExamples / "slope.json"));
+  spec["base_scene"]["materials"]["weak_rock"] = spec["base_scene"]["materials"]["limestone"];
+  spec["base_scene"]["materials"]["weak_rock"]["youngs_modulus_Pa"] = 10e9;
+  spec["base_scene"]["block"]["material"] = "limestone";
+  spec["base_scene"]["numerics"] = {{"end_time_s", 0.3}};
+  spec["parameters"][0]["values"] = {0.3};
+  spec["parameters"][1]["values"] = {5};
+  spec["parameters"].push_back({{"path", "ground.material"}, {"values", {"limestone", "weak_rock"}}});
+  TempDir dir;
+  writeFile(dir / "spec.json", spec.dump());
+  const auto db = dir / "slope.db";
+  const auto r = runCli({"run", (dir / "spec.json").string(), "--db", db.string(), "--workers", "2"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(countRows(db, "SELECT count(*) FROM jobs WHERE state='done'"), 4) << r.output;
+  EXPECT_EQ(countRows(db, "SELECT count(*) FROM results WHERE json_extract(result_json, '$.slope.slope_deg') = 30"), 2);
+  EXPECT_EQ(countRows(db, "SELECT count(*) FROM results WHERE json_extract(result_json, '$.slope') IS NULL"), 2);
+  const auto charts = runCli({"charts", "--db", db.string(), "--out", (dir / "charts").string(), "--no-render"});
+  EXPECT_EQ(charts.exit_code, 0) << charts.output;
+  EXPECT_TRUE(std::filesystem::exists(dir / "charts" / "charts.json"));
+}
