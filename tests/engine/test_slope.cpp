@@ -232,3 +232,24 @@ TEST(Slope, OutOfRangeSlopesABedOnASlopeAndASlopeWithoutGroundAreRefused) {
   EXPECT_FALSE(c.gravity.tilted());
   EXPECT_EQ(c.particles[0].velocity_m_s.y(), 0.0);
 }
+
+TEST(Slope, NoFurtherBreakageNeverStopsARunOnASlopeWhileAPieceCanBreak) {
+  // A block far too weak a drop to break (E_min,ref 1e5 J/kg): on flat ground the bound (kinetic +
+  // potential energy above the plane) stops the run at once; on a slope it is unbounded, and the
+  // block rolls to rest (tan 10 deg < mu_r 0.2) instead, the rule never having held.
+  json s = slopeRockfall(0.0, 0.6, {{"diameter_m", 0.3}}, 0.5);
+  s["materials"]["rock"]["rolling_friction"] = 0.2;
+  s["breakage"] = table2Breakage({{"e_min_ref_J_kg", 1e5}, {"d_min_fraction", 0.2}});
+  const json flat = runScene(s);
+  ASSERT_EQ(flat.at("status"), "ok") << flat.dump();
+  EXPECT_EQ(flat.at("stop_reason"), "no_further_breakage");
+  EXPECT_FALSE(flat.contains("slope"));
+  s["ground"]["slope_deg"] = 10.0;
+  s["block"]["impact_angle_deg"] = 10.0;
+  const json sloped = runScene(s);
+  ASSERT_EQ(sloped.at("status"), "ok") << sloped.dump();
+  EXPECT_EQ(sloped.at("stop_reason"), "at_rest");
+  EXPECT_EQ(sloped.at("numerics").at("no_further_breakage_time_s"), -1.0);
+  EXPECT_EQ(sloped.at("slope").at("no_further_breakage"), "unbounded");
+  EXPECT_GT(sloped.at("numerics").at("breakage_active_steps").get<std::uint64_t>(), 0u);
+}

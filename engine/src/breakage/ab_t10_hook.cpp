@@ -135,10 +135,10 @@ class AbT10Hook final : public BreakageHook {
     if (!s.breakable()[i]) return false;
     const double d = diameter(s, i);
     if (!canBreak(d, d_min_)) return false;
+    if (has_ground_ && slope_) return true;  // an infinite slope bounds nothing (docs/MODEL.md §8, Slope)
     const double m = s.mass()[i];
     double e = 0.5 * s.velocity()[i].squaredNorm() + 0.5 * s.angularVelocity()[i].squaredNorm() / (s.invInertia()[i] * m);
     if (has_ground_) e += gravity_ * std::max(0.0, s.position()[i].z() - s.radius()[i] - ground_z_);
-    if (has_ground_ && slope_) return true;  // an infinite slope bounds nothing (docs/MODEL.md §8, Slope)
     return e > minSpecificEnergy(p_.rule, d);
   }
 
