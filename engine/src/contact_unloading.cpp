@@ -42,8 +42,7 @@ bool Simulation::isBacked(std::size_t j, const Vec3& n_ij, double fn_ij) const {
   // of i's push: j sits in a force chain, and the intact unloading of i would have given its spring
   // energy to the side that loads it, not flung j into its support (docs/MODEL.md §6).
   if (!(fn_ij > 0.0)) return false;
-  const Vec3 gravity(0.0, 0.0, -store_.mass()[j] * config_.gravity_m_s2);
-  const Vec3 others = store_.force()[j] - gravity - fn_ij * n_ij;
+  const Vec3 others = store_.force()[j] - store_.mass()[j] * config_.gravity.vector_m_s2() - fn_ij * n_ij;
   return -others.dot(n_ij) >= 0.5 * fn_ij;
 }
 
