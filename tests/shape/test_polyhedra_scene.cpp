@@ -190,7 +190,7 @@ TEST(PolyhedraScene, BoxBlockBreaksIntoPolyhedraThroughTheEngine) {
   EXPECT_GT(result.at("n_fragments").get<int>(), 1);
   EXPECT_LT(b.at("mass_balance_error").get<double>(), 1e-12);
   EXPECT_LT(b.at("max_event_momentum_error_rel").get<double>(), 1e-12);
-  EXPECT_LT(b.at("max_event_angular_momentum_error_rel").get<double>(), 1e-6);  // the push-out off the ground
+  EXPECT_LT(b.at("max_event_angular_momentum_error_rel").get<double>(), 1e-12);  // the push-out off the ground included
   EXPECT_EQ(b.at("trapped_fragments_to_fines").get<int>(), 0);
   EXPECT_LT(result.at("energy").at("balance_error").get<double>(), 0.01);
   EXPECT_LT(result.at("energy").at("breakage_itemisation_error").get<double>(), 1e-9);

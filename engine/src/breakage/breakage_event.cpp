@@ -255,22 +255,35 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
     const double new_elastic = host.elasticEnergy_J(idx[k]);
     t_.new_contact_elastic_J -= new_elastic;
     double items = e.items_J - new_elastic;
-    // Audit: an event may not create energy. If it would, the fragments' motion relative to their
-    // centre of mass is scaled down (momentum kept; the correction is booked in joules).
+    // Audit: an event may not create energy. If it would, the fragments' motion apart from their
+    // common rigid-body motion (the centre-of-mass velocity and the spin Omega that carries their
+    // angular momentum) is scaled down: momentum and angular momentum stay exact, and the
+    // correction is booked in joules.
     if (items < 0.0 && !idx[k].empty()) {
-      Eigen::Vector3d p = Eigen::Vector3d::Zero();
+      Eigen::Vector3d p = Eigen::Vector3d::Zero(), x_cm = Eigen::Vector3d::Zero();
       double m_sum = 0.0;
-      for (std::size_t j : idx[k]) p += mass[j] * vel[j], m_sum += mass[j];
+      for (std::size_t j : idx[k]) p += mass[j] * vel[j], x_cm += mass[j] * pos[j], m_sum += mass[j];
       const Eigen::Vector3d v_cm = p / m_sum;
+      x_cm /= m_sum;
+      Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d l_cm = Eigen::Vector3d::Zero();
+      for (std::size_t j : idx[k]) {
+        const Eigen::Vector3d r = pos[j] - x_cm;
+        inertia += mass[j] * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose()) + s2.inertiaWorld(j);
+        l_cm += r.cross(mass[j] * (vel[j] - v_cm)) + s2.spinMomentum(j);
+      }
+      const Eigen::Vector3d omega = inertia.ldlt().solve(l_cm);
       double k_rel = 0.0;
-      for (std::size_t j : idx[k])
-        k_rel += 0.5 * mass[j] * (vel[j] - v_cm).squaredNorm() +
-                 (s2.isPolyhedron(j) ? s2.rotationalEnergy_J(j) : 0.5 * spin[j].squaredNorm() / inv_i[j]);
+      for (std::size_t j : idx[k]) {
+        const Eigen::Vector3d u = vel[j] - v_cm - omega.cross(pos[j] - x_cm), sj = spin[j] - omega;
+        k_rel += 0.5 * mass[j] * u.squaredNorm() + 0.5 * sj.dot(s2.inertiaWorld(j) * sj);
+      }
       const double take = std::min(-items, k_rel);
       const double lambda = k_rel > 0.0 ? std::sqrt((k_rel - take) / k_rel) : 1.0;
       for (std::size_t j : idx[k]) {
-        vel[j] = v_cm + lambda * (vel[j] - v_cm), spin[j] *= lambda;
-        if (s2.isPolyhedron(j)) s2.angularMomentum()[j] *= lambda;
+        const Eigen::Vector3d rigid = v_cm + omega.cross(pos[j] - x_cm);
+        vel[j] = rigid + lambda * (vel[j] - rigid);
+        s2.setAngularVelocity(j, omega + lambda * (spin[j] - omega));
       }
       ++t_.audit_corrections;
       t_.audit_J += take;

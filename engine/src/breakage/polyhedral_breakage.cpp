@@ -35,6 +35,7 @@ PolyhedralCut cutPolyhedron(const BreakageParams& p, double d_min_m, const Polyh
   const double f = p.fragment_velocity_factor;
   Vec3 p_frag = Vec3::Zero(), l_frag = Vec3::Zero();  // at factor 1, before the push
   double ke_frag = 0.0, pe_frag = 0.0, m_frag = 0.0;
+  std::vector<Eigen::Matrix3d> tensors;  // each fragment's world inertia, for the push's spin correction
   if (!sampled.volumes_m3.empty() && f_curve < 1.0) {
     shape::PowerFitOptions options;
     options.iterations = p.laguerre_iterations;
@@ -71,6 +72,21 @@ PolyhedralCut cutPolyhedron(const BreakageParams& p, double d_min_m, const Polyh
       pi.polyhedron = std::move(shape);
       out.push_out_J += pi.mass_kg * gravity.g_m_s2 * gravity.rise_m(push_m);
       out.fragments.push_back(std::move(pi));
+      tensors.push_back(jk);
+    }
+  }
+  // The push moves every fragment by push_m, which would change their angular momentum about the
+  // origin by push_m x their momentum: one common spin correction takes it back (as the sphere
+  // path's release does), and the spin energy it changes is booked (`proxy_spin`).
+  const Vec3 l_push = push_m.cross(f * p_frag);
+  if (!out.fragments.empty() && l_push.squaredNorm() > 0.0) {
+    Eigen::Matrix3d j_sum = Eigen::Matrix3d::Zero();
+    for (const Eigen::Matrix3d& jk : tensors) j_sum += jk;
+    const Vec3 dw = -j_sum.ldlt().solve(l_push);
+    for (std::size_t k = 0; k < out.fragments.size(); ++k) {
+      const Vec3 w0 = out.fragments[k].angular_velocity_rad_s, w1 = w0 + dw;
+      out.push_spin_J += 0.5 * w0.dot(tensors[k] * w0) - 0.5 * w1.dot(tensors[k] * w1);
+      out.fragments[k].angular_velocity_rad_s = w1;
     }
   }
   std::stable_sort(out.fragments.begin(), out.fragments.end(),

@@ -50,7 +50,7 @@ void BreakageEvents::preparePolyhedral(BreakageHost& host, const BreakageStepDat
   e.fines_p = cut.fines_momentum_kg_m_s;
   e.fines_L = cut.fines_angular_momentum_kg_m2_s;
   e.items_J = un.withheld_J + un.elastic_tangential_J + un.crushing_J + cut.fines_kinetic_J + cut.fines_potential_J +
-              cut.velocity_factor_J - cut.push_out_J;
+              cut.velocity_factor_J - cut.push_out_J + cut.push_spin_J;
   t_.fracture_J += un.withheld_J;
   t_.tangential_elastic_J += un.elastic_tangential_J;
   t_.crushing_J += un.crushing_J;
@@ -58,6 +58,7 @@ void BreakageEvents::preparePolyhedral(BreakageHost& host, const BreakageStepDat
   t_.fines_potential_J += cut.fines_potential_J;
   t_.velocity_factor_J += cut.velocity_factor_J;
   t_.push_out_J -= cut.push_out_J;
+  t_.proxy_spin_J += cut.push_spin_J;
   t_.fines_momentum += cut.fines_momentum_kg_m_s;
   t_.fines_angular_momentum += cut.fines_angular_momentum_kg_m2_s;
   t_.max_push_m = std::max(t_.max_push_m, push.norm());

@@ -43,6 +43,7 @@ struct PolyhedralCut {
   double fines_potential_J = 0.0;  // m_f g (z_f - z_ref) at the fines' centre of mass
   double velocity_factor_J = 0.0;  // (1 - f^2) of the fragments' rigid-body kinetic energy
   double push_out_J = 0.0;         // potential energy the push gave the fragments (< 0 if lowered)
+  double push_spin_J = 0.0;        // spin energy the push's angular-momentum correction removed (< 0: added)
 };
 
 // Cuts the parent into polyhedral cells (small ones near `contact_point_m`, world) and releases
