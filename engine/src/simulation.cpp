@@ -207,6 +207,10 @@ void Simulation::rebuildNeighbors() {
   if (shapes_) rebuildShapePairs();
 }
 
+namespace {
+constexpr double kPolyhedralHertzShare = 0.5;  // of a polyhedron's Hertz collision-time bound
+}  // namespace
+
 TimeStepBounds Simulation::timeStepBounds() const {
   TimeStepBounds b;
   b.rayleigh_s = std::numeric_limits<double>::infinity();
@@ -235,10 +239,12 @@ TimeStepBounds Simulation::timeStepBounds() const {
       if (v_rel > 0.0) {
         const double ms = m[i] / std::max(ph.rotationalMassFactor(), static_cast<double>(ph.maxFaceVertices()));
         const double es = config_.pairs.at(mat[i], mat[i]).e_star_Pa;
-        b.hertz_s = std::min(b.hertz_s, hertzCollisionTime_s(0.5 * ms, 0.5 * req, es, v_rel));
+        // Half the sphere's bound: a face lands corner by corner, and at the full bound a flat
+        // landing's books end ~1 % short (O(dt^2); docs/POLYHEDRA.md §11), which fails a run.
+        b.hertz_s = std::min(b.hertz_s, kPolyhedralHertzShare * hertzCollisionTime_s(0.5 * ms, 0.5 * req, es, v_rel));
         if (config_.has_ground) {
           const double eg = config_.pairs.at(mat[i], config_.ground_material).e_star_Pa;
-          b.hertz_s = std::min(b.hertz_s, hertzCollisionTime_s(ms, req, eg, speed));
+          b.hertz_s = std::min(b.hertz_s, kPolyhedralHertzShare * hertzCollisionTime_s(ms, req, eg, speed));
         }
       }
       continue;

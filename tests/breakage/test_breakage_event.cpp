@@ -5,11 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
+#include <rocksweep/common/input_error.hpp>
 #include <rocksweep/engine/breakage/fragment_release.hpp>
 #include <rocksweep/engine/simulate.hpp>
 
@@ -342,5 +344,48 @@ TEST(BreakageEvent, ARunThatLosesEnergyWithoutACauseFailsLikeOneThatGains) {
   EXPECT_EQ(r.at("status"), "failed");
   EXPECT_NE(r.value("failure", "").find("energy was lost without a cause"), std::string::npos) << r.value("failure", "");
   s["numerics"]["energy_tolerance"] = 0.01;
+  EXPECT_EQ(runScene(s).at("status"), "ok");
+}
+
+TEST(BreakageEvent, SurfaceFractureWorkIsGriffithsEnergyOfTheNewCracks) {
+  // fracture_energy surface: the fracture item is G_c = K_IC^2 (1 - nu^2) / E times the event's new
+  // crack area (the rock's own E: stiffness_scale does not change it); threshold charges m E_min(d).
+  json s;
+  s["materials"]["rock"] = rock();
+  s["gravity_m_s2"] = 0.0;
+  s["ground"] = {{"loading_work_split", "particle"}};
+  s["particles"] = {{{"position_m", {0.0, 0.0, 0.2501}}, {"radius_m", 0.25}, {"velocity_m_s", {0.0, 0.0, -10.0}}}};
+  s["numerics"] = {{"end_time_s", 0.01}, {"dt_fraction", 0.05}, {"stiffness_scale", 0.5}};
+  s["breakage"] = table2(0.2);
+  s["breakage"]["fracture_energy"] = "surface";
+  s["breakage"]["fracture_toughness_Pa_sqrt_m"] = 1.2e6;
+  s["seed"] = 2;
+  const json r = runScene(s);
+  ASSERT_EQ(r.at("status"), "ok") << r.value("failure", "");
+  ASSERT_EQ(r.at("breakage_events").get<int>(), 1);
+  const double crack = r.at("breakage").at("crack_area_m2").get<double>();
+  const json& m = rock();
+  const double nu = m.at("poisson_ratio").get<double>(), e = m.at("youngs_modulus_Pa").get<double>();
+  EXPECT_GT(crack, std::numbers::pi * 0.25 * 0.25);  // more than one cut through the block
+  EXPECT_NEAR(r.at("energy").at("breakage_by_cause_J").at("fracture").get<double>(), 1.44e12 * (1.0 - nu * nu) / e * crack,
+              1e-9 * crack);
+  EXPECT_EQ(r.at("breakage").at("fracture_energy"), "surface");
+}
+
+TEST(BreakageEvent, SurfaceFractureWorkIsRefusedForPolyhedralFragments) {
+  // A polyhedral parent is unloaded before it is cut, so its crack area is not known in time.
+  json s;
+  s["materials"]["rock"] = rock();
+  s["block"] = {{"diameter_m", 0.5}, {"shape", {{"type", "box"}, {"size_m", {1.0, 1.0, 1.0}}}}};
+  s["drop_height_m"] = 5.0;
+  s["breakage"] = table2();
+  s["breakage"]["fracture_energy"] = "surface";
+  try {
+    runScene(s);
+    FAIL() << "accepted";
+  } catch (const rocksweep::common::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("$.breakage.fracture_energy"), std::string::npos) << e.what();
+  }
+  s["breakage"]["fragment_shape"] = "sphere";
   EXPECT_EQ(runScene(s).at("status"), "ok");
 }

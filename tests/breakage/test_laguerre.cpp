@@ -104,3 +104,16 @@ TEST(Fragmentation, DifferentSeedsGiveDifferentFragments) {
   ASSERT_FALSE(x.fragments.empty());
   EXPECT_NE(x.fragments.front().offset_m, y.fragments.front().offset_m);
 }
+
+TEST(Laguerre, CrackAreaOfAHalvedSphereIsItsGreatCircle) {
+  // Two equal cells: one cut through the centre, pi R^2 (the facetted sphere errs low, within 3 %);
+  // eight equal cells: more cut, but never more than the 8 octants' three great circles.
+  const double r = 0.5;
+  const double v = 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  std::mt19937_64 rng(5);
+  const LaguerreResult two = tessellateSphere(r, {0.5 * v, 0.5 * v}, {0, 0, -1}, v, LaguerreOptions{}, rng);
+  EXPECT_NEAR(two.crack_area_m2, std::numbers::pi * r * r, 0.03 * std::numbers::pi * r * r);
+  const LaguerreResult eight = tessellateSphere(r, std::vector<double>(8, v / 8.0), {0, 0, -1}, v, LaguerreOptions{}, rng);
+  EXPECT_GT(eight.crack_area_m2, 1.5 * two.crack_area_m2);
+  EXPECT_LT(eight.crack_area_m2, 3.5 * std::numbers::pi * r * r);
+}

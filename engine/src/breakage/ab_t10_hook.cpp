@@ -6,6 +6,7 @@
 #include <numbers>
 #include <string>
 
+#include <rocksweep/common/input_error.hpp>
 #include <rocksweep/common/scene_facts.hpp>
 #include <rocksweep/engine/breakage/breakage_event.hpp>
 #include <rocksweep/engine/breakage/breakage_factory.hpp>
@@ -17,6 +18,17 @@ namespace rocksweep::engine {
 namespace {
 
 using namespace breakage;
+
+bool hasPolyhedra(const nlohmann::json& scene) {
+  const auto polyhedral = [](const nlohmann::json& body) {
+    return body.contains("shape") && body.at("shape").value("type", "sphere") != "sphere";
+  };
+  if (scene.contains("block") && polyhedral(scene.at("block"))) return true;
+  if (scene.contains("particles"))
+    for (const auto& q : scene.at("particles"))
+      if (polyhedral(q)) return true;
+  return false;
+}
 
 class AbT10Hook final : public BreakageHook {
  public:
@@ -30,6 +42,11 @@ class AbT10Hook final : public BreakageHook {
         slope_(ctx.gravity.tilted()),
         block_diameter_(ctx.initial_block_diameter_m),
         materials_(ctx.materials) {
+    if (ctx.scene && p_.fracture_energy == FractureEnergy::kSurface && p_.polyhedral_fragments && hasPolyhedra(*ctx.scene))
+      throw common::InputError(
+          "$.breakage.fracture_energy",
+          "\"surface\" needs sphere fragments: a polyhedral parent is unloaded before it is cut, so its crack "
+          "area is not known in time; set breakage.fragment_shape to \"sphere\" or fracture_energy to \"threshold\"");
     if (ctx.scene && ctx.scene->contains("output")) {
       const auto& out = ctx.scene->at("output");
       if (out.contains("counts_above_volume_m3")) counts_above_ = out.at("counts_above_volume_m3").get<std::vector<double>>();
@@ -216,7 +233,10 @@ class AbT10Hook final : public BreakageHook {
     result["energy"]["breakage_itemisation_error"] = t.itemisation_error;
     result["breakage"] = {{"d_min_m", d_min_},
                           {"t10_rule", p_.t10_rule == T10Rule::kEpisode ? "episode" : "strength"},
-                          {"fracture_energy", p_.fracture_energy == FractureEnergy::kThreshold ? "threshold" : "none"},
+                          {"fracture_energy", p_.fracture_energy == FractureEnergy::kThreshold ? "threshold"
+                                              : p_.fracture_energy == FractureEnergy::kSurface ? "surface"
+                                                                                               : "none"},
+                          {"crack_area_m2", t.crack_area_m2},
                           {"fragment_velocity_factor", p_.fragment_velocity_factor},
                           {"mass_balance_error", mass_error},
                           {"resolution_limit_hits", resolution_limit_hits_},

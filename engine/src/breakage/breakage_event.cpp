@@ -37,8 +37,16 @@ BreakageEvents::BreakageEvents(BreakageParams params, const BreakageContext& ctx
     : p_(std::move(params)), rng_(ctx.rng), has_ground_(ctx.has_ground), ground_z_(ctx.ground_z_m), gravity_(ctx.gravity) {}
 
 ContactUnloading BreakageEvents::unloadParent(BreakageHost& host, std::size_t i, double mass_kg, double d_m,
-                                              double& virtual_damping) {
-  const double fracture = p_.fracture_energy == FractureEnergy::kThreshold ? mass_kg * minSpecificEnergy(p_.rule, d_m) : 0.0;
+                                              double& virtual_damping, double crack_area_m2) {
+  double fracture = 0.0;
+  if (p_.fracture_energy == FractureEnergy::kThreshold) fracture = mass_kg * minSpecificEnergy(p_.rule, d_m);
+  if (p_.fracture_energy == FractureEnergy::kSurface) {
+    // Griffith: G_c = K_IC^2 (1 - nu^2) / E per m^2 of crack (plane strain; the rock's own E, not the scaled one).
+    const Material& rock = host.materials()[static_cast<std::size_t>(host.particles().material()[i])];
+    const double k = p_.fracture_toughness_Pa_sqrt_m;
+    fracture = k * k * (1.0 - rock.poisson_ratio * rock.poisson_ratio) / rock.unscaled_youngs_modulus_Pa * crack_area_m2;
+  }
+  t_.crack_area_m2 += crack_area_m2;
   const ContactUnloading un = host.unloadContacts(i, fracture);
   virtual_damping += un.damping_J;
   t_.virtual_damping_J += un.damping_J;
@@ -123,7 +131,7 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
     t_.fit_error_sum += out.tessellation_fit_error;
     t_.merged_cells += out.merged_cells;
     t_.max_t10_pct = std::max(t_.max_t10_pct, out.t10_pct);
-    const ContactUnloading un = unloadParent(host, i, mass, d, virtual_damping);
+    const ContactUnloading un = unloadParent(host, i, mass, d, virtual_damping, out.crack_area_m2);
     Pending e;
     e.parent = i;
     e.mass_kg = mass;

@@ -21,6 +21,7 @@ BreakageParams parseBreakageParams(const nlohmann::json& block) {
   p.laguerre_iterations = block.value("laguerre_iterations", p.laguerre_iterations);
   p.max_fragments_per_event = block.value("max_fragments_per_event", p.max_fragments_per_event);
   p.fragment_velocity_factor = block.value("fragment_velocity_factor", p.fragment_velocity_factor);
+  p.fracture_toughness_Pa_sqrt_m = block.value("fracture_toughness_Pa_sqrt_m", p.fracture_toughness_Pa_sqrt_m);
   if (block.contains("t10_rule")) p.t10_rule = t10RuleNamed(block.at("t10_rule").get<std::string>());
   if (block.contains("fracture_energy")) p.fracture_energy = fractureEnergyNamed(block.at("fracture_energy").get<std::string>());
   if (block.contains("sibling_contacts"))
@@ -63,8 +64,10 @@ BreakageOutcome fragmentParticle(const BreakageParams& p, double d_min_m, double
   out.fines.t10_pct = out.t10_pct;
   out.fines.cutoff_ratio = sampled.fines_cutoff_ratio;
   out.fines.mass_kg = parent_mass_kg * std::clamp(sampled.fines_volume_m3 / v_parent, 0.0, 1.0);
+  const auto finesCrack = [&](double fines_kg) { return 3.0 * fines_kg / (density * d_min_m); };
   if (sampled.volumes_m3.empty()) {
     out.fines.mass_kg = parent_mass_kg;  // the curve put all of it below d_min
+    out.crack_area_m2 = finesCrack(parent_mass_kg);
     return out;
   }
   const double fragment_mass = parent_mass_kg - out.fines.mass_kg;
@@ -73,6 +76,7 @@ BreakageOutcome fragmentParticle(const BreakageParams& p, double d_min_m, double
   const LaguerreResult cells =
       tessellateSphere(radius, sampled.volumes_m3, contact_direction, fragment_mass / density, options, rng);
   out.tessellation_fit_error = cells.fit_error;
+  out.crack_area_m2 = cells.crack_area_m2 + finesCrack(out.fines.mass_kg);
   out.cap_mass_kg = std::min(out.fines.mass_kg, parent_mass_kg * sampled.cap_volume_m3 / v_parent);
   // A cell the weight fit left smaller than d_min (its target was >= d_min) joins its nearest
   // kept cell: no simulated piece is below d_min (such a speck would set the time step), and

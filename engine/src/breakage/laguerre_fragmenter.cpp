@@ -76,6 +76,7 @@ struct CellGeometry {
   double volume = 0.0;
   Eigen::Vector3d centroid{0, 0, 0};
   Eigen::Matrix3d second_moment = Eigen::Matrix3d::Zero();  // about the origin of the frame
+  double surface = 0.0;                                     // m^2, the clipped cell's faces
 };
 
 // Volume, centroid and second moment of a convex voro++ cell from a tetrahedral fan around the
@@ -181,6 +182,7 @@ LaguerreResult tessellateSphere(double radius_m, const std::vector<double>& targ
           loop.pos(x, y, z);
           if (!clipToSphere(cell, x, y, z, radius_m, tol, 2000)) continue;
           (*geometry)[id] = cellGeometry(cell, x, y, z);
+          (*geometry)[id].surface = cell.surface_area();
           volume[id] = (*geometry)[id].volume;
         } while (loop.inc());
     } else {
@@ -216,6 +218,9 @@ LaguerreResult tessellateSphere(double radius_m, const std::vector<double>& targ
   const double raw = std::accumulate(volume.begin(), volume.end(), 0.0);
   out.raw_volume_m3 = raw;
   const double scale = total_volume_m3 / raw;
+  double surface = 0.0;
+  for (const CellGeometry& g : geometry) surface += g.surface;
+  out.crack_area_m2 = std::max(0.0, 0.5 * (surface - 4.0 * std::numbers::pi * radius_m * radius_m)) * std::cbrt(scale * scale);
   for (std::size_t i = 0; i < n; ++i) {
     const CellGeometry& g = geometry[i];
     if (!(g.volume > 0.0)) {

@@ -32,7 +32,9 @@ struct EventTotals {
   // Energy items, J (> 0: removed from the stored energy). They sum to the ledger's breakage_J.
   double fracture_J = 0.0, tangential_elastic_J = 0.0, fines_kinetic_J = 0.0, fines_potential_J = 0.0;
   double proxy_spin_J = 0.0, velocity_factor_J = 0.0, push_out_J = 0.0, new_contact_elastic_J = 0.0, audit_J = 0.0;
-  double crushing_J = 0.0;                      // pinned particles: contact energy spent crushing them
+  double crushing_J = 0.0;
+  double crack_area_m2 = 0.0;  // new crack area of the sphere events (cells' cuts + fines at d_min)                      //
+                               // pinned particles: contact energy spent crushing them
   std::size_t pinned = 0, backed_partners = 0;  // unloadings that pinned the particle; held partners
   double itemisation_error = 0.0;               // max over steps |measured - sum of items| / stored energy
   double fracture_unpaid_J = 0.0, virtual_damping_J = 0.0, audit_max_excess_rel = 0.0;
@@ -79,7 +81,8 @@ class BreakageEvents {
   // The polyhedral path of execute() (polyhedral_event.cpp): unloading, cut, release, items.
   // The parent's contacts given back virtually, less the fracture work m E_min(d) (docs/MODEL.md §6),
   // booked in the tallies: the same for sphere and polyhedral parents.
-  ContactUnloading unloadParent(BreakageHost& host, std::size_t i, double mass_kg, double d_m, double& virtual_damping);
+  ContactUnloading unloadParent(BreakageHost& host, std::size_t i, double mass_kg, double d_m, double& virtual_damping,
+                                double crack_area_m2 = 0.0);
   void preparePolyhedral(BreakageHost& host, const BreakageStepData& step, std::size_t i, double probability,
                          const BreakageColumns& col, std::vector<Replacement>& reps, std::vector<Pending>& pend,
                          double& virtual_damping);

@@ -24,13 +24,14 @@ namespace rocksweep::engine::breakage {
 enum class T10Rule { kEpisode, kStrength };
 // Fracture work booked per event (docs/MODEL.md §6): kThreshold = m E_min(d) (Vogel & Peukert
 // 2004: the minimum specific energy for breakage), taken from the energy the contacts give back.
-enum class FractureEnergy { kThreshold, kNone };
+enum class FractureEnergy { kThreshold, kNone, kSurface };
 
 // The settings the breakage block's names stand for.
 inline T10Rule t10RuleNamed(const std::string& t10_rule) {
   return t10_rule == "strength" ? T10Rule::kStrength : T10Rule::kEpisode;
 }
 inline FractureEnergy fractureEnergyNamed(const std::string& fracture_energy) {
+  if (fracture_energy == "surface") return FractureEnergy::kSurface;
   return fracture_energy == "none" ? FractureEnergy::kNone : FractureEnergy::kThreshold;
 }
 inline bool siblingsPassThrough(const std::string& sibling_contacts) { return sibling_contacts != "shrink"; }
@@ -54,6 +55,9 @@ struct BreakageParams {
   // shrinks until no sibling overlaps (engine model 0.2; proxies denser than rock).
   bool siblings_pass_through = siblingsPassThrough(breakageDefault<std::string>("sibling_contacts"));
   FractureEnergy fracture_energy = fractureEnergyNamed(breakageDefault<std::string>("fracture_energy"));
+  // breakage.fracture_toughness_Pa_sqrt_m: K_IC of the rock; `surface` charges G_c = K_IC^2 (1 - nu^2) / E
+  // per m^2 of crack (docs/MODEL.md §6).
+  double fracture_toughness_Pa_sqrt_m = breakageDefault<double>("fracture_toughness_Pa_sqrt_m");
   // breakage.fragment_shape: a polyhedral parent breaks into polyhedral cells (true) or into
   // sphere proxies (false). A sphere always breaks into sphere proxies.
   bool polyhedral_fragments = polyhedralFragments(breakageDefault<std::string>("fragment_shape"));
@@ -80,6 +84,9 @@ struct BreakageOutcome {
   std::size_t merged_cells = 0;     // cells below d_min joined to their nearest kept cell
   double t10_pct = 0.0;
   double tessellation_fit_error = 0.0;
+  // New crack area, m^2: the cuts between the cells plus the fines split into pieces of d_min (half
+  // their surface as spheres: a lower bound, the fines' own size curve is not followed below d_min).
+  double crack_area_m2 = 0.0;
 };
 
 // One cell made of two (volume, centroid and inertia about the new centroid exact).

@@ -32,6 +32,10 @@ struct LaguerreResult {
   double raw_volume_m3 = 0.0;       // sum of raw cell volumes (the polyhedral sphere), before normalisation
   double fit_error = 0.0;           // sum |V_k - V_target,k| / sum V_target after fitting (raw, rescaled)
   std::size_t dropped_cells = 0;    // targets whose cell came out empty (volume redistributed)
+  // Area of the cuts between cells (each face once), scaled like the volumes (x scale^(2/3)): half
+  // of the cells' total surface beyond the sphere's (the facetted sphere's area is a little less
+  // than 4 pi R^2, so this errs low by up to half that difference).
+  double crack_area_m2 = 0.0;
 };
 
 // Tessellates the sphere of radius `radius_m` (centre at the origin) into cells whose volumes
