@@ -10,10 +10,21 @@ add_executable(rocksweep
   study_commands.cpp
   completion_command.cpp
   report_command.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/source_commit.cpp
 )
 target_link_libraries(rocksweep PRIVATE rocksweep_common rocksweep_engine rocksweep_sweep rocksweep_studies rocksweep_results
                                         CLI11::CLI11)
 rocksweep_set_warnings(rocksweep)
+target_include_directories(rocksweep PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# The commit the binary is built from, re-read at every build (reports name the code they ran on).
+add_custom_target(rocksweep_source_commit
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/source_commit.cpp
+          -P ${CMAKE_SOURCE_DIR}/cmake/source_commit.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/source_commit.cpp
+  VERBATIM)
+add_dependencies(rocksweep rocksweep_source_commit)
+set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/generated/source_commit.cpp PROPERTIES GENERATED TRUE
+                            SKIP_UNITY_BUILD_INCLUSION ON)
 
 # Generated from the executable itself, so they never go stale: the man page (help2man, from
 # `rocksweep --help` and every subcommand's --help) and the bash completion script.

@@ -1,9 +1,10 @@
-// `rocksweep validate FILE [--held-out] [--out DIR] [--workers N] [--json]`: the field validation
-// of paper Table 3. Option parsing and printing only; the studies are studies/field_validation
-// (one parameter set on every case) and studies/held_out (each case predicted by the set chosen
-// on the others).
+// `rocksweep validate FILE [--held-out [--protocol P]] [--half-d-min] [--out DIR] [--workers N] [--json]`:
+// the field validation of paper Table 3. Option parsing and printing only; the studies are
+// studies/field_validation (one parameter set on every case) and studies/held_out (each case
+// predicted by the set chosen on the others, under a registered protocol).
 #include "cli_support.hpp"
 #include "commands.hpp"
+#include "source_commit.hpp"
 
 #include <rocksweep/common/json_validation.hpp>
 #include <rocksweep/common/progress.hpp>
@@ -11,6 +12,7 @@
 #include <rocksweep/studies/field_validation.hpp>
 #include <rocksweep/studies/held_out.hpp>
 #include <rocksweep/studies/report_files.hpp>
+#include <rocksweep/studies/validation_protocol.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -24,9 +26,9 @@ namespace rocksweep::cli {
 namespace {
 
 struct Opts {
-  std::string file, out;
+  std::string file, out, protocol;
   int workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  bool json = false, quiet = false, held_out = false;
+  bool json = false, quiet = false, held_out = false, half_d_min = false;
 };
 
 // Progress of a study's runs on a common::ProgressLine: the first line at the first start, then
@@ -69,7 +71,7 @@ void runValidate(const Opts& o, const nlohmann::json& spec) {
   studies::ValidationReport report;
   {
     RunProgress progress(o.quiet, static_cast<unsigned>(o.workers));
-    report = studies::runFieldValidation(spec, static_cast<unsigned>(o.workers), std::ref(progress));
+    report = studies::runFieldValidation(spec, static_cast<unsigned>(o.workers), std::ref(progress), o.half_d_min);
   }
   const auto json = studies::validationJson(report);
   std::cout << (o.json ? json.dump(2) + "\n" : studies::formatValidationTable(report));
@@ -79,17 +81,24 @@ void runValidate(const Opts& o, const nlohmann::json& spec) {
   }
 }
 
-void runHeldOutValidate(const Opts& o, const nlohmann::json& spec) {
-  common::validateAgainstSchema(spec, "validation");
-  if (!spec.contains("held_out"))
-    throw common::InputError("$.held_out", "--held-out needs a \"held_out\" block (candidate grid) in the file");
+// The registered protocol: --protocol, else the file's "protocol" (relative to the file).
+studies::Protocol protocolOf(const Opts& o, const nlohmann::json& spec) {
+  if (!o.protocol.empty()) return studies::readProtocol(o.protocol, spec.at("cases").size(), "--protocol");
+  if (!spec.contains("protocol"))
+    throw common::InputError("$.protocol", "--held-out needs a registered protocol: the file's \"protocol\" or --protocol FILE");
+  const auto path = std::filesystem::path(o.file).parent_path() / spec.at("protocol").get<std::string>();
+  return studies::readProtocol(path, spec.at("cases").size(), "$.protocol");
+}
+
+void runHeldOutValidate(const Opts& o, const nlohmann::json& spec, const studies::Protocol& protocol) {
   studies::HeldOutOptions ho;
   ho.workers = static_cast<unsigned>(o.workers);
+  ho.source_commit = sourceCommit();
   nlohmann::json report;
   {
     RunProgress progress(o.quiet, static_cast<unsigned>(o.workers));
     ho.progress = std::ref(progress);
-    report = studies::runHeldOut(spec, ho);
+    report = studies::runHeldOut(spec, protocol, ho);
   }
   std::cout << (o.json ? report.dump(2) + "\n" : studies::heldOutMarkdown(report));
   if (!o.out.empty())
@@ -109,8 +118,15 @@ void registerValidateCommand(CLI::App& app) {
       ->default_str("none");
   cmd->add_option("--workers", o->workers, "threads")->check(CLI::Range(1, 1024))->default_str("all cores");
   cmd->add_flag("--held-out", o->held_out,
-                "held-out validation: each case predicted by the candidate set chosen on the other cases "
-                "(the file's held_out block); writes held_out.{json,md,dat,gp,png} to --out");
+                "held-out validation under the registered protocol: each case predicted by the candidate set chosen on the "
+                "other cases, given fragmentation; writes held_out.{json,md,dat,gp,png} to --out");
+  cmd->add_option("--protocol", o->protocol,
+                  "registered protocol of --held-out (schemas/validation_protocol.schema.json), e.g. "
+                  "schemas/examples/validation_protocol.json")
+      ->default_str("the file's \"protocol\"");
+  cmd->add_flag("--half-d-min", o->half_d_min,
+                "plain validate: also run every seed at half the base scene's breakage.d_min_fraction and print both side by "
+                "side (counts converged in resolution) with their CPU cost");
   cmd->add_flag("--json", o->json, "print the report as JSON instead of the table");
   cmd->add_flag("--quiet", o->quiet, "no progress output");
   cmd->callback([o] {
@@ -118,8 +134,17 @@ void registerValidateCommand(CLI::App& app) {
     common::validateAgainstSchema(spec, "validation");  // before --out is made: bad input creates nothing
     if (spec.contains("base_scene"))
       common::printUnitWarnings(common::unitWarnings(spec["base_scene"], "$.base_scene"), std::cerr);
+    if (!o->protocol.empty() && !o->held_out) throw common::InputError("--protocol", "only --held-out reads a protocol");
+    if (o->held_out && o->half_d_min)
+      throw common::InputError("--half-d-min", "--held-out takes its resolution check from the protocol ($.resolution)");
+    if (o->held_out) {
+      const studies::Protocol protocol = protocolOf(*o, spec);  // refused before --out is made
+      if (!o->out.empty()) common::makeOutputDir(o->out, "--out");
+      runHeldOutValidate(*o, spec, protocol);
+      return;
+    }
     if (!o->out.empty()) common::makeOutputDir(o->out, "--out");
-    o->held_out ? runHeldOutValidate(*o, spec) : runValidate(*o, spec);
+    runValidate(*o, spec);
   });
 }
 

@@ -11,7 +11,10 @@ add_library(rocksweep_studies
   src/convergence_report.cpp
   src/stability_cases.cpp
   src/stability.cpp
+  src/given_fragmentation.cpp
+  src/validation_protocol.cpp
   src/held_out.cpp
+  src/held_out_report.cpp
   src/field_validation.cpp
   src/sensitivity.cpp
   src/calibration.cpp
@@ -24,5 +27,5 @@ target_link_libraries(rocksweep_studies
   PUBLIC rocksweep_engine rocksweep_common nlohmann_json::nlohmann_json
   PRIVATE rocksweep_results Threads::Threads)
 rocksweep_set_warnings(rocksweep_studies)
-# Unity build: held_out.cpp and stability.cpp each define their own kInf in an anonymous namespace.
+# Unity build: held_out.cpp and stability.cpp each define their own kInf-like constants in an anonymous namespace.
 set_source_files_properties(src/held_out.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

@@ -53,7 +53,6 @@ JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate
     if (!has_fragments && !has_psd) {
       throw InputError("--db", "result of job " + job.job_id + " has neither fragments nor psd");
     }
-    double largest_mass = 0.0;
     double total_mass = 0.0;
     std::vector<common::Piece> pieces;
     double fines_mass = 0.0;
@@ -69,7 +68,6 @@ JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate
         const double mass = f.contains("mass_kg") ? f.at("mass_kg").get<double>() : volume;
         diameters.push_back(d);
         masses.push_back(mass);
-        largest_mass = std::max(largest_mass, mass);
         total_mass += mass;
       }
       const double fines = r.value("fines_mass_kg", 0.0);
@@ -122,11 +120,7 @@ JobMetrics computeJobMetrics(const JobRecord& job, const UltimateCurve& ultimate
     m.characteristic_length = m.d50_m > 0.0 ? job.drop_height_m / m.d50_m : 0.0;
     m.n_fragments = r.contains("n_fragments") ? r.at("n_fragments").get<std::int64_t>()
                                               : static_cast<std::int64_t>(has_fragments ? r.at("fragments").size() : 0);
-    if (r.contains("largest_fragment_fraction")) {
-      m.largest_fragment_fraction = r.at("largest_fragment_fraction").get<double>();
-    } else if (total_mass > 0.0) {
-      m.largest_fragment_fraction = largest_mass / total_mass;
-    }
+    if (const auto survival = survivalRatio(r)) m.largest_fragment_fraction = *survival;
   } catch (const nlohmann::json::exception& e) {
     throw InputError("--db", "result of job " + job.job_id + ": " + e.what());
   } catch (const std::invalid_argument& e) {
@@ -155,6 +149,21 @@ nlohmann::json summaryMetrics(const JobRecord& job) {
       {"largest_fragment_fraction", paper.largest_fragment_fraction},
       {"survival_ratio", paper.largest_fragment_fraction},
       {"fragmented", isFragmented(paper, defaultFragmentedShare()) ? 1 : 0}};
+}
+
+std::optional<double> survivalRatio(const nlohmann::json& r) {
+  if (r.contains("largest_fragment_fraction")) return r.at("largest_fragment_fraction").get<double>();
+  if (!hasArray(r, "fragments") || r.at("fragments").empty()) return std::nullopt;
+  double largest_mass = 0.0, total_mass = 0.0;
+  for (const auto& f : r.at("fragments")) {
+    // One material per block: volume fractions equal mass fractions when mass is absent.
+    const double mass = f.contains("mass_kg") ? f.at("mass_kg").get<double>() : f.value("volume_m3", 0.0);
+    largest_mass = std::max(largest_mass, mass);
+    total_mass += mass;
+  }
+  total_mass += r.value("fines_mass_kg", 0.0);
+  if (!(total_mass > 0.0)) return std::nullopt;
+  return largest_mass / total_mass;
 }
 
 double defaultFragmentedShare() {

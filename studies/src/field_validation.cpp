@@ -5,6 +5,8 @@
 #include <rocksweep/common/json_validation.hpp>
 #include <rocksweep/common/scene_facts.hpp>
 #include <rocksweep/engine/simulate.hpp>
+#include <rocksweep/results/job_metrics.hpp>
+#include <rocksweep/studies/run_metrics.hpp>
 #include <rocksweep/studies/parallel_runs.hpp>
 #include <rocksweep/studies/report_files.hpp>
 
@@ -85,7 +87,7 @@ double resolvedFragmentSize_m(const json& scene) {
   return b->at("d_min_m").get<double>();
 }
 
-ValidationReport runFieldValidation(const json& spec, unsigned workers, const ValidationProgress& progress) {
+ValidationReport runFieldValidation(const json& spec, unsigned workers, const ValidationProgress& progress, bool half_d_min) {
   common::validateAgainstSchema(spec, "validation");
   const json& cases = spec.at("cases");
   const json& base = spec.at("base_scene");
@@ -105,19 +107,39 @@ ValidationReport runFieldValidation(const json& spec, unsigned workers, const Va
     checkMinimumSize(scene, cases[i], i);
   }
 
+  report.fragmented_share = results::defaultFragmentedShare();
+  json half_base;
+  if (half_d_min) {
+    if (!base.contains("breakage") || !base.at("breakage").contains("d_min_fraction"))
+      throw InputError("$.base_scene.breakage.d_min_fraction", "--half-d-min halves it: state it in the base scene");
+    report.half_d_min_fraction = base.at("breakage").at("d_min_fraction").get<double>() / 2;
+    half_base = base;
+    half_base["breakage"]["d_min_fraction"] = report.half_d_min_fraction;
+    try {
+      common::validateAgainstSchema(caseScene(half_base, cases[0], 0, 0), "scene");
+    } catch (const InputError& e) {
+      throw InputError("--half-d-min", e.what());
+    }
+  }
+
   const std::size_t seeds = static_cast<std::size_t>(report.seeds);
-  std::vector<json> results(cases.size() * seeds);
+  const std::size_t per_pass = cases.size() * seeds;
+  std::vector<json> results(per_pass);
+  std::vector<RunOutcome> outcomes(per_pass * (half_d_min ? 2 : 1));
   std::mutex progress_mutex;
   auto tell = [&](std::size_t k, bool finished, bool failed) {
     if (!progress) return;
     const std::lock_guard lock(progress_mutex);
-    progress({std::to_string(k), std::to_string(k / seeds), finished, failed, results.size()});
+    progress({std::to_string(k), std::to_string((k % per_pass) / seeds) + (k >= per_pass ? " half" : ""), finished, failed,
+              outcomes.size()});
   };
-  forEachIndex(results.size(), workers, [&](std::size_t k) {
-    const std::size_t ci = k / seeds;
+  forEachIndex(outcomes.size(), workers, [&](std::size_t k) {
+    const std::size_t ci = (k % per_pass) / seeds;
     tell(k, false, false);
-    results[k] = engine::runScene(caseScene(base, cases[ci], ci, static_cast<int>(k % seeds)));
-    tell(k, true, results[k].value("status", "") != "ok");
+    const TimedRun run = runTimed(caseScene(k < per_pass ? base : half_base, cases[ci], ci, static_cast<int>(k % seeds)));
+    outcomes[k] = outcomeOf(run.result, cases[ci], report.fragmented_share, run.cpu_time_s);
+    tell(k, true, !outcomes[k].ok);
+    if (k < per_pass) results[k] = run.result;
   });
 
   report.cases.resize(cases.size());
@@ -148,6 +170,13 @@ ValidationReport runFieldValidation(const json& spec, unsigned workers, const Va
     o.largest_std_m3 = stddev(o.largest_m3);
     o.within_goal = o.failed == 0 && std::abs(o.count_error) <= report.goal_relative_error;
     report.all_within_goal = report.all_within_goal && o.within_goal;
+    auto pass = [&](std::size_t offset) {
+      return summariseCase(std::vector<RunOutcome>(outcomes.begin() + static_cast<long>(offset + i * seeds),
+                                                   outcomes.begin() + static_cast<long>(offset + (i + 1) * seeds)),
+                           cases[i]);
+    };
+    o.given = pass(0);
+    if (half_d_min) o.half_d_min = pass(per_pass);
   }
   return report;
 }
@@ -174,6 +203,28 @@ std::string formatValidationTable(const ValidationReport& report) {
   }
   out << "one parameter set for all cases: " << (report.all_within_goal ? "goal met on every case" : "goal NOT met on every case")
       << "\n";
+  out << "\nGiven fragmentation (largest piece < " << sig(report.fragmented_share, 3)
+      << " of the block; Table 3's inventories are of rockfalls that fragmented and say nothing about incidence):\n"
+      << "mean / median / 10-90 % / measured value's percentile over the runs that fragmented\n";
+  std::snprintf(line, sizeof line, "%-8s | %-26s | %-40s | %s\n", "case", "incidence [95 % Wilson]", "count", "largest m3");
+  out << line;
+  auto given = [&](const std::string& label, const CaseSummary& g) {
+    const json j = caseSummaryJson(g);
+    std::snprintf(line, sizeof line, "%-8s | %-26s | %-40s | %s\n", label.c_str(), incidenceCell(j).c_str(),
+                  distributionCell(j["count"]).c_str(), distributionCell(j["largest_m3"]).c_str());
+    out << line;
+  };
+  for (const auto& o : report.cases) given(o.input.at("name").get<std::string>(), o.given);
+  if (report.half_d_min_fraction > 0) {
+    out << "\nCounts converged in resolution: the same seeds at d_min_fraction " << sig(2 * report.half_d_min_fraction, 3)
+        << " (first row) and " << sig(report.half_d_min_fraction, 3) << " (second row), given fragmentation; CPU s per run\n";
+    for (const auto& o : report.cases) {
+      const std::string name = o.input.at("name").get<std::string>();
+      given(name, o.given);
+      given(name + " half", *o.half_d_min);
+      out << "         CPU s per run " << sig(o.given.cpu_s_per_run, 3) << " -> " << sig(o.half_d_min->cpu_s_per_run, 3) << "\n";
+    }
+  }
   return out.str();
 }
 
@@ -210,13 +261,18 @@ json validationJson(const ValidationReport& report) {
                      {"seeds_ok", o.counts.size()},
                      {"seeds_failed", o.failed},
                      {"first_failure", o.first_failure},
-                     {"within_goal", o.within_goal}});
+                     {"within_goal", o.within_goal},
+                     {"given_fragmentation", caseSummaryJson(o.given)},
+                     {"half_d_min", o.half_d_min ? caseSummaryJson(*o.half_d_min) : json(nullptr)}});
   }
   return {{"name", report.name},
           {"seeds", report.seeds},
           {"goal_relative_error", report.goal_relative_error},
           {"all_within_goal", report.all_within_goal},
           {"breakage", report.breakage},
+          {"fragmented_share", report.fragmented_share},
+          {"half_d_min_fraction", report.half_d_min_fraction > 0 ? json(report.half_d_min_fraction) : json(nullptr)},
+          {"incidence_note", "Table 3 says nothing about incidence: its inventories are of rockfalls that fragmented"},
           {"cases", cases}};
 }
 

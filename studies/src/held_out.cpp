@@ -1,24 +1,22 @@
 #include <rocksweep/studies/held_out.hpp>
 
-#include <rocksweep/common/embedded_schemas.hpp>
-#include <rocksweep/common/scene_facts.hpp>
-#include <rocksweep/studies/field_validation.hpp>
-
-#include <rocksweep/studies/parallel_runs.hpp>
-#include <rocksweep/studies/report_files.hpp>
-
 #include <rocksweep/common/input_error.hpp>
 #include <rocksweep/common/json_validation.hpp>
+#include <rocksweep/common/scene_facts.hpp>
 #include <rocksweep/engine/simulate.hpp>
 #include <rocksweep/engine/version.hpp>
+#include <rocksweep/studies/field_validation.hpp>
+#include <rocksweep/studies/parallel_runs.hpp>
+#include <rocksweep/studies/report_files.hpp>
+#include <rocksweep/studies/run_metrics.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
-#include <limits>
 #include <map>
 #include <mutex>
-#include <numbers>
-#include <sstream>
+#include <optional>
+#include <set>
 
 namespace rocksweep::studies {
 namespace {
@@ -26,8 +24,8 @@ namespace {
 using common::InputError;
 using nlohmann::json;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kMaxFailedShare = 0.25;  // of a candidate's runs on one case
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+constexpr std::size_t kNoCandidate = std::numeric_limits<std::size_t>::max();
 
 json::json_pointer pointer(const std::string& dotted) {
   std::string p = "/" + dotted;
@@ -35,13 +33,34 @@ json::json_pointer pointer(const std::string& dotted) {
   return json::json_pointer(p);
 }
 
-// Seeds: selection runs use case * 100000 + s (as plain `validate`); prediction runs a disjoint
-// block, so a prediction never reuses a run that took part in choosing.
-std::uint64_t selectionSeed(std::size_t c, std::size_t s) { return static_cast<std::uint64_t>(c) * 100000u + s; }
-std::uint64_t predictionSeed(std::size_t c, std::size_t s) { return 1000000000ull * (c + 1) + s; }
+json finiteOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
-json caseScene(const json& base, const Candidate& cand, const json& c, std::uint64_t seed) {
-  return heldOutCaseScene(base, cand.set, c, seed);
+// One run to do: a set on a case with a seed, and where its outcome goes.
+struct Job {
+  json set;
+  std::size_t case_index = 0;
+  std::uint64_t seed = 0;
+  std::string group;
+  RunOutcome* out = nullptr;
+};
+
+// A choice and what it was made on: a held-out split (the case it predicts) or the in-sample one.
+struct Split {
+  std::optional<std::size_t> held_out;
+  std::vector<std::size_t> training;
+  Choice choice;
+};
+
+bool extendable(const GridAxis& axis) {
+  if (axis.values.size() < 2) return false;
+  return std::all_of(axis.values.begin(), axis.values.end(), [](const json& v) { return v.is_number(); });
+}
+
+// The value one step past an edge (low: before the first, else after the last).
+double stepPast(const GridAxis& axis, bool low) {
+  const double a = axis.values[low ? 0 : axis.values.size() - 1].get<double>();
+  const double b = axis.values[low ? 1 : axis.values.size() - 2].get<double>();
+  return axis.log_spacing ? a * (a / b) : a + (a - b);
 }
 
 }  // namespace
@@ -57,88 +76,20 @@ json heldOutCaseScene(const json& base, const json& set, const json& c, std::uin
   return scene;
 }
 
-namespace {
-
-struct Runs {
-  std::vector<double> counts, largest;
-  std::size_t failed = 0;
-};
-
-// The count above the case's smallest measured volume and the largest fragment, per ok run.
-Runs tally(const std::vector<json>& results, const json& c) {
-  Runs r;
-  const double v_min = c.at("min_measured_volume_m3");
-  for (const auto& res : results) {
-    if (res.value("status", "") != "ok" || !res.contains("fragments")) {
-      ++r.failed;
-      continue;
-    }
-    const FragmentCount n = countFragments(res, v_min);
-    r.counts.push_back(n.above);
-    r.largest.push_back(n.largest_m3);
-  }
-  return r;
-}
-
-double caseError(const Runs& r, const json& c, const std::string& objective) {
-  // Scored on its ok runs; a set that fails more than kMaxFailedShare of them is not eligible
-  // (failed runs are engine failures, never results: docs/FIELD_VALIDATION.md).
-  const double n = static_cast<double>(r.counts.size() + r.failed);
-  if (r.counts.empty() || static_cast<double>(r.failed) > kMaxFailedShare * n) return kInf;
-  double mean = 0;
-  for (double x : r.counts) mean += x;
-  mean /= static_cast<double>(r.counts.size());
-  if (!(mean > 0)) return kInf;
-  double e = std::abs(std::log(mean / c.at("measured_count").get<double>()));
-  if (objective == "count_and_largest" && c.contains("max_measured_volume_m3")) {
-    const double med = distributionOf(r.largest, 0).median;
-    e += med > 0 ? std::abs(std::log(med / c.at("max_measured_volume_m3").get<double>())) : kInf;
-  }
-  return e;
-}
-
-json finiteOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
-json distJson(const Distribution& d) {
-  return {{"n", d.n},
-          {"mean", finiteOrNull(d.mean)},
-          {"median", finiteOrNull(d.median)},
-          {"p10", finiteOrNull(d.p10)},
-          {"p90", finiteOrNull(d.p90)},
-          {"measured", finiteOrNull(d.measured)},
-          {"measured_percentile", finiteOrNull(d.measured_percentile)}};
-}
-
-double quantile(const std::vector<double>& sorted, double q) {
-  if (sorted.empty()) return std::nan("");
-  const double pos = q * static_cast<double>(sorted.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(pos));
-  const auto hi = std::min(lo + 1, sorted.size() - 1);
-  return sorted[lo] + (pos - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
-}
-
-}  // namespace
-
-std::vector<Candidate> expandCandidates(const json& candidates) {
+std::vector<Candidate> expandGrid(const std::vector<GridAxis>& grid) {
   std::vector<Candidate> out;
-  if (candidates.is_array()) {
-    for (const auto& c : candidates) out.push_back({c.at("name").get<std::string>(), c.at("set")});
-    return out;
-  }
-  const auto& grid = candidates.at("grid");
   std::vector<std::size_t> index(grid.size(), 0);
-  for (bool more = true; more;) {
+  for (bool more = !grid.empty(); more;) {
     Candidate c;
     c.set = json::object();
-    for (std::size_t a = 0; a < grid.size(); ++a) {
-      const auto& v = grid[a].at("values")[index[a]];
-      c.set[grid[a].at("path").get<std::string>()] = v;
-      c.name += (a ? ", " : "") + grid[a].at("path").get<std::string>() + "=" + v.dump();
-    }
+    for (std::size_t a = 0; a < grid.size(); ++a) c.set[grid[a].path] = grid[a].values[index[a]];
+    // Named in the grid's axis order (a json object iterates its keys sorted).
+    for (std::size_t a = 0; a < grid.size(); ++a)
+      c.name += (a ? ", " : "") + grid[a].path + "=" + grid[a].values[index[a]].dump();
     out.push_back(std::move(c));
     more = false;
     for (std::size_t a = grid.size(); a-- > 0;) {
-      if (++index[a] < grid[a].at("values").size()) {
+      if (++index[a] < grid[a].values.size()) {
         more = true;
         break;
       }
@@ -148,274 +99,383 @@ std::vector<Candidate> expandCandidates(const json& candidates) {
   return out;
 }
 
-std::size_t chooseCandidate(const std::vector<std::vector<double>>& errors, const std::vector<std::size_t>& cases) {
-  std::size_t best = 0;
-  double best_score = kInf;
-  for (std::size_t c = 0; c < errors.size(); ++c) {
+Choice chooseOnTraining(const std::vector<std::vector<double>>& training) {
+  if (training.empty()) throw std::invalid_argument("chooseOnTraining: no choosing case");
+  const std::size_t n = training.front().size();
+  Choice ch;
+  ch.winner = kNoCandidate;
+  double best = kInfinity, second = kInfinity;
+  for (std::size_t c = 0; c < n; ++c) {
     double s = 0;
-    for (auto i : cases) s += errors[c][i];
-    s /= static_cast<double>(cases.size());
-    if (s < best_score) best = c, best_score = s;
+    for (const auto& errors : training) s += errors.at(c);
+    s /= static_cast<double>(training.size());
+    if (!std::isfinite(s)) continue;
+    if (s < best) {
+      second = best, ch.runner_up = ch.winner;
+      best = s, ch.winner = c;
+    } else if (s < second) {
+      second = s, ch.runner_up = c;
+    }
   }
-  if (!std::isfinite(best_score))
-    throw std::runtime_error("no candidate set is eligible on the choosing cases (each failed more than " +
-                             std::to_string(static_cast<int>(100 * kMaxFailedShare)) + " % of its runs on one of them)");
-  return best;
+  if (ch.winner == kNoCandidate)
+    throw std::runtime_error(
+        "no candidate set is eligible on the choosing cases (on one of them each failed too often or fragmented too rarely)");
+  ch.objective = best;
+  ch.runner_up_objective = second;
+  ch.margin = second - best;
+  return ch;
 }
 
-Distribution distributionOf(std::vector<double> values, double measured) {
-  Distribution d;
-  d.n = values.size();
-  d.measured = measured;
-  if (values.empty()) {
-    d.mean = d.median = d.p10 = d.p90 = d.measured_percentile = std::nan("");
-    return d;
-  }
-  std::sort(values.begin(), values.end());
-  for (double v : values) d.mean += v;
-  d.mean /= static_cast<double>(values.size());
-  d.median = quantile(values, 0.5);
-  d.p10 = quantile(values, 0.1);
-  d.p90 = quantile(values, 0.9);
-  double below = 0, equal = 0;
-  for (double v : values) {
-    if (v < measured)
-      ++below;
-    else if (v == measured)
-      ++equal;
-  }
-  d.measured_percentile = 100.0 * (below + 0.5 * equal) / static_cast<double>(values.size());
-  return d;
-}
-
-json runHeldOut(const json& file, const HeldOutOptions& options) {
+json runHeldOut(const json& file, const Protocol& protocol, const HeldOutOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
   const json& cases = file.at("cases");
-  const json& ho = file.at("held_out");
   const json& base = file.at("base_scene");
-  const auto schema_default = [](const std::string& pointer) { return common::schemaDefault("validation", pointer); };
-  const std::string objective =
-      ho.value("objective", schema_default("/properties/held_out/properties/objective").get<std::string>());
-  const std::size_t sel_seeds =
-      ho.value("selection_seeds", file.value("seeds", schema_default("/properties/seeds").get<std::size_t>()));
-  const std::size_t pred_seeds =
-      ho.value("prediction_seeds", schema_default("/properties/held_out/properties/prediction_seeds").get<std::size_t>());
-  if (cases.size() < 2)
-    throw InputError("$.cases", "a held-out validation needs at least 2 cases (one predicted, the others choosing)");
-  const auto candidates = expandCandidates(ho.at("candidates"));
+  const std::size_t ncase = cases.size();
+  if (ncase < 2) throw InputError("$.cases", "a held-out validation needs at least 2 cases (one predicted, the others choosing)");
+  const std::string where = protocol.file.empty() ? std::string("protocol") : "protocol " + protocol.file;
+
   // Every scene is checked before anything runs: a bad candidate key is refused with its path.
-  for (std::size_t k = 0; k < candidates.size(); ++k)
-    for (std::size_t i = 0; i < cases.size(); ++i) {
-      const json scene = caseScene(base, candidates[k], cases[i], 0);
+  auto checkSet = [&](const json& set, const std::string& what, const std::string& path) {
+    for (std::size_t i = 0; i < ncase; ++i) {
+      const json scene = heldOutCaseScene(base, set, cases[i], 0);
       try {
         common::validateAgainstSchema(scene, "scene");
       } catch (const InputError& e) {
-        throw InputError("$.held_out.candidates",
-                         "candidate '" + candidates[k].name + "' on case " + std::to_string(i) + ": " + e.what());
+        throw InputError(path, where + ": " + what + " on case " + cases[i].at("name").get<std::string>() + ": " + e.what());
       }
       const double d_min = resolvedFragmentSize_m(scene);
       const double d_count = common::equivalentDiameter_m(cases[i].at("min_measured_volume_m3").get<double>());
       if (d_min > d_count)
         throw InputError("$.cases[" + std::to_string(i) + "].min_measured_volume_m3",
-                         "candidate '" + candidates[k].name + "' resolves fragments only down to " + std::to_string(d_min) +
-                             " m, above the counting threshold's " + std::to_string(d_count) + " m");
+                         what + " resolves fragments only down to " + num(d_min) + " m, above the counting threshold's " +
+                             num(d_count) + " m");
     }
-  const auto run = options.run ? options.run : [](const json& s) { return engine::runScene(s); };
+  };
+  std::vector<GridAxis> grid = protocol.grid;
+  std::vector<Candidate> candidates = expandGrid(grid);
+  for (const Candidate& c : candidates) checkSet(c.set, "candidate '" + c.name + "'", "$.grid");
+  if (protocol.lab_set) checkSet(protocol.lab_set->set, "lab set '" + protocol.lab_set->name + "'", "$.lab_set.set");
+  double d_min_fraction = 0.0;
+  if (protocol.resolution_seeds > 0) {
+    const json* b = base.contains("breakage") ? &base.at("breakage") : nullptr;
+    if (!b || !b->contains("d_min_fraction"))
+      throw InputError("$.base_scene.breakage.d_min_fraction",
+                       where + " asks for the resolution check at half of it ($.resolution): state it in the base scene");
+    d_min_fraction = b->at("d_min_fraction").get<double>();
+    json half = candidates.front().set;
+    half["breakage.d_min_fraction"] = d_min_fraction / 2;
+    checkSet(half, "the resolution check at half d_min_fraction", "$.resolution");
+  }
 
-  // Selection runs: every candidate on every case.
-  const std::size_t nc = candidates.size(), ncase = cases.size();
-  std::vector<json> sel(nc * ncase * sel_seeds);
-  std::size_t total = sel.size() + 2 * ncase * pred_seeds;  // until the shared predictions are known
+  const auto engine_run = options.run ? options.run : [](const json& s) { return engine::runScene(s); };
+  const double share = protocol.fragmented_share;
   std::mutex progress_mutex;
-  auto tell = [&](const std::string& id, std::size_t c, std::size_t i, bool finished, const json* result) {
-    if (!options.progress) return;
-    const std::lock_guard lock(progress_mutex);
-    options.progress(
-        {id, std::to_string(c) + "/" + std::to_string(i), finished, result && result->value("status", "") != "ok", total});
+  std::size_t total = 0;
+  double cpu_total = 0.0;
+  std::size_t runs_total = 0;
+  auto runJobs = [&](std::vector<Job>& jobs) {
+    total += jobs.size();
+    auto tell = [&](std::size_t k, bool finished, bool failed) {
+      if (!options.progress) return;
+      const std::lock_guard lock(progress_mutex);
+      options.progress({std::to_string(runs_total + k), jobs[k].group, finished, failed, total});
+    };
+    forEachIndex(jobs.size(), std::max(1u, options.workers), [&](std::size_t k) {
+      Job& j = jobs[k];
+      tell(k, false, false);
+      const double c0 = threadCpuSeconds();
+      const json result = engine_run(heldOutCaseScene(base, j.set, cases[j.case_index], j.seed));
+      *j.out = outcomeOf(result, cases[j.case_index], share, threadCpuSeconds() - c0);
+      tell(k, true, !j.out->ok);
+    });
+    runs_total += jobs.size();
+    for (const Job& j : jobs) cpu_total += j.out->cpu_s;
   };
-  forEachIndex(sel.size(), std::max(1u, options.workers), [&](std::size_t k) {
-    const std::size_t c = k / (ncase * sel_seeds), i = (k / sel_seeds) % ncase, s = k % sel_seeds;
-    tell("s" + std::to_string(k), c, i, false, nullptr);
-    sel[k] = run(caseScene(base, candidates[c], cases[i], selectionSeed(i, s)));
-    tell("s" + std::to_string(k), c, i, true, &sel[k]);
-  });
-  std::vector<std::vector<double>> errors(nc, std::vector<double>(ncase));
+
+  // Selection runs: sel[candidate][case][seed]. Candidates only ever get appended (extensions).
+  std::vector<std::vector<std::vector<RunOutcome>>> sel;
+  std::vector<std::vector<double>> errors;  // [candidate][case]
   json selection = json::array();
-  std::vector<std::size_t> all(ncase);
-  for (std::size_t i = 0; i < ncase; ++i) all[i] = i;
-  for (std::size_t c = 0; c < nc; ++c) {
-    json errs = json::array(), failed = json::array();
-    for (std::size_t i = 0; i < ncase; ++i) {
-      std::vector<json> rs(sel.begin() + static_cast<long>((c * ncase + i) * sel_seeds),
-                           sel.begin() + static_cast<long>((c * ncase + i + 1) * sel_seeds));
-      const Runs tallied = tally(rs, cases[i]);
-      errors[c][i] = caseError(tallied, cases[i], objective);
-      errs.push_back(finiteOrNull(errors[c][i]));
-      failed.push_back(tallied.failed);
+  auto runSelection = [&](std::size_t from) {
+    std::vector<Job> jobs;
+    for (std::size_t c = from; c < candidates.size(); ++c) {
+      sel.emplace_back(ncase, std::vector<RunOutcome>(protocol.selection.per_case));
+      for (std::size_t i = 0; i < ncase; ++i)
+        for (std::size_t s = 0; s < protocol.selection.per_case; ++s)
+          jobs.push_back({candidates[c].set, i, protocol.seed(protocol.selection, i, s),
+                          "select " + std::to_string(c) + "/" + std::to_string(i), nullptr});
     }
-    double mean_all = 0;
-    for (double e : errors[c]) mean_all += e;
-    selection.push_back({{"candidate", candidates[c].name},
-                         {"case_errors", errs},
-                         {"case_failed_runs", failed},
-                         {"objective_all", finiteOrNull(mean_all / static_cast<double>(ncase))}});
-  }
-
-  // Choices: each held-out case from the others only; the in-sample set from all.
-  std::vector<std::size_t> chosen(ncase);
-  std::vector<std::vector<std::size_t>> training(ncase);
-  for (std::size_t h = 0; h < ncase; ++h) {
-    for (std::size_t i = 0; i < ncase; ++i)
-      if (i != h) training[h].push_back(i);
-    chosen[h] = chooseCandidate(errors, training[h]);
-  }
-  const std::size_t in_sample = chooseCandidate(errors, all);
-
-  // Predictions with fresh seeds, each (candidate, case) pair run once.
-  std::map<std::pair<std::size_t, std::size_t>, std::vector<json>> pred;
-  for (std::size_t h = 0; h < ncase; ++h) pred[{chosen[h], h}], pred[{in_sample, h}];
-  std::vector<std::pair<std::size_t, std::size_t>> keys;
-  for (auto& [key, v] : pred) v.resize(pred_seeds), keys.push_back(key);
-  total = sel.size() + keys.size() * pred_seeds;  // pairs shared by both choices run once
-  forEachIndex(keys.size() * pred_seeds, std::max(1u, options.workers), [&](std::size_t k) {
-    const auto key = keys[k / pred_seeds];
-    tell("p" + std::to_string(k), key.first, key.second, false, nullptr);
-    json& r = pred[key][k % pred_seeds];
-    r = run(caseScene(base, candidates[key.first], cases[key.second], predictionSeed(key.second, k % pred_seeds)));
-    tell("p" + std::to_string(k), key.first, key.second, true, &r);
-  });
-  auto prediction = [&](std::size_t c, std::size_t h) {
-    const Runs r = tally(pred.at({c, h}), cases[h]);
-    return json{{"case", cases[h].at("name")},
-                {"candidate", candidates[c].name},
-                {"count", distJson(distributionOf(r.counts, cases[h].at("measured_count").get<double>()))},
-                {"largest_m3", distJson(distributionOf(r.largest, cases[h].value("max_measured_volume_m3", std::nan(""))))},
-                {"failed_runs", r.failed}};
+    std::size_t k = 0;
+    for (std::size_t c = from; c < candidates.size(); ++c)
+      for (std::size_t i = 0; i < ncase; ++i)
+        for (std::size_t s = 0; s < protocol.selection.per_case; ++s) jobs[k++].out = &sel[c][i][s];
+    runJobs(jobs);
+    for (std::size_t c = from; c < candidates.size(); ++c) {
+      errors.emplace_back(ncase);
+      json errs = json::array(), failed = json::array(), fragmented = json::array();
+      for (std::size_t i = 0; i < ncase; ++i) {
+        const CaseSummary s = summariseCase(sel[c][i], cases[i]);
+        errors[c][i] = givenFragmentationError(s, cases[i], protocol.max_failed_share, protocol.min_fragmented_runs);
+        errs.push_back(finiteOrNull(errors[c][i]));
+        failed.push_back(s.failed);
+        fragmented.push_back(s.fragmented);
+      }
+      double all = 0;
+      for (double e : errors[c]) all += e;
+      selection.push_back({{"candidate", candidates[c].name},
+                           {"set", candidates[c].set},
+                           {"case_errors", errs},
+                           {"case_failed_runs", failed},
+                           {"case_fragmented_runs", fragmented},
+                           {"runs_per_case", protocol.selection.per_case},
+                           {"objective_all", finiteOrNull(all / static_cast<double>(ncase))}});
+    }
   };
-  json held = json::array();
-  for (std::size_t h = 0; h < ncase; ++h) {
-    json p = prediction(chosen[h], h);
-    json names = json::array();
-    double obj = 0;
-    for (auto i : training[h]) names.push_back(cases[i].at("name")), obj += errors[chosen[h]][i];
-    p["training_cases"] = names;
-    p["training_objective"] = finiteOrNull(obj / static_cast<double>(training[h].size()));
-    held.push_back(std::move(p));
+  // Each split chooses on the columns of its training cases only: the held-out case's errors are
+  // not in what chooseOnTraining receives.
+  auto chooseAll = [&] {
+    std::vector<Split> splits;
+    for (std::size_t h = 0; h <= ncase; ++h) {
+      Split s;
+      if (h < ncase) s.held_out = h;
+      std::vector<std::vector<double>> training;
+      for (std::size_t i = 0; i < ncase; ++i) {
+        if (i == h) continue;
+        s.training.push_back(i);
+        std::vector<double> column(candidates.size());
+        for (std::size_t c = 0; c < candidates.size(); ++c) column[c] = errors[c][i];
+        training.push_back(std::move(column));
+      }
+      s.choice = chooseOnTraining(training);
+      splits.push_back(std::move(s));
+    }
+    return splits;  // the last is the in-sample choice (all cases)
+  };
+  auto splitLabel = [&](const Split& s) {
+    return s.held_out ? "split " + cases[*s.held_out].at("name").get<std::string>() : std::string("all cases");
+  };
+
+  runSelection(0);
+  // The grid must bracket every winner: extend a side a winner sits on, then choose again.
+  json extensions = json::array();
+  std::map<std::pair<std::size_t, bool>, std::string> closed;  // (axis, low side) -> why it cannot extend
+  std::vector<Split> splits = chooseAll();
+  for (std::size_t round = 0; round < protocol.max_extension_rounds; ++round) {
+    std::map<std::pair<std::size_t, bool>, std::vector<std::string>> needs;
+    for (const Split& s : splits)
+      for (std::size_t a = 0; a < grid.size(); ++a) {
+        if (!extendable(grid[a])) continue;
+        const json& v = candidates[s.choice.winner].set.at(grid[a].path);
+        if (v == grid[a].values.front()) needs[{a, true}].push_back(splitLabel(s));
+        if (v == grid[a].values.back()) needs[{a, false}].push_back(splitLabel(s));
+      }
+    bool added = false;
+    for (const auto& [side, by] : needs) {
+      if (closed.count(side)) continue;
+      GridAxis& axis = grid[side.first];
+      const json value = stepPast(axis, side.second);
+      json probe = candidates[splits.back().choice.winner].set;
+      probe[axis.path] = value;
+      json ext = {{"round", round + 1},
+                  {"path", axis.path},
+                  {"side", side.second ? "low" : "high"},
+                  {"value", value},
+                  {"triggered_by", by}};
+      try {
+        checkSet(probe, "extension " + axis.path + "=" + value.dump(), "$.grid");
+      } catch (const InputError& e) {
+        closed[side] = std::string("cannot extend: ") + e.what();
+        ext["added"] = false;
+        ext["reason"] = closed[side];
+        extensions.push_back(std::move(ext));
+        continue;
+      }
+      if (side.second)
+        axis.values.insert(axis.values.begin(), value);
+      else
+        axis.values.push_back(value);
+      ext["added"] = true;
+      extensions.push_back(std::move(ext));
+      added = true;
+    }
+    if (!added) break;
+    const std::size_t from = candidates.size();
+    for (Candidate& c : expandGrid(grid))
+      if (std::none_of(candidates.begin(), candidates.end(), [&](const Candidate& o) { return o.set == c.set; }))
+        candidates.push_back(std::move(c));
+    runSelection(from);
+    splits = chooseAll();
   }
-  json insample_preds = json::array();
-  for (std::size_t h = 0; h < ncase; ++h) insample_preds.push_back(prediction(in_sample, h));
-  double obj_all = 0;
-  for (double e : errors[in_sample]) obj_all += e;
+
+  // Predictions with fresh seeds, each (set, case) pair run once: the split winners, the
+  // in-sample winner, the lab set, and the in-sample winner at half d_min_fraction.
+  const std::size_t in_sample = splits.back().choice.winner;
+  const std::size_t kLab = candidates.size(), kHalf = candidates.size() + 1;
+  std::map<std::pair<std::size_t, std::size_t>, std::vector<RunOutcome>> pred;
+  std::vector<Job> jobs;
+  auto setOf = [&](std::size_t c) {
+    if (c == kLab) return protocol.lab_set->set;
+    if (c == kHalf) {
+      json s = candidates[in_sample].set;
+      s["breakage.d_min_fraction"] = d_min_fraction / 2;
+      return s;
+    }
+    return candidates[c].set;
+  };
+  auto want = [&](std::size_t c, std::size_t h, std::size_t seeds) {
+    auto& v = pred[{c, h}];
+    if (!v.empty()) return;
+    v.resize(seeds);
+  };
+  for (std::size_t h = 0; h < ncase; ++h) {
+    want(splits[h].choice.winner, h, protocol.prediction.per_case);
+    want(in_sample, h, protocol.prediction.per_case);
+    if (protocol.lab_set) want(kLab, h, protocol.prediction.per_case);
+    if (protocol.resolution_seeds > 0) want(kHalf, h, protocol.resolution_seeds);
+  }
+  for (auto& [key, v] : pred)
+    for (std::size_t s = 0; s < v.size(); ++s)
+      jobs.push_back({setOf(key.first), key.second, protocol.seed(protocol.prediction, key.second, s),
+                      "predict " + std::to_string(key.first) + "/" + std::to_string(key.second), &v[s]});
+  const double cpu_selection = cpu_total;
+  runJobs(jobs);
+
+  auto prediction = [&](std::size_t c, std::size_t h, std::size_t first_n) {
+    std::vector<RunOutcome> runs = pred.at({c, h});
+    runs.resize(std::min(first_n, runs.size()));
+    json p = caseSummaryJson(summariseCase(runs, cases[h]));
+    p["case"] = cases[h].at("name");
+    p["candidate"] = c == kLab ? protocol.lab_set->name : c == kHalf ? candidates[in_sample].name : candidates[c].name;
+    return p;
+  };
+  auto splitJson = [&](const Split& s) {
+    json training = json::array();
+    for (auto i : s.training) training.push_back(cases[i].at("name"));
+    json on_edge = json::array();
+    for (std::size_t a = 0; a < grid.size(); ++a) {
+      if (!extendable(grid[a])) continue;
+      const json& v = candidates[s.choice.winner].set.at(grid[a].path);
+      for (bool low : {true, false}) {
+        if (v != (low ? grid[a].values.front() : grid[a].values.back())) continue;
+        const auto why = closed.find({a, low});
+        on_edge.push_back({{"path", grid[a].path},
+                           {"side", low ? "low" : "high"},
+                           {"value", v},
+                           {"reason", why != closed.end() ? why->second
+                                                          : "extension rounds exhausted (max_rounds " +
+                                                                std::to_string(protocol.max_extension_rounds) + ")"}});
+      }
+    }
+    const bool runner = s.choice.runner_up != kNoCandidate;
+    return json{{"held_out_case", s.held_out ? cases[*s.held_out].at("name") : json(nullptr)},
+                {"training_cases", training},
+                {"winner", candidates[s.choice.winner].name},
+                {"objective", finiteOrNull(s.choice.objective)},
+                {"runner_up", runner ? json(candidates[s.choice.runner_up].name) : json(nullptr)},
+                {"runner_up_objective", runner ? finiteOrNull(s.choice.runner_up_objective) : json(nullptr)},
+                {"margin", runner ? finiteOrNull(s.choice.margin) : json(nullptr)},
+                {"on_edge", on_edge}};
+  };
+  json held = json::array(), insample_preds = json::array(), lab = json::array(), split_json = json::array();
+  bool all_inside = true;
+  for (const Split& s : splits) {
+    split_json.push_back(splitJson(s));
+    all_inside = all_inside && split_json.back()["on_edge"].empty();
+  }
+  for (std::size_t h = 0; h < ncase; ++h) {
+    json p = prediction(splits[h].choice.winner, h, protocol.prediction.per_case);
+    p["training_cases"] = split_json[h]["training_cases"];
+    p["training_objective"] = split_json[h]["objective"];
+    p["margin"] = split_json[h]["margin"];
+    held.push_back(std::move(p));
+    insample_preds.push_back(prediction(in_sample, h, protocol.prediction.per_case));
+    if (protocol.lab_set) lab.push_back(prediction(kLab, h, protocol.prediction.per_case));
+  }
+  json resolution = nullptr;
+  if (protocol.resolution_seeds > 0) {
+    json rc = json::array();
+    for (std::size_t h = 0; h < ncase; ++h)
+      rc.push_back({{"case", cases[h].at("name")},
+                    {"at_d_min", prediction(in_sample, h, protocol.resolution_seeds)},
+                    {"at_half_d_min", prediction(kHalf, h, protocol.resolution_seeds)}});
+    resolution = {{"candidate", candidates[in_sample].name},
+                  {"d_min_fraction", d_min_fraction},
+                  {"half_d_min_fraction", d_min_fraction / 2},
+                  {"seeds_per_case", protocol.resolution_seeds},
+                  {"cases", rc}};
+  }
   json cand = json::array();
   for (const auto& c : candidates) cand.push_back({{"name", c.name}, {"set", c.set}});
-  return {{"name", file.value("name", std::string("validation"))},
-          {"model_version", engine::kModelVersion},
-          {"objective", objective},
-          {"selection_seeds", sel_seeds},
-          {"prediction_seeds", pred_seeds},
-          {"max_failed_share", kMaxFailedShare},
-          {"candidates", cand},
-          {"selection", selection},
-          {"held_out", held},
-          {"in_sample",
-           {{"candidate", candidates[in_sample].name},
-            {"objective", finiteOrNull(obj_all / static_cast<double>(ncase))},
-            {"predictions", insample_preds}}}};
-}
-
-std::string heldOutMarkdown(const json& r) {
-  std::ostringstream o;
-  auto f = [](const json& v) { return v.is_null() ? std::string("-") : sig(v.get<double>(), 3); };
-  o << "# Held-out field validation: " << r["name"].get<std::string>() << "\n\n"
-    << "Engine model " << r["model_version"].get<std::string>() << ". Objective `" << r["objective"].get<std::string>()
-    << "` over " << r["candidates"].size() << " candidate sets, " << r["selection_seeds"] << " seeds per case to choose; "
-    << r["prediction_seeds"] << " fresh seeds per case to predict. Each case is predicted by the set chosen on the other cases "
-    << "(held-out); the set chosen on all cases (in-sample) is shown below it, never instead. A set is scored on its ok "
-    << "runs and is not eligible on a case where more than " << f(json(100.0 * r.value("max_failed_share", 0.0)))
-    << " % of them failed (failed runs in brackets below).\n\n";
-  auto table = [&](const json& preds, bool held) {
-    o << "| case | set" << (held ? " (chosen on)" : "")
-      << " | count: measured | mean | median | 10-90 % | measured at percentile | "
-      << "largest m3: measured | median | 10-90 % | percentile |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
-    for (const auto& p : preds) {
-      const auto& c = p["count"];
-      const auto& l = p["largest_m3"];
-      o << "| " << p["case"].get<std::string>();
-      if (p.value("failed_runs", std::size_t{0}) > 0) o << " (" << p["failed_runs"].get<std::size_t>() << " failed)";
-      o << " | " << p["candidate"].get<std::string>();
-      if (held) {
-        o << " (";
-        for (std::size_t i = 0; i < p["training_cases"].size(); ++i)
-          o << (i ? ", " : "") << p["training_cases"][i].get<std::string>();
-        o << ")";
+  json final_grid = json::array();
+  for (const auto& a : grid) final_grid.push_back({{"path", a.path}, {"values", a.values}});
+  json notes = json::array();
+  if (protocol.prediction.per_case < protocol.min_prediction_seeds)
+    notes.push_back("SMOKE RUN: " + std::to_string(protocol.prediction.per_case) + " prediction seeds per case, below the " +
+                    std::to_string(protocol.min_prediction_seeds) + " a registered validation needs: not a result");
+  if (!all_inside) notes.push_back("a winner sits on the grid's edge after the protocol's extensions (see splits[].on_edge)");
+  json cost = json::array();
+  double cpu_half = 0;
+  for (std::size_t h = 0; h < ncase; ++h) {
+    double cpu = 0;
+    std::size_t n = 0;
+    for (const auto& [key, v] : pred) {
+      if (key.second != h) continue;
+      for (const auto& r : v) {
+        if (key.first == kHalf) {
+          cpu_half += r.cpu_s;
+        } else {
+          cpu += r.cpu_s;
+          ++n;
+        }
       }
-      o << " | " << f(c["measured"]) << " | " << f(c["mean"]) << " | " << f(c["median"]) << " | " << f(c["p10"]) << "-"
-        << f(c["p90"]) << " | " << f(c["measured_percentile"]) << " | " << f(l["measured"]) << " | " << f(l["median"]) << " | "
-        << f(l["p10"]) << "-" << f(l["p90"]) << " | " << f(l["measured_percentile"]) << " |\n";
     }
-  };
-  o << "## Held-out (each case predicted by a set it did not help choose)\n\n";
-  table(r["held_out"], true);
-  o << "\n## In-sample (one set chosen on all cases: " << r["in_sample"]["candidate"].get<std::string>() << ")\n\n";
-  table(r["in_sample"]["predictions"], false);
-  o << "\n## Selection errors (|ln(simulated / measured)| per case)\n\n| candidate |";
-  for (const auto& p : r["held_out"]) o << " " << p["case"].get<std::string>() << " |";
-  o << " mean |\n|---|";
-  for (std::size_t i = 0; i < r["held_out"].size(); ++i) o << "---|";
-  o << "---|\n";
-  for (const auto& s : r["selection"]) {
-    o << "| " << s["candidate"].get<std::string>() << " |";
-    for (std::size_t i = 0; i < s["case_errors"].size(); ++i) {
-      o << " " << f(s["case_errors"][i]);
-      if (s.contains("case_failed_runs") && s["case_failed_runs"][i].get<std::size_t>() > 0)
-        o << " (" << s["case_failed_runs"][i].get<std::size_t>() << " failed)";
-      o << " |";
-    }
-    o << " " << f(s["objective_all"]) << " |\n";
+    for (const auto& per_candidate : sel)
+      for (const auto& r : per_candidate[h]) cpu += r.cpu_s, ++n;
+    cost.push_back(
+        {{"case", cases[h].at("name")}, {"runs", n}, {"cpu_s", cpu}, {"cpu_s_per_run", n ? cpu / static_cast<double>(n) : 0.0}});
   }
-  return o.str();
-}
-
-std::vector<std::filesystem::path> writeHeldOutFiles(const json& r, const std::filesystem::path& dir) {
-  std::vector<std::filesystem::path> files{dir / "held_out.json", dir / "held_out.md", dir / "held_out.dat", dir / "held_out.gp"};
-  writeTextFile(files[0], r.dump(2) + "\n");
-  writeTextFile(files[1], heldOutMarkdown(r));
-  // One row per case and kind: x, measured, p10, median, p90 for the count and the largest fragment.
-  std::ostringstream dat;
-  dat << "# case_index kind(0 held-out, 1 in-sample) count_measured count_p10 count_median count_p90 largest_measured "
-         "largest_p10 "
-         "largest_median largest_p90 case\n";
-  auto row = [&](std::size_t i, int kind, const json& p) {
-    auto v = [](const json& x) { return x.is_null() ? std::string("nan") : num(x.get<double>()); };
-    const auto& c = p["count"];
-    const auto& l = p["largest_m3"];
-    dat << i << " " << kind << " " << v(c["measured"]) << " " << v(c["p10"]) << " " << v(c["median"]) << " " << v(c["p90"]) << " "
-        << v(l["measured"]) << " " << v(l["p10"]) << " " << v(l["median"]) << " " << v(l["p90"]) << " "
-        << p["case"].get<std::string>() << "\n";
-  };
-  for (std::size_t i = 0; i < r["held_out"].size(); ++i) row(i, 0, r["held_out"][i]);
-  for (std::size_t i = 0; i < r["in_sample"]["predictions"].size(); ++i) row(i, 1, r["in_sample"]["predictions"][i]);
-  writeTextFile(files[2], dat.str());
-  const std::string data = std::filesystem::absolute(files[2]).string();
-  std::ostringstream gp;
-  gp << "# Predicted distributions (10-90 % bar, median point) against the measured value (star), per case.\n"
-     << "set terminal pngcairo size 1200,500 noenhanced\nset output '" << std::filesystem::absolute(dir / "held_out.png").string()
-     << "'\nset multiplot layout 1,2 title 'Held-out validation, " << r["name"].get<std::string>() << ", engine model "
-     << r["model_version"].get<std::string>() << " (" << r["prediction_seeds"]
-     << " fresh seeds per case)'\nset key top left\nset xrange [-0.5:" << r["held_out"].size() << "-0.5]\nset grid y\n"
-     << "set xtics (";
-  for (std::size_t i = 0; i < r["held_out"].size(); ++i)
-    gp << (i ? ", " : "") << "'" << r["held_out"][i]["case"].get<std::string>() << "' " << i;
-  gp << ")\nset title 'fragments above the smallest measured volume'\nset ylabel 'count'\n"
-     << "plot '" << data << "' u ($1-0.1):($2==0?$5:1/0):4:6 w yerrorbars lw 2 t 'held-out (10-90 %, median)', \\\n"
-     << "     '' u ($1+0.1):($2==1?$5:1/0):4:6 w yerrorbars lw 1 dt 2 t 'in-sample', \\\n"
-     << "     '' u 1:($2==0?$3:1/0) w p pt 3 ps 2 lc rgb 'black' t 'measured'\n"
-     << "set title 'largest fragment'\nset ylabel 'volume (m^3)'\nset logscale y\n"
-     << "plot '" << data << "' u ($1-0.1):($2==0?$9:1/0):8:10 w yerrorbars lw 2 t 'held-out (10-90 %, median)', \\\n"
-     << "     '' u ($1+0.1):($2==1?$9:1/0):8:10 w yerrorbars lw 1 dt 2 t 'in-sample', \\\n"
-     << "     '' u 1:($2==0?$7:1/0) w p pt 3 ps 2 lc rgb 'black' t 'measured'\nunset multiplot\n";
-  writeTextFile(files[3], gp.str());
-  if (runGnuplot(files[3])) files.push_back(dir / "held_out.png");
-  return files;
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return {
+      {"format", 2},
+      {"name", file.value("name", std::string("validation"))},
+      {"model_version", engine::kModelVersion},
+      {"source_commit", options.source_commit.empty() ? std::string("unknown") : options.source_commit},
+      {"protocol",
+       {{"file", protocol.file},
+        {"sha256", protocol.sha256},
+        {"name", protocol.name},
+        {"registered", protocol.registered},
+        {"document", protocol.document}}},
+      {"objective", protocol.objective},
+      {"fragmented_share", share},
+      {"max_failed_share", protocol.max_failed_share},
+      {"min_fragmented_runs", protocol.min_fragmented_runs},
+      {"selection_seeds", protocol.selection.per_case},
+      {"prediction_seeds", protocol.prediction.per_case},
+      {"registration_rules_met", notes.empty()},
+      {"notes", notes},
+      {"incidence_note",
+       "Table 3 says nothing about incidence (the share of rockfalls that fragmented): its inventories are of "
+       "rockfalls that did. The incidence is reported with its 95 % Wilson interval and enters no objective."},
+      {"grid", {{"registered", protocol.document.at("grid")}, {"final", final_grid}, {"extensions", extensions}}},
+      {"candidates", cand},
+      {"selection", selection},
+      {"splits", split_json},
+      {"held_out", held},
+      {"in_sample",
+       {{"candidate", candidates[in_sample].name},
+        {"objective", finiteOrNull(splits.back().choice.objective)},
+        {"predictions", insample_preds}}},
+      {"lab_set", protocol.lab_set ? json{{"name", protocol.lab_set->name}, {"set", protocol.lab_set->set}, {"predictions", lab}}
+                                   : json(nullptr)},
+      {"resolution", resolution},
+      {"cost",
+       {{"wall_s", wall_s},
+        {"cpu_s", cpu_total},
+        {"selection_cpu_s", cpu_selection},
+        {"runs", runs_total},
+        {"half_d_min_cpu_s", cpu_half},
+        {"cases", cost}}}};
 }
 
 }  // namespace rocksweep::studies

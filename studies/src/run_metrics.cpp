@@ -13,13 +13,11 @@
 
 namespace rocksweep::studies {
 
-namespace {
 double threadCpuSeconds() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
-}  // namespace
 
 TimedRun runTimed(const nlohmann::json& scene) {
   TimedRun run;

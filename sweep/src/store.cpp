@@ -1,4 +1,6 @@
 #include <rocksweep/sweep/job_id.hpp>
+
+#include <rocksweep/common/sha256.hpp>
 #include <rocksweep/sweep/store.hpp>
 
 #include "store_metrics.hpp"
@@ -260,7 +262,7 @@ std::vector<std::string> Store::requeueDamagedResults(std::int64_t sweep_id) {
     q.bind(1, sweep_id);
     while (q.executeStep()) {
       const bool missing = q.getColumn(1).isNull();
-      if (missing || q.getColumn(2).isNull() || sha256Hex(q.getColumn(1).getString()) != q.getColumn(2).getString())
+      if (missing || q.getColumn(2).isNull() || common::sha256Hex(q.getColumn(1).getString()) != q.getColumn(2).getString())
         damaged.push_back(q.getColumn(0).getString());
     }
   }
@@ -323,7 +325,7 @@ void Store::apply(const std::vector<JobEvent>& events) {
     if (!o.result_json.empty()) {
       s.put_result.bind(1, e.job_id);
       s.put_result.bind(2, o.result_json);
-      s.put_result.bind(3, sha256Hex(o.result_json));
+      s.put_result.bind(3, common::sha256Hex(o.result_json));
       s.put_result.exec();
       s.put_result.reset();
     } else {

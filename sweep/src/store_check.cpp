@@ -1,5 +1,7 @@
 #include <rocksweep/sweep/canonical_json.hpp>
 #include <rocksweep/sweep/job_id.hpp>
+
+#include <rocksweep/common/sha256.hpp>
 #include <rocksweep/sweep/json_path.hpp>
 #include <rocksweep/sweep/store.hpp>
 #include <rocksweep/sweep/store_check.hpp>
@@ -65,7 +67,7 @@ nlohmann::json checkStore(const std::filesystem::path& store_path) {
         results.fail(id + ": done without a result");
         return;
       }
-      if (j.result_sha256 && sha256Hex(*j.result_json) != *j.result_sha256) results.fail(id + ": result_sha256 mismatch");
+      if (j.result_sha256 && common::sha256Hex(*j.result_json) != *j.result_sha256) results.fail(id + ": result_sha256 mismatch");
       try {
         if (!parseStored(*j.result_json).is_object()) results.fail(id + ": result is not a JSON object");
       } catch (const nlohmann::json::exception&) {

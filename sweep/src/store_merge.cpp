@@ -1,4 +1,6 @@
 #include <rocksweep/sweep/job_id.hpp>
+
+#include <rocksweep/common/sha256.hpp>
 #include <rocksweep/sweep/network_fs.hpp>
 #include <rocksweep/sweep/store.hpp>
 #include <rocksweep/sweep/store_lock.hpp>
@@ -116,7 +118,7 @@ MergeReport mergeStores(const std::filesystem::path& out, const std::vector<std:
   for (const auto& in : inputs) {
     for (StoredJob j : in.jobs) {
       if (j.state == "running") j.state = "pending";  // left by a killed run: not finished anywhere
-      if (j.state == "done" && (!j.result_json || !j.result_sha256 || sha256Hex(*j.result_json) != *j.result_sha256))
+      if (j.state == "done" && (!j.result_json || !j.result_sha256 || common::sha256Hex(*j.result_json) != *j.result_sha256))
         throw InputError(in.path.string(), "job " + j.job_id +
                                                " is done but its result is missing or does not match its hash; "
                                                "`rocksweep check --db " +

@@ -1,6 +1,8 @@
 #include <rocksweep/sweep/canonical_json.hpp>
 #include <rocksweep/sweep/expression.hpp>
 #include <rocksweep/sweep/job_id.hpp>
+
+#include <rocksweep/common/sha256.hpp>
 #include <rocksweep/sweep/json_path.hpp>
 #include <rocksweep/sweep/sweep_spec.hpp>
 
@@ -461,7 +463,7 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
   }
   plan.spec = canonicalize(spec);
   plan.spec_json = plan.spec.dump();
-  plan.spec_hash = sha256Hex(plan.spec_json + "\n#model_version=" + engine::kModelVersion);
+  plan.spec_hash = common::sha256Hex(plan.spec_json + "\n#model_version=" + engine::kModelVersion);
   return plan;
 }
 

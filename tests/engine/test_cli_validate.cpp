@@ -1,8 +1,12 @@
-// `rocksweep validate`: the Table 3 field validation prints the table and refuses a counting
-// threshold below the simulated minimum fragment size (that count would silently miss mass).
+// `rocksweep validate`: the Table 3 field validation prints the table (and the counts given
+// fragmentation), refuses a counting threshold below the simulated minimum fragment size (that
+// count would silently miss mass), and --held-out runs under a registered protocol file whose
+// hash the report carries.
 #include <gtest/gtest.h>
 
 #include <array>
+#include <functional>
+#include <vector>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -69,4 +73,127 @@ TEST(CliValidate, UnknownKeyIsExitTwo) {
   const auto r = runCli({"validate", write(dir, v, "key.json").string()});
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("$.cases[0]"), std::string::npos) << r.output;
+}
+
+TEST(CliValidate, ReportsIncidenceAndTheCountsGivenFragmentationAndAtHalfDMin) {
+  TempDir dir;
+  const fs::path out = dir / "out";
+  const auto r =
+      runCli({"validate", write(dir, smallValidation(), "v.json").string(), "--half-d-min", "--quiet", "--out", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("Given fragmentation"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("tiny half"), std::string::npos) << r.output;
+  const json j = json::parse(std::ifstream(out / "validation.json"));
+  const json& g = j["cases"][0]["given_fragmentation"];
+  EXPECT_EQ(g["runs"], 2);
+  EXPECT_TRUE(g["incidence"]["measured"].is_null()) << "Table 3 says nothing about incidence";
+  EXPECT_EQ(g["count"]["n"], g["fragmented_runs"]);
+  EXPECT_EQ(j["cases"][0]["half_d_min"]["runs"], 2);
+  EXPECT_DOUBLE_EQ(j["half_d_min_fraction"].get<double>(), 0.05);
+}
+
+namespace {
+// Two small blocks under a protocol file, stopped 0.07 s after the impact with a coarse d_min (about
+// 0.05 s a run; 0.2 s at half d_min): the fragments' later flight, which costs seconds, is not
+// what these tests check.
+json tinyHeldOut() {
+  json v = smallValidation();
+  v["cases"] = json::array({{{"name", "a"},
+                             {"block_volume_m3", 0.05},
+                             {"drop_height_m", 3},
+                             {"min_measured_volume_m3", 1e-4},
+                             {"max_measured_volume_m3", 0.02},
+                             {"measured_count", 10}},
+                            {{"name", "b"},
+                             {"block_volume_m3", 0.08},
+                             {"drop_height_m", 3},
+                             {"min_measured_volume_m3", 1e-4},
+                             {"max_measured_volume_m3", 0.03},
+                             {"measured_count", 15}}});
+  v["base_scene"]["breakage"]["d_min_fraction"] = 0.1;  // 0.054 m at most, below the 1e-4 m3 threshold's 0.058 m
+  v["base_scene"]["breakage"]["t10_max_pct"] = 1.0;
+  v["base_scene"]["numerics"] = {{"end_time_s", 0.85}};
+  v["protocol"] = "p.json";
+  return v;
+}
+json tinyProtocol() {
+  json p = json::parse(std::ifstream(fs::path(ROCKSWEEP_SOURCE_DIR) / "schemas/examples/validation_protocol.json"));
+  p["grid"] = json::array({{{"path", "breakage.selection_S_kg_J"}, {"values", {1e-3, 2e-3}}}});
+  p["extend"]["max_rounds"] = 0;
+  p["min_fragmented_runs"] = 1;
+  p["seeds"]["selection"]["per_case"] = 1;
+  p["seeds"]["prediction"]["per_case"] = 2;
+  p["resolution"]["seeds_per_case"] = 1;
+  return p;
+}
+}  // namespace
+
+TEST(CliValidate, HeldOutReportCarriesTheProtocolsHashAndTheCommit) {
+  TempDir dir;
+  write(dir, tinyProtocol(), "p.json");
+  const fs::path out = dir / "out";
+  const auto r = runCli({"validate", write(dir, tinyHeldOut(), "v.json").string(), "--held-out", "--workers", "2", "--quiet",
+                         "--out", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("## Given fragmentation: held-out and in-sample side by side"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("SMOKE RUN"), std::string::npos) << "2 prediction seeds are not a validation";
+  for (const char* f : {"held_out.json", "held_out.md", "held_out.dat", "held_out.gp"}) EXPECT_TRUE(fs::exists(out / f)) << f;
+  const json report = json::parse(std::ifstream(out / "held_out.json"));
+  const auto sum = runShell("sha256sum '" + (dir / "p.json").string() + "'");
+  ASSERT_EQ(sum.exit_code, 0) << sum.output;
+  EXPECT_EQ(report["protocol"]["sha256"].get<std::string>(), sum.output.substr(0, 64)) << "the hash of the file that ran";
+  EXPECT_EQ(report["protocol"]["file"].get<std::string>(), (dir / "p.json").string());
+  // The commit the binary was built from: a commit of this repository (or "unknown" outside git).
+  const std::string commit = report["source_commit"];
+  if (commit != "unknown") {
+    const std::string sha = commit.substr(0, commit.find('+'));
+    ASSERT_EQ(sha.size(), 40u) << commit;
+    EXPECT_EQ(runShell("git -C '" + std::string(ROCKSWEEP_SOURCE_DIR) + "' cat-file -e " + sha + "^{commit}").exit_code, 0)
+        << sha;
+  }
+  EXPECT_EQ(report["held_out"].size(), 2u);
+  EXPECT_EQ(report["lab_set"]["predictions"].size(), 2u);
+  EXPECT_EQ(report["resolution"]["cases"].size(), 2u);
+  // --protocol names another file; its hash follows.
+  json other = tinyProtocol();
+  other["name"] = "another";
+  write(dir, other, "q.json");
+  const auto r2 = runCli({"validate", (dir / "v.json").string(), "--held-out", "--protocol", (dir / "q.json").string(), "--json",
+                          "--quiet", "--workers", "2"});
+  ASSERT_EQ(r2.exit_code, 0) << r2.output;
+  const json report2 = json::parse(r2.output);
+  EXPECT_EQ(report2["protocol"]["name"], "another");
+  EXPECT_EQ(report2["protocol"]["sha256"].get<std::string>(),
+            runShell("sha256sum '" + (dir / "q.json").string() + "'").output.substr(0, 64));
+}
+
+TEST(CliValidate, AProtocolWithAnUnknownKeyOrAnEmptyGridIsExitTwoWithItsPathAndNothingRuns) {
+  struct Case {
+    std::string what, path;
+    std::function<void(json&)> edit;
+  };
+  const std::vector<Case> cases = {
+      {"unknown key", "$.seeds.selection.colour", [](json& p) { p["seeds"]["selection"]["colour"] = "grey"; }},
+      {"unknown top-level key", "$.grids", [](json& p) { p["grids"] = p["grid"]; }},
+      {"empty grid", "$.grid", [](json& p) { p["grid"] = json::array(); }},
+      {"empty axis", "$.grid[0].values", [](json& p) { p["grid"][0]["values"] = json::array(); }},
+  };
+  for (const Case& c : cases) {
+    TempDir dir;
+    json p = tinyProtocol();
+    c.edit(p);
+    write(dir, p, "p.json");
+    const fs::path out = dir / "out";
+    const auto r = runCli({"validate", write(dir, tinyHeldOut(), "v.json").string(), "--held-out", "--out", out.string()});
+    EXPECT_EQ(r.exit_code, 2) << c.what << ": " << r.output;
+    EXPECT_NE(r.output.find(c.path), std::string::npos) << c.what << ": " << r.output;
+    EXPECT_NE(r.output.find("p.json"), std::string::npos) << c.what << ": the message names the protocol file: " << r.output;
+    EXPECT_FALSE(fs::exists(out)) << c.what << ": nothing is written for bad input";
+  }
+  TempDir dir;
+  json v = tinyHeldOut();
+  v.erase("protocol");
+  const auto r = runCli({"validate", write(dir, v, "v.json").string(), "--held-out"});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("$.protocol"), std::string::npos) << r.output;
 }

@@ -54,15 +54,21 @@ TEST(HeldOutGuard, CommittedValidationIsTheCurrentModelsAndFreshSeedsStayInsideI
   const auto at = parts(report.at("model_version").get<std::string>());
   ASSERT_TRUE(at >= parts(rocksweep::engine::kSphereResultsSince) && at <= parts(rocksweep::engine::kModelVersion))
       << "sphere results changed since the committed report (" << report.at("model_version").get<std::string>()
-      << "): re-run `rocksweep validate schemas/examples/validation_table3.json --held-out --out docs/validation` and "
-         "update docs/FIELD_VALIDATION.md";
+      << "): re-run scripts/validation-protocol.sh (validate schemas/examples/validation_table3.json --held-out --out "
+         "docs/validation) and update docs/FIELD_VALIDATION.md";
   const json set = chosenSet(report);
   ASSERT_FALSE(set.is_null()) << report.at("in_sample").at("candidate");
   const json& cases = file.at("cases");
   const json& preds = report.at("in_sample").at("predictions");
   ASSERT_EQ(preds.size(), cases.size());
-  // 4 seeds per case, none of the report's (its seeds are below 4e9).
-  constexpr int kSeeds = 4;
+  // Fresh seeds 7e9 + 10 case + s, none of the report's (the protocol lists them in used_before).
+  // Format 2 reports (issue 26) predict given fragmentation: the fresh runs that fragmented are
+  // compared (at the report's fragmented_share); a format-1 report (no "format") predicted over
+  // every ok run. Given fragmentation 6 seeds per case: at an incidence near 0.6, 4 would leave a
+  // case without a fragmented run one time in 40.
+  const bool given_fragmentation = report.value("format", 1) >= 2;
+  const double share = report.value("fragmented_share", 0.0);
+  const int kSeeds = given_fragmentation ? 6 : 4;
   std::vector<std::future<json>> runs;
   for (std::size_t i = 0; i < cases.size(); ++i)
     for (int s = 0; s < kSeeds; ++s)
@@ -74,12 +80,14 @@ TEST(HeldOutGuard, CommittedValidationIsTheCurrentModelsAndFreshSeedsStayInsideI
     std::vector<double> counts, largest;
     for (int s = 0; s < kSeeds; ++s) {
       const json r = runs[i * kSeeds + static_cast<std::size_t>(s)].get();
-      if (r.value("status", "") != "ok") continue;  // failures are counted by the report, not here
-      const auto n = rocksweep::studies::countFragments(r, cases[i].at("min_measured_volume_m3").get<double>());
-      counts.push_back(n.above);
-      largest.push_back(n.largest_m3);
+      const auto o = rocksweep::studies::outcomeOf(r, cases[i], share, 0.0);
+      if (!o.ok) continue;  // failures are counted by the report, not here
+      if (given_fragmentation && !o.fragmented) continue;
+      counts.push_back(o.count);
+      largest.push_back(o.largest_m3);
     }
-    ASSERT_GE(counts.size(), 2u) << "case " << cases[i].at("name") << ": most fresh seeds failed";
+    ASSERT_GE(counts.size(), given_fragmentation ? 1u : 2u)
+        << "case " << cases[i].at("name") << ": too few fresh seeds ended ok" << (given_fragmentation ? " and fragmented" : "");
     double mean = 0;
     for (double c : counts) mean += c / static_cast<double>(counts.size());
     std::sort(largest.begin(), largest.end());

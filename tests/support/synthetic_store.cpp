@@ -3,6 +3,8 @@
 #include "support/scenes.hpp"
 
 #include <rocksweep/sweep/job_id.hpp>
+
+#include <rocksweep/common/sha256.hpp>
 #include <rocksweep/sweep/store.hpp>
 #include <rocksweep/sweep/store_contents.hpp>
 
@@ -156,7 +158,7 @@ int buildSyntheticStore(const std::filesystem::path& db_path, const std::vector<
                                                : syntheticResult(p.block_diameter_m, p.drop_height_m, seed, d_min_fraction))
                                    .dump();
       res.bind(2, text);
-      res.bind(3, sweep::sha256Hex(text));
+      res.bind(3, common::sha256Hex(text));
       res.exec();
       res.reset();
     }

@@ -1,5 +1,7 @@
 #include <rocksweep/sweep/job_id.hpp>
 
+#include <rocksweep/common/sha256.hpp>
+
 #include <gtest/gtest.h>
 
 #include <set>
@@ -8,7 +10,7 @@ using nlohmann::json;
 using namespace rocksweep::sweep;
 
 TEST(JobId, Sha256KnownVectors) {
-  EXPECT_EQ(sha256Hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(rocksweep::common::sha256Hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
   // Pins the id recipe: SHA-256 of canonical JSON + "\n#model_version=" + version.
   EXPECT_EQ(jobId(json::parse("{\"a\": 1.0}"), "x"), "6a0b62457ef2a38ac6454717b8c56aa5f3d85ef6b1747d07c653ef78af9a24d8");
 }

@@ -10,6 +10,7 @@
 #include <rocksweep/sweep/store_merge.hpp>
 
 #include <rocksweep/common/input_error.hpp>
+#include <rocksweep/common/sha256.hpp>
 
 #include <SQLiteCpp/Database.h>
 #include <SQLiteCpp/Statement.h>
@@ -191,7 +192,7 @@ TEST(Merge, RefusesOtherSpecsOtherModelsAndDifferingDuplicatesAndWritesNothing) 
   exec(dir / "bad.db",
        "UPDATE results SET result_json='{\"status\":\"ok\",\"n_fragments\":-1}', "
        "result_sha256='" +
-           sha256Hex("{\"status\":\"ok\",\"n_fragments\":-1}") +
+           rocksweep::common::sha256Hex("{\"status\":\"ok\",\"n_fragments\":-1}") +
            "' "
            "WHERE job_id=(SELECT min(job_id) FROM results)");
   refused({dir / "s1.db", dir / "s2.db", dir / "bad.db"}, "SHARD", "different results in");

@@ -43,7 +43,14 @@ struct JobMetrics {
 double defaultFragmentedShare();
 // Refuses a share outside (0, 1) with an InputError naming `where`.
 void checkFragmentedShare(double share, const std::string& where);
-inline bool isFragmented(const JobMetrics& m, double fragmented_share) { return m.largest_fragment_fraction < fragmented_share; }
+inline bool isFragmented(double survival_ratio, double fragmented_share) { return survival_ratio < fragmented_share; }
+inline bool isFragmented(const JobMetrics& m, double fragmented_share) {
+  return isFragmented(m.largest_fragment_fraction, fragmented_share);
+}
+// The survival ratio of one result (largest piece / block): its largest_fragment_fraction, else
+// the largest fragment's share of the fragments' and fines' mass (volume where a fragment has no
+// mass); nullopt for a result with neither. computeJobMetrics reads it here.
+std::optional<double> survivalRatio(const nlohmann::json& result);
 
 // Derives the metrics of one job. The analysis PSD is exact at and above the minimum fragment
 // size d_min (the result's breakage.d_min_m, else the scene's): the step CDF of the stored

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <rocksweep/studies/given_fragmentation.hpp>
 #include <rocksweep/studies/parallel_runs.hpp>
 
 namespace rocksweep::studies {
@@ -27,7 +28,9 @@ struct ValidationCaseResult {
   double count_error = 0.0;  // (mean - measured) / measured
   double paper_error = 0.0;  // (paper estimate - measured) / measured, NaN without one
   double largest_mean_m3 = 0.0, largest_std_m3 = 0.0;
-  bool within_goal = false;  // no failure and |count_error| <= goal
+  bool within_goal = false;               // no failure and |count_error| <= goal
+  CaseSummary given;                      // incidence, and count / largest / curve given fragmentation
+  std::optional<CaseSummary> half_d_min;  // the same seeds at half d_min_fraction (--half-d-min)
 };
 
 struct ValidationReport {
@@ -36,7 +39,9 @@ struct ValidationReport {
   double goal_relative_error = 0.0;
   std::vector<ValidationCaseResult> cases;
   bool all_within_goal = false;
-  nlohmann::json breakage;  // the base scene's breakage block: the parameter set validated
+  nlohmann::json breakage;           // the base scene's breakage block: the parameter set validated
+  double fragmented_share = 0.0;     // the sweep schema's default (results::defaultFragmentedShare)
+  double half_d_min_fraction = 0.0;  // 0 without --half-d-min
 };
 
 // The minimum fragment size the engine applies to a rockfall breakage scene: breakage.d_min_m of
@@ -61,8 +66,11 @@ using ValidationProgress = RunProgress;
 // Reads and checks a validation file (schemas/validation.schema.json), then runs every case.
 // Throws common::InputError before any run for bad input, including a counting threshold below the
 // minimum fragment size the engine applies to that case (read from a one-step probe run's
-// breakage.d_min_m), since such a count would silently miss mass booked as fines.
-ValidationReport runFieldValidation(const nlohmann::json& spec, unsigned workers, const ValidationProgress& progress = {});
+// breakage.d_min_m), since such a count would silently miss mass booked as fines. With
+// `half_d_min`, every seed also runs at half the base scene's breakage.d_min_fraction (an
+// InputError when the base scene states none).
+ValidationReport runFieldValidation(const nlohmann::json& spec, unsigned workers, const ValidationProgress& progress = {},
+                                    bool half_d_min = false);
 
 // The printed table, the CSV (one row per case) and the JSON form of a report.
 std::string formatValidationTable(const ValidationReport& report);

@@ -16,6 +16,8 @@ struct TimedRun {
   double cpu_time_s = 0.0;  // CLOCK_THREAD_CPUTIME_ID of the calling thread
 };
 TimedRun runTimed(const nlohmann::json& scene);
+// CPU seconds the calling thread has used (CLOCK_THREAD_CPUTIME_ID): a run's cost on a loaded machine.
+double threadCpuSeconds();
 
 // What the convergence study compares between runs of a rockfall breakage scene. B_r, d50 and
 // the PSD come from rocksweep_results (computeJobMetrics, paper-band F_u), not recomputed here.

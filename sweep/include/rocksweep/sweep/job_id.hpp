@@ -7,9 +7,6 @@
 
 namespace rocksweep::sweep {
 
-// Lower-case hex SHA-256 of `bytes` (OpenSSL EVP).
-std::string sha256Hex(std::string_view bytes);
-
 // Job id: SHA-256 of the canonical resolved scene (including "seed") and the engine model version
 // (rocksweep::engine::kModelVersion), 64 hex digits. Same scene in two specs = same id; a new
 // model version = new ids, so a store never mixes two physics versions under one id.
