@@ -330,7 +330,7 @@ json runHeldOut(const json& file, const Protocol& protocol, const HeldOutOptions
   for (std::size_t h = 0; h < ncase; ++h) {
     want(splits[h].choice.winner, h, protocol.prediction.per_case);
     want(in_sample, h, protocol.prediction.per_case);
-    if (protocol.lab_set) want(kLab, h, protocol.prediction.per_case);
+    if (protocol.lab_set) want(kLab, h, protocol.lab_set_seeds);
     if (protocol.resolution_seeds > 0) want(kHalf, h, protocol.resolution_seeds);
   }
   for (auto& [key, v] : pred)
@@ -389,7 +389,7 @@ json runHeldOut(const json& file, const Protocol& protocol, const HeldOutOptions
     p["margin"] = split_json[h]["margin"];
     held.push_back(std::move(p));
     insample_preds.push_back(prediction(in_sample, h, protocol.prediction.per_case));
-    if (protocol.lab_set) lab.push_back(prediction(kLab, h, protocol.prediction.per_case));
+    if (protocol.lab_set) lab.push_back(prediction(kLab, h, protocol.lab_set_seeds));
   }
   json resolution = nullptr;
   if (protocol.resolution_seeds > 0) {

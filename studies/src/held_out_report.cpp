@@ -111,7 +111,14 @@ std::string heldOutMarkdown(const json& r) {
       << (edge.empty() ? "inside" : "**" + edge + "**") << " |\n";
   }
   o << "\n## Grid extensions (the protocol's rule, before any prediction run)\n\n";
-  if (r["grid"]["extensions"].empty()) o << "None: no winner sat on an edge of the registered grid.\n";
+  if (r["grid"]["extensions"].empty()) {
+    bool on_edge = false;
+    for (const auto& s : r["splits"]) on_edge = on_edge || !s["on_edge"].empty();
+    o << (on_edge ? "None made (the protocol allows " +
+                        r["protocol"]["document"].value("extend", json::object()).value("max_rounds", json(0)).dump() +
+                        " rounds); the winners above sit on the registered grid's edge.\n"
+                  : std::string("None: no winner sat on an edge of the registered grid.\n"));
+  }
   for (const auto& e : r["grid"]["extensions"])
     o << "- round " << e["round"] << ": " << e["path"].get<std::string>() << " " << e["side"].get<std::string>() << " side, "
       << e["value"].dump() << (e["added"].get<bool>() ? " added" : " not added: " + e.value("reason", std::string())) << " (for "

@@ -101,7 +101,13 @@ Protocol protocolFromJson(const json& doc, std::size_t cases, const std::string&
                                             " overlap seeds used before ($.seeds.used_before[" + std::to_string(u) +
                                             "]: " + before.what + ")");
   }
-  if (doc.contains("lab_set")) p.lab_set = NamedSet{doc.at("lab_set").at("name"), doc.at("lab_set").at("set")};
+  if (doc.contains("lab_set")) {
+    p.lab_set = NamedSet{doc.at("lab_set").at("name"), doc.at("lab_set").at("set")};
+    p.lab_set_seeds = doc.at("lab_set").value("seeds_per_case", p.prediction.per_case);
+    if (p.lab_set_seeds > p.prediction.per_case)
+      throw fail("$.lab_set.seeds_per_case",
+                 "more than the prediction seeds per case (" + std::to_string(p.prediction.per_case) + "): it runs those seeds");
+  }
   if (doc.contains("resolution")) {
     p.resolution_seeds = doc.at("resolution").at("seeds_per_case");
     if (p.resolution_seeds > p.prediction.per_case)

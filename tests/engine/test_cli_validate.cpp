@@ -124,6 +124,7 @@ json tinyProtocol() {
   p["seeds"]["selection"]["per_case"] = 1;
   p["seeds"]["prediction"]["per_case"] = 2;
   p["resolution"]["seeds_per_case"] = 1;
+  p["lab_set"]["seeds_per_case"] = 1;
   return p;
 }
 }  // namespace
@@ -153,6 +154,7 @@ TEST(CliValidate, HeldOutReportCarriesTheProtocolsHashAndTheCommit) {
   }
   EXPECT_EQ(report["held_out"].size(), 2u);
   EXPECT_EQ(report["lab_set"]["predictions"].size(), 2u);
+  EXPECT_EQ(report["lab_set"]["predictions"][0]["runs"], 1);
   EXPECT_EQ(report["resolution"]["cases"].size(), 2u);
   // --protocol names another file; its hash follows.
   json other = tinyProtocol();

@@ -127,14 +127,15 @@ TEST(HeldOut, ChooseOnTrainingGivesTheWinnerTheRunnerUpAndTheMargin) {
 
 TEST(HeldOut, RiggedGridNeverLetsACaseChooseItsOwnParametersAndPredictsGivenFragmentation) {
   json doc = protocolDoc({1e-5, 2e-5}, 10, 10, 0);
-  doc["lab_set"] = {{"name", "lab"}, {"set", {{"breakage.selection_S_kg_J", 0.002}, {"breakage.t10_max_pct", 47.5}}}};
+  doc["lab_set"] = {
+      {"name", "lab"}, {"set", {{"breakage.selection_S_kg_J", 0.002}, {"breakage.t10_max_pct", 47.5}}}, {"seeds_per_case", 5}};
   doc["resolution"] = {{"seeds_per_case", 4}};
   const json r = runHeldOut(file3(), protocolFromJson(doc, 3, ""), rigOptions(rigged));
   rocksweep::common::validateAgainstSchema(r, "held_out_report");
   // The lab set is reported beside on the prediction seeds (rigged: S >= 1.5e-5 behaves as B), and
   // the in-sample set at half d_min_fraction on the first 4 of them.
   ASSERT_TRUE(r["lab_set"].is_object());
-  EXPECT_EQ(r["lab_set"]["predictions"][0]["runs"], 10);
+  EXPECT_EQ(r["lab_set"]["predictions"][0]["runs"], 5) << "the lab set's first 5 prediction seeds";
   EXPECT_DOUBLE_EQ(r["lab_set"]["predictions"][0]["count"]["mean"].get<double>(), 100.0);
   ASSERT_TRUE(r["resolution"].is_object());
   EXPECT_DOUBLE_EQ(r["resolution"]["half_d_min_fraction"].get<double>(), 0.0125);

@@ -44,6 +44,7 @@ struct Protocol {
   double fragmented_share = 0.0, max_failed_share = 0.0;
   std::size_t min_fragmented_runs = 0, min_prediction_seeds = 0;
   std::optional<NamedSet> lab_set;
+  std::size_t lab_set_seeds = 0;     // prediction seeds per case the lab set runs
   std::size_t resolution_seeds = 0;  // 0: no run at half d_min_fraction
 
   // The seed of run `s` of case `case_index` in `range`.
