@@ -148,7 +148,7 @@ TEST(Issue30, T5PlainValidateRunsTheChartedSetAndReportRefusesAnotherSet) {
 
   TempDir dir;
   json v = json::parse(readFile(kExamples / "validation_table3.json"));
-  v.erase("held_out");
+  v.erase("protocol");  // plain validate does not read it
   v["seeds"] = 1;
   v["cases"] = json::array({{{"name", "tiny"},
                              {"block_volume_m3", 0.01},

@@ -253,6 +253,12 @@ TEST(HeldOut, AProtocolIsCheckedBeforeAnythingRuns) {
   };
   const json ok = protocolDoc({1e-5, 2e-5}, 3, 3, 0);
   EXPECT_EQ(refused(ok), "accepted");
+  // The registered protocol reads, for Table 3's three cases, with at least 100 prediction seeds.
+  const Protocol registered =
+      readProtocol(std::string(ROCKSWEEP_SOURCE_DIR) + "/schemas/examples/validation_protocol.json", 3, "--protocol");
+  EXPECT_EQ(registered.sha256.size(), 64u);
+  EXPECT_GE(registered.prediction.per_case, registered.min_prediction_seeds);
+  EXPECT_LE(registered.grid.size(), 3u);
   json d = ok;
   d["grid"] = json::array();
   EXPECT_EQ(refused(d), "$.grid");
