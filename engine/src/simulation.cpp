@@ -374,6 +374,7 @@ void Simulation::step() {
     data.max_contact_point_m = max_contact_point_;
     hook_->afterStep(*this, data);
   }
+  if (hook_) hook_->afterMotion(*this, time_);
   if (snapshots_ && time_ >= next_snapshot_time_) {
     snapshots_->write(store_, time_);
     advanceSnapshotTime();
@@ -416,23 +417,8 @@ bool Simulation::periodicChecks() {
 void Simulation::updateSleep() {
   const std::size_t n = store_.size();
   // Touching anything (ground or a real contact; pass-through pairs do not hold a particle up).
-  std::vector<std::uint8_t> touching(n, 0);
-  const auto x = store_.position();
+  const std::vector<std::uint8_t> touching = touchingMask();
   const auto r = store_.radius();
-  const auto off = nl_.offsets();
-  const auto part = nl_.partners();
-  const auto act = nl_.active();
-  for (std::size_t a = 0; a + 1 < off.size(); ++a) {
-    for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
-      if (act[e] == NeighborList::kPassThrough || act[e] == NeighborList::kShapePair) continue;
-      const std::size_t b = part[e];
-      const double rsum = r[a] + r[b];
-      if ((x[b] - x[a]).squaredNorm() < rsum * rsum) touching[a] = touching[b] = 1;
-    }
-  }
-  for (const ShapeContact& c : shape_pairs_)
-    if (c.touching) touching[c.a] = touching[c.b] = 1;
-  for (std::size_t i = 0; i < n; ++i) touching[i] |= touchesGround(i) ? 1 : 0;
   auto v = store_.velocity();
   auto w = store_.angularVelocity();
   const auto m = store_.mass();
@@ -670,6 +656,28 @@ std::vector<std::size_t> Simulation::passThroughPartners(std::size_t i) const {
   }
   std::sort(out.begin(), out.end());
   return out;
+}
+
+std::vector<std::uint8_t> Simulation::touchingMask() const {
+  const std::size_t n = store_.size();
+  std::vector<std::uint8_t> touching(n, 0);
+  const auto x = store_.position();
+  const auto r = store_.radius();
+  const auto off = nl_.offsets();
+  const auto part = nl_.partners();
+  const auto act = nl_.active();
+  for (std::size_t a = 0; a + 1 < off.size(); ++a) {
+    for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
+      if (act[e] == NeighborList::kPassThrough || act[e] == NeighborList::kShapePair) continue;
+      const std::size_t b = part[e];
+      const double rsum = r[a] + r[b];
+      if ((x[b] - x[a]).squaredNorm() < rsum * rsum) touching[a] = touching[b] = 1;
+    }
+  }
+  for (const ShapeContact& c : shape_pairs_)
+    if (c.touching) touching[c.a] = touching[c.b] = 1;
+  for (std::size_t i = 0; i < n; ++i) touching[i] |= touchesGround(i) ? 1 : 0;
+  return touching;
 }
 
 bool Simulation::touchesGround(std::size_t i) const {

@@ -9,6 +9,7 @@
 #include <rocksweep/common/scene_facts.hpp>
 #include <rocksweep/engine/breakage/breakage_event.hpp>
 #include <rocksweep/engine/breakage/breakage_factory.hpp>
+#include <rocksweep/engine/breakage/fragment_launch.hpp>
 #include <rocksweep/engine/breakage/psd.hpp>
 #include <rocksweep/engine/breakage/random.hpp>
 #include <rocksweep/engine/contact_law.hpp>
@@ -60,6 +61,11 @@ class AbT10Hook final : public BreakageHook {
         if (breakable[i]) block_diameter_ = std::max(block_diameter_, 2.0 * s.radius()[i]);
     events_.setBlockDiameter(block_diameter_);
     d_min_ = events_.minSize();
+    launch_.initialize(host, col_);
+  }
+
+  void afterMotion(BreakageHost& host, double time_s) override {
+    launch_.track(host, time_s, events_.totals(), [&](std::size_t i) { return mayStillBreak(i, host); });
   }
 
   void afterStep(BreakageHost& host, const BreakageStepData& step) override {
@@ -158,22 +164,30 @@ class AbT10Hook final : public BreakageHook {
     std::vector<SizedMass> pieces;
     nlohmann::json frags = nlohmann::json::array();
     double fragment_mass = 0.0, largest = 0.0, smallest = std::numeric_limits<double>::infinity();
-    std::vector<std::pair<double, double>> vm;  // (volume, mass)
+    struct Piece {
+      double first, second;  // volume, mass
+      std::size_t index;
+    };
+    std::vector<Piece> vm;
     for (std::size_t i = 0; i < s.size(); ++i) {
       if (origin[i] != 1.0) continue;
       const double vol = s.mass()[i] / density(s, i);
-      vm.emplace_back(vol, s.mass()[i]);
+      vm.push_back({vol, s.mass()[i], i});
     }
+    // (The order of equal masses depends only on the comparisons: the index rides along.)
     std::sort(vm.begin(), vm.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
-    for (const auto& [vol, mass] : vm) {
+    const EventTotals& t = events_.totals();
+    const bool broke = t.events > 0;  // a scene with no event gets no launch or shape keys
+    std::vector<std::size_t> final_pieces;
+    for (const auto& [vol, mass, index] : vm) {
       const double d = common::equivalentDiameter_m(vol);
       frags.push_back({{"volume_m3", vol}, {"mass_kg", mass}, {"diameter_m", d}});
+      if (broke) launch_.addFragmentKeys(frags.back(), host, index), final_pieces.push_back(index);
       pieces.push_back({d, mass});
       fragment_mass += mass;
       largest = std::max(largest, mass);
       smallest = std::min(smallest, d);
     }
-    const EventTotals& t = events_.totals();
     double fines_mass = 0.0;
     for (const FinesRecord& f : t.fines) fines_mass += f.mass_kg;
     result["fragments"] = std::move(frags);
@@ -238,6 +252,8 @@ class AbT10Hook final : public BreakageHook {
                           {"last_event_time_s", t.last_event_s},
                           {"max_t10_pct", t.max_t10_pct},
                           {"max_initial_e_cum_J_kg", max_initial_e_cum_}};
+    if (broke)
+      if (nlohmann::json launch = launch_.block(host, final_pieces, t); !launch.is_null()) result["launch"] = std::move(launch);
     if (t.polyhedral_events > 0) {  // only in scenes with polyhedra: a sphere scene's result is unchanged
       result["breakage"]["polyhedral_events"] = t.polyhedral_events;
       result["breakage"]["small_cells_to_fines"] = t.small_cells;
@@ -269,6 +285,7 @@ class AbT10Hook final : public BreakageHook {
   }
 
   BreakageEvents events_;
+  FragmentLaunch launch_;
   const BreakageParams& p_;
   std::mt19937_64* rng_;
   bool has_ground_;

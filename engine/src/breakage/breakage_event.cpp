@@ -137,6 +137,7 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
       e.kinetic_J = 0.5 * mass * s.velocity()[i].squaredNorm() + s.rotationalEnergy_J(i);
     }
     e.origin = s.column(col.origin)[i];
+    for (const std::size_t c : col.inherited) e.inherited.push_back(s.column(c)[i]);
     e.x = xi;
     e.v = s.velocity()[i];
     e.w = s.angularVelocity()[i];
@@ -247,6 +248,7 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
     for (std::size_t j : idx[k]) {
       strength[j] = uniform01(*rng_);  // a fresh strength for every fragment
       origin[j] = e.origin;
+      for (std::size_t c = 0; c < col.inherited.size(); ++c) s2.column(col.inherited[c])[j] = e.inherited[c];
     }
     // Energy stored in fresh overlaps with other bodies (a pushed-out proxy may still touch one).
     const double new_elastic = host.elasticEnergy_J(idx[k]);

@@ -39,6 +39,7 @@ void BreakageEvents::preparePolyhedral(BreakageHost& host, const BreakageStepDat
   e.mass_kg = mass;
   e.inertia_kg_m2 = body.principalInertiaPerDensity_m5().sum() / 3.0 * mass / body.volume_m3();
   e.origin = s.column(col.origin)[i];
+  for (const std::size_t c : col.inherited) e.inherited.push_back(s.column(c)[i]);
   e.x = parent.position_m;
   e.v = parent.velocity_m_s;
   e.w = parent.angular_velocity_rad_s;

@@ -9,6 +9,7 @@
 // Call order per run:
 //   initialize(host)                       once, after the initial particles exist
 //   each step, after the velocity update:  afterStep(host, step)   (may call host.replace(...))
+//   each step, after that:                 afterMotion(host, time)  (also when afterStep is skipped)
 //   every stop check (rockfall scenes):    mayStillBreak(i, host) for each particle i
 //   at the end:                            writeResult(result, host)
 //
@@ -119,6 +120,9 @@ class BreakageHost {
   virtual std::vector<std::size_t> passThroughPartners(std::size_t i) const = 0;
   // True if particle i currently touches the ground.
   virtual bool touchesGround(std::size_t i) const = 0;
+  // 1 for every particle that touches anything now (the ground, or a body with overlap > 0;
+  // pass-through pairs do not count), in one pass over the contacts.
+  virtual std::vector<std::uint8_t> touchingMask() const = 0;
 
   // Books energy consumed by breakage into the ledger (J, >= 0 for consumption).
   virtual void addBreakageEnergy(double joules) = 0;
@@ -154,6 +158,9 @@ class BreakageHook {
   virtual void initialize(BreakageHost& host) = 0;
   // Every step, after the full velocity update. May call host.replace().
   virtual void afterStep(BreakageHost& host, const BreakageStepData& step) = 0;
+  // Every step, after afterStep (also while breakage is inactive and afterStep is not called): for
+  // what follows the particles' motion (fragment launch). Must not change the dynamics.
+  virtual void afterMotion(BreakageHost& /*host*/, double /*time_s*/) {}
   // Rockfall stop rule: false when particle i can no longer break (e.g. its kinetic plus
   // potential specific energy relative to the ground is below its threshold E_min(d), or it is
   // not breakable). The engine stops a rockfall run once this is false for every particle and no

@@ -96,6 +96,7 @@ class Simulation final : public BreakageHost {
   std::vector<std::size_t> contactPartners(std::size_t i) const override;
   std::vector<std::size_t> passThroughPartners(std::size_t i) const override;
   bool touchesGround(std::size_t i) const override;
+  std::vector<std::uint8_t> touchingMask() const override;
   void addBreakageEnergy(double joules) override { breakage_J_ += joules; }
   ContactUnloading unloadContacts(std::size_t i, double withhold_J) override;
   double groundWorkShare(std::size_t i) const override;

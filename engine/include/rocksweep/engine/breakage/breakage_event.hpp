@@ -22,6 +22,7 @@ namespace rocksweep::engine::breakage {
 struct BreakageColumns {
   std::size_t strength = 0, e_cum = 0, e_max = 0, e_prev = 0, origin = 0, doomed_at = 0, doom_cap = 0, episode_start = 0,
               quiet_steps = 0;
+  std::vector<std::size_t> inherited;  // columns every fragment copies from its parent (fragment_launch.hpp)
 };
 
 // Everything the events of a run did, for the result.
@@ -67,7 +68,8 @@ class BreakageEvents {
     Eigen::Vector3d x{0, 0, 0}, v{0, 0, 0}, w{0, 0, 0};  // v after the virtual unloading
     double fines_kg = 0.0;                               // curve + cap + trapped
     int generation = 0;
-    double items_J = 0.0;  // the event's energy items before the audit
+    double items_J = 0.0;           // the event's energy items before the audit
+    std::vector<double> inherited;  // the parent's values of BreakageColumns::inherited
     // A polyhedral parent: its spin angular momentum and kinetic energy (world), and what its
     // fines carry (the conservation check of the event).
     bool polyhedral = false;
