@@ -17,6 +17,7 @@ add_library(rocksweep_results
   src/two_part_fit.cpp
   src/fragment_fits.cpp
   src/fragment_export.cpp
+  src/launch_metrics.cpp
   src/predict_distribution.cpp
   src/report_html.cpp
 )

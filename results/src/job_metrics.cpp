@@ -1,4 +1,5 @@
 #include <rocksweep/results/job_metrics.hpp>
+#include <rocksweep/results/launch_metrics.hpp>
 
 #include <rocksweep/common/embedded_schemas.hpp>
 #include <rocksweep/common/input_error.hpp>
@@ -143,7 +144,7 @@ nlohmann::json summaryMetrics(const JobRecord& job) {
   const nlohmann::json& r = job.result;
   const double fines_fraction = paper.fines_fraction;
   const auto resolved = r.find("resolved_mass_fraction");
-  return {
+  nlohmann::json out = {
       {"froude", paper.froude},
       {"relative_breakage", paper.breakage.relative_breakage},
       {"relative_breakage_fractal", einav.breakage.relative_breakage},
@@ -155,6 +156,9 @@ nlohmann::json summaryMetrics(const JobRecord& job) {
       {"largest_fragment_fraction", paper.largest_fragment_fraction},
       {"survival_ratio", paper.largest_fragment_fraction},
       {"fragmented", isFragmented(paper, defaultFragmentedShare()) ? 1 : 0}};
+  // A job that broke adds its launch numbers (issue 29); one that did not has none of the keys.
+  out.update(launchMetrics(r));
+  return out;
 }
 
 double defaultFragmentedShare() {

@@ -3,6 +3,9 @@
 
 #include "store_metrics.hpp"
 
+#include <rocksweep/results/launch_metrics.hpp>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <map>
@@ -89,6 +92,19 @@ double numberOr(const nlohmann::json& j, const char* key) {
   return std::nan("");
 }
 
+// Per-fragment columns beside /fragments/volume_m3 (one row per fragment, NaN where absent).
+struct FragmentColumns {
+  std::map<std::string, std::vector<double>> cols;
+  std::size_t rows = 0;
+  void set(const std::string& key, double v) {
+    auto& c = cols[key];
+    c.resize(rows + 1, std::nan(""));
+    c[rows] = v;
+  }
+  void next() { ++rows; }
+  void pad(std::size_t n) { rows = std::max(rows, n); }
+};
+
 // A table of named double columns, NaN where a job lacks the value.
 struct Columns {
   std::map<std::string, std::vector<double>> cols;
@@ -118,6 +134,7 @@ std::size_t exportHdf5(const std::filesystem::path& store_path, const std::files
   Columns params, derived, summary, metrics;
   std::vector<std::uint64_t> psd_off{0}, frag_off{0};
   std::vector<double> psd_size, psd_pass, frag_v, frag_m, frag_d;
+  FragmentColumns frag_more;
   const std::size_t n = rows.size();
   for (std::size_t row = 0; row < n; ++row) {
     const FinishedJob& job = rows[row];
@@ -163,6 +180,27 @@ std::size_t exportHdf5(const std::filesystem::path& store_path, const std::files
         frag_m.push_back(numberOr(f, "mass_kg"));
         frag_d.push_back(numberOr(f, "diameter_m"));
       }
+    // Launch and shape (issue 29): NaN (and generation -1) where a result has none.
+    for (const results::FragmentRecord& f : results::fragmentRecords(result)) {
+      const double nan = std::nan("");
+      const bool poly = f.shape == "polyhedron";
+      frag_more.set("generation", f.generation);
+      frag_more.set("is_polyhedron", f.shape.empty() ? nan : (poly ? 1.0 : 0.0));
+      frag_more.set("a_m", poly ? f.a_m : nan);
+      frag_more.set("b_m", poly ? f.b_m : nan);
+      frag_more.set("c_m", poly ? f.c_m : nan);
+      frag_more.set("launch_vx_m_s", f.has_launch ? f.vx_m_s : nan);
+      frag_more.set("launch_vy_m_s", f.has_launch ? f.vy_m_s : nan);
+      frag_more.set("launch_vz_m_s", f.has_launch ? f.vz_m_s : nan);
+      frag_more.set("launch_speed_m_s", f.has_launch ? f.speed_m_s : nan);
+      frag_more.set("launch_speed_ratio", f.has_launch ? f.speed_ratio : nan);
+      frag_more.set("launch_angle_from_normal_deg", f.has_launch ? f.angle_deg : nan);
+      frag_more.set("launch_azimuth_deg", f.has_launch ? f.azimuth_deg : nan);
+      frag_more.set("launch_free", f.has_launch ? (f.free ? 1.0 : 0.0) : nan);
+      frag_more.set("first_impact", f.has_launch ? (f.first_impact ? 1.0 : 0.0) : nan);
+      frag_more.next();
+    }
+    frag_more.pad(frag_v.size());
     frag_off.push_back(frag_v.size());
   }
 
@@ -196,6 +234,11 @@ std::size_t exportHdf5(const std::filesystem::path& store_path, const std::files
     writeArray(g.get(), "volume_m3", frag_v, H5T_NATIVE_DOUBLE, "m3");
     writeArray(g.get(), "mass_kg", frag_m, H5T_NATIVE_DOUBLE, "kg");
     writeArray(g.get(), "diameter_m", frag_d, H5T_NATIVE_DOUBLE, "m");
+    // Written only when some job has them (a store of unbroken or older results keeps its layout).
+    for (auto& [key, col] : frag_more.cols) {
+      col.resize(frag_v.size(), std::nan(""));
+      writeArray(g.get(), key, col, H5T_NATIVE_DOUBLE, unitOfKey(key));
+    }
   }
   return n;
 }

@@ -85,6 +85,53 @@ CREATE VIEW v_jobs AS
   LEFT JOIN sweeps w ON w.sweep_id = s.sweep_id
   LEFT JOIN metrics m ON m.job_id = j.job_id;
 )sql",
+    // 4: fragment launch per job (issue 29; results::launchMetrics: NULL for a job that did not
+    // break), v_jobs shows them, v_fragments lists every stored fragment with its launch and shape.
+    R"sql(
+ALTER TABLE metrics ADD COLUMN launch_speed_ratio_mean REAL;
+ALTER TABLE metrics ADD COLUMN launch_speed_ratio_median REAL;
+ALTER TABLE metrics ADD COLUMN launch_speed_ratio_p90 REAL;
+ALTER TABLE metrics ADD COLUMN launch_speed_ratio_max REAL;
+ALTER TABLE metrics ADD COLUMN launch_angle_from_normal_mean_deg REAL;
+ALTER TABLE metrics ADD COLUMN launch_cone_half_angle_90_deg REAL;
+ALTER TABLE metrics ADD COLUMN launch_first_impact_mass_fraction REAL;
+ALTER TABLE metrics ADD COLUMN launch_all_speed_ratio_mean REAL;
+ALTER TABLE metrics ADD COLUMN launch_all_cone_half_angle_90_deg REAL;
+ALTER TABLE metrics ADD COLUMN max_fragment_speed_m_s REAL;
+ALTER TABLE metrics ADD COLUMN max_fragment_speed_ratio REAL;
+ALTER TABLE metrics ADD COLUMN launch_fracture_fraction REAL;
+ALTER TABLE metrics ADD COLUMN launch_fragments_kinetic_fraction REAL;
+ALTER TABLE metrics ADD COLUMN launch_dissipated_fraction REAL;
+DROP VIEW v_jobs;
+CREATE VIEW v_jobs AS
+  SELECT j.job_id, s.sweep_id, w.name AS sweep_name, j.state, j.model_version, CAST(j.seed AS TEXT) AS seed_text,
+    json_extract(s.params_json, '$.replicate') AS replicate,
+    coalesce(m.block_diameter_m, json_extract(s.params_json, '$."block.diameter_m"')) AS block_diameter_m,
+    coalesce(m.drop_height_m, json_extract(s.params_json, '$.drop_height_m')) AS drop_height_m,
+    s.params_json, s.derived_json, m.froude, m.relative_breakage, m.relative_breakage_fractal, m.d50_m, m.H_over_d50,
+    m.fines_fraction, m.resolved_mass_fraction, m.n_fragments, m.largest_fragment_fraction, m.survival_ratio,
+    m.fragmented, j.attempts, j.wall_time_s, j.failure_reason,
+    m.launch_speed_ratio_mean, m.launch_speed_ratio_median, m.launch_speed_ratio_p90, m.launch_speed_ratio_max, m.launch_angle_from_normal_mean_deg, m.launch_cone_half_angle_90_deg, m.launch_first_impact_mass_fraction, m.launch_all_speed_ratio_mean, m.launch_all_cone_half_angle_90_deg, m.max_fragment_speed_m_s, m.max_fragment_speed_ratio, m.launch_fracture_fraction, m.launch_fragments_kinetic_fraction, m.launch_dissipated_fraction
+  FROM jobs j
+  LEFT JOIN sweep_jobs s ON s.job_id = j.job_id AND s.sweep_id = (SELECT max(x.sweep_id) FROM sweep_jobs x WHERE x.job_id = j.job_id)
+  LEFT JOIN sweeps w ON w.sweep_id = s.sweep_id
+  LEFT JOIN metrics m ON m.job_id = j.job_id;
+CREATE VIEW v_fragments AS
+  SELECT r.job_id, CAST(f.key AS INTEGER) AS fragment, json_extract(f.value, '$.volume_m3') AS volume_m3,
+    json_extract(f.value, '$.mass_kg') AS mass_kg, json_extract(f.value, '$.diameter_m') AS diameter_m,
+    json_extract(f.value, '$.generation') AS generation, json_extract(f.value, '$.shape') AS shape,
+    json_extract(f.value, '$.principal_dimensions_m[0]') AS a_m, json_extract(f.value, '$.principal_dimensions_m[1]') AS b_m,
+    json_extract(f.value, '$.principal_dimensions_m[2]') AS c_m,
+    json_extract(f.value, '$.launch_velocity_m_s[0]') AS launch_vx_m_s,
+    json_extract(f.value, '$.launch_velocity_m_s[1]') AS launch_vy_m_s,
+    json_extract(f.value, '$.launch_velocity_m_s[2]') AS launch_vz_m_s,
+    json_extract(f.value, '$.launch_speed_m_s') AS launch_speed_m_s, json_extract(f.value, '$.launch_speed_ratio') AS launch_speed_ratio,
+    json_extract(f.value, '$.launch_angle_from_normal_deg') AS launch_angle_from_normal_deg,
+    json_extract(f.value, '$.launch_azimuth_deg') AS launch_azimuth_deg, json_extract(f.value, '$.launch_time_s') AS launch_time_s,
+    json_extract(f.value, '$.launch_free') AS launch_free, json_extract(f.value, '$.first_impact') AS first_impact
+  FROM jobs j JOIN results r ON r.job_id = j.job_id, json_each(r.result_json, '$.fragments') f
+  WHERE j.state = 'done';
+)sql",
 };
 constexpr int kMigrationCount = static_cast<int>(sizeof(kMigrations) / sizeof(kMigrations[0]));
 static_assert(kMigrationCount == kStoreSchemaVersion);

@@ -7,6 +7,7 @@
 
 #include <rocksweep/results/job_metrics.hpp>
 #include <rocksweep/results/job_record.hpp>
+#include <rocksweep/results/launch_metrics.hpp>
 
 #include <exception>
 #include <iterator>
@@ -17,21 +18,35 @@
 namespace rocksweep::sweep {
 namespace {
 
-// The metrics table's value columns (schema 3), in insert order; each is a summaryMetrics key or
-// the record's block size and drop height.
-const char* const kValueColumns[] = {"block_diameter_m",
-                                     "drop_height_m",
-                                     "froude",
-                                     "relative_breakage",
-                                     "relative_breakage_fractal",
-                                     "d50_m",
-                                     "H_over_d50",
-                                     "fines_fraction",
-                                     "resolved_mass_fraction",
-                                     "n_fragments",
-                                     "largest_fragment_fraction",
-                                     "survival_ratio",
-                                     "fragmented"};
+// The metrics table's value columns, in insert order; each is a summaryMetrics key or the record's
+// block size and drop height. Schema 2 has the first 11, schema 3 adds survival_ratio and
+// fragmented, schema 4 the launch keys (results::launchMetricKeys).
+const std::vector<std::string>& valueColumns() {
+  static const std::vector<std::string> cols = [] {
+    std::vector<std::string> c = {"block_diameter_m",
+                                  "drop_height_m",
+                                  "froude",
+                                  "relative_breakage",
+                                  "relative_breakage_fractal",
+                                  "d50_m",
+                                  "H_over_d50",
+                                  "fines_fraction",
+                                  "resolved_mass_fraction",
+                                  "n_fragments",
+                                  "largest_fragment_fraction",
+                                  "survival_ratio",
+                                  "fragmented"};
+    for (const std::string& k : results::launchMetricKeys()) c.push_back(k);
+    return c;
+  }();
+  return cols;
+}
+
+std::size_t columnsOfSchema(int schema) {
+  if (schema < 3) return 11;
+  if (schema < 4) return 13;
+  return valueColumns().size();
+}
 
 }  // namespace
 
@@ -56,8 +71,8 @@ nlohmann::json metricsRow(const std::string& job_id, const std::string& scene_js
 
 std::string metricsInsertSql() {
   std::string cols = "job_id, metrics_version", marks = "?, ?";
-  for (const char* c : kValueColumns) {
-    cols += std::string(", ") + c;
+  for (const std::string& c : valueColumns()) {
+    cols += ", " + c;
     marks += ", ?";
   }
   return "INSERT OR REPLACE INTO metrics(" + cols + ") VALUES(" + marks + ")";
@@ -67,7 +82,7 @@ void bindMetricsRow(SQLite::Statement& put, const std::string& job_id, const nlo
   put.bind(1, job_id);
   put.bind(2, results::kMetricsVersion);
   int k = 3;
-  for (const char* c : kValueColumns) {
+  for (const std::string& c : valueColumns()) {
     const auto it = m.find(c);
     if (it == m.end() || !it->is_number())
       put.bind(k);
@@ -121,15 +136,15 @@ std::map<std::string, std::map<std::string, double>> Store::storedMetrics() {
   std::map<std::string, std::map<std::string, double>> out;
   if (schemaVersion() < 2) return out;
   std::string cols = "job_id";
-  // A schema-2 store (read-only, not yet migrated) has no incidence columns.
-  const std::size_t n_cols = schemaVersion() < 3 ? std::size(kValueColumns) - 2 : std::size(kValueColumns);
-  for (std::size_t i = 0; i < n_cols; ++i) cols += std::string(", ") + kValueColumns[i];
+  // A store of an older schema (read-only, not yet migrated) has only its schema's columns.
+  const std::size_t n_cols = columnsOfSchema(schemaVersion());
+  for (std::size_t i = 0; i < n_cols; ++i) cols += ", " + valueColumns()[i];
   SQLite::Statement q(*db_, "SELECT " + cols + " FROM metrics");
   while (q.executeStep()) {
     auto& row = out[q.getColumn(0).getString()];
     for (std::size_t i = 0; i < n_cols; ++i) {
       const int k = static_cast<int>(i) + 1;
-      if (!q.getColumn(k).isNull()) row[kValueColumns[i]] = q.getColumn(k).getDouble();
+      if (!q.getColumn(k).isNull()) row[valueColumns()[i]] = q.getColumn(k).getDouble();
     }
   }
   return out;

@@ -115,7 +115,7 @@ TEST(StoreMetrics, ASchemaOneStoreIsReadableAndBackfilledByTheNextWriter) {
     Store store(dir / "s.db", Store::Mode::ReadWrite);
     jobs = fillStore(store);
     // Back to what rocksweep 1 left: no metrics table, no views, user_version 1.
-    store.database().exec("DROP VIEW v_jobs; DROP VIEW v_psd; DROP TABLE metrics; PRAGMA user_version=1");
+    store.database().exec("DROP VIEW v_jobs; DROP VIEW v_psd; DROP VIEW v_fragments; DROP TABLE metrics; PRAGMA user_version=1");
   }
   {
     Store reader(dir / "s.db", Store::Mode::ReadOnly);

@@ -21,7 +21,7 @@ namespace rocksweep::sweep {
 // recomputed bit-identically), never a half-written result read as done. Every write is one
 // BEGIN IMMEDIATE transaction, and a job's result and its `done` state share one.
 // Not thread-safe: one thread owns a Store (the writer thread during a run).
-inline constexpr int kStoreSchemaVersion = 3;
+inline constexpr int kStoreSchemaVersion = 4;
 
 struct QueuedJob {
   std::string job_id;
