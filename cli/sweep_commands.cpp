@@ -4,6 +4,7 @@
 
 #include <rocksweep/common/unit_warnings.hpp>
 #include <rocksweep/results/fragment_export.hpp>
+#include <rocksweep/results/trajectory_export.hpp>
 #include <rocksweep/sweep/hdf5_export.hpp>
 #include <rocksweep/sweep/store_contents.hpp>
 #include <rocksweep/sweep/run_sweep.hpp>
@@ -186,14 +187,15 @@ void registerSweepCommands(CLI::App& app) {
   }
   {
     struct Opts {
-      std::string db, out, fragments;
+      std::string db, out, fragments, trajectory, trajectory_out;
       bool json = false;
     };
     auto o = std::make_shared<Opts>();
     auto* cmd = app.add_subcommand("export",
                                    "Export every done job's parameters, metrics, PSD and fragments to HDF5 (layout: "
                                    "sweep/STORE.md) and/or block-size distributions per (d_i, H_i) point for trajectory "
-                                   "codes (--fragments; results/README.md)");
+                                   "codes (--fragments; results/README.md) and/or the fitted fragmentation laws in "
+                                   "trajectory codes' parameters (--trajectory; docs/TRAJECTORY.md)");
     cmd->add_option("--db", o->db, "store")->required();
     cmd->add_option("--hdf5", o->out, "output HDF5 file (its folder must exist)")->default_str("none");
     cmd->add_option("--fragments", o->fragments,
@@ -201,9 +203,28 @@ void registerSweepCommands(CLI::App& app) {
                     "number-volume (RBSD) table, volume classes, fitted power law and Rosin-Rammler (created if its "
                     "parent exists)")
         ->default_str("none");
+    cmd->add_option("--trajectory", o->trajectory,
+                    "fit the trajectory codes' laws and write them to --out: rockgis (trajectory.json, "
+                    "trajectory_parameters.csv, rockgis_parameters.txt), rocfall (+ rocfall_seeder.csv), rockyfor3d (+ "
+                    "rockyfor3d_blocks.csv) or all")
+        ->default_str("none");
+    cmd->add_option("--out", o->trajectory_out, "folder for --trajectory (created if its parent exists)")->default_str("none");
     cmd->add_flag("--json", o->json, "machine-readable output");
     cmd->callback([o] {
-      if (o->out.empty() && o->fragments.empty()) throw common::InputError("--hdf5", "give --hdf5 FILE, --fragments DIR or both");
+      if (o->out.empty() && o->fragments.empty() && o->trajectory.empty())
+        throw common::InputError("--hdf5", "give --hdf5 FILE, --fragments DIR, --trajectory FORMAT --out DIR, or several");
+      if (!o->trajectory.empty() && o->trajectory_out.empty())
+        throw common::InputError("--out", "--trajectory " + o->trajectory + " needs --out DIR");
+      if (o->trajectory.empty() && !o->trajectory_out.empty()) throw common::InputError("--out", "--out is the folder of --trajectory");
+      // Everything --trajectory writes is fitted before any file is made: a refused export creates nothing.
+      std::optional<results::TrajectoryExport> trajectory;
+      if (!o->trajectory.empty()) {
+        if (const auto& f = results::trajectoryFormats(); std::find(f.begin(), f.end(), o->trajectory) == f.end())
+          throw common::InputError("--trajectory", "unknown format '" + o->trajectory + "': one of rockgis, rocfall, rockyfor3d, all");
+        if (!std::filesystem::is_directory(o->trajectory_out)) common::requireOutputFile(o->trajectory_out, "--out");
+        const auto c = forOption("--db", [&] { return sweep::readFinishedJobs(o->db); });
+        trajectory = results::buildTrajectoryExport(c, o->trajectory);
+      }
       if (!o->out.empty()) common::requireOutputFile(o->out, "--hdf5");
       // The store is read before --fragments is made: a refused export creates nothing.
       std::optional<results::StoreContents> contents;
@@ -225,6 +246,18 @@ void registerSweepCommands(CLI::App& app) {
         if (!o->json)
           std::cout << "block-size distributions of " << r.n_points << " (d_i, H_i) points (" << r.n_jobs << " jobs) in "
                     << o->fragments << ": points.csv, fragments.json and one folder per point\n";
+      }
+      if (trajectory) {
+        common::makeOutputDir(o->trajectory_out, "--out");
+        const auto files = results::writeTrajectoryExport(*trajectory, o->trajectory_out);
+        nlohmann::json names = nlohmann::json::array();
+        for (const auto& f : files) names.push_back((std::filesystem::path(o->trajectory_out) / f).string());
+        j["trajectory"] = {{"format", o->trajectory}, {"dir", o->trajectory_out}, {"jobs", trajectory->n_jobs},
+                           {"fragmented", trajectory->n_fragmented}, {"points", trajectory->n_points}, {"files", names}};
+        if (!o->json)
+          std::cout << "trajectory-code laws (" << o->trajectory << ") of " << trajectory->n_jobs << " jobs ("
+                    << trajectory->n_fragmented << " fragmented, " << trajectory->n_points << " points) in " << o->trajectory_out
+                    << ": trajectory.json, trajectory_parameters.csv\n";
       }
       if (o->json) std::cout << j.dump(2) << "\n";
     });

@@ -18,6 +18,7 @@ add_library(rocksweep_results
   src/fragment_fits.cpp
   src/fragment_export.cpp
   src/launch_metrics.cpp
+  src/trajectory_export.cpp
   src/predict_distribution.cpp
   src/report_html.cpp
 )

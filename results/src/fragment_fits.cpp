@@ -1,4 +1,5 @@
 #include <rocksweep/results/fragment_fits.hpp>
+#include <rocksweep/results/interval.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -26,6 +27,29 @@ LineFit fitLine(const std::vector<double>& x, const std::vector<double>& y) {
   f.intercept = my - f.slope * mx;
   f.r_squared = syy > 0.0 ? (sxy * sxy) / (sxx * syy) : 1.0;
   return f;
+}
+
+LineFitIntervals fitLineWithIntervals(const std::vector<double>& x, const std::vector<double>& y) {
+  if (x.size() < 3) throw std::invalid_argument("a line with intervals needs three points or more");
+  LineFitIntervals out;
+  out.line = fitLine(x, y);
+  out.n = x.size();
+  const auto n = static_cast<double>(x.size());
+  const double mx = std::accumulate(x.begin(), x.end(), 0.0) / n;
+  double sxx = 0.0, sse = 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    sxx += (x[i] - mx) * (x[i] - mx);
+    const double r = y[i] - out.line.intercept - out.line.slope * x[i];
+    sse += r * r;
+  }
+  const double s2 = sse / (n - 2.0);
+  const double se_slope = std::sqrt(s2 / sxx), se_intercept = std::sqrt(s2 * (1.0 / n + mx * mx / sxx));
+  const double t = studentTQuantile(n - 2.0, 0.95);
+  out.slope_low = out.line.slope - t * se_slope, out.slope_high = out.line.slope + t * se_slope;
+  out.intercept_low = out.line.intercept - t * se_intercept, out.intercept_high = out.line.intercept + t * se_intercept;
+  out.x_min = *std::min_element(x.begin(), x.end());
+  out.x_max = *std::max_element(x.begin(), x.end());
+  return out;
 }
 
 FragmentFits fitFragments(const std::vector<double>& volumes_m3, const std::vector<double>& diameters_m,

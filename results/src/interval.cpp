@@ -21,15 +21,13 @@ Interval wilsonInterval(std::size_t k, std::size_t n, double level) {
   return {k == 0 ? 0.0 : std::max(0.0, centre - half), k == n ? 1.0 : std::min(1.0, centre + half)};
 }
 
-namespace {
-
-double tQuantile(double dof, double level) { return boost::math::quantile(boost::math::students_t(dof), 0.5 + 0.5 * level); }
-
-}  // namespace
+double studentTQuantile(double dof, double level) {
+  return boost::math::quantile(boost::math::students_t(dof), 0.5 + 0.5 * level);
+}
 
 std::optional<Interval> meanInterval(double value, double stddev, std::size_t n, double level) {
   if (n < 2) return std::nullopt;
-  const double h = tQuantile(static_cast<double>(n - 1), level) * stddev / std::sqrt(static_cast<double>(n));
+  const double h = studentTQuantile(static_cast<double>(n - 1), level) * stddev / std::sqrt(static_cast<double>(n));
   return Interval{value - h, value + h};
 }
 
@@ -40,7 +38,7 @@ Interval meanTInterval(const std::vector<double>& values, double level, double l
   double ss = 0.0;
   for (const double v : values) ss += (v - mean) * (v - mean);
   const double se = std::sqrt(ss / (n - 1.0)) / std::sqrt(n);
-  const double t = tQuantile(n - 1.0, level);
+  const double t = studentTQuantile(n - 1.0, level);
   return {std::clamp(mean - t * se, lo, hi), std::clamp(mean + t * se, lo, hi)};
 }
 

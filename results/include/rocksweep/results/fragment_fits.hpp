@@ -48,4 +48,15 @@ struct LineFit {
 };
 LineFit fitLine(const std::vector<double>& x, const std::vector<double>& y);
 
+// The line with the 95 % Student-t intervals (n - 2 degrees of freedom) of its intercept and slope
+// from the residual variance, and the fitted x range (the trajectory export's laws). Needs three
+// points or more with two distinct x (else throws std::invalid_argument).
+struct LineFitIntervals {
+  LineFit line;
+  std::size_t n = 0;
+  double intercept_low = 0.0, intercept_high = 0.0, slope_low = 0.0, slope_high = 0.0;
+  double x_min = 0.0, x_max = 0.0;
+};
+LineFitIntervals fitLineWithIntervals(const std::vector<double>& x, const std::vector<double>& y);
+
 }  // namespace rocksweep::results

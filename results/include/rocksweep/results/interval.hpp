@@ -24,4 +24,7 @@ std::optional<Interval> meanInterval(double value, double stddev, std::size_t n,
 // quantity's own range, e.g. [0, 1] for B_r); {lo, hi} for fewer than two values.
 Interval meanTInterval(const std::vector<double>& values, double level, double lo, double hi);
 
+// The two-sided Student-t quantile t(dof) at confidence `level` (0.95: t_0.975).
+double studentTQuantile(double dof, double level);
+
 }  // namespace rocksweep::results
