@@ -215,12 +215,14 @@ void registerSweepCommands(CLI::App& app) {
         throw common::InputError("--hdf5", "give --hdf5 FILE, --fragments DIR, --trajectory FORMAT --out DIR, or several");
       if (!o->trajectory.empty() && o->trajectory_out.empty())
         throw common::InputError("--out", "--trajectory " + o->trajectory + " needs --out DIR");
-      if (o->trajectory.empty() && !o->trajectory_out.empty()) throw common::InputError("--out", "--out is the folder of --trajectory");
+      if (o->trajectory.empty() && !o->trajectory_out.empty())
+        throw common::InputError("--out", "--out is the folder of --trajectory");
       // Everything --trajectory writes is fitted before any file is made: a refused export creates nothing.
       std::optional<results::TrajectoryExport> trajectory;
       if (!o->trajectory.empty()) {
         if (const auto& f = results::trajectoryFormats(); std::find(f.begin(), f.end(), o->trajectory) == f.end())
-          throw common::InputError("--trajectory", "unknown format '" + o->trajectory + "': one of rockgis, rocfall, rockyfor3d, all");
+          throw common::InputError("--trajectory",
+                                   "unknown format '" + o->trajectory + "': one of rockgis, rocfall, rockyfor3d, all");
         if (!std::filesystem::is_directory(o->trajectory_out)) common::requireOutputFile(o->trajectory_out, "--out");
         const auto c = forOption("--db", [&] { return sweep::readFinishedJobs(o->db); });
         trajectory = results::buildTrajectoryExport(c, o->trajectory);
@@ -252,8 +254,9 @@ void registerSweepCommands(CLI::App& app) {
         const auto files = results::writeTrajectoryExport(*trajectory, o->trajectory_out);
         nlohmann::json names = nlohmann::json::array();
         for (const auto& f : files) names.push_back((std::filesystem::path(o->trajectory_out) / f).string());
-        j["trajectory"] = {{"format", o->trajectory}, {"dir", o->trajectory_out}, {"jobs", trajectory->n_jobs},
-                           {"fragmented", trajectory->n_fragmented}, {"points", trajectory->n_points}, {"files", names}};
+        j["trajectory"] = {{"format", o->trajectory},        {"dir", o->trajectory_out},
+                           {"jobs", trajectory->n_jobs},     {"fragmented", trajectory->n_fragmented},
+                           {"points", trajectory->n_points}, {"files", names}};
         if (!o->json)
           std::cout << "trajectory-code laws (" << o->trajectory << ") of " << trajectory->n_jobs << " jobs ("
                     << trajectory->n_fragmented << " fragmented, " << trajectory->n_points << " points) in " << o->trajectory_out

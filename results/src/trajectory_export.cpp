@@ -106,8 +106,8 @@ nlohmann::json powerLaw(const std::vector<double>& x, const std::vector<double>&
   try {
     const LineFitIntervals f = fitLineWithIntervals(lx, ly);
     return {{"form", form},
-            {coefficient_name, param(std::exp(f.line.intercept), std::exp(f.intercept_low), std::exp(f.intercept_high),
-                                     coefficient_unit)},
+            {coefficient_name,
+             param(std::exp(f.line.intercept), std::exp(f.intercept_low), std::exp(f.intercept_high), coefficient_unit)},
             {exponent_name, param(f.line.slope, f.slope_low, f.slope_high, "1")},
             {"r_squared_log", f.line.r_squared},
             {"n_jobs", f.n},
@@ -121,8 +121,8 @@ nlohmann::json meanLaw(const std::vector<double>& v, const std::string& unit, do
   if (v.empty()) return {{"error", "no job has it"}, {"n_jobs", 0}};
   const Spread s = Spread::of(v);
   const Interval iv = meanTInterval(v, 0.95, lo, hi);
-  return {{"value", s.mean}, {"interval_95", {iv.low, iv.high}}, {"stddev", s.stddev}, {"unit", unit}, {"n_jobs", v.size()},
-          {"range", rangeJson(s.min, s.max, unit)}};
+  return {{"value", s.mean},    {"interval_95", {iv.low, iv.high}},      {"stddev", s.stddev}, {"unit", unit},
+          {"n_jobs", v.size()}, {"range", rangeJson(s.min, s.max, unit)}};
 }
 
 // The 1-2-5 mass classes [lower, upper) kg that span the masses.
@@ -252,7 +252,8 @@ TrajectoryExport buildTrajectoryExport(const StoreContents& contents, const std:
         {"form", "P_survive = exp(-a (d_i / 1 m)^b g H_i) = 1 - P(fragmented); fragmented: largest piece < " +
                      formatNumber(share) + " of the block"},
         {"a", param(f.a, f.a_95.low, f.a_95.high, "kg/J")},
-        {"b", f.b_95.high > f.b_95.low ? param(f.b, f.b_95.low, f.b_95.high, "1") : nlohmann::json{{"value", f.b}, {"unit", "1"}}},
+        {"b",
+         f.b_95.high > f.b_95.low ? param(f.b, f.b_95.low, f.b_95.high, "1") : nlohmann::json{{"value", f.b}, {"unit", "1"}}},
         {"interval_method", "profile likelihood (binomial maximum likelihood on every point's k of n)"},
         {"n_points", a.groups.size()},
         {"range", {{"specific_energy_J_kg", {f.e_min, f.e_max}}, {"block_diameter_m", {f.d_min_m, f.d_max_m}}}}};
@@ -270,7 +271,8 @@ TrajectoryExport buildTrajectoryExport(const StoreContents& contents, const std:
   laws_json["fragment_count"] = powerLaw(en, nf, "n_fragments = k1 (E_n / 1 J)^k2", "k1", "k2", "J", "1");
   laws_json["new_area"] = powerLaw(en, area, "A_new = na1 (E_n / 1 J)^na2", "na1", "na2", "J", "m2");
   laws_json["survival_ratio"] = linearLaw(ar_q, q, "q = q1 AreaRatio + q2 (q: largest piece / block mass)", "q2", "q1", "1");
-  laws_json["fractal_b"] = linearLaw(ar_b, bvals, "b = b1 AreaRatio + b2, b = exp(ln(1 - q) / (D_f - 3)) per job", "b2", "b1", "1");
+  laws_json["fractal_b"] =
+      linearLaw(ar_b, bvals, "b = b1 AreaRatio + b2, b = exp(ln(1 - q) / (D_f - 3)) per job", "b2", "b1", "1");
   laws_json["launch_cone"] = {{"full_opening_deg", meanLaw(cones, "degree", 0.0, 360.0)},
                               {"speed_ratio", meanLaw(ratios, "1", 0.0, 1e300)}};
   nlohmann::json rockgis;
@@ -297,26 +299,30 @@ TrajectoryExport buildTrajectoryExport(const StoreContents& contents, const std:
                         : nlohmann::json(nullptr);
   std::set<std::string> versions;
   for (const auto& j : a.jobs) versions.insert(j.model_version);
-  out.document = {{"format_version", kTrajectoryFormatVersion},
-                  {"format", format},
-                  {"store", std::filesystem::absolute(contents.store).string()},
-                  {"model_versions", versions},
-                  {"n_jobs", out.n_jobs},
-                  {"n_fragmented", out.n_fragmented},
-                  {"n_points", out.n_points},
-                  {"fragmented_share", share},
-                  {"definitions",
-                   {{"E_n", "normal impact energy 1/2 M (v cos theta)^2 of the block (rockfall.impact_speed_m_s, impact_angle_deg), J"},
-                    {"A_new", "new surface: sum over the fragments of 6 V_k^(2/3) minus 6 V_0^(2/3) (equivalent cubes, as RockGIS; fines excluded), m2"},
-                    {"AreaRatio", "A_new / (A_new + 6 V_0^(2/3)) (RockGIS's)"},
-                    {"q", "survival ratio: largest piece / block mass"},
-                    {"D_f", "number-volume power-law exponent of the job's fragments"},
-                    {"cone", "twice the half-angle about the mass-weighted mean launch direction holding 90 % of the first impact's fragment mass"}}},
-                  {"laws", laws_json},
-                  {"rockgis", rockgis}};
+  out.document = {
+      {"format_version", kTrajectoryFormatVersion},
+      {"format", format},
+      {"store", std::filesystem::absolute(contents.store).string()},
+      {"model_versions", versions},
+      {"n_jobs", out.n_jobs},
+      {"n_fragmented", out.n_fragmented},
+      {"n_points", out.n_points},
+      {"fragmented_share", share},
+      {"definitions",
+       {{"E_n", "normal impact energy 1/2 M (v cos theta)^2 of the block (rockfall.impact_speed_m_s, impact_angle_deg), J"},
+        {"A_new",
+         "new surface: sum over the fragments of 6 V_k^(2/3) minus 6 V_0^(2/3) (equivalent cubes, as RockGIS; fines excluded), "
+         "m2"},
+        {"AreaRatio", "A_new / (A_new + 6 V_0^(2/3)) (RockGIS's)"},
+        {"q", "survival ratio: largest piece / block mass"},
+        {"D_f", "number-volume power-law exponent of the job's fragments"},
+        {"cone",
+         "twice the half-angle about the mass-weighted mean launch direction holding 90 % of the first impact's fragment mass"}}},
+      {"laws", laws_json},
+      {"rockgis", rockgis}};
 
-  std::string params = csvLine({"code", "name", "value", "low_95", "high_95", "unit", "range_min", "range_max", "range_unit",
-                                "n_jobs", "meaning"});
+  std::string params = csvLine(
+      {"code", "name", "value", "low_95", "high_95", "unit", "range_min", "range_max", "range_unit", "n_jobs", "meaning"});
   params += parameterRow("RockGIS", "na1", rockgis["na1"], na, "A_new = na1 E_n^na2 (E_n in J, A_new in m2)");
   params += parameterRow("RockGIS", "na2", rockgis["na2"], na, "exponent of the new-area law");
   params += parameterRow("RockGIS", "b1", rockgis["b1"], fb, "b = b1 AreaRatio + b2 (slope)");
@@ -352,7 +358,8 @@ TrajectoryExport buildTrajectoryExport(const StoreContents& contents, const std:
     std::string txt = "# RockGIS fragmentation parameters fitted by rocksweep (trajectory.json has the intervals and ranges)\n";
     for (const char* k : {"na1", "na2", "b1", "b2", "q1", "q2", "MinAreaRatio", "VminFrag", "Cone"}) {
       const auto& p = rockgis[k];
-      txt += std::string(k) + " = " + (p.is_object() && p.contains("value") ? formatNumber(p["value"].get<double>()) : "n/a") + "\n";
+      txt +=
+          std::string(k) + " = " + (p.is_object() && p.contains("value") ? formatNumber(p["value"].get<double>()) : "n/a") + "\n";
     }
     out.files.emplace_back("rockgis_parameters.txt", txt);
   }
@@ -369,8 +376,8 @@ TrajectoryExport buildTrajectoryExport(const StoreContents& contents, const std:
                                tables.seeder);
   if (format == "rockyfor3d" || format == "all")
     out.files.emplace_back("rockyfor3d_blocks.csv",
-                           csvLine({"point", "block_diameter_m", "drop_height_m", "mass_lower_kg", "mass_upper_kg", "volume_mean_m3",
-                                    "d1_m", "d2_m", "d3_m", "shape", "probability"}) +
+                           csvLine({"point", "block_diameter_m", "drop_height_m", "mass_lower_kg", "mass_upper_kg",
+                                    "volume_mean_m3", "d1_m", "d2_m", "d3_m", "shape", "probability"}) +
                                tables.blocks);
   return out;
 }

@@ -7,14 +7,15 @@ rocksweep_add_gtest(results_tests
     test_predict.cpp
     test_two_part_fit.cpp
     test_fragments.cpp
+    test_trajectory_export.cpp
   # rocksweep_sweep only to build and read synthetic stores with the real Store.
   LIBS rocksweep_test_store rocksweep_results rocksweep_sweep SQLiteCpp SQLite::SQLite3
   LABELS unit)
-set_source_files_properties(test_fragments.cpp test_report_cli.cpp test_incidence_cli.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+set_source_files_properties(test_fragments.cpp test_report_cli.cpp test_incidence_cli.cpp test_trajectory_cli.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 # Drives the real `rocksweep` executable (charts, predict; and run on the smoke sweep).
 rocksweep_add_gtest(results_cli_tests
-  SOURCES test_results_cli.cpp test_report_cli.cpp test_incidence_cli.cpp
+  SOURCES test_results_cli.cpp test_report_cli.cpp test_incidence_cli.cpp test_trajectory_cli.cpp
   LIBS rocksweep_test_store rocksweep_results rocksweep_sweep SQLiteCpp SQLite::SQLite3 nlohmann_json::nlohmann_json
   LABELS integration)
 add_dependencies(results_cli_tests rocksweep)

@@ -24,8 +24,8 @@ nlohmann::json launchMetrics(const nlohmann::json& result);
 // One fragment as the exports list it: launch (NaN where the result has none) and shape.
 struct FragmentRecord {
   double mass_kg = 0.0, volume_m3 = 0.0, diameter_m = 0.0;
-  int generation = -1;            // -1: the result has no generation key
-  std::string shape;              // "sphere", "polyhedron" or "" (not written)
+  int generation = -1;                     // -1: the result has no generation key
+  std::string shape;                       // "sphere", "polyhedron" or "" (not written)
   double a_m = 0.0, b_m = 0.0, c_m = 0.0;  // principal dimensions (polyhedra; 0 otherwise)
   bool has_launch = false, free = false, first_impact = false;
   double vx_m_s = 0.0, vy_m_s = 0.0, vz_m_s = 0.0, speed_m_s = 0.0, speed_ratio = 0.0, angle_deg = 0.0, azimuth_deg = 0.0;

@@ -22,8 +22,8 @@ inline constexpr int kTrajectoryFormatVersion = 1;
 const std::vector<std::string>& trajectoryFormats();
 
 struct TrajectoryExport {
-  nlohmann::json document;                                        // trajectory.json
-  std::vector<std::pair<std::string, std::string>> files;         // (name, text), trajectory.json included
+  nlohmann::json document;                                 // trajectory.json
+  std::vector<std::pair<std::string, std::string>> files;  // (name, text), trajectory.json included
   std::size_t n_jobs = 0, n_fragmented = 0, n_points = 0;
 };
 
