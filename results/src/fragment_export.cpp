@@ -2,6 +2,7 @@
 #include <rocksweep/results/interval.hpp>
 #include <rocksweep/results/fragment_export.hpp>
 #include <rocksweep/results/fragment_fits.hpp>
+#include <rocksweep/results/launch_metrics.hpp>
 
 #include <rocksweep/common/input_error.hpp>
 #include <rocksweep/common/scene_facts.hpp>
@@ -33,6 +34,8 @@ struct JobFragments {
   double block_mass_kg = 0.0;
   double density_kg_m3 = 0.0;  // of the block's rock: mass / volume of its fragments
   FragmentFits fits;
+  std::vector<FragmentRecord> records;  // launch and shape of each fragment (issue 29)
+  nlohmann::json launch;                // results::launchMetrics of the job ({} if it did not break)
 };
 
 std::string hexSeed(std::uint64_t seed) {
@@ -64,6 +67,8 @@ JobFragments fragmentsOf(const JobRecord& rec, const JobMetrics& m) {
   j.block_mass_kg = mass_sum + j.fines_kg;
   j.density_kg_m3 = volume_sum > 0.0 ? mass_sum / volume_sum : 0.0;
   j.fits = m.fits;
+  j.records = fragmentRecords(r);
+  j.launch = launchMetrics(r);
   return j;
 }
 
@@ -118,6 +123,17 @@ std::vector<PointData> collect(const StoreContents& contents, StoreAnalysis& a) 
   return points;
 }
 
+// Median (by count) of b/a or c/a over a point's polyhedral fragments; NaN without any.
+double shapeMedian(const PointData& p, bool c_axis) {
+  std::vector<double> v;
+  for (const auto& r : p.reps)
+    for (const auto& f : r.records)
+      if (f.shape == "polyhedron" && f.a_m > 0.0) v.push_back((c_axis ? f.c_m : f.b_m) / f.a_m);
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
 nlohmann::json fitsJson(const PointData& p) {
   std::vector<double> b, a, plr2, rs, ru, rr2;
   for (const auto& r : p.reps) {
@@ -160,19 +176,98 @@ nlohmann::json fitsJson(const PointData& p) {
                                           {"n_points", rr.n_points}}
                          : nlohmann::json(nullptr)},
         {"replicates", {{"size_m", spreadJson(rs)}, {"uniformity", spreadJson(ru)}, {"r_squared", spreadJson(rr2)}}}}}};
+  // Launch per replicate (results::launchMetrics, the store's launch columns) over the replicates
+  // that broke; shape medians of the polyhedral fragments (issue 29).
+  nlohmann::json launch = nlohmann::json::object();
+  for (const std::string& key : launchMetricKeys()) {
+    std::vector<double> v;
+    for (const auto& r : p.reps)
+      if (r.launch.contains(key)) v.push_back(r.launch.at(key).get<double>());
+    if (!v.empty()) launch[key] = spreadJson(v);
+  }
+  j["launch"] = std::move(launch);
+  const double ba = shapeMedian(p, false), ca = shapeMedian(p, true);
+  j["shape"] = {
+      {"b_over_a_median", std::isfinite(ba) ? nlohmann::json(ba) : nlohmann::json(nullptr)},
+      {"c_over_a_median", std::isfinite(ca) ? nlohmann::json(ca) : nlohmann::json(nullptr)},
+      {"dimensions", "principal dimensions a >= b >= c of the equivalent box (inertia tensor), polyhedral fragments only"}};
   return j;
 }
 
+// The columns fragments.csv appends after below_size_m (format 2, issue 29): empty where the
+// result has no such key (a job without a breakage event, an older engine).
+const std::vector<std::string>& launchShapeColumns() {
+  static const std::vector<std::string> c = {"generation",
+                                             "shape",
+                                             "a_m",
+                                             "b_m",
+                                             "c_m",
+                                             "b_over_a",
+                                             "c_over_a",
+                                             "launch_vx_m_s",
+                                             "launch_vy_m_s",
+                                             "launch_vz_m_s",
+                                             "launch_speed_m_s",
+                                             "launch_speed_ratio",
+                                             "launch_angle_from_normal_deg",
+                                             "launch_azimuth_deg",
+                                             "launch_free",
+                                             "first_impact"};
+  return c;
+}
+
+std::vector<std::string> launchShapeCells(const FragmentRecord* f) {
+  const auto num = [](double v) { return std::isfinite(v) ? formatNumber(v) : std::string(); };
+  if (!f) return std::vector<std::string>(launchShapeColumns().size());
+  const bool poly = f->shape == "polyhedron", l = f->has_launch;
+  return {f->generation >= 0 ? std::to_string(f->generation) : "",
+          f->shape,
+          poly ? num(f->a_m) : "",
+          poly ? num(f->b_m) : "",
+          poly ? num(f->c_m) : "",
+          poly && f->a_m > 0.0 ? num(f->b_m / f->a_m) : "",
+          poly && f->a_m > 0.0 ? num(f->c_m / f->a_m) : "",
+          l ? num(f->vx_m_s) : "",
+          l ? num(f->vy_m_s) : "",
+          l ? num(f->vz_m_s) : "",
+          l ? num(f->speed_m_s) : "",
+          l ? num(f->speed_ratio) : "",
+          l ? num(f->angle_deg) : "",
+          l ? num(f->azimuth_deg) : "",
+          l ? (f->free ? "1" : "0") : "",
+          l ? (f->first_impact ? "1" : "0") : ""};
+}
+
 std::string fragmentsCsv(const PointData& p) {
-  std::string s = csvLine({"replicate", "seed_hex", "job_id", "kind", "volume_m3", "mass_kg", "diameter_m", "below_size_m"});
+  std::vector<std::string> head = {"replicate", "seed_hex", "job_id",     "kind",
+                                   "volume_m3", "mass_kg",  "diameter_m", "below_size_m"};
+  head.insert(head.end(), launchShapeColumns().begin(), launchShapeColumns().end());
+  std::string s = csvLine(head);
   for (const auto& r : p.reps) {
-    for (std::size_t k = 0; k < r.volumes_m3.size(); ++k)
-      s += csvLine({r.replicate, r.seed_hex, r.job_id, "fragment", formatNumber(r.volumes_m3[k]), formatNumber(r.masses_kg[k]),
-                    formatNumber(r.diameters_m[k]), ""});
+    for (std::size_t k = 0; k < r.volumes_m3.size(); ++k) {
+      std::vector<std::string> row = {r.replicate,
+                                      r.seed_hex,
+                                      r.job_id,
+                                      "fragment",
+                                      formatNumber(r.volumes_m3[k]),
+                                      formatNumber(r.masses_kg[k]),
+                                      formatNumber(r.diameters_m[k]),
+                                      ""};
+      const auto more = launchShapeCells(k < r.records.size() ? &r.records[k] : nullptr);
+      row.insert(row.end(), more.begin(), more.end());
+      s += csvLine(row);
+    }
     // Fines: the mass the engine booked below d_min, one row, its volume at the rock's density.
-    s += csvLine({r.replicate, r.seed_hex, r.job_id, "fines",
-                  formatNumber(r.density_kg_m3 > 0.0 ? r.fines_kg / r.density_kg_m3 : 0.0), formatNumber(r.fines_kg), "",
-                  formatNumber(r.d_min_m)});
+    std::vector<std::string> fines = {r.replicate,
+                                      r.seed_hex,
+                                      r.job_id,
+                                      "fines",
+                                      formatNumber(r.density_kg_m3 > 0.0 ? r.fines_kg / r.density_kg_m3 : 0.0),
+                                      formatNumber(r.fines_kg),
+                                      "",
+                                      formatNumber(r.d_min_m)};
+    fines.resize(fines.size() + launchShapeColumns().size());
+    s += csvLine(fines);
   }
   return s;
 }
@@ -244,6 +339,51 @@ std::string volumeClassesCsv(const PointData& p) {
   return s;
 }
 
+// Pooled distributions of one point's fragments (issue 29): launch speed ratio, angle from the
+// normal and azimuth of the fragments with launch keys, b/a and c/a of the polyhedral ones, as
+// count and mass fractions per bin.
+std::string launchShapeCsv(const PointData& p) {
+  struct Quantity {
+    std::string name, unit;
+    double lo, per_unit;  // bins of width 1 / per_unit from lo (edges lo + k / per_unit: 0.3, not 3 x 0.1)
+    int bins;
+    double (*value)(const FragmentRecord&);
+    bool (*has)(const FragmentRecord&);
+  };
+  double top_ratio = 0.0;
+  for (const auto& r : p.reps)
+    for (const auto& f : r.records)
+      if (f.has_launch && std::isfinite(f.speed_ratio)) top_ratio = std::max(top_ratio, f.speed_ratio);
+  const auto launch = [](const FragmentRecord& f) { return f.has_launch; };
+  const auto poly = [](const FragmentRecord& f) { return f.shape == "polyhedron" && f.a_m > 0.0; };
+  const std::vector<Quantity> qs = {
+      {"launch_speed_ratio", "1", 0.0, 10.0, std::max(1, static_cast<int>(std::ceil(top_ratio * 10.0 + 1e-9))),
+       [](const FragmentRecord& f) { return f.speed_ratio; }, launch},
+      {"launch_angle_from_normal_deg", "degree", 0.0, 0.1, 18, [](const FragmentRecord& f) { return f.angle_deg; }, launch},
+      {"launch_azimuth_deg", "degree", -180.0, 1.0 / 30.0, 12, [](const FragmentRecord& f) { return f.azimuth_deg; }, launch},
+      {"b_over_a", "1", 0.0, 10.0, 10, [](const FragmentRecord& f) { return f.b_m / f.a_m; }, poly},
+      {"c_over_a", "1", 0.0, 10.0, 10, [](const FragmentRecord& f) { return f.c_m / f.a_m; }, poly}};
+  std::string s = csvLine({"quantity", "unit", "bin_lower", "bin_upper", "count", "count_fraction", "mass_fraction"});
+  for (const Quantity& q : qs) {
+    std::vector<double> count(static_cast<std::size_t>(q.bins), 0.0), mass(count.size(), 0.0);
+    double n = 0.0, m = 0.0;
+    for (const auto& r : p.reps)
+      for (const auto& f : r.records) {
+        if (!q.has(f)) continue;
+        const double v = q.value(f);
+        if (!std::isfinite(v)) continue;
+        const auto k = static_cast<std::size_t>(std::clamp(static_cast<int>(std::floor((v - q.lo) * q.per_unit)), 0, q.bins - 1));
+        count[k] += 1.0, mass[k] += f.mass_kg, n += 1.0, m += f.mass_kg;
+      }
+    if (n == 0.0) continue;
+    for (std::size_t k = 0; k < count.size(); ++k)
+      s += csvLine({q.name, q.unit, formatNumber(q.lo + static_cast<double>(k) / q.per_unit),
+                    formatNumber(q.lo + static_cast<double>(k + 1) / q.per_unit), formatNumber(count[k]),
+                    formatNumber(count[k] / n), formatNumber(mass[k] / m)});
+  }
+  return s;
+}
+
 nlohmann::json units() {
   nlohmann::json points = {{"folder", ""},
                            {"block_diameter_m", "m"},
@@ -254,16 +394,26 @@ nlohmann::json units() {
                         "power_law_exponent", "power_law_exponent_stddev", "power_law_r_squared", "rosin_rammler_uniformity",
                         "rosin_rammler_uniformity_stddev", "rosin_rammler_r_squared"})
     points[k] = "1";
+  points["launch_speed_ratio_mean"] = "1", points["launch_cone_half_angle_90_deg_mean"] = "degree";
+  points["max_fragment_speed_m_s_max"] = "m/s", points["b_over_a_median"] = "1", points["c_over_a_median"] = "1";
+  nlohmann::json fragments = {{"replicate", "1"},  {"seed_hex", ""},  {"job_id", ""},      {"kind", ""},
+                              {"volume_m3", "m3"}, {"mass_kg", "kg"}, {"diameter_m", "m"}, {"below_size_m", "m"}};
+  for (const std::string& c : launchShapeColumns())
+    fragments[c] = c == "shape"          ? ""
+                   : c.ends_with("_deg") ? "degree"
+                   : c.ends_with("_m_s") ? "m/s"
+                   : c.ends_with("_m")   ? "m"
+                                         : "1";
   return {{"points.csv", points},
-          {"fragments.csv",
-           {{"replicate", "1"},
-            {"seed_hex", ""},
-            {"job_id", ""},
-            {"kind", ""},
-            {"volume_m3", "m3"},
-            {"mass_kg", "kg"},
-            {"diameter_m", "m"},
-            {"below_size_m", "m"}}},
+          {"fragments.csv", fragments},
+          {"launch_shape.csv",
+           {{"quantity", ""},
+            {"unit", ""},
+            {"bin_lower", "the row's unit"},
+            {"bin_upper", "the row's unit"},
+            {"count", "1"},
+            {"count_fraction", "1"},
+            {"mass_fraction", "1"}}},
           {"number_volume.csv",
            {{"volume_m3", "m3"},
             {"volume_fraction_of_block", "1"},
@@ -305,10 +455,27 @@ FragmentExportReport writeFragmentExport(const StoreContents& contents, const st
   report.n_points = points.size();
   report.n_jobs = a.jobs.size();
   nlohmann::json all = nlohmann::json::array();
-  std::string index = csvLine({"folder", "block_diameter_m", "drop_height_m", "froude", "n_replicates", "n_fragments_mean",
-                               "fines_fraction_mean", "power_law_coefficient", "power_law_exponent", "power_law_exponent_stddev",
-                               "power_law_r_squared", "rosin_rammler_size_m", "rosin_rammler_size_stddev_m",
-                               "rosin_rammler_uniformity", "rosin_rammler_uniformity_stddev", "rosin_rammler_r_squared"});
+  std::string index = csvLine({"folder",
+                               "block_diameter_m",
+                               "drop_height_m",
+                               "froude",
+                               "n_replicates",
+                               "n_fragments_mean",
+                               "fines_fraction_mean",
+                               "power_law_coefficient",
+                               "power_law_exponent",
+                               "power_law_exponent_stddev",
+                               "power_law_r_squared",
+                               "rosin_rammler_size_m",
+                               "rosin_rammler_size_stddev_m",
+                               "rosin_rammler_uniformity",
+                               "rosin_rammler_uniformity_stddev",
+                               "rosin_rammler_r_squared",
+                               "launch_speed_ratio_mean",
+                               "launch_cone_half_angle_90_deg_mean",
+                               "max_fragment_speed_m_s_max",
+                               "b_over_a_median",
+                               "c_over_a_median"});
   for (const auto& p : points) {
     const std::string folder = pointFolder(p.group->block_diameter_m, p.group->drop_height_m);
     std::filesystem::create_directories(out_dir / folder, ec);
@@ -321,6 +488,7 @@ FragmentExportReport writeFragmentExport(const StoreContents& contents, const st
          std::vector<std::pair<std::string, std::string>>{{"fragments.csv", fragmentsCsv(p)},
                                                           {"number_volume.csv", numberVolumeCsv(p, block_volume_m3)},
                                                           {"volume_classes.csv", volumeClassesCsv(p)},
+                                                          {"launch_shape.csv", launchShapeCsv(p)},
                                                           {"fit.json", fits.dump(2) + "\n"}}) {
       writeText(out_dir / folder / name, text);
       report.files.push_back(std::filesystem::path(folder) / name);
@@ -333,14 +501,33 @@ FragmentExportReport writeFragmentExport(const StoreContents& contents, const st
       const auto& s = fit["replicates"][key];
       return s.is_object() ? optNumber(s[stat]) : std::string();
     };
+    auto launchStat = [](const nlohmann::json& fit, const char* key, const char* stat) {
+      return fit["launch"].contains(key) ? optNumber(fit["launch"][key][stat]) : std::string();
+    };
     auto pooled = [](const nlohmann::json& fit, const char* key) {
       return fit["pooled"].is_object() ? optNumber(fit["pooled"][key]) : std::string();
     };
-    index += csvLine({folder, formatNumber(d), formatNumber(p.group->drop_height_m), formatNumber(p.group->froude),
-                      std::to_string(p.reps.size()), formatNumber(p.group->n_fragments.mean),
-                      formatNumber(Spread::of(fines).mean), pooled(pl, "coefficient"), pooled(pl, "exponent"),
-                      rep(pl, "exponent", "stddev"), pooled(pl, "r_squared"), pooled(rr, "size_m"), rep(rr, "size_m", "stddev"),
-                      pooled(rr, "uniformity"), rep(rr, "uniformity", "stddev"), pooled(rr, "r_squared")});
+    index += csvLine({folder,
+                      formatNumber(d),
+                      formatNumber(p.group->drop_height_m),
+                      formatNumber(p.group->froude),
+                      std::to_string(p.reps.size()),
+                      formatNumber(p.group->n_fragments.mean),
+                      formatNumber(Spread::of(fines).mean),
+                      pooled(pl, "coefficient"),
+                      pooled(pl, "exponent"),
+                      rep(pl, "exponent", "stddev"),
+                      pooled(pl, "r_squared"),
+                      pooled(rr, "size_m"),
+                      rep(rr, "size_m", "stddev"),
+                      pooled(rr, "uniformity"),
+                      rep(rr, "uniformity", "stddev"),
+                      pooled(rr, "r_squared"),
+                      launchStat(fits, "launch_speed_ratio_mean", "mean"),
+                      launchStat(fits, "launch_cone_half_angle_90_deg", "mean"),
+                      launchStat(fits, "max_fragment_speed_m_s", "max"),
+                      optNumber(fits["shape"]["b_over_a_median"]),
+                      optNumber(fits["shape"]["c_over_a_median"])});
   }
   writeText(out_dir / "points.csv", index);
   report.files.emplace_back("points.csv");

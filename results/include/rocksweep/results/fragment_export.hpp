@@ -13,8 +13,9 @@
 
 namespace rocksweep::results {
 
-// Version of the fragments export layout (fragments.json `format_version`).
-inline constexpr int kFragmentsFormatVersion = 1;
+// Version of the fragments export layout (fragments.json `format_version`). 2 (issue 29): launch
+// and shape columns appended to fragments.csv and points.csv, launch_shape.csv, fit.json launch/shape.
+inline constexpr int kFragmentsFormatVersion = 2;
 
 struct FragmentExportReport {
   std::size_t n_points = 0;
@@ -24,8 +25,8 @@ struct FragmentExportReport {
 
 // Writes into out_dir (created if needed): points.csv (one row per point with its fitted
 // parameters), fragments.json (units, provenance, every point's fits with replicate spread) and a
-// folder per point d<d_i>m_H<H_i>m/ holding fragments.csv, number_volume.csv, volume_classes.csv
-// and fit.json. Throws InputError ("--db") when the store holds no finished rockfall job.
+// folder per point d<d_i>m_H<H_i>m/ holding fragments.csv, number_volume.csv, volume_classes.csv,
+// launch_shape.csv and fit.json. Throws InputError ("--db") when the store holds no finished rockfall job.
 FragmentExportReport writeFragmentExport(const StoreContents& contents, const std::filesystem::path& out_dir);
 
 // The fits of every point as fragments.json lists them (also used by the report).
