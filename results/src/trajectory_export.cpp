@@ -55,7 +55,9 @@ JobLaw lawOf(const JobRecord& rec, const JobMetrics& m, double share) {
   for (const auto& f : j.fragments) mass += f.mass_kg;
   const double block_mass = rf.value("block_mass_kg", mass);
   const double speed = rf.value("impact_speed_m_s", std::sqrt(2.0 * kStandardGravity * j.h_m));
-  const double normal = speed * std::cos(rf.value("impact_angle_deg", 0.0) * std::numbers::pi / 180.0);
+  // A result without the angle is older than the key: its impacts were vertical.
+  const double angle_deg = rf.contains("impact_angle_deg") ? rf.at("impact_angle_deg").get<double>() : 0.0;
+  const double normal = speed * std::cos(angle_deg * std::numbers::pi / 180.0);
   j.normal_J = 0.5 * block_mass * normal * normal;
   j.fragmented = isFragmented(m, share);
   j.survival = m.largest_fragment_fraction;

@@ -56,8 +56,13 @@ std::string firstNonFinite(const json& r) {
   }
   if (r.contains("fragments")) {
     for (std::size_t i = 0; i < r.at("fragments").size(); ++i) {
+      // Numbers and vectors of numbers; the launch and shape keys (issue 29) add text, flags and
+      // nulls (an angle a fragment at rest does not have).
       for (const auto& [k, v] : r.at("fragments")[i].items()) {
-        if (!finiteNumber(v)) return "fragments[" + std::to_string(i) + "]." + k;
+        if (v.is_number() && !finiteNumber(v)) return "fragments[" + std::to_string(i) + "]." + k;
+        if (v.is_array())
+          for (const auto& x : v)
+            if (!finiteNumber(x)) return "fragments[" + std::to_string(i) + "]." + k;
       }
     }
   }
