@@ -28,6 +28,7 @@ class AbT10Hook final : public BreakageHook {
         has_ground_(ctx.has_ground),
         ground_z_(ctx.ground_z_m),
         gravity_(ctx.gravity_m_s2),
+        slope_(ctx.gravity.tilted()),
         block_diameter_(ctx.initial_block_diameter_m),
         materials_(ctx.materials) {
     if (ctx.scene && ctx.scene->contains("output")) {
@@ -140,6 +141,7 @@ class AbT10Hook final : public BreakageHook {
     if (!s.breakable()[i]) return false;
     const double d = diameter(s, i);
     if (!canBreak(d, d_min_)) return false;
+    if (has_ground_ && slope_) return true;  // an infinite slope bounds nothing (docs/MODEL.md §8, Slope)
     const double m = s.mass()[i];
     double e = 0.5 * s.velocity()[i].squaredNorm() + 0.5 * s.angularVelocity()[i].squaredNorm() / (s.invInertia()[i] * m);
     if (has_ground_) e += gravity_ * std::max(0.0, s.position()[i].z() - s.radius()[i] - ground_z_);
@@ -238,6 +240,8 @@ class AbT10Hook final : public BreakageHook {
                           {"audit_max_excess_rel", t.audit_max_excess_rel},
                           {"fracture_energy_unpaid_J", t.fracture_unpaid_J},
                           {"unloaded_contacts", t.unloaded_contacts},
+                          {"crushed_particles", t.pinned},
+                          {"backed_partners", t.backed_partners},
                           {"virtual_damping_J", t.virtual_damping_J},
                           {"max_event_momentum_error_rel", t.max_momentum_error_rel},
                           {"max_event_angular_momentum_error_rel", t.max_angular_momentum_error_rel},
@@ -289,7 +293,9 @@ class AbT10Hook final : public BreakageHook {
   const BreakageParams& p_;
   std::mt19937_64* rng_;
   bool has_ground_;
-  double ground_z_, gravity_, block_diameter_, d_min_ = 0.0;
+  double ground_z_, gravity_;
+  bool slope_;
+  double block_diameter_, d_min_ = 0.0;
   const std::vector<Material>* materials_ = nullptr;
   std::vector<double> counts_above_;
   BreakageColumns col_;

@@ -30,11 +30,11 @@ std::vector<std::pair<std::string, double>> EventTotals::energyItems() const {
           {"fines_kinetic", fines_kinetic_J}, {"fines_potential", fines_potential_J},
           {"proxy_spin", proxy_spin_J},       {"velocity_factor", velocity_factor_J},
           {"push_out_potential", push_out_J}, {"new_contact_elastic", new_contact_elastic_J},
-          {"audit_correction", audit_J}};
+          {"audit_correction", audit_J},      {"crushing", crushing_J}};
 }
 
 BreakageEvents::BreakageEvents(BreakageParams params, const BreakageContext& ctx)
-    : p_(std::move(params)), rng_(ctx.rng), has_ground_(ctx.has_ground), ground_z_(ctx.ground_z_m), gravity_(ctx.gravity_m_s2) {}
+    : p_(std::move(params)), rng_(ctx.rng), has_ground_(ctx.has_ground), ground_z_(ctx.ground_z_m), gravity_(ctx.gravity) {}
 
 ContactUnloading BreakageEvents::unloadParent(BreakageHost& host, std::size_t i, double mass_kg, double d_m,
                                               double& virtual_damping) {
@@ -54,7 +54,7 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
   ParticleStore& s = host.particles();
   const std::vector<Material>& materials = host.materials();
   const double z_ref = has_ground_ ? ground_z_ : 0.0;
-  const auto potential = [&](double mass, double z) { return mass * gravity_ * (z - z_ref); };
+  const auto potential = [&](double mass, const Vec3& x) { return mass * gravity_.g_m_s2 * gravity_.height_m(x, z_ref); };
   // Two candidates within reach of each other's fragments (equal-volume spheres at the cells'
   // centroids poke out of the parent by up to their radius) would be placed blind to each other
   // and could share a contact: the second waits.
@@ -142,7 +142,10 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
     e.v = s.velocity()[i];
     e.w = s.angularVelocity()[i];
     e.generation = s.generation()[i] + 1;
-    e.items_J = un.withheld_J + un.elastic_tangential_J;
+    e.items_J = un.withheld_J + un.elastic_tangential_J + un.crushing_J;
+    t_.crushing_J += un.crushing_J;
+    t_.pinned += un.pinned ? 1 : 0;
+    t_.backed_partners += un.backed_partners;
     t_.fracture_J += un.withheld_J;
     t_.tangential_elastic_J += un.elastic_tangential_J;
     ReleaseInput rel;
@@ -179,7 +182,7 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
       b.position_m = place.position_m[f] - c_kept;
       // A proxy spins like its cell on average: the cell's mean principal moment.
       b.inertia_kg_m2 = fr.inertia_kg_m2.trace() / 3.0;
-      push_pe += potential(b.mass_kg, b.position_m.z()) - potential(b.mass_kg, e.x.z() + b.offset_m.z());
+      push_pe += potential(b.mass_kg, b.position_m) - potential(b.mass_kg, e.x + b.offset_m);
       rel.bodies.push_back(b);
       t_.min_proxy_fraction = std::min(t_.min_proxy_fraction, place.radius_m[f] / r_eq[f]);
     }
@@ -198,7 +201,7 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
       e.fines_p = r.fines_momentum_kg_m_s;
       e.fines_L = r.fines_angular_momentum_kg_m2_s;
     }
-    const double fines_pe = potential(e.fines_kg, e.x.z());
+    const double fines_pe = potential(e.fines_kg, e.x);
     t_.fines_kinetic_J += r.fines_kinetic_J;
     t_.fines_potential_J += fines_pe;
     t_.proxy_spin_J += r.proxy_spin_J;
@@ -254,22 +257,35 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
     const double new_elastic = host.elasticEnergy_J(idx[k]);
     t_.new_contact_elastic_J -= new_elastic;
     double items = e.items_J - new_elastic;
-    // Audit: an event may not create energy. If it would, the fragments' motion relative to their
-    // centre of mass is scaled down (momentum kept; the correction is booked in joules).
+    // Audit: an event may not create energy. If it would, the fragments' motion apart from their
+    // common rigid-body motion (the centre-of-mass velocity and the spin Omega that carries their
+    // angular momentum) is scaled down: momentum and angular momentum stay exact, and the
+    // correction is booked in joules.
     if (items < 0.0 && !idx[k].empty()) {
-      Eigen::Vector3d p = Eigen::Vector3d::Zero();
+      Eigen::Vector3d p = Eigen::Vector3d::Zero(), x_cm = Eigen::Vector3d::Zero();
       double m_sum = 0.0;
-      for (std::size_t j : idx[k]) p += mass[j] * vel[j], m_sum += mass[j];
+      for (std::size_t j : idx[k]) p += mass[j] * vel[j], x_cm += mass[j] * pos[j], m_sum += mass[j];
       const Eigen::Vector3d v_cm = p / m_sum;
+      x_cm /= m_sum;
+      Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d l_cm = Eigen::Vector3d::Zero();
+      for (std::size_t j : idx[k]) {
+        const Eigen::Vector3d r = pos[j] - x_cm;
+        inertia += mass[j] * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose()) + s2.inertiaWorld(j);
+        l_cm += r.cross(mass[j] * (vel[j] - v_cm)) + s2.spinMomentum(j);
+      }
+      const Eigen::Vector3d omega = inertia.ldlt().solve(l_cm);
       double k_rel = 0.0;
-      for (std::size_t j : idx[k])
-        k_rel += 0.5 * mass[j] * (vel[j] - v_cm).squaredNorm() +
-                 (s2.isPolyhedron(j) ? s2.rotationalEnergy_J(j) : 0.5 * spin[j].squaredNorm() / inv_i[j]);
+      for (std::size_t j : idx[k]) {
+        const Eigen::Vector3d u = vel[j] - v_cm - omega.cross(pos[j] - x_cm), sj = spin[j] - omega;
+        k_rel += 0.5 * mass[j] * u.squaredNorm() + 0.5 * sj.dot(s2.inertiaWorld(j) * sj);
+      }
       const double take = std::min(-items, k_rel);
       const double lambda = k_rel > 0.0 ? std::sqrt((k_rel - take) / k_rel) : 1.0;
       for (std::size_t j : idx[k]) {
-        vel[j] = v_cm + lambda * (vel[j] - v_cm), spin[j] *= lambda;
-        if (s2.isPolyhedron(j)) s2.angularMomentum()[j] *= lambda;
+        const Eigen::Vector3d rigid = v_cm + omega.cross(pos[j] - x_cm);
+        vel[j] = rigid + lambda * (vel[j] - rigid);
+        s2.setAngularVelocity(j, omega + lambda * (spin[j] - omega));
       }
       ++t_.audit_corrections;
       t_.audit_J += take;

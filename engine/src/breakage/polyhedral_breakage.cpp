@@ -10,7 +10,7 @@
 namespace rocksweep::engine::breakage {
 
 PolyhedralCut cutPolyhedron(const BreakageParams& p, double d_min_m, const PolyhedralParent& parent, const Vec3& contact_point_m,
-                            double breakage_probability, const Vec3& push_m, double gravity_m_s2, double z_ref_m,
+                            double breakage_probability, const Vec3& push_m, const Gravity& gravity, double z_ref_m,
                             std::mt19937_64& rng) {
   PolyhedralCut out;
   const shape::ConvexPolyhedron& body = *parent.shape;
@@ -35,6 +35,7 @@ PolyhedralCut cutPolyhedron(const BreakageParams& p, double d_min_m, const Polyh
   const double f = p.fragment_velocity_factor;
   Vec3 p_frag = Vec3::Zero(), l_frag = Vec3::Zero();  // at factor 1, before the push
   double ke_frag = 0.0, pe_frag = 0.0, m_frag = 0.0;
+  std::vector<Eigen::Matrix3d> tensors;  // each fragment's world inertia, for the push's spin correction
   if (!sampled.volumes_m3.empty() && f_curve < 1.0) {
     shape::PowerFitOptions options;
     options.iterations = p.laguerre_iterations;
@@ -63,14 +64,29 @@ PolyhedralCut cutPolyhedron(const BreakageParams& p, double d_min_m, const Polyh
       p_frag += pi.mass_kg * vk;
       l_frag += (x + c).cross(pi.mass_kg * vk) + jk * w;
       ke_frag += 0.5 * pi.mass_kg * vk.squaredNorm() + 0.5 * w.dot(jk * w);
-      pe_frag += pi.mass_kg * gravity_m_s2 * (x.z() + c.z() - z_ref_m);
+      pe_frag += pi.mass_kg * gravity.g_m_s2 * gravity.height_m(x + c, z_ref_m);
       m_frag += pi.mass_kg;
       pi.position_m = x + c + push_m;
       pi.velocity_m_s = f * vk;
       pi.angular_velocity_rad_s = f * w;
       pi.polyhedron = std::move(shape);
-      out.push_out_J += pi.mass_kg * gravity_m_s2 * push_m.z();
+      out.push_out_J += pi.mass_kg * gravity.g_m_s2 * gravity.rise_m(push_m);
       out.fragments.push_back(std::move(pi));
+      tensors.push_back(jk);
+    }
+  }
+  // The push moves every fragment by push_m, which would change their angular momentum about the
+  // origin by push_m x their momentum: one common spin correction takes it back (as the sphere
+  // path's release does), and the spin energy it changes is booked (`proxy_spin`).
+  const Vec3 l_push = push_m.cross(f * p_frag);
+  if (!out.fragments.empty() && l_push.squaredNorm() > 0.0) {
+    Eigen::Matrix3d j_sum = Eigen::Matrix3d::Zero();
+    for (const Eigen::Matrix3d& jk : tensors) j_sum += jk;
+    const Vec3 dw = -j_sum.ldlt().solve(l_push);
+    for (std::size_t k = 0; k < out.fragments.size(); ++k) {
+      const Vec3 w0 = out.fragments[k].angular_velocity_rad_s, w1 = w0 + dw;
+      out.push_spin_J += 0.5 * w0.dot(tensors[k] * w0) - 0.5 * w1.dot(tensors[k] * w1);
+      out.fragments[k].angular_velocity_rad_s = w1;
     }
   }
   std::stable_sort(out.fragments.begin(), out.fragments.end(),
@@ -79,7 +95,7 @@ PolyhedralCut cutPolyhedron(const BreakageParams& p, double d_min_m, const Polyh
   out.fines_momentum_kg_m_s = mass * v - p_frag;
   out.fines_angular_momentum_kg_m2_s = x.cross(mass * v) + parent.spin_momentum_kg_m2_s - l_frag;
   out.fines_kinetic_J = 0.5 * mass * v.squaredNorm() + 0.5 * w.dot(parent.spin_momentum_kg_m2_s) - ke_frag;
-  out.fines_potential_J = mass * gravity_m_s2 * (x.z() - z_ref_m) - pe_frag;
+  out.fines_potential_J = mass * gravity.g_m_s2 * gravity.height_m(x, z_ref_m) - pe_frag;
   out.velocity_factor_J = (1.0 - f * f) * ke_frag;
   return out;
 }

@@ -29,6 +29,7 @@
 #include <nlohmann/json.hpp>
 
 #include <rocksweep/common/scene_facts.hpp>
+#include <rocksweep/engine/gravity.hpp>
 #include <rocksweep/engine/material.hpp>
 #include <rocksweep/engine/particle_store.hpp>
 
@@ -40,6 +41,7 @@ struct BreakageContext {
   const nlohmann::json* scene = nullptr;             // the whole (validated) scene document
   std::mt19937_64* rng = nullptr;                    // the job's generator (seeded from scene seed)
   double gravity_m_s2 = common::defaultGravity_m_s2();
+  Gravity gravity{common::defaultGravity_m_s2()};  // with its direction: a slope turns it (gravity.hpp)
   bool has_ground = true;
   double ground_z_m = 0.0;
   int ground_material = 0;
@@ -80,6 +82,9 @@ struct ContactUnloading {
   double damping_J = 0.0;             // virtual damping during the unloading (booked as damping)
   double withheld_J = 0.0;            // energy kept back from the return (requested, if available)
   std::size_t contacts = 0;           // contacts unloaded (ground included)
+  std::size_t backed_partners = 0;    // partners held by their other contacts (no impulse)
+  bool pinned = false;                // squeezed: crushed, no impulse to anyone (docs/MODEL.md §6)
+  double crushing_J = 0.0;            // normal spring energy spent crushing a squeezed particle
 };
 
 // One breakage event: the particle at `parent` is removed and `fragments` are appended.

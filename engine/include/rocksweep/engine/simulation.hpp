@@ -98,6 +98,7 @@ class Simulation final : public BreakageHost {
   bool touchesGround(std::size_t i) const override;
   std::vector<std::uint8_t> touchingMask() const override;
   void addBreakageEnergy(double joules) override { breakage_J_ += joules; }
+  bool isBacked(std::size_t j, const Vec3& n_ij, double fn_ij) const;
   ContactUnloading unloadContacts(std::size_t i, double withhold_J) override;
   double groundWorkShare(std::size_t i) const override;
   double gravity_m_s2() const override { return config_.gravity_m_s2; }
@@ -120,7 +121,8 @@ class Simulation final : public BreakageHost {
   void computeForcesT();
   bool periodicChecks();  // true = stop
   bool checkStopRules();
-  void updateSleep();  // at stop checks: puts calm, unbreakable, touching particles to sleep
+  double heldForce_N(double mass_kg) const;  // a slow body under this net force is held (at rest, sleeping)
+  void updateSleep();                        // at stop checks: puts calm, unbreakable, touching particles to sleep
   // Free flight (free_flight.cpp): true if it advanced the particles along their parabolas.
   double lowestPoint_m(std::size_t i) const;  // a polyhedron's lowest vertex (world z)
   bool ballisticJump();

@@ -13,6 +13,7 @@
 #include <Eigen/Geometry>
 
 #include <rocksweep/engine/breakage/fragmentation.hpp>
+#include <rocksweep/engine/gravity.hpp>
 #include <rocksweep/engine/particle_store.hpp>
 
 namespace rocksweep::engine::breakage {
@@ -42,6 +43,7 @@ struct PolyhedralCut {
   double fines_potential_J = 0.0;  // m_f g (z_f - z_ref) at the fines' centre of mass
   double velocity_factor_J = 0.0;  // (1 - f^2) of the fragments' rigid-body kinetic energy
   double push_out_J = 0.0;         // potential energy the push gave the fragments (< 0 if lowered)
+  double push_spin_J = 0.0;        // spin energy the push's angular-momentum correction removed (< 0: added)
 };
 
 // Cuts the parent into polyhedral cells (small ones near `contact_point_m`, world) and releases
@@ -51,7 +53,7 @@ struct PolyhedralCut {
 // the rock's density and sum(fragments) + fines = parent to 1e-12; siblings do not overlap.
 // Deterministic for the same generator state.
 PolyhedralCut cutPolyhedron(const BreakageParams& p, double d_min_m, const PolyhedralParent& parent, const Vec3& contact_point_m,
-                            double breakage_probability, const Vec3& push_m, double gravity_m_s2, double z_ref_m,
+                            double breakage_probability, const Vec3& push_m, const Gravity& gravity, double z_ref_m,
                             std::mt19937_64& rng);
 
 }  // namespace rocksweep::engine::breakage
