@@ -345,6 +345,12 @@ TEST(BreakageEvent, ARunThatLosesEnergyWithoutACauseFailsLikeOneThatGains) {
   EXPECT_NE(r.value("failure", "").find("energy was lost without a cause"), std::string::npos) << r.value("failure", "");
   s["numerics"]["energy_tolerance"] = 0.01;
   EXPECT_EQ(runScene(s).at("status"), "ok");
+  // Three times the step: about 2.9 % short, beyond the default tolerance.
+  s["numerics"] = {{"dt_fraction", 0.6}};
+  const json coarse = runScene(s);
+  EXPECT_EQ(coarse.at("status"), "failed");
+  EXPECT_NE(coarse.value("failure", "").find("energy was lost without a cause by 0.02"), std::string::npos)
+      << coarse.value("failure", "");
 }
 
 TEST(BreakageEvent, SurfaceFractureWorkIsGriffithsEnergyOfTheNewCracks) {
