@@ -393,5 +393,6 @@ TEST(BreakageEvent, SurfaceFractureWorkIsRefusedForPolyhedralFragments) {
     EXPECT_NE(std::string(e.what()).find("$.breakage.fracture_energy"), std::string::npos) << e.what();
   }
   s["breakage"]["fragment_shape"] = "sphere";
+  s["numerics"] = {{"end_time_s", 1e-4}};  // accepted: the refusal is the polyhedral fragments' only
   EXPECT_EQ(runScene(s).at("status"), "ok");
 }
