@@ -39,7 +39,7 @@ void Simulation::computeForcesT() {
 
   double damp_J = 0.0, fric_J = 0.0, max_ov = 0.0;
   std::int64_t ov_i = -1, ov_j = -1;  // the worst pair (j = -1: the ground), for the failure message
-  std::uint8_t* zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;  // sleeping flags, if sleeping is on
+  std::uint8_t* zz = sleep_speed_ > 0.0 ? store_.column(cols_.asleep).data() : nullptr;  // sleeping flags, if on
   // A sleeper wakes only for a touching body kWakeFactor times faster than the sleep speed
   // (hysteresis: neighbours still settling at about the sleep speed would otherwise keep waking it).
   const double wake_speed = kWakeFactor * sleep_speed_;
@@ -47,9 +47,9 @@ void Simulation::computeForcesT() {
   const bool ground_share = config_.ground_work_split == GroundWorkSplit::kCompliance;
   std::size_t awake_contacts = 0;    // contacts that involve an awake particle (free flight needs 0)
   std::uint64_t ground_impacts = 0;  // ground contacts that began this step
-  double* load = kBreakage ? loading_work_.data() : nullptr;
-  double* maxw = kBreakage ? max_contact_work_.data() : nullptr;
-  Vec3* maxp = kBreakage ? max_contact_point_.data() : nullptr;
+  double* load = kBreakage ? store_.column(cols_.loading_work).data() : nullptr;
+  double* maxw = kBreakage ? store_.column(cols_.max_contact_work).data() : nullptr;
+  Vec3* maxp = kBreakage ? store_.column(cols_.max_contact_point).data() : nullptr;
 
   if (config_.gravity.tilted()) {
     // A slope turns gravity, not the plane (gravity.hpp).
@@ -65,11 +65,11 @@ void Simulation::computeForcesT() {
     }
   }
   // Rolling torque per particle (part of tq): step() books its work in the kicks that apply it.
-  if constexpr (kRolling) rolling_torque_.assign(n, Vec3::Zero());
-  Vec3* rt = kRolling ? rolling_torque_.data() : nullptr;
+  Vec3* rt = kRolling ? store_.column(cols_.rolling_torque).data() : nullptr;
+  if constexpr (kRolling) std::fill(rt, rt + n, Vec3::Zero());
   if constexpr (kBreakage && kCommit) {
-    std::fill(loading_work_.begin(), loading_work_.end(), 0.0);
-    std::fill(max_contact_work_.begin(), max_contact_work_.end(), 0.0);
+    std::fill(load, load + n, 0.0);
+    std::fill(maxw, maxw + n, 0.0);
   }
 
   for (std::size_t i = 0; i < n; ++i) {
@@ -209,8 +209,8 @@ void Simulation::computeForcesT() {
   if (config_.has_ground) {
     const double zg = config_.ground_z_m;
     const PairCoefficients* gcol = pairs + config_.ground_material;  // at(mat, ground) = mat*nm + g
-    PairState* gh = ground_history_.data();
-    std::uint8_t* gactive = ground_active_.data();
+    PairState* gh = store_.column(cols_.ground_history).data();
+    std::uint8_t* gactive = store_.column(cols_.ground_active).data();
     const std::int32_t* shp = shapes_ ? store_.shapeIndex().data() : nullptr;  // polyhedra: shape_forces.cpp
     for (std::size_t i = 0; i < n; ++i) {
       if (zz && zz[i]) continue;  // a sleeper's ground contact keeps its state

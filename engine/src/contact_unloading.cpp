@@ -74,7 +74,7 @@ ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
       contacts.back().energy0_J = HertzMindlin{pc}.normalEnergy_J(r[i], delta);
       contacts.back().force_on_particle = Vec3(0.0, 0.0, HertzMindlin{pc}.normal(r[i], m[i], delta, -v[i].z()).fn);
       out.elastic_normal_J += contacts.back().energy0_J;
-      if (ground_active_[i]) tangential(pc, r[i], delta, ground_history_[i]);
+      if (store_.column(cols_.ground_active)[i]) tangential(pc, r[i], delta, store_.column(cols_.ground_history)[i]);
     }
   }
   const auto off = nl_.offsets();
@@ -104,8 +104,8 @@ ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
     }
   }
   if (shapes_) {
-    if (poly_i && config_.has_ground && shape_ground_[i].touching) {
-      const ShapeContact& c = shape_ground_[i];
+    if (poly_i && config_.has_ground && store_.column(cols_.shape_ground)[i].touching) {
+      const ShapeContact& c = store_.column(cols_.shape_ground)[i];
       VirtualContact vc{0, true, &config_.pairs.at(mat[i], config_.ground_material), c.r_star_m, m[i]};
       vc.kind = VirtualContact::kShapeGround;
       contacts.push_back(vc);
@@ -168,7 +168,7 @@ ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
         if (c.kind == VirtualContact::kShapeGround) {
           // The polyhedron moved by dz: the ground plane lowered by dz, from its pose.
           const shape::Plane plane{Vec3::UnitZ(), config_.ground_z_m - (xs[0].z() - x[i].z())};
-          const shape::ContactGeometry g = narrow_->polyhedronHalfSpace(world_[i], plane);
+          const shape::ContactGeometry g = narrow_->polyhedronHalfSpace(store_.column(cols_.world)[i], plane);
           if (!g.touching) continue;
           const HertzMindlin law{*c.pc};
           const double sqrt_r = std::sqrt(c.r_eff);
@@ -252,7 +252,7 @@ ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
     const std::size_t b = bodies[k];
     v[b] = v_ref + shrink * (pv[k] - v_ref);
     kinetic2 += 0.5 * m[b] * v[b].squaredNorm();
-    if (k > 0 && sleep_speed_ > 0.0) asleep_[b] = 0, calm_[b] = 0;
+    if (k > 0 && sleep_speed_ > 0.0) store_.column(cols_.asleep)[b] = 0, store_.column(cols_.calm)[b] = 0;
   }
   out.kinetic_gain_J = kinetic2 - kinetic0;
   out.withheld_J = w > 0.0 ? kinetic1 - kinetic2 : 0.0;

@@ -82,7 +82,7 @@ void Simulation::rotatePolyhedraFreely(double tau_s) {
   auto q = store_.orientation();
   const auto l = store_.angularMomentum();
   const auto inertia = store_.principalInertia();
-  const std::uint8_t* zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;
+  const std::uint8_t* zz = sleep_speed_ > 0.0 ? store_.column(cols_.asleep).data() : nullptr;
   for (std::uint32_t i : poly_index_)
     if (!(zz && zz[i])) rotateFreely(q[i], w[i], l[i], inertia[i], tau_s);
   poses_stale_ = true;
@@ -93,7 +93,7 @@ bool Simulation::ballisticJump() {
   const double dt = dt_;
   const double g = config_.gravity_m_s2;
   const double g_normal = config_.gravity.normal_m_s2();  // toward the plane (flat: g)
-  const std::uint8_t* zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;
+  const std::uint8_t* zz = sleep_speed_ > 0.0 ? store_.column(cols_.asleep).data() : nullptr;
   std::span<Vec3> x = store_.position();
   std::span<Vec3> v = store_.velocity();
   std::span<const double> r = store_.radius();
@@ -124,7 +124,7 @@ bool Simulation::ballisticJump() {
   // Pairs: a fresh list holds every pair within its skin; the rest stay apart for the jump if no
   // pair's separation changes by the skin.
   rebuildNeighbors();  // (may re-sort the particles: fetch the columns again)
-  zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;
+  zz = sleep_speed_ > 0.0 ? store_.column(cols_.asleep).data() : nullptr;
   x = store_.position();
   v = store_.velocity();
   r = store_.radius();
@@ -189,7 +189,7 @@ void Simulation::writeFlightSnapshots(double tau_s) {
   const double end = time_ + tau_s;
   if (!(next_snapshot_time_ <= end)) return;
   const std::size_t n = store_.size();
-  const std::uint8_t* zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;
+  const std::uint8_t* zz = sleep_speed_ > 0.0 ? store_.column(cols_.asleep).data() : nullptr;
   const auto x = store_.position();
   const auto v = store_.velocity();
   // Copies: the frames are drawn from these, the store stays at the start of the jump.

@@ -34,6 +34,7 @@ std::size_t ParticleStore::append(const ParticleInit& p) {
   generation_.push_back(p.generation);
   breakable_.push_back(p.breakable ? 1 : 0);
   for (std::size_t c = 0; c < extra_.size(); ++c) extra_[c].push_back(extra_defaults_[c]);
+  for (auto& column : typed_) column->appendDefault();
   if (polyhedra_) {
     shape_.push_back(-1);
     orientation_.push_back(Quat::Identity());
@@ -72,6 +73,7 @@ std::size_t ParticleStore::appendPolyhedron(const ParticleInit& p) {
   generation_.push_back(p.generation);
   breakable_.push_back(p.breakable ? 1 : 0);
   for (std::size_t c = 0; c < extra_.size(); ++c) extra_[c].push_back(extra_defaults_[c]);
+  for (auto& column : typed_) column->appendDefault();
   shape_.push_back(index);
   orientation_.push_back(q);
   principal_inertia_.push_back(inertia);
@@ -162,6 +164,7 @@ std::vector<std::int64_t> ParticleStore::remove(std::span<const std::size_t> ind
   compact(generation_, map, kept);
   compact(breakable_, map, kept);
   for (auto& column : extra_) compact(column, map, kept);
+  for (auto& column : typed_) column->compact(map, kept);
   if (polyhedra_) {
     compact(shape_, map, kept);
     compact(orientation_, map, kept);
@@ -202,6 +205,7 @@ void ParticleStore::permute(std::span<const std::uint32_t> order) {
   permuteVector(generation_, order, si);
   permuteVector(breakable_, order, sb);
   for (auto& column : extra_) permuteVector(column, order, sd);
+  for (auto& column : typed_) column->permute(order);
   if (polyhedra_) {
     std::vector<std::int32_t> s32;
     std::vector<Quat> sq;
@@ -227,6 +231,7 @@ void ParticleStore::reserve(std::size_t n) {
   generation_.reserve(n);
   breakable_.reserve(n);
   for (auto& column : extra_) column.reserve(n);
+  for (auto& column : typed_) column->reserve(n);
   if (polyhedra_) {
     shape_.reserve(n);
     orientation_.reserve(n);

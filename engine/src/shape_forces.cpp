@@ -26,14 +26,11 @@ bool keyLess(const ShapeContact& x, const ShapeContact& y) { return x.id_a != y.
 }  // namespace
 
 void Simulation::refreshShapes() {
-  const std::size_t n = store_.size();
   const auto shp = store_.shapeIndex();
   poly_index_.clear();
-  for (std::size_t i = 0; i < n; ++i)
+  for (std::size_t i = 0; i < shp.size(); ++i)
     if (shp[i] >= 0) poly_index_.push_back(static_cast<std::uint32_t>(i));
-  world_.resize(n);
-  inv_inertia_world_.resize(n, Eigen::Matrix3d::Zero());
-  poses_stale_ = true;
+  poses_stale_ = true;  // the store carried (or defaulted) the poses: all are set again
 }
 
 void Simulation::rebuildShapePairs() {
@@ -72,11 +69,13 @@ void Simulation::updatePoses() {
   const auto x = store_.position();
   const auto q = store_.orientation();
   const auto inertia = store_.principalInertia();
-  const std::uint8_t* zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;
+  const std::uint8_t* zz = sleep_speed_ > 0.0 ? store_.column(cols_.asleep).data() : nullptr;
+  auto world = store_.column(cols_.world);
+  auto inv_inertia_world = store_.column(cols_.inv_inertia_world);
   for (std::uint32_t i : poly_index_) {
     if (!poses_stale_ && zz && zz[i]) continue;  // a sleeper's pose has not changed
-    world_[i].set(store_.polyhedron(i), x[i], q[i]);
-    inv_inertia_world_[i] = shape::inverseInertiaWorld(q[i], inertia[i].cwiseInverse());
+    world[i].set(store_.polyhedron(i), x[i], q[i]);
+    inv_inertia_world[i] = shape::inverseInertiaWorld(q[i], inertia[i].cwiseInverse());
   }
   poses_stale_ = false;
 }
@@ -87,7 +86,7 @@ void Simulation::kickPolyhedra(double half_dt_s, double rotate_dt_s) {
   auto l = store_.angularMomentum();
   const auto inertia = store_.principalInertia();
   const auto tq = store_.torque();
-  const std::uint8_t* zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;
+  const std::uint8_t* zz = sleep_speed_ > 0.0 ? store_.column(cols_.asleep).data() : nullptr;
   for (std::uint32_t i : poly_index_) {
     if (zz && zz[i]) continue;
     l[i] += half_dt_s * tq[i];
@@ -111,12 +110,15 @@ void Simulation::computeShapeForcesT() {
   Vec3* f = store_.force().data();
   Vec3* tq = store_.torque().data();
   const double dt = dt_;
-  std::uint8_t* zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;
+  std::uint8_t* zz = sleep_speed_ > 0.0 ? store_.column(cols_.asleep).data() : nullptr;
   const double wake_speed = kWakeFactor * sleep_speed_;
   const bool ground_share = config_.ground_work_split == GroundWorkSplit::kCompliance;
-  double* load = kBreakage ? loading_work_.data() : nullptr;
-  double* maxw = kBreakage ? max_contact_work_.data() : nullptr;
-  Vec3* maxp = kBreakage ? max_contact_point_.data() : nullptr;
+  double* load = kBreakage ? store_.column(cols_.loading_work).data() : nullptr;
+  double* maxw = kBreakage ? store_.column(cols_.max_contact_work).data() : nullptr;
+  Vec3* maxp = kBreakage ? store_.column(cols_.max_contact_point).data() : nullptr;
+  const auto world = store_.column(cols_.world);
+  const auto inv_inertia_world = store_.column(cols_.inv_inertia_world);
+  const auto shape_ground = store_.column(cols_.shape_ground);
   double damp_J = 0.0, fric_J = 0.0, max_ov = 0.0;
   std::int64_t ov_i = -1, ov_j = -1;
   std::size_t awake_contacts = 0;
@@ -128,7 +130,7 @@ void Simulation::computeShapeForcesT() {
     s.velocity_m_s = v[i];
     s.angular_velocity_rad_s = w[i];
     s.inv_mass_1_kg = im[i];
-    s.inv_inertia_world = shp[i] >= 0 ? inv_inertia_world_[i] : Eigen::Matrix3d(ii[i] * Eigen::Matrix3d::Identity());
+    s.inv_inertia_world = shp[i] >= 0 ? inv_inertia_world[i] : Eigen::Matrix3d(ii[i] * Eigen::Matrix3d::Identity());
     return s;
   };
   const auto sizeOf = [&](std::size_t i) { return shp[i] >= 0 ? store_.polyhedron(i).equivalentRadius_m() : r[i]; };
@@ -210,9 +212,9 @@ void Simulation::computeShapeForcesT() {
     const BodyState rest;  // the ground: at rest, infinite mass
     for (std::uint32_t i : poly_index_) {
       if (zz && zz[i]) continue;  // a sleeper's ground contact keeps its state
-      ShapeContact& c = shape_ground_[i];
+      ShapeContact& c = shape_ground[i];
       ContactGeometry g;
-      if (x[i].z() - r[i] < zg) g = narrow_->polyhedronHalfSpace(world_[i], ground);
+      if (x[i].z() - r[i] < zg) g = narrow_->polyhedronHalfSpace(world[i], ground);
       if (!g.touching) {
         close(c, i, -1);
         continue;
@@ -236,8 +238,8 @@ void Simulation::computeShapeForcesT() {
     const double rs = r[a] + r[b];
     ContactGeometry g;
     if ((x[b] - x[a]).squaredNorm() < rs * rs) {
-      g = shp[b] >= 0 ? narrow_->polyhedronPolyhedron(world_[a], world_[b], c.cache)
-                      : narrow_->polyhedronSphere(world_[a], x[b], r[b]);
+      g = shp[b] >= 0 ? narrow_->polyhedronPolyhedron(world[a], world[b], c.cache)
+                      : narrow_->polyhedronSphere(world[a], x[b], r[b]);
     }
     if (!g.touching) {
       close(c, a, static_cast<std::int64_t>(b));
@@ -283,8 +285,9 @@ double Simulation::shapeElasticEnergy_J(std::span<const std::uint8_t> selected) 
   double u = 0.0;
   for (const ShapeContact& c : shape_pairs_)
     if (c.touching && (selected[c.a] || selected[c.b])) u += c.elastic_J + c.state.spring_energy_J;
+  const auto shape_ground = store_.column(cols_.shape_ground);
   for (std::uint32_t i : poly_index_) {
-    const ShapeContact& c = shape_ground_[i];
+    const ShapeContact& c = shape_ground[i];
     if (c.touching && selected[i]) u += c.elastic_J + c.state.spring_energy_J;
   }
   return u;
@@ -303,7 +306,8 @@ Vec3 Simulation::pushOut_m(std::size_t i) const {
   // projections, before engine 0.9.0, ran off along the wedge between two nearly opposite
   // contacts: a fragment set pushed 5.4 cm into a third body (4.5 MJ of new contact energy).
   std::vector<std::pair<Vec3, double>> limits;
-  if (config_.has_ground && shape_ground_[i].touching) limits.emplace_back(Vec3::UnitZ(), shape_ground_[i].depth_m);
+  const ShapeContact& on_ground = store_.column(cols_.shape_ground)[i];
+  if (config_.has_ground && on_ground.touching) limits.emplace_back(Vec3::UnitZ(), on_ground.depth_m);
   for (const ShapeContact& c : shape_pairs_)
     if (c.touching && (c.a == i || c.b == i)) limits.emplace_back(c.a == i ? Vec3(-c.normal) : c.normal, c.depth_m);
   double deepest = 0.0;

@@ -18,14 +18,6 @@ namespace rocksweep::engine {
 namespace {
 constexpr std::uint64_t kCheckInterval = 50;  // steps between energy / stability / stop checks
 constexpr double kSlopeHeldFraction = 0.01;   // of the weight: held on a slope (heldForce_N)
-
-template <class T>
-void compactVector(std::vector<T>& v, std::span<const std::int64_t> map, std::size_t kept) {
-  for (std::size_t i = 0; i < map.size(); ++i) {
-    if (map[i] >= 0) v[static_cast<std::size_t>(map[i])] = v[i];
-  }
-  v.resize(kept);
-}
 }  // namespace
 
 const char* toString(StopReason r) {
@@ -55,12 +47,16 @@ Simulation::Simulation(SceneConfig config) : config_(std::move(config)), rng_(co
   }
   config_.particles.clear();  // the store owns the particles now
   config_.particles.shrink_to_fit();
-  ground_history_.assign(store_.size(), PairState{});
-  ground_active_.assign(store_.size(), 0);
+  cols_.x_at_build = store_.addTypedColumn<Vec3>(Vec3::Zero());
+  cols_.ground_history = store_.addTypedColumn<PairState>();
+  cols_.ground_active = store_.addTypedColumn<std::uint8_t>(0);
+  if (config_.rolling_resistance) cols_.rolling_torque = store_.addTypedColumn<Vec3>(Vec3::Zero());
   shapes_ = store_.hasPolyhedra();
   if (shapes_) {
     narrow_ = std::make_unique<shape::NarrowPhase>();
-    shape_ground_.assign(store_.size(), ShapeContact{});
+    cols_.shape_ground = store_.addTypedColumn<ShapeContact>();
+    cols_.world = store_.addTypedColumn<shape::WorldPolyhedron>();
+    cols_.inv_inertia_world = store_.addTypedColumn<Eigen::Matrix3d>(Eigen::Matrix3d::Zero());
     refreshShapes();
   }
   skin_ = config_.numerics.skin_fraction * r_max;
@@ -70,8 +66,8 @@ Simulation::Simulation(SceneConfig config) : config_(std::move(config)), rng_(co
   sleep_speed_ =
       config_.numerics.sleep_speed_m_s.value_or(config_.rockfall ? 5e-3 * config_.rockfall_info.impact_speed_m_s : 0.0);
   if (sleep_speed_ > 0.0) {
-    asleep_.assign(store_.size(), 0);
-    calm_.assign(store_.size(), 0);
+    cols_.asleep = store_.addTypedColumn<std::uint8_t>(0);
+    cols_.calm = store_.addTypedColumn<std::uint8_t>(0);
   }
   updateTimeStep(true);
   rebuildNeighbors();
@@ -84,26 +80,40 @@ Simulation::~Simulation() = default;
 void Simulation::setBreakageHook(std::unique_ptr<BreakageHook> hook) {
   hook_ = std::move(hook);
   if (!hook_) return;
-  loading_work_.assign(store_.size(), 0.0);
-  max_contact_work_.assign(store_.size(), 0.0);
-  max_contact_point_.assign(store_.size(), Vec3::Zero());
+  if (!cols_.loading_work.valid()) {
+    cols_.loading_work = store_.addTypedColumn<double>(0.0);
+    cols_.max_contact_work = store_.addTypedColumn<double>(0.0);
+    cols_.max_contact_point = store_.addTypedColumn<Vec3>(Vec3::Zero());
+  }
+  clearLoadingBooks();
   hook_->initialize(*this);
   updateBreakageActivity();
 }
 
 void Simulation::closeLoadingEpisodes() {
   // A last call without loading work closes every open loading episode in the hook.
-  std::fill(loading_work_.begin(), loading_work_.end(), 0.0);
-  std::fill(max_contact_work_.begin(), max_contact_work_.end(), 0.0);
+  auto load = store_.column(cols_.loading_work);
+  auto maxw = store_.column(cols_.max_contact_work);
+  std::fill(load.begin(), load.end(), 0.0);
+  std::fill(maxw.begin(), maxw.end(), 0.0);
   BreakageStepData data;
   data.time_s = time_;
   data.dt_s = dt_;
   data.step = steps_;
-  data.loading_work_J = loading_work_;
-  data.max_contact_work_J = max_contact_work_;
-  data.max_contact_point_m = max_contact_point_;
+  data.loading_work_J = load;
+  data.max_contact_work_J = maxw;
+  data.max_contact_point_m = store_.column(cols_.max_contact_point);
   data.episodes_end = true;
   hook_->afterStep(*this, data);
+}
+
+void Simulation::clearLoadingBooks() {
+  auto load = store_.column(cols_.loading_work);
+  auto maxw = store_.column(cols_.max_contact_work);
+  auto maxp = store_.column(cols_.max_contact_point);
+  std::fill(load.begin(), load.end(), 0.0);
+  std::fill(maxw.begin(), maxw.end(), 0.0);
+  std::fill(maxp.begin(), maxp.end(), Vec3::Zero());
 }
 
 void Simulation::updateBreakageActivity() {
@@ -177,24 +187,8 @@ void Simulation::spatialSort() {
     sort_order_[k] = static_cast<std::uint32_t>(i);
     sort_inverse_[i] = k;
   }
-  store_.permute(sort_order_);
-  std::vector<PairState> g(n);
-  for (std::size_t k = 0; k < n; ++k) g[k] = ground_history_[sort_order_[k]];
-  ground_history_.swap(g);
-  std::vector<std::uint8_t> ga(n);
-  for (std::size_t k = 0; k < n; ++k) ga[k] = ground_active_[sort_order_[k]];
-  ground_active_.swap(ga);
-  for (auto* flags : {&asleep_, &calm_}) {
-    if (sleep_speed_ <= 0.0) break;
-    for (std::size_t k = 0; k < n; ++k) ga[k] = (*flags)[sort_order_[k]];
-    flags->swap(ga);
-  }
-  if (shapes_) {
-    std::vector<ShapeContact> sg(n);
-    for (std::size_t k = 0; k < n; ++k) sg[k] = shape_ground_[sort_order_[k]];
-    shape_ground_.swap(sg);
-    refreshShapes();
-  }
+  store_.permute(sort_order_);  // every per-particle column, the engine's own included
+  if (shapes_) refreshShapes();
   nl_.permute(sort_inverse_);
 }
 
@@ -203,7 +197,7 @@ void Simulation::rebuildNeighbors() {
   if (nl_.builds() % 20 == 0) spatialSort();
   nl_.build(store_.position(), store_.radius(), skin_);
   const auto x = store_.position();
-  x_at_build_.assign(x.begin(), x.end());
+  std::copy(x.begin(), x.end(), store_.column(cols_.x_at_build).begin());
   if (shapes_) rebuildShapePairs();
 }
 
@@ -295,11 +289,11 @@ void Simulation::step() {
   const Vec3* tq = store_.torque().data();
   const double* im = store_.invMass().data();
   const double* ii = store_.invInertia().data();
-  const Vec3* x0 = x_at_build_.data();
+  const Vec3* x0 = store_.column(cols_.x_at_build).data();
   double max_disp2 = 0.0;
   Vec3 d_lo = Vec3::Constant(std::numeric_limits<double>::infinity()), d_hi = -d_lo;
-  const std::uint8_t* zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;
-  const Vec3* rt = rolling_torque_.empty() ? nullptr : rolling_torque_.data();
+  const std::uint8_t* zz = sleep_speed_ > 0.0 ? store_.column(cols_.asleep).data() : nullptr;
+  const Vec3* rt = cols_.rolling_torque.valid() ? store_.column(cols_.rolling_torque).data() : nullptr;
   for (std::size_t i = 0; i < n; ++i) {
     if (zz && zz[i]) {
       ++sleeping_particle_steps_;
@@ -339,8 +333,8 @@ void Simulation::step() {
   tq = store_.torque().data();
   im = store_.invMass().data();
   ii = store_.invInertia().data();
-  zz = sleep_speed_ > 0.0 ? asleep_.data() : nullptr;
-  rt = rolling_torque_.empty() ? nullptr : rolling_torque_.data();
+  zz = sleep_speed_ > 0.0 ? store_.column(cols_.asleep).data() : nullptr;
+  rt = cols_.rolling_torque.valid() ? store_.column(cols_.rolling_torque).data() : nullptr;
   for (std::size_t i = 0; i < n; ++i) {
     if (zz && zz[i]) continue;
     v[i] += (half * im[i]) * f[i];
@@ -378,9 +372,9 @@ void Simulation::step() {
     data.time_s = time_;
     data.dt_s = dt;
     data.step = steps_;
-    data.loading_work_J = loading_work_;
-    data.max_contact_work_J = max_contact_work_;
-    data.max_contact_point_m = max_contact_point_;
+    data.loading_work_J = store_.column(cols_.loading_work);
+    data.max_contact_work_J = store_.column(cols_.max_contact_work);
+    data.max_contact_point_m = store_.column(cols_.max_contact_point);
     hook_->afterStep(*this, data);
   }
   if (hook_) hook_->afterMotion(*this, time_);
@@ -434,8 +428,10 @@ void Simulation::updateSleep() {
   const auto m = store_.mass();
   const auto ii = store_.invInertia();
   const auto f = store_.force();
+  auto asleep = store_.column(cols_.asleep);
+  auto calm_count = store_.column(cols_.calm);
   for (std::size_t i = 0; i < n; ++i) {
-    if (asleep_[i]) continue;
+    if (asleep[i]) continue;
     // Calm: slow, touching something, held in balance (net force under half its weight: a slow
     // particle at the top of its flight, touching another in flight, is not at rest) and unable
     // to break.
@@ -444,8 +440,8 @@ void Simulation::updateSleep() {
     // A polyhedron must be in balance of torques too (not tipping over an edge at its slowest).
     const bool poly = store_.isPolyhedron(i);
     if (poly && calm) calm = store_.torque()[i].norm() < heldForce_N(m[i]) * store_.polyhedron(i).equivalentRadius_m();
-    calm_[i] = calm ? static_cast<std::uint8_t>(std::min(calm_[i] + 1, 2)) : 0;
-    if (calm_[i] < 2) continue;
+    calm_count[i] = calm ? static_cast<std::uint8_t>(std::min(calm_count[i] + 1, 2)) : 0;
+    if (calm_count[i] < 2) continue;
     // The little kinetic energy left is taken out as dissipation (the ledger stays closed).
     if (poly) {
       damping_J_ += 0.5 * m[i] * v[i].squaredNorm() + store_.rotationalEnergy_J(i);
@@ -455,7 +451,7 @@ void Simulation::updateSleep() {
     }
     v[i].setZero();
     w[i].setZero();
-    asleep_[i] = 1;
+    asleep[i] = 1;
   }
 }
 
@@ -468,7 +464,9 @@ double Simulation::heldForce_N(double mass_kg) const {
 }
 
 std::size_t Simulation::sleepingCount() const {
-  return static_cast<std::size_t>(std::count(asleep_.begin(), asleep_.end(), std::uint8_t{1}));
+  if (!cols_.asleep.valid()) return 0;
+  const auto asleep = store_.column(cols_.asleep);
+  return static_cast<std::size_t>(std::count(asleep.begin(), asleep.end(), std::uint8_t{1}));
 }
 
 bool Simulation::checkStopRules() {
@@ -628,8 +626,9 @@ double Simulation::elasticEnergy_J(std::span<const std::size_t> indices) const {
       const PairCoefficients& pc = config_.pairs.at(mat[i], config_.ground_material);
       const HertzMindlin law{pc};
       u += law.normalEnergy_J(r[i], delta);
-      if (ground_active_[i])
-        u += HertzMindlin::springEnergy_J(law.tangentialStiffness(law.sqrtRDelta(r[i], delta)), ground_history_[i].spring_m);
+      if (store_.column(cols_.ground_active)[i])
+        u += HertzMindlin::springEnergy_J(law.tangentialStiffness(law.sqrtRDelta(r[i], delta)),
+                                          store_.column(cols_.ground_history)[i].spring_m);
     }
   }
   if (shapes_) u += shapeElasticEnergy_J(sel);
@@ -698,7 +697,7 @@ std::vector<std::uint8_t> Simulation::touchingMask() const {
 }
 
 bool Simulation::touchesGround(std::size_t i) const {
-  if (shapes_ && store_.isPolyhedron(i)) return config_.has_ground && shape_ground_[i].touching;
+  if (shapes_ && store_.isPolyhedron(i)) return config_.has_ground && store_.column(cols_.shape_ground)[i].touching;
   return config_.has_ground && store_.position()[i].z() - store_.radius()[i] < config_.ground_z_m;
 }
 
@@ -785,15 +784,10 @@ std::vector<std::vector<std::size_t>> Simulation::replace(std::span<const Replac
       }
     }
   }
+  // The store carries every column through the removal; fragments start at each column's
+  // default (no ground contact, awake).
   const auto map = store_.remove(parents);
   const std::size_t kept = store_.size();
-  compactVector(ground_history_, map, kept);
-  compactVector(ground_active_, map, kept);
-  if (sleep_speed_ > 0.0) {  // (not asleep_.empty(): replacing the only particle empties it)
-    compactVector(asleep_, map, kept);
-    compactVector(calm_, map, kept);
-  }
-  if (shapes_) compactVector(shape_ground_, map, kept);
   nl_.remap(map, kept + n_new);
   std::vector<std::vector<std::size_t>> out;
   out.reserve(replacements.size());
@@ -801,21 +795,8 @@ std::vector<std::vector<std::size_t>> Simulation::replace(std::span<const Replac
     auto& idx = out.emplace_back();
     for (const auto& frag : rep.fragments) idx.push_back(store_.append(frag));
   }
-  ground_history_.resize(store_.size(), PairState{});
-  ground_active_.resize(store_.size(), 0);
-  if (sleep_speed_ > 0.0) {
-    asleep_.resize(store_.size(), 0);  // fragments start awake
-    calm_.resize(store_.size(), 0);
-  }
-  if (shapes_) {
-    shape_ground_.resize(store_.size(), ShapeContact{});
-    refreshShapes();
-  }
-  if (hook_) {
-    loading_work_.assign(store_.size(), 0.0);
-    max_contact_work_.assign(store_.size(), 0.0);
-    max_contact_point_.assign(store_.size(), Vec3::Zero());
-  }
+  if (shapes_) refreshShapes();
+  if (hook_) clearLoadingBooks();
   // The skin follows the largest particle now present (fragments are smaller than the block).
   double r_max = 0.0;
   for (double r : store_.radius()) r_max = std::max(r_max, r);

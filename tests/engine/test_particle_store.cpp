@@ -68,6 +68,34 @@ TEST(ParticleStore, AppendRemoveKeepsIdsOrderAndColumns) {
   EXPECT_EQ(s.radius()[0], 0.2);
 }
 
+TEST(ParticleStore, TypedColumnsFollowAppendRemoveAndPermute) {
+  // The engine keeps its per-particle state (ground contact, sleep flags, poses) in typed columns:
+  // one permute or removal must carry them with the particle, and new particles get the default.
+  ParticleStore s;
+  const Column<Vec3> spring = s.addTypedColumn<Vec3>(Vec3(-1, -1, -1));
+  for (int i = 0; i < 5; ++i) s.append(ball(i));
+  const Column<std::uint8_t> flag = s.addTypedColumn<std::uint8_t>(7);  // registered late: every particle has it
+  ASSERT_EQ(s.column(flag).size(), 5u);
+  EXPECT_EQ(s.column(flag)[4], 7);
+  for (std::size_t k = 0; k < 5; ++k)
+    s.column(spring)[k] = Vec3(10.0 * static_cast<double>(k), 0, 0), s.column(flag)[k] = static_cast<std::uint8_t>(k);
+  const std::vector<std::size_t> gone{1, 3};
+  s.remove(gone);
+  ASSERT_EQ(s.column(spring).size(), 3u);
+  EXPECT_EQ(s.column(spring)[1].x(), 20.0);
+  EXPECT_EQ(s.column(flag)[2], 4);
+  const auto k = s.append(ball(9.0));
+  EXPECT_EQ(s.column(spring)[k], Vec3(-1, -1, -1));
+  EXPECT_EQ(s.column(flag)[k], 7);
+  const std::vector<std::uint32_t> order{3, 2, 0, 1};
+  s.permute(order);
+  EXPECT_EQ(s.column(flag)[0], 7);
+  EXPECT_EQ(s.column(flag)[1], 4);
+  EXPECT_EQ(s.column(spring)[1].x(), 40.0);
+  EXPECT_EQ(s.id()[1], 4u);  // the particle and its typed values moved together
+  EXPECT_FALSE(Column<double>{}.valid());
+}
+
 TEST(SimulationSort, LargeSceneIsSortedInSpaceWithoutChangingThePhysics) {
   // 1200 particles in a shuffled order: the engine re-sorts them (cache locality); the ledger and
   // the set of ids must not notice.

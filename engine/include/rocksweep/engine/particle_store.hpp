@@ -4,6 +4,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -37,6 +38,14 @@ struct ParticleInit {
   Quat orientation = Quat::Identity();
 };
 
+// Handle of a typed column (ParticleStore::addTypedColumn); default-constructed: no column.
+template <class T>
+struct Column {
+  static constexpr std::size_t kNone = static_cast<std::size_t>(-1);
+  std::size_t slot = kNone;
+  bool valid() const noexcept { return slot != kNone; }
+};
+
 // Structure-of-arrays particle storage. Every column has size() entries; index i refers to the
 // same particle in every column until the next remove() or permute() (append() never moves
 // existing entries).
@@ -46,6 +55,11 @@ struct ParticleInit {
 // addColumn(); they are carried through remove() like every built-in column, and set to the
 // column's default value for appended particles. This is the recommended place for per-particle
 // breakage state (strength, cumulative specific energy, e_max, ...).
+//
+// Typed columns: per-particle values of any copyable type (the engine's contact state with the
+// ground, sleep flags, loading-work books, a polyhedron's world pose, ...), registered with
+// addTypedColumn() by whoever needs them and carried through append(), remove() and permute()
+// like the built-in columns, so that one permute() reorders every per-particle value there is.
 //
 // The rotational inertia of a sphere is scalar: a solid sphere's 2/5 m r^2 unless ParticleInit gives
 // another. Polyhedra (docs/POLYHEDRA.md §8) add columns that a sphere-only store never allocates:
@@ -79,6 +93,24 @@ class ParticleStore {
   std::int64_t findColumn(const std::string& name) const;
   std::span<double> column(std::size_t handle) { return extra_[handle]; }
   std::span<const double> column(std::size_t handle) const { return extra_[handle]; }
+
+  // Registers a typed column (every particle, present and future, starts at default_value).
+  template <class T>
+  Column<T> addTypedColumn(T default_value = T{}) {
+    auto c = std::make_unique<TypedColumn<T>>();
+    c->fill = std::move(default_value);
+    c->data.assign(size(), c->fill);
+    typed_.push_back(std::move(c));
+    return Column<T>{typed_.size() - 1};
+  }
+  template <class T>
+  std::span<T> column(Column<T> c) {
+    return static_cast<TypedColumn<T>&>(*typed_[c.slot]).data;
+  }
+  template <class T>
+  std::span<const T> column(Column<T> c) const {
+    return static_cast<const TypedColumn<T>&>(*typed_[c.slot]).data;
+  }
 
   // Column access. Spans stay valid until the next append()/remove()/reserve().
   std::span<const std::uint64_t> id() const { return id_; }
@@ -141,6 +173,32 @@ class ParticleStore {
   void enablePolyhedra();
   std::size_t appendPolyhedron(const ParticleInit& p);
   void dropUnusedShapes();
+  struct AnyColumn {
+    virtual ~AnyColumn() = default;
+    virtual void appendDefault() = 0;
+    virtual void compact(const std::vector<std::int64_t>& map, std::size_t kept) = 0;
+    virtual void permute(std::span<const std::uint32_t> order) = 0;
+    virtual void reserve(std::size_t n) = 0;
+  };
+  template <class T>
+  struct TypedColumn final : AnyColumn {
+    std::vector<T> data;
+    T fill{};
+    void appendDefault() override { data.push_back(fill); }
+    void compact(const std::vector<std::int64_t>& map, std::size_t kept) override {
+      for (std::size_t i = 0; i < map.size(); ++i)
+        if (map[i] >= 0) data[static_cast<std::size_t>(map[i])] = data[i];
+      data.resize(kept);
+    }
+    void permute(std::span<const std::uint32_t> order) override {
+      std::vector<T> next;
+      next.reserve(order.size());
+      for (std::uint32_t k : order) next.push_back(data[k]);
+      data.swap(next);
+    }
+    void reserve(std::size_t n) override { data.reserve(n); }
+  };
+  std::vector<std::unique_ptr<AnyColumn>> typed_;
   std::vector<std::string> extra_names_;
   std::vector<double> extra_defaults_;
   std::vector<std::vector<double>> extra_;

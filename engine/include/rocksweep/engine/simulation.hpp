@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <rocksweep/engine/breakage_hook.hpp>
+#include <rocksweep/engine/engine_columns.hpp>
 #include <rocksweep/engine/energy_ledger.hpp>
 #include <rocksweep/engine/neighbor_list.hpp>
 #include <rocksweep/engine/particle_store.hpp>
@@ -136,6 +137,7 @@ class Simulation final : public BreakageHost {
   // loading-work books and the hook is not called (nothing it could do would matter).
   void updateBreakageActivity();
   void closeLoadingEpisodes();  // tells the hook that every loading episode is over
+  void clearLoadingBooks();
   double elasticEnergyAll() const;
   // Polyhedra (shape_forces.cpp).
   void refreshShapes();      // index list and scratch after the particle set changed
@@ -153,13 +155,8 @@ class Simulation final : public BreakageHost {
   SceneConfig config_;
   ParticleStore store_;
   NeighborList nl_;
-  std::vector<Vec3> x_at_build_;
-  std::vector<PairState> ground_history_;    // contact state vs the ground, per particle
-  std::vector<std::uint8_t> ground_active_;  // 1 where ground_history_ is meaningful
-  // Sleeping (NumericsConfig::sleep_speed_m_s): 1 = frozen; calm_ counts checks in a row below the
-  // sleep speed. Both are empty when sleeping is off.
-  std::vector<std::uint8_t> asleep_, calm_;
-  double sleep_speed_ = 0.0;
+  EngineColumns cols_;                         // every per-particle value beyond the built-in columns (engine_columns.hpp)
+  double sleep_speed_ = 0.0;                   // NumericsConfig::sleep_speed_m_s; 0: sleeping off
   std::uint64_t sleeping_particle_steps_ = 0;  // particle-steps not integrated (the saving)
   std::uint64_t wake_ups_ = 0;
   std::size_t awake_contacts_ = 0;    // contacts involving an awake particle at the last step
@@ -168,19 +165,13 @@ class Simulation final : public BreakageHost {
   double ballistic_time_s_ = 0.0;
   bool breakage_active_ = false;
   std::uint64_t breakage_active_steps_ = 0;
-  std::vector<Vec3> rolling_torque_;  // per particle, only with rolling resistance (contact_forces.cpp)
-  std::vector<double> loading_work_, max_contact_work_;
-  std::vector<Vec3> max_contact_point_;
   std::vector<std::uint32_t> sort_order_, sort_inverse_, sort_key_, sort_count_;
   // Polyhedra: all empty in a sphere-only scene (only polyhedra break into polyhedra, so a scene
   // without any at the start never has one).
   bool shapes_ = false;
   bool poses_stale_ = true;
-  std::vector<std::uint32_t> poly_index_;           // particles that are polyhedra
-  std::vector<shape::WorldPolyhedron> world_;       // per particle: a polyhedron at its pose
-  std::vector<Eigen::Matrix3d> inv_inertia_world_;  // per particle (polyhedra)
-  std::vector<ShapeContact> shape_pairs_;           // neighbour pairs with a polyhedron
-  std::vector<ShapeContact> shape_ground_;          // per particle: a polyhedron on the ground
+  std::vector<std::uint32_t> poly_index_;  // particles that are polyhedra
+  std::vector<ShapeContact> shape_pairs_;  // neighbour pairs with a polyhedron
   std::unique_ptr<shape::NarrowPhase> narrow_;
   std::unique_ptr<BreakageHook> hook_;
   std::unique_ptr<SnapshotWriter> snapshots_;
