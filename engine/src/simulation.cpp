@@ -39,6 +39,13 @@ const char* toString(StopReason r) {
 }
 
 Simulation::Simulation(SceneConfig config) : config_(std::move(config)), rng_(config_.seed) {
+  contact_setup_.pairs = &config_.pairs;
+  contact_setup_.has_ground = config_.has_ground;
+  contact_setup_.ground_z_m = config_.ground_z_m;
+  contact_setup_.ground_material = config_.ground_material;
+  contact_setup_.ground_compliance_split = config_.ground_work_split == GroundWorkSplit::kCompliance;
+  contact_setup_.gravity = config_.gravity;
+  contact_setup_.gravity_m_s2 = config_.gravity_m_s2;
   store_.reserve(config_.particles.size());
   double r_max = 0.0;
   for (const auto& p : config_.particles) {

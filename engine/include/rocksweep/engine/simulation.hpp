@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <rocksweep/engine/breakage_hook.hpp>
+#include <rocksweep/engine/contact/contact_setup.hpp>
 #include <rocksweep/engine/engine_columns.hpp>
 #include <rocksweep/engine/energy_ledger.hpp>
 #include <rocksweep/engine/neighbor_list.hpp>
@@ -121,7 +122,9 @@ class Simulation final : public BreakageHost {
   void updateTimeStep(bool full);
   void computeForces(bool commit);
   template <bool kRolling, bool kBreakage, bool kCommit>
-  void computeForcesT();
+  void sphereForces(ContactTally& tally);
+  StepContext stepContext();
+  void commitTally(const ContactTally& tally, bool spheres);  // into the ledger and the run's counters
   bool periodicChecks();  // true = stop
   bool checkStopRules();
   double heldForce_N(double mass_kg) const;  // a slow body under this net force is held (at rest, sleeping)
@@ -153,6 +156,7 @@ class Simulation final : public BreakageHost {
   void fail(std::string reason);
 
   SceneConfig config_;
+  ContactSetup contact_setup_;  // the law table and ground the kernels read (from config_)
   ParticleStore store_;
   NeighborList nl_;
   EngineColumns cols_;                         // every per-particle value beyond the built-in columns (engine_columns.hpp)
