@@ -10,7 +10,7 @@ target_sources(rocksweep_engine PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/src/shape/power_weight_fit.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/shape/polyhedral_fragmenter.cpp
   # Polyhedra in the Simulation and the scene (phase B, docs/POLYHEDRA.md §8).
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/shape_forces.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/contact/polyhedral_contacts.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/shape_input.cpp
 )
 target_link_libraries(rocksweep_engine PRIVATE Qhull::qhull_r)

@@ -24,7 +24,20 @@ void Simulation::computeForces(bool commit) {
     rolling ? sphereForces<true, false, false>(tally) : sphereForces<false, false, false>(tally);
   }
   if (commit) commitTally(tally, true);
-  if (shapes_) computeShapeForces(commit);
+  if (!shapes_) return;
+  ContactTally shape_tally;
+  const StepContext step = stepContext();
+  if (!commit)
+    poly_->forces<false, false>(store_, cols_, contact_setup_, step, shape_tally);
+  else if (breakage)
+    poly_->forces<true, true>(store_, cols_, contact_setup_, step, shape_tally);
+  else
+    poly_->forces<false, true>(store_, cols_, contact_setup_, step, shape_tally);
+  if (commit) commitTally(shape_tally, false);
+}
+
+Vec3 Simulation::pushOut_m(std::size_t i) const {
+  return shapes_ ? poly_->pushOut_m(i, store_, cols_, config_.has_ground) : Vec3::Zero();
 }
 
 template <bool kRolling, bool kBreakage, bool kCommit>

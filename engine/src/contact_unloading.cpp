@@ -112,7 +112,7 @@ ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
       out.elastic_normal_J += c.elastic_J;
       if (c.active) out.elastic_tangential_J += c.state.spring_energy_J;
     }
-    for (const ShapeContact& c : shape_pairs_) {
+    for (const ShapeContact& c : shapePairs()) {
       if (!c.touching || (c.a != i && c.b != i)) continue;
       const std::size_t j = c.a == i ? c.b : c.a;
       VirtualContact vc{bodies.size(), false, &config_.pairs.at(mat[i], mat[j]), c.hertz_r_star_m, 1.0 / (im[i] + im[j])};
@@ -168,7 +168,7 @@ ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
         if (c.kind == VirtualContact::kShapeGround) {
           // The polyhedron moved by dz: the ground plane lowered by dz, from its pose.
           const shape::Plane plane{Vec3::UnitZ(), config_.ground_z_m - (xs[0].z() - x[i].z())};
-          const shape::ContactGeometry g = narrow_->polyhedronHalfSpace(store_.column(cols_.world)[i], plane);
+          const shape::ContactGeometry g = poly_->narrowPhase().polyhedronHalfSpace(store_.column(cols_.world)[i], plane);
           if (!g.touching) continue;
           const HertzMindlin law{*c.pc};
           const double sqrt_r = std::sqrt(c.r_eff);

@@ -83,9 +83,9 @@ void Simulation::rotatePolyhedraFreely(double tau_s) {
   const auto l = store_.angularMomentum();
   const auto inertia = store_.principalInertia();
   const std::uint8_t* zz = sleep_speed_ > 0.0 ? store_.column(cols_.asleep).data() : nullptr;
-  for (std::uint32_t i : poly_index_)
+  for (std::uint32_t i : poly_->indices())
     if (!(zz && zz[i])) rotateFreely(q[i], w[i], l[i], inertia[i], tau_s);
-  poses_stale_ = true;
+  poly_->markPosesStale();
 }
 
 bool Simulation::ballisticJump() {
@@ -196,7 +196,8 @@ void Simulation::writeFlightSnapshots(double tau_s) {
   std::vector<Vec3> xs(x.begin(), x.end()), vs(v.begin(), v.end());
   std::vector<Quat> qs(store_.orientation().begin(), store_.orientation().end());
   std::vector<Vec3> ws;
-  for (const std::uint32_t i : poly_index_) ws.push_back(store_.angularVelocity()[i]);
+  const std::span<const std::uint32_t> polyhedra = poly_ ? poly_->indices() : std::span<const std::uint32_t>{};
+  for (const std::uint32_t i : polyhedra) ws.push_back(store_.angularVelocity()[i]);
   const auto l = store_.angularMomentum();
   const auto inertia = store_.principalInertia();
   double turned = 0.0;  // the flight time the copies' orientations are at
@@ -209,8 +210,8 @@ void Simulation::writeFlightSnapshots(double tau_s) {
       xs[i] = x[i] + (s * v[i] + drop);
       vs[i] = v[i] + dv;
     }
-    for (std::size_t k = 0; k < poly_index_.size(); ++k) {
-      const std::uint32_t i = poly_index_[k];
+    for (std::size_t k = 0; k < polyhedra.size(); ++k) {
+      const std::uint32_t i = polyhedra[k];
       if (!(zz && zz[i])) rotateFreely(qs[i], ws[k], l[i], inertia[i], s - turned);
     }
     turned = s;

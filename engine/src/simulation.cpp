@@ -11,6 +11,7 @@
 #include <unordered_map>
 
 #include <rocksweep/engine/contact_law.hpp>
+#include <rocksweep/engine/integrate/verlet.hpp>
 #include <rocksweep/engine/snapshot_writer.hpp>
 
 namespace rocksweep::engine {
@@ -60,11 +61,11 @@ Simulation::Simulation(SceneConfig config) : config_(std::move(config)), rng_(co
   if (config_.rolling_resistance) cols_.rolling_torque = store_.addTypedColumn<Vec3>(Vec3::Zero());
   shapes_ = store_.hasPolyhedra();
   if (shapes_) {
-    narrow_ = std::make_unique<shape::NarrowPhase>();
+    poly_.emplace();
     cols_.shape_ground = store_.addTypedColumn<ShapeContact>();
     cols_.world = store_.addTypedColumn<shape::WorldPolyhedron>();
     cols_.inv_inertia_world = store_.addTypedColumn<Eigen::Matrix3d>(Eigen::Matrix3d::Zero());
-    refreshShapes();
+    poly_->refresh(store_);
   }
   skin_ = config_.numerics.skin_fraction * r_max;
   fixed_dt_ = config_.numerics.dt_s.has_value();
@@ -195,7 +196,7 @@ void Simulation::spatialSort() {
     sort_inverse_[i] = k;
   }
   store_.permute(sort_order_);  // every per-particle column, the engine's own included
-  if (shapes_) refreshShapes();
+  if (shapes_) poly_->refresh(store_);
   nl_.permute(sort_inverse_);
 }
 
@@ -205,7 +206,7 @@ void Simulation::rebuildNeighbors() {
   nl_.build(store_.position(), store_.radius(), skin_);
   const auto x = store_.position();
   std::copy(x.begin(), x.end(), store_.column(cols_.x_at_build).begin());
-  if (shapes_) rebuildShapePairs();
+  if (shapes_) poly_->rebuildPairs(store_, nl_);
 }
 
 namespace {
@@ -289,67 +290,23 @@ void Simulation::step() {
   const std::size_t n = store_.size();
   const double dt = dt_;
   const double half = 0.5 * dt;
-  Vec3* x = store_.position().data();
-  Vec3* v = store_.velocity().data();
-  Vec3* w = store_.angularVelocity().data();
-  const Vec3* f = store_.force().data();
-  const Vec3* tq = store_.torque().data();
-  const double* im = store_.invMass().data();
-  const double* ii = store_.invInertia().data();
-  const Vec3* x0 = store_.column(cols_.x_at_build).data();
-  double max_disp2 = 0.0;
-  Vec3 d_lo = Vec3::Constant(std::numeric_limits<double>::infinity()), d_hi = -d_lo;
-  const std::uint8_t* zz = sleep_speed_ > 0.0 ? store_.column(cols_.asleep).data() : nullptr;
-  const Vec3* rt = cols_.rolling_torque.valid() ? store_.column(cols_.rolling_torque).data() : nullptr;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (zz && zz[i]) {
-      ++sleeping_particle_steps_;
-    } else {
-      v[i] += (half * im[i]) * f[i];
-      const Vec3 w_old = w[i];
-      w[i] += (half * ii[i]) * tq[i];
-      // The rolling torque's share of this kick's rotational energy change, exactly: what it
-      // dissipated (booking it from the torque and one angular velocity over-counts when the
-      // resistance stops a rotation within a step).
-      if (rt) friction_J_ -= half * rt[i].dot(0.5 * (w_old + w[i]));
-      x[i] += dt * v[i];
-    }
-    // Sleepers too: the displacement box must see that they stay behind. (A polyhedron's turn needs
-    // no term: the list holds bounding spheres, which a rotation about the centroid leaves alone.)
-    const Vec3 d = x[i] - x0[i];
-    max_disp2 = std::max(max_disp2, d.squaredNorm());
-    d_lo = d_lo.cwiseMin(d);
-    d_hi = d_hi.cwiseMax(d);
-  }
+  const DriftSummary drift =
+      kickAndDrift(store_, store_.column(cols_.x_at_build), asleepFlags(), rollingTorque(), dt, friction_J_);
+  sleeping_particle_steps_ += drift.sleeping_particle_steps;
   // A pair's separation changed by |d_i - d_j|, bounded both by 2 max|d| (the classic skin/2
   // rule) and by the extent of the displacement box |d_hi - d_lo| (Galilean invariant: a group
   // moving together, e.g. in free fall, needs no rebuild). The list is stale only when both
   // bounds exceed the skin. Ground contacts do not use the list.
-  const bool moved = 4.0 * max_disp2 > skin_ * skin_ &&
-                     (!config_.numerics.galilean_rebuild || n == 0 || (d_hi - d_lo).squaredNorm() > skin_ * skin_);
+  const bool moved = 4.0 * drift.max_displacement2_m2 > skin_ * skin_ &&
+                     (!config_.numerics.galilean_rebuild || n == 0 ||
+                      (drift.displacement_hi - drift.displacement_lo).squaredNorm() > skin_ * skin_);
   // Polyhedra: the angular-momentum half kick and the free rotation replace the omega update
   // above (NO_SQUISH, docs/POLYHEDRA.md §2).
-  if (shapes_) kickPolyhedra(half, dt);
+  if (shapes_) kickPolyhedra(store_, poly_->indices(), asleepFlags(), half, dt);
   if (moved) rebuildNeighbors();
-  computeForces(true);  // may wake sleepers: zz reads the flags as they are now
-  // A rebuild may have re-sorted the store (spatialSort swaps every column for a new buffer):
-  // the pointers taken above are stale after it.
-  v = store_.velocity().data();
-  w = store_.angularVelocity().data();
-  f = store_.force().data();
-  tq = store_.torque().data();
-  im = store_.invMass().data();
-  ii = store_.invInertia().data();
-  zz = sleep_speed_ > 0.0 ? store_.column(cols_.asleep).data() : nullptr;
-  rt = cols_.rolling_torque.valid() ? store_.column(cols_.rolling_torque).data() : nullptr;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (zz && zz[i]) continue;
-    v[i] += (half * im[i]) * f[i];
-    const Vec3 w_old = w[i];
-    w[i] += (half * ii[i]) * tq[i];
-    if (rt) friction_J_ -= half * rt[i].dot(0.5 * (w_old + w[i]));
-  }
-  if (shapes_) kickPolyhedra(half, 0.0);
+  computeForces(true);  // may wake sleepers, and a rebuild may have re-sorted the store: the kick reads both afresh
+  kick(store_, asleepFlags(), rollingTorque(), dt, friction_J_);
+  if (shapes_) kickPolyhedra(store_, poly_->indices(), asleepFlags(), half, 0.0);
   time_ += dt;
   ++steps_;
   if (overlap_exceeded_) {
@@ -389,6 +346,12 @@ void Simulation::step() {
     snapshots_->write(store_, time_);
     advanceSnapshotTime();
   }
+}
+
+std::uint8_t* Simulation::asleepFlags() { return sleep_speed_ > 0.0 ? store_.column(cols_.asleep).data() : nullptr; }
+
+const Vec3* Simulation::rollingTorque() {
+  return cols_.rolling_torque.valid() ? store_.column(cols_.rolling_torque).data() : nullptr;
 }
 
 void Simulation::advanceSnapshotTime() {
@@ -638,7 +601,7 @@ double Simulation::elasticEnergy_J(std::span<const std::size_t> indices) const {
                                           store_.column(cols_.ground_history)[i].spring_m);
     }
   }
-  if (shapes_) u += shapeElasticEnergy_J(sel);
+  if (shapes_) u += poly_->elasticEnergy_J(store_, cols_, sel);
   return u;
 }
 
@@ -657,7 +620,7 @@ std::vector<std::size_t> Simulation::contactPartners(std::size_t i) const {
       if ((x[b] - x[a]).squaredNorm() < rsum * rsum) out.push_back(a == i ? b : a);
     }
   }
-  for (const ShapeContact& c : shape_pairs_)
+  for (const ShapeContact& c : shapePairs())
     if (c.touching && (c.a == i || c.b == i)) out.push_back(c.a == i ? c.b : c.a);
   std::sort(out.begin(), out.end());
   return out;
@@ -697,7 +660,7 @@ std::vector<std::uint8_t> Simulation::touchingMask() const {
       if ((x[b] - x[a]).squaredNorm() < rsum * rsum) touching[a] = touching[b] = 1;
     }
   }
-  for (const ShapeContact& c : shape_pairs_)
+  for (const ShapeContact& c : shapePairs())
     if (c.touching) touching[c.a] = touching[c.b] = 1;
   for (std::size_t i = 0; i < n; ++i) touching[i] |= touchesGround(i) ? 1 : 0;
   return touching;
@@ -722,7 +685,7 @@ std::size_t Simulation::contactCount() const {
       if ((x[b] - x[a]).squaredNorm() < rsum * rsum) ++c;
     }
   }
-  for (const ShapeContact& s : shape_pairs_) c += s.touching;
+  for (const ShapeContact& s : shapePairs()) c += s.touching;
   for (std::size_t i = 0; i < store_.size(); ++i) c += touchesGround(i) ? 1 : 0;
   return c;
 }
@@ -802,7 +765,7 @@ std::vector<std::vector<std::size_t>> Simulation::replace(std::span<const Replac
     auto& idx = out.emplace_back();
     for (const auto& frag : rep.fragments) idx.push_back(store_.append(frag));
   }
-  if (shapes_) refreshShapes();
+  if (shapes_) poly_->refresh(store_);
   if (hook_) clearLoadingBooks();
   // The skin follows the largest particle now present (fragments are smaller than the block).
   double r_max = 0.0;

@@ -2,6 +2,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <random>
 #include <span>
 #include <string>
@@ -9,6 +10,7 @@
 
 #include <rocksweep/engine/breakage_hook.hpp>
 #include <rocksweep/engine/contact/contact_setup.hpp>
+#include <rocksweep/engine/contact/polyhedral_contacts.hpp>
 #include <rocksweep/engine/engine_columns.hpp>
 #include <rocksweep/engine/energy_ledger.hpp>
 #include <rocksweep/engine/neighbor_list.hpp>
@@ -125,7 +127,7 @@ class Simulation final : public BreakageHost {
   void sphereForces(ContactTally& tally);
   StepContext stepContext();
   void commitTally(const ContactTally& tally, bool spheres);  // into the ledger and the run's counters
-  bool periodicChecks();  // true = stop
+  bool periodicChecks();                                      // true = stop
   bool checkStopRules();
   double heldForce_N(double mass_kg) const;  // a slow body under this net force is held (at rest, sleeping)
   void updateSleep();                        // at stop checks: puts calm, unbreakable, touching particles to sleep
@@ -142,16 +144,10 @@ class Simulation final : public BreakageHost {
   void closeLoadingEpisodes();  // tells the hook that every loading episode is over
   void clearLoadingBooks();
   double elasticEnergyAll() const;
-  // Polyhedra (shape_forces.cpp).
-  void refreshShapes();      // index list and scratch after the particle set changed
-  void rebuildShapePairs();  // after a neighbour build: pairs with a polyhedron, state carried by id
-  void updatePoses();
-  void kickPolyhedra(double half_dt_s, double rotate_dt_s);  // L += half dt tau, then free rotation
-  void rotatePolyhedraFreely(double tau_s);                  // torque-free, over a free flight
-  void computeShapeForces(bool commit);
-  template <bool kBreakage, bool kCommit>
-  void computeShapeForcesT();
-  double shapeElasticEnergy_J(std::span<const std::uint8_t> selected) const;
+  void rotatePolyhedraFreely(double tau_s);  // torque-free, over a free flight
+  std::uint8_t* asleepFlags();               // null when sleeping is off
+  const Vec3* rollingTorque();               // null without rolling resistance
+  std::span<const ShapeContact> shapePairs() const { return poly_ ? poly_->pairs() : std::span<const ShapeContact>{}; }
   double kineticOf(std::size_t i) const;
   void fail(std::string reason);
 
@@ -173,10 +169,7 @@ class Simulation final : public BreakageHost {
   // Polyhedra: all empty in a sphere-only scene (only polyhedra break into polyhedra, so a scene
   // without any at the start never has one).
   bool shapes_ = false;
-  bool poses_stale_ = true;
-  std::vector<std::uint32_t> poly_index_;  // particles that are polyhedra
-  std::vector<ShapeContact> shape_pairs_;  // neighbour pairs with a polyhedron
-  std::unique_ptr<shape::NarrowPhase> narrow_;
+  std::optional<PolyhedralContacts> poly_;  // polyhedra only
   std::unique_ptr<BreakageHook> hook_;
   std::unique_ptr<SnapshotWriter> snapshots_;
   std::mt19937_64 rng_;

@@ -1,8 +1,5 @@
-// Contacts of polyhedra in the Simulation (docs/POLYHEDRA.md §3, §4, §8): polyhedron-ground,
-// polyhedron-polyhedron and polyhedron-sphere, through the narrow phase and PolyhedralHertzLaw,
-// booked in the ledger and the breakage loading work as the sphere kernel books its contacts.
-// Runs only in scenes with polyhedra, after the sphere kernel (which skips these contacts).
-#include <rocksweep/engine/simulation.hpp>
+// The contacts of polyhedra (contact/polyhedral_contacts.hpp).
+#include <rocksweep/engine/contact/polyhedral_contacts.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -25,23 +22,25 @@ bool keyLess(const ShapeContact& x, const ShapeContact& y) { return x.id_a != y.
 
 }  // namespace
 
-void Simulation::refreshShapes() {
-  const auto shp = store_.shapeIndex();
+PolyhedralContacts::PolyhedralContacts() : narrow_(std::make_unique<shape::NarrowPhase>()) {}
+
+void PolyhedralContacts::refresh(const ParticleStore& store) {
+  const auto shp = store.shapeIndex();
   poly_index_.clear();
   for (std::size_t i = 0; i < shp.size(); ++i)
     if (shp[i] >= 0) poly_index_.push_back(static_cast<std::uint32_t>(i));
   poses_stale_ = true;  // the store carried (or defaulted) the poses: all are set again
 }
 
-void Simulation::rebuildShapePairs() {
+void PolyhedralContacts::rebuildPairs(const ParticleStore& store, NeighborList& nl) {
   std::vector<ShapeContact> old;
-  old.swap(shape_pairs_);
+  old.swap(pairs_);
   std::sort(old.begin(), old.end(), keyLess);
-  const auto shp = store_.shapeIndex();
-  const auto ids = store_.id();
-  const auto off = nl_.offsets();
-  const auto part = nl_.partners();
-  auto act = nl_.active();
+  const auto shp = store.shapeIndex();
+  const auto ids = store.id();
+  const auto off = nl.offsets();
+  const auto part = nl.partners();
+  auto act = nl.active();
   for (std::size_t i = 0; i + 1 < off.size(); ++i) {
     for (std::uint32_t e = off[i]; e < off[i + 1]; ++e) {
       const std::uint32_t j = part[e];
@@ -60,69 +59,55 @@ void Simulation::rebuildShapePairs() {
         c = *it;
         c.a = a, c.b = b;
       }
-      shape_pairs_.push_back(c);
+      pairs_.push_back(c);
     }
   }
 }
 
-void Simulation::updatePoses() {
-  const auto x = store_.position();
-  const auto q = store_.orientation();
-  const auto inertia = store_.principalInertia();
-  const std::uint8_t* zz = sleep_speed_ > 0.0 ? store_.column(cols_.asleep).data() : nullptr;
-  auto world = store_.column(cols_.world);
-  auto inv_inertia_world = store_.column(cols_.inv_inertia_world);
+void PolyhedralContacts::updatePoses(ParticleStore& store, const EngineColumns& cols, const std::uint8_t* asleep) {
+  const auto x = store.position();
+  const auto q = store.orientation();
+  const auto inertia = store.principalInertia();
+  const std::uint8_t* zz = asleep;
+  auto world = store.column(cols.world);
+  auto inv_inertia_world = store.column(cols.inv_inertia_world);
   for (std::uint32_t i : poly_index_) {
     if (!poses_stale_ && zz && zz[i]) continue;  // a sleeper's pose has not changed
-    world[i].set(store_.polyhedron(i), x[i], q[i]);
+    world[i].set(store.polyhedron(i), x[i], q[i]);
     inv_inertia_world[i] = shape::inverseInertiaWorld(q[i], inertia[i].cwiseInverse());
   }
   poses_stale_ = false;
 }
 
-void Simulation::kickPolyhedra(double half_dt_s, double rotate_dt_s) {
-  auto w = store_.angularVelocity();
-  auto q = store_.orientation();
-  auto l = store_.angularMomentum();
-  const auto inertia = store_.principalInertia();
-  const auto tq = store_.torque();
-  const std::uint8_t* zz = sleep_speed_ > 0.0 ? store_.column(cols_.asleep).data() : nullptr;
-  for (std::uint32_t i : poly_index_) {
-    if (zz && zz[i]) continue;
-    l[i] += half_dt_s * tq[i];
-    if (rotate_dt_s > 0.0) shape::freeRotation(q[i], l[i], inertia[i], rotate_dt_s);
-    w[i] = shape::angularVelocity(q[i], l[i], inertia[i].cwiseInverse());
-  }
-}
-
 template <bool kBreakage, bool kCommit>
-void Simulation::computeShapeForcesT() {
-  updatePoses();
-  const Vec3* x = store_.position().data();
-  const Vec3* v = store_.velocity().data();
-  const Vec3* w = store_.angularVelocity().data();
-  const double* r = store_.radius().data();
-  const double* im = store_.invMass().data();
-  const double* ii = store_.invInertia().data();
-  const int* mat = store_.material().data();
-  const std::int32_t* shp = store_.shapeIndex().data();
-  const std::uint8_t* brk = store_.breakable().data();
-  Vec3* f = store_.force().data();
-  Vec3* tq = store_.torque().data();
-  const double dt = dt_;
-  std::uint8_t* zz = sleep_speed_ > 0.0 ? store_.column(cols_.asleep).data() : nullptr;
-  const double wake_speed = kWakeFactor * sleep_speed_;
-  const bool ground_share = config_.ground_work_split == GroundWorkSplit::kCompliance;
-  double* load = kBreakage ? store_.column(cols_.loading_work).data() : nullptr;
-  double* maxw = kBreakage ? store_.column(cols_.max_contact_work).data() : nullptr;
-  Vec3* maxp = kBreakage ? store_.column(cols_.max_contact_point).data() : nullptr;
-  const auto world = store_.column(cols_.world);
-  const auto inv_inertia_world = store_.column(cols_.inv_inertia_world);
-  const auto shape_ground = store_.column(cols_.shape_ground);
-  double damp_J = 0.0, fric_J = 0.0, max_ov = 0.0;
-  std::int64_t ov_i = -1, ov_j = -1;
-  std::size_t awake_contacts = 0;
-  std::uint64_t ground_impacts = 0;
+void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols, const ContactSetup& setup,
+                                const StepContext& step, ContactTally& t) {
+  updatePoses(store, cols, step.asleep);
+  const Vec3* x = store.position().data();
+  const Vec3* v = store.velocity().data();
+  const Vec3* w = store.angularVelocity().data();
+  const double* r = store.radius().data();
+  const double* im = store.invMass().data();
+  const double* ii = store.invInertia().data();
+  const int* mat = store.material().data();
+  const std::int32_t* shp = store.shapeIndex().data();
+  const std::uint8_t* brk = store.breakable().data();
+  Vec3* f = store.force().data();
+  Vec3* tq = store.torque().data();
+  const double dt = step.dt_s;
+  std::uint8_t* zz = step.asleep;
+  const double wake_speed = step.wake_speed_m_s;
+  const bool ground_share = setup.ground_compliance_split;
+  double* load = kBreakage ? store.column(cols.loading_work).data() : nullptr;
+  double* maxw = kBreakage ? store.column(cols.max_contact_work).data() : nullptr;
+  Vec3* maxp = kBreakage ? store.column(cols.max_contact_point).data() : nullptr;
+  const auto world = store.column(cols.world);
+  const auto inv_inertia_world = store.column(cols.inv_inertia_world);
+  const auto shape_ground = store.column(cols.shape_ground);
+  double damp_J = t.damping_J, fric_J = t.friction_J, max_ov = t.max_overlap_fraction;
+  std::int64_t ov_i = t.overlap_i, ov_j = t.overlap_j;
+  std::size_t awake_contacts = t.awake_contacts;
+  std::uint64_t ground_impacts = t.ground_impacts, wake_ups = t.wake_ups;
 
   const auto body = [&](std::size_t i) {
     BodyState s;
@@ -133,7 +118,7 @@ void Simulation::computeShapeForcesT() {
     s.inv_inertia_world = shp[i] >= 0 ? inv_inertia_world[i] : Eigen::Matrix3d(ii[i] * Eigen::Matrix3d::Identity());
     return s;
   };
-  const auto sizeOf = [&](std::size_t i) { return shp[i] >= 0 ? store_.polyhedron(i).equivalentRadius_m() : r[i]; };
+  const auto sizeOf = [&](std::size_t i) { return shp[i] >= 0 ? store.polyhedron(i).equivalentRadius_m() : r[i]; };
   // Velocity of B's material point at p relative to A's (B = the ground when b < 0).
   const auto relativeVelocity = [&](std::size_t a, std::int64_t b, const Vec3& p) {
     Vec3 u = -(v[a] + w[a].cross(p - x[a]));
@@ -166,7 +151,7 @@ void Simulation::computeShapeForcesT() {
       if (zz && (zz[a] | (b >= 0 ? zz[b] : std::uint8_t{0})) && std::abs(vn) > wake_speed) {
         zz[a] = 0;
         if (b >= 0) zz[b] = 0;
-        ++wake_ups_;
+        ++wake_ups;
       }
       const Vec3& u = res.relative_velocity_m_s;
       damp_J -= 0.5 * dt * (res.damping_force_N + old.damping_force_N).dot(u);
@@ -206,8 +191,8 @@ void Simulation::computeShapeForcesT() {
     return res;
   };
 
-  if (config_.has_ground) {
-    const double zg = config_.ground_z_m;
+  if (setup.has_ground) {
+    const double zg = setup.ground_z_m;
     const shape::Plane ground{Vec3::UnitZ(), zg};
     const BodyState rest;  // the ground: at rest, infinite mass
     for (std::uint32_t i : poly_index_) {
@@ -219,8 +204,8 @@ void Simulation::computeShapeForcesT() {
         close(c, i, -1);
         continue;
       }
-      const PairCoefficients& pc = config_.pairs.at(mat[i], config_.ground_material);
-      const double r_eq = store_.polyhedron(i).equivalentRadius_m();
+      const PairCoefficients& pc = setup.pairs->at(mat[i], setup.ground_material);
+      const double r_eq = store.polyhedron(i).equivalentRadius_m();
       c.r_star_m = r_eq;
       if constexpr (kCommit) ground_impacts += c.active ? 0 : 1;
       const ContactResponse res = touch(c, g, i, -1, body(i), rest, pc, ground_share ? pc.load_share_first : 1.0);
@@ -232,7 +217,7 @@ void Simulation::computeShapeForcesT() {
     }
   }
 
-  for (ShapeContact& c : shape_pairs_) {
+  for (ShapeContact& c : pairs_) {
     const std::size_t a = c.a, b = c.b;
     if (zz && zz[a] && zz[b]) continue;  // two sleepers: nothing moves, nothing changes
     const double rs = r[a] + r[b];
@@ -245,7 +230,7 @@ void Simulation::computeShapeForcesT() {
       close(c, a, static_cast<std::int64_t>(b));
       continue;
     }
-    const PairCoefficients& pc = config_.pairs.at(mat[a], mat[b]);
+    const PairCoefficients& pc = setup.pairs->at(mat[a], mat[b]);
     const double ra = sizeOf(a), rb = sizeOf(b);
     c.r_star_m = PolyhedralHertzLaw::equivalentRadius(ra, rb);
     const ContactResponse res = touch(c, g, a, static_cast<std::int64_t>(b), body(a), body(b), pc, pc.load_share_first);
@@ -260,32 +245,25 @@ void Simulation::computeShapeForcesT() {
     }
   }
 
-  if constexpr (kCommit) {
-    damping_J_ += damp_J;
-    friction_J_ += fric_J;
-    max_overlap_fraction_seen_ = std::max(max_overlap_fraction_seen_, max_ov);
-    awake_contacts_ += awake_contacts;
-    ground_impacts_ += ground_impacts;
-    if (max_ov > config_.numerics.max_overlap_fraction && !overlap_exceeded_) {
-      overlap_exceeded_ = true;
-      overlap_pair_ = {ov_i, ov_j};
-    }
-  }
+  t.damping_J = damp_J, t.friction_J = fric_J, t.max_overlap_fraction = max_ov;
+  t.overlap_i = ov_i, t.overlap_j = ov_j;
+  t.awake_contacts = awake_contacts;
+  t.ground_impacts = ground_impacts, t.wake_ups = wake_ups;
 }
 
-void Simulation::computeShapeForces(bool commit) {
-  if (commit) {
-    breakage_active_ ? computeShapeForcesT<true, true>() : computeShapeForcesT<false, true>();
-  } else {
-    computeShapeForcesT<false, false>();
-  }
-}
+template void PolyhedralContacts::forces<false, false>(ParticleStore&, const EngineColumns&, const ContactSetup&,
+                                                       const StepContext&, ContactTally&);
+template void PolyhedralContacts::forces<false, true>(ParticleStore&, const EngineColumns&, const ContactSetup&,
+                                                      const StepContext&, ContactTally&);
+template void PolyhedralContacts::forces<true, true>(ParticleStore&, const EngineColumns&, const ContactSetup&,
+                                                     const StepContext&, ContactTally&);
 
-double Simulation::shapeElasticEnergy_J(std::span<const std::uint8_t> selected) const {
+double PolyhedralContacts::elasticEnergy_J(const ParticleStore& store, const EngineColumns& cols,
+                                           std::span<const std::uint8_t> selected) const {
   double u = 0.0;
-  for (const ShapeContact& c : shape_pairs_)
+  for (const ShapeContact& c : pairs_)
     if (c.touching && (selected[c.a] || selected[c.b])) u += c.elastic_J + c.state.spring_energy_J;
-  const auto shape_ground = store_.column(cols_.shape_ground);
+  const auto shape_ground = store.column(cols.shape_ground);
   for (std::uint32_t i : poly_index_) {
     const ShapeContact& c = shape_ground[i];
     if (c.touching && selected[i]) u += c.elastic_J + c.state.spring_energy_J;
@@ -293,12 +271,8 @@ double Simulation::shapeElasticEnergy_J(std::span<const std::uint8_t> selected) 
   return u;
 }
 
-}  // namespace rocksweep::engine
-
-namespace rocksweep::engine {
-
-Vec3 Simulation::pushOut_m(std::size_t i) const {
-  if (!shapes_ || !store_.isPolyhedron(i)) return Vec3::Zero();
+Vec3 PolyhedralContacts::pushOut_m(std::size_t i, const ParticleStore& store, const EngineColumns& cols, bool has_ground) const {
+  if (!store.isPolyhedron(i)) return Vec3::Zero();
   // Constraints u . d >= depth (d: away from what it touches). u is the least-squares solution
   // over the violated ones (an active set, re-chosen until it holds): the shortest push that clears
   // every contact when that is possible, and never longer than the deepest contact. A body pressed
@@ -306,9 +280,9 @@ Vec3 Simulation::pushOut_m(std::size_t i) const {
   // projections, before engine 0.9.0, ran off along the wedge between two nearly opposite
   // contacts: a fragment set pushed 5.4 cm into a third body (4.5 MJ of new contact energy).
   std::vector<std::pair<Vec3, double>> limits;
-  const ShapeContact& on_ground = store_.column(cols_.shape_ground)[i];
-  if (config_.has_ground && on_ground.touching) limits.emplace_back(Vec3::UnitZ(), on_ground.depth_m);
-  for (const ShapeContact& c : shape_pairs_)
+  const ShapeContact& on_ground = store.column(cols.shape_ground)[i];
+  if (has_ground && on_ground.touching) limits.emplace_back(Vec3::UnitZ(), on_ground.depth_m);
+  for (const ShapeContact& c : pairs_)
     if (c.touching && (c.a == i || c.b == i)) limits.emplace_back(c.a == i ? Vec3(-c.normal) : c.normal, c.depth_m);
   double deepest = 0.0;
   for (const auto& l : limits) deepest = std::max(deepest, l.second);

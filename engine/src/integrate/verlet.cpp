@@ -1,0 +1,92 @@
+// Velocity Verlet and NO_SQUISH over the store (integrate/verlet.hpp).
+#include <rocksweep/engine/integrate/verlet.hpp>
+
+#include <algorithm>
+#include <limits>
+
+#include <rocksweep/engine/shape/rigid_rotation.hpp>
+
+namespace rocksweep::engine {
+
+DriftSummary kickAndDrift(ParticleStore& store, std::span<const Vec3> x_at_build, const std::uint8_t* asleep,
+                          const Vec3* rolling_torque, double dt_s, double& friction_J) {
+  const std::size_t n = store.size();
+  const double dt = dt_s;
+  const double half = 0.5 * dt;
+  Vec3* x = store.position().data();
+  Vec3* v = store.velocity().data();
+  Vec3* w = store.angularVelocity().data();
+  const Vec3* f = store.force().data();
+  const Vec3* tq = store.torque().data();
+  const double* im = store.invMass().data();
+  const double* ii = store.invInertia().data();
+  const Vec3* x0 = x_at_build.data();
+  const std::uint8_t* zz = asleep;
+  const Vec3* rt = rolling_torque;
+  double fric_J = friction_J;
+  double max_disp2 = 0.0;
+  std::uint64_t sleeping = 0;
+  Vec3 d_lo = Vec3::Constant(std::numeric_limits<double>::infinity()), d_hi = -d_lo;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (zz && zz[i]) {
+      ++sleeping;
+    } else {
+      v[i] += (half * im[i]) * f[i];
+      const Vec3 w_old = w[i];
+      w[i] += (half * ii[i]) * tq[i];
+      // The rolling torque's share of this kick's rotational energy change, exactly: what it
+      // dissipated (booking it from the torque and one angular velocity over-counts when the
+      // resistance stops a rotation within a step).
+      if (rt) fric_J -= half * rt[i].dot(0.5 * (w_old + w[i]));
+      x[i] += dt * v[i];
+    }
+    // Sleepers too: the displacement box must see that they stay behind. (A polyhedron's turn needs
+    // no term: the list holds bounding spheres, which a rotation about the centroid leaves alone.)
+    const Vec3 d = x[i] - x0[i];
+    max_disp2 = std::max(max_disp2, d.squaredNorm());
+    d_lo = d_lo.cwiseMin(d);
+    d_hi = d_hi.cwiseMax(d);
+  }
+  friction_J = fric_J;
+  return {max_disp2, d_lo, d_hi, sleeping};
+}
+
+void kick(ParticleStore& store, const std::uint8_t* asleep, const Vec3* rolling_torque, double dt_s, double& friction_J) {
+  const std::size_t n = store.size();
+  const double half = 0.5 * dt_s;
+  Vec3* v = store.velocity().data();
+  Vec3* w = store.angularVelocity().data();
+  const Vec3* f = store.force().data();
+  const Vec3* tq = store.torque().data();
+  const double* im = store.invMass().data();
+  const double* ii = store.invInertia().data();
+  const std::uint8_t* zz = asleep;
+  const Vec3* rt = rolling_torque;
+  double fric_J = friction_J;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (zz && zz[i]) continue;
+    v[i] += (half * im[i]) * f[i];
+    const Vec3 w_old = w[i];
+    w[i] += (half * ii[i]) * tq[i];
+    if (rt) fric_J -= half * rt[i].dot(0.5 * (w_old + w[i]));
+  }
+  friction_J = fric_J;
+}
+
+void kickPolyhedra(ParticleStore& store, std::span<const std::uint32_t> polyhedra, const std::uint8_t* asleep, double half_dt_s,
+                   double rotate_dt_s) {
+  auto w = store.angularVelocity();
+  auto q = store.orientation();
+  auto l = store.angularMomentum();
+  const auto inertia = store.principalInertia();
+  const auto tq = store.torque();
+  const std::uint8_t* zz = asleep;
+  for (std::uint32_t i : polyhedra) {
+    if (zz && zz[i]) continue;
+    l[i] += half_dt_s * tq[i];
+    if (rotate_dt_s > 0.0) shape::freeRotation(q[i], l[i], inertia[i], rotate_dt_s);
+    w[i] = shape::angularVelocity(q[i], l[i], inertia[i].cwiseInverse());
+  }
+}
+
+}  // namespace rocksweep::engine
