@@ -7,7 +7,7 @@ add_library(rocksweep_engine
   src/contact_forces.cpp
   src/contact/sphere_kernels.cpp
   src/integrate/verlet.cpp
-  src/contact_unloading.cpp
+  src/contact/virtual_unloading.cpp
   src/free_flight.cpp
   src/simulation.cpp
   src/scene_parser.cpp

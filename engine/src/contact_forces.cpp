@@ -1,6 +1,7 @@
 // The step's force evaluation: the sphere kernels (contact/sphere_kernels.cpp), then the
 // polyhedral contacts, and what they found committed to the ledger.
 #include <rocksweep/engine/contact/sphere_kernels.hpp>
+#include <rocksweep/engine/contact/virtual_unloading.hpp>
 #include <rocksweep/engine/simulation.hpp>
 
 #include <algorithm>
@@ -34,6 +35,18 @@ void Simulation::computeForces(bool commit) {
   else
     poly_->forces<false, true>(store_, cols_, contact_setup_, step, shape_tally);
   if (commit) commitTally(shape_tally, false);
+}
+
+ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
+  const ContactUnloading out =
+      engine::unloadContacts(i, withhold_J, store_, nl_, cols_, contact_setup_, poly_ ? &*poly_ : nullptr);
+  damping_J_ += out.damping_J;
+  return out;
+}
+
+double Simulation::groundWorkShare(std::size_t i) const {
+  if (!config_.has_ground || config_.ground_work_split == GroundWorkSplit::kParticle) return 1.0;
+  return config_.pairs.at(store_.material()[i], config_.ground_material).load_share_first;
 }
 
 Vec3 Simulation::pushOut_m(std::size_t i) const {

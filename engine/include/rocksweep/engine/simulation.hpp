@@ -111,9 +111,6 @@ class Simulation final : public BreakageHost {
   Vec3 pushOut_m(std::size_t i) const override;
 
  private:
-  // Whether partner j, pushed along n_ij with fn_ij by a breaking particle, is held by its other
-  // contacts (virtual unloading, docs/MODEL.md §6).
-  bool isBacked(std::size_t j, const Vec3& n_ij, double fn_ij) const;
   static constexpr double kWakeFactor = 4.0;  // a sleeper wakes for a body this many times its sleep speed
   void rebuildNeighbors();
   // After replace(): pairs of one replacement's fragments, and fragments with the bodies their

@@ -1,6 +1,6 @@
-// Virtual unloading of a breaking particle's contacts (BreakageHost::unloadContacts,
+// Virtual unloading of a breaking particle's contacts (contact/virtual_unloading.hpp,
 // docs/MODEL.md §6): what the intact particle and its partners would have given each other back.
-#include <rocksweep/engine/simulation.hpp>
+#include <rocksweep/engine/contact/virtual_unloading.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -32,28 +32,24 @@ struct VirtualContact {
 
 }  // namespace
 
-double Simulation::groundWorkShare(std::size_t i) const {
-  if (!config_.has_ground || config_.ground_work_split == GroundWorkSplit::kParticle) return 1.0;
-  return config_.pairs.at(store_.material()[i], config_.ground_material).load_share_first;
-}
-
-bool Simulation::isBacked(std::size_t j, const Vec3& n_ij, double fn_ij) const {
+bool isBacked(const ParticleStore& store, const Gravity& gravity, std::size_t j, const Vec3& n_ij, double fn_ij) {
   // j's other contacts (the ground, bodies other than i) push it back toward i with at least half
   // of i's push: j sits in a force chain, and the intact unloading of i would have given its spring
   // energy to the side that loads it, not flung j into its support (docs/MODEL.md §6).
   if (!(fn_ij > 0.0)) return false;
-  const Vec3 others = store_.force()[j] - store_.mass()[j] * config_.gravity.vector_m_s2() - fn_ij * n_ij;
+  const Vec3 others = store.force()[j] - store.mass()[j] * gravity.vector_m_s2() - fn_ij * n_ij;
   return -others.dot(n_ij) >= 0.5 * fn_ij;
 }
 
-ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
+ContactUnloading unloadContacts(std::size_t i, double withhold_J, ParticleStore& store, const NeighborList& nl,
+                                const EngineColumns& cols, const ContactSetup& setup, const PolyhedralContacts* polyhedra) {
   ContactUnloading out;
-  const auto x = store_.position();
-  auto v = store_.velocity();
-  const auto r = store_.radius();
-  const auto m = store_.mass();
-  const auto im = store_.invMass();
-  const auto mat = store_.material();
+  const auto x = store.position();
+  auto v = store.velocity();
+  const auto r = store.radius();
+  const auto m = store.mass();
+  const auto im = store.invMass();
+  const auto mat = store.material();
   // The particle and its contact partners move as a small system under the particle's contact
   // forces alone (normal Hertz + damping, the engine's own law), from the present overlaps until
   // every one of those contacts has opened. A particle pressed between two bodies (a grain under a
@@ -65,22 +61,22 @@ ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
     const HertzMindlin law{pc};
     out.elastic_tangential_J += HertzMindlin::springEnergy_J(law.tangentialStiffness(law.sqrtRDelta(r_eff, delta)), h.spring_m);
   };
-  const bool poly_i = shapes_ && store_.isPolyhedron(i);
-  if (config_.has_ground && !poly_i) {
-    const double delta = config_.ground_z_m - (x[i].z() - r[i]);
+  const bool poly_i = polyhedra && store.isPolyhedron(i);
+  if (setup.has_ground && !poly_i) {
+    const double delta = setup.ground_z_m - (x[i].z() - r[i]);
     if (delta > 0.0) {
-      const PairCoefficients& pc = config_.pairs.at(mat[i], config_.ground_material);
+      const PairCoefficients& pc = setup.pairs->at(mat[i], setup.ground_material);
       contacts.push_back({0, true, &pc, r[i], m[i]});
       contacts.back().energy0_J = HertzMindlin{pc}.normalEnergy_J(r[i], delta);
       contacts.back().force_on_particle = Vec3(0.0, 0.0, HertzMindlin{pc}.normal(r[i], m[i], delta, -v[i].z()).fn);
       out.elastic_normal_J += contacts.back().energy0_J;
-      if (store_.column(cols_.ground_active)[i]) tangential(pc, r[i], delta, store_.column(cols_.ground_history)[i]);
+      if (store.column(cols.ground_active)[i]) tangential(pc, r[i], delta, store.column(cols.ground_history)[i]);
     }
   }
-  const auto off = nl_.offsets();
-  const auto part = nl_.partners();
-  const auto act = nl_.active();
-  const auto hist = nl_.history();
+  const auto off = nl.offsets();
+  const auto part = nl.partners();
+  const auto act = nl.active();
+  const auto hist = nl.history();
   for (std::size_t a = 0; a + 1 < off.size(); ++a) {
     for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
       const std::size_t b = part[e];
@@ -88,11 +84,11 @@ ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
       const std::size_t j = a == i ? b : a;
       const double rsum = r[i] + r[j], dist = (x[j] - x[i]).norm();
       if (dist >= rsum) continue;
-      const PairCoefficients& pc = config_.pairs.at(mat[i], mat[j]);
+      const PairCoefficients& pc = setup.pairs->at(mat[i], mat[j]);
       const double r_eff = r[i] * r[j] / rsum;
       const Vec3 n_ij = (x[j] - x[i]) / dist;
       const double fn_ij = HertzMindlin{pc}.normal(r_eff, 1.0 / (im[i] + im[j]), rsum - dist, (v[j] - v[i]).dot(n_ij)).fn;
-      const bool backed = isBacked(j, n_ij, fn_ij);
+      const bool backed = isBacked(store, setup.gravity, j, n_ij, fn_ij);
       contacts.push_back({bodies.size(), false, &pc, r_eff, backed ? m[i] : 1.0 / (im[i] + im[j])});
       contacts.back().backed = backed;
       contacts.back().energy0_J = HertzMindlin{pc}.normalEnergy_J(r_eff, rsum - dist);
@@ -103,19 +99,19 @@ ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
       if (act[e]) tangential(pc, r_eff, rsum - dist, hist[e]);
     }
   }
-  if (shapes_) {
-    if (poly_i && config_.has_ground && store_.column(cols_.shape_ground)[i].touching) {
-      const ShapeContact& c = store_.column(cols_.shape_ground)[i];
-      VirtualContact vc{0, true, &config_.pairs.at(mat[i], config_.ground_material), c.r_star_m, m[i]};
+  if (polyhedra) {
+    if (poly_i && setup.has_ground && store.column(cols.shape_ground)[i].touching) {
+      const ShapeContact& c = store.column(cols.shape_ground)[i];
+      VirtualContact vc{0, true, &setup.pairs->at(mat[i], setup.ground_material), c.r_star_m, m[i]};
       vc.kind = VirtualContact::kShapeGround;
       contacts.push_back(vc);
       out.elastic_normal_J += c.elastic_J;
       if (c.active) out.elastic_tangential_J += c.state.spring_energy_J;
     }
-    for (const ShapeContact& c : shapePairs()) {
+    for (const ShapeContact& c : polyhedra->pairs()) {
       if (!c.touching || (c.a != i && c.b != i)) continue;
       const std::size_t j = c.a == i ? c.b : c.a;
-      VirtualContact vc{bodies.size(), false, &config_.pairs.at(mat[i], mat[j]), c.hertz_r_star_m, 1.0 / (im[i] + im[j])};
+      VirtualContact vc{bodies.size(), false, &setup.pairs->at(mat[i], mat[j]), c.hertz_r_star_m, 1.0 / (im[i] + im[j])};
       vc.kind = VirtualContact::kFrozen;
       vc.normal = c.a == i ? c.normal : Vec3(-c.normal);
       vc.depth0 = c.hertz_depth_m;
@@ -167,8 +163,8 @@ ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
         double fn = 0.0;
         if (c.kind == VirtualContact::kShapeGround) {
           // The polyhedron moved by dz: the ground plane lowered by dz, from its pose.
-          const shape::Plane plane{Vec3::UnitZ(), config_.ground_z_m - (xs[0].z() - x[i].z())};
-          const shape::ContactGeometry g = poly_->narrowPhase().polyhedronHalfSpace(store_.column(cols_.world)[i], plane);
+          const shape::Plane plane{Vec3::UnitZ(), setup.ground_z_m - (xs[0].z() - x[i].z())};
+          const shape::ContactGeometry g = polyhedra->narrowPhase().polyhedronHalfSpace(store.column(cols.world)[i], plane);
           if (!g.touching) continue;
           const HertzMindlin law{*c.pc};
           const double sqrt_r = std::sqrt(c.r_eff);
@@ -190,7 +186,7 @@ ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
       }
       if (c.ground) {
         n = Vec3(0.0, 0.0, -1.0);
-        delta = config_.ground_z_m - (xs[0].z() - r[i]);
+        delta = setup.ground_z_m - (xs[0].z() - r[i]);
         vn = -vs[0].dot(n);
       } else {
         const Vec3 d = xs[c.body] - xs[0];
@@ -252,11 +248,10 @@ ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
     const std::size_t b = bodies[k];
     v[b] = v_ref + shrink * (pv[k] - v_ref);
     kinetic2 += 0.5 * m[b] * v[b].squaredNorm();
-    if (k > 0 && sleep_speed_ > 0.0) store_.column(cols_.asleep)[b] = 0, store_.column(cols_.calm)[b] = 0;
+    if (k > 0 && cols.asleep.valid()) store.column(cols.asleep)[b] = 0, store.column(cols.calm)[b] = 0;
   }
   out.kinetic_gain_J = kinetic2 - kinetic0;
   out.withheld_J = w > 0.0 ? kinetic1 - kinetic2 : 0.0;
-  damping_J_ += out.damping_J;
   return out;
 }
 
