@@ -8,6 +8,7 @@ add_library(rocksweep_engine
   src/contact/sphere_kernels.cpp
   src/integrate/verlet.cpp
   src/contact/virtual_unloading.cpp
+  src/contact/contact_queries.cpp
   src/free_flight.cpp
   src/simulation.cpp
   src/scene_parser.cpp

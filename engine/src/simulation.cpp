@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include <rocksweep/engine/contact/contact_queries.hpp>
 #include <rocksweep/engine/contact_law.hpp>
 #include <rocksweep/engine/integrate/verlet.hpp>
 #include <rocksweep/engine/snapshot_writer.hpp>
@@ -560,135 +561,22 @@ double Simulation::kineticEnergy_J(std::span<const std::size_t> indices) const {
 }
 
 double Simulation::elasticEnergy_J(std::span<const std::size_t> indices) const {
-  const std::size_t n = store_.size();
-  std::vector<std::uint8_t> sel(n, 0);
-  for (std::size_t i : indices) sel[i] = 1;
-  const auto x = store_.position();
-  const auto r = store_.radius();
-  const auto mat = store_.material();
-  const auto off = nl_.offsets();
-  const auto part = nl_.partners();
-  const auto hist = nl_.history();
-  double u = 0.0;
-  for (std::size_t i = 0; i < n && i + 1 < off.size(); ++i) {
-    for (std::uint32_t e = off[i]; e < off[i + 1]; ++e) {
-      const std::uint32_t j = part[e];
-      if (!sel[i] && !sel[j]) continue;
-      // Pass-through: no force, no stored energy; polyhedra: below.
-      if (nl_.active()[e] == NeighborList::kPassThrough || nl_.active()[e] == NeighborList::kShapePair) continue;
-      const double rsum = r[i] + r[j];
-      const double dist = (x[j] - x[i]).norm();
-      if (dist >= rsum) continue;
-      const double delta = rsum - dist;
-      const PairCoefficients& pc = config_.pairs.at(mat[i], mat[j]);
-      const HertzMindlin law{pc};
-      const double r_eff = r[i] * r[j] / rsum;
-      u += law.normalEnergy_J(r_eff, delta);
-      if (nl_.active()[e])
-        u += HertzMindlin::springEnergy_J(law.tangentialStiffness(law.sqrtRDelta(r_eff, delta)), hist[e].spring_m);
-    }
-  }
-  if (config_.has_ground) {
-    for (std::size_t i : indices) {
-      if (shapes_ && store_.isPolyhedron(i)) continue;
-      const double delta = config_.ground_z_m - (x[i].z() - r[i]);
-      if (delta <= 0.0) continue;
-      const PairCoefficients& pc = config_.pairs.at(mat[i], config_.ground_material);
-      const HertzMindlin law{pc};
-      u += law.normalEnergy_J(r[i], delta);
-      if (store_.column(cols_.ground_active)[i])
-        u += HertzMindlin::springEnergy_J(law.tangentialStiffness(law.sqrtRDelta(r[i], delta)),
-                                          store_.column(cols_.ground_history)[i].spring_m);
-    }
-  }
-  if (shapes_) u += poly_->elasticEnergy_J(store_, cols_, sel);
-  return u;
+  return engine::elasticEnergy_J(contacts(), indices);
 }
 
-std::vector<std::size_t> Simulation::contactPartners(std::size_t i) const {
-  std::vector<std::size_t> out;
-  const auto x = store_.position();
-  const auto r = store_.radius();
-  const auto off = nl_.offsets();
-  const auto part = nl_.partners();
-  for (std::size_t a = 0; a + 1 < off.size(); ++a) {
-    for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
-      const std::size_t b = part[e];
-      if (a != i && b != i) continue;
-      if (nl_.active()[e] == NeighborList::kPassThrough || nl_.active()[e] == NeighborList::kShapePair) continue;
-      const double rsum = r[a] + r[b];
-      if ((x[b] - x[a]).squaredNorm() < rsum * rsum) out.push_back(a == i ? b : a);
-    }
-  }
-  for (const ShapeContact& c : shapePairs())
-    if (c.touching && (c.a == i || c.b == i)) out.push_back(c.a == i ? c.b : c.a);
-  std::sort(out.begin(), out.end());
-  return out;
-}
+std::vector<std::size_t> Simulation::contactPartners(std::size_t i) const { return engine::contactPartners(contacts(), i); }
 
 std::vector<std::size_t> Simulation::passThroughPartners(std::size_t i) const {
-  std::vector<std::size_t> out;
-  const auto off = nl_.offsets();
-  const auto part = nl_.partners();
-  const auto act = nl_.active();
-  for (std::size_t a = 0; a + 1 < off.size(); ++a) {
-    for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
-      if (act[e] != NeighborList::kPassThrough) continue;
-      if (a == i)
-        out.push_back(part[e]);
-      else if (part[e] == i)
-        out.push_back(a);
-    }
-  }
-  std::sort(out.begin(), out.end());
-  return out;
+  return engine::passThroughPartners(contacts(), i);
 }
 
-std::vector<std::uint8_t> Simulation::touchingMask() const {
-  const std::size_t n = store_.size();
-  std::vector<std::uint8_t> touching(n, 0);
-  const auto x = store_.position();
-  const auto r = store_.radius();
-  const auto off = nl_.offsets();
-  const auto part = nl_.partners();
-  const auto act = nl_.active();
-  for (std::size_t a = 0; a + 1 < off.size(); ++a) {
-    for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
-      if (act[e] == NeighborList::kPassThrough || act[e] == NeighborList::kShapePair) continue;
-      const std::size_t b = part[e];
-      const double rsum = r[a] + r[b];
-      if ((x[b] - x[a]).squaredNorm() < rsum * rsum) touching[a] = touching[b] = 1;
-    }
-  }
-  for (const ShapeContact& c : shapePairs())
-    if (c.touching) touching[c.a] = touching[c.b] = 1;
-  for (std::size_t i = 0; i < n; ++i) touching[i] |= touchesGround(i) ? 1 : 0;
-  return touching;
-}
+std::vector<std::uint8_t> Simulation::touchingMask() const { return engine::touchingMask(contacts()); }
 
-bool Simulation::touchesGround(std::size_t i) const {
-  if (shapes_ && store_.isPolyhedron(i)) return config_.has_ground && store_.column(cols_.shape_ground)[i].touching;
-  return config_.has_ground && store_.position()[i].z() - store_.radius()[i] < config_.ground_z_m;
-}
+bool Simulation::touchesGround(std::size_t i) const { return engine::touchesGround(contacts(), i); }
 
-std::size_t Simulation::contactCount() const {
-  const auto x = store_.position();
-  const auto r = store_.radius();
-  const auto off = nl_.offsets();
-  const auto part = nl_.partners();
-  std::size_t c = 0;
-  for (std::size_t a = 0; a + 1 < off.size(); ++a) {
-    for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
-      const std::size_t b = part[e];
-      if (nl_.active()[e] == NeighborList::kPassThrough || nl_.active()[e] == NeighborList::kShapePair) continue;
-      const double rsum = r[a] + r[b];
-      if ((x[b] - x[a]).squaredNorm() < rsum * rsum) ++c;
-    }
-  }
-  for (const ShapeContact& s : shapePairs()) c += s.touching;
-  for (std::size_t i = 0; i < store_.size(); ++i) c += touchesGround(i) ? 1 : 0;
-  return c;
-}
+std::size_t Simulation::contactCount() const { return engine::contactCount(contacts()); }
+
+ContactView Simulation::contacts() const { return {store_, nl_, cols_, contact_setup_, poly_ ? &*poly_ : nullptr}; }
 
 void Simulation::markPassThrough(std::span<const Replacement> replacements,
                                  const std::vector<std::vector<std::size_t>>& fragments,

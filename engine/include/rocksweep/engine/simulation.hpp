@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <rocksweep/engine/breakage_hook.hpp>
+#include <rocksweep/engine/contact/contact_queries.hpp>
 #include <rocksweep/engine/contact/contact_setup.hpp>
 #include <rocksweep/engine/contact/polyhedral_contacts.hpp>
 #include <rocksweep/engine/engine_columns.hpp>
@@ -147,6 +148,7 @@ class Simulation final : public BreakageHost {
   std::span<const ShapeContact> shapePairs() const { return poly_ ? poly_->pairs() : std::span<const ShapeContact>{}; }
   double kineticOf(std::size_t i) const;
   void fail(std::string reason);
+  ContactView contacts() const;
 
   SceneConfig config_;
   ContactSetup contact_setup_;  // the law table and ground the kernels read (from config_)
