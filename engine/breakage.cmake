@@ -13,4 +13,5 @@ target_sources(rocksweep_engine PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/fragment_launch.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/polyhedral_breakage.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/polyhedral_event.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/simulation_host.cpp
 )

@@ -37,22 +37,6 @@ void Simulation::computeForces(bool commit) {
   if (commit) commitTally(shape_tally, false);
 }
 
-ContactUnloading Simulation::unloadContacts(std::size_t i, double withhold_J) {
-  const ContactUnloading out =
-      engine::unloadContacts(i, withhold_J, store_, nl_, cols_, contact_setup_, poly_ ? &*poly_ : nullptr);
-  damping_J_ += out.damping_J;
-  return out;
-}
-
-double Simulation::groundWorkShare(std::size_t i) const {
-  if (!config_.has_ground || config_.ground_work_split == GroundWorkSplit::kParticle) return 1.0;
-  return config_.pairs.at(store_.material()[i], config_.ground_material).load_share_first;
-}
-
-Vec3 Simulation::pushOut_m(std::size_t i) const {
-  return shapes_ ? poly_->pushOut_m(i, store_, cols_, config_.has_ground) : Vec3::Zero();
-}
-
 template <bool kRolling, bool kBreakage, bool kCommit>
 void Simulation::sphereForces(ContactTally& tally) {
   const StepContext step = stepContext();

@@ -126,7 +126,7 @@ json makeResult(const Simulation& sim) {
     std::filesystem::path h5(c.snapshots->path);
     out["snapshots"] = {{"hdf5", h5.string()}, {"xdmf", h5.replace_extension(".xdmf").string()}};
   }
-  if (const BreakageHook* hook = sim.breakageHook()) hook->writeResult(out, sim);
+  if (const BreakageHook* hook = sim.breakageHook()) hook->writeResult(out, sim.host());
   return out;
 }
 

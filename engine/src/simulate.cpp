@@ -9,7 +9,7 @@ namespace rocksweep::engine {
 void attachBreakageHook(Simulation& sim, const nlohmann::json& scene) {
   if (sim.config().breakage.is_null()) return;
   BreakageContext ctx;
-  ctx.materials = &sim.materials();
+  ctx.materials = &sim.config().materials;
   ctx.scene = &scene;
   ctx.rng = &sim.rng();
   ctx.gravity_m_s2 = sim.config().gravity_m_s2;

@@ -15,6 +15,8 @@
 #include <rocksweep/engine/integrate/verlet.hpp>
 #include <rocksweep/engine/snapshot_writer.hpp>
 
+#include "breakage/simulation_host.hpp"
+
 namespace rocksweep::engine {
 
 namespace {
@@ -40,7 +42,8 @@ const char* toString(StopReason r) {
   return "none";
 }
 
-Simulation::Simulation(SceneConfig config) : config_(std::move(config)), rng_(config_.seed) {
+Simulation::Simulation(SceneConfig config)
+    : config_(std::move(config)), host_(std::make_unique<SimulationHost>(*this)), rng_(config_.seed) {
   contact_setup_.pairs = &config_.pairs;
   contact_setup_.has_ground = config_.has_ground;
   contact_setup_.ground_z_m = config_.ground_z_m;
@@ -86,6 +89,9 @@ Simulation::Simulation(SceneConfig config) : config_(std::move(config)), rng_(co
 
 Simulation::~Simulation() = default;
 
+BreakageHost& Simulation::host() { return *host_; }
+const BreakageHost& Simulation::host() const { return *host_; }
+
 void Simulation::setBreakageHook(std::unique_ptr<BreakageHook> hook) {
   hook_ = std::move(hook);
   if (!hook_) return;
@@ -95,7 +101,7 @@ void Simulation::setBreakageHook(std::unique_ptr<BreakageHook> hook) {
     cols_.max_contact_point = store_.addTypedColumn<Vec3>(Vec3::Zero());
   }
   clearLoadingBooks();
-  hook_->initialize(*this);
+  hook_->initialize(*host_);
   updateBreakageActivity();
 }
 
@@ -113,7 +119,7 @@ void Simulation::closeLoadingEpisodes() {
   data.max_contact_work_J = maxw;
   data.max_contact_point_m = store_.column(cols_.max_contact_point);
   data.episodes_end = true;
-  hook_->afterStep(*this, data);
+  hook_->afterStep(*host_, data);
 }
 
 void Simulation::clearLoadingBooks() {
@@ -140,7 +146,7 @@ void Simulation::updateBreakageActivity() {
   }
   // An infinite slope bounds nothing: a piece sliding or rolling down it may gain any energy.
   if (config_.has_ground && config_.gravity.tilted()) available = std::numeric_limits<double>::infinity();
-  const bool any = hook_->anyCanBreak(available, *this);
+  const bool any = hook_->anyCanBreak(available, *host_);
   if (breakage_active_ && !any) closeLoadingEpisodes();
   breakage_active_ = any;
 }
@@ -340,9 +346,9 @@ void Simulation::step() {
     data.loading_work_J = store_.column(cols_.loading_work);
     data.max_contact_work_J = store_.column(cols_.max_contact_work);
     data.max_contact_point_m = store_.column(cols_.max_contact_point);
-    hook_->afterStep(*this, data);
+    hook_->afterStep(*host_, data);
   }
-  if (hook_) hook_->afterMotion(*this, time_);
+  if (hook_) hook_->afterMotion(*host_, time_);
   if (snapshots_ && time_ >= next_snapshot_time_) {
     snapshots_->write(store_, time_);
     advanceSnapshotTime();
@@ -392,7 +398,7 @@ bool Simulation::periodicChecks() {
 void Simulation::updateSleep() {
   const std::size_t n = store_.size();
   // Touching anything (ground or a real contact; pass-through pairs do not hold a particle up).
-  const std::vector<std::uint8_t> touching = touchingMask();
+  const std::vector<std::uint8_t> touching = engine::touchingMask(contacts());
   const auto r = store_.radius();
   auto v = store_.velocity();
   auto w = store_.angularVelocity();
@@ -407,7 +413,7 @@ void Simulation::updateSleep() {
     // particle at the top of its flight, touching another in flight, is not at rest) and unable
     // to break.
     bool calm = v[i].norm() + w[i].norm() * r[i] < sleep_speed_ && touching[i] && f[i].norm() < heldForce_N(m[i]) &&
-                !(hook_ && hook_->mayStillBreak(i, *this));
+                !(hook_ && hook_->mayStillBreak(i, *host_));
     // A polyhedron must be in balance of torques too (not tipping over an edge at its slowest).
     const bool poly = store_.isPolyhedron(i);
     if (poly && calm) calm = store_.torque()[i].norm() < heldForce_N(m[i]) * store_.polyhedron(i).equivalentRadius_m();
@@ -463,7 +469,7 @@ bool Simulation::checkStopRules() {
   }
   if (!hook_ || toward_ground) return false;
   for (std::size_t i = 0; i < store_.size(); ++i) {
-    if (hook_->mayStillBreak(i, *this)) return false;
+    if (hook_->mayStillBreak(i, *host_)) return false;
   }
   if (no_further_breakage_time_s_ < 0.0) no_further_breakage_time_s_ = time_;
   if (!config_.numerics.stop_when_no_further_breakage) return false;
@@ -516,7 +522,7 @@ StopReason Simulation::run() {
 double Simulation::elasticEnergyAll() const {
   std::vector<std::size_t> all(store_.size());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
-  return elasticEnergy_J(all);
+  return engine::elasticEnergy_J(contacts(), all);
 }
 
 EnergyLedger Simulation::energy() const {
@@ -559,20 +565,6 @@ double Simulation::kineticEnergy_J(std::span<const std::size_t> indices) const {
          (shapes_ && store_.isPolyhedron(i) ? store_.rotationalEnergy_J(i) : 0.5 * w[i].squaredNorm() / ii[i]);
   return k;
 }
-
-double Simulation::elasticEnergy_J(std::span<const std::size_t> indices) const {
-  return engine::elasticEnergy_J(contacts(), indices);
-}
-
-std::vector<std::size_t> Simulation::contactPartners(std::size_t i) const { return engine::contactPartners(contacts(), i); }
-
-std::vector<std::size_t> Simulation::passThroughPartners(std::size_t i) const {
-  return engine::passThroughPartners(contacts(), i);
-}
-
-std::vector<std::uint8_t> Simulation::touchingMask() const { return engine::touchingMask(contacts()); }
-
-bool Simulation::touchesGround(std::size_t i) const { return engine::touchesGround(contacts(), i); }
 
 std::size_t Simulation::contactCount() const { return engine::contactCount(contacts()); }
 

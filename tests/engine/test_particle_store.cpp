@@ -146,7 +146,7 @@ TEST(SimulationReplace, SwapsParticlesRebuildsContactsAndKeepsOthersHistory) {
   Simulation sim(parseScene(s));
   for (int k = 0; k < 5; ++k) sim.step();
   ASSERT_FALSE(sim.failed());
-  ASSERT_EQ(sim.contactPartners(0), (std::vector<std::size_t>{1}));
+  ASSERT_EQ(sim.host().contactPartners(0), (std::vector<std::size_t>{1}));
   const std::size_t n0 = sim.particles().size();
   const double m0 = sim.particles().mass()[2];
   const Vec3 x0 = sim.particles().position()[2];
@@ -167,9 +167,9 @@ TEST(SimulationReplace, SwapsParticlesRebuildsContactsAndKeepsOthersHistory) {
   }
   const double dt_before = sim.dt_s();
   const double stored_before = sim.energy().stored_J();
-  const auto idx = sim.replace(std::span<const Replacement>(&rep, 1));
+  const auto idx = sim.host().replace(std::span<const Replacement>(&rep, 1));
   // What the breakage model would book: the stored energy the replacement removed.
-  sim.addBreakageEnergy(stored_before - sim.energy().stored_J());
+  sim.host().addBreakageEnergy(stored_before - sim.energy().stored_J());
   EXPECT_GT(sim.energy().breakage_J, 0.0);  // the halves sit lower: potential energy released
   ASSERT_EQ(idx.size(), 1u);
   ASSERT_EQ(idx[0].size(), 2u);
@@ -179,9 +179,9 @@ TEST(SimulationReplace, SwapsParticlesRebuildsContactsAndKeepsOthersHistory) {
   EXPECT_EQ(sim.particles().indexOf(2), -1);
   EXPECT_LT(sim.dt_s(), dt_before);  // smaller particles, smaller Rayleigh step
   EXPECT_EQ(sim.neighborList().history()[sim.neighborList().offsets()[0]].spring_m, hist_before);
-  EXPECT_EQ(sim.contactPartners(0), (std::vector<std::size_t>{1}));
-  EXPECT_TRUE(sim.contactPartners(idx[0][0]).empty());  // siblings do not touch
-  EXPECT_TRUE(sim.touchesGround(idx[0][0]));
+  EXPECT_EQ(sim.host().contactPartners(0), (std::vector<std::size_t>{1}));
+  EXPECT_TRUE(sim.host().contactPartners(idx[0][0]).empty());  // siblings do not touch
+  EXPECT_TRUE(sim.host().touchesGround(idx[0][0]));
   double mass = 0.0;
   for (double m : sim.particles().mass()) mass += m;
   EXPECT_NEAR(mass, n0 * m0, 1e-12 * n0 * m0);

@@ -83,8 +83,8 @@ TEST(PassThrough, OverlappingSiblingsFeelNoForceStoreNoEnergyAndAreNoContacts) {
   sim.step();  // the split happens here
   ASSERT_EQ(sim.particles().size(), 2u);
   const auto& f = h->fragments;
-  EXPECT_EQ(sim.passThroughPartners(f[0]), std::vector<std::size_t>{f[1]});
-  EXPECT_EQ(sim.contactPartners(f[0]).size(), 0u);
+  EXPECT_EQ(sim.host().passThroughPartners(f[0]), std::vector<std::size_t>{f[1]});
+  EXPECT_EQ(sim.host().contactPartners(f[0]).size(), 0u);
   EXPECT_EQ(sim.contactCount(), 0u);
   EXPECT_EQ(sim.energy().elastic_J, 0.0);
   // Overlap 0.05 m shrinks at 0.4 m/s: they separate after 0.125 s, with their speed unchanged.
@@ -94,7 +94,7 @@ TEST(PassThrough, OverlappingSiblingsFeelNoForceStoreNoEnergyAndAreNoContacts) {
   }
   while (sim.time_s() < 0.2) sim.step();
   EXPECT_DOUBLE_EQ(sim.particles().velocity()[f[1]].x(), h->speed_m_s);
-  EXPECT_TRUE(sim.passThroughPartners(f[0]).empty()) << "separated: an ordinary pair again";
+  EXPECT_TRUE(sim.host().passThroughPartners(f[0]).empty()) << "separated: an ordinary pair again";
   EXPECT_FALSE(sim.failed()) << sim.failure();
 }
 
@@ -105,7 +105,7 @@ TEST(PassThrough, AfterSeparatingTheyCollideAsAnyPair) {
   sim.setBreakageHook(std::move(hook));
   sim.step();
   while (sim.time_s() < 0.2) sim.step();
-  ASSERT_TRUE(sim.passThroughPartners(h->fragments[0]).empty());
+  ASSERT_TRUE(sim.host().passThroughPartners(h->fragments[0]).empty());
   // Send them back toward each other: now they must bounce (restitution 0.5).
   auto v = sim.particles().velocity();
   v[h->fragments[0]] = Vec3(0.2, 0, 0);

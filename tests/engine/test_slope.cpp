@@ -95,8 +95,8 @@ TEST(Slope, ABounceKeepsTheNormalRestitutionAgainstTheTiltedNormal) {
     bool touched = false;
     for (int k = 0; k < 200000; ++k) {
       sim.step();
-      touched = touched || sim.touchesGround(0);
-      if (touched && !sim.touchesGround(0)) break;
+      touched = touched || sim.host().touchesGround(0);
+      if (touched && !sim.host().touchesGround(0)) break;
     }
     ASSERT_TRUE(touched);
     const double vn = sim.particles().velocity()[0].z();

@@ -276,7 +276,7 @@ TEST(PolyhedraEngine, PushOutOfAWedgedBodyIsNeverLongerThanItsDeepestContact) {
   Simulation sim(parseScene(polyScene(nlohmann::json::array({left, mid, right}), 0.01)));
   sim.step();
   ASSERT_EQ(sim.contactCount(), 2u);
-  const Vec3 push = sim.pushOut_m(1);
+  const Vec3 push = sim.host().pushOut_m(1);
   RecordProperty("push_m", std::to_string(push.norm()));
   std::printf("push %.3g m (%.3g, %.3g, %.3g)\n", push.norm(), push.x(), push.y(), push.z());
   EXPECT_GT(push.norm(), 0.0);

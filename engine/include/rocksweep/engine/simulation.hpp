@@ -46,10 +46,12 @@ struct TimeStepBounds {
 // rebuild first re-sorts the particles in space (scenes of >= 1024 particles without a breakage
 // hook), so particle indices change then; stable ids do not.
 // Energy checks, NaN/overlap checks, time-step updates and stop rules run every 50 steps.
-class Simulation final : public BreakageHost {
+class SimulationHost;
+
+class Simulation final {
  public:
   explicit Simulation(SceneConfig config);
-  ~Simulation() override;
+  ~Simulation();
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;
 
@@ -91,25 +93,14 @@ class Simulation final : public BreakageHost {
   const BreakageHook* breakageHook() const { return hook_.get(); }
   std::mt19937_64& rng() { return rng_; }
 
-  // BreakageHost
-  ParticleStore& particles() override { return store_; }
-  const ParticleStore& particles() const override { return store_; }
-  const std::vector<Material>& materials() const override { return config_.materials; }
-  std::vector<std::vector<std::size_t>> replace(std::span<const Replacement> replacements) override;
-  double kineticEnergy_J(std::span<const std::size_t> indices) const override;
-  double elasticEnergy_J(std::span<const std::size_t> indices) const override;
-  std::vector<std::size_t> contactPartners(std::size_t i) const override;
-  std::vector<std::size_t> passThroughPartners(std::size_t i) const override;
-  bool touchesGround(std::size_t i) const override;
-  std::vector<std::uint8_t> touchingMask() const override;
-  void addBreakageEnergy(double joules) override { breakage_J_ += joules; }
-  ContactUnloading unloadContacts(std::size_t i, double withhold_J) override;
-  double groundWorkShare(std::size_t i) const override;
-  double gravity_m_s2() const override { return config_.gravity_m_s2; }
-  double groundZ_m() const override { return config_.ground_z_m; }
-  double time_s() const override { return time_; }
-  double storedEnergy_J() const override { return energy().stored_J(); }
-  Vec3 pushOut_m(std::size_t i) const override;
+  ParticleStore& particles() { return store_; }
+  const ParticleStore& particles() const { return store_; }
+  double time_s() const { return time_; }
+  // The engine as the breakage model sees it (breakage/simulation_host.cpp): what a hook gets.
+  BreakageHost& host();
+  const BreakageHost& host() const;
+  // The present contacts, for queries (contact/contact_queries.hpp).
+  ContactView contacts() const;
 
  private:
   static constexpr double kWakeFactor = 4.0;  // a sleeper wakes for a body this many times its sleep speed
@@ -148,7 +139,10 @@ class Simulation final : public BreakageHost {
   std::span<const ShapeContact> shapePairs() const { return poly_ ? poly_->pairs() : std::span<const ShapeContact>{}; }
   double kineticOf(std::size_t i) const;
   void fail(std::string reason);
-  ContactView contacts() const;
+  friend class SimulationHost;
+  // The particle-set change a breakage event asks for (BreakageHost::replace).
+  std::vector<std::vector<std::size_t>> replace(std::span<const Replacement> replacements);
+  double kineticEnergy_J(std::span<const std::size_t> indices) const;
 
   SceneConfig config_;
   ContactSetup contact_setup_;  // the law table and ground the kernels read (from config_)
@@ -170,6 +164,7 @@ class Simulation final : public BreakageHost {
   bool shapes_ = false;
   std::optional<PolyhedralContacts> poly_;  // polyhedra only
   std::unique_ptr<BreakageHook> hook_;
+  std::unique_ptr<SimulationHost> host_;
   std::unique_ptr<SnapshotWriter> snapshots_;
   std::mt19937_64 rng_;
 
