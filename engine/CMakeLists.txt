@@ -7,6 +7,8 @@ add_library(rocksweep_engine
   src/contact_forces.cpp
   src/contact/sphere_kernels.cpp
   src/integrate/verlet.cpp
+  src/integrate/time_step.cpp
+  src/integrate/spatial_sort.cpp
   src/contact/virtual_unloading.cpp
   src/contact/contact_queries.cpp
   src/free_flight.cpp

@@ -12,6 +12,7 @@
 
 #include <rocksweep/engine/contact/contact_queries.hpp>
 #include <rocksweep/engine/contact_law.hpp>
+#include <rocksweep/engine/integrate/time_step.hpp>
 #include <rocksweep/engine/integrate/verlet.hpp>
 #include <rocksweep/engine/snapshot_writer.hpp>
 
@@ -157,54 +158,14 @@ void Simulation::fail(std::string reason) {
 }
 
 void Simulation::spatialSort() {
-  // Reorders particles along cells of a coarse grid (z, y, x order) so that neighbours sit close
-  // in memory. Not while breakage is active (the step's breakage data is indexed by particle);
-  // the hook keeps its per-particle state in store columns, which permute() carries. A pile with
-  // a breakage block no grain can use ran 1.22x slower than without one while this was off.
-  const std::size_t n = store_.size();
-  if ((hook_ && breakage_active_) || n < 1024) return;
-  const auto x = store_.position();
-  const auto r = store_.radius();
-  Vec3 lo = x[0], hi = x[0];
-  double r_max = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    lo = lo.cwiseMin(x[i]);
-    hi = hi.cwiseMax(x[i]);
-    r_max = std::max(r_max, r[i]);
-  }
-  double cell = 2.0 * r_max + skin_;
-  std::array<std::size_t, 3> dims{};
-  for (;;) {
-    double cells = 1.0;
-    for (int a = 0; a < 3; ++a) cells *= std::floor((hi[a] - lo[a]) / cell) + 1.0;
-    if (cells <= 4.0 * static_cast<double>(n)) break;
-    cell *= 1.25;
-  }
-  for (int a = 0; a < 3; ++a)
-    dims[static_cast<std::size_t>(a)] = static_cast<std::size_t>(std::floor((hi[a] - lo[a]) / cell)) + 1;
-  const std::size_t n_cells = dims[0] * dims[1] * dims[2];
-  sort_key_.resize(n);
-  sort_count_.assign(n_cells + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    std::array<std::size_t, 3> c{};
-    for (int a = 0; a < 3; ++a) {
-      c[static_cast<std::size_t>(a)] =
-          std::min(dims[static_cast<std::size_t>(a)] - 1, static_cast<std::size_t>((x[i][a] - lo[a]) / cell));
-    }
-    sort_key_[i] = static_cast<std::uint32_t>((c[2] * dims[1] + c[1]) * dims[0] + c[0]);
-    ++sort_count_[sort_key_[i] + 1];
-  }
-  for (std::size_t c = 0; c < n_cells; ++c) sort_count_[c + 1] += sort_count_[c];
-  sort_order_.resize(n);
-  sort_inverse_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t k = sort_count_[sort_key_[i]]++;
-    sort_order_[k] = static_cast<std::uint32_t>(i);
-    sort_inverse_[i] = k;
-  }
-  store_.permute(sort_order_);  // every per-particle column, the engine's own included
+  // Not while breakage is active (the step's breakage data is indexed by particle); the hook keeps
+  // its per-particle state in store columns, which permute() carries. A pile with a breakage block
+  // no grain can use ran 1.22x slower than without one while this was off.
+  if ((hook_ && breakage_active_) || store_.size() < 1024) return;
+  sorter_.sort(store_.position(), store_.radius(), skin_);
+  store_.permute(sorter_.order());  // every per-particle column, the engine's own included
   if (shapes_) poly_->refresh(store_);
-  nl_.permute(sort_inverse_);
+  nl_.permute(sorter_.inverse());
 }
 
 void Simulation::rebuildNeighbors() {
@@ -216,81 +177,14 @@ void Simulation::rebuildNeighbors() {
   if (shapes_) poly_->rebuildPairs(store_, nl_);
 }
 
-namespace {
-constexpr double kPolyhedralHertzShare = 0.5;  // of a polyhedron's Hertz collision-time bound
-}  // namespace
-
-TimeStepBounds Simulation::timeStepBounds() const {
-  TimeStepBounds b;
-  b.rayleigh_s = std::numeric_limits<double>::infinity();
-  b.hertz_s = std::numeric_limits<double>::infinity();
-  const std::size_t n = store_.size();
-  const auto r = store_.radius();
-  const auto m = store_.mass();
-  const auto mat = store_.material();
-  const auto v = store_.velocity();
-  const auto w = store_.angularVelocity();
-  double speed = 0.0;
-  for (std::size_t i = 0; i < n; ++i) speed = std::max(speed, v[i].norm() + w[i].norm() * r[i]);
-  const double v_rel = (n >= 2 ? 2.0 : 1.0) * speed;  // two particles meeting head-on
-  const std::int32_t* shp = shapes_ ? store_.shapeIndex().data() : nullptr;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Material& mt = config_.materials[static_cast<std::size_t>(mat[i])];
-    if (shp && shp[i] >= 0) {
-      // A polyhedron (docs/POLYHEDRA.md §4): Rayleigh on the equal-volume radius; Hertz with the
-      // mass lowered by the lever-arm factor beta (the smallest effective mass of an eccentric
-      // contact) or shared by the vertices of a face landing flat, whichever is smaller.
-      const shape::ConvexPolyhedron& ph = store_.polyhedron(i);
-      const double req = ph.equivalentRadius_m();
-      const double rho = m[i] / ph.volume_m3();
-      b.rayleigh_s = std::min(
-          b.rayleigh_s, std::numbers::pi * req * std::sqrt(rho / mt.shearModulus_Pa()) / (0.1631 * mt.poisson_ratio + 0.8766));
-      if (v_rel > 0.0) {
-        const double ms = m[i] / std::max(ph.rotationalMassFactor(), static_cast<double>(ph.maxFaceVertices()));
-        const double es = config_.pairs.at(mat[i], mat[i]).e_star_Pa;
-        // Half the sphere's bound: a face lands corner by corner, and at the full bound a flat
-        // landing's books end ~1 % short (O(dt^2); docs/POLYHEDRA.md §11), which fails a run.
-        b.hertz_s = std::min(b.hertz_s, kPolyhedralHertzShare * hertzCollisionTime_s(0.5 * ms, 0.5 * req, es, v_rel));
-        if (config_.has_ground) {
-          const double eg = config_.pairs.at(mat[i], config_.ground_material).e_star_Pa;
-          b.hertz_s = std::min(b.hertz_s, kPolyhedralHertzShare * hertzCollisionTime_s(ms, req, eg, speed));
-        }
-      }
-      continue;
-    }
-    // Density from the actual mass: a fragment's mass need not be its proxy sphere's.
-    const double rho = m[i] / (4.0 / 3.0 * std::numbers::pi * r[i] * r[i] * r[i]);
-    const double tr = std::numbers::pi * r[i] * std::sqrt(rho / mt.shearModulus_Pa()) / (0.1631 * mt.poisson_ratio + 0.8766);
-    b.rayleigh_s = std::min(b.rayleigh_s, tr);
-    if (v_rel > 0.0) {
-      const double es = config_.pairs.at(mat[i], mat[i]).e_star_Pa;
-      const double ms = 0.5 * m[i], rs = 0.5 * r[i];
-      b.hertz_s = std::min(b.hertz_s, hertzCollisionTime_s(ms, rs, es, v_rel));
-      if (config_.has_ground) {
-        const double eg = config_.pairs.at(mat[i], config_.ground_material).e_star_Pa;
-        b.hertz_s = std::min(b.hertz_s, hertzCollisionTime_s(m[i], r[i], eg, speed));
-      }
-    }
-  }
-  return b;
-}
+TimeStepBounds Simulation::timeStepBounds() const { return engine::timeStepBounds(store_, config_.materials, contact_setup_); }
 
 void Simulation::updateTimeStep(bool full) {
   if (fixed_dt_) {
     dt_ = *config_.numerics.dt_s;
     return;
   }
-  const auto v = store_.velocity();
-  double speed = 0.0;
-  for (const auto& vi : v) speed = std::max(speed, vi.norm());
-  if (!full && speed <= 1.05 * dt_speed_ref_) return;
-  const TimeStepBounds b = timeStepBounds();
-  const double bound = std::min(b.rayleigh_s, b.hertz_s);
-  if (!std::isfinite(bound)) return;  // no particles left (all crushed to fines): keep the step
-  const double next = config_.numerics.dt_fraction * bound;
-  // Speed growth only ever shrinks the step; particle changes recompute it from scratch.
-  dt_ = (full || dt_ == 0.0) ? next : std::min(dt_, next);
-  dt_speed_ref_ = speed;
+  dt_ = nextTimeStep_s(store_, config_.materials, contact_setup_, config_.numerics.dt_fraction, full, dt_, dt_speed_ref_);
 }
 
 void Simulation::step() {

@@ -13,6 +13,8 @@
 #include <rocksweep/engine/contact/contact_setup.hpp>
 #include <rocksweep/engine/contact/polyhedral_contacts.hpp>
 #include <rocksweep/engine/engine_columns.hpp>
+#include <rocksweep/engine/integrate/spatial_sort.hpp>
+#include <rocksweep/engine/integrate/time_step.hpp>
 #include <rocksweep/engine/energy_ledger.hpp>
 #include <rocksweep/engine/neighbor_list.hpp>
 #include <rocksweep/engine/particle_store.hpp>
@@ -27,12 +29,6 @@ class SnapshotWriter;
 // Why a run stopped.
 enum class StopReason { kNone, kEndTime, kMaxSteps, kAtRest, kNoFurtherBreakage, kFailed };
 const char* toString(StopReason r);
-
-// Time-step bounds, s (docs/MODEL.md §2).
-struct TimeStepBounds {
-  double rayleigh_s = 0.0;  // min over particles of pi r sqrt(rho/G) / (0.1631 nu + 0.8766)
-  double hertz_s = 0.0;     // 2.87 (m*^2 / (R* E*^2 v))^0.2 at the largest approach speed (inf at rest)
-};
 
 // One DEM simulation of spheres on a ground plane: Hertz-Mindlin (no slip) normal + tangential
 // with history and Coulomb cap, restitution-calibrated damping, optional rolling resistance,
@@ -158,7 +154,7 @@ class Simulation final {
   double ballistic_time_s_ = 0.0;
   bool breakage_active_ = false;
   std::uint64_t breakage_active_steps_ = 0;
-  std::vector<std::uint32_t> sort_order_, sort_inverse_, sort_key_, sort_count_;
+  SpatialSort sorter_;
   // Polyhedra: all empty in a sphere-only scene (only polyhedra break into polyhedra, so a scene
   // without any at the start never has one).
   bool shapes_ = false;
