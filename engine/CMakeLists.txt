@@ -9,6 +9,7 @@ add_library(rocksweep_engine
   src/integrate/verlet.cpp
   src/integrate/time_step.cpp
   src/integrate/spatial_sort.cpp
+  src/integrate/sleeping.cpp
   src/contact/virtual_unloading.cpp
   src/contact/contact_queries.cpp
   src/free_flight.cpp

@@ -12,6 +12,7 @@
 
 #include <rocksweep/engine/contact/contact_queries.hpp>
 #include <rocksweep/engine/contact_law.hpp>
+#include <rocksweep/engine/integrate/sleeping.hpp>
 #include <rocksweep/engine/integrate/time_step.hpp>
 #include <rocksweep/engine/integrate/verlet.hpp>
 #include <rocksweep/engine/snapshot_writer.hpp>
@@ -290,48 +291,21 @@ bool Simulation::periodicChecks() {
 }
 
 void Simulation::updateSleep() {
-  const std::size_t n = store_.size();
   // Touching anything (ground or a real contact; pass-through pairs do not hold a particle up).
   const std::vector<std::uint8_t> touching = engine::touchingMask(contacts());
-  const auto r = store_.radius();
-  auto v = store_.velocity();
-  auto w = store_.angularVelocity();
-  const auto m = store_.mass();
-  const auto ii = store_.invInertia();
-  const auto f = store_.force();
-  auto asleep = store_.column(cols_.asleep);
-  auto calm_count = store_.column(cols_.calm);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (asleep[i]) continue;
-    // Calm: slow, touching something, held in balance (net force under half its weight: a slow
-    // particle at the top of its flight, touching another in flight, is not at rest) and unable
-    // to break.
-    bool calm = v[i].norm() + w[i].norm() * r[i] < sleep_speed_ && touching[i] && f[i].norm() < heldForce_N(m[i]) &&
-                !(hook_ && hook_->mayStillBreak(i, *host_));
-    // A polyhedron must be in balance of torques too (not tipping over an edge at its slowest).
-    const bool poly = store_.isPolyhedron(i);
-    if (poly && calm) calm = store_.torque()[i].norm() < heldForce_N(m[i]) * store_.polyhedron(i).equivalentRadius_m();
-    calm_count[i] = calm ? static_cast<std::uint8_t>(std::min(calm_count[i] + 1, 2)) : 0;
-    if (calm_count[i] < 2) continue;
-    // The little kinetic energy left is taken out as dissipation (the ledger stays closed).
-    if (poly) {
-      damping_J_ += 0.5 * m[i] * v[i].squaredNorm() + store_.rotationalEnergy_J(i);
-      store_.angularMomentum()[i].setZero();
-    } else {
-      damping_J_ += 0.5 * m[i] * v[i].squaredNorm() + 0.5 * w[i].squaredNorm() / ii[i];
-    }
-    v[i].setZero();
-    w[i].setZero();
-    asleep[i] = 1;
-  }
+  const SleepRule rule{sleep_speed_, heldFraction(), config_.gravity_m_s2};
+  engine::updateSleep(
+      store_, cols_, touching, rule, [&](std::size_t i) { return hook_ && hook_->mayStillBreak(i, *host_); }, damping_J_);
 }
+
+double Simulation::heldFraction() const { return config_.has_ground && config_.gravity.tilted() ? kSlopeHeldFraction : 0.5; }
 
 double Simulation::heldForce_N(double mass_kg) const {
   // Flat ground: a body in flight feels its weight, one held feels ~0; half the weight parts them.
   // On a slope a body sliding down feels m g (sin theta - mu cos theta), any fraction of its weight
   // near the friction angle: only a net force under 1 % of the weight (a creep below 0.1 m/s^2)
   // counts as held there (docs/MODEL.md §8, Slope).
-  return (config_.has_ground && config_.gravity.tilted() ? kSlopeHeldFraction : 0.5) * mass_kg * config_.gravity_m_s2;
+  return heldFraction() * mass_kg * config_.gravity_m_s2;
 }
 
 std::size_t Simulation::sleepingCount() const {

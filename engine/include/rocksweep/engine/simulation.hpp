@@ -114,6 +114,7 @@ class Simulation final {
   void commitTally(const ContactTally& tally, bool spheres);  // into the ledger and the run's counters
   bool periodicChecks();                                      // true = stop
   bool checkStopRules();
+  double heldFraction() const;               // of the weight (SleepRule::held_fraction)
   double heldForce_N(double mass_kg) const;  // a slow body under this net force is held (at rest, sleeping)
   void updateSleep();                        // at stop checks: puts calm, unbreakable, touching particles to sleep
   // Free flight (free_flight.cpp): true if it advanced the particles along their parabolas.
