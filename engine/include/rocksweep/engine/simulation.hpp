@@ -117,8 +117,7 @@ class Simulation final {
   double heldFraction() const;               // of the weight (SleepRule::held_fraction)
   double heldForce_N(double mass_kg) const;  // a slow body under this net force is held (at rest, sleeping)
   void updateSleep();                        // at stop checks: puts calm, unbreakable, touching particles to sleep
-  // Free flight (free_flight.cpp): true if it advanced the particles along their parabolas.
-  double lowestPoint_m(std::size_t i) const;  // a polyhedron's lowest vertex (world z)
+  // Free flight (integrate/free_flight.cpp): true if it advanced the particles along their parabolas.
   bool ballisticJump();
   // Frames at the snapshot times within the next tau_s of free flight, at the exact flight pose,
   // leaving the state alone: writing snapshots never changes a run (docs/MODEL.md §10).
@@ -130,9 +129,8 @@ class Simulation final {
   void closeLoadingEpisodes();  // tells the hook that every loading episode is over
   void clearLoadingBooks();
   double elasticEnergyAll() const;
-  void rotatePolyhedraFreely(double tau_s);  // torque-free, over a free flight
-  std::uint8_t* asleepFlags();               // null when sleeping is off
-  const Vec3* rollingTorque();               // null without rolling resistance
+  std::uint8_t* asleepFlags();  // null when sleeping is off
+  const Vec3* rollingTorque();  // null without rolling resistance
   std::span<const ShapeContact> shapePairs() const { return poly_ ? poly_->pairs() : std::span<const ShapeContact>{}; }
   double kineticOf(std::size_t i) const;
   void fail(std::string reason);

@@ -6,6 +6,7 @@
 // happen, instead of in thousands of contact-sized steps. KE + PE is conserved exactly.
 // Snapshot times do not bound a jump: a frame that falls inside one is written at the exact flight
 // pose of its time, so a scene steps the same with or without snapshots.
+#include <rocksweep/engine/integrate/free_flight.hpp>
 #include <rocksweep/engine/shape/rigid_rotation.hpp>
 #include <rocksweep/engine/simulation.hpp>
 #include <rocksweep/engine/snapshot_writer.hpp>
@@ -69,65 +70,69 @@ FlightChange flightChange(const Gravity& gravity, double s) {
 
 }  // namespace
 
-double Simulation::lowestPoint_m(std::size_t i) const {
-  const Eigen::Matrix3d rot = store_.orientation()[i].toRotationMatrix();
+double lowestPoint_m(const ParticleStore& store, std::size_t i) {
+  const Eigen::Matrix3d rot = store.orientation()[i].toRotationMatrix();
   const Eigen::RowVector3d row = rot.row(2);
   double lo = std::numeric_limits<double>::infinity();
-  for (const Vec3& p : store_.polyhedron(i).vertices()) lo = std::min(lo, row.dot(p));
-  return store_.position()[i].z() + lo;
+  for (const Vec3& p : store.polyhedron(i).vertices()) lo = std::min(lo, row.dot(p));
+  return store.position()[i].z() + lo;
 }
 
-void Simulation::rotatePolyhedraFreely(double tau_s) {
-  auto w = store_.angularVelocity();
-  auto q = store_.orientation();
-  const auto l = store_.angularMomentum();
-  const auto inertia = store_.principalInertia();
-  const std::uint8_t* zz = sleep_speed_ > 0.0 ? store_.column(cols_.asleep).data() : nullptr;
-  for (std::uint32_t i : poly_->indices())
+void rotatePolyhedraFreely(ParticleStore& store, std::span<const std::uint32_t> polyhedra, const std::uint8_t* asleep,
+                           double tau_s) {
+  auto w = store.angularVelocity();
+  auto q = store.orientation();
+  const auto l = store.angularMomentum();
+  const auto inertia = store.principalInertia();
+  const std::uint8_t* zz = asleep;
+  for (std::uint32_t i : polyhedra)
     if (!(zz && zz[i])) rotateFreely(q[i], w[i], l[i], inertia[i], tau_s);
-  poly_->markPosesStale();
 }
 
-bool Simulation::ballisticJump() {
-  const std::size_t n = store_.size();
-  const double dt = dt_;
-  const double g = config_.gravity_m_s2;
-  const double g_normal = config_.gravity.normal_m_s2();  // toward the plane (flat: g)
-  const std::uint8_t* zz = sleep_speed_ > 0.0 ? store_.column(cols_.asleep).data() : nullptr;
-  std::span<Vec3> x = store_.position();
-  std::span<Vec3> v = store_.velocity();
-  std::span<const double> r = store_.radius();
-  double t = end_time_ - time_;
-  bool any_awake = false, any_asleep = false;
+FlightBound groundFlightBound(const ParticleStore& store, const ContactSetup& setup, const std::uint8_t* asleep, double limit_s) {
+  const std::size_t n = store.size();
+  const double g_normal = setup.gravity.normal_m_s2();  // toward the plane (flat: g)
+  const std::uint8_t* zz = asleep;
+  const auto x = store.position();
+  const auto v = store.velocity();
+  const auto r = store.radius();
+  FlightBound out;
+  double t = limit_s;
   for (std::size_t i = 0; i < n; ++i) {
     if (zz && zz[i]) {
-      any_asleep = true;
+      out.any_asleep = true;
       continue;
     }
-    any_awake = true;
-    if (!config_.has_ground) continue;
-    const double h = x[i].z() - r[i] - config_.ground_z_m;
+    out.any_awake = true;
+    if (!setup.has_ground) continue;
+    const double h = x[i].z() - r[i] - setup.ground_z_m;
     if (h >= 0.0) {
       t = std::min(t, timeToPlane(h, v[i].z(), g_normal));
     } else {
       // The bounding sphere reaches below the surface (a polyhedron near the ground; a sphere there
       // touches it and never jumps): the lowest vertex bounds the fall, and turning lowers it at
       // most at |w| r. (The sphere's bound alone let a fragment jump 0.7-2.4 mm into the ground.)
-      const double gap = shapes_ && store_.isPolyhedron(i) ? lowestPoint_m(i) - config_.ground_z_m : 0.0;
-      if (!(gap > 0.0)) return false;
-      t = std::min(t, timeToClose(gap, store_.angularVelocity()[i].norm() * r[i] - v[i].z(), g_normal));
+      const double gap = store.isPolyhedron(i) ? lowestPoint_m(store, i) - setup.ground_z_m : 0.0;
+      if (!(gap > 0.0)) {
+        out.possible = false;
+        return out;
+      }
+      t = std::min(t, timeToClose(gap, store.angularVelocity()[i].norm() * r[i] - v[i].z(), g_normal));
     }
   }
-  // No finite bound (nothing can ever meet and no end time): nothing to gain from a jump.
-  const auto worth = [&] { return std::isfinite(t) && t - kStepsBeforeContact * dt > kMinJumpSteps * dt; };
-  if (!any_awake || !worth()) return false;
-  // Pairs: a fresh list holds every pair within its skin; the rest stay apart for the jump if no
-  // pair's separation changes by the skin.
-  rebuildNeighbors();  // (may re-sort the particles: fetch the columns again)
-  zz = sleep_speed_ > 0.0 ? store_.column(cols_.asleep).data() : nullptr;
-  x = store_.position();
-  v = store_.velocity();
-  r = store_.radius();
+  out.time_s = t;
+  return out;
+}
+
+double pairFlightBound_s(const ParticleStore& store, const NeighborList& nl, const std::uint8_t* asleep, double skin_m,
+                         double gravity_m_s2, bool any_asleep, double limit_s, const std::function<bool(double)>& worth) {
+  const std::size_t n = store.size();
+  const double g = gravity_m_s2;
+  const std::uint8_t* zz = asleep;
+  const auto x = store.position();
+  const auto v = store.velocity();
+  const auto r = store.radius();
+  double t = limit_s;
   Vec3 v_mean = Vec3::Zero();
   std::size_t awake = 0;
   for (std::size_t i = 0; i < n; ++i)
@@ -141,12 +146,12 @@ bool Simulation::ballisticJump() {
   }
   // Awake pairs move apart linearly (same gravity); an awake body and a sleeper close at most at
   // |v| + g t.
-  t = std::min(t, timeToClose(skin_, 2.0 * dev, 0.0));
-  if (any_asleep) t = std::min(t, timeToClose(skin_, speed, g));
-  const auto off = nl_.offsets();
-  const auto part = nl_.partners();
-  const auto act = nl_.active();
-  for (std::size_t a = 0; a + 1 < off.size() && worth(); ++a) {
+  t = std::min(t, timeToClose(skin_m, 2.0 * dev, 0.0));
+  if (any_asleep) t = std::min(t, timeToClose(skin_m, speed, g));
+  const auto off = nl.offsets();
+  const auto part = nl.partners();
+  const auto act = nl.active();
+  for (std::size_t a = 0; a + 1 < off.size() && worth(t); ++a) {
     for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
       const std::size_t b = part[e];
       const bool sa = zz && zz[a], sb = zz && zz[b];
@@ -157,7 +162,7 @@ bool Simulation::ballisticJump() {
       // (linear relative motion) they never meet again.
       if (d.squaredNorm() < rsum * rsum) {
         if (act[e] == NeighborList::kPassThrough) continue;
-        return false;  // a touching pair (cannot happen with no awake contact; be safe)
+        return 0.0;  // a touching pair (cannot happen with no awake contact; be safe)
       }
       if (sa || sb) {
         t = std::min(t, timeToClose(d.norm() - rsum, v[sa ? b : a].norm(), g));
@@ -166,16 +171,42 @@ bool Simulation::ballisticJump() {
       }
     }
   }
-  if (!worth()) return false;
-  const double tau = t - kStepsBeforeContact * dt;
-  if (snapshots_) writeFlightSnapshots(tau);
-  const auto [drop, dv] = flightChange(config_.gravity, tau);
+  return t;
+}
+
+void advanceFlight(ParticleStore& store, const Gravity& gravity, const std::uint8_t* asleep, double tau_s) {
+  const std::size_t n = store.size();
+  const std::uint8_t* zz = asleep;
+  auto x = store.position();
+  auto v = store.velocity();
+  const auto [drop, dv] = flightChange(gravity, tau_s);
   for (std::size_t i = 0; i < n; ++i) {
     if (zz && zz[i]) continue;
-    x[i] += tau * v[i] + drop;
+    x[i] += tau_s * v[i] + drop;
     v[i] += dv;
   }
-  if (shapes_) rotatePolyhedraFreely(tau);  // a torque-free polyhedron turns about its fixed L
+}
+
+bool Simulation::ballisticJump() {
+  const double dt = dt_;
+  const FlightBound ground = groundFlightBound(store_, contact_setup_, asleepFlags(), end_time_ - time_);
+  if (!ground.possible) return false;
+  // No finite bound (nothing can ever meet and no end time): nothing to gain from a jump.
+  const auto worth = [&](double t) { return std::isfinite(t) && t - kStepsBeforeContact * dt > kMinJumpSteps * dt; };
+  if (!ground.any_awake || !worth(ground.time_s)) return false;
+  // Pairs: a fresh list holds every pair within its skin; the rest stay apart for the jump if no
+  // pair's separation changes by the skin.
+  rebuildNeighbors();  // (may re-sort the particles)
+  const double t =
+      pairFlightBound_s(store_, nl_, asleepFlags(), skin_, config_.gravity_m_s2, ground.any_asleep, ground.time_s, worth);
+  if (!worth(t)) return false;
+  const double tau = t - kStepsBeforeContact * dt;
+  if (snapshots_) writeFlightSnapshots(tau);
+  advanceFlight(store_, config_.gravity, asleepFlags(), tau);
+  if (shapes_) {  // a torque-free polyhedron turns about its fixed L
+    rotatePolyhedraFreely(store_, poly_->indices(), asleepFlags(), tau);
+    poly_->markPosesStale();
+  }
   time_ += tau;
   ++ballistic_jumps_;
   ballistic_time_s_ += tau;
