@@ -12,6 +12,7 @@ add_library(rocksweep_engine
   src/integrate/sleeping.cpp
   src/contact/virtual_unloading.cpp
   src/contact/contact_queries.cpp
+  src/contact/pass_through.cpp
   src/integrate/free_flight.cpp
   src/simulation.cpp
   src/scene_parser.cpp

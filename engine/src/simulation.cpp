@@ -11,6 +11,7 @@
 #include <unordered_map>
 
 #include <rocksweep/engine/contact/contact_queries.hpp>
+#include <rocksweep/engine/contact/pass_through.hpp>
 #include <rocksweep/engine/contact_law.hpp>
 #include <rocksweep/engine/integrate/sleeping.hpp>
 #include <rocksweep/engine/integrate/time_step.hpp>
@@ -438,38 +439,6 @@ std::size_t Simulation::contactCount() const { return engine::contactCount(conta
 
 ContactView Simulation::contacts() const { return {store_, nl_, cols_, contact_setup_, poly_ ? &*poly_ : nullptr}; }
 
-void Simulation::markPassThrough(std::span<const Replacement> replacements,
-                                 const std::vector<std::vector<std::size_t>>& fragments,
-                                 const std::vector<std::vector<std::uint64_t>>& through_ids) {
-  const auto x = store_.position();
-  const auto r = store_.radius();
-  const auto ids = store_.id();
-  const auto overlapping = [&](std::size_t a, std::size_t b) {
-    const double rs = r[a] + r[b];
-    return (x[a] - x[b]).squaredNorm() < rs * rs;
-  };
-  std::unordered_map<std::uint64_t, std::size_t> index_of;  // stable id -> index, built on demand
-  const auto mark = [&](std::size_t a, std::size_t b) {
-    const std::int64_t e = nl_.find(a, b);
-    if (e >= 0 && nl_.active()[static_cast<std::size_t>(e)] != NeighborList::kShapePair && overlapping(a, b))
-      nl_.active()[static_cast<std::size_t>(e)] = NeighborList::kPassThrough;
-  };
-  for (std::size_t k = 0; k < replacements.size(); ++k) {
-    if (!replacements[k].siblings_pass_through) continue;
-    const auto& frag = fragments[k];
-    for (std::size_t a = 0; a < frag.size(); ++a)
-      for (std::size_t b = a + 1; b < frag.size(); ++b) mark(frag[a], frag[b]);
-    if (through_ids[k].empty()) continue;
-    if (index_of.empty())
-      for (std::size_t j = 0; j < ids.size(); ++j) index_of.emplace(ids[j], j);
-    for (std::uint64_t id : through_ids[k]) {
-      const auto it = index_of.find(id);
-      if (it == index_of.end()) continue;  // that body broke in this same step
-      for (std::size_t a : frag) mark(a, it->second);
-    }
-  }
-}
-
 std::vector<std::vector<std::size_t>> Simulation::replace(std::span<const Replacement> replacements) {
   std::vector<std::size_t> parents;
   std::size_t n_new = 0;
@@ -482,26 +451,8 @@ std::vector<std::vector<std::size_t>> Simulation::replace(std::span<const Replac
   if (std::adjacent_find(parents.begin(), parents.end()) != parents.end()) {
     throw std::invalid_argument("Simulation::replace: a parent appears twice");
   }
-  // Bodies each parent passes through, as stable ids (indices change in the removal): one scan of
-  // the list for all replacements.
-  std::vector<std::vector<std::uint64_t>> through(replacements.size());
-  {
-    std::vector<std::int64_t> slot(store_.size(), -1);  // particle -> its replacement, if a parent
-    for (std::size_t k = 0; k < replacements.size(); ++k)
-      if (replacements[k].siblings_pass_through) slot[replacements[k].parent] = static_cast<std::int64_t>(k);
-    const auto off = nl_.offsets();
-    const auto part = nl_.partners();
-    const auto act = nl_.active();
-    const auto ids = store_.id();
-    for (std::size_t a = 0; a + 1 < off.size(); ++a) {
-      for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
-        if (act[e] != NeighborList::kPassThrough) continue;
-        const std::size_t b = part[e];
-        if (slot[a] >= 0) through[static_cast<std::size_t>(slot[a])].push_back(ids[b]);
-        if (slot[b] >= 0) through[static_cast<std::size_t>(slot[b])].push_back(ids[a]);
-      }
-    }
-  }
+  // Bodies each parent passes through, as stable ids (indices change in the removal).
+  const std::vector<std::vector<std::uint64_t>> through = passedThroughIds(store_, nl_, replacements);
   // The store carries every column through the removal; fragments start at each column's
   // default (no ground contact, awake).
   const auto map = store_.remove(parents);
@@ -520,7 +471,7 @@ std::vector<std::vector<std::size_t>> Simulation::replace(std::span<const Replac
   for (double r : store_.radius()) r_max = std::max(r_max, r);
   skin_ = config_.numerics.skin_fraction * r_max;
   rebuildNeighbors();
-  markPassThrough(replacements, out, through);
+  markPassThrough(store_, nl_, replacements, out, through);
   updateTimeStep(true);
   computeForces(false);  // forces of the new configuration for the next half kick
   return out;

@@ -101,10 +101,6 @@ class Simulation final {
  private:
   static constexpr double kWakeFactor = 4.0;  // a sleeper wakes for a body this many times its sleep speed
   void rebuildNeighbors();
-  // After replace(): pairs of one replacement's fragments, and fragments with the bodies their
-  // parent passed through (stable ids), that overlap become NeighborList::kPassThrough.
-  void markPassThrough(std::span<const Replacement> replacements, const std::vector<std::vector<std::size_t>>& fragments,
-                       const std::vector<std::vector<std::uint64_t>>& through_ids);
   void spatialSort();
   void updateTimeStep(bool full);
   void computeForces(bool commit);
