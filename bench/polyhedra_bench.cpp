@@ -185,7 +185,7 @@ int main(int argc, char** argv) {
     }
     return s;
   });
-  // The engine's sphere pair arithmetic (contact_forces.cpp: Hertz, Mindlin with history, Coulomb,
+  // The engine's sphere pair arithmetic (contact/sphere_kernels.cpp: Hertz, Mindlin with history, Coulomb,
   // damping), written out as the reference the engine's step loop pays per touching pair.
   const PairCoefficients pcs = law.coefficients();
   std::vector<Vec3> hist(n, Vec3::Zero());

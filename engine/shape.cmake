@@ -11,9 +11,9 @@ target_sources(rocksweep_engine PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/src/shape/polyhedral_fragmenter.cpp
   # Polyhedra in the Simulation and the scene (phase B, docs/POLYHEDRA.md §8).
   ${CMAKE_CURRENT_SOURCE_DIR}/src/contact/polyhedral_contacts.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/shape_input.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/scene/shape_input.cpp
 )
 target_link_libraries(rocksweep_engine PRIVATE Qhull::qhull_r)
 # The contact kernels run in the step loop (see engine/CMakeLists.txt for why these flags).
-set_source_files_properties(src/shape/narrow_phase.cpp src/shape/polyhedral_contact_law.cpp src/shape/rigid_rotation.cpp src/shape_forces.cpp
+set_source_files_properties(src/shape/narrow_phase.cpp src/shape/polyhedral_contact_law.cpp src/shape/rigid_rotation.cpp
   PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")

@@ -96,7 +96,7 @@ void spherePairForces(ParticleStore& store, NeighborList& nl, const EngineColumn
       const double rsum = ri + r[j];
       const double dist2 = d.squaredNorm();
       if (active[e] >= NeighborList::kPassThrough) [[unlikely]] {
-        // Pass-through siblings; or a pair with a polyhedron (shape_forces.cpp).
+        // Pass-through siblings; or a pair with a polyhedron (polyhedral_contacts.cpp).
         if (active[e] == NeighborList::kPassThrough && dist2 >= rsum * rsum) active[e] = 0;  // separated: ordinary now
         continue;
       }
@@ -258,7 +258,7 @@ void sphereGroundForces(ParticleStore& store, const EngineColumns& cols, const C
   const PairCoefficients* gcol = pairs + setup.ground_material;  // at(mat, ground) = mat*nm + g
   PairState* gh = store.column(cols.ground_history).data();
   std::uint8_t* gactive = store.column(cols.ground_active).data();
-  const std::int32_t* shp = store.hasPolyhedra() ? store.shapeIndex().data() : nullptr;  // polyhedra: shape_forces.cpp
+  const std::int32_t* shp = store.hasPolyhedra() ? store.shapeIndex().data() : nullptr;  // polyhedra: polyhedral_contacts.cpp
   for (std::size_t i = 0; i < n; ++i) {
     if (zz && zz[i]) continue;  // a sleeper's ground contact keeps its state
     if (shp && shp[i] >= 0) continue;

@@ -26,7 +26,7 @@ struct ParticleInit {
   double mass_kg = 0.0;   // > 0: may differ from the sphere's mass (a polyhedral fragment's cell mass)
   int material = 0;       // index into the scene's material table
   int generation = 0;     // 0 = initial particle; fragments of generation g have g + 1
-  bool breakable = true;  // not an input default: a block or fragment breaks (the scene key is read in scene_parser.cpp)
+  bool breakable = true;  // not an input default: a block or fragment breaks (the scene key is read in scene/scene_parser.cpp)
   // Moment of inertia about any axis through the centre, kg m^2; 0 = solid sphere (2/5 m r^2).
   // A fragment's sphere proxy takes its cell's mean principal moment.
   double inertia_kg_m2 = 0.0;
