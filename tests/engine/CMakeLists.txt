@@ -14,6 +14,12 @@ rocksweep_add_gtest(engine_tests
   LIBS rocksweep_engine
   LABELS unit)
 
+# The contact kernels and the integrator on their own: two or three bodies, no Simulation (issue 27).
+rocksweep_add_gtest(kernel_tests
+  SOURCES test_kernels.cpp
+  LIBS rocksweep_engine Eigen3::Eigen
+  LABELS unit)
+
 # Runs the `rocksweep` executable (built by the default target).
 rocksweep_add_gtest(engine_cli_tests
   SOURCES test_cli_simulate.cpp
