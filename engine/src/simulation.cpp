@@ -12,6 +12,8 @@
 
 #include <rocksweep/engine/contact/contact_queries.hpp>
 #include <rocksweep/engine/contact_law.hpp>
+#include <rocksweep/engine/integrate/sleeping.hpp>
+#include <rocksweep/engine/integrate/time_step.hpp>
 #include <rocksweep/engine/integrate/verlet.hpp>
 #include <rocksweep/engine/snapshot_writer.hpp>
 
@@ -157,54 +159,14 @@ void Simulation::fail(std::string reason) {
 }
 
 void Simulation::spatialSort() {
-  // Reorders particles along cells of a coarse grid (z, y, x order) so that neighbours sit close
-  // in memory. Not while breakage is active (the step's breakage data is indexed by particle);
-  // the hook keeps its per-particle state in store columns, which permute() carries. A pile with
-  // a breakage block no grain can use ran 1.22x slower than without one while this was off.
-  const std::size_t n = store_.size();
-  if ((hook_ && breakage_active_) || n < 1024) return;
-  const auto x = store_.position();
-  const auto r = store_.radius();
-  Vec3 lo = x[0], hi = x[0];
-  double r_max = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    lo = lo.cwiseMin(x[i]);
-    hi = hi.cwiseMax(x[i]);
-    r_max = std::max(r_max, r[i]);
-  }
-  double cell = 2.0 * r_max + skin_;
-  std::array<std::size_t, 3> dims{};
-  for (;;) {
-    double cells = 1.0;
-    for (int a = 0; a < 3; ++a) cells *= std::floor((hi[a] - lo[a]) / cell) + 1.0;
-    if (cells <= 4.0 * static_cast<double>(n)) break;
-    cell *= 1.25;
-  }
-  for (int a = 0; a < 3; ++a)
-    dims[static_cast<std::size_t>(a)] = static_cast<std::size_t>(std::floor((hi[a] - lo[a]) / cell)) + 1;
-  const std::size_t n_cells = dims[0] * dims[1] * dims[2];
-  sort_key_.resize(n);
-  sort_count_.assign(n_cells + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    std::array<std::size_t, 3> c{};
-    for (int a = 0; a < 3; ++a) {
-      c[static_cast<std::size_t>(a)] =
-          std::min(dims[static_cast<std::size_t>(a)] - 1, static_cast<std::size_t>((x[i][a] - lo[a]) / cell));
-    }
-    sort_key_[i] = static_cast<std::uint32_t>((c[2] * dims[1] + c[1]) * dims[0] + c[0]);
-    ++sort_count_[sort_key_[i] + 1];
-  }
-  for (std::size_t c = 0; c < n_cells; ++c) sort_count_[c + 1] += sort_count_[c];
-  sort_order_.resize(n);
-  sort_inverse_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t k = sort_count_[sort_key_[i]]++;
-    sort_order_[k] = static_cast<std::uint32_t>(i);
-    sort_inverse_[i] = k;
-  }
-  store_.permute(sort_order_);  // every per-particle column, the engine's own included
+  // Not while breakage is active (the step's breakage data is indexed by particle); the hook keeps
+  // its per-particle state in store columns, which permute() carries. A pile with a breakage block
+  // no grain can use ran 1.22x slower than without one while this was off.
+  if ((hook_ && breakage_active_) || store_.size() < 1024) return;
+  sorter_.sort(store_.position(), store_.radius(), skin_);
+  store_.permute(sorter_.order());  // every per-particle column, the engine's own included
   if (shapes_) poly_->refresh(store_);
-  nl_.permute(sort_inverse_);
+  nl_.permute(sorter_.inverse());
 }
 
 void Simulation::rebuildNeighbors() {
@@ -216,81 +178,14 @@ void Simulation::rebuildNeighbors() {
   if (shapes_) poly_->rebuildPairs(store_, nl_);
 }
 
-namespace {
-constexpr double kPolyhedralHertzShare = 0.5;  // of a polyhedron's Hertz collision-time bound
-}  // namespace
-
-TimeStepBounds Simulation::timeStepBounds() const {
-  TimeStepBounds b;
-  b.rayleigh_s = std::numeric_limits<double>::infinity();
-  b.hertz_s = std::numeric_limits<double>::infinity();
-  const std::size_t n = store_.size();
-  const auto r = store_.radius();
-  const auto m = store_.mass();
-  const auto mat = store_.material();
-  const auto v = store_.velocity();
-  const auto w = store_.angularVelocity();
-  double speed = 0.0;
-  for (std::size_t i = 0; i < n; ++i) speed = std::max(speed, v[i].norm() + w[i].norm() * r[i]);
-  const double v_rel = (n >= 2 ? 2.0 : 1.0) * speed;  // two particles meeting head-on
-  const std::int32_t* shp = shapes_ ? store_.shapeIndex().data() : nullptr;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Material& mt = config_.materials[static_cast<std::size_t>(mat[i])];
-    if (shp && shp[i] >= 0) {
-      // A polyhedron (docs/POLYHEDRA.md §4): Rayleigh on the equal-volume radius; Hertz with the
-      // mass lowered by the lever-arm factor beta (the smallest effective mass of an eccentric
-      // contact) or shared by the vertices of a face landing flat, whichever is smaller.
-      const shape::ConvexPolyhedron& ph = store_.polyhedron(i);
-      const double req = ph.equivalentRadius_m();
-      const double rho = m[i] / ph.volume_m3();
-      b.rayleigh_s = std::min(
-          b.rayleigh_s, std::numbers::pi * req * std::sqrt(rho / mt.shearModulus_Pa()) / (0.1631 * mt.poisson_ratio + 0.8766));
-      if (v_rel > 0.0) {
-        const double ms = m[i] / std::max(ph.rotationalMassFactor(), static_cast<double>(ph.maxFaceVertices()));
-        const double es = config_.pairs.at(mat[i], mat[i]).e_star_Pa;
-        // Half the sphere's bound: a face lands corner by corner, and at the full bound a flat
-        // landing's books end ~1 % short (O(dt^2); docs/POLYHEDRA.md §11), which fails a run.
-        b.hertz_s = std::min(b.hertz_s, kPolyhedralHertzShare * hertzCollisionTime_s(0.5 * ms, 0.5 * req, es, v_rel));
-        if (config_.has_ground) {
-          const double eg = config_.pairs.at(mat[i], config_.ground_material).e_star_Pa;
-          b.hertz_s = std::min(b.hertz_s, kPolyhedralHertzShare * hertzCollisionTime_s(ms, req, eg, speed));
-        }
-      }
-      continue;
-    }
-    // Density from the actual mass: a fragment's mass need not be its proxy sphere's.
-    const double rho = m[i] / (4.0 / 3.0 * std::numbers::pi * r[i] * r[i] * r[i]);
-    const double tr = std::numbers::pi * r[i] * std::sqrt(rho / mt.shearModulus_Pa()) / (0.1631 * mt.poisson_ratio + 0.8766);
-    b.rayleigh_s = std::min(b.rayleigh_s, tr);
-    if (v_rel > 0.0) {
-      const double es = config_.pairs.at(mat[i], mat[i]).e_star_Pa;
-      const double ms = 0.5 * m[i], rs = 0.5 * r[i];
-      b.hertz_s = std::min(b.hertz_s, hertzCollisionTime_s(ms, rs, es, v_rel));
-      if (config_.has_ground) {
-        const double eg = config_.pairs.at(mat[i], config_.ground_material).e_star_Pa;
-        b.hertz_s = std::min(b.hertz_s, hertzCollisionTime_s(m[i], r[i], eg, speed));
-      }
-    }
-  }
-  return b;
-}
+TimeStepBounds Simulation::timeStepBounds() const { return engine::timeStepBounds(store_, config_.materials, contact_setup_); }
 
 void Simulation::updateTimeStep(bool full) {
   if (fixed_dt_) {
     dt_ = *config_.numerics.dt_s;
     return;
   }
-  const auto v = store_.velocity();
-  double speed = 0.0;
-  for (const auto& vi : v) speed = std::max(speed, vi.norm());
-  if (!full && speed <= 1.05 * dt_speed_ref_) return;
-  const TimeStepBounds b = timeStepBounds();
-  const double bound = std::min(b.rayleigh_s, b.hertz_s);
-  if (!std::isfinite(bound)) return;  // no particles left (all crushed to fines): keep the step
-  const double next = config_.numerics.dt_fraction * bound;
-  // Speed growth only ever shrinks the step; particle changes recompute it from scratch.
-  dt_ = (full || dt_ == 0.0) ? next : std::min(dt_, next);
-  dt_speed_ref_ = speed;
+  dt_ = nextTimeStep_s(store_, config_.materials, contact_setup_, config_.numerics.dt_fraction, full, dt_, dt_speed_ref_);
 }
 
 void Simulation::step() {
@@ -396,48 +291,21 @@ bool Simulation::periodicChecks() {
 }
 
 void Simulation::updateSleep() {
-  const std::size_t n = store_.size();
   // Touching anything (ground or a real contact; pass-through pairs do not hold a particle up).
   const std::vector<std::uint8_t> touching = engine::touchingMask(contacts());
-  const auto r = store_.radius();
-  auto v = store_.velocity();
-  auto w = store_.angularVelocity();
-  const auto m = store_.mass();
-  const auto ii = store_.invInertia();
-  const auto f = store_.force();
-  auto asleep = store_.column(cols_.asleep);
-  auto calm_count = store_.column(cols_.calm);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (asleep[i]) continue;
-    // Calm: slow, touching something, held in balance (net force under half its weight: a slow
-    // particle at the top of its flight, touching another in flight, is not at rest) and unable
-    // to break.
-    bool calm = v[i].norm() + w[i].norm() * r[i] < sleep_speed_ && touching[i] && f[i].norm() < heldForce_N(m[i]) &&
-                !(hook_ && hook_->mayStillBreak(i, *host_));
-    // A polyhedron must be in balance of torques too (not tipping over an edge at its slowest).
-    const bool poly = store_.isPolyhedron(i);
-    if (poly && calm) calm = store_.torque()[i].norm() < heldForce_N(m[i]) * store_.polyhedron(i).equivalentRadius_m();
-    calm_count[i] = calm ? static_cast<std::uint8_t>(std::min(calm_count[i] + 1, 2)) : 0;
-    if (calm_count[i] < 2) continue;
-    // The little kinetic energy left is taken out as dissipation (the ledger stays closed).
-    if (poly) {
-      damping_J_ += 0.5 * m[i] * v[i].squaredNorm() + store_.rotationalEnergy_J(i);
-      store_.angularMomentum()[i].setZero();
-    } else {
-      damping_J_ += 0.5 * m[i] * v[i].squaredNorm() + 0.5 * w[i].squaredNorm() / ii[i];
-    }
-    v[i].setZero();
-    w[i].setZero();
-    asleep[i] = 1;
-  }
+  const SleepRule rule{sleep_speed_, heldFraction(), config_.gravity_m_s2};
+  engine::updateSleep(
+      store_, cols_, touching, rule, [&](std::size_t i) { return hook_ && hook_->mayStillBreak(i, *host_); }, damping_J_);
 }
+
+double Simulation::heldFraction() const { return config_.has_ground && config_.gravity.tilted() ? kSlopeHeldFraction : 0.5; }
 
 double Simulation::heldForce_N(double mass_kg) const {
   // Flat ground: a body in flight feels its weight, one held feels ~0; half the weight parts them.
   // On a slope a body sliding down feels m g (sin theta - mu cos theta), any fraction of its weight
   // near the friction angle: only a net force under 1 % of the weight (a creep below 0.1 m/s^2)
   // counts as held there (docs/MODEL.md §8, Slope).
-  return (config_.has_ground && config_.gravity.tilted() ? kSlopeHeldFraction : 0.5) * mass_kg * config_.gravity_m_s2;
+  return heldFraction() * mass_kg * config_.gravity_m_s2;
 }
 
 std::size_t Simulation::sleepingCount() const {
