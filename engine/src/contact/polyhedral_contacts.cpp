@@ -104,10 +104,8 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
   const auto world = store.column(cols.world);
   const auto inv_inertia_world = store.column(cols.inv_inertia_world);
   const auto shape_ground = store.column(cols.shape_ground);
-  double damp_J = t.damping_J, fric_J = t.friction_J, max_ov = t.max_overlap_fraction;
-  std::int64_t ov_i = t.overlap_i, ov_j = t.overlap_j;
-  std::size_t awake_contacts = t.awake_contacts;
-  std::uint64_t ground_impacts = t.ground_impacts, wake_ups = t.wake_ups;
+  RunningTally sums = RunningTally::from(t);
+  auto& [damp_J, fric_J, max_ov, ov_i, ov_j, awake_contacts, ground_impacts, wake_ups] = sums;
 
   const auto body = [&](std::size_t i) {
     BodyState s;
@@ -245,10 +243,7 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
     }
   }
 
-  t.damping_J = damp_J, t.friction_J = fric_J, t.max_overlap_fraction = max_ov;
-  t.overlap_i = ov_i, t.overlap_j = ov_j;
-  t.awake_contacts = awake_contacts;
-  t.ground_impacts = ground_impacts, t.wake_ups = wake_ups;
+  sums.writeTo(t);
 }
 
 template void PolyhedralContacts::forces<false, false>(ParticleStore&, const EngineColumns&, const ContactSetup&,

@@ -14,6 +14,44 @@ namespace rocksweep::engine {
 
 namespace {
 const PairState kNoSphereState{};
+
+// What both sphere kernels read and write, taken from the store once per evaluation.
+template <bool kRolling, bool kBreakage>
+struct SphereArrays {
+  SphereArrays(ParticleStore& store, const EngineColumns& cols, const ContactSetup& setup, const StepContext& step)
+      : n(store.size()),
+        x(store.position().data()),
+        v(store.velocity().data()),
+        w(store.angularVelocity().data()),
+        r(store.radius().data()),
+        m(store.mass().data()),
+        im(store.invMass().data()),
+        ii(store.invInertia().data()),
+        mat(store.material().data()),
+        f(store.force().data()),
+        tq(store.torque().data()),
+        pairs(setup.pairs->table.data()),
+        nm(setup.pairs->n),
+        dt(step.dt_s),
+        zz(step.asleep),
+        brk(store.breakable().data()),
+        load(kBreakage ? store.column(cols.loading_work).data() : nullptr),
+        maxw(kBreakage ? store.column(cols.max_contact_work).data() : nullptr),
+        maxp(kBreakage ? store.column(cols.max_contact_point).data() : nullptr),
+        rt(kRolling ? store.column(cols.rolling_torque).data() : nullptr) {}
+  std::size_t n;
+  const Vec3 *x, *v, *w;
+  const double *r, *m, *im, *ii;
+  const int* mat;
+  Vec3 *f, *tq;
+  const PairCoefficients* pairs;
+  int nm;
+  double dt;
+  std::uint8_t* zz;  // sleeping flags, or null
+  const std::uint8_t* brk;
+  double *load, *maxw;
+  Vec3 *maxp, *rt;
+};
 }  // namespace
 
 template <bool kRolling, bool kBreakage, bool kCommit>
@@ -52,37 +90,15 @@ void startForces(ParticleStore& store, const EngineColumns& cols, const ContactS
 template <bool kRolling, bool kBreakage, bool kCommit>
 void spherePairForces(ParticleStore& store, NeighborList& nl, const EngineColumns& cols, const ContactSetup& setup,
                       const StepContext& step, ContactTally& t) {
-  const std::size_t n = store.size();
-  const Vec3* x = store.position().data();
-  const Vec3* v = store.velocity().data();
-  const Vec3* w = store.angularVelocity().data();
-  const double* r = store.radius().data();
-  const double* m = store.mass().data();
-  const double* im = store.invMass().data();
-  const double* ii = store.invInertia().data();
-  const int* mat = store.material().data();
-  Vec3* f = store.force().data();
-  Vec3* tq = store.torque().data();
-  const PairCoefficients* pairs = setup.pairs->table.data();
-  const int nm = setup.pairs->n;
-  const double dt = step.dt_s;
-  std::uint8_t* zz = step.asleep;
-  const std::uint8_t* brk = store.breakable().data();
-  double* load = kBreakage ? store.column(cols.loading_work).data() : nullptr;
-  double* maxw = kBreakage ? store.column(cols.max_contact_work).data() : nullptr;
-  Vec3* maxp = kBreakage ? store.column(cols.max_contact_point).data() : nullptr;
-  Vec3* rt = kRolling ? store.column(cols.rolling_torque).data() : nullptr;
-  // Running sums continue the tally's (one rounding sequence over all kernels of an evaluation).
-  double damp_J = t.damping_J, fric_J = t.friction_J, max_ov = t.max_overlap_fraction;
-  std::int64_t ov_i = t.overlap_i, ov_j = t.overlap_j;
-  std::size_t awake_contacts = t.awake_contacts;
-  std::uint64_t ground_impacts = t.ground_impacts, wake_ups = t.wake_ups;
+  const SphereArrays<kRolling, kBreakage> arrays(store, cols, setup, step);
+  const auto& [n, x, v, w, r, m, im, ii, mat, f, tq, pairs, nm, dt, zz, brk, load, maxw, maxp, rt] = arrays;
+  RunningTally sums = RunningTally::from(t);
+  auto& [damp_J, fric_J, max_ov, ov_i, ov_j, awake_contacts, ground_impacts, wake_ups] = sums;
   const std::uint32_t* off = nl.offsets().data();
   const std::uint32_t* part = nl.partners().data();
   PairState* hist = nl.history().data();
   std::uint8_t* active = nl.active().data();
   const double wake_speed = step.wake_speed_m_s;
-  (void)m;
 
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 xi = x[i];
@@ -218,41 +234,17 @@ void spherePairForces(ParticleStore& store, NeighborList& nl, const EngineColumn
     tq[i] += ti;
   }
 
-  t.damping_J = damp_J, t.friction_J = fric_J, t.max_overlap_fraction = max_ov;
-  t.overlap_i = ov_i, t.overlap_j = ov_j;
-  t.awake_contacts = awake_contacts;
-  t.ground_impacts = ground_impacts, t.wake_ups = wake_ups;
+  sums.writeTo(t);
 }
 
 template <bool kRolling, bool kBreakage, bool kCommit>
 void sphereGroundForces(ParticleStore& store, const EngineColumns& cols, const ContactSetup& setup, const StepContext& step,
                         ContactTally& t) {
-  const std::size_t n = store.size();
-  const Vec3* x = store.position().data();
-  const Vec3* v = store.velocity().data();
-  const Vec3* w = store.angularVelocity().data();
-  const double* r = store.radius().data();
-  const double* m = store.mass().data();
-  const double* ii = store.invInertia().data();
-  const int* mat = store.material().data();
-  Vec3* f = store.force().data();
-  Vec3* tq = store.torque().data();
-  const PairCoefficients* pairs = setup.pairs->table.data();
-  const int nm = setup.pairs->n;
-  const double dt = step.dt_s;
-  std::uint8_t* zz = step.asleep;
-  const std::uint8_t* brk = store.breakable().data();
-  double* load = kBreakage ? store.column(cols.loading_work).data() : nullptr;
-  double* maxw = kBreakage ? store.column(cols.max_contact_work).data() : nullptr;
-  Vec3* maxp = kBreakage ? store.column(cols.max_contact_point).data() : nullptr;
-  Vec3* rt = kRolling ? store.column(cols.rolling_torque).data() : nullptr;
-  // Running sums continue the tally's (one rounding sequence over all kernels of an evaluation).
-  double damp_J = t.damping_J, fric_J = t.friction_J, max_ov = t.max_overlap_fraction;
-  std::int64_t ov_i = t.overlap_i, ov_j = t.overlap_j;
-  std::size_t awake_contacts = t.awake_contacts;
-  std::uint64_t ground_impacts = t.ground_impacts, wake_ups = t.wake_ups;
+  const SphereArrays<kRolling, kBreakage> arrays(store, cols, setup, step);
+  const auto& [n, x, v, w, r, m, im, ii, mat, f, tq, pairs, nm, dt, zz, brk, load, maxw, maxp, rt] = arrays;
+  RunningTally sums = RunningTally::from(t);
+  auto& [damp_J, fric_J, max_ov, ov_i, ov_j, awake_contacts, ground_impacts, wake_ups] = sums;
   const bool ground_share = setup.ground_compliance_split;
-  (void)nm;
 
   const double zg = setup.ground_z_m;
   const PairCoefficients* gcol = pairs + setup.ground_material;  // at(mat, ground) = mat*nm + g
@@ -341,10 +333,7 @@ void sphereGroundForces(ParticleStore& store, const EngineColumns& cols, const C
       }
     }
   }
-  t.damping_J = damp_J, t.friction_J = fric_J, t.max_overlap_fraction = max_ov;
-  t.overlap_i = ov_i, t.overlap_j = ov_j;
-  t.awake_contacts = awake_contacts;
-  t.ground_impacts = ground_impacts, t.wake_ups = wake_ups;
+  sums.writeTo(t);
 }
 
 #define ROCKSWEEP_SPHERE_KERNELS(R, B, C)                                                                                  \

@@ -40,4 +40,24 @@ struct ContactTally {
   std::uint64_t ground_impacts = 0, wake_ups = 0;  // ground contacts begun; sleepers woken
 };
 
+// A kernel's running sums: continued from the tally and written back at its end, so that the
+// kernels of one evaluation add in one sequence (and keep the sums in registers meanwhile).
+struct RunningTally {
+  double damp_J, fric_J, max_ov;
+  std::int64_t ov_i, ov_j;
+  std::size_t awake_contacts;
+  std::uint64_t ground_impacts, wake_ups;
+
+  static RunningTally from(const ContactTally& t) {
+    return {t.damping_J, t.friction_J,     t.max_overlap_fraction, t.overlap_i,
+            t.overlap_j, t.awake_contacts, t.ground_impacts,       t.wake_ups};
+  }
+  void writeTo(ContactTally& t) const {
+    t.damping_J = damp_J, t.friction_J = fric_J, t.max_overlap_fraction = max_ov;
+    t.overlap_i = ov_i, t.overlap_j = ov_j;
+    t.awake_contacts = awake_contacts;
+    t.ground_impacts = ground_impacts, t.wake_ups = wake_ups;
+  }
+};
+
 }  // namespace rocksweep::engine

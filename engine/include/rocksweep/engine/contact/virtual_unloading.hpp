@@ -14,7 +14,8 @@
 
 namespace rocksweep::engine {
 
-// `polyhedra`: the scene's polyhedral contacts, or null in a scene without polyhedra.
+// `polyhedra`: the scene's polyhedral contacts, or null in a scene without polyhedra. The store's
+// forces must be the last committed evaluation's: isBacked reads them.
 ContactUnloading unloadContacts(std::size_t i, double withhold_J, ParticleStore& store, const NeighborList& nl,
                                 const EngineColumns& cols, const ContactSetup& setup, const PolyhedralContacts* polyhedra);
 
