@@ -10,7 +10,7 @@ import json
 import sqlite3
 import sys
 
-WALL_CLOCK = {"wall_time_s", "wall_s", "cpu_s"}
+WALL_CLOCK = {"wall_time_s", "wall_s", "cpu_s", "cpu_s_per_run", "mean_wall_s"}
 
 
 def leaves(obj, path=""):

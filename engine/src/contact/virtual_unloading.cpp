@@ -23,7 +23,7 @@ struct VirtualContact {
   // particle to the partner), its depth shrinking with their relative displacement along it.
   enum Kind : std::uint8_t { kSphere = 0, kShapeGround = 1, kFrozen = 2 };
   std::uint8_t kind = kSphere;
-  bool backed = false;  // the partner is held by its other contacts: it takes no impulse (Simulation::isBacked)
+  bool backed = false;  // the partner is held by its other contacts: it takes no impulse (isBacked)
   double energy0_J = 0.0;
   Vec3 force_on_particle = Vec3::Zero();
   Vec3 normal = Vec3::Zero();

@@ -98,7 +98,7 @@ struct Replacement {
   bool siblings_pass_through = false;
 };
 
-// The engine side the hook talks to (implemented by the Simulation).
+// The engine side the hook talks to (implemented by SimulationHost, engine/src/breakage/simulation_host.hpp).
 class BreakageHost {
  public:
   virtual ~BreakageHost() = default;

@@ -42,6 +42,11 @@ const char* toString(StopReason r);
 // rebuild first re-sorts the particles in space (scenes of >= 1024 particles without a breakage
 // hook), so particle indices change then; stable ids do not.
 // Energy checks, NaN/overlap checks, time-step updates and stop rules run every 50 steps.
+//
+// Simulation keeps the step loop, the stop rules, the ledger and replace(); the state lives in
+// the store (engine_columns.hpp), the work in the kernels (contact/, integrate/), and a breakage
+// hook talks to it through SimulationHost (CONTRIBUTING.md, "Inside the engine").
+
 class SimulationHost;
 
 class Simulation final {
