@@ -105,7 +105,11 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
   const auto inv_inertia_world = store.column(cols.inv_inertia_world);
   const auto shape_ground = store.column(cols.shape_ground);
   RunningTally sums = RunningTally::from(t);
-  auto& [damp_J, fric_J, max_ov, ov_i, ov_j, awake_contacts, ground_impacts, wake_ups] = sums;
+  // (References, not a structured binding: lambdas capture them on every compiler.)
+  double &damp_J = sums.damp_J, &fric_J = sums.fric_J, &max_ov = sums.max_ov;
+  std::int64_t &ov_i = sums.ov_i, &ov_j = sums.ov_j;
+  std::size_t& awake_contacts = sums.awake_contacts;
+  std::uint64_t &ground_impacts = sums.ground_impacts, &wake_ups = sums.wake_ups;
 
   const auto body = [&](std::size_t i) {
     BodyState s;

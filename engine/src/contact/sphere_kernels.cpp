@@ -93,7 +93,10 @@ void spherePairForces(ParticleStore& store, NeighborList& nl, const EngineColumn
   const SphereArrays<kRolling, kBreakage> arrays(store, cols, setup, step);
   const auto& [n, x, v, w, r, m, im, ii, mat, f, tq, pairs, nm, dt, zz, brk, load, maxw, maxp, rt] = arrays;
   RunningTally sums = RunningTally::from(t);
-  auto& [damp_J, fric_J, max_ov, ov_i, ov_j, awake_contacts, ground_impacts, wake_ups] = sums;
+  double &damp_J = sums.damp_J, &fric_J = sums.fric_J, &max_ov = sums.max_ov;
+  std::int64_t &ov_i = sums.ov_i, &ov_j = sums.ov_j;
+  std::size_t& awake_contacts = sums.awake_contacts;
+  std::uint64_t& wake_ups = sums.wake_ups;
   const std::uint32_t* off = nl.offsets().data();
   const std::uint32_t* part = nl.partners().data();
   PairState* hist = nl.history().data();
@@ -243,7 +246,10 @@ void sphereGroundForces(ParticleStore& store, const EngineColumns& cols, const C
   const SphereArrays<kRolling, kBreakage> arrays(store, cols, setup, step);
   const auto& [n, x, v, w, r, m, im, ii, mat, f, tq, pairs, nm, dt, zz, brk, load, maxw, maxp, rt] = arrays;
   RunningTally sums = RunningTally::from(t);
-  auto& [damp_J, fric_J, max_ov, ov_i, ov_j, awake_contacts, ground_impacts, wake_ups] = sums;
+  double &damp_J = sums.damp_J, &fric_J = sums.fric_J, &max_ov = sums.max_ov;
+  std::int64_t &ov_i = sums.ov_i, &ov_j = sums.ov_j;
+  std::size_t& awake_contacts = sums.awake_contacts;
+  std::uint64_t& ground_impacts = sums.ground_impacts;
   const bool ground_share = setup.ground_compliance_split;
 
   const double zg = setup.ground_z_m;
