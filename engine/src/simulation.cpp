@@ -25,7 +25,7 @@ namespace rocksweep::engine {
 
 namespace {
 constexpr std::uint64_t kCheckInterval = 50;  // steps between energy / stability / stop checks
-constexpr double kSlopeHeldFraction = 0.01;   // of the weight: held on a slope (heldForce_N)
+constexpr double kSlopeHeldFraction = 0.01;   // of the weight: held on a slope (heldRule)
 }  // namespace
 
 const char* toString(StopReason r) {
@@ -295,19 +295,16 @@ bool Simulation::periodicChecks() {
 void Simulation::updateSleep() {
   // Touching anything (ground or a real contact; pass-through pairs do not hold a particle up).
   const std::vector<std::uint8_t> touching = engine::touchingMask(contacts());
-  const SleepRule rule{sleep_speed_, heldFraction(), config_.gravity_m_s2};
   engine::updateSleep(
-      store_, cols_, touching, rule, [&](std::size_t i) { return hook_ && hook_->mayStillBreak(i, *host_); }, damping_J_);
+      store_, cols_, touching, heldRule(), [&](std::size_t i) { return hook_ && hook_->mayStillBreak(i, *host_); }, damping_J_);
 }
 
-double Simulation::heldFraction() const { return config_.has_ground && config_.gravity.tilted() ? kSlopeHeldFraction : 0.5; }
-
-double Simulation::heldForce_N(double mass_kg) const {
+SleepRule Simulation::heldRule() const {
   // Flat ground: a body in flight feels its weight, one held feels ~0; half the weight parts them.
   // On a slope a body sliding down feels m g (sin theta - mu cos theta), any fraction of its weight
   // near the friction angle: only a net force under 1 % of the weight (a creep below 0.1 m/s^2)
   // counts as held there (docs/MODEL.md §8, Slope).
-  return heldFraction() * mass_kg * config_.gravity_m_s2;
+  return {sleep_speed_, config_.has_ground && config_.gravity.tilted() ? kSlopeHeldFraction : 0.5, config_.gravity_m_s2};
 }
 
 std::size_t Simulation::sleepingCount() const {
@@ -328,9 +325,10 @@ bool Simulation::checkStopRules() {
   // its rebound flight is slow but falls.
   const auto f = store_.force();
   const auto m = store_.mass();
+  const SleepRule held = heldRule();
   for (std::size_t i = 0; i < store_.size() && (at_rest || !toward_ground); ++i) {
     const double s = v[i].norm() + w[i].norm() * r[i];
-    if (s >= rest || !(f[i].norm() < heldForce_N(m[i]))) at_rest = false;
+    if (s >= rest || !(f[i].norm() < held.heldForce_N(m[i]))) at_rest = false;
     if (v[i].z() < -rest) toward_ground = true;
   }
   if (at_rest) {

@@ -13,6 +13,7 @@
 #include <rocksweep/engine/contact/contact_setup.hpp>
 #include <rocksweep/engine/contact/polyhedral_contacts.hpp>
 #include <rocksweep/engine/engine_columns.hpp>
+#include <rocksweep/engine/integrate/sleeping.hpp>
 #include <rocksweep/engine/integrate/spatial_sort.hpp>
 #include <rocksweep/engine/integrate/time_step.hpp>
 #include <rocksweep/engine/energy_ledger.hpp>
@@ -115,9 +116,8 @@ class Simulation final {
   void commitTally(const ContactTally& tally, bool spheres);  // into the ledger and the run's counters
   bool periodicChecks();                                      // true = stop
   bool checkStopRules();
-  double heldFraction() const;               // of the weight (SleepRule::held_fraction)
-  double heldForce_N(double mass_kg) const;  // a slow body under this net force is held (at rest, sleeping)
-  void updateSleep();                        // at stop checks: puts calm, unbreakable, touching particles to sleep
+  SleepRule heldRule() const;  // when a slow body counts as held (at rest, sleeping)
+  void updateSleep();          // at stop checks: puts calm, unbreakable, touching particles to sleep
   // Free flight (integrate/free_flight.cpp): true if it advanced the particles along their parabolas.
   bool ballisticJump();
   // Frames at the snapshot times within the next tau_s of free flight, at the exact flight pose,
@@ -132,7 +132,6 @@ class Simulation final {
   double elasticEnergyAll() const;
   std::uint8_t* asleepFlags();  // null when sleeping is off
   const Vec3* rollingTorque();  // null without rolling resistance
-  std::span<const ShapeContact> shapePairs() const { return poly_ ? poly_->pairs() : std::span<const ShapeContact>{}; }
   double kineticOf(std::size_t i) const;
   void fail(std::string reason);
   friend class SimulationHost;
