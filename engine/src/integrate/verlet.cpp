@@ -7,6 +7,20 @@
 #include <rocksweep/engine/shape/rigid_rotation.hpp>
 
 namespace rocksweep::engine {
+namespace {
+
+// v += dt/2 F/m, omega += dt/2 tau/I for particle i. The rolling torque's share of this kick's
+// rotational energy change is booked exactly: what it dissipated (booking it from the torque and
+// one angular velocity over-counts when the resistance stops a rotation within a step).
+inline void halfKick(std::size_t i, Vec3* v, Vec3* w, const Vec3* f, const Vec3* tq, const double* im, const double* ii,
+                     const Vec3* rt, double half, double& fric_J) {
+  v[i] += (half * im[i]) * f[i];
+  const Vec3 w_old = w[i];
+  w[i] += (half * ii[i]) * tq[i];
+  if (rt) fric_J -= half * rt[i].dot(0.5 * (w_old + w[i]));
+}
+
+}  // namespace
 
 DriftSummary kickAndDrift(ParticleStore& store, std::span<const Vec3> x_at_build, const std::uint8_t* asleep,
                           const Vec3* rolling_torque, double dt_s, double& friction_J) {
@@ -31,13 +45,7 @@ DriftSummary kickAndDrift(ParticleStore& store, std::span<const Vec3> x_at_build
     if (zz && zz[i]) {
       ++sleeping;
     } else {
-      v[i] += (half * im[i]) * f[i];
-      const Vec3 w_old = w[i];
-      w[i] += (half * ii[i]) * tq[i];
-      // The rolling torque's share of this kick's rotational energy change, exactly: what it
-      // dissipated (booking it from the torque and one angular velocity over-counts when the
-      // resistance stops a rotation within a step).
-      if (rt) fric_J -= half * rt[i].dot(0.5 * (w_old + w[i]));
+      halfKick(i, v, w, f, tq, im, ii, rt, half, fric_J);
       x[i] += dt * v[i];
     }
     // Sleepers too: the displacement box must see that they stay behind. (A polyhedron's turn needs
@@ -65,10 +73,7 @@ void kick(ParticleStore& store, const std::uint8_t* asleep, const Vec3* rolling_
   double fric_J = friction_J;
   for (std::size_t i = 0; i < n; ++i) {
     if (zz && zz[i]) continue;
-    v[i] += (half * im[i]) * f[i];
-    const Vec3 w_old = w[i];
-    w[i] += (half * ii[i]) * tq[i];
-    if (rt) fric_J -= half * rt[i].dot(0.5 * (w_old + w[i]));
+    halfKick(i, v, w, f, tq, im, ii, rt, half, fric_J);
   }
   friction_J = fric_J;
 }
