@@ -10,6 +10,7 @@ target_sources(rocksweep_engine PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/fragment_release.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/breakage_event.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/ab_t10_hook.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/breakage_bound.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/fragment_launch.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/polyhedral_breakage.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/breakage/polyhedral_event.cpp

@@ -19,6 +19,7 @@ void attachBreakageHook(Simulation& sim, const nlohmann::json& scene) {
   ctx.ground_material = sim.config().ground_material;
   ctx.initial_block_diameter_m = sim.config().initial_block_diameter_m;
   ctx.rockfall = sim.config().rockfall;
+  ctx.pairs = &sim.config().pairs;
   sim.setBreakageHook(makeBreakageHook(sim.config().breakage, ctx));
 }
 

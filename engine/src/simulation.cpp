@@ -320,25 +320,20 @@ bool Simulation::checkStopRules() {
   const auto r = store_.radius();
   const double rest = config_.rest_speed_m_s;
   bool at_rest = rest > 0.0;
-  bool toward_ground = false;
   // At rest: slow and held (net force under half the weight). A cloud of fragments at the top of
   // its rebound flight is slow but falls.
   const auto f = store_.force();
   const auto m = store_.mass();
   const SleepRule held = heldRule();
-  for (std::size_t i = 0; i < store_.size() && (at_rest || !toward_ground); ++i) {
+  for (std::size_t i = 0; i < store_.size() && at_rest; ++i) {
     const double s = v[i].norm() + w[i].norm() * r[i];
     if (s >= rest || !(f[i].norm() < held.heldForce_N(m[i]))) at_rest = false;
-    if (v[i].z() < -rest) toward_ground = true;
   }
   if (at_rest) {
     stop_reason_ = StopReason::kAtRest;
     return true;
   }
-  if (!hook_ || toward_ground) return false;
-  for (std::size_t i = 0; i < store_.size(); ++i) {
-    if (hook_->mayStillBreak(i, *host_)) return false;
-  }
+  if (!hook_ || !hook_->noFurtherBreakage(*host_, StopCheck{end_time_, rest})) return false;
   if (no_further_breakage_time_s_ < 0.0) no_further_breakage_time_s_ = time_;
   if (!config_.numerics.stop_when_no_further_breakage) return false;
   stop_reason_ = StopReason::kNoFurtherBreakage;

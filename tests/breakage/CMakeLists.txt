@@ -13,3 +13,9 @@ rocksweep_add_gtest(breakage_tests
   LABELS unit physics)
 # The calibrate test drives the CLI.
 add_dependencies(breakage_tests rocksweep)
+# Thirty-odd small rockfall runs to the cap and back (a few seconds): not under the sanitizers' unit label.
+rocksweep_add_gtest(stop_bound_tests
+  SOURCES
+    test_stop_bound.cpp
+  LIBS rocksweep_engine Eigen3::Eigen ${VOROPP_LIBRARY}
+  LABELS integration physics)

@@ -8,6 +8,7 @@
 
 #include <rocksweep/common/input_error.hpp>
 #include <rocksweep/common/scene_facts.hpp>
+#include <rocksweep/engine/breakage/breakage_bound.hpp>
 #include <rocksweep/engine/breakage/breakage_event.hpp>
 #include <rocksweep/engine/breakage/breakage_factory.hpp>
 #include <rocksweep/engine/breakage/fragment_launch.hpp>
@@ -42,7 +43,9 @@ class AbT10Hook final : public BreakageHook {
         gravity_(ctx.gravity_m_s2),
         slope_(ctx.gravity.tilted()),
         block_diameter_(ctx.initial_block_diameter_m),
-        materials_(ctx.materials) {
+        materials_(ctx.materials),
+        pairs_(ctx.pairs),
+        ground_material_(ctx.ground_material) {
     if (ctx.scene && p_.fracture_energy == FractureEnergy::kSurface && p_.polyhedral_fragments && hasPolyhedra(*ctx.scene))
       throw common::InputError(
           "$.breakage.fracture_energy",
@@ -165,6 +168,24 @@ class AbT10Hook final : public BreakageHook {
     return e > minSpecificEnergy(p_.rule, d);
   }
 
+  bool noFurtherBreakage(const BreakageHost& host, const StopCheck& check) const override {
+    const ParticleStore& s = host.particles();
+    // On a slope nothing is bounded (mayStillBreak); polyhedra keep the per-particle rule.
+    if (!has_ground_ || slope_ || !pairs_ || s.hasPolyhedra()) return BreakageHook::noFurtherBreakage(host, check);
+    const auto doomed_at = s.column(col_.doomed_at);
+    const auto e_prev = s.column(col_.e_prev);
+    std::vector<BreakState> state(s.size());
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const double d = diameter(s, i);
+      const bool can = s.breakable()[i] && canBreak(d, d_min_);
+      state[i] = {can ? minSpecificEnergy(p_.rule, d) : std::numeric_limits<double>::infinity(), e_prev[i],
+                  doomed_at[i] != kNotDoomed};
+    }
+    stop_blocker_ = boundFutureBreakage(host, state, {pairs_, ground_material_, gravity_, ground_z_}, check, stop_hint_);
+    bound_checked_ = true;
+    return stop_blocker_ == StopBlocker::kNone;
+  }
+
   bool anyCanBreak(double available_J, const BreakageHost& host) const override {
     const ParticleStore& s = host.particles();
     const auto doomed_at = s.column(col_.doomed_at);
@@ -278,6 +299,7 @@ class AbT10Hook final : public BreakageHook {
                           {"max_initial_e_cum_J_kg", max_initial_e_cum_}};
     if (broke)
       if (nlohmann::json launch = launch_.block(host, final_pieces, t); !launch.is_null()) result["launch"] = std::move(launch);
+    if (bound_checked_) result["breakage"]["stop_blocker"] = toString(stop_blocker_);
     if (t.polyhedral_events > 0) {  // only in scenes with polyhedra: a sphere scene's result is unchanged
       result["breakage"]["polyhedral_events"] = t.polyhedral_events;
       result["breakage"]["small_cells_to_fines"] = t.small_cells;
@@ -317,6 +339,11 @@ class AbT10Hook final : public BreakageHook {
   bool slope_;
   double block_diameter_, d_min_ = 0.0;
   const std::vector<Material>* materials_ = nullptr;
+  const PairTable* pairs_ = nullptr;
+  int ground_material_ = 0;
+  mutable StopBlocker stop_blocker_ = StopBlocker::kNone;  // what kept the last stop check from holding
+  mutable bool bound_checked_ = false;
+  mutable std::size_t stop_hint_ = 0;  // the particle that blocked the last stop check
   std::vector<double> counts_above_;
   BreakageColumns col_;
   double initial_mass_ = 0.0;

@@ -49,6 +49,13 @@ struct BreakageContext {
   // (free scene): the reference of breakage.d_min_fraction.
   double initial_block_diameter_m = 0.0;
   bool rockfall = false;
+  const PairTable* pairs = nullptr;  // the scene's contact coefficients (ground column: ground_material)
+};
+
+// What a rockfall stop check knows besides the particles (Simulation::checkStopRules).
+struct StopCheck {
+  double end_time_s = 0.0;      // the run's time cap: nothing after it counts
+  double rest_speed_m_s = 0.0;  // below this a body is not moving toward the ground
 };
 
 // Per-step data the engine gives the hook. Spans have one entry per particle (current indices)
@@ -171,6 +178,18 @@ class BreakageHook {
   // not breakable). The engine stops a rockfall run once this is false for every particle and no
   // particle moves toward the ground.
   virtual bool mayStillBreak(std::size_t i, const BreakageHost& host) const = 0;
+  // The rockfall stop rule over all particles: true when no particle can break again before the
+  // cap. This default is the per-particle rule above plus "no particle moves toward the ground";
+  // the Ab-T10 hook bounds the loading work future contacts can deliver instead
+  // (breakage/breakage_bound.hpp, docs/MODEL.md §8).
+  virtual bool noFurtherBreakage(const BreakageHost& host, const StopCheck& check) const {
+    const ParticleStore& s = host.particles();
+    for (std::size_t i = 0; i < s.size(); ++i)
+      if (s.velocity()[i].z() < -check.rest_speed_m_s) return false;
+    for (std::size_t i = 0; i < s.size(); ++i)
+      if (mayStillBreak(i, host)) return false;
+    return true;
+  }
   // Whether any particle could still break if it received all of `available_J` (the system's
   // kinetic + potential energy above the ground + elastic energy) in one loading episode, or has
   // a break pending. False lets the engine skip all breakage bookkeeping until it is true again.
