@@ -1,4 +1,5 @@
-// `rocksweep validate FILE [--held-out [--protocol P]] [--half-d-min] [--out DIR] [--workers N] [--json]`:
+// `rocksweep validate FILE [--held-out [--protocol P] [--cache DB | --no-cache]] [--half-d-min] [--out DIR] [--workers N]
+// [--json]`:
 // the field validation of paper Table 3. Option parsing and printing only; the studies are
 // studies/field_validation (one parameter set on every case) and studies/held_out (each case
 // predicted by the set chosen on the others, under a registered protocol).
@@ -26,9 +27,9 @@ namespace rocksweep::cli {
 namespace {
 
 struct Opts {
-  std::string file, out, protocol;
+  std::string file, out, protocol, cache;
   int workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  bool json = false, quiet = false, held_out = false, half_d_min = false;
+  bool json = false, quiet = false, held_out = false, half_d_min = false, no_cache = false;
 };
 
 // Progress of a study's runs on a common::ProgressLine: the first line at the first start, then
@@ -40,7 +41,9 @@ class RunProgress {
   void operator()(const studies::RunEvent& e) {
     const auto now = std::chrono::steady_clock::now();
     const double t = std::chrono::duration<double>(now - t0_).count();
-    if (e.finished) {
+    if (e.cached) {
+      ++(e.failed ? c_.failed : c_.done);  // never ran here: no cost for the ETA
+    } else if (e.finished) {
       --c_.running;
       ++(e.failed ? c_.failed : c_.done);
       eta_.finished(e.run, t);
@@ -90,10 +93,16 @@ studies::Protocol protocolOf(const Opts& o, const nlohmann::json& spec) {
   return studies::readProtocol(path, spec.at("cases").size(), "$.protocol");
 }
 
+// --held-out's run cache when --cache is not given: beside the report in --out, none without it.
+std::filesystem::path heldOutDefaultCache(const Opts& o) {
+  return o.out.empty() ? std::filesystem::path() : std::filesystem::path(o.out) / "held_out_runs.db";
+}
+
 void runHeldOutValidate(const Opts& o, const nlohmann::json& spec, const studies::Protocol& protocol) {
   studies::HeldOutOptions ho;
   ho.workers = static_cast<unsigned>(o.workers);
   ho.source_commit = sourceCommit();
+  if (!o.no_cache) ho.cache = !o.cache.empty() ? std::filesystem::path(o.cache) : heldOutDefaultCache(o);
   nlohmann::json report;
   {
     RunProgress progress(o.quiet, static_cast<unsigned>(o.workers));
@@ -119,11 +128,18 @@ void registerValidateCommand(CLI::App& app) {
   cmd->add_option("--workers", o->workers, "threads")->check(CLI::Range(1, 1024))->default_str("all cores");
   cmd->add_flag("--held-out", o->held_out,
                 "held-out validation under the registered protocol: each case predicted by the candidate set chosen on the "
-                "other cases, given fragmentation; writes held_out.{json,md,dat,gp,png} to --out");
+                "other cases, given fragmentation; writes held_out.{json,md,dat,gp,png} to --out, and keeps its finished runs in "
+                "--out/held_out_runs.db (see --cache) so that a re-run after a kill resumes");
   cmd->add_option("--protocol", o->protocol,
                   "registered protocol of --held-out (schemas/validation_protocol.schema.json), e.g. "
                   "schemas/examples/validation_protocol.json")
       ->default_str("the file's \"protocol\"");
+  auto* cache = cmd->add_option("--cache", o->cache,
+                                "--held-out's run cache (SQLite): each finished run is stored at once and a run found there "
+                                "is not run again, so a killed validation resumes where it stopped; rows of another engine "
+                                "model version are not used; the report counts cached runs and the commits that ran them")
+                    ->default_str("<--out>/held_out_runs.db with --out, else none");
+  cmd->add_flag("--no-cache", o->no_cache, "--held-out without a run cache (every run runs)")->excludes(cache);
   cmd->add_flag("--half-d-min", o->half_d_min,
                 "plain validate: also run every seed at half the base scene's breakage.d_min_fraction and print both side by "
                 "side (counts converged in resolution) with their CPU cost");
@@ -135,6 +151,8 @@ void registerValidateCommand(CLI::App& app) {
     if (spec.contains("base_scene"))
       common::printUnitWarnings(common::unitWarnings(spec["base_scene"], "$.base_scene"), std::cerr);
     if (!o->protocol.empty() && !o->held_out) throw common::InputError("--protocol", "only --held-out reads a protocol");
+    if (!o->held_out && (!o->cache.empty() || o->no_cache))
+      throw common::InputError(o->no_cache ? "--no-cache" : "--cache", "only --held-out keeps a run cache");
     if (o->held_out && o->half_d_min)
       throw common::InputError("--half-d-min", "--held-out takes its resolution check from the protocol ($.resolution)");
     if (o->held_out) {

@@ -1,8 +1,10 @@
 # rocksweep_common: what every module needs and nothing else - bounded JSON reading, schema
-# validation against the embedded schemas (and their defaults), InputError, name suggestions, SHA-256, and
-# the few scene facts (equivalent diameter, default gravity) read by more than one module, and the
-# warnings for scene values that look like another unit.
+# validation against the embedded schemas (and their defaults), InputError, name suggestions, SHA-256,
+# canonical JSON (the input of every job id and study run-cache key), and the few scene facts
+# (equivalent diameter, default gravity) read by more than one module, and the warnings for scene
+# values that look like another unit.
 add_library(rocksweep_common
+  src/canonical_json.cpp
   src/json_validation.cpp
   src/mass_median.cpp
   src/output_paths.cpp

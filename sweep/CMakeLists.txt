@@ -4,7 +4,6 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 job ids (Debian libs
 find_package(Threads REQUIRED)
 
 add_library(rocksweep_sweep
-  src/canonical_json.cpp
   src/job_id.cpp
   src/json_path.cpp
   src/expression.cpp

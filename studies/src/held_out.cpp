@@ -8,6 +8,7 @@
 #include <rocksweep/studies/field_validation.hpp>
 #include <rocksweep/studies/parallel_runs.hpp>
 #include <rocksweep/studies/report_files.hpp>
+#include <rocksweep/studies/run_cache.hpp>
 #include <rocksweep/studies/run_metrics.hpp>
 
 #include <algorithm>
@@ -169,25 +170,64 @@ json runHeldOut(const json& file, const Protocol& protocol, const HeldOutOptions
 
   const auto engine_run = options.run ? options.run : [](const json& s) { return engine::runScene(s); };
   const double share = protocol.fragmented_share;
+  std::optional<RunCache> cache;
+  if (!options.cache.empty()) cache.emplace(options.cache, options.cache_option);
+  const std::string commit = options.source_commit.empty() ? std::string("unknown") : options.source_commit;
   std::mutex progress_mutex;
   std::size_t total = 0;
   double cpu_total = 0.0;
-  std::size_t runs_total = 0;
+  std::size_t runs_total = 0, cached_runs = 0;
+  std::map<std::string, std::size_t> run_commits;  // source commit -> runs it did
   auto runJobs = [&](std::vector<Job>& jobs) {
     total += jobs.size();
-    auto tell = [&](std::size_t k, bool finished, bool failed) {
+    auto tell = [&](std::size_t k, bool finished, bool failed, bool cached) {
       if (!options.progress) return;
       const std::lock_guard lock(progress_mutex);
-      options.progress({std::to_string(runs_total + k), jobs[k].group, finished, failed, total});
+      options.progress({std::to_string(runs_total + k), jobs[k].group, finished, failed, total, cached});
     };
+    // With a cache, a job of the same key as an earlier one of the batch (e.g. a lab set equal to
+    // a candidate) is not run beside it but takes its outcome afterwards, as from the cache.
+    std::vector<std::string> keys(cache ? jobs.size() : 0);
+    std::vector<std::size_t> first(jobs.size());
+    std::map<std::string, std::size_t> seen;
+    for (std::size_t k = 0; k < jobs.size(); ++k) {
+      first[k] = k;
+      if (!cache) continue;
+      keys[k] = runCacheKey(heldOutCaseScene(base, jobs[k].set, cases[jobs[k].case_index], jobs[k].seed),
+                            cases[jobs[k].case_index], share);
+      first[k] = seen.emplace(keys[k], k).first->second;
+    }
+    std::vector<std::string> ran_by(jobs.size());
+    std::vector<char> from_cache(jobs.size(), 0);
     forEachIndex(jobs.size(), std::max(1u, options.workers), [&](std::size_t k) {
+      if (first[k] != k) return;
       Job& j = jobs[k];
-      tell(k, false, false);
+      if (cache)
+        if (auto hit = cache->find(keys[k])) {
+          *j.out = std::move(hit->outcome);
+          ran_by[k] = std::move(hit->source_commit);
+          from_cache[k] = 1;
+          tell(k, true, !j.out->ok, true);
+          return;
+        }
+      tell(k, false, false, false);
       const double c0 = threadCpuSeconds();
       const json result = engine_run(heldOutCaseScene(base, j.set, cases[j.case_index], j.seed));
       *j.out = outcomeOf(result, cases[j.case_index], share, threadCpuSeconds() - c0);
-      tell(k, true, !j.out->ok);
+      if (cache) cache->put(keys[k], *j.out, commit);
+      ran_by[k] = commit;
+      tell(k, true, !j.out->ok, false);
     });
+    for (std::size_t k = 0; k < jobs.size(); ++k) {
+      if (first[k] != k) {
+        *jobs[k].out = *jobs[first[k]].out;
+        ran_by[k] = ran_by[first[k]];
+        from_cache[k] = 1;
+        tell(k, true, !jobs[k].out->ok, true);
+      }
+      cached_runs += from_cache[k] ? 1 : 0;
+      ++run_commits[ran_by[k]];
+    }
     runs_total += jobs.size();
     for (const Job& j : jobs) cpu_total += j.out->cpu_s;
   };
@@ -475,6 +515,8 @@ json runHeldOut(const json& file, const Protocol& protocol, const HeldOutOptions
         {"selection_cpu_s", cpu_selection},
         {"runs", runs_total},
         {"half_d_min_cpu_s", cpu_half},
+        {"cached_runs", cached_runs},
+        {"run_commits", run_commits},
         {"cases", cost}}}};
 }
 

@@ -1,4 +1,4 @@
-#include <rocksweep/sweep/canonical_json.hpp>
+#include <rocksweep/common/canonical_json.hpp>
 #include <rocksweep/sweep/job_id.hpp>
 
 #include <rocksweep/common/sha256.hpp>
@@ -92,7 +92,7 @@ nlohmann::json checkStore(const std::filesystem::path& store_path) {
           std::string error;
           auto path = JsonPath::parse(it.key(), error);
           const nlohmann::json* v = path ? path->find(scene) : nullptr;
-          if (!v || canonicalDump(*v) != canonicalDump(it.value()))
+          if (!v || common::canonicalDump(*v) != common::canonicalDump(it.value()))
             params.fail(where + ": " + it.key() + " differs from the scene");
         }
       } catch (const nlohmann::json::exception&) {

@@ -1,4 +1,4 @@
-#include <rocksweep/sweep/canonical_json.hpp>
+#include <rocksweep/common/canonical_json.hpp>
 #include <rocksweep/sweep/expression.hpp>
 #include <rocksweep/sweep/job_id.hpp>
 
@@ -91,7 +91,7 @@ AxisMember parseMember(const json& m, const std::string& at) {
   // uniqueItems in the schema compares JSON values; 1 and 1.0 are one canonical value too.
   std::set<std::string> seen;
   for (std::size_t k = 0; k < member.values.size(); ++k)
-    if (!seen.insert(canonicalDump(member.values[k])).second)
+    if (!seen.insert(common::canonicalDump(member.values[k])).second)
       throw InputError(at + ".values[" + std::to_string(k) + "]", "repeats an earlier value of this axis");
   return member;
 }
@@ -359,7 +359,7 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
         if (!m.path.set(point, v, error)) throw InputError(m.spec_path + ".path", error);
         params[m.path.text()] = v;
       }
-    const json point_canonical = canonicalize(point);
+    const json point_canonical = common::canonicalize(point);
     // Every swept value is checked against the scene schema before constraints filter points,
     // so an invalid value is an error, never silently excluded. Replicates differ only in seed.
     // The engine's own checks too (a material name, the rockfall set-up): what runScene would
@@ -400,7 +400,7 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
         replicate = r;
       }
       job.scene["seed"] = job.seed;
-      job.params = canonicalize(job.params);
+      job.params = common::canonicalize(job.params);
 
       QuantityResolver q(derived, job.scene, replicate);
       job.derived = json::object();
@@ -423,7 +423,7 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
     }
     if (plan.jobs.size() > jobs_before) {
       json point_params = params;
-      plan.points.push_back({point_canonical, canonicalize(point_params)});
+      plan.points.push_back({point_canonical, common::canonicalize(point_params)});
       ++points;
     }
     // Odometer: last axis fastest.
@@ -452,7 +452,7 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
       job.scene["seed"] = job.seed;
       job.params = points.at(p).params;
       job.params["replicate"] = r;
-      job.params = canonicalize(job.params);
+      job.params = common::canonicalize(job.params);
       QuantityResolver q(derived, job.scene, r);
       job.derived = json::object();
       for (const auto& [name, expr] : derived) job.derived[name] = *q.value(name);
@@ -461,7 +461,7 @@ SweepPlan planSweep(const json& spec_in, const std::filesystem::path& spec_dir) 
       return job;
     };
   }
-  plan.spec = canonicalize(spec);
+  plan.spec = common::canonicalize(spec);
   plan.spec_json = plan.spec.dump();
   plan.spec_hash = common::sha256Hex(plan.spec_json + "\n#model_version=" + engine::kModelVersion);
   return plan;

@@ -1,7 +1,6 @@
 # Unit tests of the sweep module: the job function is injected, so they do not depend on the engine.
 rocksweep_add_gtest(sweep_tests
   SOURCES
-    test_canonical_json.cpp
     test_job_id.cpp
     test_json_path.cpp
     test_expression.cpp
@@ -15,6 +14,8 @@ rocksweep_add_gtest(sweep_tests
   LABELS unit)
 # Compiled alone: its helpers (finished, ...) share names with the other files' anonymous helpers.
 set_source_files_properties(test_store_metrics.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+# Compiled alone: its helpers (writeSpec, run, rows) share names with test_shard_merge.cpp's.
+set_source_files_properties(test_adaptive_replicates.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 # Integration tests: the real `rocksweep` executable on real small sweeps (engine included).
 rocksweep_add_gtest(sweep_cli_tests

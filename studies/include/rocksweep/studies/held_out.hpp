@@ -57,6 +57,12 @@ struct HeldOutOptions {
   std::function<nlohmann::json(const nlohmann::json&)> run;
   RunProgress progress;       // a run's group: its candidate and case
   std::string source_commit;  // the commit the binary was built from ("" : unknown)
+  // The run cache (run_cache.hpp; empty: none), opened once the input is checked: each run is
+  // looked up before it runs (a hit is used instead and reported as cached) and stored as soon as
+  // it finishes, so a killed study resumes where it stopped. A cache that does not open is a
+  // common::InputError naming `cache_option`.
+  std::filesystem::path cache;
+  std::string cache_option = "--cache";
 };
 
 // Runs the study on a validated validation file (schemas/validation.schema.json) under

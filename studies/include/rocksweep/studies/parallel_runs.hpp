@@ -12,6 +12,7 @@ struct RunEvent {
   bool finished = false;  // false: the run starts
   bool failed = false;    // finished with status "failed"
   std::size_t total = 0;  // runs in the study, as far as known
+  bool cached = false;    // finished without running: its outcome came from a run cache (run_cache.hpp); no start event
 };
 // Called from the worker threads, one call at a time (the study holds a lock around it).
 using RunProgress = std::function<void(const RunEvent&)>;

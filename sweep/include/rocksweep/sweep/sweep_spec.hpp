@@ -15,7 +15,7 @@ namespace rocksweep::sweep {
 // One job of a sweep: a fully resolved scene (seed included) and where it sits in the sweep.
 struct PlannedJob {
   std::string job_id;      // jobId(scene, kModelVersion), 64 hex digits
-  nlohmann::json scene;    // canonical (see canonical_json.hpp), validated against scene.schema.json
+  nlohmann::json scene;    // canonical (see common/canonical_json.hpp), validated against scene.schema.json
   std::string scene_json;  // canonicalDump(scene): the exact text stored and hashed
   std::uint64_t seed = 0;  // == scene["seed"]
   nlohmann::json params;   // swept values, e.g. {"block.diameter_m":1,"drop_height_m":20,"replicate":0}

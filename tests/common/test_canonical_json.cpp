@@ -1,9 +1,9 @@
-#include <rocksweep/sweep/canonical_json.hpp>
+#include <rocksweep/common/canonical_json.hpp>
 
 #include <gtest/gtest.h>
 
 using nlohmann::json;
-using rocksweep::sweep::canonicalDump;
+using rocksweep::common::canonicalDump;
 
 TEST(CanonicalJson, IntegralFloatsEqualIntegers) {
   EXPECT_EQ(canonicalDump(json::parse("{\"a\": 1.0}")), canonicalDump(json::parse("{\"a\": 1}")));

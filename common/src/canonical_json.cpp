@@ -1,8 +1,8 @@
-#include <rocksweep/sweep/canonical_json.hpp>
+#include <rocksweep/common/canonical_json.hpp>
 
 #include <cmath>
 
-namespace rocksweep::sweep {
+namespace rocksweep::common {
 
 nlohmann::json canonicalize(const nlohmann::json& doc) {
   switch (doc.type()) {
@@ -36,4 +36,4 @@ nlohmann::json canonicalize(const nlohmann::json& doc) {
 
 std::string canonicalDump(const nlohmann::json& doc) { return canonicalize(doc).dump(); }
 
-}  // namespace rocksweep::sweep
+}  // namespace rocksweep::common

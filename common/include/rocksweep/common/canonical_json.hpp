@@ -3,7 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace rocksweep::sweep {
+namespace rocksweep::common {
 
 // Canonical form of a JSON document, the input of every job hash:
 // - object keys sorted (nlohmann::json keeps objects in a std::map, so dump() already sorts);
@@ -15,4 +15,4 @@ namespace rocksweep::sweep {
 nlohmann::json canonicalize(const nlohmann::json& doc);
 std::string canonicalDump(const nlohmann::json& doc);
 
-}  // namespace rocksweep::sweep
+}  // namespace rocksweep::common
