@@ -37,13 +37,20 @@ struct Opts {
 class RunProgress {
  public:
   RunProgress(bool quiet, unsigned workers)
-      : line_(std::cerr, quiet), eta_(workers), t0_(std::chrono::steady_clock::now()), last_(t0_ - line_.every()) {}
+      : line_(std::cerr, quiet),
+        eta_(workers),
+        t0_(std::chrono::steady_clock::now()),
+        last_(t0_ - line_.every()),
+        quiet_(quiet) {}
   void operator()(const studies::RunEvent& e) {
     const auto now = std::chrono::steady_clock::now();
     const double t = std::chrono::duration<double>(now - t0_).count();
     if (e.cached) {
-      ++(e.failed ? c_.failed : c_.done);  // never ran here: no cost for the ETA
-    } else if (e.finished) {
+      // Not run here: neither in the counts (jobs/s stays this invocation's) nor in the ETA's costs.
+      ++cached_;
+      return;
+    }
+    if (e.finished) {
       --c_.running;
       ++(e.failed ? c_.failed : c_.done);
       eta_.finished(e.run, t);
@@ -51,7 +58,7 @@ class RunProgress {
       ++c_.running;
       eta_.started(e.run, e.group, t);
     }
-    c_.total = e.total;
+    c_.total = e.total - cached_;
     const std::size_t seen = c_.done + c_.failed + c_.running;
     if (c_.done + c_.failed < c_.total && now - last_ < line_.every()) return;
     last_ = now;
@@ -59,7 +66,10 @@ class RunProgress {
     c_.eta_s = eta_.etaSeconds(t, c_.total - std::min(c_.total, seen));
     line_.show(c_);
   }
-  ~RunProgress() { line_.finish(); }
+  ~RunProgress() {
+    line_.finish();
+    if (cached_ && !quiet_) std::cerr << cached_ << " runs came from the run cache (not run again)\n";
+  }
   RunProgress(const RunProgress&) = delete;
   RunProgress& operator=(const RunProgress&) = delete;
 
@@ -68,6 +78,8 @@ class RunProgress {
   common::EtaModel eta_;
   common::ProgressCounts c_;
   std::chrono::steady_clock::time_point t0_, last_;
+  bool quiet_;
+  std::size_t cached_ = 0;  // runs whose outcome came from the run cache
 };
 
 void runValidate(const Opts& o, const nlohmann::json& spec) {

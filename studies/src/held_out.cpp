@@ -197,19 +197,20 @@ json runHeldOut(const json& file, const Protocol& protocol, const HeldOutOptions
                             cases[jobs[k].case_index], share);
       first[k] = seen.emplace(keys[k], k).first->second;
     }
+    // Every lookup before the first run, so the progress knows at once how many are left to run.
     std::vector<std::string> ran_by(jobs.size());
     std::vector<char> from_cache(jobs.size(), 0);
-    forEachIndex(jobs.size(), std::max(1u, options.workers), [&](std::size_t k) {
-      if (first[k] != k) return;
-      Job& j = jobs[k];
-      if (cache)
+    for (std::size_t k = 0; cache && k < jobs.size(); ++k)
+      if (first[k] == k)
         if (auto hit = cache->find(keys[k])) {
-          *j.out = std::move(hit->outcome);
+          *jobs[k].out = std::move(hit->outcome);
           ran_by[k] = std::move(hit->source_commit);
           from_cache[k] = 1;
-          tell(k, true, !j.out->ok, true);
-          return;
+          tell(k, true, !jobs[k].out->ok, true);
         }
+    forEachIndex(jobs.size(), std::max(1u, options.workers), [&](std::size_t k) {
+      if (first[k] != k || from_cache[k]) return;
+      Job& j = jobs[k];
       tell(k, false, false, false);
       const double c0 = threadCpuSeconds();
       const json result = engine_run(heldOutCaseScene(base, j.set, cases[j.case_index], j.seed));

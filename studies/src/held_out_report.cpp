@@ -158,7 +158,14 @@ std::string heldOutMarkdown(const json& r) {
   o << "\n## Cost\n\n"
     << cost["runs"] << " runs, " << sig(cost["cpu_s"].get<double>(), 3) << " CPU s ("
     << sig(cost["selection_cpu_s"].get<double>(), 3) << " to choose), " << sig(cost["wall_s"].get<double>(), 3)
-    << " s wall.\n\n| case | runs at d_min | CPU s | CPU s per run |\n|---|---|---|---|\n";
+    << " s wall in this invocation; " << cost["cached_runs"] << " of the runs came from the run cache. Runs by the commit of "
+    << "the binary that ran them:";
+  const char* sep = " ";
+  for (const auto& [commit, n] : cost["run_commits"].items()) {
+    o << sep << "`" << commit << "` " << n;
+    sep = ", ";
+  }
+  o << ".\n\n| case | runs at d_min | CPU s | CPU s per run |\n|---|---|---|---|\n";
   for (const auto& c : cost["cases"])
     o << "| " << c["case"].get<std::string>() << " | " << c["runs"] << " | " << sig(c["cpu_s"].get<double>(), 3) << " | "
       << sig(c["cpu_s_per_run"].get<double>(), 3) << " |\n";

@@ -48,10 +48,8 @@ double numberOf(const json& v) {
 }  // namespace
 
 std::string runCacheKey(const json& scene, const json& field_case, double fragmented_share) {
-  const json input = {{"scene", scene},
-                      {"case", field_case},
-                      {"fragmented_share", fragmented_share},
-                      {"model_version", engine::kModelVersion}};
+  const json input = {
+      {"scene", scene}, {"case", field_case}, {"fragmented_share", fragmented_share}, {"model_version", engine::kModelVersion}};
   return common::sha256Hex(common::canonicalDump(input));
 }
 
@@ -119,7 +117,7 @@ RunCache::RunCache(const std::filesystem::path& path, const std::string& option)
         }
       }
     }
-    db_->exec("PRAGMA journal_mode=WAL");  // a reader never waits for a worker's commit
+    db_->exec("PRAGMA journal_mode=WAL");    // a reader never waits for a worker's commit
     db_->exec("PRAGMA synchronous=NORMAL");  // in WAL: a killed process loses no commit
     if (fresh) {
       SQLite::Transaction tx(*db_, SQLite::TransactionBehavior::IMMEDIATE);

@@ -1,7 +1,7 @@
 // `rocksweep validate`: the Table 3 field validation prints the table (and the counts given
 // fragmentation), refuses a counting threshold below the simulated minimum fragment size (that
 // count would silently miss mass), and --held-out runs under a registered protocol file whose
-// hash the report carries.
+// hash the report carries, resuming from its run cache (a corrupt one is exit 2).
 #include <gtest/gtest.h>
 
 #include <array>
@@ -198,4 +198,64 @@ TEST(CliValidate, AProtocolWithAnUnknownKeyOrAnEmptyGridIsExitTwoWithItsPathAndN
   const auto r = runCli({"validate", write(dir, v, "v.json").string(), "--held-out"});
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("$.protocol"), std::string::npos) << r.output;
+}
+
+TEST(CliValidate, HeldOutRerunTakesEveryRunFromItsRunCacheAndACorruptCacheIsExitTwoNamingCache) {
+  TempDir dir;
+  write(dir, tinyProtocol(), "p.json");
+  const fs::path v = write(dir, tinyHeldOut(), "v.json");
+  // Garbage where a cache should be, named by --cache or the default one in --out: refused
+  // before any run, naming --cache, and left byte for byte as it was.
+  std::string garbage;
+  for (int k = 0; k < 3000; ++k) garbage.push_back(static_cast<char>((k * 7919) % 251));
+  writeFile(dir / "bad.db", garbage);
+  fs::create_directory(dir / "old");
+  writeFile(dir / "old" / "held_out_runs.db", garbage);
+  const std::vector<std::vector<std::string>> corrupt = {{"--cache", (dir / "bad.db").string(), "--out", (dir / "o1").string()},
+                                                         {"--out", (dir / "old").string()}};
+  for (const auto& extra : corrupt) {
+    std::vector<std::string> args = {"validate", v.string(), "--held-out", "--quiet", "--workers", "2"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const auto r = runCli(args);
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("--cache: "), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("not a readable rocksweep run cache"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "o1" / "held_out.json")) << "nothing ran";
+  }
+  EXPECT_EQ(readFile(dir / "bad.db"), garbage);
+  EXPECT_EQ(readFile(dir / "old" / "held_out_runs.db"), garbage);
+  EXPECT_FALSE(fs::exists(dir / "old" / "held_out.json"));
+  // Only --held-out keeps a run cache.
+  const auto plain = runCli({"validate", v.string(), "--cache", (dir / "x.db").string()});
+  EXPECT_EQ(plain.exit_code, 2) << plain.output;
+  EXPECT_NE(plain.output.find("--cache: only --held-out"), std::string::npos) << plain.output;
+  EXPECT_FALSE(fs::exists(dir / "x.db"));
+
+  // A study into --out keeps its runs in --out/held_out_runs.db; the same command again runs
+  // nothing and writes the same report, CPU sums included, with every run counted as cached.
+  const fs::path out = dir / "out";
+  const std::vector<std::string> args = {"validate",  v.string(), "--held-out", "--quiet",
+                                         "--workers", "2",        "--out",      out.string()};
+  const auto first = runCli(args);
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  ASSERT_TRUE(fs::exists(out / "held_out_runs.db"));
+  json r1 = json::parse(std::ifstream(out / "held_out.json"));
+  const auto runs = r1["cost"]["runs"].get<long>();
+  EXPECT_EQ(r1["cost"]["cached_runs"], 0);
+  EXPECT_EQ(r1["cost"]["run_commits"], json({{r1["source_commit"].get<std::string>(), runs}}));
+  const auto second = runCli(args);
+  ASSERT_EQ(second.exit_code, 0) << second.output;
+  json r2 = json::parse(std::ifstream(out / "held_out.json"));
+  EXPECT_EQ(r2["cost"]["cached_runs"], runs);
+  for (json* r : {&r1, &r2}) {
+    (*r)["cost"].erase("wall_s");
+    (*r)["cost"].erase("cached_runs");
+  }
+  EXPECT_EQ(json::diff(r1, r2), json::array());
+  // --no-cache: every run runs, no cache file.
+  const auto off =
+      runCli({"validate", v.string(), "--held-out", "--quiet", "--workers", "2", "--out", (dir / "off").string(), "--no-cache"});
+  ASSERT_EQ(off.exit_code, 0) << off.output;
+  EXPECT_EQ(json::parse(std::ifstream(dir / "off" / "held_out.json"))["cost"]["cached_runs"], 0);
+  EXPECT_FALSE(fs::exists(dir / "off" / "held_out_runs.db"));
 }

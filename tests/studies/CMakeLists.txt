@@ -5,5 +5,6 @@ rocksweep_add_gtest(studies_tests
     test_study_cli.cpp
     test_held_out.cpp
     test_held_out_guard.cpp
-  LIBS rocksweep_studies rocksweep_results rocksweep_common
+    test_run_cache.cpp
+  LIBS rocksweep_studies rocksweep_results rocksweep_common SQLiteCpp
   LABELS studies)
