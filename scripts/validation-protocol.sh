@@ -4,7 +4,10 @@
 # every prediction given fragmentation, into docs/validation/ (held_out.{json,md,dat,gp,png}, and
 # held_out.time: wall and CPU seconds). The report names the protocol file's SHA-256 and the commit
 # the binary was built from, so it refuses to run on a tree with uncommitted changes to tracked
-# files, and rebuilds first (the commit is read at build time).
+# files, and rebuilds first (the commit is read at build time). Every finished run is kept in
+# OUT_DIR/held_out_runs.db (git ignores it there): run the script again after a kill and it resumes, running
+# only what is not cached (held_out.time then times the last invocation; the report's cost block
+# counts the cached runs and names every commit that ran some). Delete the file to start afresh.
 # Usage: scripts/validation-protocol.sh [OUT_DIR]   (WORKERS=N to set the threads; default: all cores)
 set -euo pipefail
 cd "$(dirname "$0")/.."
