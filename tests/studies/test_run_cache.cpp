@@ -300,3 +300,24 @@ TEST(RunCache, AFileThatIsNotARunCacheIsRefusedNamingTheOptionAndLeftAsItWas) {
   EXPECT_NE(refusal(dir / "no/such/folder/runs.db").find("--cache"), std::string::npos);
   EXPECT_FALSE(fs::exists(dir / "no"));
 }
+
+TEST(RunCache, TwoJobsOfOneSceneRunOnce) {
+  // The lab set equal to candidate A (S = 1e-5), which predicts every case: the lab set's 5
+  // prediction seeds per case are A's first 5, the same scenes.
+  json doc = protocolDoc({1e-5, 2e-5}, 10, 10, 0);
+  doc["lab_set"] = {{"name", "lab"}, {"set", {{"breakage.selection_S_kg_J", 1e-5}}}, {"seeds_per_case", 5}};
+  const Protocol p = protocolFromJson(doc, 3, "");
+  CountingRig plain;
+  const json clean = runHeldOut(file3(), p, rigOptions(plain.run()));
+  const auto jobs = clean["cost"]["runs"].get<long>();
+  EXPECT_EQ(plain.returned(), jobs) << "without a cache every job runs";
+  EXPECT_EQ(static_cast<long>(plain.calls().size()), jobs - 15);
+  TempDir dir;
+  CountingRig once;
+  const json r = runHeldOut(file3(), p, cached(once, dir / "runs.db", "c"));
+  EXPECT_EQ(once.returned(), jobs - 15);
+  for (const auto& [scene, n] : once.calls()) EXPECT_EQ(n, 1) << scene;
+  EXPECT_EQ(r["cost"]["cached_runs"], 15);
+  EXPECT_EQ(r["cost"]["run_commits"], json({{"c", jobs}}));
+  EXPECT_EQ(json::diff(comparable(clean), comparable(r)), json::array());
+}
