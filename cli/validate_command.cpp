@@ -146,12 +146,12 @@ void registerValidateCommand(CLI::App& app) {
                   "registered protocol of --held-out (schemas/validation_protocol.schema.json), e.g. "
                   "schemas/examples/validation_protocol.json")
       ->default_str("the file's \"protocol\"");
-  auto* cache = cmd->add_option("--cache", o->cache,
-                                "--held-out's run cache (SQLite): each finished run is stored at once and a run found there "
-                                "is not run again, so a killed validation resumes where it stopped; rows of another engine "
-                                "model version are not used; the report counts cached runs and the commits that ran them")
-                    ->default_str("<--out>/held_out_runs.db with --out, else none");
-  cmd->add_flag("--no-cache", o->no_cache, "--held-out without a run cache (every run runs)")->excludes(cache);
+  cmd->add_option("--cache", o->cache,
+                  "--held-out's run cache (SQLite): each finished run is stored at once and a run found there "
+                  "is not run again, so a killed validation resumes where it stopped; rows of another engine "
+                  "model version are not used; the report counts cached runs and the commits that ran them")
+      ->default_str("<--out>/held_out_runs.db with --out, else none");
+  cmd->add_flag("--no-cache", o->no_cache, "--held-out without a run cache (every run runs)");
   cmd->add_flag("--half-d-min", o->half_d_min,
                 "plain validate: also run every seed at half the base scene's breakage.d_min_fraction and print both side by "
                 "side (counts converged in resolution) with their CPU cost");
@@ -163,6 +163,8 @@ void registerValidateCommand(CLI::App& app) {
     if (spec.contains("base_scene"))
       common::printUnitWarnings(common::unitWarnings(spec["base_scene"], "$.base_scene"), std::cerr);
     if (!o->protocol.empty() && !o->held_out) throw common::InputError("--protocol", "only --held-out reads a protocol");
+    if (o->no_cache && !o->cache.empty())
+      throw common::InputError("--no-cache", "--cache names a run cache: give one or the other");
     if (!o->held_out && (!o->cache.empty() || o->no_cache))
       throw common::InputError(o->no_cache ? "--no-cache" : "--cache", "only --held-out keeps a run cache");
     if (o->held_out && o->half_d_min)

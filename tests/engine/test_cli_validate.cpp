@@ -230,6 +230,10 @@ TEST(CliValidate, HeldOutRerunTakesEveryRunFromItsRunCacheAndACorruptCacheIsExit
   EXPECT_EQ(plain.exit_code, 2) << plain.output;
   EXPECT_NE(plain.output.find("--cache: only --held-out"), std::string::npos) << plain.output;
   EXPECT_FALSE(fs::exists(dir / "x.db"));
+  const auto both = runCli({"validate", v.string(), "--held-out", "--cache", (dir / "x.db").string(), "--no-cache"});
+  EXPECT_EQ(both.exit_code, 2) << both.output;
+  EXPECT_NE(both.output.find("--no-cache: "), std::string::npos) << both.output;
+  EXPECT_FALSE(fs::exists(dir / "x.db"));
 
   // A study into --out keeps its runs in --out/held_out_runs.db; the same command again runs
   // nothing and writes the same report, CPU sums included, with every run counted as cached.
