@@ -10,6 +10,7 @@ add_library(rocksweep_engine
   src/integrate/spatial_sort.cpp
   src/integrate/sleeping.cpp
   src/contact/virtual_unloading.cpp
+  src/contact/chain_relaxation.cpp
   src/contact/contact_queries.cpp
   src/contact/pass_through.cpp
   src/integrate/free_flight.cpp

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include <rocksweep/engine/contact/chain_relaxation.hpp>
 #include <rocksweep/engine/contact/contact_queries.hpp>
 #include <rocksweep/engine/contact/pass_through.hpp>
 #include <rocksweep/engine/contact/sphere_kernels.hpp>
@@ -466,6 +467,9 @@ std::vector<std::vector<std::size_t>> Simulation::replace(std::span<const Replac
   skin_ = config_.numerics.skin_fraction * r_max;
   rebuildNeighbors();
   markPassThrough(store_, nl_, replacements, out, through);
+  std::vector<CrushedPartner> crushed;
+  for (const auto& rep : replacements) crushed.insert(crushed.end(), rep.crushed_partners.begin(), rep.crushed_partners.end());
+  last_chain_ = relaxCrushedPartners(crushed, store_, nl_, cols_, contact_setup_, kept);
   updateTimeStep(true);
   computeForces(false);  // forces of the new configuration for the next half kick
   return out;

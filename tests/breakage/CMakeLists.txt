@@ -6,6 +6,7 @@ rocksweep_add_gtest(breakage_tests
     test_laguerre.cpp
     test_breakage_engine.cpp
     test_breakage_event.cpp
+    test_crushed_chain.cpp
     test_fragment_launch.cpp
     test_stop_rule.cpp
     test_calibrate_cli.cpp

@@ -282,6 +282,8 @@ class AbT10Hook final : public BreakageHook {
                           {"fracture_energy_unpaid_J", t.fracture_unpaid_J},
                           {"unloaded_contacts", t.unloaded_contacts},
                           {"crushed_particles", t.pinned},
+                          {"chain_relaxed_partners", t.chain_partners},
+                          {"max_chain_shift_m", t.max_chain_shift_m},
                           {"backed_partners", t.backed_partners},
                           {"virtual_damping_J", t.virtual_damping_J},
                           {"max_event_momentum_error_rel", t.max_momentum_error_rel},

@@ -226,6 +226,7 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
     Replacement rep;
     rep.parent = i;
     rep.siblings_pass_through = p_.siblings_pass_through;
+    if (p_.crushed_chain_relaxes) rep.crushed_partners = un.crushed_partners;
     for (std::size_t q = 0; q < kept.size(); ++q) {
       const std::size_t f = kept[q];
       ParticleInit pi;
@@ -317,6 +318,13 @@ void BreakageEvents::execute(BreakageHost& host, const BreakageStepData& step, c
     t_.max_momentum_error_rel = std::max(t_.max_momentum_error_rel, (p - p0).norm() / p_scale);
     t_.max_angular_momentum_error_rel = std::max(t_.max_angular_momentum_error_rel, (l - l0).norm() / l_scale);
   }
+  // The crushed particles' chains unloaded in replace(): their partners' released spring energy is
+  // the crushing's (fresh overlaps with the fragments are booked above).
+  const ChainRelaxation chain = host.lastChainRelaxation();
+  step_items += chain.released_J;
+  t_.crushing_J += chain.released_J;
+  t_.chain_partners += chain.partners;
+  t_.max_chain_shift_m = std::max(t_.max_chain_shift_m, chain.max_shift_m);
   t_.events += idx.size();
   if (t_.first_event_s < 0.0) t_.first_event_s = step.time_s;
   t_.last_event_s = step.time_s;

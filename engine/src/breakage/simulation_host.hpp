@@ -16,6 +16,7 @@ class SimulationHost final : public BreakageHost {
   std::vector<std::vector<std::size_t>> replace(std::span<const Replacement> replacements) override {
     return sim_.replace(replacements);
   }
+  ChainRelaxation lastChainRelaxation() const override { return sim_.last_chain_; }
   double kineticEnergy_J(std::span<const std::size_t> indices) const override { return sim_.kineticEnergy_J(indices); }
   double elasticEnergy_J(std::span<const std::size_t> indices) const override;
   std::vector<std::size_t> contactPartners(std::size_t i) const override;

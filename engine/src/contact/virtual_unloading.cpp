@@ -136,6 +136,11 @@ ContactUnloading unloadContacts(std::size_t i, double withhold_J, ParticleStore&
     if (net.norm() < 0.5 * magnitude) {
       out.pinned = true;
       out.crushing_J = out.elastic_normal_J;
+      for (const VirtualContact& c : contacts)
+        if (!c.ground && c.backed && c.kind == VirtualContact::kSphere) {
+          const std::size_t j = bodies[c.body];
+          out.crushed_partners.push_back({store.id()[j], (x[j] - x[i]).normalized()});
+        }
       return out;
     }
   }

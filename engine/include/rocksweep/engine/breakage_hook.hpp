@@ -82,6 +82,19 @@ struct BreakageStepData {
 };
 
 // What BreakageHost::unloadContacts() did to one particle's contacts (docs/MODEL.md §6).
+// A sphere a crushed particle pressed into its other contacts (contact/chain_relaxation.hpp), by
+// stable id, and the unit direction of that push (from the crushed particle to it).
+struct CrushedPartner {
+  std::uint64_t id = 0;
+  Vec3 push = Vec3::Zero();
+};
+// What the crushed particles' partners gave back as their chains unloaded.
+struct ChainRelaxation {
+  double released_J = 0.0;  // elastic energy of their contacts less the potential they gained
+  std::size_t partners = 0;
+  double max_shift_m = 0.0;
+};
+
 struct ContactUnloading {
   double elastic_normal_J = 0.0;      // normal spring energy of those contacts before
   double elastic_tangential_J = 0.0;  // tangential spring energy (dropped with the contacts)
@@ -92,6 +105,7 @@ struct ContactUnloading {
   std::size_t backed_partners = 0;    // partners held by their other contacts (no impulse)
   bool pinned = false;                // squeezed: crushed, no impulse to anyone (docs/MODEL.md §6)
   double crushing_J = 0.0;            // normal spring energy spent crushing a squeezed particle
+  std::vector<CrushedPartner> crushed_partners;  // pinned: the backed sphere partners it pressed
 };
 
 // One breakage event: the particle at `parent` is removed and `fragments` are appended.
@@ -103,6 +117,9 @@ struct Replacement {
   // of cells that tile the parent must overlap; shrinking them instead makes them denser than
   // rock). Such pairs store no elastic energy and are not counted as contacts.
   bool siblings_pass_through = false;
+  // The parent was crushed: these partners relax as its chain unloads, once the fragments are
+  // placed (contact/chain_relaxation.hpp).
+  std::vector<CrushedPartner> crushed_partners;
 };
 
 // The engine side the hook talks to (implemented by SimulationHost, engine/src/breakage/simulation_host.hpp).
@@ -119,7 +136,10 @@ class BreakageHost {
   // the time step is recomputed (fragments may be smaller) and the forces are re-evaluated for the
   // new configuration. Returns, for each replacement in order, the new indices of its fragments.
   // Indices of all other particles may change (stable compaction): re-read spans afterwards.
+  // Crushed parents' partners (Replacement::crushed_partners) relax once the fragments are placed
+  // and before the forces are evaluated; lastChainRelaxation() says what they released.
   virtual std::vector<std::vector<std::size_t>> replace(std::span<const Replacement> replacements) = 0;
+  virtual ChainRelaxation lastChainRelaxation() const { return {}; }
 
   // Kinetic energy (translational + rotational), J, of the particles at `indices`.
   virtual double kineticEnergy_J(std::span<const std::size_t> indices) const = 0;

@@ -163,6 +163,7 @@ class Simulation final {
   std::unique_ptr<SnapshotWriter> snapshots_;
   std::mt19937_64 rng_;
 
+  ChainRelaxation last_chain_;  // what the last replace()'s crushed chains released
   double skin_ = 0.0;
   double dt_ = 0.0;
   bool fixed_dt_ = false;

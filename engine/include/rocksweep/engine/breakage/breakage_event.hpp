@@ -37,6 +37,8 @@ struct EventTotals {
   double crack_area_m2 = 0.0;  // new crack area of the sphere events (cells' cuts + fines at d_min)                      //
                                // pinned particles: contact energy spent crushing them
   std::size_t pinned = 0, backed_partners = 0;  // unloadings that pinned the particle; held partners
+  std::size_t chain_partners = 0;               // partners relaxed as a crushed chain unloaded
+  double max_chain_shift_m = 0.0;
   double itemisation_error = 0.0;               // max over steps |measured - sum of items| / stored energy
   double fracture_unpaid_J = 0.0, virtual_damping_J = 0.0, audit_max_excess_rel = 0.0;
   double max_momentum_error_rel = 0.0, max_angular_momentum_error_rel = 0.0;

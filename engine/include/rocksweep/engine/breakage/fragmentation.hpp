@@ -36,6 +36,7 @@ inline FractureEnergy fractureEnergyNamed(const std::string& fracture_energy) {
 }
 inline bool siblingsPassThrough(const std::string& sibling_contacts) { return sibling_contacts != "shrink"; }
 inline bool polyhedralFragments(const std::string& fragment_shape) { return fragment_shape != "sphere"; }
+inline bool crushedChainRelaxes(const std::string& crushed_chain) { return crushed_chain != "hold"; }
 
 // The scene's `breakage` block (schemas/scene.schema.json #/definitions/breakage), with the
 // schema's defaults (scene_defaults.hpp).
@@ -61,6 +62,9 @@ struct BreakageParams {
   // breakage.fragment_shape: a polyhedral parent breaks into polyhedral cells (true) or into
   // sphere proxies (false). A sphere always breaks into sphere proxies.
   bool polyhedral_fragments = polyhedralFragments(breakageDefault<std::string>("fragment_shape"));
+  // breakage.crushed_chain: the partners a crushed particle pressed relax as its chain unloads
+  // (true, contact/chain_relaxation.hpp) or keep their overlaps (false; engine 0.11.0).
+  bool crushed_chain_relaxes = crushedChainRelaxes(breakageDefault<std::string>("crushed_chain"));
 };
 
 // Reads an already schema-validated breakage block.
