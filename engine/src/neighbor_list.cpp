@@ -5,6 +5,10 @@
 #include <cmath>
 #include <limits>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace rocksweep::engine {
 
 namespace {
@@ -54,9 +58,7 @@ void countingSort(std::span<const std::uint32_t> key, std::span<const std::uint3
 void NeighborList::build(std::span<const Vec3> x, std::span<const double> r, double skin_m) {
   const std::size_t n = x.size();
   ++builds_;
-  pair_i_.clear();
-  pair_j_.clear();
-  bool single_level = true;
+  std::size_t found = 0;  // pairs in pair_i_/pair_j_[0, found)
   if (n > 0) {
     double r_min = std::numeric_limits<double>::infinity();
     double r_max = 0.0;
@@ -68,7 +70,6 @@ void NeighborList::build(std::span<const Vec3> x, std::span<const double> r, dou
       hi = hi.cwiseMax(x[i]);
     }
     const int levels = std::clamp(static_cast<int>(std::floor(std::log2(r_max / r_min))) + 1, 1, kMaxLevels);
-    single_level = levels == 1;
     std::array<Grid, kMaxLevels> grid{};
     level_of_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
@@ -100,7 +101,8 @@ void NeighborList::build(std::span<const Vec3> x, std::span<const double> r, dou
       g.base = total_cells;
       total_cells += g.cells();
     }
-    // Bin particles of each level into that level's grid (counting sort by global cell).
+    // Bin particles of each level into that level's grid (stable counting sort by global cell), and
+    // copy position and radius in that order: the search then reads memory in sequence.
     cell_of_.resize(n);
     cell_start_.assign(total_cells + 1, 0);
     for (std::size_t i = 0; i < n; ++i) {
@@ -110,33 +112,100 @@ void NeighborList::build(std::span<const Vec3> x, std::span<const double> r, dou
       ++cell_start_[cell_of_[i] + 1];
     }
     for (std::size_t c = 0; c < total_cells; ++c) cell_start_[c + 1] += cell_start_[c];
-    cell_items_.resize(n);
+    sorted_.resize(n);
+    near_.resize(n);
+    hit_.resize(n);
     count_.assign(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) cell_items_[count_[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
-
-    // Search own level (partners j > i only) and every coarser level (all j; pair normalised).
     for (std::size_t i = 0; i < n; ++i) {
-      const Vec3 xi = x[i];
-      const double ri = r[i];
-      const int a = level_of_[i];
-      for (int b = a; b < levels; ++b) {
-        const Grid& g = grid[static_cast<std::size_t>(b)];
-        if (g.count == 0) continue;
-        const auto c = g.coords(xi);
-        const std::int64_t z0 = std::max<std::int64_t>(c[2] - 1, 0), z1 = std::min(c[2] + 1, g.dims[2] - 1);
-        const std::int64_t y0 = std::max<std::int64_t>(c[1] - 1, 0), y1 = std::min(c[1] + 1, g.dims[1] - 1);
-        const std::int64_t x0 = std::max<std::int64_t>(c[0] - 1, 0), x1 = std::min(c[0] + 1, g.dims[0] - 1);
-        for (std::int64_t iz = z0; iz <= z1; ++iz) {
-          for (std::int64_t iy = y0; iy <= y1; ++iy) {
-            const std::size_t row0 = g.index(x0, iy, iz), row1 = g.index(x1, iy, iz);
-            for (std::uint32_t e = cell_start_[row0]; e < cell_start_[row1 + 1]; ++e) {
-              const std::uint32_t j = cell_items_[e];
-              if (b == a && j <= i) continue;
-              const double cut = ri + r[j] + skin_m;
-              if ((x[j] - xi).squaredNorm() < cut * cut) {
-                const auto ii = static_cast<std::uint32_t>(i);
-                pair_i_.push_back(std::min(ii, j));
-                pair_j_.push_back(std::max(ii, j));
+      const std::uint32_t s = count_[cell_of_[i]]++;
+      sorted_.set(s, x[i], r[i], static_cast<std::uint32_t>(i));
+    }
+
+    // Tests particle i (at xi, radius ri) against candidates [q0, q1) of c and appends the hits as
+    // (i, j) without a branch on the outcome (the hit rate is too low to predict), two candidates at
+    // a time where SSE2 is there. The test is the one of the brute-force definition, bit for bit:
+    // (x_j - x_i).squaredNorm() as Eigen sums it, (dx^2 + dy^2) + dz^2, against (r_i + r_j + skin)^2.
+    const auto scan = [&](std::uint32_t i, const Vec3& xi, double ri, const Columns& c, std::size_t q0, std::size_t q1) {
+      const std::size_t m = q1 - q0;
+      if (found + m > pair_i_.size()) {
+        const std::size_t grown = std::max<std::size_t>(2 * pair_i_.size(), found + m + 1024);
+        pair_i_.resize(grown);
+        pair_j_.resize(grown);
+      }
+      const double* const cx = c.x.data() + q0;
+      const double* const cy = c.y.data() + q0;
+      const double* const cz = c.z.data() + q0;
+      const double* const cr = c.r.data() + q0;
+      const std::uint32_t* const item = c.item.data() + q0;
+      std::uint32_t* const out_i = pair_i_.data();
+      std::uint32_t* const out_j = pair_j_.data();
+      std::size_t q = 0;
+#if defined(__SSE2__)
+      const __m128d px = _mm_set1_pd(xi[0]), py = _mm_set1_pd(xi[1]), pz = _mm_set1_pd(xi[2]);
+      const __m128d pr = _mm_set1_pd(ri), sk = _mm_set1_pd(skin_m);
+      for (; q + 2 <= m; q += 2) {
+        const __m128d d0 = _mm_sub_pd(_mm_loadu_pd(cx + q), px);
+        const __m128d d1 = _mm_sub_pd(_mm_loadu_pd(cy + q), py);
+        const __m128d d2 = _mm_sub_pd(_mm_loadu_pd(cz + q), pz);
+        const __m128d cut = _mm_add_pd(_mm_add_pd(pr, _mm_loadu_pd(cr + q)), sk);
+        const __m128d dist2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(d0, d0), _mm_mul_pd(d1, d1)), _mm_mul_pd(d2, d2));
+        const int hits = _mm_movemask_pd(_mm_cmplt_pd(dist2, _mm_mul_pd(cut, cut)));
+        out_i[found] = i;
+        out_j[found] = item[q];
+        found += static_cast<std::size_t>(hits & 1);
+        out_i[found] = i;
+        out_j[found] = item[q + 1];
+        found += static_cast<std::size_t>(hits >> 1);
+      }
+#endif
+      for (; q < m; ++q) {
+        const double d0 = cx[q] - xi[0], d1 = cy[q] - xi[1], d2 = cz[q] - xi[2];
+        const double cut = ri + cr[q] + skin_m;
+        out_i[found] = i;
+        out_j[found] = item[q];
+        found += (d0 * d0 + d1 * d1) + d2 * d2 < cut * cut ? 1 : 0;
+      }
+    };
+    // Own level: each pair once, by a half stencil: the own cell, then the 13 cells after it in
+    // (z, y, x) order, 5 runs of consecutive cells copied into one array per cell, so that each
+    // particle scans one run (the own cell's particles after it, then the 13 cells). Coarser levels:
+    // all 27 cells (9 runs), so a pair of different levels is found once, from its finer particle.
+    for (int a = 0; a < levels; ++a) {
+      const Grid& g = grid[static_cast<std::size_t>(a)];
+      if (g.count == 0) continue;
+      const auto [dx, dy, dz] = g.dims;
+      for (std::int64_t iz = 0; iz < dz; ++iz) {
+        for (std::int64_t iy = 0; iy < dy; ++iy) {
+          for (std::int64_t ix = 0; ix < dx; ++ix) {
+            const std::size_t c = g.index(ix, iy, iz);
+            const std::uint32_t s0 = cell_start_[c], s1 = cell_start_[c + 1];
+            if (s0 == s1) continue;
+            const std::int64_t x0 = std::max<std::int64_t>(ix - 1, 0), x1 = std::min(ix + 1, dx - 1);
+            std::size_t m = 0;
+            const auto gather = [&](std::uint32_t q0, std::uint32_t q1) {
+              for (std::uint32_t q = q0; q < q1; ++q, ++m) near_.copy(m, sorted_, q);
+            };
+            gather(s0, cell_start_[g.index(x1, iy, iz) + 1]);
+            if (iy + 1 < dy) gather(cell_start_[g.index(x0, iy + 1, iz)], cell_start_[g.index(x1, iy + 1, iz) + 1]);
+            if (iz + 1 < dz) {
+              for (std::int64_t jy = std::max<std::int64_t>(iy - 1, 0); jy <= std::min(iy + 1, dy - 1); ++jy)
+                gather(cell_start_[g.index(x0, jy, iz + 1)], cell_start_[g.index(x1, jy, iz + 1) + 1]);
+            }
+            for (std::uint32_t p = s0; p < s1; ++p) {
+              const Vec3 xi(sorted_.x[p], sorted_.y[p], sorted_.z[p]);
+              const double ri = sorted_.r[p];
+              const std::uint32_t i = sorted_.item[p];
+              scan(i, xi, ri, near_, p - s0 + 1, m);
+              for (int b = a + 1; b < levels; ++b) {
+                const Grid& h = grid[static_cast<std::size_t>(b)];
+                if (h.count == 0) continue;
+                const auto cb = h.coords(xi);
+                const std::int64_t z0 = std::max<std::int64_t>(cb[2] - 1, 0), z1 = std::min(cb[2] + 1, h.dims[2] - 1);
+                const std::int64_t y0 = std::max<std::int64_t>(cb[1] - 1, 0), y1 = std::min(cb[1] + 1, h.dims[1] - 1);
+                const std::int64_t u0 = std::max<std::int64_t>(cb[0] - 1, 0), u1 = std::min(cb[0] + 1, h.dims[0] - 1);
+                for (std::int64_t jz = z0; jz <= z1; ++jz)
+                  for (std::int64_t jy = y0; jy <= y1; ++jy)
+                    scan(i, xi, ri, sorted_, cell_start_[h.index(u0, jy, jz)], cell_start_[h.index(u1, jy, jz) + 1]);
               }
             }
           }
@@ -144,23 +213,31 @@ void NeighborList::build(std::span<const Vec3> x, std::span<const double> r, dou
       }
     }
   }
-  if (single_level) {
-    // One level: pairs were emitted row by row (i ascending); only sort within each row.
-    new_offsets_.assign(n + 1, 0);
-    for (std::uint32_t i : pair_i_) ++new_offsets_[i + 1];
-    for (std::size_t i = 0; i < n; ++i) new_offsets_[i + 1] += new_offsets_[i];
-    new_partners_.assign(pair_j_.begin(), pair_j_.end());
-    for (std::size_t i = 0; i < n; ++i) {
-      std::sort(new_partners_.begin() + new_offsets_[i], new_partners_.begin() + new_offsets_[i + 1]);
+  // Rows straight into CSR: count per row, place, then sort each (short) row.
+  new_offsets_.assign(n + 1, 0);
+  for (std::size_t e = 0; e < found; ++e) {
+    const std::uint32_t i = std::min(pair_i_[e], pair_j_[e]), j = std::max(pair_i_[e], pair_j_[e]);
+    pair_i_[e] = i;
+    pair_j_[e] = j;
+    ++new_offsets_[i + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) new_offsets_[i + 1] += new_offsets_[i];
+  new_partners_.resize(found);
+  count_.assign(new_offsets_.begin(), new_offsets_.end() - 1);
+  for (std::size_t e = 0; e < found; ++e) new_partners_[count_[pair_i_[e]]++] = pair_j_[e];
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t* const first = new_partners_.data() + new_offsets_[i];
+    std::uint32_t* const last = new_partners_.data() + new_offsets_[i + 1];
+    if (last - first > 16) {
+      std::sort(first, last);
+      continue;
     }
-  } else {
-    // Sort pairs by (i, j): by j first, then stably by i.
-    countingSort(pair_j_, pair_i_, tmp_j_, tmp_i_, count_, n);
-    countingSort(tmp_i_, tmp_j_, pair_i_, pair_j_, count_, n);
-    new_offsets_.assign(n + 1, 0);
-    for (std::uint32_t i : pair_i_) ++new_offsets_[i + 1];
-    for (std::size_t i = 0; i < n; ++i) new_offsets_[i + 1] += new_offsets_[i];
-    new_partners_.assign(pair_j_.begin(), pair_j_.end());
+    for (std::uint32_t* k = first + 1; k < last; ++k) {  // insertion sort: rows are short
+      const std::uint32_t v = *k;
+      std::uint32_t* m = k;
+      for (; m > first && *(m - 1) > v; --m) *m = *(m - 1);
+      *m = v;
+    }
   }
   // History entries are only meaningful where active (no need to clear the rest).
   new_history_.resize(new_partners_.size());

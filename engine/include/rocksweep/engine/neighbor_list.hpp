@@ -24,8 +24,9 @@ struct PairState {
 // partners j in ascending order, so history is carried over a rebuild by a sorted merge.
 // Search: a multi-level cell grid. Particles are binned by size class (level k holds radii within
 // a factor 2), each level has its own grid with cells >= 2 r_max(level) + skin; a particle looks
-// for partners in its own level and in every coarser level (27 cells each), so pairs of any size
-// ratio are found without the cost of a single grid sized for the largest particle.
+// for partners in its own level (a half stencil: each pair once) and in every coarser level (27
+// cells each), so pairs of any size ratio are found without the cost of a single grid sized for
+// the largest particle. Rows are filled in place from the found pairs, then sorted.
 class NeighborList {
  public:
   // Rebuilds the list for the current positions; history of pairs present before and after is kept.
@@ -67,8 +68,37 @@ class NeighborList {
   std::uint64_t builds_ = 0;
 
   // Scratch reused across builds (no allocation once warmed up).
-  std::vector<std::uint32_t> pair_i_, pair_j_, tmp_i_, tmp_j_, count_;
-  std::vector<std::uint32_t> cell_start_, cell_items_, cell_of_;
+  std::vector<std::uint32_t> pair_i_, pair_j_, tmp_i_, count_;  // pair_i_/j_: found pairs (size = capacity)
+  std::vector<std::uint32_t> cell_start_, cell_of_;
+  // Position, radius and index of particles, one array each: the search reads them in step.
+  struct Columns {
+    std::vector<double> x, y, z, r;
+    std::vector<std::uint32_t> item;
+    void resize(std::size_t n) {
+      x.resize(n);
+      y.resize(n);
+      z.resize(n);
+      r.resize(n);
+      item.resize(n);
+    }
+    void set(std::size_t k, const Vec3& p, double radius, std::uint32_t index) {
+      x[k] = p[0];
+      y[k] = p[1];
+      z[k] = p[2];
+      r[k] = radius;
+      item[k] = index;
+    }
+    void copy(std::size_t k, const Columns& from, std::size_t q) {
+      x[k] = from.x[q];
+      y[k] = from.y[q];
+      z[k] = from.z[q];
+      r[k] = from.r[q];
+      item[k] = from.item[q];
+    }
+  };
+  Columns sorted_;  // in cell order
+  Columns near_;    // one cell's half stencil
+  std::vector<std::uint64_t> hit_;
   std::vector<int> level_of_;
   std::vector<std::uint32_t> new_offsets_, new_partners_;
   std::vector<PairState> new_history_;
