@@ -71,8 +71,12 @@ void NeighborList::build(std::span<const Vec3> x, std::span<const double> r, dou
     }
     const int levels = std::clamp(static_cast<int>(std::floor(std::log2(r_max / r_min))) + 1, 1, kMaxLevels);
     std::array<Grid, kMaxLevels> grid{};
-    level_of_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
+    if (levels == 1) {  // one size class (a monodisperse pile): no logarithm per particle
+      grid[0].count = n;
+      grid[0].r_max = r_max;
+    }
+    level_of_.resize(levels == 1 ? 0 : n);
+    for (std::size_t i = 0; i < level_of_.size(); ++i) {
       int lev = static_cast<int>(std::floor(std::log2(r[i] / r_min)));
       lev = std::clamp(lev, 0, levels - 1);
       level_of_[i] = lev;
@@ -106,7 +110,7 @@ void NeighborList::build(std::span<const Vec3> x, std::span<const double> r, dou
     cell_of_.resize(n);
     cell_start_.assign(total_cells + 1, 0);
     for (std::size_t i = 0; i < n; ++i) {
-      const Grid& g = grid[static_cast<std::size_t>(level_of_[i])];
+      const Grid& g = grid[levels == 1 ? 0 : static_cast<std::size_t>(level_of_[i])];
       const auto c = g.coords(x[i]);
       cell_of_[i] = static_cast<std::uint32_t>(g.index(c[0], c[1], c[2]));
       ++cell_start_[cell_of_[i] + 1];
@@ -213,32 +217,31 @@ void NeighborList::build(std::span<const Vec3> x, std::span<const double> r, dou
       }
     }
   }
-  // Rows straight into CSR: count per row, place, then sort each (short) row.
+  // Rows straight into CSR, ascending without comparisons (a two-pass radix sort): the pairs by
+  // partner into tmp, then from there by row; the rows' offsets are counted on the way.
   new_offsets_.assign(n + 1, 0);
+  count_.assign(n + 1, 0);
   for (std::size_t e = 0; e < found; ++e) {
     const std::uint32_t i = std::min(pair_i_[e], pair_j_[e]), j = std::max(pair_i_[e], pair_j_[e]);
     pair_i_[e] = i;
     pair_j_[e] = j;
     ++new_offsets_[i + 1];
+    ++count_[j + 1];
   }
-  for (std::size_t i = 0; i < n; ++i) new_offsets_[i + 1] += new_offsets_[i];
+  for (std::size_t i = 0; i < n; ++i) {
+    new_offsets_[i + 1] += new_offsets_[i];
+    count_[i + 1] += count_[i];
+  }
+  tmp_i_.resize(found);
+  tmp_j_.resize(found);
+  for (std::size_t e = 0; e < found; ++e) {
+    const std::uint32_t k = count_[pair_j_[e]]++;
+    tmp_i_[k] = pair_i_[e];
+    tmp_j_[k] = pair_j_[e];
+  }
   new_partners_.resize(found);
   count_.assign(new_offsets_.begin(), new_offsets_.end() - 1);
-  for (std::size_t e = 0; e < found; ++e) new_partners_[count_[pair_i_[e]]++] = pair_j_[e];
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint32_t* const first = new_partners_.data() + new_offsets_[i];
-    std::uint32_t* const last = new_partners_.data() + new_offsets_[i + 1];
-    if (last - first > 16) {
-      std::sort(first, last);
-      continue;
-    }
-    for (std::uint32_t* k = first + 1; k < last; ++k) {  // insertion sort: rows are short
-      const std::uint32_t v = *k;
-      std::uint32_t* m = k;
-      for (; m > first && *(m - 1) > v; --m) *m = *(m - 1);
-      *m = v;
-    }
-  }
+  for (std::size_t k = 0; k < found; ++k) new_partners_[count_[tmp_i_[k]]++] = tmp_j_[k];
   // History entries are only meaningful where active (no need to clear the rest).
   new_history_.resize(new_partners_.size());
   new_active_.assign(new_partners_.size(), 0);

@@ -68,7 +68,7 @@ class NeighborList {
   std::uint64_t builds_ = 0;
 
   // Scratch reused across builds (no allocation once warmed up).
-  std::vector<std::uint32_t> pair_i_, pair_j_, tmp_i_, count_;  // pair_i_/j_: found pairs (size = capacity)
+  std::vector<std::uint32_t> pair_i_, pair_j_, tmp_i_, tmp_j_, count_;  // pair_i_/j_: found pairs (size = capacity)
   std::vector<std::uint32_t> cell_start_, cell_of_;
   // Position, radius and index of particles, one array each: the search reads them in step.
   struct Columns {
