@@ -38,21 +38,6 @@ struct Grid {
   }
 };
 
-// Stable counting sort of (key, value) pairs by key in [0, n_keys).
-void countingSort(std::span<const std::uint32_t> key, std::span<const std::uint32_t> val, std::vector<std::uint32_t>& out_key,
-                  std::vector<std::uint32_t>& out_val, std::vector<std::uint32_t>& count, std::size_t n_keys) {
-  count.assign(n_keys + 1, 0);
-  for (std::uint32_t k : key) ++count[k + 1];
-  for (std::size_t k = 0; k < n_keys; ++k) count[k + 1] += count[k];
-  out_key.resize(key.size());
-  out_val.resize(key.size());
-  for (std::size_t e = 0; e < key.size(); ++e) {
-    const std::uint32_t pos = count[key[e]]++;
-    out_key[pos] = key[e];
-    out_val[pos] = val[e];
-  }
-}
-
 }  // namespace
 
 void NeighborList::build(std::span<const Vec3> x, std::span<const double> r, double skin_m) {
@@ -117,8 +102,6 @@ void NeighborList::build(std::span<const Vec3> x, std::span<const double> r, dou
     }
     for (std::size_t c = 0; c < total_cells; ++c) cell_start_[c + 1] += cell_start_[c];
     sorted_.resize(n);
-    near_.resize(n);
-    hit_.resize(n);
     count_.assign(cell_start_.begin(), cell_start_.end() - 1);
     for (std::size_t i = 0; i < n; ++i) {
       const std::uint32_t s = count_[cell_of_[i]]++;
@@ -132,7 +115,7 @@ void NeighborList::build(std::span<const Vec3> x, std::span<const double> r, dou
     const auto scan = [&](std::uint32_t i, const Vec3& xi, double ri, const Columns& c, std::size_t q0, std::size_t q1) {
       const std::size_t m = q1 - q0;
       if (found + m > pair_i_.size()) {
-        const std::size_t grown = std::max<std::size_t>(2 * pair_i_.size(), found + m + 1024);
+        const std::size_t grown = found + m + found / 4 + 1024;  // capacity kept across builds
         pair_i_.resize(grown);
         pair_j_.resize(grown);
       }
@@ -185,16 +168,22 @@ void NeighborList::build(std::span<const Vec3> x, std::span<const double> r, dou
             const std::uint32_t s0 = cell_start_[c], s1 = cell_start_[c + 1];
             if (s0 == s1) continue;
             const std::int64_t x0 = std::max<std::int64_t>(ix - 1, 0), x1 = std::min(ix + 1, dx - 1);
-            std::size_t m = 0;
-            const auto gather = [&](std::uint32_t q0, std::uint32_t q1) {
-              for (std::uint32_t q = q0; q < q1; ++q, ++m) near_.copy(m, sorted_, q);
+            std::array<std::pair<std::uint32_t, std::uint32_t>, 5> runs{};
+            std::size_t n_runs = 0, m = 0;
+            const auto run = [&](std::size_t first_cell, std::size_t last_cell) {
+              runs[n_runs++] = {cell_start_[first_cell], cell_start_[last_cell + 1]};
+              m += cell_start_[last_cell + 1] - cell_start_[first_cell];
             };
-            gather(s0, cell_start_[g.index(x1, iy, iz) + 1]);
-            if (iy + 1 < dy) gather(cell_start_[g.index(x0, iy + 1, iz)], cell_start_[g.index(x1, iy + 1, iz) + 1]);
+            run(c, g.index(x1, iy, iz));
+            if (iy + 1 < dy) run(g.index(x0, iy + 1, iz), g.index(x1, iy + 1, iz));
             if (iz + 1 < dz) {
               for (std::int64_t jy = std::max<std::int64_t>(iy - 1, 0); jy <= std::min(iy + 1, dy - 1); ++jy)
-                gather(cell_start_[g.index(x0, jy, iz + 1)], cell_start_[g.index(x1, jy, iz + 1) + 1]);
+                run(g.index(x0, jy, iz + 1), g.index(x1, jy, iz + 1));
             }
+            if (near_.x.size() < m) near_.resize(std::max(m, 2 * near_.x.size()));
+            m = 0;
+            for (std::size_t k = 0; k < n_runs; ++k)
+              for (std::uint32_t q = runs[k].first; q < runs[k].second; ++q) near_.copy(m++, sorted_, q);
             for (std::uint32_t p = s0; p < s1; ++p) {
               const Vec3 xi(sorted_.x[p], sorted_.y[p], sorted_.z[p]);
               const double ri = sorted_.r[p];
@@ -311,34 +300,39 @@ void NeighborList::remap(std::span<const std::int64_t> map, std::size_t new_size
 void NeighborList::permute(std::span<const std::uint32_t> inverse) {
   const std::size_t n = inverse.size();
   const std::size_t p = partners_.size();
-  // Re-index every entry e, then counting-sort the entries by (row, partner) again.
-  pair_i_.resize(p);
-  pair_j_.resize(p);
+  // Re-index every entry e, then place the entries by (row, partner) again, as build() does: by
+  // partner into tmp_i_, then from there by row.
+  if (pair_i_.size() < p) {
+    pair_i_.resize(p);
+    pair_j_.resize(p);
+  }
   tmp_i_.resize(p);
+  new_offsets_.assign(n + 1, 0);
+  count_.assign(n + 1, 0);
   for (std::size_t i = 0; i + 1 < offsets_.size(); ++i) {
     for (std::uint32_t e = offsets_[i]; e < offsets_[i + 1]; ++e) {
       const std::uint32_t a = inverse[i], b = inverse[partners_[e]];
       pair_i_[e] = std::min(a, b);
       pair_j_[e] = std::max(a, b);
-      tmp_i_[e] = e;
+      ++new_offsets_[pair_i_[e] + 1];
+      ++count_[pair_j_[e] + 1];
     }
   }
-  std::vector<std::uint32_t> by_partner_key, by_partner_entry, row_of, sorted_row, sorted_entry;
-  countingSort(pair_j_, tmp_i_, by_partner_key, by_partner_entry, count_, n);
-  row_of.resize(p);
-  for (std::size_t k = 0; k < p; ++k) row_of[k] = pair_i_[by_partner_entry[k]];
-  countingSort(row_of, by_partner_entry, sorted_row, sorted_entry, count_, n);
-  new_offsets_.assign(n + 1, 0);
-  for (std::uint32_t i : sorted_row) ++new_offsets_[i + 1];
-  for (std::size_t i = 0; i < n; ++i) new_offsets_[i + 1] += new_offsets_[i];
+  for (std::size_t i = 0; i < n; ++i) {
+    new_offsets_[i + 1] += new_offsets_[i];
+    count_[i + 1] += count_[i];
+  }
+  for (std::uint32_t e = 0; e < p; ++e) tmp_i_[count_[pair_j_[e]]++] = e;
+  count_.assign(new_offsets_.begin(), new_offsets_.end() - 1);
   new_partners_.resize(p);
   new_history_.resize(p);
   new_active_.resize(p);
   for (std::size_t k = 0; k < p; ++k) {
-    const std::uint32_t e = sorted_entry[k];
-    new_partners_[k] = pair_j_[e];
-    new_history_[k] = history_[e];
-    new_active_[k] = active_[e];
+    const std::uint32_t e = tmp_i_[k];
+    const std::uint32_t to = count_[pair_i_[e]]++;
+    new_partners_[to] = pair_j_[e];
+    new_history_[to] = history_[e];
+    new_active_[to] = active_[e];
   }
   offsets_.swap(new_offsets_);
   partners_.swap(new_partners_);

@@ -180,9 +180,9 @@ struct CarriedState {
 
 bool sameBits(const PairState& a, const PairState& b) {
   const auto bits = [](const PairState& s) {
-    std::array<double, 10> v{s.spring_m.x(),        s.spring_m.y(),        s.spring_m.z(),        s.damping_force_N.x(),
+    std::array<double, 10> v{s.spring_m.x(),        s.spring_m.y(),        s.spring_m.z(),       s.damping_force_N.x(),
                              s.damping_force_N.y(), s.damping_force_N.z(), s.spring_force_N.x(), s.spring_force_N.y(),
-                             s.spring_force_N.z(), s.spring_energy_J};
+                             s.spring_force_N.z(),  s.spring_energy_J};
     return v;
   };
   const auto va = bits(a), vb = bits(b);

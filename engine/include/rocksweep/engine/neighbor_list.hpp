@@ -26,7 +26,8 @@ struct PairState {
 // a factor 2), each level has its own grid with cells >= 2 r_max(level) + skin; a particle looks
 // for partners in its own level (a half stencil: each pair once) and in every coarser level (27
 // cells each), so pairs of any size ratio are found without the cost of a single grid sized for
-// the largest particle. Rows are filled in place from the found pairs, then sorted.
+// the largest particle. The found pairs go into their rows by a two-pass radix sort, so rows come
+// out ascending without comparisons.
 class NeighborList {
  public:
   // Rebuilds the list for the current positions; history of pairs present before and after is kept.
@@ -98,7 +99,6 @@ class NeighborList {
   };
   Columns sorted_;  // in cell order
   Columns near_;    // one cell's half stencil
-  std::vector<std::uint64_t> hit_;
   std::vector<int> level_of_;
   std::vector<std::uint32_t> new_offsets_, new_partners_;
   std::vector<PairState> new_history_;
