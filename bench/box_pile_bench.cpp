@@ -15,6 +15,7 @@
 #include <cmath>
 #include <ctime>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <numbers>
 #include <random>
@@ -54,6 +55,9 @@ Timing runPile(bool boxes, std::size_t n, std::uint64_t steps) {
   c.numerics.dt_s = 1.285302e-05;  // 0.2 x Rayleigh of a 0.1 m sphere (an equal-volume cube: the same)
   c.numerics.max_steps = steps;
   c.numerics.ballistic_flight = false;
+  // The pile settles at a fixed dt above the polyhedra's Hertz share, so its books end short and
+  // since engine 0.10.0 the ledger would stop the run after a few steps: this bench times steps.
+  c.numerics.energy_tolerance = std::numeric_limits<double>::infinity();
   c.output_particles = false;
   const double d = 0.1, edge = d * std::cbrt(std::numbers::pi / 6.0);
   const double pitch = boxes ? edge : d;
