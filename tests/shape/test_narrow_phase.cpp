@@ -333,3 +333,70 @@ TEST(NarrowPhase, VolumeDepthGradientIsTheDerivativeOfTheVolumeDepth) {
   EXPECT_LE(off, checked / 50);
   EXPECT_LT(worst, 1e-5);
 }
+
+// A witness point (the pair's last contact point in the engine) only skips separation tests that
+// it proves cannot succeed: with any witness, inside both bodies, one or neither, the contact and
+// the separation cache are the ones computed without it, bit for bit. Random hull pairs (up to 3:1)
+// and tilted boxes face on face (the box pile's pairs), from overlapping to separated.
+TEST(NarrowPhase, AWitnessPointChangesNoContact) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const ConvexPolyhedron box = ConvexPolyhedron::box(Vec3(0.08, 0.08, 0.08));
+  const auto same = [](const ContactGeometry& x, const ContactGeometry& y, const SeparationCache& cx, const SeparationCache& cy) {
+    return x.touching == y.touching && x.normal == y.normal && x.depth_m == y.depth_m && x.point_m == y.point_m &&
+           x.volume_m3 == y.volume_m3 && x.area_m2 == y.area_m2 && x.deep == y.deep && x.sum_depth_1_2 == y.sum_depth_1_2 &&
+           x.sum_depth_3_2 == y.sum_depth_3_2 && x.sum_depth_5_2 == y.sum_depth_5_2 && x.has_volume_depth == y.has_volume_depth &&
+           x.volume_depth_m == y.volume_depth_m && x.volume_depth_grad_x == y.volume_depth_grad_x &&
+           x.volume_depth_grad_theta == y.volume_depth_grad_theta && x.gradient_origin_m == y.gradient_origin_m &&
+           cx.kind == cy.kind && cx.face == cy.face && cx.axis == cy.axis;
+  };
+  const auto insideAll = [](const WorldPolyhedron& w, const Vec3& x) {
+    for (std::size_t f = 0; f < w.normals().size(); ++f)
+      if (w.planeAt(f, x).offset_m < 1e-6) return false;
+    return true;
+  };
+  NarrowPhase np;
+  int touching = 0, witnessed = 0, separated = 0;
+  for (int k = 0; k < 600; ++k) {
+    const bool boxes = k % 3 == 0;
+    const ConvexPolyhedron a = boxes ? box : randomCell(rng, 1.0);
+    const ConvexPolyhedron b = boxes ? box : randomCell(rng, 0.33 + 0.67 * u(rng));
+    const auto tilt = [&] {
+      return Quat(Eigen::AngleAxisd(0.02 * (u(rng) - 0.5), Vec3::UnitX()) *
+                  Eigen::AngleAxisd(0.02 * (u(rng) - 0.5), Vec3::UnitY()));
+    };
+    const Vec3 xa(100.0 * u(rng), -50.0, 3.0);  // away from the origin: the pair frame matters
+    const WorldPolyhedron wa(a, xa, boxes ? tilt() : randomRotation(rng));
+    Vec3 xb;
+    if (boxes) {
+      xb = xa + Vec3(0.004 * (u(rng) - 0.5), 0.004 * (u(rng) - 0.5), 0.08 - 0.002 * u(rng) + 0.0005);
+    } else {
+      const Vec3 dir = Vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5).normalized();
+      xb = xa + dir * (a.boundingRadius_m() + b.boundingRadius_m()) * (0.3 + 0.7 * u(rng));
+    }
+    const WorldPolyhedron wb(b, xb, boxes ? tilt() : randomRotation(rng));
+    // Any cache state the engine can hold: none, or what the last call left.
+    SeparationCache start;
+    if (k % 2 == 1) {
+      const WorldPolyhedron moved(b, xb + 0.01 * b.boundingRadius_m() * Vec3::UnitY(), Quat::Identity());
+      (void)np.polyhedronPolyhedron(wa, moved, start);
+    }
+    SeparationCache c0 = start;
+    const ContactGeometry g0 = np.polyhedronPolyhedron(wa, wb, c0);
+    touching += g0.touching;
+    separated += !g0.touching;
+    std::vector<Vec3> witnesses = {xa, xb, 0.5 * (xa + xb), xa + 0.3 * (xb - xa), xa + 0.7 * (xb - xa)};
+    if (g0.touching) witnesses.push_back(g0.point_m);
+    for (int r = 0; r < 4; ++r)
+      witnesses.push_back(xa + (xb - xa) * u(rng) + 0.02 * Vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5));
+    for (const Vec3& w : witnesses) {
+      witnessed += insideAll(wa, w) && insideAll(wb, w);
+      SeparationCache c1 = start;
+      const ContactGeometry g1 = np.polyhedronPolyhedron(wa, wb, c1, &w);
+      EXPECT_TRUE(same(g0, g1, c0, c1)) << "pair " << k << " witness " << w.transpose();
+    }
+  }
+  EXPECT_GT(touching, 150);
+  EXPECT_GT(separated, 50);
+  EXPECT_GT(witnessed, 300);  // witnesses deep inside both: the shortcut was taken
+}

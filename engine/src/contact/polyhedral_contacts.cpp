@@ -33,8 +33,9 @@ void PolyhedralContacts::refresh(const ParticleStore& store) {
 }
 
 void PolyhedralContacts::rebuildPairs(const ParticleStore& store, NeighborList& nl) {
-  std::vector<ShapeContact> old;
+  std::vector<ShapeContact>& old = old_pairs_;
   old.swap(pairs_);
+  pairs_.clear();
   std::sort(old.begin(), old.end(), keyLess);
   const auto shp = store.shapeIndex();
   const auto ids = store.id();
@@ -225,7 +226,9 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
     const double rs = r[a] + r[b];
     ContactGeometry g;
     if ((x[b] - x[a]).squaredNorm() < rs * rs) {
-      g = shp[b] >= 0 ? narrow_->polyhedronPolyhedron(world[a], world[b], c.cache)
+      // The last contact point, while touching, is a likely point inside both (it skips the
+      // separation tests of a pair that stays in contact; the result does not depend on it).
+      g = shp[b] >= 0 ? narrow_->polyhedronPolyhedron(world[a], world[b], c.cache, c.touching ? &c.point_m : nullptr)
                       : narrow_->polyhedronSphere(world[a], x[b], r[b]);
     }
     if (!g.touching) {

@@ -33,11 +33,28 @@ std::pair<double, double> projection(std::span<const Vec3> arms, const Vec3& shi
   return {lo, hi};
 }
 
-// Whether the projections of A (at the origin) and B (at ab) on n are apart.
+// Whether the projections of A (at the origin) and B (at ab) on n are apart. B's vertices stop as
+// soon as its interval meets A's: the same answer as comparing both whole intervals (the same
+// products, compared the same way), for a fraction of B's vertices when the bodies overlap.
 bool separates(std::span<const Vec3> a, std::span<const Vec3> b, const Vec3& ab, const Vec3& n) {
   const auto pa = projection(a, Vec3::Zero(), n);
-  const auto pb = projection(b, ab, n);
-  return pa.second < pb.first || pb.second < pa.first;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const Vec3& x : b) {
+    const double t = n.dot(x + ab);
+    lo = std::min(lo, t), hi = std::max(hi, t);
+    if (!(pa.second < lo) && !(hi < pa.first)) return false;
+  }
+  return pa.second < lo || hi < pa.first;
+}
+
+// Whether x (relative to the body's centre) lies inside every face plane of the body by more
+// than `margin`.
+bool insideBy(const WorldPolyhedron& w, const Vec3& x, double margin) {
+  const auto normals = w.normals();
+  const auto planes = w.shape().planes();
+  for (std::size_t f = 0; f < normals.size(); ++f)
+    if (!(normals[f].dot(x) - planes[f].offset_m < -margin)) return false;
+  return true;
 }
 
 }  // namespace
@@ -237,7 +254,8 @@ ContactGeometry NarrowPhase::polyhedronHalfSpace(const WorldPolyhedron& a, const
   return g;
 }
 
-ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, const WorldPolyhedron& b, SeparationCache& cache) {
+ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, const WorldPolyhedron& b, SeparationCache& cache,
+                                                  const Vec3* witness_m) {
   const Vec3 ab = b.centre_m() - a.centre_m();
   const double ra = a.boundingRadius_m(), rb = b.boundingRadius_m();
   if (ab.squaredNorm() >= (ra + rb) * (ra + rb)) return {};
@@ -251,6 +269,13 @@ ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, cons
     if (separates(a.arms(), b.arms(), ab, cache.axis)) return {};
   }
   cache.kind = SeparationCache::kNone;
+  // A point inside both bodies by far more than the rounding of any test below (1e-9 of the pair's
+  // size against ~1e-15) proves that no face of either body and no axis separates them: their
+  // projections on any direction share the point's. The separation tests are then skipped; what
+  // follows is unchanged, so the contact is bit for bit the one without the witness.
+  const double witness_margin = 1e-9 * (ra + rb);
+  const bool overlap_proved = witness_m && insideBy(a, *witness_m - a.centre_m(), witness_margin) &&
+                              insideBy(b, *witness_m - b.centre_m(), witness_margin);
   // The smaller body is clipped by the larger one's planes (fewer points, and the large body's
   // planes are few compared with the small body's size: 100:1 pairs stay exact).
   const bool a_small = ra <= rb;
@@ -262,7 +287,7 @@ ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, cons
   const auto small_kind = a_small ? SeparationCache::kFaceOfA : SeparationCache::kFaceOfB;
   const auto large_kind = a_small ? SeparationCache::kFaceOfB : SeparationCache::kFaceOfA;
   // Faces of the small body against the large body's vertices (bounding sphere first).
-  for (std::size_t f = 0; f < small.normals().size(); ++f) {
+  for (std::size_t f = 0; !overlap_proved && f < small.normals().size(); ++f) {
     const Plane p = small.planeAt(f, origin);
     const double dc = p.signedDistance(to_large);
     if (dc - rl > 0.0 || (dc + rl > floor && minDistance(large.arms(), to_large, p, floor) > floor)) {
@@ -273,7 +298,7 @@ ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, cons
   // Edge against edge: the cross products of the edges at each body's vertices closest to the
   // other (within 2 % of r_b of its support along the centre line, at most 8 edges each): a few axes that catch most
   // pairs no face separates before paying for a clip, and are cached like a face.
-  {
+  if (!overlap_proved) {
     const Vec3 u = ab.normalized();
     auto nearEdges = [](const WorldPolyhedron& w, const Vec3& dir, double tol, std::vector<int>& out) {
       const auto arms = w.arms();

@@ -47,7 +47,8 @@ class PolyhedralContacts {
 
  private:
   std::vector<std::uint32_t> poly_index_;
-  std::vector<ShapeContact> pairs_;  // neighbour pairs with a polyhedron
+  std::vector<ShapeContact> pairs_;      // neighbour pairs with a polyhedron
+  std::vector<ShapeContact> old_pairs_;  // rebuildPairs' scratch (kept: no allocation per rebuild)
   std::unique_ptr<shape::NarrowPhase> narrow_;
   bool poses_stale_ = true;
 };

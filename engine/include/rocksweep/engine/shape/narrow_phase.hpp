@@ -92,7 +92,11 @@ class NarrowPhase {
   // (above); the normal is the direction in which h falls fastest as B moves (from A to B), the
   // point I's centroid. Depth: I's thickness along the thinnest of {S/|S|, I's face normals} (the
   // overlap guard and the push-out; face on face the gap, corner on face the tip's depth).
-  ContactGeometry polyhedronPolyhedron(const WorldPolyhedron& a, const WorldPolyhedron& b, SeparationCache& cache);
+  // `witness_m` (optional, world frame): a point that may lie inside both bodies, e.g. the pair's
+  // last contact point; when it does (by 1e-9 of the pair's size) the separation tests are skipped.
+  // The result is the same with or without it, bit for bit.
+  ContactGeometry polyhedronPolyhedron(const WorldPolyhedron& a, const WorldPolyhedron& b, SeparationCache& cache,
+                                       const Vec3* witness_m = nullptr);
   // A and the sphere (centre, radius) as B: the closest point of A to the centre; the point is
   // midway between A's surface point and the sphere's deepest point.
   ContactGeometry polyhedronSphere(const WorldPolyhedron& a, const Vec3& centre_m, double radius_m);
