@@ -87,6 +87,7 @@ Simulation::Simulation(SceneConfig config)
   }
   updateTimeStep(true);
   rebuildNeighbors();
+  if (shapes_) updateTimeStep(true);  // the polyhedral step takes the list's pairs
   computeForces(false);
   initial_energy_ = energy().stored_J();
 }
@@ -180,11 +181,21 @@ void Simulation::rebuildNeighbors() {
   if (shapes_) poly_->rebuildPairs(store_, nl_);
 }
 
-TimeStepBounds Simulation::timeStepBounds() const { return engine::timeStepBounds(store_, config_.materials, contact_setup_); }
+TimeStepBounds Simulation::timeStepBounds() const {
+  if (shapes_ && nl_.builds() > 0)
+    return local_dt_.bounds(store_, config_.materials, contact_setup_, nl_, normalEnergyPerParticle_J(contacts()));
+  return engine::timeStepBounds(store_, config_.materials, contact_setup_);
+}
 
 void Simulation::updateTimeStep(bool full) {
   if (fixed_dt_) {
     dt_ = *config_.numerics.dt_s;
+    return;
+  }
+  if (shapes_ && nl_.builds() > 0) {
+    if (full || !local_dt_.holds(store_, nl_, dt_))
+      dt_ = local_dt_.recompute_s(store_, config_.materials, contact_setup_, nl_, normalEnergyPerParticle_J(contacts()),
+                                  config_.numerics.dt_fraction, full, dt_);
     return;
   }
   dt_ = nextTimeStep_s(store_, config_.materials, contact_setup_, config_.numerics.dt_fraction, full, dt_, dt_speed_ref_);

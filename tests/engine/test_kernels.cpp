@@ -10,6 +10,7 @@
 #include <rocksweep/engine/contact/sphere_kernels.hpp>
 #include <rocksweep/engine/contact/virtual_unloading.hpp>
 #include <rocksweep/engine/engine_columns.hpp>
+#include <rocksweep/engine/integrate/time_step.hpp>
 #include <rocksweep/engine/integrate/verlet.hpp>
 #include <rocksweep/engine/material.hpp>
 
@@ -562,3 +563,66 @@ TEST(VerletKernel, PolyhedronUnderAConstantTorqueAboutAPrincipalAxisTurnsOnThePa
 }
 
 }  // namespace
+
+// The time step of a scene with polyhedra (integrate/time_step.hpp, docs/POLYHEDRA.md §4): a
+// body's Hertz bound takes the speeds of the pairs in the neighbour list (its own plus its fastest
+// partner's, contact energy counted as approach speed), not twice the fastest body's; it holds
+// until a pair outgrows the speed the step allows, and goes up again once the bodies slow down.
+TEST(Kernels, PolyhedralTimeStepTakesThePairsThatCanTouch) {
+  Bench b(0.5);
+  const double side = 0.2;
+  const std::size_t c0 = b.cube(Vec3::Zero(), side), c1 = b.cube(Vec3(side + 0.005, 0, 0), side);
+  const std::size_t far = b.cube(Vec3(10, 0, 0), side);
+  b.store.velocity()[c0] = Vec3(0.1, 0, 0);
+  b.store.velocity()[far] = Vec3(-20, 0, 0);  // in no pair: it cannot touch anything before a rebuild
+  b.ready();
+  ASSERT_EQ(b.nl.pairs(), 1u);
+  const shape::ConvexPolyhedron& shape = b.store.polyhedron(c0);
+  const double m = kRockRho_kg_m3 * side * side * side;
+  const double m_h = m / std::max(shape.rotationalMassFactor(), 4.0);  // lever arms or a face's 4 corners
+  const double req = cubeEquivalentRadius_m(side);
+  // Half the sphere's bound, 2.87 (m*^2 / (R* E*^2 v))^(1/5), with m* = m_h / 2, R* = req / 2.
+  const auto pairBound = [&](double v) {
+    return 0.5 * 2.87 * std::pow(0.25 * m_h * m_h / (0.5 * req * kRockRockEStar * kRockRockEStar * v), 0.2);
+  };
+  const std::vector<double> no_energy(3, 0.0);
+  LocalTimeStep step;
+  const TimeStepBounds local = step.bounds(b.store, b.materials, b.setup, b.nl, no_energy);
+  EXPECT_NEAR(local.hertz_s, pairBound(0.1), 1e-12 * pairBound(0.1));
+  EXPECT_NEAR(timeStepBounds(b.store, b.materials, b.setup).hertz_s, pairBound(40.0), 1e-12 * pairBound(40.0));
+  // Energy in c1's contacts: an impact under way, at the speed that stored it.
+  std::vector<double> energy(3, 0.0);
+  energy[c1] = 5.0;
+  const double e1 = std::sqrt(2.0 * 5.0 / (0.5 * m_h));
+  EXPECT_NEAR(step.bounds(b.store, b.materials, b.setup, b.nl, energy).hertz_s, pairBound(0.1 + e1), 1e-12 * pairBound(e1));
+
+  // A fast pair: the step is Hertz-bound, and holds until the pair is 5 % faster than it allows.
+  const double f = 0.2;
+  b.store.velocity()[c0] = Vec3(30, 0, 0);
+  const double dt_fast = step.recompute_s(b.store, b.materials, b.setup, b.nl, no_energy, f, true, 0.0);
+  EXPECT_NEAR(dt_fast, f * pairBound(30.0), 1e-12 * dt_fast);
+  EXPECT_TRUE(step.holds(b.store, b.nl, dt_fast));
+  b.store.velocity()[c0] = Vec3(30 * 1.04, 0, 0);
+  EXPECT_TRUE(step.holds(b.store, b.nl, dt_fast));
+  b.store.velocity()[c0] = Vec3(30 * 1.06, 0, 0);
+  EXPECT_FALSE(step.holds(b.store, b.nl, dt_fast));
+  const double dt_faster = step.recompute_s(b.store, b.materials, b.setup, b.nl, no_energy, f, false, dt_fast);
+  EXPECT_LT(dt_faster, dt_fast);
+  // Slowed down, after the next rebuild: the step goes up again.
+  b.store.velocity()[c0] = Vec3(3, 0, 0);
+  b.nl.build(b.store.position(), b.store.radius(), 0.01);
+  EXPECT_FALSE(step.holds(b.store, b.nl, dt_faster));
+  const double dt_slow = step.recompute_s(b.store, b.materials, b.setup, b.nl, no_energy, f, false, dt_faster);
+  const double rayleigh =
+      std::numbers::pi * req * std::sqrt(kRockRho_kg_m3 * 2.0 * (1.0 + kRockNu) / kRockE_Pa) / (0.1631 * kRockNu + 0.8766);
+  EXPECT_NEAR(local.rayleigh_s, rayleigh, 1e-12 * rayleigh);
+  EXPECT_NEAR(dt_slow, f * std::min(rayleigh, pairBound(3.0)), 1e-12 * dt_slow);
+  EXPECT_GT(dt_slow, dt_faster);
+  // The ground: each body at its own speed, the far one included (it may land).
+  b.ground(-1.0);
+  // (times 2^(-1/5): what the legacy rule gave a lone body, its pair with itself)
+  const double ground_far =
+      std::pow(2.0, -0.2) * 0.5 * 2.87 * std::pow(m_h * m_h / (req * kRockGroundEStar * kRockGroundEStar * 20.0), 0.2);
+  EXPECT_NEAR(step.bounds(b.store, b.materials, b.setup, b.nl, no_energy).hertz_s, std::min(pairBound(3.0), ground_far),
+              1e-12 * ground_far);
+}

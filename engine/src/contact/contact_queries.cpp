@@ -58,6 +58,40 @@ double elasticEnergy_J(const ContactView& cv, std::span<const std::size_t> indic
   return u;
 }
 
+std::vector<double> normalEnergyPerParticle_J(const ContactView& cv) {
+  const ParticleStore& st = cv.store;
+  std::vector<double> u(st.size(), 0.0);
+  const auto x = st.position();
+  const auto r = st.radius();
+  const auto mat = st.material();
+  const auto off = cv.nl.offsets();
+  const auto part = cv.nl.partners();
+  const auto act = cv.nl.active();
+  for (std::size_t i = 0; i + 1 < off.size(); ++i)
+    for (std::uint32_t e = off[i]; e < off[i + 1]; ++e) {
+      const std::uint32_t j = part[e];
+      if (act[e] == NeighborList::kPassThrough || act[e] == NeighborList::kShapePair) continue;  // polyhedra: below
+      const double gap = (x[j] - x[i]).norm() - (r[i] + r[j]);
+      if (gap >= 0.0) continue;
+      const double e_n = HertzMindlin{cv.setup.pairs->at(mat[i], mat[j])}.normalEnergy_J(r[i] * r[j] / (r[i] + r[j]), -gap);
+      u[i] += e_n, u[j] += e_n;
+    }
+  const bool poly = cv.polyhedra != nullptr;
+  if (cv.setup.has_ground)
+    for (std::size_t i = 0; i < st.size(); ++i) {
+      if (poly && st.isPolyhedron(i)) continue;
+      const double depth = cv.setup.ground_z_m + r[i] - x[i].z();
+      if (depth > 0.0) u[i] += HertzMindlin{cv.setup.pairs->at(mat[i], cv.setup.ground_material)}.normalEnergy_J(r[i], depth);
+    }
+  if (!poly) return u;
+  for (const ShapeContact& c : cv.polyhedra->pairs())
+    if (c.touching) u[c.a] += c.elastic_J, u[c.b] += c.elastic_J;
+  const auto ground = st.column(cv.cols.shape_ground);
+  for (std::uint32_t i : cv.polyhedra->indices())
+    if (ground[i].touching) u[i] += ground[i].elastic_J;
+  return u;
+}
+
 std::vector<std::size_t> contactPartners(const ContactView& cv, std::size_t i) {
   std::vector<std::size_t> out;
   const auto x = cv.store.position();

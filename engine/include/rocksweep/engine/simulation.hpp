@@ -167,6 +167,7 @@ class Simulation final {
   double dt_ = 0.0;
   bool fixed_dt_ = false;
   double dt_speed_ref_ = 0.0;  // speed used for the current Hertz bound
+  LocalTimeStep local_dt_;     // the step of a scene with polyhedra (integrate/time_step.hpp)
   double time_ = 0.0;
   std::uint64_t steps_ = 0;
   double end_time_ = 0.0;

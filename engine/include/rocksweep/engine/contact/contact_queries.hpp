@@ -27,6 +27,9 @@ struct ContactView {
 // Normal + tangential spring energy, J, of every contact (pair or ground) with at least one of
 // the particles at `indices`, each counted once.
 double elasticEnergy_J(const ContactView& c, std::span<const std::size_t> indices);
+// Per particle, the normal elastic energy, J, of its contacts (a pair's to both bodies): the
+// impact under way in each, for the time step of scenes with polyhedra (integrate/time_step.hpp).
+std::vector<double> normalEnergyPerParticle_J(const ContactView& c);
 // Indices of the particles touching i (overlap > 0; pass-through pairs do not count), ascending.
 std::vector<std::size_t> contactPartners(const ContactView& c, std::size_t i);
 // Ascending indices of the particles i passes through.
