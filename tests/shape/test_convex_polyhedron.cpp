@@ -44,8 +44,39 @@ TEST(ConvexPolyhedron, BoxMassPropertiesMatchClosedForm) {
   expectConvexAndClosed(b);
   // The body axes are the box's: every vertex at (+-a/2, +-b/2, +-c/2).
   for (const Vec3& p : b.vertices()) EXPECT_LT((p.cwiseAbs() - 0.5 * size).norm(), 1e-15);
-  // beta = 1 + V r_b^2 / I_min: the largest lever arm over the smallest radius of gyration.
-  EXPECT_LT(rel(b.rotationalMassFactor(), 1.0 + v * 0.25 * size.squaredNorm() / i.z()), 1e-12);
+  // beta: at most the loose 1 + V r_b^2 / I_min (engine 0.10.0), which a 1:2:3 box does not reach.
+  EXPECT_LT(b.rotationalMassFactor(), 1.0 + v * 0.25 * size.squaredNorm() / i.z());
+}
+
+// beta is the largest m / m_eff = 1 + V (r x n)^T I^-1 (r x n) (I per unit density) over points r
+// of the body and unit normals n: no sampled point and normal exceeds it, and the best of them
+// reach it, for a box, a sliver and an irregular hull.
+TEST(ConvexPolyhedron, RotationalMassFactorIsTheLargestLeverArmEffect) {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Vec3> hull;
+  for (int k = 0; k < 30; ++k) hull.push_back(Vec3(g(rng), 0.5 * g(rng), 0.2 * g(rng)));
+  const ConvexPolyhedron shapes[] = {ConvexPolyhedron::box(Vec3(0.1, 0.2, 0.3)), ConvexPolyhedron::box(Vec3(1.0, 0.05, 0.02)),
+                                     ConvexPolyhedron::fromPoints(hull).shape};
+  for (const ConvexPolyhedron& s : shapes) {
+    const Vec3 inv = s.principalInertiaPerDensity_m5().cwiseInverse();
+    const auto effect = [&](const Vec3& r, const Vec3& n) { return 1.0 + s.volume_m3() * r.cross(n).cwiseAbs2().dot(inv); };
+    double best = 0.0;
+    for (int k = 0; k < 200000; ++k) {
+      // A point of the body (a vertex, or a mix of two), a random normal.
+      const auto vs = s.vertices();
+      const Vec3& a = vs[static_cast<std::size_t>(k) % vs.size()];
+      const Vec3& c = vs[static_cast<std::size_t>(k / 7) % vs.size()];
+      const Vec3 r = k % 2 ? a : Vec3(a + u(rng) * (c - a));
+      const double e = effect(r, Vec3(g(rng), g(rng), g(rng)).normalized());
+      EXPECT_LE(e, s.rotationalMassFactor() * (1.0 + 1e-12));
+      best = std::max(best, e);
+    }
+    EXPECT_GT(best, 0.999 * s.rotationalMassFactor());
+    const double loose = 1.0 + s.volume_m3() * s.boundingRadius_m() * s.boundingRadius_m() * inv.maxCoeff();
+    EXPECT_LE(s.rotationalMassFactor(), loose * (1.0 + 1e-12));
+  }
 }
 
 TEST(ConvexPolyhedron, TetrahedronMassPropertiesMatchClosedForm) {

@@ -74,12 +74,27 @@ std::vector<Plane> hullPlanes(std::vector<double>& coords, int n) {
   return planes;
 }
 
+// beta = 1 + V max over contact points r and unit normals n of (r x n)^T I^-1 (r x n), I per unit
+// density: 1/m_eff = 1/m + (r x n)^T I^-1 (r x n) is convex in r, so the largest is at a vertex, and
+// over n it is the largest eigenvalue of [r]x^T I^-1 [r]x. Engine 0.10.0 used r_b^2 / I_min, which
+// pairs the longest arm with the smallest moment; but r x n is normal to r, so a sliver's arm along
+// its length turns it about a long axis (a fragment of the 1 m cube run had 455 by the old rule).
+double rotationalMassFactorOf(std::span<const Vec3> vertices, double volume_m3, const Vec3& inertia_m5) {
+  if (!(inertia_m5.minCoeff() > 0.0)) return 1.0;
+  const Eigen::Matrix3d inv = inertia_m5.cwiseInverse().asDiagonal();
+  double worst = 0.0;
+  for (const Vec3& r : vertices) {
+    Eigen::Matrix3d k;
+    k << 0.0, -r.z(), r.y(), r.z(), 0.0, -r.x(), -r.y(), r.x(), 0.0;  // k n = r x n
+    const Eigen::Matrix3d a = k.transpose() * inv * k;
+    worst = std::max(worst, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(a, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff());
+  }
+  return 1.0 + volume_m3 * worst;
+}
+
 }  // namespace
 
-double ConvexPolyhedron::rotationalMassFactor() const {
-  const double i_min = principal_inertia_m5_.minCoeff();
-  return i_min > 0.0 ? 1.0 + volume_m3_ * bounding_radius_m_ * bounding_radius_m_ / i_min : 1.0;
-}
+double ConvexPolyhedron::rotationalMassFactor() const { return rotational_mass_factor_; }
 
 std::size_t ConvexPolyhedron::maxFaceVertices() const {
   std::size_t most = 0;
@@ -157,6 +172,7 @@ PlacedPolyhedron ConvexPolyhedron::build(std::span<const Vec3> in_vertices, std:
       }
     }
   for (const Vec3& v : s.vertices_) s.bounding_radius_m_ = std::max(s.bounding_radius_m_, v.norm());
+  s.rotational_mass_factor_ = rotationalMassFactorOf(s.vertices_, s.volume_m3_, s.principal_inertia_m5_);
   const double area_tol = 1e-14 * s.bounding_radius_m_ * s.bounding_radius_m_;
   for (std::size_t k = 0; k < faces.size(); k += static_cast<std::size_t>(faces[k]) + 1) {
     loop.assign(faces.begin() + static_cast<std::ptrdiff_t>(k + 1),

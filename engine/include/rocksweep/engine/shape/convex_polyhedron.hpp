@@ -66,8 +66,9 @@ class ConvexPolyhedron {
   double boundingRadius_m() const { return bounding_radius_m_; }
   // Radius of the sphere of equal volume (the contact law's size, docs/POLYHEDRA.md §4).
   double equivalentRadius_m() const { return equivalent_radius_m_; }
-  // beta = 1 + V r_b^2 / I_min >= 1: how much a lever arm can lower a contact's effective mass
-  // (1/m_eff <= beta/m); divides the mass in the time-step bound.
+  // beta >= 1: how much a lever arm can lower a contact's effective mass, exactly the largest
+  // m/m_eff over contact points on the body and normals (1/m_eff <= beta/m); divides the mass in
+  // the time-step bound (docs/POLYHEDRA.md §1).
   double rotationalMassFactor() const;
   // The most vertices on one face: the Hertz points of a face landing flat on the ground.
   std::size_t maxFaceVertices() const;
@@ -81,6 +82,7 @@ class ConvexPolyhedron {
   std::vector<std::array<int, 2>> edges_;
   double volume_m3_ = 0.0;
   Vec3 principal_inertia_m5_ = Vec3::Zero();
+  double rotational_mass_factor_ = 1.0;
   double bounding_radius_m_ = 0.0;
   double equivalent_radius_m_ = 0.0;
 };
