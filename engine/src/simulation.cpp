@@ -481,6 +481,7 @@ std::vector<std::vector<std::size_t>> Simulation::replace(std::span<const Replac
   std::vector<CrushedPartner> crushed;
   for (const auto& rep : replacements) crushed.insert(crushed.end(), rep.crushed_partners.begin(), rep.crushed_partners.end());
   last_chain_ = relaxCrushedPartners(crushed, store_, nl_, cols_, contact_setup_, kept);
+  if (last_chain_.partners > 0) rebuildNeighbors();  // the partners moved: pairs they reach now (flags carried)
   updateTimeStep(true);
   computeForces(false);  // forces of the new configuration for the next half kick
   return out;

@@ -41,7 +41,7 @@ class RecordingHook final : public BreakageHook {
     }
     if (split_once && step.loading_work_J[0] > 0.0) {
       split_once = false;
-      Replacement rep{0, {}};
+      Replacement rep{0, {}, false, {}};
       const double r = p.radius()[0] / std::cbrt(2.0);
       for (double dy : {-1.01 * r, 1.01 * r}) {
         ParticleInit f;

@@ -33,7 +33,7 @@ class SplitHook final : public BreakageHook {
     ++calls;
     const ParticleStore& p = host.particles();
     if (calls == 1) {
-      Replacement rep{0, {}, pass_through};
+      Replacement rep{0, {}, pass_through, {}};
       for (double sign : {-1.0, 1.0}) {
         ParticleInit f;
         f.position_m = p.position()[0] + Vec3(0.5 * sign * gap_m, 0, 0);
@@ -45,7 +45,7 @@ class SplitHook final : public BreakageHook {
       }
       fragments = host.replace(std::span<const Replacement>(&rep, 1))[0];
     } else if (calls == 2 && resplit) {
-      Replacement rep{fragments[0], {}, true};
+      Replacement rep{fragments[0], {}, true, {}};
       ParticleInit f;
       f.position_m = p.position()[fragments[0]];
       f.velocity_m_s = p.velocity()[fragments[0]];

@@ -63,8 +63,6 @@ ChainRelaxation relaxCrushedPartners(std::span<const CrushedPartner> partners, P
   const auto r = store.radius();
   const auto mat = store.material();
   const auto ids = store.id();
-  const auto off = nl.offsets();
-  const auto part = nl.partners();
   const auto act = nl.active();
   const auto hist = nl.history();
   for (const CrushedPartner& p : partners) {
@@ -77,47 +75,43 @@ ChainRelaxation relaxCrushedPartners(std::span<const CrushedPartner> partners, P
     if (setup.has_ground && setup.ground_z_m - (x[j].z() - r[j]) > 0.0)
       contacts.push_back({0, true, &setup.pairs->at(mat[j], setup.ground_material), r[j],
                           store.column(cols.ground_active)[j] ? &store.column(cols.ground_history)[j] : nullptr, true});
-    // Every list partner within reach of a move by j's radius: a fragment placed clear of j may
-    // come to hold it back.
-    for (std::size_t a = 0; a + 1 < off.size(); ++a)
-      for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
-        const std::size_t b = part[e];
-        if (a != j && b != j) continue;
-        const std::size_t q = a == j ? b : a;
-        if ((x[q] - x[j]).norm() >= r[q] + 2.0 * r[j]) continue;
-        if (act[e] == NeighborList::kPassThrough) continue;  // no force between them
-        if (act[e] == NeighborList::kShapePair) {
-          touches_polyhedron = true;
-          continue;
-        }
-        contacts.push_back({q, false, &setup.pairs->at(mat[j], mat[q]), r[q] * r[j] / (r[q] + r[j]),
-                            act[e] ? &hist[e] : nullptr, q < first_new});
+    // Every body within reach of a move by j's radius (not only list partners: a fragment placed
+    // clear of j may come to hold it back); the list's flags say which pairs pass through or
+    // involve a polyhedron.
+    for (std::size_t q = 0; q < store.size(); ++q) {
+      if (q == j || (x[q] - x[j]).norm() >= r[q] + 2.0 * r[j]) continue;
+      const std::int64_t e = nl.find(j, q);
+      const std::uint8_t flag = e >= 0 ? act[static_cast<std::size_t>(e)] : 0;
+      if (flag == NeighborList::kPassThrough) continue;  // no force between them
+      if (flag == NeighborList::kShapePair || store.isPolyhedron(q)) {
+        touches_polyhedron = true;
+        continue;
       }
+      contacts.push_back({q, false, &setup.pairs->at(mat[j], mat[q]), r[q] * r[j] / (r[q] + r[j]),
+                          e >= 0 && flag ? &hist[static_cast<std::size_t>(e)] : nullptr, q < first_new});
+    }
     if (touches_polyhedron || contacts.empty()) continue;
     const Vec3 x0 = x[j];
     const auto at = [&](double s, double& push) { return energyAt(x0 - s * p.push, j, contacts, store, setup, p.push, push); };
     double push = 0.0;
     const double u0 = at(0.0, push);
     if (!(push > 0.0)) continue;
-    // Bracket the balance: the push must turn within j's radius.
+    // Bracket the balance: j moves at most by the deepest overlap its contacts hold now (past it
+    // none of the compression its load put in is left to release).
     double lo = 0.0, hi = 0.0;
     for (const Contact& c : contacts)
-      hi = std::max(hi, c.ground ? setup.ground_z_m - (x0.z() - r[j]) : r[j] + r[c.q] - (x0 - x[c.q]).norm());
-    hi = std::max(hi, 1e-6 * r[j]);
-    while (hi < r[j]) {
-      at(hi, push);
-      if (push <= 0.0) break;
-      hi *= 2.0;
-    }
-    if (hi >= r[j]) {
-      at(r[j], push);
-      if (push > 0.0) continue;
-      hi = r[j];
-    }
-    for (int k = 0; k < kBisections; ++k) {
-      const double mid = 0.5 * (lo + hi);
-      at(mid, push);
-      (push > 0.0 ? lo : hi) = mid;
+      if (c.booked) hi = std::max(hi, c.ground ? setup.ground_z_m - (x0.z() - r[j]) : r[j] + r[c.q] - (x0 - x[c.q]).norm());
+    if (!(hi > 0.0)) continue;
+    at(hi, push);
+    if (push > 0.0) {
+      // Still pushed back at that depth: relax to it.
+      lo = hi;
+    } else {
+      for (int k = 0; k < kBisections; ++k) {
+        const double mid = 0.5 * (lo + hi);
+        at(mid, push);
+        (push > 0.0 ? lo : hi) = mid;
+      }
     }
     double p1 = 0.0;
     out.released_J += u0 - at(lo, p1);
