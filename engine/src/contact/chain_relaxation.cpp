@@ -47,7 +47,8 @@ double energyAt(const Vec3& xj, std::size_t j, const std::vector<Contact>& conta
     f += law.normal(c.r_eff, 1.0, delta, 0.0).f_el * normal;
     if (!c.booked) continue;
     u += law.normalEnergy_J(c.r_eff, delta);
-    if (c.history) u += HertzMindlin::springEnergy_J(law.tangentialStiffness(law.sqrtRDelta(c.r_eff, delta)), c.history->spring_m);
+    if (c.history)
+      u += HertzMindlin::springEnergy_J(law.tangentialStiffness(law.sqrtRDelta(c.r_eff, delta)), c.history->spring_m);
   }
   push = -f.dot(n);  // > 0: j's contacts still push it back toward the crushed particle
   return u;
