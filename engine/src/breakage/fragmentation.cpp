@@ -26,7 +26,8 @@ BreakageParams parseBreakageParams(const nlohmann::json& block) {
   if (block.contains("fracture_energy")) p.fracture_energy = fractureEnergyNamed(block.at("fracture_energy").get<std::string>());
   if (block.contains("sibling_contacts"))
     p.siblings_pass_through = siblingsPassThrough(block.at("sibling_contacts").get<std::string>());
-  if (block.contains("crushed_chain")) p.crushed_chain_relaxes = crushedChainRelaxes(block.at("crushed_chain").get<std::string>());
+  if (block.contains("crushed_chain"))
+    p.crushed_chain_relaxes = crushedChainRelaxes(block.at("crushed_chain").get<std::string>());
   if (block.contains("fragment_shape"))
     p.polyhedral_fragments = polyhedralFragments(block.at("fragment_shape").get<std::string>());
   return p;

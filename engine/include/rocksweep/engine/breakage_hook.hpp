@@ -96,15 +96,15 @@ struct ChainRelaxation {
 };
 
 struct ContactUnloading {
-  double elastic_normal_J = 0.0;      // normal spring energy of those contacts before
-  double elastic_tangential_J = 0.0;  // tangential spring energy (dropped with the contacts)
-  double kinetic_gain_J = 0.0;        // kinetic energy the impulses gave the particle and partners
-  double damping_J = 0.0;             // virtual damping during the unloading (booked as damping)
-  double withheld_J = 0.0;            // energy kept back from the return (requested, if available)
-  std::size_t contacts = 0;           // contacts unloaded (ground included)
-  std::size_t backed_partners = 0;    // partners held by their other contacts (no impulse)
-  bool pinned = false;                // squeezed: crushed, no impulse to anyone (docs/MODEL.md §6)
-  double crushing_J = 0.0;            // normal spring energy spent crushing a squeezed particle
+  double elastic_normal_J = 0.0;                 // normal spring energy of those contacts before
+  double elastic_tangential_J = 0.0;             // tangential spring energy (dropped with the contacts)
+  double kinetic_gain_J = 0.0;                   // kinetic energy the impulses gave the particle and partners
+  double damping_J = 0.0;                        // virtual damping during the unloading (booked as damping)
+  double withheld_J = 0.0;                       // energy kept back from the return (requested, if available)
+  std::size_t contacts = 0;                      // contacts unloaded (ground included)
+  std::size_t backed_partners = 0;               // partners held by their other contacts (no impulse)
+  bool pinned = false;                           // squeezed: crushed, no impulse to anyone (docs/MODEL.md §6)
+  double crushing_J = 0.0;                       // normal spring energy spent crushing a squeezed particle
   std::vector<CrushedPartner> crushed_partners;  // pinned: the backed sphere partners it pressed
 };
 

@@ -39,7 +39,7 @@ struct EventTotals {
   std::size_t pinned = 0, backed_partners = 0;  // unloadings that pinned the particle; held partners
   std::size_t chain_partners = 0;               // partners relaxed as a crushed chain unloaded
   double max_chain_shift_m = 0.0;
-  double itemisation_error = 0.0;               // max over steps |measured - sum of items| / stored energy
+  double itemisation_error = 0.0;  // max over steps |measured - sum of items| / stored energy
   double fracture_unpaid_J = 0.0, virtual_damping_J = 0.0, audit_max_excess_rel = 0.0;
   double max_momentum_error_rel = 0.0, max_angular_momentum_error_rel = 0.0;
   Eigen::Vector3d fines_momentum{0, 0, 0}, fines_angular_momentum{0, 0, 0};
