@@ -20,3 +20,9 @@ rocksweep_add_gtest(stop_bound_tests
     test_stop_bound.cpp
   LIBS rocksweep_engine Eigen3::Eigen ${VOROPP_LIBRARY}
   LABELS integration physics)
+# The crushed chain on two main-job scenes (about 4 s): not under the sanitizers' unit label.
+rocksweep_add_gtest(crushed_chain_field_tests
+  SOURCES
+    test_crushed_chain_field.cpp
+  LIBS rocksweep_engine Eigen3::Eigen ${VOROPP_LIBRARY}
+  LABELS integration physics)
