@@ -90,7 +90,14 @@ Simulation::Simulation(SceneConfig config)
   rebuildNeighbors();
   if (shapes_) updateTimeStep(true);  // the polyhedral step takes the list's pairs
   computeForces(false);
+  excess_initial_J_ = kineticExcess_J();
+  excess_jumps_J_ = 0.0;  // the steps set above saw no forces yet
   initial_energy_ = energy().stored_J();
+}
+
+double Simulation::kineticExcess_J() const {
+  return halfStepKineticExcess_J(store_, sleep_speed_ > 0.0 ? store_.column(cols_.asleep).data() : nullptr,
+                                 cols_.rolling_torque.valid() ? store_.column(cols_.rolling_torque).data() : nullptr, dt_);
 }
 
 Simulation::~Simulation() = default;
@@ -189,17 +196,20 @@ TimeStepBounds Simulation::timeStepBounds() const {
 }
 
 void Simulation::updateTimeStep(bool full) {
+  const double dt_old = dt_;
   if (fixed_dt_) {
     dt_ = *config_.numerics.dt_s;
-    return;
-  }
-  if (shapes_ && nl_.builds() > 0) {
+  } else if (shapes_ && nl_.builds() > 0) {
     if (full || !local_dt_.holds(store_, nl_, dt_))
       dt_ = local_dt_.recompute_s(store_, config_.materials, contact_setup_, nl_, normalEnergyPerParticle_J(contacts()),
                                   config_.numerics.dt_fraction, full, dt_);
-    return;
+  } else {
+    dt_ = nextTimeStep_s(store_, config_.materials, contact_setup_, config_.numerics.dt_fraction, full, dt_, dt_speed_ref_);
   }
-  dt_ = nextTimeStep_s(store_, config_.materials, contact_setup_, config_.numerics.dt_fraction, full, dt_, dt_speed_ref_);
+  if (dt_ != dt_old && dt_old > 0.0 && !in_replace_) {
+    const double now = kineticExcess_J();  // the excess scales with dt^2
+    excess_jumps_J_ += now - now * (dt_old / dt_) * (dt_old / dt_);
+  }
 }
 
 void Simulation::step() {
@@ -290,11 +300,14 @@ bool Simulation::periodicChecks() {
     }
   }
   const EnergyLedger e = energy();
-  // Unbooked loss fails like growth: either way the books no longer describe the motion.
+  // Loss fails like growth: either way the books no longer describe the motion. The time
+  // integration's booked error counts here: it is numerical, and a diverging run shows in it.
   if (e.balanceError() > config_.numerics.energy_tolerance) {
     std::ostringstream os;
-    os << (e.signedError() > 0.0 ? "energy grew by " : "energy was lost without a cause by ") << std::abs(e.signedError())
-       << " of the initial energy (tolerance " << config_.numerics.energy_tolerance << ") at t = " << time_ << " s";
+    os << (e.signedError() > 0.0 ? "energy grew by " : "energy was lost without a physical cause by ")
+       << std::abs(e.signedError()) << " of the initial energy (tolerance " << config_.numerics.energy_tolerance
+       << ") at t = " << time_ << " s: the time integration's error "
+       << -e.integration_J / (e.initial_J > 0.0 ? e.initial_J : 1.0) << ", unbooked " << e.unbookedError();
     fail(os.str());
     return true;
   }
@@ -307,8 +320,10 @@ bool Simulation::periodicChecks() {
 void Simulation::updateSleep() {
   // Touching anything (ground or a real contact; pass-through pairs do not hold a particle up).
   const std::vector<std::uint8_t> touching = engine::touchingMask(contacts());
+  const double before = kineticExcess_J();
   engine::updateSleep(
       store_, cols_, touching, heldRule(), [&](std::size_t i) { return hook_ && hook_->mayStillBreak(i, *host_); }, damping_J_);
+  excess_jumps_J_ += kineticExcess_J() - before;
 }
 
 SleepRule Simulation::heldRule() const {
@@ -419,6 +434,8 @@ EnergyLedger Simulation::energy() const {
   e.damping_J = damping_J_;
   e.friction_J = friction_J_;
   e.breakage_J = breakage_J_;
+  // The normal springs' error, and the kinetic excess's: its jumps less what it gained since the start.
+  e.integration_J = integration_J_ + excess_jumps_J_ + excess_initial_J_ - kineticExcess_J();
   return e;
 }
 
@@ -446,6 +463,8 @@ std::size_t Simulation::contactCount() const { return engine::contactCount(conta
 ContactView Simulation::contacts() const { return {store_, nl_, cols_, contact_setup_, poly_ ? &*poly_ : nullptr}; }
 
 std::vector<std::vector<std::size_t>> Simulation::replace(std::span<const Replacement> replacements) {
+  const double excess_before = kineticExcess_J();
+  in_replace_ = true;
   std::vector<std::size_t> parents;
   std::size_t n_new = 0;
   for (const auto& rep : replacements) {
@@ -484,6 +503,8 @@ std::vector<std::vector<std::size_t>> Simulation::replace(std::span<const Replac
   if (last_chain_.partners > 0) rebuildNeighbors();  // the partners moved: pairs they reach now (flags carried)
   updateTimeStep(true);
   computeForces(false);  // forces of the new configuration for the next half kick
+  in_replace_ = false;
+  excess_jumps_J_ += kineticExcess_J() - excess_before;
   return out;
 }
 
@@ -534,6 +555,7 @@ StepContext Simulation::stepContext() {
 void Simulation::commitTally(const ContactTally& t, bool spheres) {
   damping_J_ += t.damping_J;
   friction_J_ += t.friction_J;
+  integration_J_ += t.integration_J;
   max_overlap_fraction_seen_ = std::max(max_overlap_fraction_seen_, t.max_overlap_fraction);
   // The sphere kernels count first; the polyhedral contacts add theirs.
   awake_contacts_ = spheres ? t.awake_contacts : awake_contacts_ + t.awake_contacts;

@@ -332,9 +332,10 @@ TEST(BreakageEvent, ASqueezedParticleIsCrushedNotUnloadedIntoItsNeighbours) {
 }
 
 TEST(BreakageEvent, ARunThatLosesEnergyWithoutACauseFailsLikeOneThatGains) {
-  // A 1 m block bouncing on the ground from 10 m ends about 0.34 % short in its books at
-  // dt_fraction 0.2 (Verlet on the five-step Hertz contact, O(dt^2)); with a tolerance below that
-  // the run fails and says which way the books went.
+  // A 1 m block bouncing on the ground from 10 m ends about 0.34 % short at dt_fraction 0.2: the
+  // time integration's error of the Hertz contact (O(dt^2), booked as energy.integration_J). It is
+  // numerical, so it counts against the tolerance: below 0.34 % the run fails and says which way
+  // the books went and how much of it the integration explains.
   json s;
   s["materials"]["rock"] = rock();
   s["block"] = {{"diameter_m", 1.0}};
@@ -342,14 +343,15 @@ TEST(BreakageEvent, ARunThatLosesEnergyWithoutACauseFailsLikeOneThatGains) {
   s["numerics"] = {{"energy_tolerance", 0.002}};
   const json r = runScene(s);
   EXPECT_EQ(r.at("status"), "failed");
-  EXPECT_NE(r.value("failure", "").find("energy was lost without a cause"), std::string::npos) << r.value("failure", "");
+  EXPECT_NE(r.value("failure", "").find("energy was lost without a physical cause"), std::string::npos) << r.value("failure", "");
+  EXPECT_NE(r.value("failure", "").find("the time integration's error -0.00"), std::string::npos) << r.value("failure", "");
   s["numerics"]["energy_tolerance"] = 0.01;
   EXPECT_EQ(runScene(s).at("status"), "ok");
   // Three times the step: about 2.9 % short, beyond the default tolerance.
   s["numerics"] = {{"dt_fraction", 0.6}};
   const json coarse = runScene(s);
   EXPECT_EQ(coarse.at("status"), "failed");
-  EXPECT_NE(coarse.value("failure", "").find("energy was lost without a cause by 0.02"), std::string::npos)
+  EXPECT_NE(coarse.value("failure", "").find("energy was lost without a physical cause by 0.02"), std::string::npos)
       << coarse.value("failure", "");
 }
 

@@ -71,6 +71,7 @@ TEST(CrushedChain, ThePebbleACrushedParticlePressedIsNotThrownOutOfItsGroundCont
   // The spring energy the pebble gives back is booked as crushing, to round-off.
   EXPECT_LT(r.at("energy").at("breakage_itemisation_error").get<double>(), 1e-12);
   EXPECT_LT(std::abs(r.at("energy").at("balance_error").get<double>()), 0.01);
+  EXPECT_LT(std::abs(r.at("energy").at("unbooked_error").get<double>()), 1e-6);
 }
 
 TEST(CrushedChain, HoldingTheChainThrowsThePebbleFasterThanTheImpact) {

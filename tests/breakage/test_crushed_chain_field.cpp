@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -54,4 +55,22 @@ TEST(CrushedChain, APartnerMovesOnlyByTheCompressionItHoldsAndTheBooksStayClosed
   EXPECT_LT(r.at("breakage").at("max_chain_shift_m").get<double>(), 0.01);
   EXPECT_LT(std::abs(r.at("energy").at("balance_error").get<double>()), 0.01);
   EXPECT_LT(r.at("energy").at("breakage_itemisation_error").get<double>(), 1e-12);
+}
+
+TEST(CrushedChain, TheBooksOfBreakingRunsCloseOnceTheIntegrationErrorIsBooked) {
+  // energy.unbooked_error: what no item explains, once the time integration's own error is booked
+  // (engine/include/rocksweep/engine/contact_law.hpp, integrate/verlet.hpp). Measured before each
+  // of its parts (the same scenes, 1 m / 5 m and 2 m / 15 m): without the half-step kinetic excess
+  // of the bodies an event removes under load, and with a relaxed partner's tangential spring
+  // energy booked twice (once as crushing, once as friction at the next step), 4.4e-4 and
+  // 1.75e-4; without the rolling torque kept out of the excess, -7.1e-5 and -5.0e-6; now 9e-6 and
+  // 2e-8, against an integration error of 2.9e-3 and 3.9e-3 of the initial energy.
+  for (const auto& [d, h, seed] : {std::tuple{1.0, 5.0, 7907659311444804ull}, std::tuple{2.0, 15.0, 3560966983083959ull}}) {
+    const json r = runScene(fieldScene(d, h, seed, "relax"));
+    ASSERT_EQ(r.at("status"), "ok") << r.value("failure", "");
+    ASSERT_GE(r.at("breakage").at("chain_relaxed_partners").get<int>(), 1);
+    const json& e = r.at("energy");
+    EXPECT_LT(std::abs(e.at("unbooked_error").get<double>()), 5e-5) << d << " m from " << h << " m";
+    EXPECT_GT(e.at("integration_J").get<double>() / e.at("initial_J").get<double>(), 1e-3);
+  }
 }

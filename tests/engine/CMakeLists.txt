@@ -1,6 +1,7 @@
 rocksweep_add_gtest(engine_tests
   SOURCES test_json_validation.cpp
           test_contact_physics.cpp
+          test_integration_error.cpp
           test_contact_law.cpp
           test_neighbor_list.cpp
           test_particle_store.cpp

@@ -93,7 +93,7 @@ void spherePairForces(ParticleStore& store, NeighborList& nl, const EngineColumn
   const SphereArrays<kRolling, kBreakage> arrays(store, cols, setup, step);
   const auto& [n, x, v, w, r, m, im, ii, mat, f, tq, pairs, nm, dt, zz, brk, load, maxw, maxp, rt] = arrays;
   RunningTally sums = RunningTally::from(t);
-  double &damp_J = sums.damp_J, &fric_J = sums.fric_J, &max_ov = sums.max_ov;
+  double &damp_J = sums.damp_J, &fric_J = sums.fric_J, &max_ov = sums.max_ov, &integ_J = sums.integ_J;
   std::int64_t &ov_i = sums.ov_i, &ov_j = sums.ov_j;
   std::size_t& awake_contacts = sums.awake_contacts;
   std::uint64_t& wake_ups = sums.wake_ups;
@@ -128,6 +128,8 @@ void spherePairForces(ParticleStore& store, NeighborList& nl, const EngineColumn
             const Vec3 vrel = v[j] - v[i] - (r[j] * w[j] + ri * w[i]).cross(nrm);
             damp_J -= 0.5 * dt * hist[e].damping_force_N.dot(vrel);
             fric_J += -0.5 * dt * hist[e].spring_force_N.dot(vrel) + hist[e].spring_energy_J;
+            const HertzMindlin law{prow[mat[j]]};
+            integ_J += law.normalSpringError_J(ri * r[j] / rsum, rsum, d, nrm, dt * (v[j] - v[i]), 0.0, 0.0);
             active[e] = 0;
           }
         }
@@ -152,6 +154,8 @@ void spherePairForces(ParticleStore& store, NeighborList& nl, const EngineColumn
       const HertzNormal nf = law.normal(r_eff, m_eff, delta, vn);
       const double cn = nf.cn;
       const double fn = nf.fn;  // on j along +n
+      if constexpr (kCommit)
+        integ_J += law.normalSpringError_J(r_eff, rsum, d, nrm, dt * (v[j] - v[i]), nf.f_el, 0.4 * nf.f_el * delta);
       const Vec3 vt = vrel - vn * nrm;
       const double st = law.tangentialStiffness(law.sqrtRDelta(r_eff, delta));
       const double ct = law.tangentialDamping(cn);
@@ -167,6 +171,9 @@ void spherePairForces(ParticleStore& store, NeighborList& nl, const EngineColumn
         if (!active[e]) hist[e] = PairState{};
         hist[e].damping_force_N = fd;  // these forces drive the next half kick: trapezoid start
         hist[e].spring_force_N = fs;
+        // Where the overlap changed outside the integrator (a crushed chain's partner relaxed), the
+        // spring's energy is the ledger's at the new overlap: the event booked the difference.
+        hist[e].spring_energy_J = HertzMindlin::springEnergy_J(st, hist[e].spring_m);
         active[e] = 1;
       }
       if constexpr (kCommit) {
@@ -246,7 +253,7 @@ void sphereGroundForces(ParticleStore& store, const EngineColumns& cols, const C
   const SphereArrays<kRolling, kBreakage> arrays(store, cols, setup, step);
   const auto& [n, x, v, w, r, m, im, ii, mat, f, tq, pairs, nm, dt, zz, brk, load, maxw, maxp, rt] = arrays;
   RunningTally sums = RunningTally::from(t);
-  double &damp_J = sums.damp_J, &fric_J = sums.fric_J, &max_ov = sums.max_ov;
+  double &damp_J = sums.damp_J, &fric_J = sums.fric_J, &max_ov = sums.max_ov, &integ_J = sums.integ_J;
   std::int64_t &ov_i = sums.ov_i, &ov_j = sums.ov_j;
   std::size_t& awake_contacts = sums.awake_contacts;
   std::uint64_t& ground_impacts = sums.ground_impacts;
@@ -267,6 +274,7 @@ void sphereGroundForces(ParticleStore& store, const EngineColumns& cols, const C
           const Vec3 vc = v[i] + w[i].cross(Vec3(0.0, 0.0, -r[i]));
           damp_J -= 0.5 * dt * gh[i].damping_force_N.dot(vc);
           fric_J += -0.5 * dt * gh[i].spring_force_N.dot(vc) + gh[i].spring_energy_J;
+          integ_J += HertzMindlin{gcol[mat[i] * nm]}.groundSpringError_J(r[i], delta, dt * v[i].z(), 0.0, 0.0);
           gactive[i] = 0;
         }
       }
@@ -283,6 +291,7 @@ void sphereGroundForces(ParticleStore& store, const EngineColumns& cols, const C
     const HertzNormal nf = law.normal(ri, m[i], delta, vn);
     const double cn = nf.cn;
     const double fn = nf.fn;
+    if constexpr (kCommit) integ_J += law.groundSpringError_J(ri, delta, dt * v[i].z(), nf.f_el, 0.4 * nf.f_el * delta);
     const Vec3 vt(vc.x(), vc.y(), 0.0);
     const double st = law.tangentialStiffness(law.sqrtRDelta(ri, delta));
     const double ct = law.tangentialDamping(cn);
@@ -298,6 +307,7 @@ void sphereGroundForces(ParticleStore& store, const EngineColumns& cols, const C
       if (!gactive[i]) gh[i] = PairState{};
       gh[i].damping_force_N = fd;
       gh[i].spring_force_N = fs;
+      gh[i].spring_energy_J = HertzMindlin::springEnergy_J(st, gh[i].spring_m);  // as for pairs
       gactive[i] = 1;
     }
     if constexpr (kCommit) {

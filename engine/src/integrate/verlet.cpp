@@ -78,6 +78,22 @@ void kick(ParticleStore& store, const std::uint8_t* asleep, const Vec3* rolling_
   friction_J = fric_J;
 }
 
+double halfStepKineticExcess_J(const ParticleStore& store, const std::uint8_t* asleep, const Vec3* rolling_torque, double dt_s) {
+  const auto f = store.force();
+  const auto tq = store.torque();
+  const auto im = store.invMass();
+  const auto ii = store.invInertia();
+  const std::int32_t* shp = store.hasPolyhedra() ? store.shapeIndex().data() : nullptr;
+  double sum = 0.0;
+  for (std::size_t i = 0; i < store.size(); ++i) {
+    if (asleep && asleep[i]) continue;
+    sum += f[i].squaredNorm() * im[i];
+    // A polyhedron's spin is NO_SQUISH's, whose error is not of this form (docs/POLYHEDRA.md §2).
+    if (!(shp && shp[i] >= 0)) sum += (rolling_torque ? (tq[i] - rolling_torque[i]).dot(tq[i]) : tq[i].squaredNorm()) * ii[i];
+  }
+  return 0.125 * dt_s * dt_s * sum;
+}
+
 void kickPolyhedra(ParticleStore& store, std::span<const std::uint32_t> polyhedra, const std::uint8_t* asleep, double half_dt_s,
                    double rotate_dt_s) {
   auto w = store.angularVelocity();

@@ -34,7 +34,9 @@ json makeResult(const Simulation& sim) {
                    {"damping_J", e.damping_J},
                    {"friction_J", e.friction_J},
                    {"breakage_J", e.breakage_J},
-                   {"balance_error", finiteOrNull(e.balanceError())}};
+                   {"integration_J", e.integration_J},
+                   {"balance_error", finiteOrNull(e.balanceError())},
+                   {"unbooked_error", finiteOrNull(e.unbookedError())}};
 
   const TimeStepBounds b = sim.timeStepBounds();
   out["numerics"] = {{"dt_s", sim.dt_s()},

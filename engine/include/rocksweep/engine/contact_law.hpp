@@ -61,6 +61,39 @@ struct HertzMindlin {
     return (8.0 / 15.0) * pc.e_star_Pa * sqrtRDelta(r_eff, delta) * delta * delta;
   }
 
+  // The time integration's energy error of a sphere contact's normal spring over one step, J
+  // (> 0: lost; docs/MODEL.md §10). Velocity Verlet does the trapezoid work
+  // W = 1/2 (F_old n_old + F_new n_new) . s of the elastic force over the step's relative
+  // displacement s; the spring's energy changes by U_new - U_old; the difference -W - dU is
+  // O(dt^2) per contact and does not cancel over a damped impact. The old overlap comes from the
+  // geometry (d_old = d - s), so nothing is stored per pair. d: centre to centre now (of a plane
+  // contact, the normal times the centre's height), n_new = d / dist; f_el_new, u_new: 0 when the
+  // contact has just ended.
+  double normalSpringError_J(double r_eff, double rsum, const Vec3& d, const Vec3& nrm, const Vec3& s, double f_el_new,
+                             double u_new) const {
+    const Vec3 d_old = d - s;
+    const double dist_old = d_old.norm();
+    const double delta_old = rsum - dist_old;
+    double w = f_el_new * nrm.dot(s), u_old = 0.0;
+    if (delta_old > 0.0) {
+      const double f_old = (4.0 / 3.0) * pc.e_star_Pa * sqrtRDelta(r_eff, delta_old) * delta_old;
+      w += f_old * d_old.dot(s) / dist_old;
+      u_old = 0.4 * f_old * delta_old;
+    }
+    return -0.5 * w - (u_new - u_old);
+  }
+  // The same against a plane (normal +z): the overlap changes by -s_z exactly.
+  double groundSpringError_J(double r, double delta, double s_z, double f_el_new, double u_new) const {
+    const double delta_old = delta + s_z;
+    double w = f_el_new * s_z, u_old = 0.0;
+    if (delta_old > 0.0) {
+      const double f_old = (4.0 / 3.0) * pc.e_star_Pa * sqrtRDelta(r, delta_old) * delta_old;
+      w += f_old * s_z;
+      u_old = 0.4 * f_old * delta_old;
+    }
+    return -0.5 * w - (u_new - u_old);
+  }
+
   // Hertz points of a polyhedral contact, from sqrt(R*) and the sums over the points:
   // F_el = (4/3) E* sqrt(R*) sum delta_i^{3/2}, U = (8/15) E* sqrt(R*) sum delta_i^{5/2},
   // S_n = 2 E* sqrt(R*) sum delta_i^{1/2} (the virtual unloading's rounding; the polyhedral law

@@ -179,6 +179,12 @@ class Simulation final {
 
   double initial_energy_ = 0.0;
   double damping_J_ = 0.0, friction_J_ = 0.0, breakage_J_ = 0.0;
+  double integration_J_ = 0.0;  // EnergyLedger::integration_J: the normal springs' share
+  // Velocity Verlet's half-step kinetic excess (integrate/verlet.hpp): at the start, and the jumps
+  // the ledger books (events, a new dt, bodies falling asleep). in_replace_: replace() books its own.
+  double excess_initial_J_ = 0.0, excess_jumps_J_ = 0.0;
+  bool in_replace_ = false;
+  double kineticExcess_J() const;
   double max_overlap_fraction_seen_ = 0.0;
   bool overlap_exceeded_ = false;
   std::array<std::int64_t, 2> overlap_pair_{-1, -1};  // indices of the first pair past the limit

@@ -34,6 +34,7 @@ struct StepContext {
 // one after another on one tally, in a fixed order, so the sums round the same every run.
 struct ContactTally {
   double damping_J = 0.0, friction_J = 0.0;
+  double integration_J = 0.0;                      // the sphere normal springs' time-integration error (contact_law.hpp)
   double max_overlap_fraction = 0.0;               // of the smaller size
   std::int64_t overlap_i = -1, overlap_j = -1;     // the worst pair (j = -1: the ground)
   std::size_t awake_contacts = 0;                  // contacts with an awake body (free flight needs 0)
@@ -43,17 +44,17 @@ struct ContactTally {
 // A kernel's running sums: continued from the tally and written back at its end, so that the
 // kernels of one evaluation add in one sequence (and keep the sums in registers meanwhile).
 struct RunningTally {
-  double damp_J, fric_J, max_ov;
+  double damp_J, fric_J, max_ov, integ_J;
   std::int64_t ov_i, ov_j;
   std::size_t awake_contacts;
   std::uint64_t ground_impacts, wake_ups;
 
   static RunningTally from(const ContactTally& t) {
-    return {t.damping_J, t.friction_J,     t.max_overlap_fraction, t.overlap_i,
+    return {t.damping_J, t.friction_J,     t.max_overlap_fraction, t.integration_J, t.overlap_i,
             t.overlap_j, t.awake_contacts, t.ground_impacts,       t.wake_ups};
   }
   void writeTo(ContactTally& t) const {
-    t.damping_J = damp_J, t.friction_J = fric_J, t.max_overlap_fraction = max_ov;
+    t.damping_J = damp_J, t.friction_J = fric_J, t.max_overlap_fraction = max_ov, t.integration_J = integ_J;
     t.overlap_i = ov_i, t.overlap_j = ov_j;
     t.awake_contacts = awake_contacts;
     t.ground_impacts = ground_impacts, t.wake_ups = wake_ups;

@@ -1,0 +1,72 @@
+// The time integration's own energy error in the sphere contacts' normal springs, booked as
+// energy.integration_J (contact_law.hpp normalSpringError_J, docs/MODEL.md §10): what the ledger
+// lost on a bouncing block (issue 25 item 4) is this, and once it is booked the books close.
+#include <rocksweep/engine/simulate.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "support/scenes.hpp"
+
+using namespace rocksweep::engine;
+using namespace rocksweep::testing;
+using nlohmann::json;
+
+namespace {
+
+json bouncingBlock(double dt_fraction) {
+  json s;
+  s["materials"]["rock"] = rock(0.5);
+  s["block"] = {{"diameter_m", 1.0}};
+  s["drop_height_m"] = 10.0;
+  s["numerics"] = {{"dt_fraction", dt_fraction}};
+  return s;
+}
+
+double share(const json& r, const char* key) {
+  const json& e = r.at("energy");
+  return e.at(key).get<double>() / e.at("initial_J").get<double>();
+}
+
+}  // namespace
+
+TEST(IntegrationError, ABouncingBlockClosesItsBooksOnceTheIntegrationErrorIsBooked) {
+  // A 1 m block from 10 m, e = 0.5, no breakage, until it rests: about 20 steps per impact at
+  // dt_fraction 0.2. Unbooked, the books ended 0.34 % short (engine 0.10.0-0.12.0).
+  const json coarse = runScene(bouncingBlock(0.2));
+  const json fine = runScene(bouncingBlock(0.1));
+  for (const json* r : {&coarse, &fine}) {
+    ASSERT_EQ(r->at("status"), "ok");
+    EXPECT_LT(std::abs(r->at("energy").at("unbooked_error").get<double>()), 1e-6);  // measured 1.6e-9
+    // balance_error still counts the integration error (a diverging run fails on it).
+    EXPECT_NEAR(r->at("energy").at("balance_error").get<double>(), share(*r, "integration_J"), 1e-6);
+  }
+  const double lost = share(coarse, "integration_J");
+  EXPECT_GT(lost, 2e-3);
+  EXPECT_LT(lost, 5e-3);
+  // Second order: half the step, a quarter of the error (measured 3.8x).
+  const double ratio = lost / share(fine, "integration_J");
+  EXPECT_GT(ratio, 3.0);
+  EXPECT_LT(ratio, 5.0);
+}
+
+TEST(IntegrationError, AnObliqueCollisionWithSpinBooksNearlyAllOfItsLoss) {
+  // Two spheres meet off-centre, one spinning: the normal spring's error is booked; the
+  // tangential forces' trapezoid takes the step's end geometry for both ends, so ~1e-5 is left.
+  json s;
+  s["materials"]["rock"] = rock(0.5);
+  s["ground"] = {{"type", "none"}};
+  s["gravity_m_s2"] = 0.0;
+  s["particles"] = {{{"position_m", {-0.2, 0.0, 0.0}},
+                     {"radius_m", 0.2},
+                     {"velocity_m_s", {20.0, 1.0, 0.0}},
+                     {"angular_velocity_rad_s", {0.0, 0.0, 15.0}}},
+                    {{"position_m", {0.1505, 0.1, 0.0}}, {"radius_m", 0.15}, {"velocity_m_s", {-10.0, 0.0, 0.0}}}};
+  s["numerics"] = {{"end_time_s", 0.05}, {"dt_fraction", 0.2}};
+  const json r = runScene(s);
+  ASSERT_EQ(r.at("status"), "ok");
+  const double lost = share(r, "integration_J");
+  EXPECT_GT(lost, 1e-3);                                                                // measured 2.0e-3
+  EXPECT_LT(std::abs(r.at("energy").at("unbooked_error").get<double>()), 0.05 * lost);  // measured 1.6e-5
+}
