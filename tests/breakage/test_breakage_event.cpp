@@ -95,15 +95,7 @@ TEST(FragmentRelease, FragmentsMoveWithTheParentsRigidBodyMotionAndConserveMomen
 TEST(BreakageEvent, HeadOnPairConservesMomentumThroughTheEventAndTheRun) {
   // No gravity, no ground: a 0.4 m block hits a 0.3 m one head-on at 30 m/s. Whatever breaks,
   // particles + fines keep the initial momentum.
-  json s;
-  s["materials"]["rock"] = rock();
-  s["ground"] = {{"type", "none"}};
-  s["gravity_m_s2"] = 0.0;
-  s["particles"] = {{{"position_m", {-0.2, 0.0, 0.0}},
-                     {"radius_m", 0.2},
-                     {"velocity_m_s", {20.0, 1.0, 0.0}},
-                     {"angular_velocity_rad_s", {0.0, 0.0, 15.0}}},
-                    {{"position_m", {0.1505, 0.02, 0.0}}, {"radius_m", 0.15}, {"velocity_m_s", {-10.0, 0.0, 0.0}}}};
+  json s = rocksweep::testing::spinningPairScene(0.02);
   s["breakage"] = table2(0.2);
   s["numerics"] = {{"end_time_s", 0.01}, {"dt_fraction", 0.1}};
   s["output"] = {{"particles", true}};

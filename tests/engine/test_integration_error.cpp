@@ -54,15 +54,7 @@ TEST(IntegrationError, ABouncingBlockClosesItsBooksOnceTheIntegrationErrorIsBook
 TEST(IntegrationError, AnObliqueCollisionWithSpinBooksNearlyAllOfItsLoss) {
   // Two spheres meet off-centre, one spinning: the normal spring's error is booked; the
   // tangential forces' trapezoid takes the step's end geometry for both ends, so ~1e-5 is left.
-  json s;
-  s["materials"]["rock"] = rock(0.5);
-  s["ground"] = {{"type", "none"}};
-  s["gravity_m_s2"] = 0.0;
-  s["particles"] = {{{"position_m", {-0.2, 0.0, 0.0}},
-                     {"radius_m", 0.2},
-                     {"velocity_m_s", {20.0, 1.0, 0.0}},
-                     {"angular_velocity_rad_s", {0.0, 0.0, 15.0}}},
-                    {{"position_m", {0.1505, 0.1, 0.0}}, {"radius_m", 0.15}, {"velocity_m_s", {-10.0, 0.0, 0.0}}}};
+  json s = spinningPairScene(0.1);
   s["numerics"] = {{"end_time_s", 0.05}, {"dt_fraction", 0.2}};
   const json r = runScene(s);
   ASSERT_EQ(r.at("status"), "ok");

@@ -54,6 +54,21 @@ inline nlohmann::json particle(double x, double y, double z, double r, double vx
   return {{"position_m", {x, y, z}}, {"radius_m", r}, {"velocity_m_s", {vx, vy, vz}}};
 }
 
+// No gravity, no ground: a spinning 0.4 m sphere meets a 0.3 m one, their centres `offset_m`
+// apart across the line of approach (0: nearly head-on), at 30 m/s relative.
+inline nlohmann::json spinningPairScene(double offset_m) {
+  nlohmann::json s;
+  s["materials"]["rock"] = rock();
+  s["ground"] = {{"type", "none"}};
+  s["gravity_m_s2"] = 0.0;
+  s["particles"] = {{{"position_m", {-0.2, 0.0, 0.0}},
+                     {"radius_m", 0.2},
+                     {"velocity_m_s", {20.0, 1.0, 0.0}},
+                     {"angular_velocity_rad_s", {0.0, 0.0, 15.0}}},
+                    {{"position_m", {0.1505, offset_m, 0.0}}, {"radius_m", 0.15}, {"velocity_m_s", {-10.0, 0.0, 0.0}}}};
+  return s;
+}
+
 // Two equal spheres (radius r) touching at the origin, approaching head-on at relative speed v.
 // dt_fraction 0.02: about 100-200 steps per contact (the analytic checks need a resolved contact).
 inline nlohmann::json headOnScene(double e, double v, double r = 0.05, double E = kRockYoungsModulus_Pa,
