@@ -18,6 +18,7 @@ rocksweep_add_gtest(polyhedra_engine_tests
     test_polyhedra_dynamics.cpp
     test_polyhedra_scene.cpp
     test_polyhedra_snapshots.cpp
+    test_separated_pairs.cpp
   LIBS rocksweep_engine Eigen3::Eigen HDF5::HDF5
   LABELS unit physics)
 

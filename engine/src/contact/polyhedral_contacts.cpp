@@ -60,9 +60,41 @@ void PolyhedralContacts::rebuildPairs(const ParticleStore& store, NeighborList& 
         c = *it;
         c.a = a, c.b = b;
       }
+      c.apart_gap_m = 0.0;  // the odometers start again
       pairs_.push_back(c);
     }
   }
+  travel_m_.assign(store.size(), 0.0);
+  turn_rad_.assign(store.size(), 0.0);
+}
+
+void PolyhedralContacts::advanceOdometers(const ParticleStore& store, double dt_s, const std::uint8_t* asleep) {
+  const auto v = store.velocity();
+  const auto l = store.angularMomentum();
+  const auto inertia = store.principalInertia();
+  for (std::uint32_t i : poly_index_) {
+    if (asleep && asleep[i]) continue;
+    travel_m_[i] += dt_s * v[i].norm();  // the drift was dt v at these (midpoint) velocities
+    // NO_SQUISH's five axis flows turn by h |L_k| / I_k each, with sum h = 3 dt: at most 3 dt |L| / I_min.
+    turn_rad_[i] += 3.0 * dt_s * l[i].norm() / inertia[i].minCoeff();
+  }
+}
+
+bool PolyhedralContacts::stillApart(const ShapeContact& c) const {
+  if (!(c.apart_gap_m > 0.0)) return false;
+  // A turn by t moves a point at distance rho from the centre by at most t rho; the lever grows by
+  // the travel. The margin covers the rounding of the face test.
+  const double travel = travel_m_[c.a] + travel_m_[c.b] - c.apart_travel_m;
+  const double turn = turn_rad_[c.a] + turn_rad_[c.b] - c.apart_turn_rad;
+  return travel + turn * (c.apart_lever_m + travel) < (1.0 - 1e-6) * c.apart_gap_m;
+}
+
+void PolyhedralContacts::rememberGap(ShapeContact& c, const Vec3* x, std::span<const shape::WorldPolyhedron> world) const {
+  const double lever = (x[c.b] - x[c.a]).norm() + world[c.a].boundingRadius_m() + world[c.b].boundingRadius_m();
+  c.apart_gap_m = c.cache.gap_m > 1e-9 * lever ? c.cache.gap_m : 0.0;
+  c.apart_travel_m = travel_m_[c.a] + travel_m_[c.b];
+  c.apart_turn_rad = turn_rad_[c.a] + turn_rad_[c.b];
+  c.apart_lever_m = lever;
 }
 
 void PolyhedralContacts::updatePoses(ParticleStore& store, const EngineColumns& cols, const std::uint8_t* asleep) {
@@ -105,6 +137,12 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
   const auto world = store.column(cols.world);
   const auto inv_inertia_world = store.column(cols.inv_inertia_world);
   const auto shape_ground = store.column(cols.shape_ground);
+  if (travel_m_.size() != store.size()) {  // no build since the particle set changed: no gap stands
+    travel_m_.assign(store.size(), 0.0);
+    turn_rad_.assign(store.size(), 0.0);
+    for (ShapeContact& c : pairs_) c.apart_gap_m = 0.0;
+  }
+  if constexpr (kCommit) advanceOdometers(store, step.dt_s, step.asleep);
   RunningTally sums = RunningTally::from(t);
   // (References, not a structured binding: lambdas capture them on every compiler.)
   double &damp_J = sums.damp_J, &fric_J = sums.fric_J, &max_ov = sums.max_ov;
@@ -226,10 +264,19 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
     const double rs = r[a] + r[b];
     ContactGeometry g;
     if ((x[b] - x[a]).squaredNorm() < rs * rs) {
-      // The last contact point, while touching, is a likely point inside both (it skips the
-      // separation tests of a pair that stays in contact; the result does not depend on it).
-      g = shp[b] >= 0 ? narrow_->polyhedronPolyhedron(world[a], world[b], c.cache, c.touching ? &c.point_m : nullptr)
-                      : narrow_->polyhedronSphere(world[a], x[b], r[b]);
+      if (shp[b] < 0) {
+        g = narrow_->polyhedronSphere(world[a], x[b], r[b]);
+      } else if (stillApart(c)) {
+        ++skipped_tests_;
+      } else {
+        // The last contact point, while touching, is a likely point inside both (it skips the
+        // separation tests of a pair that stays in contact; the result does not depend on it).
+        g = narrow_->polyhedronPolyhedron(world[a], world[b], c.cache, c.touching ? &c.point_m : nullptr);
+        if (g.touching)
+          c.apart_gap_m = 0.0;
+        else
+          rememberGap(c, x, world);
+      }
     }
     if (!g.touching) {
       close(c, a, static_cast<std::int64_t>(b));

@@ -256,15 +256,18 @@ ContactGeometry NarrowPhase::polyhedronHalfSpace(const WorldPolyhedron& a, const
 
 ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, const WorldPolyhedron& b, SeparationCache& cache,
                                                   const Vec3* witness_m) {
+  cache.gap_m = 0.0;
   const Vec3 ab = b.centre_m() - a.centre_m();
   const double ra = a.boundingRadius_m(), rb = b.boundingRadius_m();
   if (ab.squaredNorm() >= (ra + rb) * (ra + rb)) return {};
   const double floor = -kOnPlane * (ra + rb);  // a shared face separates (the clipping agrees)
   // The last separating face, tried first with the other body's vertices.
   if (cache.kind == SeparationCache::kFaceOfA && static_cast<std::size_t>(cache.face) < a.normals().size()) {
-    if (minDistance(b.arms(), ab, a.planeAt(static_cast<std::size_t>(cache.face), a.centre_m()), floor) > floor) return {};
+    const double m = minDistance(b.arms(), ab, a.planeAt(static_cast<std::size_t>(cache.face), a.centre_m()), floor);
+    if (m > floor) return cache.gap_m = m - floor, ContactGeometry{};
   } else if (cache.kind == SeparationCache::kFaceOfB && static_cast<std::size_t>(cache.face) < b.normals().size()) {
-    if (minDistance(a.arms(), -ab, b.planeAt(static_cast<std::size_t>(cache.face), b.centre_m()), floor) > floor) return {};
+    const double m = minDistance(a.arms(), -ab, b.planeAt(static_cast<std::size_t>(cache.face), b.centre_m()), floor);
+    if (m > floor) return cache.gap_m = m - floor, ContactGeometry{};
   } else if (cache.kind == SeparationCache::kAxis) {
     if (separates(a.arms(), b.arms(), ab, cache.axis)) return {};
   }
@@ -290,8 +293,10 @@ ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, cons
   for (std::size_t f = 0; !overlap_proved && f < small.normals().size(); ++f) {
     const Plane p = small.planeAt(f, origin);
     const double dc = p.signedDistance(to_large);
-    if (dc - rl > 0.0 || (dc + rl > floor && minDistance(large.arms(), to_large, p, floor) > floor)) {
+    double m = dc - rl;  // a lower bound on the large body's distance from the plane
+    if (m > 0.0 || (dc + rl > floor && (m = minDistance(large.arms(), to_large, p, floor)) > floor)) {
       cache = {small_kind, static_cast<std::int32_t>(f)};
+      cache.gap_m = m - floor;
       return {};
     }
   }
@@ -338,6 +343,7 @@ ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, cons
     const double dc = large.planeAt(f, origin).signedDistance(Vec3::Zero());
     if (dc >= rs) {
       cache = {large_kind, static_cast<std::int32_t>(f)};
+      cache.gap_m = dc - rs - floor;  // every vertex of the small body is at least dc - rs above
       return {};
     }
     if (dc > -rs) cuts_.emplace_back(-dc, static_cast<int>(f));

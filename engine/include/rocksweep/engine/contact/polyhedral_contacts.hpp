@@ -43,12 +43,22 @@ class PolyhedralContacts {
 
   std::span<const std::uint32_t> indices() const { return poly_index_; }  // the particles that are polyhedra
   std::span<const ShapeContact> pairs() const { return pairs_; }
-  shape::NarrowPhase& narrowPhase() const { return *narrow_; }  // scratch only: results depend on the poses alone
+  shape::NarrowPhase& narrowPhase() const { return *narrow_; }   // scratch only: results depend on the poses alone
+  std::uint64_t skippedTests() const { return skipped_tests_; }  // pair tests left out while a gap stood
 
  private:
   std::vector<std::uint32_t> poly_index_;
   std::vector<ShapeContact> pairs_;      // neighbour pairs with a polyhedron
   std::vector<ShapeContact> old_pairs_;  // rebuildPairs' scratch (kept: no allocation per rebuild)
+  // Conservative advancement of separated pairs (docs/POLYHEDRA.md §13): per polyhedron, how far
+  // it has moved and turned since the last neighbour build (sums of dt |v| and of a bound on the
+  // step's turn); a pair whose face test left a gap is not tested again until the bodies could
+  // have closed it. The skipped tests would have found the same separation, so nothing changes.
+  void advanceOdometers(const ParticleStore& store, double dt_s, const std::uint8_t* asleep);
+  bool stillApart(const ShapeContact& c) const;
+  void rememberGap(ShapeContact& c, const Vec3* x, std::span<const shape::WorldPolyhedron> world) const;
+  std::vector<double> travel_m_, turn_rad_;
+  std::uint64_t skipped_tests_ = 0;
   std::unique_ptr<shape::NarrowPhase> narrow_;
   bool poses_stale_ = true;
 };

@@ -77,6 +77,9 @@ struct SeparationCache {
   std::int8_t kind = kNone;
   std::int32_t face = 0;
   Vec3 axis = Vec3::Zero();  // kAxis: a world direction along which A's and B's projections are apart
+  // A face's test that separated the pair last: how far the other body's nearest vertex stood
+  // above the test's floor (a lower bound), m; 0 when unknown (an axis, or not separated).
+  double gap_m = 0.0;
 };
 
 // Holds the scratch of the clipping (reused: no allocation once warmed up). Not thread-safe: one

@@ -1,0 +1,61 @@
+// Conservative advancement of separated polyhedron pairs (docs/POLYHEDRA.md §13): a pair whose face
+// test left a gap is not tested again until its bodies could have closed it. The skipped tests
+// would have found the same separation, so a fresh narrow phase on the same poses must agree with
+// the contacts' verdict at every step.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include <rocksweep/engine/contact/polyhedral_contacts.hpp>
+#include <rocksweep/engine/scene_config.hpp>
+#include <rocksweep/engine/simulation.hpp>
+
+#include "support/scenes.hpp"
+
+using namespace rocksweep::engine;
+using namespace rocksweep::testing;
+using Eigen::Vector3d;
+
+TEST(SeparatedPairs, SkippingTheTestsOfAPairApartNeverMissesItsContact) {
+  // No gravity, no ground: a 0.2 m box closes a gap on a 0.3 m box at 2 m/s, strikes it and flies
+  // off; both spinning (the turn bound dominates), and both still (the travel bound alone, nearly
+  // the true closing speed: a bound half as large misses the contact).
+  for (const bool spin : {true, false}) {
+    auto a = boxParticle({0.3, 0.3, 0.3}, {0, 0, 0});
+    auto b = boxParticle({0.2, 0.25, 0.2}, {0.0, 0.0, 0.15 + 0.125 * 1.8 + 0.02});
+    b["orientation"] = quatJson(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Vector3d(1, 1, 0).normalized())));
+    b["velocity_m_s"] = {0.1, 0.0, -2.0};
+    if (spin) {
+      a["angular_velocity_rad_s"] = {3.0, -5.0, 7.0};
+      b["angular_velocity_rad_s"] = {-4.0, 6.0, 2.0};
+    }
+    auto scene = polyScene(nlohmann::json::array({a, b}), 0.2);
+    scene["ground"] = {{"type", "none"}};
+    scene["gravity_m_s2"] = 0.0;
+    scene["numerics"]["dt_s"] = 2e-6;
+    scene["numerics"]["skin_fraction"] = 1.0;       // the pair stays in the list while apart
+    scene["numerics"]["ballistic_flight"] = false;  // step through the approach
+    Simulation sim(parseScene(scene));
+    shape::NarrowPhase fresh;
+    int touching_steps = 0, apart_steps = 0;
+    while (sim.time_s() < 0.1) {
+      sim.step();
+      ASSERT_FALSE(sim.failed()) << sim.failure();
+      const ContactView cv = sim.contacts();
+      ASSERT_NE(cv.polyhedra, nullptr);
+      const auto world = cv.store.column(cv.cols.world);
+      for (const ShapeContact& c : cv.polyhedra->pairs()) {
+        shape::SeparationCache none;
+        const bool touching = fresh.polyhedronPolyhedron(world[c.a], world[c.b], none, nullptr).touching;
+        ASSERT_EQ(static_cast<bool>(c.touching), touching) << "spin " << spin << ", step " << sim.steps();
+        (touching ? touching_steps : apart_steps) += 1;
+      }
+    }
+    const std::uint64_t skipped = sim.contacts().polyhedra->skippedTests();
+    std::printf("spin %d: touching %d, apart %d, skipped %llu\n", spin, touching_steps, apart_steps,
+                static_cast<unsigned long long>(skipped));
+    EXPECT_GT(touching_steps, 10) << "spin " << spin;         // they met
+    EXPECT_GT(apart_steps, 1000) << "spin " << spin;          // before and after
+    EXPECT_GT(skipped, apart_steps / 2u) << "spin " << spin;  // most of the apart steps were skipped
+  }
+}
