@@ -13,7 +13,9 @@ std::string number(double v) {
 }
 
 // Each rule: below `below`, the value looks like `looks_like`. The thresholds sit far under any
-// rock or engineering material (densities 1000-20000 kg/m3, moduli 1e7-1e12 Pa, t10_max 1-50 %).
+// rock or engineering material (densities 1000-20000 kg/m3, moduli 1e7-1e12 Pa) and any t10_max in
+// use (0.125-47.5 %: the held-out validation's grid reaches 0.125 %, the field set is 0.25 %); a
+// t10_max of 1-10 % typed as a fraction (0.01-0.1) is caught.
 struct Rule {
   const char* key;
   double below;
@@ -24,7 +26,7 @@ constexpr Rule kMaterialRules[] = {
     {"youngs_modulus_Pa", 1e6, "looks like MPa or kPa: the key is in Pa (rock: 1e9-1e11, e.g. 5e10 for 50 GPa)"},
 };
 constexpr Rule kBreakageRules[] = {
-    {"t10_max_pct", 1.0, "looks like a fraction: the key is in percent (4 % is 4, not 0.04)"},
+    {"t10_max_pct", 0.1, "looks like a fraction: the key is in percent (4 % is 4, not 0.04)"},
 };
 
 template <std::size_t N>
