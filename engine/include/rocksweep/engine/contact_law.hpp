@@ -73,22 +73,19 @@ struct HertzMindlin {
                              double u_new) const {
     const Vec3 d_old = d - s;
     const double dist_old = d_old.norm();
-    const double delta_old = rsum - dist_old;
-    double w = f_el_new * nrm.dot(s), u_old = 0.0;
-    if (delta_old > 0.0) {
-      const double f_old = (4.0 / 3.0) * pc.e_star_Pa * sqrtRDelta(r_eff, delta_old) * delta_old;
-      w += f_old * d_old.dot(s) / dist_old;
-      u_old = 0.4 * f_old * delta_old;
-    }
-    return -0.5 * w - (u_new - u_old);
+    return springStepError_J(r_eff, rsum - dist_old, f_el_new * nrm.dot(s), d_old.dot(s) / dist_old, u_new);
   }
   // The same against a plane (normal +z): the overlap changes by -s_z exactly.
   double groundSpringError_J(double r, double delta, double s_z, double f_el_new, double u_new) const {
-    const double delta_old = delta + s_z;
-    double w = f_el_new * s_z, u_old = 0.0;
+    return springStepError_J(r, delta + s_z, f_el_new * s_z, s_z, u_new);
+  }
+  // -W - dU from the new end's work f_new n_new . s, the old overlap and n_old . s: the old force
+  // and energy from normal() and normalEnergy_J's formulas (F_el = (2/3) S_n delta, U = (2/5) F_el delta).
+  double springStepError_J(double r_eff, double delta_old, double work_new_J, double old_normal_step_m, double u_new) const {
+    double w = work_new_J, u_old = 0.0;
     if (delta_old > 0.0) {
-      const double f_old = (4.0 / 3.0) * pc.e_star_Pa * sqrtRDelta(r, delta_old) * delta_old;
-      w += f_old * s_z;
+      const double f_old = (2.0 / 3.0) * normalStiffness(sqrtRDelta(r_eff, delta_old)) * delta_old;
+      w += f_old * old_normal_step_m;
       u_old = 0.4 * f_old * delta_old;
     }
     return -0.5 * w - (u_new - u_old);
