@@ -22,6 +22,13 @@ rocksweep_add_gtest(polyhedra_engine_tests
   LIBS rocksweep_engine Eigen3::Eigen HDF5::HDF5
   LABELS unit physics)
 
+# The polyhedral event on a main-job cube scene (about 8 s): not under the sanitizers' unit label.
+rocksweep_add_gtest(polyhedral_event_field_tests
+  SOURCES
+    test_polyhedral_event_field.cpp
+  LIBS rocksweep_engine Eigen3::Eigen
+  LABELS integration physics)
+
 # ParaView (pvpython) opens the polyhedral snapshots: skipped where ParaView is not installed.
 add_test(NAME ParaView.ReadsPolyhedralSnapshotsAsPolyhedronCells
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/paraview_check.sh $<TARGET_FILE:rocksweep> ${PROJECT_SOURCE_DIR})

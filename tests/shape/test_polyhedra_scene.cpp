@@ -46,6 +46,31 @@ json rockfallBox(const json& block_extra, double height = 10.0) {
   return s;
 }
 
+// A turned 1 x 0.6 x 0.4 m box, moving and spinning, as the parent of a cut (the lab set).
+struct TiltedBox {
+  explicit TiltedBox(double angle_rad) {
+    p.rule.d_ref_m = 0.005;
+    p.rule.e_min_ref_J_kg = 100;
+    p.rule.selection_S_kg_J = 0.002;
+    p.rule.t10_max_pct = 47.5;
+    p.laguerre_iterations = 10;
+    parent.shape = shape.get();
+    parent.mass_kg = kRockDensity_kg_m3 * shape->volume_m3();
+    parent.position_m = Vector3d(3.0, -2.0, 1.0);
+    parent.orientation = Quaterniond(Eigen::AngleAxisd(angle_rad, Vector3d(0.2, 1, 0.4).normalized()));
+    parent.velocity_m_s = Vector3d(1.0, 0.5, -3.0);
+    parent.angular_velocity_rad_s = Vector3d(2.0, -1.0, 4.0);
+    r = parent.orientation.toRotationMatrix();
+    i_parent = r * (kRockDensity_kg_m3 * shape->principalInertiaPerDensity_m5()).asDiagonal() * r.transpose();
+    parent.spin_momentum_kg_m2_s = i_parent * parent.angular_velocity_rad_s;
+  }
+  std::shared_ptr<const shape::ConvexPolyhedron> shape =
+      std::make_shared<const shape::ConvexPolyhedron>(shape::ConvexPolyhedron::box({1.0, 0.6, 0.4}));
+  breakage::BreakageParams p;
+  breakage::PolyhedralParent parent;
+  Eigen::Matrix3d r, i_parent;
+};
+
 }  // namespace
 
 TEST(PolyhedraScene, BadShapeInputNamesItsPath) {
@@ -102,24 +127,8 @@ TEST(PolyhedraScene, BoxBlockIsScaledToItsVolumeAndStartsTouching) {
 }
 
 TEST(PolyhedraScene, CutPolyhedronTilesTheParentAndConservesMotion) {
-  const auto parent_shape = std::make_shared<const shape::ConvexPolyhedron>(shape::ConvexPolyhedron::box({1.0, 0.6, 0.4}));
-  breakage::BreakageParams p;
-  p.rule.d_ref_m = 0.005;
-  p.rule.e_min_ref_J_kg = 100;
-  p.rule.selection_S_kg_J = 0.002;
-  p.rule.t10_max_pct = 47.5;
-  p.laguerre_iterations = 10;
-  breakage::PolyhedralParent parent;
-  parent.shape = parent_shape.get();
-  parent.mass_kg = kRockDensity_kg_m3 * parent_shape->volume_m3();
-  parent.position_m = Vector3d(3.0, -2.0, 1.0);
-  parent.orientation = Quaterniond(Eigen::AngleAxisd(0.8, Vector3d(0.2, 1, 0.4).normalized()));
-  parent.velocity_m_s = Vector3d(1.0, 0.5, -3.0);
-  parent.angular_velocity_rad_s = Vector3d(2.0, -1.0, 4.0);
-  const Eigen::Matrix3d r = parent.orientation.toRotationMatrix();
-  const Eigen::Matrix3d i_parent =
-      r * (kRockDensity_kg_m3 * parent_shape->principalInertiaPerDensity_m5()).asDiagonal() * r.transpose();
-  parent.spin_momentum_kg_m2_s = i_parent * parent.angular_velocity_rad_s;
+  const TiltedBox box(0.8);
+  const auto& [parent_shape, p, parent, r, i_parent] = box;
   std::mt19937_64 rng(7);
   const Vector3d contact = parent.position_m + r * Vector3d(0.0, 0.0, -0.2);
   const double d_min = 0.05;
@@ -178,6 +187,50 @@ TEST(PolyhedraScene, CutPolyhedronTilesTheParentAndConservesMotion) {
       for (const shape::Plane& pl : parent_shape->planes()) EXPECT_LE(pl.signedDistance(body), 1e-9);
     }
   }
+}
+
+TEST(PolyhedraScene, CutPolyhedronShrinksCellsToTheRoomItsContactsLeaveAndConservesMotion) {
+  // A tilted box pressed 2 cm into a body below and one above (the push can clear neither): the
+  // cells at either face would start 2 cm deep in what pressed the parent. Each is shrunk about
+  // its centroid, mass kept, until it stays behind both surfaces; momentum, angular momentum and
+  // the energy books stay exact.
+  const TiltedBox box(0.3);
+  const auto& [parent_shape, p, parent, r, i_parent] = box;
+  std::vector<breakage::RoomPlane> room;
+  for (const Vector3d& b : {Vector3d(0, 0, -1), Vector3d(0, 0, 1)}) {
+    double reach = -1e300;
+    for (const Vector3d& v : parent_shape->vertices()) reach = std::max(reach, b.dot(r * v));
+    room.push_back({b, reach - 0.02});
+  }
+  std::mt19937_64 rng(7);
+  const Vector3d contact = parent.position_m + r * Vector3d(0.0, 0.0, -0.2);
+  const auto cut = breakage::cutPolyhedron(p, 0.05, parent, contact, 0.6, Vector3d::Zero(), 9.81, 0.0, rng, room);
+  ASSERT_GT(cut.fragments.size(), 5u);
+  EXPECT_GE(cut.room_shrunk_cells, 2u);
+  EXPECT_LT(cut.min_room_scale, 1.0);
+  EXPECT_GT(cut.min_room_scale, 0.0);
+  double m = cut.fines.mass_kg, ke = cut.fines_kinetic_J + cut.push_spin_J;
+  Vector3d mom = cut.fines_momentum_kg_m_s, ang = cut.fines_angular_momentum_kg_m2_s;
+  for (const ParticleInit& f : cut.fragments) {
+    m += f.mass_kg;
+    const double rho = f.mass_kg / f.polyhedron->volume_m3();
+    EXPECT_GE(rho, kRockDensity_kg_m3 * (1.0 - 1e-12));  // shrunk cells keep their mass
+    const Eigen::Matrix3d rk = f.orientation.toRotationMatrix();
+    const Eigen::Matrix3d jk = rk * (rho * f.polyhedron->principalInertiaPerDensity_m5()).asDiagonal() * rk.transpose();
+    mom += f.mass_kg * f.velocity_m_s;
+    ang += f.position_m.cross(f.mass_kg * f.velocity_m_s) + jk * f.angular_velocity_rad_s;
+    ke += 0.5 * f.mass_kg * f.velocity_m_s.squaredNorm() + 0.5 * f.angular_velocity_rad_s.dot(jk * f.angular_velocity_rad_s);
+    for (const Vector3d& v : f.polyhedron->vertices())
+      for (const breakage::RoomPlane& plane : room)
+        EXPECT_LE(plane.normal.dot(f.position_m + rk * v - parent.position_m), plane.offset_m + 1e-12);
+  }
+  EXPECT_NEAR(m, parent.mass_kg, 1e-12 * parent.mass_kg);
+  const Vector3d p0 = parent.mass_kg * parent.velocity_m_s;
+  EXPECT_LT((mom - p0).norm(), 1e-12 * p0.norm());
+  const Vector3d l0 = parent.position_m.cross(p0) + parent.spin_momentum_kg_m2_s;
+  EXPECT_LT((ang - l0).norm(), 1e-12 * (l0.norm() + parent.position_m.norm() * p0.norm()));
+  const double ke0 = 0.5 * p0.dot(parent.velocity_m_s) + 0.5 * parent.angular_velocity_rad_s.dot(parent.spin_momentum_kg_m2_s);
+  EXPECT_NEAR(ke, ke0, 1e-12 * ke0);  // the fragments' kinetic energy + fines + the booked spin change
 }
 
 TEST(PolyhedraScene, BoxBlockBreaksIntoPolyhedraThroughTheEngine) {

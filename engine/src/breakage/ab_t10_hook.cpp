@@ -305,6 +305,8 @@ class AbT10Hook final : public BreakageHook {
     if (t.polyhedral_events > 0) {  // only in scenes with polyhedra: a sphere scene's result is unchanged
       result["breakage"]["polyhedral_events"] = t.polyhedral_events;
       result["breakage"]["small_cells_to_fines"] = t.small_cells;
+      result["breakage"]["room_shrunk_cells"] = t.room_shrunk_cells;
+      result["breakage"]["min_room_scale"] = t.min_room_scale;
     }
   }
 

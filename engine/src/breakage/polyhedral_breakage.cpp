@@ -4,6 +4,7 @@
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <span>
 
 #include <rocksweep/engine/shape/polyhedral_fragmenter.hpp>
 
@@ -11,7 +12,7 @@ namespace rocksweep::engine::breakage {
 
 PolyhedralCut cutPolyhedron(const BreakageParams& p, double d_min_m, const PolyhedralParent& parent, const Vec3& contact_point_m,
                             double breakage_probability, const Vec3& push_m, const Gravity& gravity, double z_ref_m,
-                            std::mt19937_64& rng) {
+                            std::mt19937_64& rng, std::span<const RoomPlane> room) {
   PolyhedralCut out;
   const shape::ConvexPolyhedron& body = *parent.shape;
   const double mass = parent.mass_kg;
@@ -36,6 +37,8 @@ PolyhedralCut cutPolyhedron(const BreakageParams& p, double d_min_m, const Polyh
   Vec3 p_frag = Vec3::Zero(), l_frag = Vec3::Zero();  // at factor 1, before the push
   double ke_frag = 0.0, pe_frag = 0.0, m_frag = 0.0;
   std::vector<Eigen::Matrix3d> tensors;  // each fragment's world inertia, for the push's spin correction
+  Vec3 l_shrink = Vec3::Zero();          // spin angular momentum the room shrink took (at factor f)
+  double ke_shrunk = 0.0;                // the fragments' spin energy before the shrink (at factor f)
   if (!sampled.volumes_m3.empty() && f_curve < 1.0) {
     shape::PowerFitOptions options;
     options.iterations = p.laguerre_iterations;
@@ -56,11 +59,31 @@ PolyhedralCut cutPolyhedron(const BreakageParams& p, double d_min_m, const Polyh
       ParticleInit pi;
       pi.mass_kg = rho * shape->volume_m3();
       pi.orientation = (parent.orientation * cell.cell.orientation).normalized();
-      pi.radius_m = shape->boundingRadius_m();
       const Vec3 c = rot * cell.cell.position_m;  // centroid offset, world axes
       const Vec3 vk = v + w.cross(c);
       const Eigen::Matrix3d rk = pi.orientation.toRotationMatrix();
       const Eigen::Matrix3d jk = rk * (rho * shape->principalInertiaPerDensity_m5()).asDiagonal() * rk.transpose();
+      // The room the parent's contacts leave this cell: s with b . (c + s rk v) <= offset for every
+      // vertex v and plane (a plane its centroid is already past cannot be met by shrinking).
+      double s_room = 1.0;
+      for (const RoomPlane& plane : room) {
+        const double free = plane.offset_m - plane.normal.dot(c);
+        if (!(free > 0.0)) continue;
+        const Vec3 b_body = rk.transpose() * plane.normal;
+        double reach = 0.0;
+        for (const Vec3& vert : shape->vertices()) reach = std::max(reach, b_body.dot(vert));
+        if (reach > free) s_room = std::min(s_room, free / reach);
+      }
+      Eigen::Matrix3d jk_kept = jk;
+      if (s_room < 1.0) {
+        shape = std::make_shared<const shape::ConvexPolyhedron>(shape->scaled(s_room));
+        jk_kept = (s_room * s_room) * jk;  // the same mass in a body s times as large
+        l_shrink += (jk - jk_kept) * (f * w);
+        ke_shrunk += 0.5 * (f * w).dot((jk - jk_kept) * (f * w));
+        ++out.room_shrunk_cells;
+        out.min_room_scale = std::min(out.min_room_scale, s_room);
+      }
+      pi.radius_m = shape->boundingRadius_m();
       p_frag += pi.mass_kg * vk;
       l_frag += (x + c).cross(pi.mass_kg * vk) + jk * w;
       ke_frag += 0.5 * pi.mass_kg * vk.squaredNorm() + 0.5 * w.dot(jk * w);
@@ -72,13 +95,16 @@ PolyhedralCut cutPolyhedron(const BreakageParams& p, double d_min_m, const Polyh
       pi.polyhedron = std::move(shape);
       out.push_out_J += pi.mass_kg * gravity.g_m_s2 * gravity.rise_m(push_m);
       out.fragments.push_back(std::move(pi));
-      tensors.push_back(jk);
+      tensors.push_back(jk_kept);
     }
   }
   // The push moves every fragment by push_m, which would change their angular momentum about the
   // origin by push_m x their momentum: one common spin correction takes it back (as the sphere
   // path's release does), and the spin energy it changes is booked (`proxy_spin`).
-  const Vec3 l_push = push_m.cross(f * p_frag);
+  // The room shrink's lost spin angular momentum is given back by the same correction; its
+  // energy (the spin that left with the shrunk inertia) is booked with the correction's.
+  const Vec3 l_push = push_m.cross(f * p_frag) - l_shrink;
+  out.push_spin_J += ke_shrunk;
   if (!out.fragments.empty() && l_push.squaredNorm() > 0.0) {
     Eigen::Matrix3d j_sum = Eigen::Matrix3d::Zero();
     for (const Eigen::Matrix3d& jk : tensors) j_sum += jk;

@@ -4,6 +4,7 @@
 // the whole set is pushed out of what the parent touched (siblings stay tiled).
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include <rocksweep/engine/breakage/ab_t10.hpp>
@@ -30,9 +31,22 @@ void BreakageEvents::preparePolyhedral(BreakageHost& host, const BreakageStepDat
   parent.angular_velocity_rad_s = s.angularVelocity()[i];
   parent.spin_momentum_kg_m2_s = s.spinMomentum(i);
   const Vec3 push = host.pushOut_m(i);
+  // What it pressed into, as planes its fragments stay behind: the surface of each obstacle lies
+  // `depth` inside the parent's extreme point toward it. Those the push cleared are left out.
+  std::vector<RoomPlane> room;
+  const Eigen::Matrix3d rot = parent.orientation.toRotationMatrix();
+  for (const auto& [away, depth] : host.contactLimits(i)) {
+    const Vec3 b = -away;
+    double reach = -std::numeric_limits<double>::infinity();
+    for (const Vec3& vert : body.vertices()) reach = std::max(reach, b.dot(rot * vert));
+    const double offset = reach - depth - b.dot(push);
+    if (offset < reach) room.push_back({b, offset});
+  }
   const double z_ref = has_ground_ ? ground_z_ : 0.0;
   const PolyhedralCut cut =
-      cutPolyhedron(p_, d_min_, parent, step.max_contact_point_m[i], probability, push, gravity_, z_ref, *rng_);
+      cutPolyhedron(p_, d_min_, parent, step.max_contact_point_m[i], probability, push, gravity_, z_ref, *rng_, room);
+  t_.room_shrunk_cells += cut.room_shrunk_cells;
+  t_.min_room_scale = std::min(t_.min_room_scale, cut.min_room_scale);
 
   Pending e;
   e.parent = i;
@@ -55,6 +69,8 @@ void BreakageEvents::preparePolyhedral(BreakageHost& host, const BreakageStepDat
   t_.fracture_J += un.withheld_J;
   t_.tangential_elastic_J += un.elastic_tangential_J;
   t_.crushing_J += un.crushing_J;
+  t_.pinned += un.pinned ? 1 : 0;
+  t_.backed_partners += un.backed_partners;
   t_.fines_kinetic_J += cut.fines_kinetic_J;
   t_.fines_potential_J += cut.fines_potential_J;
   t_.velocity_factor_J += cut.velocity_factor_J;

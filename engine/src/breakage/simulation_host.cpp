@@ -36,6 +36,11 @@ double SimulationHost::groundWorkShare(std::size_t i) const {
   return c.pairs.at(sim_.store_.material()[i], c.ground_material).load_share_first;
 }
 
+std::vector<std::pair<Vec3, double>> SimulationHost::contactLimits(std::size_t i) const {
+  if (!sim_.poly_) return {};
+  return sim_.poly_->contactLimits(i, sim_.store_, sim_.cols_, sim_.config_.has_ground);
+}
+
 Vec3 SimulationHost::pushOut_m(std::size_t i) const {
   return sim_.poly_ ? sim_.poly_->pushOut_m(i, sim_.store_, sim_.cols_, sim_.config_.has_ground) : Vec3::Zero();
 }

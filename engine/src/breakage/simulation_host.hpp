@@ -31,6 +31,7 @@ class SimulationHost final : public BreakageHost {
   double time_s() const override { return sim_.time_; }
   double storedEnergy_J() const override { return sim_.energy().stored_J(); }
   Vec3 pushOut_m(std::size_t i) const override;
+  std::vector<std::pair<Vec3, double>> contactLimits(std::size_t i) const override;
 
  private:
   Simulation& sim_;

@@ -320,6 +320,17 @@ double PolyhedralContacts::elasticEnergy_J(const ParticleStore& store, const Eng
   return u;
 }
 
+std::vector<std::pair<Vec3, double>> PolyhedralContacts::contactLimits(std::size_t i, const ParticleStore& store,
+                                                                       const EngineColumns& cols, bool has_ground) const {
+  std::vector<std::pair<Vec3, double>> limits;
+  if (!store.isPolyhedron(i)) return limits;
+  const ShapeContact& on_ground = store.column(cols.shape_ground)[i];
+  if (has_ground && on_ground.touching) limits.emplace_back(Vec3::UnitZ(), on_ground.depth_m);
+  for (const ShapeContact& c : pairs_)
+    if (c.touching && (c.a == i || c.b == i)) limits.emplace_back(c.a == i ? Vec3(-c.normal) : c.normal, c.depth_m);
+  return limits;
+}
+
 Vec3 PolyhedralContacts::pushOut_m(std::size_t i, const ParticleStore& store, const EngineColumns& cols, bool has_ground) const {
   if (!store.isPolyhedron(i)) return Vec3::Zero();
   // Constraints u . d >= depth (d: away from what it touches). u is the least-squares solution
@@ -328,11 +339,7 @@ Vec3 PolyhedralContacts::pushOut_m(std::size_t i, const ParticleStore& store, co
   // from opposite sides keeps part of both overlaps (booked as new contact energy). Cyclic
   // projections, before engine 0.9.0, ran off along the wedge between two nearly opposite
   // contacts: a fragment set pushed 5.4 cm into a third body (4.5 MJ of new contact energy).
-  std::vector<std::pair<Vec3, double>> limits;
-  const ShapeContact& on_ground = store.column(cols.shape_ground)[i];
-  if (has_ground && on_ground.touching) limits.emplace_back(Vec3::UnitZ(), on_ground.depth_m);
-  for (const ShapeContact& c : pairs_)
-    if (c.touching && (c.a == i || c.b == i)) limits.emplace_back(c.a == i ? Vec3(-c.normal) : c.normal, c.depth_m);
+  const std::vector<std::pair<Vec3, double>> limits = contactLimits(i, store, cols, has_ground);
   double deepest = 0.0;
   for (const auto& l : limits) deepest = std::max(deepest, l.second);
   if (!(deepest > 0.0)) return Vec3::Zero();

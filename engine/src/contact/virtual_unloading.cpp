@@ -104,6 +104,8 @@ ContactUnloading unloadContacts(std::size_t i, double withhold_J, ParticleStore&
       const ShapeContact& c = store.column(cols.shape_ground)[i];
       VirtualContact vc{0, true, &setup.pairs->at(mat[i], setup.ground_material), c.r_star_m, m[i]};
       vc.kind = VirtualContact::kShapeGround;
+      // Its elastic force (the one Hertz spring with the contact's energy), for the squeeze test.
+      vc.force_on_particle = Vec3(0.0, 0.0, HertzMindlin{*vc.pc}.depthForce_N(std::sqrt(c.hertz_r_star_m), c.hertz_depth_m));
       contacts.push_back(vc);
       out.elastic_normal_J += c.elastic_J;
       if (c.active) out.elastic_tangential_J += c.state.spring_energy_J;
@@ -115,6 +117,7 @@ ContactUnloading unloadContacts(std::size_t i, double withhold_J, ParticleStore&
       vc.kind = VirtualContact::kFrozen;
       vc.normal = c.a == i ? c.normal : Vec3(-c.normal);
       vc.depth0 = c.hertz_depth_m;
+      vc.force_on_particle = -HertzMindlin{*vc.pc}.depthForce_N(std::sqrt(c.hertz_r_star_m), c.hertz_depth_m) * vc.normal;
       contacts.push_back(vc);
       bodies.push_back(j);
       out.elastic_normal_J += c.elastic_J;
@@ -129,7 +132,8 @@ ContactUnloading unloadContacts(std::size_t i, double withhold_J, ParticleStore&
   // is spent crushing it (the drop-weight test's "all the energy is utilised in breakage"; booked
   // as `crushing`, docs/MODEL.md §6). Replaying them instead flings the light bodies of the force
   // chain: the partner on the ground into the ground, the particle out sideways.
-  if (!poly_i && contacts.size() >= 2) {
+  // A polyhedron is crushed by the same test (its contacts' elastic forces; docs/POLYHEDRA.md §9).
+  if (contacts.size() >= 2) {
     Vec3 net = Vec3::Zero();
     double magnitude = 0.0;
     for (const VirtualContact& c : contacts) net += c.force_on_particle, magnitude += c.force_on_particle.norm();

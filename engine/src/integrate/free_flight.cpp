@@ -124,6 +124,23 @@ FlightBound groundFlightBound(const ParticleStore& store, const ContactSetup& se
   return out;
 }
 
+bool shapePairWithinReach(const ParticleStore& store, const NeighborList& nl, const std::uint8_t* asleep) {
+  const auto x = store.position();
+  const auto r = store.radius();
+  const auto off = nl.offsets();
+  const auto part = nl.partners();
+  const auto act = nl.active();
+  for (std::size_t a = 0; a + 1 < off.size(); ++a) {
+    for (std::uint32_t e = off[a]; e < off[a + 1]; ++e) {
+      const std::size_t b = part[e];
+      if (act[e] != NeighborList::kShapePair || (asleep && asleep[a] && asleep[b])) continue;
+      const double rsum = r[a] + r[b];
+      if ((x[b] - x[a]).squaredNorm() < rsum * rsum) return true;
+    }
+  }
+  return false;
+}
+
 double pairFlightBound_s(const ParticleStore& store, const NeighborList& nl, const std::uint8_t* asleep, double skin_m,
                          double gravity_m_s2, bool any_asleep, double limit_s, const std::function<bool(double)>& worth) {
   const std::size_t n = store.size();
@@ -194,6 +211,10 @@ bool Simulation::ballisticJump() {
   // No finite bound (nothing can ever meet and no end time): nothing to gain from a jump.
   const auto worth = [&](double t) { return std::isfinite(t) && t - kStepsBeforeContact * dt > kMinJumpSteps * dt; };
   if (!ground.any_awake || !worth(ground.time_s)) return false;
+  // A listed pair with a polyhedron whose bounding spheres overlap stays listed and holds the pair
+  // bound at 0: no jump, and no rebuild to learn it (tiled siblings fly apart like that, and the
+  // rebuilds of those attempts were nearly all of a cube job's neighbour builds).
+  if (shapes_ && shapePairWithinReach(store_, nl_, asleepFlags())) return false;
   // Pairs: a fresh list holds every pair within its skin; the rest stay apart for the jump if no
   // pair's separation changes by the skin.
   rebuildNeighbors();  // (may re-sort the particles)

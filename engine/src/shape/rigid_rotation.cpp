@@ -22,9 +22,11 @@ inline void sinCos(double x, double& s, double& c) {
 // Exact flow of H_k = L_k^2 / (2 I_k) for time h: the body turns about its axis k by
 // phi = h L_k / I_k, so its body-frame angular momentum turns by -phi (world L is unchanged).
 // One sine and cosine of phi / 2 give both the quaternion's turn and, by the double angle, L's.
-inline void axisFlow(Eigen::Quaterniond& q, Eigen::Vector3d& lb, int k, double inertia_k, double h) {
+// (inv_inertia_k = 1 / I_k: the flows run one after another, each on the last one's L, so a
+// division in each would sit on that chain.)
+inline void axisFlow(Eigen::Quaterniond& q, Eigen::Vector3d& lb, int k, double inv_inertia_k, double h) {
   double s2, c2;
-  sinCos(0.5 * h * lb[k] / inertia_k, s2, c2);
+  sinCos(0.5 * h * lb[k] * inv_inertia_k, s2, c2);
   const double s = 2.0 * s2 * c2, c = (c2 - s2) * (c2 + s2);
   const int i = (k + 1) % 3, j = (k + 2) % 3;
   const double li = lb[i], lj = lb[j];
@@ -46,12 +48,13 @@ inline void axisFlow(Eigen::Quaterniond& q, Eigen::Vector3d& lb, int k, double i
 void freeRotation(Eigen::Quaterniond& q, const Eigen::Vector3d& angular_momentum_world, const Eigen::Vector3d& principal_inertia,
                   double dt) {
   Eigen::Vector3d lb = q.conjugate() * angular_momentum_world;
+  const Eigen::Vector3d inv = principal_inertia.cwiseInverse();
   const double h = 0.5 * dt;
-  axisFlow(q, lb, 0, principal_inertia.x(), h);
-  axisFlow(q, lb, 1, principal_inertia.y(), h);
-  axisFlow(q, lb, 2, principal_inertia.z(), dt);
-  axisFlow(q, lb, 1, principal_inertia.y(), h);
-  axisFlow(q, lb, 0, principal_inertia.x(), h);
+  axisFlow(q, lb, 0, inv.x(), h);
+  axisFlow(q, lb, 1, inv.y(), h);
+  axisFlow(q, lb, 2, inv.z(), dt);
+  axisFlow(q, lb, 1, inv.y(), h);
+  axisFlow(q, lb, 0, inv.x(), h);
   q.normalize();
 }
 

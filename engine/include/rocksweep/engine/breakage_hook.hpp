@@ -24,6 +24,7 @@
 #include <memory>
 #include <random>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -181,6 +182,8 @@ class BreakageHost {
   // A translation that takes polyhedron i out of the ground and the bodies it touches (zero if it
   // touches nothing or is a sphere): its polyhedral fragments move by it and stay tiled.
   virtual Vec3 pushOut_m(std::size_t) const { return Vec3::Zero(); }
+  // What polyhedron i touches: (unit direction away from the obstacle, depth) per contact.
+  virtual std::vector<std::pair<Vec3, double>> contactLimits(std::size_t) const { return {}; }
 };
 
 class BreakageHook {

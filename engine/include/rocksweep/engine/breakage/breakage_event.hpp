@@ -48,6 +48,8 @@ struct EventTotals {
   int max_generation = 0;
   // Polyhedral parents cut into polyhedral cells (docs/POLYHEDRA.md §9).
   std::size_t polyhedral_events = 0, small_cells = 0;
+  std::size_t room_shrunk_cells = 0;  // cells shrunk to the room their parent's contacts left
+  double min_room_scale = 1.0;
 
   std::vector<std::pair<std::string, double>> energyItems() const;
 };

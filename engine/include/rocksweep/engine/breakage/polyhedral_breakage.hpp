@@ -7,6 +7,7 @@
 // material, which carries the rest of its momentum, angular momentum and energy exactly.
 #include <cstddef>
 #include <random>
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -29,6 +30,13 @@ struct PolyhedralParent {
   Vec3 spin_momentum_kg_m2_s = Vec3::Zero();  // I omega about the centroid (world)
 };
 
+// The surface of a body the parent pressed into, as a plane the fragments must stay behind:
+// normal . (y - x) <= offset_m for every fragment point y, x the parent's centre (before the push).
+struct RoomPlane {
+  Vec3 normal = Vec3::UnitZ();  // into the obstacle
+  double offset_m = 0.0;
+};
+
 struct PolyhedralCut {
   std::vector<ParticleInit> fragments;  // material, generation and breakable left to the caller
   FinesRecord fines;                    // everything not in a fragment (mass_kg: parent - fragments)
@@ -40,10 +48,12 @@ struct PolyhedralCut {
   Vec3 fines_momentum_kg_m_s = Vec3::Zero();
   Vec3 fines_angular_momentum_kg_m2_s = Vec3::Zero();  // about the world origin
   double fines_kinetic_J = 0.0;
-  double fines_potential_J = 0.0;  // m_f g (z_f - z_ref) at the fines' centre of mass
-  double velocity_factor_J = 0.0;  // (1 - f^2) of the fragments' rigid-body kinetic energy
-  double push_out_J = 0.0;         // potential energy the push gave the fragments (< 0 if lowered)
-  double push_spin_J = 0.0;        // spin energy the push's angular-momentum correction removed (< 0: added)
+  double fines_potential_J = 0.0;     // m_f g (z_f - z_ref) at the fines' centre of mass
+  double velocity_factor_J = 0.0;     // (1 - f^2) of the fragments' rigid-body kinetic energy
+  double push_out_J = 0.0;            // potential energy the push gave the fragments (< 0 if lowered)
+  double push_spin_J = 0.0;           // spin energy the push's angular-momentum correction removed (< 0: added)
+  std::size_t room_shrunk_cells = 0;  // cells shrunk to the room the parent's contacts leave them
+  double min_room_scale = 1.0;        // the smallest of those shrink factors
 };
 
 // Cuts the parent into polyhedral cells (small ones near `contact_point_m`, world) and releases
@@ -52,8 +62,13 @@ struct PolyhedralCut {
 // scaled about their centroids by (1 - fines fraction of the curve)^(1/3), so each fragment has
 // the rock's density and sum(fragments) + fines = parent to 1e-12; siblings do not overlap.
 // Deterministic for the same generator state.
+// A cell that would still reach past a `room` plane after the push (the parent was pressed from
+// opposite sides, so the push clears only part of its overlaps) is shrunk about its centroid until
+// it does not, keeping its mass: the parent's pieces take the room the parent had under its load,
+// as a sphere proxy takes its room-limited radius (docs/POLYHEDRA.md §9). Its spin angular momentum
+// is kept by the push's common spin correction.
 PolyhedralCut cutPolyhedron(const BreakageParams& p, double d_min_m, const PolyhedralParent& parent, const Vec3& contact_point_m,
                             double breakage_probability, const Vec3& push_m, const Gravity& gravity, double z_ref_m,
-                            std::mt19937_64& rng);
+                            std::mt19937_64& rng, std::span<const RoomPlane> room = {});
 
 }  // namespace rocksweep::engine::breakage

@@ -40,6 +40,10 @@ class PolyhedralContacts {
   // A translation that takes polyhedron i out of the ground and the bodies it touches
   // (BreakageHost::pushOut_m).
   Vec3 pushOut_m(std::size_t i, const ParticleStore& store, const EngineColumns& cols, bool has_ground) const;
+  // What polyhedron i touches, as (unit direction away from it, depth): the push-out's constraints
+  // u . direction >= depth (BreakageHost::contactLimits).
+  std::vector<std::pair<Vec3, double>> contactLimits(std::size_t i, const ParticleStore& store, const EngineColumns& cols,
+                                                     bool has_ground) const;
 
   std::span<const std::uint32_t> indices() const { return poly_index_; }  // the particles that are polyhedra
   std::span<const ShapeContact> pairs() const { return pairs_; }

@@ -18,6 +18,10 @@ struct FlightBound {
   double time_s = 0.0;  // no awake body reaches the ground sooner
 };
 
+// Whether a listed pair with a polyhedron (not two sleepers) has overlapping bounding spheres:
+// such a pair stays listed after a rebuild and holds pairFlightBound_s at 0.
+bool shapePairWithinReach(const ParticleStore& store, const NeighborList& nl, const std::uint8_t* asleep);
+
 // Time until the first awake body could reach the ground, at most limit_s.
 FlightBound groundFlightBound(const ParticleStore& store, const ContactSetup& setup, const std::uint8_t* asleep, double limit_s);
 // Time until two bodies of a fresh neighbour list could touch, or the list go stale, at most
