@@ -307,6 +307,7 @@ class AbT10Hook final : public BreakageHook {
       result["breakage"]["small_cells_to_fines"] = t.small_cells;
       result["breakage"]["room_shrunk_cells"] = t.room_shrunk_cells;
       result["breakage"]["min_room_scale"] = t.min_room_scale;
+      result["breakage"]["driven_crushes"] = t.driven_crushes;
     }
   }
 

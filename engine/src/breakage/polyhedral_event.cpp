@@ -70,6 +70,7 @@ void BreakageEvents::preparePolyhedral(BreakageHost& host, const BreakageStepDat
   t_.tangential_elastic_J += un.elastic_tangential_J;
   t_.crushing_J += un.crushing_J;
   t_.pinned += un.pinned ? 1 : 0;
+  t_.driven_crushes += un.driven ? 1 : 0;
   t_.backed_partners += un.backed_partners;
   t_.fines_kinetic_J += cut.fines_kinetic_J;
   t_.fines_potential_J += cut.fines_potential_J;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 #include <rocksweep/engine/contact_law.hpp>
 #include <rocksweep/engine/shape/polyhedral_contact_law.hpp>
@@ -231,6 +232,23 @@ ContactUnloading unloadContacts(std::size_t i, double withhold_J, ParticleStore&
       pv[k] += h / 6.0 * (kv[0][k] + 2.0 * kv[1][k] + 2.0 * kv[2][k] + kv[3][k]);
     }
     open = forces(px, pv, kv[0]);
+  }
+  // A parent that leaves the replay with more kinetic energy than its contacts held was driven by
+  // partners still closing in on it (a light piece between the ground and a landing fragment
+  // squirts out, taking the fragment's energy: a 0.77 kg cell left at 329 m/s with 41.8 kJ, its
+  // contacts holding 1.65 kJ). That is a collision of a squeezed particle, not its unloading: it is
+  // crushed as by the static test above, and the real dynamics go on with its fragments.
+  const double parent_gain_J = 0.5 * m[i] * (pv[0].squaredNorm() - v0[0].squaredNorm());
+  if ((poly_i || std::getenv("RS_DRIVEN_SPHERES")) && parent_gain_J > out.elastic_normal_J) {
+    out.pinned = true;
+    out.driven = true;
+    out.crushing_J = out.elastic_normal_J;
+    for (const VirtualContact& c : contacts)
+      if (!c.ground && c.backed && c.kind == VirtualContact::kSphere) {
+        const std::size_t j = bodies[c.body];
+        out.crushed_partners.push_back({store.id()[j], (x[j] - x[i]).normalized()});
+      }
+    return out;
   }
   // The withheld energy comes off the motion that unloading leaves, in the frame of what the
   // particle pushed against: the ground's if it touched it (the ground takes the impulse), else

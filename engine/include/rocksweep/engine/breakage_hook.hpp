@@ -105,6 +105,7 @@ struct ContactUnloading {
   std::size_t contacts = 0;                      // contacts unloaded (ground included)
   std::size_t backed_partners = 0;               // partners held by their other contacts (no impulse)
   bool pinned = false;                           // squeezed: crushed, no impulse to anyone (docs/MODEL.md §6)
+  bool driven = false;                           // crushed because the replay drove more energy into it than its contacts held
   double crushing_J = 0.0;                       // normal spring energy spent crushing a squeezed particle
   std::vector<CrushedPartner> crushed_partners;  // pinned: the backed sphere partners it pressed
 };

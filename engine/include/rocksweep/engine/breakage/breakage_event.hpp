@@ -49,6 +49,7 @@ struct EventTotals {
   // Polyhedral parents cut into polyhedral cells (docs/POLYHEDRA.md §9).
   std::size_t polyhedral_events = 0, small_cells = 0;
   std::size_t room_shrunk_cells = 0;  // cells shrunk to the room their parent's contacts left
+  std::size_t driven_crushes = 0;     // crushed because the replay drove energy into them
   double min_room_scale = 1.0;
 
   std::vector<std::pair<std::string, double>> energyItems() const;
