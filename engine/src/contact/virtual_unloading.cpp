@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 
 #include <rocksweep/engine/contact_law.hpp>
 #include <rocksweep/engine/shape/polyhedral_contact_law.hpp>
@@ -239,7 +238,9 @@ ContactUnloading unloadContacts(std::size_t i, double withhold_J, ParticleStore&
   // contacts holding 1.65 kJ). That is a collision of a squeezed particle, not its unloading: it is
   // crushed as by the static test above, and the real dynamics go on with its fragments.
   const double parent_gain_J = 0.5 * m[i] * (pv[0].squaredNorm() - v0[0].squaredNorm());
-  if ((poly_i || std::getenv("RS_DRIVEN_SPHERES")) && parent_gain_J > out.elastic_normal_J) {
+  // Polyhedral parents only for now: on spheres the rule moves the main job's fastest piece by little
+  // (p90 3.29 -> 3.06x) and would change results the registered validation holds (CHANGELOG 0.15.0).
+  if (poly_i && parent_gain_J > out.elastic_normal_J) {
     out.pinned = true;
     out.driven = true;
     out.crushing_J = out.elastic_normal_J;
