@@ -38,7 +38,7 @@ PolyhedralCut cutPolyhedron(const BreakageParams& p, double d_min_m, const Polyh
   double ke_frag = 0.0, pe_frag = 0.0, m_frag = 0.0;
   std::vector<Eigen::Matrix3d> tensors;  // each fragment's world inertia, for the push's spin correction
   Vec3 l_shrink = Vec3::Zero();          // spin angular momentum the room shrink took (at factor f)
-  double ke_shrunk = 0.0;                // the fragments' spin energy before the shrink (at factor f)
+  double ke_shrunk = 0.0;                // the spin energy the room shrink took (at factor f)
   if (!sampled.volumes_m3.empty() && f_curve < 1.0) {
     shape::PowerFitOptions options;
     options.iterations = p.laguerre_iterations;
