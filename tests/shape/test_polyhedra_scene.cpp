@@ -233,6 +233,35 @@ TEST(PolyhedraScene, CutPolyhedronShrinksCellsToTheRoomItsContactsLeaveAndConser
   EXPECT_NEAR(ke, ke0, 1e-12 * ke0);  // the fragments' kinetic energy + fines + the booked spin change
 }
 
+TEST(PolyhedraScene, ACubeTheUnloadingReplayWouldSquirtOutIsCrushed) {
+  // A 6 cm breakable cube on the ground, struck on its top edge by a 0.3 m sphere at 7 m/s, 30
+  // degrees from the vertical. It breaks at once (P >= 0.99) while the sphere's force is still
+  // small, so the static squeeze test does not fire; the unloading's replay let the sphere go on
+  // closing in and sent the fragments out at 24.7 m/s (engine 0.14.0). The replay gives the cube
+  // more kinetic energy than its contacts held, so it is crushed: fragments at most 9.3 m/s.
+  json s;
+  s["materials"]["rock"] = rock();
+  const double a = 30.0 * std::numbers::pi / 180.0, r = 0.3, reach = r + 1e-4;
+  s["particles"] = {
+      {{"position_m", {0.0, 0.0, 0.03}}, {"shape", {{"type", "box"}, {"size_m", {0.06, 0.06, 0.06}}}}, {"breakable", true}},
+      {{"position_m", {0.03 + reach * std::sin(a), 0.0, 0.06 + reach * std::cos(a)}},
+       {"radius_m", r},
+       {"velocity_m_s", {-7.0 * std::sin(a), 0.0, -7.0 * std::cos(a)}},
+       {"breakable", false}}};
+  s["breakage"] =
+      table2Breakage({{"selection_S_kg_J", 0.2}, {"t10_max_pct", 20.0}, {"d_min_m", 0.01}, {"laguerre_iterations", 5}});
+  s["numerics"] = {{"end_time_s", 1e-3}, {"dt_fraction", 0.1}};
+  s["seed"] = 1;
+  const json result = runScene(s);
+  ASSERT_EQ(result.at("status"), "ok") << result.value("failure", "");
+  const json& b = result.at("breakage");
+  EXPECT_EQ(result.at("breakage_events").get<int>(), 1);
+  EXPECT_EQ(b.at("driven_crushes").get<int>(), 1);
+  EXPECT_EQ(b.at("crushed_particles").get<int>(), 1);
+  EXPECT_LT(result.at("launch").at("max_fragment_speed_m_s").get<double>(), 1.5 * 7.0);  // 24.7 on 0.14.0
+  EXPECT_LT(result.at("energy").at("breakage_itemisation_error").get<double>(), 1e-12);
+}
+
 TEST(PolyhedraScene, BoxBlockBreaksIntoPolyhedraThroughTheEngine) {
   const json result = runScene(rockfallBox(json::object()));
   ASSERT_EQ(result.at("status"), "ok") << result.dump(1);
