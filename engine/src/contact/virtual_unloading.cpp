@@ -133,20 +133,24 @@ ContactUnloading unloadContacts(std::size_t i, double withhold_J, ParticleStore&
   // as `crushing`, docs/MODEL.md §6). Replaying them instead flings the light bodies of the force
   // chain: the partner on the ground into the ground, the particle out sideways.
   // A polyhedron is crushed by the same test (its contacts' elastic forces; docs/POLYHEDRA.md §9).
+  // Crushed (statically squeezed, or driven in the replay): its contacts' spring energy is spent
+  // crushing it, nobody takes an impulse, and its held sphere partners relax with it.
+  const auto crush = [&](bool driven) {
+    out.pinned = true;
+    out.driven = driven;
+    out.crushing_J = out.elastic_normal_J;
+    for (const VirtualContact& c : contacts)
+      if (!c.ground && c.backed && c.kind == VirtualContact::kSphere) {
+        const std::size_t j = bodies[c.body];
+        out.crushed_partners.push_back({store.id()[j], (x[j] - x[i]).normalized()});
+      }
+    return out;
+  };
   if (contacts.size() >= 2) {
     Vec3 net = Vec3::Zero();
     double magnitude = 0.0;
     for (const VirtualContact& c : contacts) net += c.force_on_particle, magnitude += c.force_on_particle.norm();
-    if (net.norm() < 0.5 * magnitude) {
-      out.pinned = true;
-      out.crushing_J = out.elastic_normal_J;
-      for (const VirtualContact& c : contacts)
-        if (!c.ground && c.backed && c.kind == VirtualContact::kSphere) {
-          const std::size_t j = bodies[c.body];
-          out.crushed_partners.push_back({store.id()[j], (x[j] - x[i]).normalized()});
-        }
-      return out;
-    }
+    if (net.norm() < 0.5 * magnitude) return crush(false);
   }
   const std::size_t nb = bodies.size();
   std::vector<Vec3> px(nb), pv(nb), v0(nb);
@@ -240,17 +244,7 @@ ContactUnloading unloadContacts(std::size_t i, double withhold_J, ParticleStore&
   const double parent_gain_J = 0.5 * m[i] * (pv[0].squaredNorm() - v0[0].squaredNorm());
   // Polyhedral parents only for now: on spheres the rule moves the main job's fastest piece by little
   // (p90 3.29 -> 3.06x) and would change results the registered validation holds (CHANGELOG 0.15.0).
-  if (poly_i && parent_gain_J > out.elastic_normal_J) {
-    out.pinned = true;
-    out.driven = true;
-    out.crushing_J = out.elastic_normal_J;
-    for (const VirtualContact& c : contacts)
-      if (!c.ground && c.backed && c.kind == VirtualContact::kSphere) {
-        const std::size_t j = bodies[c.body];
-        out.crushed_partners.push_back({store.id()[j], (x[j] - x[i]).normalized()});
-      }
-    return out;
-  }
+  if (poly_i && parent_gain_J > out.elastic_normal_J) return crush(true);
   // The withheld energy comes off the motion that unloading leaves, in the frame of what the
   // particle pushed against: the ground's if it touched it (the ground takes the impulse), else
   // the centre of mass of the particle and its partners (momentum kept). Relative velocities
