@@ -1,11 +1,13 @@
-// The time integration's own energy error in the sphere contacts' normal springs, booked as
-// energy.integration_J (contact_law.hpp normalSpringError_J, docs/MODEL.md §10): what the ledger
-// lost on a bouncing block (issue 25 item 4) is this, and once it is booked the books close.
+// The time integration's own energy error in the contacts' normal springs, booked as
+// energy.integration_J (contact_law.hpp normalSpringError_J, docs/MODEL.md §10; a polyhedron's
+// ground contact per Hertz point, docs/POLYHEDRA.md §11): what the ledger lost on a bouncing block
+// (issue 25 item 4) is this, and once it is booked the books close.
 #include <rocksweep/engine/simulate.hpp>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "support/scenes.hpp"
 
@@ -15,10 +17,10 @@ using nlohmann::json;
 
 namespace {
 
-json bouncingBlock(double dt_fraction) {
+json bouncingBlock(double dt_fraction, const json& block = {{"diameter_m", 1.0}}) {
   json s;
   s["materials"]["rock"] = rock(0.5);
-  s["block"] = {{"diameter_m", 1.0}};
+  s["block"] = block;
   s["drop_height_m"] = 10.0;
   s["numerics"] = {{"dt_fraction", dt_fraction}};
   return s;
@@ -61,4 +63,37 @@ TEST(IntegrationError, AnObliqueCollisionWithSpinBooksNearlyAllOfItsLoss) {
   const double lost = share(r, "integration_J");
   EXPECT_GT(lost, 1e-3);                                                                // measured 2.0e-3
   EXPECT_LT(std::abs(r.at("energy").at("unbooked_error").get<double>()), 0.05 * lost);  // measured 1.6e-5
+}
+
+TEST(IntegrationError, ACubeLandingFlatClosesItsBooksOnceItsHertzPointsAreBooked) {
+  // A 1 m cube from 10 m, landing on a face (four Hertz points at once), e = 0.5, until it rests.
+  // Unbooked, the books ended 0.80 % short at dt_fraction 0.2 (engines 0.10.0-0.15.0).
+  const json cube = {{"shape", {{"type", "box"}, {"size_m", {1.0, 1.0, 1.0}}}}};
+  const json coarse = runScene(bouncingBlock(0.2, cube));
+  const json fine = runScene(bouncingBlock(0.1, cube));
+  for (const json* r : {&coarse, &fine}) {
+    ASSERT_EQ(r->at("status"), "ok");
+    EXPECT_LT(std::abs(r->at("energy").at("unbooked_error").get<double>()), 1e-4);  // measured 9.5e-6, 5e-6
+  }
+  const double lost = share(coarse, "integration_J");
+  EXPECT_GT(lost, 4e-3);  // measured 8.05e-3
+  const double ratio = lost / share(fine, "integration_J");
+  EXPECT_GT(ratio, 3.0);  // measured 3.9
+  EXPECT_LT(ratio, 5.0);
+}
+
+TEST(IntegrationError, ATumblingCubeBooksMostOfItsLoss) {
+  // Tilted and spinning, it lands on a corner and an edge and rocks: its Hertz points' error is
+  // booked; NO_SQUISH's turn between the torque kicks is not, and leaves a few per cent of it.
+  const double a = 20.0 * std::numbers::pi / 180.0, b = 35.0 * std::numbers::pi / 180.0;
+  const json cube = {{"shape", {{"type", "box"}, {"size_m", {1.0, 1.0, 1.0}}}},
+                     {"orientation",
+                      {std::cos(a / 2) * std::cos(b / 2), std::sin(a / 2) * std::cos(b / 2), std::cos(a / 2) * std::sin(b / 2),
+                       -std::sin(a / 2) * std::sin(b / 2)}},
+                     {"angular_velocity_rad_s", {1.0, -2.0, 0.5}}};
+  const json r = runScene(bouncingBlock(0.1, cube));
+  ASSERT_EQ(r.at("status"), "ok");
+  const double lost = share(r, "integration_J");
+  EXPECT_GT(lost, 3e-4);                                                                // measured 7.15e-4
+  EXPECT_LT(std::abs(r.at("energy").at("unbooked_error").get<double>()), 0.15 * lost);  // measured 3.5e-5
 }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include <rocksweep/engine/contact_law.hpp>
 #include <rocksweep/engine/shape/polyhedral_contact_law.hpp>
 #include <rocksweep/engine/shape/rigid_rotation.hpp>
 
@@ -115,6 +116,29 @@ void PolyhedralContacts::updatePoses(ParticleStore& store, const EngineColumns& 
 template <bool kBreakage, bool kCommit>
 void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols, const ContactSetup& setup,
                                 const StepContext& step, ContactTally& t) {
+  if constexpr (kCommit) {
+    // The vertex heights at the last pose (the poses are that pose's until updatePoses), for the
+    // ground contacts' time-integration error.
+    if (setup.has_ground) {
+      const auto world0 = store.column(cols.world);
+      const auto x0 = store.position();
+      const auto v0 = store.velocity();
+      const auto r0 = store.radius();
+      old_vertex_at_.assign(store.size(), -1);
+      old_vertex_z_m_.clear();
+      if (!poses_stale_)
+        for (std::uint32_t i : poly_index_) {
+          // Only a body whose bounding sphere reached below the ground at either pose has a vertex there.
+          const double z_low = std::min(x0[i].z(), world0[i].centre_m().z()) - r0[i];
+          if ((step.asleep && step.asleep[i]) || z_low >= setup.ground_z_m) continue;
+          // The last pose is the last step's only if the body drifted by dt v since (not after a
+          // ballistic jump).
+          if ((x0[i] - world0[i].centre_m()).norm() > 1.01 * step.dt_s * v0[i].norm() + 1e-12 * r0[i]) continue;
+          old_vertex_at_[i] = static_cast<std::int64_t>(old_vertex_z_m_.size());
+          for (const Vec3& a : world0[i].arms()) old_vertex_z_m_.push_back(world0[i].centre_m().z() + a.z());
+        }
+    }
+  }
   updatePoses(store, cols, step.asleep);
   const Vec3* x = store.position().data();
   const Vec3* v = store.velocity().data();
@@ -241,6 +265,30 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
       ShapeContact& c = shape_ground[i];
       ContactGeometry g;
       if (x[i].z() - r[i] < zg) g = narrow_->polyhedronHalfSpace(world[i], ground);
+      if constexpr (kCommit) {
+        // Each Hertz point's spring over the step, the trapezoid of its end forces against its
+        // energy change (as for spheres: contact_law.hpp normalSpringError_J).
+        if (old_vertex_at_.size() == store.size() && old_vertex_at_[i] >= 0) {
+          const HertzMindlin law{setup.pairs->at(mat[i], setup.ground_material)};
+          const double sqrt_r = std::sqrt(store.polyhedron(i).equivalentRadius_m());
+          const double* z_old = old_vertex_z_m_.data() + old_vertex_at_[i];
+          const auto arms = world[i].arms();
+          for (std::size_t k = 0; k < arms.size(); ++k) {
+            const double d_new = zg - (x[i].z() + arms[k].z()), d_old = zg - z_old[k];
+            if (!(d_new > 0.0) && !(d_old > 0.0)) continue;
+            const auto fu = [&](double d, double& f, double& u) {
+              f = u = 0.0;
+              if (d > 0.0) {
+                const double s = std::sqrt(d);
+                f = law.pointsForce_N(sqrt_r, d * s), u = law.pointsEnergy_J(sqrt_r, d * d * s);
+              }
+            };
+            double f0, u0, f1, u1;
+            fu(d_old, f0, u0), fu(d_new, f1, u1);
+            sums.integ_J += 0.5 * (f0 + f1) * (d_new - d_old) - (u1 - u0);
+          }
+        }
+      }
       if (!g.touching) {
         close(c, i, -1);
         continue;

@@ -88,8 +88,13 @@ double halfStepKineticExcess_J(const ParticleStore& store, const std::uint8_t* a
   for (std::size_t i = 0; i < store.size(); ++i) {
     if (asleep && asleep[i]) continue;
     sum += f[i].squaredNorm() * im[i];
-    // A polyhedron's spin is NO_SQUISH's, whose error is not of this form (docs/POLYHEDRA.md §2).
-    if (!(shp && shp[i] >= 0)) sum += (rolling_torque ? (tq[i] - rolling_torque[i]).dot(tq[i]) : tq[i].squaredNorm()) * ii[i];
+    if (shp && shp[i] >= 0) {
+      // A polyhedron's spin: the same half kick in L, whose energy is sum L_k^2 / (2 I_k) in the body frame.
+      const Vec3 tb = store.orientation()[i].conjugate() * tq[i];
+      sum += tb.cwiseAbs2().dot(store.principalInertia()[i].cwiseInverse());
+      continue;
+    }
+    sum += (rolling_torque ? (tq[i] - rolling_torque[i]).dot(tq[i]) : tq[i].squaredNorm()) * ii[i];
   }
   return 0.125 * dt_s * dt_s * sum;
 }

@@ -2,7 +2,7 @@
 // The engine model version. It enters every job hash: bump it whenever a change can alter any
 // simulated result, so that stores never mix results of two physics versions under one id.
 namespace rocksweep::engine {
-inline constexpr const char* kModelVersion = "0.15.0";
+inline constexpr const char* kModelVersion = "0.16.0";
 // The oldest model version whose results for scenes of spheres only (no `shape` anywhere) are
 // bit-identical to this one's in everything but the energy ledger's items (energy.*): the motion,
 // the fragments, the PSD, the statuses. Bump it to kModelVersion with any change that can alter

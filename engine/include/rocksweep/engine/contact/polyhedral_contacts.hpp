@@ -62,6 +62,9 @@ class PolyhedralContacts {
   bool stillApart(const ShapeContact& c) const;
   void rememberGap(ShapeContact& c, const Vec3* x, std::span<const shape::WorldPolyhedron> world) const;
   std::vector<double> travel_m_, turn_rad_;
+  // The last pose's vertex heights of the bodies near the ground (the ground springs' step error).
+  std::vector<double> old_vertex_z_m_;
+  std::vector<std::int64_t> old_vertex_at_;
   std::uint64_t skipped_tests_ = 0;
   std::unique_ptr<shape::NarrowPhase> narrow_;
   bool poses_stale_ = true;
