@@ -26,6 +26,22 @@ json bouncingBlock(double dt_fraction, const json& block = {{"diameter_m", 1.0}}
   return s;
 }
 
+// No gravity, no ground: two 0.4 x 0.5 x 0.6 m boxes meet face on face at 10 m/s, off-centre by
+// 5 cm and 2 cm across the line of approach, until 0.3 s.
+json boxesMeeting(double e, double mu) {
+  json s;
+  s["materials"]["rock"] = rock(e, mu);
+  s["ground"] = {{"type", "none"}};
+  s["gravity_m_s2"] = 0.0;
+  const Eigen::Vector3d size(0.4, 0.5, 0.6);
+  json a = boxParticle(size, Eigen::Vector3d(-0.5, 0.0, 0.0)), b = boxParticle(size, Eigen::Vector3d(0.5, 0.05, 0.02));
+  a["velocity_m_s"] = {5.0, 0.3, 0.0};
+  b["velocity_m_s"] = {-5.0, 0.0, 0.0};
+  s["particles"] = {a, b};
+  s["numerics"] = {{"end_time_s", 0.3}, {"dt_fraction", 0.2}};
+  return s;
+}
+
 double share(const json& r, const char* key) {
   const json& e = r.at("energy");
   return e.at(key).get<double>() / e.at("initial_J").get<double>();
@@ -96,4 +112,20 @@ TEST(IntegrationError, ATumblingCubeBooksMostOfItsLoss) {
   const double lost = share(r, "integration_J");
   EXPECT_GT(lost, 3e-4);                                                                // measured 7.15e-4
   EXPECT_LT(std::abs(r.at("energy").at("unbooked_error").get<double>()), 0.15 * lost);  // measured 3.5e-5
+}
+
+TEST(IntegrationError, TwoBoxesMeetingBookTheirPairSpringsError) {
+  // The pair's elastic force and torques, trapezoid over the drift and the turns, against its
+  // energy change. Elastic and frictionless, the integrator gained 0.16 % of the energy, all of it
+  // unbooked on 0.15.0; damped and with friction, 0.87 % lost.
+  const json elastic = runScene(boxesMeeting(1.0, 0.0));
+  ASSERT_EQ(elastic.at("status"), "ok");
+  const double created = -share(elastic, "integration_J");
+  EXPECT_GT(created, 5e-4);                                                               // measured 1.6e-3
+  EXPECT_LT(std::abs(elastic.at("energy").at("unbooked_error").get<double>()), 1e-8);     // measured 9e-11
+  const json damped = runScene(boxesMeeting(0.5, 0.5));
+  ASSERT_EQ(damped.at("status"), "ok");
+  const double lost = share(damped, "integration_J");
+  EXPECT_GT(lost, 2e-3);                                                                  // measured 8.7e-3
+  EXPECT_LT(std::abs(damped.at("energy").at("unbooked_error").get<double>()), 0.01 * lost);  // measured 2e-6
 }

@@ -116,7 +116,20 @@ void PolyhedralContacts::updatePoses(ParticleStore& store, const EngineColumns& 
 template <bool kBreakage, bool kCommit>
 void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols, const ContactSetup& setup,
                                 const StepContext& step, ContactTally& t) {
+  const bool poses_stale_at_start = poses_stale_;
   if constexpr (kCommit) {
+    // A touching pair's spring step error needs its bodies' spin at the last pose (R I^-1 R^T of
+    // that pose, kept until updatePoses) with their present angular momentum: the first half of
+    // the rotational trapezoid. (A pair that was apart has no first half.)
+    pair_old_spin_.resize(pairs_.size());
+    if (!poses_stale_) {
+      const auto iw0 = store.column(cols.inv_inertia_world);
+      const auto w0 = store.angularVelocity();
+      const auto l0 = store.angularMomentum();
+      const auto spin = [&](std::size_t j) { return store.isPolyhedron(j) ? Vec3(iw0[j] * l0[j]) : w0[j]; };
+      for (std::size_t k = 0; k < pairs_.size(); ++k)
+        if (pairs_[k].touching) pair_old_spin_[k] = {spin(pairs_[k].a), spin(pairs_[k].b)};
+    }
     // The vertex heights at the last pose (the poses are that pose's until updatePoses), for the
     // ground contacts' time-integration error.
     if (setup.has_ground) {
@@ -193,6 +206,7 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
   // A contact that has just opened: the second half of the last forces' trapezoids; the spring
   // energy left is lost with it (as for spheres).
   const auto close = [&](ShapeContact& c, std::size_t a, std::int64_t b) {
+    if (c.touching) c.elastic_force_N.setZero(), c.elastic_torque_a_N_m.setZero(), c.elastic_torque_b_N_m.setZero();
     c.touching = 0;
     c.elastic_J = 0.0;
     if constexpr (kCommit) {
@@ -250,6 +264,9 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
     c.depth_m = g.depth_m;
     c.hertz_depth_m = res.hertz_depth_m;
     c.hertz_r_star_m = res.hertz_r_star_m;
+    c.elastic_force_N = res.elastic_force_on_b_N;
+    c.elastic_torque_a_N_m = res.elastic_torque_on_a_N_m;
+    c.elastic_torque_b_N_m = res.elastic_torque_on_b_N_m;
     c.point_m = g.point_m;
     c.active = 1;
     c.touching = 1;
@@ -326,14 +343,39 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
           rememberGap(c, x, world);
       }
     }
+    // The pair's spring over the step (as the sphere kernels book theirs, contact_law.hpp
+    // normalSpringError_J): Verlet's trapezoid work of the elastic force and torques, at the last
+    // and this evaluation, over the drift dt v and the turns dt omega (each end's omega at its
+    // pose), against the elastic energy's change. The last evaluation's end (none if it was apart):
+    const auto oldEnd = [&](double& u_old) {
+      u_old = c.elastic_J;
+      const std::array<Vec3, 2>& spin_old = pair_old_spin_[static_cast<std::size_t>(&c - pairs_.data())];
+      return c.elastic_force_N.dot(v[b] - v[a]) + c.elastic_torque_a_N_m.dot(spin_old[0]) + c.elastic_torque_b_N_m.dot(spin_old[1]);
+    };
+    const bool book_old = kCommit && c.touching && !poses_stale_at_start;
     if (!g.touching) {
+      if (book_old) {
+        double u_old;
+        const double work = oldEnd(u_old);
+        sums.integ_J += -0.5 * dt * work + u_old;
+      }
       close(c, a, static_cast<std::int64_t>(b));
       continue;
     }
+    double work_old = 0.0, u_old = 0.0;
+    if (book_old) work_old = oldEnd(u_old);
+    const bool book_new = kCommit && !(c.touching && poses_stale_at_start);
     const PairCoefficients& pc = setup.pairs->at(mat[a], mat[b]);
     const double ra = sizeOf(a), rb = sizeOf(b);
     c.r_star_m = PolyhedralHertzLaw::equivalentRadius(ra, rb);
     const ContactResponse res = touch(c, g, a, static_cast<std::int64_t>(b), body(a), body(b), pc, pc.load_share_first);
+    if constexpr (kCommit) {
+      if (book_new) {
+        const double work = work_old + res.elastic_force_on_b_N.dot(v[b] - v[a]) + res.elastic_torque_on_a_N_m.dot(w[a]) +
+                            res.elastic_torque_on_b_N_m.dot(w[b]);
+        sums.integ_J += -0.5 * dt * work - (res.elastic_energy_J - u_old);
+      }
+    }
     f[b] += res.force_on_b_N;
     f[a] -= res.force_on_b_N;
     tq[a] += res.torque_on_a_N_m;

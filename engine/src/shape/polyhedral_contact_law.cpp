@@ -86,7 +86,12 @@ ContactResponse PolyhedralHertzLaw::respond(const ContactGeometry& g, double r_s
   } else {
     out.torque_on_b_N_m = rb.cross(out.force_on_b_N);
     out.torque_on_a_N_m = -ra.cross(out.force_on_b_N);
+    t_el_on_b = rb.cross(f_el_on_b);
+    t_el_on_a = -ra.cross(f_el_on_b);
   }
+  out.elastic_force_on_b_N = f_el_on_b;
+  out.elastic_torque_on_a_N_m = t_el_on_a;
+  out.elastic_torque_on_b_N_m = t_el_on_b;
   out.normal_force_N = fn;
   out.normal_velocity_m_s = vn;
   out.relative_velocity_m_s = vrel;

@@ -5,6 +5,7 @@
 // explicit state: it owns the pair contacts (state carried by stable ids over neighbour
 // rebuilds), the list of polyhedra and the narrow phase's scratch; the per-particle parts (ground
 // contact, world pose) are store columns. Only scenes with polyhedra create one.
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -65,6 +66,9 @@ class PolyhedralContacts {
   // The last pose's vertex heights of the bodies near the ground (the ground springs' step error).
   std::vector<double> old_vertex_z_m_;
   std::vector<std::int64_t> old_vertex_at_;
+  // Per pair touching at the last evaluation, its bodies' spin at the last pose with their present
+  // (half-step) angular momentum (the pairs' spring step error).
+  std::vector<std::array<Vec3, 2>> pair_old_spin_;
   std::uint64_t skipped_tests_ = 0;
   std::unique_ptr<shape::NarrowPhase> narrow_;
   bool poses_stale_ = true;

@@ -54,6 +54,8 @@ struct ContactResponse {
   // The single Hertz spring along n with this contact's elastic energy and force (the virtual
   // unloading of a broken body's pair contacts): depth h / |grad h|, radius R* |grad h|^5.
   double hertz_depth_m = 0.0, hertz_r_star_m = 0.0;
+  // The elastic part alone (the ledger's spring step error): on B, and the torques about each centre.
+  Vec3 elastic_force_on_b_N = Vec3::Zero(), elastic_torque_on_a_N_m = Vec3::Zero(), elastic_torque_on_b_N_m = Vec3::Zero();
 };
 
 class PolyhedralHertzLaw {
