@@ -22,14 +22,15 @@ struct ShapeContact {
   double r_star_m = 0.0;        // the law's equivalent radius
   // The single Hertz spring with the contact's energy and force (ContactResponse), last evaluation.
   double hertz_depth_m = 0.0, hertz_r_star_m = 0.0;
-  // The elastic force on B and torques about the centres, last evaluation (zero when apart).
-  Vec3 elastic_force_N = Vec3::Zero(), elastic_torque_a_N_m = Vec3::Zero(), elastic_torque_b_N_m = Vec3::Zero();
   shape::SeparationCache cache;  // what separated the pair last time (pairs of polyhedra)
   // How long the pair stays apart (PolyhedralContacts::stillApart): the face test's gap, the two
   // bodies' travel and turn odometers and their lever when it was measured.
   double apart_gap_m = 0.0, apart_travel_m = 0.0, apart_turn_rad = 0.0, apart_lever_m = 0.0;
   std::uint8_t active = 0;    // 1: the state holds a contact (its forces start the next trapezoid)
   std::uint8_t touching = 0;  // 1: touching at the last evaluation (elastic energy, partners)
+  // The elastic force on B and torques about the centres, last evaluation (zero when apart; after
+  // the fields every step reads).
+  Vec3 elastic_force_N = Vec3::Zero(), elastic_torque_a_N_m = Vec3::Zero(), elastic_torque_b_N_m = Vec3::Zero();
 };
 
 }  // namespace rocksweep::engine
