@@ -121,11 +121,11 @@ TEST(IntegrationError, TwoBoxesMeetingBookTheirPairSpringsError) {
   const json elastic = runScene(boxesMeeting(1.0, 0.0));
   ASSERT_EQ(elastic.at("status"), "ok");
   const double created = -share(elastic, "integration_J");
-  EXPECT_GT(created, 5e-4);                                                               // measured 1.6e-3
-  EXPECT_LT(std::abs(elastic.at("energy").at("unbooked_error").get<double>()), 1e-8);     // measured 9e-11
+  EXPECT_GT(created, 5e-4);                                                            // measured 1.6e-3
+  EXPECT_LT(std::abs(elastic.at("energy").at("unbooked_error").get<double>()), 1e-8);  // measured 9e-11
   const json damped = runScene(boxesMeeting(0.5, 0.5));
   ASSERT_EQ(damped.at("status"), "ok");
   const double lost = share(damped, "integration_J");
-  EXPECT_GT(lost, 2e-3);                                                                  // measured 8.7e-3
+  EXPECT_GT(lost, 2e-3);                                                                     // measured 8.7e-3
   EXPECT_LT(std::abs(damped.at("energy").at("unbooked_error").get<double>()), 0.01 * lost);  // measured 2e-6
 }

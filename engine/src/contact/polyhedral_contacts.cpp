@@ -350,7 +350,8 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
     const auto oldEnd = [&](double& u_old) {
       u_old = c.elastic_J;
       const std::array<Vec3, 2>& spin_old = pair_old_spin_[static_cast<std::size_t>(&c - pairs_.data())];
-      return c.elastic_force_N.dot(v[b] - v[a]) + c.elastic_torque_a_N_m.dot(spin_old[0]) + c.elastic_torque_b_N_m.dot(spin_old[1]);
+      return c.elastic_force_N.dot(v[b] - v[a]) + c.elastic_torque_a_N_m.dot(spin_old[0]) +
+             c.elastic_torque_b_N_m.dot(spin_old[1]);
     };
     const bool book_old = kCommit && c.touching && !poses_stale_at_start;
     if (!g.touching) {
