@@ -27,8 +27,9 @@ json bouncingBlock(double dt_fraction, const json& block = {{"diameter_m", 1.0}}
 }
 
 // No gravity, no ground: two 0.4 x 0.5 x 0.6 m boxes meet face on face at 10 m/s, off-centre by
-// 5 cm and 2 cm across the line of approach, until 0.3 s.
-json boxesMeeting(double e, double mu) {
+// 5 cm and 2 cm across the line of approach, until 0.3 s; with `spin`, the first tilted and both
+// spinning.
+json boxesMeeting(double e, double mu, bool spin = false) {
   json s;
   s["materials"]["rock"] = rock(e, mu);
   s["ground"] = {{"type", "none"}};
@@ -37,6 +38,11 @@ json boxesMeeting(double e, double mu) {
   json a = boxParticle(size, Eigen::Vector3d(-0.5, 0.0, 0.0)), b = boxParticle(size, Eigen::Vector3d(0.5, 0.05, 0.02));
   a["velocity_m_s"] = {5.0, 0.3, 0.0};
   b["velocity_m_s"] = {-5.0, 0.0, 0.0};
+  if (spin) {
+    a["orientation"] = {0.939227847276016, 0.16561121050749114, 0.29613740272754274, -0.05221701409779435};
+    a["angular_velocity_rad_s"] = {3.0, 0.0, -2.0};
+    b["angular_velocity_rad_s"] = {0.0, 4.0, 0.0};
+  }
   s["particles"] = {a, b};
   s["numerics"] = {{"end_time_s", 0.3}, {"dt_fraction", 0.2}};
   return s;
@@ -98,9 +104,10 @@ TEST(IntegrationError, ACubeLandingFlatClosesItsBooksOnceItsHertzPointsAreBooked
   EXPECT_LT(ratio, 5.0);
 }
 
-TEST(IntegrationError, ATumblingCubeBooksMostOfItsLoss) {
-  // Tilted and spinning, it lands on a corner and an edge and rocks: its Hertz points' error is
-  // booked; NO_SQUISH's turn between the torque kicks is not, and leaves a few per cent of it.
+TEST(IntegrationError, ATumblingCubeClosesItsBooks) {
+  // Tilted and spinning, it lands on a corner and an edge and rocks. Each force's half of the
+  // trapezoid at the last evaluation's end takes that end's lever arms and spin (left out, 5 % of
+  // the loss stayed unbooked).
   const double a = 20.0 * std::numbers::pi / 180.0, b = 35.0 * std::numbers::pi / 180.0;
   const json cube = {{"shape", {{"type", "box"}, {"size_m", {1.0, 1.0, 1.0}}}},
                      {"orientation",
@@ -110,14 +117,14 @@ TEST(IntegrationError, ATumblingCubeBooksMostOfItsLoss) {
   const json r = runScene(bouncingBlock(0.1, cube));
   ASSERT_EQ(r.at("status"), "ok");
   const double lost = share(r, "integration_J");
-  EXPECT_GT(lost, 3e-4);                                                                // measured 7.15e-4
-  EXPECT_LT(std::abs(r.at("energy").at("unbooked_error").get<double>()), 0.15 * lost);  // measured 3.5e-5
+  EXPECT_GT(lost, 3e-4);                                                         // measured 7.15e-4
+  EXPECT_LT(std::abs(r.at("energy").at("unbooked_error").get<double>()), 1e-5);  // measured 1.7e-7
 }
 
 TEST(IntegrationError, TwoBoxesMeetingBookTheirPairSpringsError) {
   // The pair's elastic force and torques, trapezoid over the drift and the turns, against its
   // energy change. Elastic and frictionless, the integrator gained 0.16 % of the energy, all of it
-  // unbooked on 0.15.0; damped and with friction, 0.87 % lost.
+  // unbooked on 0.15.0; damped and with friction, 0.87 % lost; the same with spin, 0.22 %.
   const json elastic = runScene(boxesMeeting(1.0, 0.0));
   ASSERT_EQ(elastic.at("status"), "ok");
   const double created = -share(elastic, "integration_J");
@@ -126,6 +133,12 @@ TEST(IntegrationError, TwoBoxesMeetingBookTheirPairSpringsError) {
   const json damped = runScene(boxesMeeting(0.5, 0.5));
   ASSERT_EQ(damped.at("status"), "ok");
   const double lost = share(damped, "integration_J");
-  EXPECT_GT(lost, 2e-3);                                                                     // measured 8.7e-3
-  EXPECT_LT(std::abs(damped.at("energy").at("unbooked_error").get<double>()), 0.01 * lost);  // measured 2e-6
+  EXPECT_GT(lost, 2e-3);                                                              // measured 8.7e-3
+  EXPECT_LT(std::abs(damped.at("energy").at("unbooked_error").get<double>()), 1e-8);  // measured 3e-14
+  // Spinning: the damping and friction trapezoids take each end's own lever arms and spin (with
+  // the new end's for both, 15 % of the loss stayed unbooked: -3.8e-4).
+  const json spinning = runScene(boxesMeeting(0.5, 0.5, true));
+  ASSERT_EQ(spinning.at("status"), "ok");
+  EXPECT_GT(share(spinning, "integration_J"), 1e-3);                                    // measured 2.1e-3
+  EXPECT_LT(std::abs(spinning.at("energy").at("unbooked_error").get<double>()), 1e-7);  // measured 7e-10
 }

@@ -118,17 +118,23 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
                                 const StepContext& step, ContactTally& t) {
   const bool poses_stale_at_start = poses_stale_;
   if constexpr (kCommit) {
-    // A touching pair's spring step error needs its bodies' spin at the last pose (R I^-1 R^T of
-    // that pose, kept until updatePoses) with their present angular momentum: the first half of
-    // the rotational trapezoid. (A pair that was apart has no first half.)
+    // The trapezoids of a contact's last forces need its bodies' spin at the last pose (R I^-1 R^T
+    // of that pose, kept until updatePoses) with their present angular momentum: the first half of
+    // the rotational trapezoid. (A contact that was apart has no first half.)
     pair_old_spin_.resize(pairs_.size());
+    ground_old_spin_.resize(store.size());
     if (!poses_stale_) {
       const auto iw0 = store.column(cols.inv_inertia_world);
       const auto w0 = store.angularVelocity();
       const auto l0 = store.angularMomentum();
       const auto spin = [&](std::size_t j) { return store.isPolyhedron(j) ? Vec3(iw0[j] * l0[j]) : w0[j]; };
       for (std::size_t k = 0; k < pairs_.size(); ++k)
-        if (pairs_[k].touching) pair_old_spin_[k] = {spin(pairs_[k].a), spin(pairs_[k].b)};
+        if (pairs_[k].touching || pairs_[k].active) pair_old_spin_[k] = {spin(pairs_[k].a), spin(pairs_[k].b)};
+      if (setup.has_ground) {
+        const auto ground0 = store.column(cols.shape_ground);
+        for (std::uint32_t i : poly_index_)
+          if (ground0[i].active) ground_old_spin_[i] = spin(i);
+      }
     }
     // The vertex heights at the last pose (the poses are that pose's until updatePoses), for the
     // ground contacts' time-integration error.
@@ -203,6 +209,17 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
     if (b >= 0) u += v[b] + w[b].cross(p - x[b]);
     return u;
   };
+  // The same at the last evaluation's end, for its forces' half of the trapezoids: the lever arms
+  // from the centres before this step's drift (x - dt v) and each body's spin at that pose.
+  const auto relativeVelocityOld = [&](std::size_t a, std::int64_t b, const Vec3& p, const Vec3& spin_a, const Vec3& spin_b) {
+    Vec3 u = -(v[a] + spin_a.cross(p - (x[a] - dt * v[a])));
+    if (b >= 0) u += v[b] + spin_b.cross(p - (x[b] - dt * v[b]));
+    return u;
+  };
+  const auto oldSpins = [&](const ShapeContact& c, std::size_t a, std::int64_t b) -> std::array<Vec3, 2> {
+    if (b < 0) return {ground_old_spin_[a], Vec3::Zero()};
+    return pair_old_spin_[static_cast<std::size_t>(&c - pairs_.data())];
+  };
   // A contact that has just opened: the second half of the last forces' trapezoids; the spring
   // energy left is lost with it (as for spheres).
   const auto close = [&](ShapeContact& c, std::size_t a, std::int64_t b) {
@@ -211,7 +228,9 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
     c.elastic_J = 0.0;
     if constexpr (kCommit) {
       if (c.active) {
-        const Vec3 u = relativeVelocity(a, b, c.point_m);
+        const std::array<Vec3, 2> spin = oldSpins(c, a, b);
+        const Vec3 u =
+            poses_stale_at_start ? relativeVelocity(a, b, c.point_m) : relativeVelocityOld(a, b, c.point_m, spin[0], spin[1]);
         damp_J -= 0.5 * dt * c.state.damping_force_N.dot(u);
         fric_J += -0.5 * dt * c.state.spring_force_N.dot(u) + c.state.spring_energy_J;
         c.active = 0;
@@ -233,8 +252,14 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
         ++wake_ups;
       }
       const Vec3& u = res.relative_velocity_m_s;
-      damp_J -= 0.5 * dt * (res.damping_force_N + old.damping_force_N).dot(u);
-      fric_J += -0.5 * dt * (res.spring_force_N + old.spring_force_N).dot(u) - (res.spring_energy_J - old.spring_energy_J);
+      Vec3 u_then = u;  // at the last forces' end
+      if (c.active && !poses_stale_at_start) {
+        const std::array<Vec3, 2> spin = oldSpins(c, a, b);
+        u_then = relativeVelocityOld(a, b, c.point_m, spin[0], spin[1]);
+      }
+      damp_J -= 0.5 * dt * (res.damping_force_N.dot(u) + old.damping_force_N.dot(u_then));
+      fric_J +=
+          -0.5 * dt * (res.spring_force_N.dot(u) + old.spring_force_N.dot(u_then)) - (res.spring_energy_J - old.spring_energy_J);
       if constexpr (kBreakage) {
         if (vn < 0.0 && (brk[a] | (b >= 0 ? brk[b] : std::uint8_t{0}))) {
           // F_n d(delta) while the overlap grows: the elastic part exactly (the energy stored

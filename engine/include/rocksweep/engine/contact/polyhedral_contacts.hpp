@@ -69,6 +69,7 @@ class PolyhedralContacts {
   // Per pair touching at the last evaluation, its bodies' spin at the last pose with their present
   // (half-step) angular momentum (the pairs' spring step error).
   std::vector<std::array<Vec3, 2>> pair_old_spin_;
+  std::vector<Vec3> ground_old_spin_;  // the same for a body's ground contact
   std::uint64_t skipped_tests_ = 0;
   std::unique_ptr<shape::NarrowPhase> narrow_;
   bool poses_stale_ = true;
