@@ -113,51 +113,79 @@ void PolyhedralContacts::updatePoses(ParticleStore& store, const EngineColumns& 
   poses_stale_ = false;
 }
 
+void PolyhedralContacts::rememberLastPose(const ParticleStore& store, const EngineColumns& cols, const ContactSetup& setup,
+                                          const StepContext& step) {
+  // The trapezoids of a contact's last forces need its bodies' spin at the last pose (R I^-1 R^T
+  // of that pose, kept until updatePoses) with their present angular momentum: the first half of
+  // the rotational trapezoid. (A contact that was apart has no first half.)
+  pair_old_spin_.resize(pairs_.size());
+  ground_old_spin_.resize(store.size());
+  if (!poses_stale_) {
+    const auto iw0 = store.column(cols.inv_inertia_world);
+    const auto w0 = store.angularVelocity();
+    const auto l0 = store.angularMomentum();
+    const auto spin = [&](std::size_t j) { return store.isPolyhedron(j) ? Vec3(iw0[j] * l0[j]) : w0[j]; };
+    for (std::size_t k = 0; k < pairs_.size(); ++k)
+      if (pairs_[k].touching || pairs_[k].active) pair_old_spin_[k] = {spin(pairs_[k].a), spin(pairs_[k].b)};
+    if (setup.has_ground) {
+      const auto ground0 = store.column(cols.shape_ground);
+      for (std::uint32_t i : poly_index_)
+        if (ground0[i].active) ground_old_spin_[i] = spin(i);
+    }
+  }
+  // The vertex heights at the last pose (the poses are that pose's until updatePoses), for the
+  // ground contacts' time-integration error.
+  if (setup.has_ground) {
+    const auto world0 = store.column(cols.world);
+    const auto x0 = store.position();
+    const auto v0 = store.velocity();
+    const auto r0 = store.radius();
+    old_vertex_at_.assign(store.size(), -1);
+    old_vertex_z_m_.clear();
+    if (!poses_stale_)
+      for (std::uint32_t i : poly_index_) {
+        // Only a body whose bounding sphere reached below the ground at either pose has a vertex there.
+        const double z_low = std::min(x0[i].z(), world0[i].centre_m().z()) - r0[i];
+        if ((step.asleep && step.asleep[i]) || z_low >= setup.ground_z_m) continue;
+        // The last pose is the last step's only if the body drifted by dt v since (not after a
+        // ballistic jump).
+        if ((x0[i] - world0[i].centre_m()).norm() > 1.01 * step.dt_s * v0[i].norm() + 1e-12 * r0[i]) continue;
+        old_vertex_at_[i] = static_cast<std::int64_t>(old_vertex_z_m_.size());
+        for (const Vec3& a : world0[i].arms()) old_vertex_z_m_.push_back(world0[i].centre_m().z() + a.z());
+      }
+  }
+}
+
+// Each Hertz point of i's ground contact over the step: the trapezoid of its end forces against
+// its energy change (as for spheres: contact_law.hpp normalSpringError_J), added to `integ_J`.
+void PolyhedralContacts::groundSpringError_J(std::size_t i, const ParticleStore& store, const ContactSetup& setup,
+                                             const shape::WorldPolyhedron& world, double& integ_J) const {
+  const HertzMindlin law{setup.pairs->at(store.material()[i], setup.ground_material)};
+  const double sqrt_r = std::sqrt(store.polyhedron(i).equivalentRadius_m());
+  const double zg = setup.ground_z_m, z = store.position()[i].z();
+  const double* z_old = old_vertex_z_m_.data() + old_vertex_at_[i];
+  const auto arms = world.arms();
+  for (std::size_t k = 0; k < arms.size(); ++k) {
+    const double d_new = zg - (z + arms[k].z()), d_old = zg - z_old[k];
+    if (!(d_new > 0.0) && !(d_old > 0.0)) continue;
+    const auto fu = [&](double d, double& f, double& u) {
+      f = u = 0.0;
+      if (d > 0.0) {
+        const double s = std::sqrt(d);
+        f = law.pointsForce_N(sqrt_r, d * s), u = law.pointsEnergy_J(sqrt_r, d * d * s);
+      }
+    };
+    double f0, u0, f1, u1;
+    fu(d_old, f0, u0), fu(d_new, f1, u1);
+    integ_J += 0.5 * (f0 + f1) * (d_new - d_old) - (u1 - u0);
+  }
+}
+
 template <bool kBreakage, bool kCommit>
 void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols, const ContactSetup& setup,
                                 const StepContext& step, ContactTally& t) {
   const bool poses_stale_at_start = poses_stale_;
-  if constexpr (kCommit) {
-    // The trapezoids of a contact's last forces need its bodies' spin at the last pose (R I^-1 R^T
-    // of that pose, kept until updatePoses) with their present angular momentum: the first half of
-    // the rotational trapezoid. (A contact that was apart has no first half.)
-    pair_old_spin_.resize(pairs_.size());
-    ground_old_spin_.resize(store.size());
-    if (!poses_stale_) {
-      const auto iw0 = store.column(cols.inv_inertia_world);
-      const auto w0 = store.angularVelocity();
-      const auto l0 = store.angularMomentum();
-      const auto spin = [&](std::size_t j) { return store.isPolyhedron(j) ? Vec3(iw0[j] * l0[j]) : w0[j]; };
-      for (std::size_t k = 0; k < pairs_.size(); ++k)
-        if (pairs_[k].touching || pairs_[k].active) pair_old_spin_[k] = {spin(pairs_[k].a), spin(pairs_[k].b)};
-      if (setup.has_ground) {
-        const auto ground0 = store.column(cols.shape_ground);
-        for (std::uint32_t i : poly_index_)
-          if (ground0[i].active) ground_old_spin_[i] = spin(i);
-      }
-    }
-    // The vertex heights at the last pose (the poses are that pose's until updatePoses), for the
-    // ground contacts' time-integration error.
-    if (setup.has_ground) {
-      const auto world0 = store.column(cols.world);
-      const auto x0 = store.position();
-      const auto v0 = store.velocity();
-      const auto r0 = store.radius();
-      old_vertex_at_.assign(store.size(), -1);
-      old_vertex_z_m_.clear();
-      if (!poses_stale_)
-        for (std::uint32_t i : poly_index_) {
-          // Only a body whose bounding sphere reached below the ground at either pose has a vertex there.
-          const double z_low = std::min(x0[i].z(), world0[i].centre_m().z()) - r0[i];
-          if ((step.asleep && step.asleep[i]) || z_low >= setup.ground_z_m) continue;
-          // The last pose is the last step's only if the body drifted by dt v since (not after a
-          // ballistic jump).
-          if ((x0[i] - world0[i].centre_m()).norm() > 1.01 * step.dt_s * v0[i].norm() + 1e-12 * r0[i]) continue;
-          old_vertex_at_[i] = static_cast<std::int64_t>(old_vertex_z_m_.size());
-          for (const Vec3& a : world0[i].arms()) old_vertex_z_m_.push_back(world0[i].centre_m().z() + a.z());
-        }
-    }
-  }
+  if constexpr (kCommit) rememberLastPose(store, cols, setup, step);
   updatePoses(store, cols, step.asleep);
   const Vec3* x = store.position().data();
   const Vec3* v = store.velocity().data();
@@ -308,28 +336,8 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
       ContactGeometry g;
       if (x[i].z() - r[i] < zg) g = narrow_->polyhedronHalfSpace(world[i], ground);
       if constexpr (kCommit) {
-        // Each Hertz point's spring over the step, the trapezoid of its end forces against its
-        // energy change (as for spheres: contact_law.hpp normalSpringError_J).
-        if (old_vertex_at_.size() == store.size() && old_vertex_at_[i] >= 0) {
-          const HertzMindlin law{setup.pairs->at(mat[i], setup.ground_material)};
-          const double sqrt_r = std::sqrt(store.polyhedron(i).equivalentRadius_m());
-          const double* z_old = old_vertex_z_m_.data() + old_vertex_at_[i];
-          const auto arms = world[i].arms();
-          for (std::size_t k = 0; k < arms.size(); ++k) {
-            const double d_new = zg - (x[i].z() + arms[k].z()), d_old = zg - z_old[k];
-            if (!(d_new > 0.0) && !(d_old > 0.0)) continue;
-            const auto fu = [&](double d, double& f, double& u) {
-              f = u = 0.0;
-              if (d > 0.0) {
-                const double s = std::sqrt(d);
-                f = law.pointsForce_N(sqrt_r, d * s), u = law.pointsEnergy_J(sqrt_r, d * d * s);
-              }
-            };
-            double f0, u0, f1, u1;
-            fu(d_old, f0, u0), fu(d_new, f1, u1);
-            sums.integ_J += 0.5 * (f0 + f1) * (d_new - d_old) - (u1 - u0);
-          }
-        }
+        if (old_vertex_at_.size() == store.size() && old_vertex_at_[i] >= 0)
+          groundSpringError_J(i, store, setup, world[i], sums.integ_J);
       }
       if (!g.touching) {
         close(c, i, -1);

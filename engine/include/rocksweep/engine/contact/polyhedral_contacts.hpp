@@ -63,6 +63,11 @@ class PolyhedralContacts {
   bool stillApart(const ShapeContact& c) const;
   void rememberGap(ShapeContact& c, const Vec3* x, std::span<const shape::WorldPolyhedron> world) const;
   std::vector<double> travel_m_, turn_rad_;
+  // Before updatePoses: what the ledger's step errors need of the last pose (below).
+  void rememberLastPose(const ParticleStore& store, const EngineColumns& cols, const ContactSetup& setup,
+                        const StepContext& step);
+  void groundSpringError_J(std::size_t i, const ParticleStore& store, const ContactSetup& setup,
+                           const shape::WorldPolyhedron& world, double& integ_J) const;
   // The last pose's vertex heights of the bodies near the ground (the ground springs' step error).
   std::vector<double> old_vertex_z_m_;
   std::vector<std::int64_t> old_vertex_at_;
