@@ -232,21 +232,25 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
   };
   const auto sizeOf = [&](std::size_t i) { return shp[i] >= 0 ? store.polyhedron(i).equivalentRadius_m() : r[i]; };
   // Velocity of B's material point at p relative to A's (B = the ground when b < 0).
+  // With the spins and centres of one pose (`drift` 1: the last evaluation's, before this step's
+  // drift dt v, for its forces' half of the trapezoids).
+  const auto pointVelocity = [&](std::size_t a, std::int64_t b, const Vec3& p, const Vec3& spin_a, const Vec3& spin_b,
+                                 double drift) {
+    Vec3 u = -(v[a] + spin_a.cross(p - (x[a] - drift * dt * v[a])));
+    if (b >= 0) u += v[b] + spin_b.cross(p - (x[b] - drift * dt * v[b]));
+    return u;
+  };
   const auto relativeVelocity = [&](std::size_t a, std::int64_t b, const Vec3& p) {
-    Vec3 u = -(v[a] + w[a].cross(p - x[a]));
-    if (b >= 0) u += v[b] + w[b].cross(p - x[b]);
-    return u;
+    return pointVelocity(a, b, p, w[a], b >= 0 ? w[b] : Vec3(Vec3::Zero()), 0.0);
   };
-  // The same at the last evaluation's end, for its forces' half of the trapezoids: the lever arms
-  // from the centres before this step's drift (x - dt v) and each body's spin at that pose.
-  const auto relativeVelocityOld = [&](std::size_t a, std::int64_t b, const Vec3& p, const Vec3& spin_a, const Vec3& spin_b) {
-    Vec3 u = -(v[a] + spin_a.cross(p - (x[a] - dt * v[a])));
-    if (b >= 0) u += v[b] + spin_b.cross(p - (x[b] - dt * v[b]));
-    return u;
-  };
+  // Each body's spin at the last pose with its present angular momentum (rememberLastPose).
   const auto oldSpins = [&](const ShapeContact& c, std::size_t a, std::int64_t b) -> std::array<Vec3, 2> {
     if (b < 0) return {ground_old_spin_[a], Vec3::Zero()};
     return pair_old_spin_[static_cast<std::size_t>(&c - pairs_.data())];
+  };
+  const auto relativeVelocityOld = [&](const ShapeContact& c, std::size_t a, std::int64_t b) {
+    const std::array<Vec3, 2> spin = oldSpins(c, a, b);
+    return pointVelocity(a, b, c.point_m, spin[0], spin[1], 1.0);
   };
   // A contact that has just opened: the second half of the last forces' trapezoids; the spring
   // energy left is lost with it (as for spheres).
@@ -256,9 +260,7 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
     c.elastic_J = 0.0;
     if constexpr (kCommit) {
       if (c.active) {
-        const std::array<Vec3, 2> spin = oldSpins(c, a, b);
-        const Vec3 u =
-            poses_stale_at_start ? relativeVelocity(a, b, c.point_m) : relativeVelocityOld(a, b, c.point_m, spin[0], spin[1]);
+        const Vec3 u = poses_stale_at_start ? relativeVelocity(a, b, c.point_m) : relativeVelocityOld(c, a, b);
         damp_J -= 0.5 * dt * c.state.damping_force_N.dot(u);
         fric_J += -0.5 * dt * c.state.spring_force_N.dot(u) + c.state.spring_energy_J;
         c.active = 0;
@@ -280,11 +282,7 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
         ++wake_ups;
       }
       const Vec3& u = res.relative_velocity_m_s;
-      Vec3 u_then = u;  // at the last forces' end
-      if (c.active && !poses_stale_at_start) {
-        const std::array<Vec3, 2> spin = oldSpins(c, a, b);
-        u_then = relativeVelocityOld(a, b, c.point_m, spin[0], spin[1]);
-      }
+      const Vec3 u_then = c.active && !poses_stale_at_start ? relativeVelocityOld(c, a, b) : u;  // at the last forces' end
       damp_J -= 0.5 * dt * (res.damping_force_N.dot(u) + old.damping_force_N.dot(u_then));
       fric_J +=
           -0.5 * dt * (res.spring_force_N.dot(u) + old.spring_force_N.dot(u_then)) - (res.spring_energy_J - old.spring_energy_J);
@@ -382,7 +380,7 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
     // pose), against the elastic energy's change. The last evaluation's end (none if it was apart):
     const auto oldEnd = [&](double& u_old) {
       u_old = c.elastic_J;
-      const std::array<Vec3, 2>& spin_old = pair_old_spin_[static_cast<std::size_t>(&c - pairs_.data())];
+      const std::array<Vec3, 2> spin_old = oldSpins(c, a, static_cast<std::int64_t>(b));
       return c.elastic_force_N.dot(v[b] - v[a]) + c.elastic_torque_a_N_m.dot(spin_old[0]) +
              c.elastic_torque_b_N_m.dot(spin_old[1]);
     };
