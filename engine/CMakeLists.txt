@@ -19,6 +19,7 @@ add_library(rocksweep_engine
   src/scene/rockfall_setup.cpp
   src/io/result_writer.cpp
   src/io/snapshot_writer.cpp
+  src/contact/sphere_pair_pass.cpp
 )
 include(${CMAKE_CURRENT_SOURCE_DIR}/shape.cmake)
 add_library(rocksweep::engine ALIAS rocksweep_engine)
@@ -32,7 +33,7 @@ rocksweep_set_warnings(rocksweep_engine)
 # The step loop is the hot path: full optimisation even when the project builds RelWithDebInfo.
 # (No -march=native / -ffast-math: results must be bit-identical across machines;
 # -fno-math-errno only lets sqrt compile to the bare instruction, results are unchanged.)
-set_source_files_properties(src/contact/sphere_kernels.cpp src/integrate/verlet.cpp src/simulation.cpp src/neighbor_list.cpp src/integrate/free_flight.cpp
+set_source_files_properties(src/contact/sphere_kernels.cpp src/contact/sphere_pair_pass.cpp src/integrate/verlet.cpp src/simulation.cpp src/neighbor_list.cpp src/integrate/free_flight.cpp
   PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
 include(${CMAKE_CURRENT_SOURCE_DIR}/breakage.cmake)
 # Breakage sources (engine/src/breakage/*.cpp) are added to rocksweep_engine here.

@@ -18,6 +18,7 @@ rocksweep_add_gtest(engine_tests
 # The contact kernels and the integrator on their own: two or three bodies, no Simulation (issue 27).
 rocksweep_add_gtest(kernel_tests
   SOURCES test_kernels.cpp
+          test_sphere_pair_lanes.cpp
   LIBS rocksweep_engine Eigen3::Eigen
   LABELS unit)
 

@@ -58,6 +58,18 @@ class NeighborList {
   // kShapePair: a pair with a polyhedron in it; its contact state lives with the Simulation's
   // polyhedral contacts (docs/POLYHEDRA.md §8) and the sphere code skips it.
   static constexpr std::uint8_t kShapePair = 3;
+  // Scratch of the committing sphere pair pass (sphere_pair_pass.cpp): a block's listed entries
+  // and their rows, and whether few entries were listed last time. Kept here so that it is
+  // allocated once per simulation.
+  struct ForceScratch {
+    std::vector<std::uint32_t> entries, rows;
+    bool sparse = false;
+    void resize(std::size_t n) {
+      entries.resize(n);
+      rows.resize(n);
+    }
+  };
+  ForceScratch& forceScratch() { return force_scratch_; }
   // Entry of pair (i, j) (either order), or -1 if the pair is not in the list.
   std::int64_t find(std::size_t i, std::size_t j) const;
 
@@ -67,6 +79,7 @@ class NeighborList {
   std::vector<PairState> history_;
   std::vector<std::uint8_t> active_;
   std::uint64_t builds_ = 0;
+  ForceScratch force_scratch_;
 
   // Scratch reused across builds (no allocation once warmed up).
   std::vector<std::uint32_t> pair_i_, pair_j_, tmp_i_, tmp_j_, count_;  // pair_i_/j_: found pairs (size = capacity)

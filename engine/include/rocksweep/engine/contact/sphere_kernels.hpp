@@ -22,6 +22,14 @@ template <bool kRolling, bool kBreakage, bool kCommit>
 void spherePairForces(ParticleStore& store, NeighborList& nl, const EngineColumns& cols, const ContactSetup& setup,
                       const StepContext& step, ContactTally& tally);
 
+// The committing evaluation takes the pairs that touch a block at a time and computes their
+// response several at once (sphere_pair_lanes.hpp); this is the same evaluation one pair at a
+// time, in the law's scalar form. The non-committing evaluation uses it, and
+// tests/engine/test_sphere_pair_lanes.cpp holds spherePairForces to it bit for bit.
+template <bool kRolling, bool kBreakage, bool kCommit>
+void spherePairForcesOneByOne(ParticleStore& store, NeighborList& nl, const EngineColumns& cols, const ContactSetup& setup,
+                              const StepContext& step, ContactTally& tally);
+
 // Spheres on the plane z = setup.ground_z_m (polyhedra: PolyhedralContacts).
 template <bool kRolling, bool kBreakage, bool kCommit>
 void sphereGroundForces(ParticleStore& store, const EngineColumns& cols, const ContactSetup& setup, const StepContext& step,
