@@ -9,7 +9,11 @@
 // no reassociation: the engine is built without either.
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
+
+#include <rocksweep/engine/material.hpp>
+#include <rocksweep/engine/neighbor_list.hpp>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -30,10 +34,6 @@ struct Lanes {
   Lanes(__m128d a, __m128d b) : lo(a), hi(b) {}
   explicit Lanes(double a) : lo(_mm_set1_pd(a)), hi(_mm_set1_pd(a)) {}
   static Lanes of(double a0, double a1, double a2, double a3) { return {_mm_set_pd(a1, a0), _mm_set_pd(a3, a2)}; }
-  double lane(int k) const {
-    const __m128d h = k < 2 ? lo : hi;
-    return (k & 1) == 0 ? _mm_cvtsd_f64(h) : _mm_cvtsd_f64(_mm_unpackhi_pd(h, h));
-  }
 };
 struct Mask {
   __m128d lo, hi;
@@ -55,6 +55,10 @@ ROCKSWEEP_LANE_INLINE Lanes pick(Mask m, Lanes a, Lanes b) {
   return {_mm_or_pd(_mm_and_pd(m.lo, a.lo), _mm_andnot_pd(m.lo, b.lo)),
           _mm_or_pd(_mm_and_pd(m.hi, a.hi), _mm_andnot_pd(m.hi, b.hi))};
 }
+ROCKSWEEP_LANE_INLINE void store(Lanes a, double* t) {
+  _mm_storeu_pd(t, a.lo);
+  _mm_storeu_pd(t + 2, a.hi);
+}
 // std::max(a, 0.0) is (a < 0) ? 0 : a; maxpd(0, a) is (0 > a) ? 0 : a: the same, NaN and -0 included.
 ROCKSWEEP_LANE_INLINE Lanes maxZero(Lanes a) { return {_mm_max_pd(_mm_setzero_pd(), a.lo), _mm_max_pd(_mm_setzero_pd(), a.hi)}; }
 ROCKSWEEP_LANE_INLINE Mask greater(Lanes a, Lanes b) { return {_mm_cmpgt_pd(a.lo, b.lo), _mm_cmpgt_pd(a.hi, b.hi)}; }
@@ -73,8 +77,10 @@ struct Lanes {
     l.v[0] = a0, l.v[1] = a1, l.v[2] = a2, l.v[3] = a3;
     return l;
   }
-  double lane(int k) const { return v[k]; }
 };
+ROCKSWEEP_LANE_INLINE void store(Lanes a, double* t) {
+  for (int k = 0; k < kLanes; ++k) t[k] = a.v[k];
+}
 struct Mask {
   bool v[kLanes];
   static Mask of(bool a0, bool a1, bool a2, bool a3) { return {{a0, a1, a2, a3}}; }
@@ -121,6 +127,18 @@ ROCKSWEEP_LANE_INLINE int notGreaterEqualMask(Lanes a, Lanes b) {
   return bits;
 }
 #endif
+
+// Where respondGroup reads its kLanes pairs from (the committing pass's arrays).
+struct GroupArrays {
+  const Vec3 *x, *v, *w;
+  const double *r, *im;
+  const int* mat;
+  const PairCoefficients* pairs;
+  int nm;
+  const std::uint32_t* part;
+  const PairState* hist;
+  const std::uint8_t* active;
+};
 
 template <typename T>
 struct V3 {
@@ -271,28 +289,100 @@ ROCKSWEEP_LANE_INLINE PairOut<T> respond(const PairIn<T, M>& in, T dt) {
   return o;
 }
 
-// One lane's response back out.
-ROCKSWEEP_LANE_INLINE V3<double> split(const V3<Lanes>& a, int k) { return {a.x.lane(k), a.y.lane(k), a.z.lane(k)}; }
-ROCKSWEEP_LANE_INLINE PairOut<double> split(const PairOut<Lanes>& o, int k) {
-  PairOut<double> s;
-  s.nrm = split(o.nrm, k);
-  s.fj = split(o.fj, k);
-  s.nxft = split(o.nxft, k);
-  s.spring_m = split(o.spring_m, k);
-  s.damping_force_N = split(o.damping_force_N, k);
-  s.spring_force_N = split(o.spring_force_N, k);
-  s.spring_energy_J = o.spring_energy_J.lane(k);
-  s.delta = o.delta.lane(k);
-  s.r_eff = o.r_eff.lane(k);
-  s.ai = o.ai.lane(k);
-  s.aj = o.aj.lane(k);
-  s.vn = o.vn.lane(k);
-  s.cn = o.cn.lane(k);
-  s.fn = o.fn.lane(k);
-  s.integration_J = o.integration_J.lane(k);
-  s.damping_term_J = o.damping_term_J.lane(k);
-  s.friction_term_J = o.friction_term_J.lane(k);
-  return s;
+// The lanes' responses back out, one PairOut per lane.
+ROCKSWEEP_LANE_INLINE void split(const V3<Lanes>& a, V3<double>* out) {
+  alignas(32) double x[kLanes], y[kLanes], z[kLanes];
+  store(a.x, x);
+  store(a.y, y);
+  store(a.z, z);
+  for (int k = 0; k < kLanes; ++k) out[k] = {x[k], y[k], z[k]};
+}
+ROCKSWEEP_LANE_INLINE void split(const Lanes& a, double* out, std::size_t stride) {
+  alignas(32) double t[kLanes];
+  store(a, t);
+  for (int k = 0; k < kLanes; ++k) out[static_cast<std::size_t>(k) * stride] = t[k];
+}
+ROCKSWEEP_LANE_INLINE void split(const PairOut<Lanes>& o, PairOut<double>* out) {
+  V3<double> v[kLanes];
+  split(o.nrm, v);
+  for (int k = 0; k < kLanes; ++k) out[k].nrm = v[k];
+  split(o.fj, v);
+  for (int k = 0; k < kLanes; ++k) out[k].fj = v[k];
+  split(o.nxft, v);
+  for (int k = 0; k < kLanes; ++k) out[k].nxft = v[k];
+  split(o.spring_m, v);
+  for (int k = 0; k < kLanes; ++k) out[k].spring_m = v[k];
+  split(o.damping_force_N, v);
+  for (int k = 0; k < kLanes; ++k) out[k].damping_force_N = v[k];
+  split(o.spring_force_N, v);
+  for (int k = 0; k < kLanes; ++k) out[k].spring_force_N = v[k];
+  constexpr std::size_t kStride = sizeof(PairOut<double>) / sizeof(double);
+  split(o.spring_energy_J, &out->spring_energy_J, kStride);
+  split(o.delta, &out->delta, kStride);
+  split(o.r_eff, &out->r_eff, kStride);
+  split(o.ai, &out->ai, kStride);
+  split(o.aj, &out->aj, kStride);
+  split(o.vn, &out->vn, kStride);
+  split(o.cn, &out->cn, kStride);
+  split(o.fn, &out->fn, kStride);
+  split(o.integration_J, &out->integration_J, kStride);
+  split(o.damping_term_J, &out->damping_term_J, kStride);
+  split(o.friction_term_J, &out->friction_term_J, kStride);
+}
+
+// kLanes touching pairs (entries ge of rows gi) from the arrays into the lanes, through the law,
+// and back out: the one place the lanes meet the store.
+ROCKSWEEP_LANE_INLINE V3<Lanes> load3(const Vec3* p, const std::uint32_t* idx) {
+  const double *a = p[idx[0]].data(), *b = p[idx[1]].data(), *c = p[idx[2]].data(), *d = p[idx[3]].data();
+  return {Lanes::of(a[0], b[0], c[0], d[0]), Lanes::of(a[1], b[1], c[1], d[1]), Lanes::of(a[2], b[2], c[2], d[2])};
+}
+ROCKSWEEP_LANE_INLINE void respondGroup(const GroupArrays& g, const std::uint32_t* ge, const std::uint32_t* gi, double dt,
+                                        PairOut<double>* out) {
+  std::uint32_t gj[kLanes];
+  const PairCoefficients* c[kLanes];
+  const PairState* h[kLanes];
+  for (int k = 0; k < kLanes; ++k) {
+    gj[k] = g.part[ge[k]];
+    c[k] = &g.pairs[g.mat[gi[k]] * g.nm + g.mat[gj[k]]];
+    h[k] = &g.hist[ge[k]];
+  }
+  const V3<Lanes> d = load3(g.x, gj) - load3(g.x, gi);
+  PairIn<Lanes, Mask> in;
+  in.d = d;
+  in.vi = load3(g.v, gi);
+  in.vj = load3(g.v, gj);
+  in.wi = load3(g.w, gi);
+  in.wj = load3(g.w, gj);
+  in.dist2 = squaredNorm(d);
+  in.ri = Lanes::of(g.r[gi[0]], g.r[gi[1]], g.r[gi[2]], g.r[gi[3]]);
+  in.rj = Lanes::of(g.r[gj[0]], g.r[gj[1]], g.r[gj[2]], g.r[gj[3]]);
+  in.im_i = Lanes::of(g.im[gi[0]], g.im[gi[1]], g.im[gi[2]], g.im[gi[3]]);
+  in.im_j = Lanes::of(g.im[gj[0]], g.im[gj[1]], g.im[gj[2]], g.im[gj[3]]);
+  in.e_star = Lanes::of(c[0]->e_star_Pa, c[1]->e_star_Pa, c[2]->e_star_Pa, c[3]->e_star_Pa);
+  in.g_star = Lanes::of(c[0]->g_star_Pa, c[1]->g_star_Pa, c[2]->g_star_Pa, c[3]->g_star_Pa);
+  in.damping_factor = Lanes::of(c[0]->damping_factor, c[1]->damping_factor, c[2]->damping_factor, c[3]->damping_factor);
+  in.tangential_damping_ratio = Lanes::of(c[0]->tangential_damping_ratio, c[1]->tangential_damping_ratio,
+                                          c[2]->tangential_damping_ratio, c[3]->tangential_damping_ratio);
+  in.friction = Lanes::of(c[0]->friction, c[1]->friction, c[2]->friction, c[3]->friction);
+  in.active = Mask::of(g.active[ge[0]] != 0, g.active[ge[1]] != 0, g.active[ge[2]] != 0, g.active[ge[3]] != 0);
+  {
+    const double *a = h[0]->spring_m.data(), *b = h[1]->spring_m.data(), *cc = h[2]->spring_m.data(), *dd = h[3]->spring_m.data();
+    in.spring_m = {Lanes::of(a[0], b[0], cc[0], dd[0]), Lanes::of(a[1], b[1], cc[1], dd[1]), Lanes::of(a[2], b[2], cc[2], dd[2])};
+  }
+  {
+    const double *a = h[0]->damping_force_N.data(), *b = h[1]->damping_force_N.data(), *cc = h[2]->damping_force_N.data(),
+                 *dd = h[3]->damping_force_N.data();
+    in.damping_force_N = {Lanes::of(a[0], b[0], cc[0], dd[0]), Lanes::of(a[1], b[1], cc[1], dd[1]),
+                          Lanes::of(a[2], b[2], cc[2], dd[2])};
+  }
+  {
+    const double *a = h[0]->spring_force_N.data(), *b = h[1]->spring_force_N.data(), *cc = h[2]->spring_force_N.data(),
+                 *dd = h[3]->spring_force_N.data();
+    in.spring_force_N = {Lanes::of(a[0], b[0], cc[0], dd[0]), Lanes::of(a[1], b[1], cc[1], dd[1]),
+                         Lanes::of(a[2], b[2], cc[2], dd[2])};
+  }
+  in.spring_energy_J = Lanes::of(h[0]->spring_energy_J, h[1]->spring_energy_J, h[2]->spring_energy_J, h[3]->spring_energy_J);
+  split(respond(in, Lanes(dt)), out);
 }
 
 }  // namespace rocksweep::engine::lanes

@@ -21,9 +21,6 @@
 namespace rocksweep::engine {
 
 namespace {
-using lanes::Lanes;
-using lanes::Mask;
-using lanes::PairIn;
 using lanes::PairOut;
 using sphere_pairs::SphereArrays;
 
@@ -52,43 +49,6 @@ struct CommitPass {
   // Row sums of the block's rows [row0, row0 + kRows): the one-by-one loop's fi and ti.
   std::size_t row0 = 0;
   std::array<Vec3, kRows> fi{}, ti{};
-
-  // Entries es[0..kLanes) (rows is[..]) into the lanes.
-  [[gnu::always_inline]] PairIn<Lanes, Mask> gather(const std::uint32_t* es, const std::uint32_t* is) const {
-    const std::uint32_t e0 = es[0], e1 = es[1], e2 = es[2], e3 = es[3];
-    const std::uint32_t i0 = is[0], i1 = is[1], i2 = is[2], i3 = is[3];
-    const std::uint32_t j0 = part[e0], j1 = part[e1], j2 = part[e2], j3 = part[e3];
-    const PairCoefficients* c[lanes::kLanes] = {&a.pairs[a.mat[i0] * a.nm + a.mat[j0]], &a.pairs[a.mat[i1] * a.nm + a.mat[j1]],
-                                                &a.pairs[a.mat[i2] * a.nm + a.mat[j2]], &a.pairs[a.mat[i3] * a.nm + a.mat[j3]]};
-    const PairState* h[lanes::kLanes] = {&hist[e0], &hist[e1], &hist[e2], &hist[e3]};
-    const auto one = [](auto get) { return Lanes::of(get(0), get(1), get(2), get(3)); };
-    const auto three = [&](auto vec) {
-      return lanes::V3<Lanes>{one([&](int k) { return vec(k).x(); }), one([&](int k) { return vec(k).y(); }),
-                              one([&](int k) { return vec(k).z(); })};
-    };
-    const std::uint32_t iv[lanes::kLanes] = {i0, i1, i2, i3}, jv[lanes::kLanes] = {j0, j1, j2, j3};
-    const lanes::V3<Lanes> d = three([&](int k) { return a.x[jv[k]]; }) - three([&](int k) { return a.x[iv[k]]; });
-    return {d,
-            three([&](int k) { return a.v[iv[k]]; }),
-            three([&](int k) { return a.v[jv[k]]; }),
-            three([&](int k) { return a.w[iv[k]]; }),
-            three([&](int k) { return a.w[jv[k]]; }),
-            lanes::squaredNorm(d),
-            one([&](int k) { return a.r[iv[k]]; }),
-            one([&](int k) { return a.r[jv[k]]; }),
-            one([&](int k) { return a.im[iv[k]]; }),
-            one([&](int k) { return a.im[jv[k]]; }),
-            one([&](int k) { return c[k]->e_star_Pa; }),
-            one([&](int k) { return c[k]->g_star_Pa; }),
-            one([&](int k) { return c[k]->damping_factor; }),
-            one([&](int k) { return c[k]->tangential_damping_ratio; }),
-            one([&](int k) { return c[k]->friction; }),
-            Mask::of(active[e0] != 0, active[e1] != 0, active[e2] != 0, active[e3] != 0),
-            three([&](int k) { return h[k]->spring_m; }),
-            three([&](int k) { return h[k]->damping_force_N; }),
-            three([&](int k) { return h[k]->spring_force_N; }),
-            one([&](int k) { return h[k]->spring_energy_J; })};
-  }
 
   // A lane entry e of row i with its response o.
   [[gnu::always_inline]] void applyLane(std::uint32_t e, std::size_t i, const PairOut<double>& o) {
@@ -190,8 +150,8 @@ struct CommitPass {
       std::array<PairOut<double>, kL> out;
       if (m > 0) {
         for (int p = m; p < kL; ++p) ge[p] = ge[m - 1], gi[p] = gi[m - 1];
-        const PairOut<Lanes> o = lanes::respond(gather(ge, gi), Lanes(a.dt));
-        for (int p = 0; p < kL; ++p) out[static_cast<std::size_t>(p)] = lanes::split(o, p);
+        const lanes::GroupArrays g{a.x, a.v, a.w, a.r, a.im, a.mat, a.pairs, a.nm, part, hist, active};
+        lanes::respondGroup(g, ge, gi, a.dt, out.data());
       }
       int g = 0;
       for (std::size_t p = k; p < q; ++p) {
