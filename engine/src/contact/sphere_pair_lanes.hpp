@@ -24,8 +24,9 @@
 namespace rocksweep::engine::lanes {
 
 // kLanes contacts side by side: two SSE2 registers of two, so that two independent chains of
-// square roots and divisions are in flight at once (the response is latency-bound, not
-// throughput-bound). The mask is all ones where true, as SSE2 comparisons give.
+// square roots and divisions are in flight at once (two lanes were 1 % slower, one AVX register
+// of four 2.5 % faster: bench/PAIR_KERNEL.md). The mask is all ones where true, as SSE2
+// comparisons give.
 constexpr int kLanes = 4;
 #if defined(__SSE2__)
 struct Lanes {

@@ -3,7 +3,7 @@
 // (bench/PAIR_KERNEL.md): a block of neighbour-list entries at a time, it first lists the entries
 // that need work without a branch on whether a pair touches (too random to predict), then takes
 // the ordinary touching pairs kLanes at a time through the law in lanes (sphere_pair_lanes.hpp)
-// and applies every listed entry in list order, the others through the scalar entry
+// and applies every listed entry in list order, the others through pairEntries
 // (sphere_pair_entry.hpp): sums, states and wake-ups happen in the one-by-one loop's order.
 #include <rocksweep/engine/contact/sphere_kernels.hpp>
 
@@ -39,8 +39,8 @@ constexpr double kLaneShare = 0.15;
 
 template <bool kRolling, bool kBreakage>
 struct CommitPass {
-  const SphereArrays<kRolling, kBreakage>
-      a;  // a copy: the stores through byte pointers would make a reference reload every pointer
+  // A copy: through a reference, every store through a byte pointer would reload every pointer.
+  const SphereArrays<kRolling, kBreakage> a;
   const std::uint32_t* part;
   PairState* hist;
   std::uint8_t* active;
