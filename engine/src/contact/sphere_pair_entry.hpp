@@ -56,6 +56,62 @@ struct SphereArrays {
   Vec3 *maxp, *rt;
 };
 
+// What a touching pair (i, j) adds once its response is known: its force fj on j and n x F_t
+// (nxft) with the lever arms ai, aj as forces and torques, then with kRolling its rolling
+// resistance and with kLoading its loading work. pairEntries and the committing pass's lanes both
+// end here, so these books have one definition.
+template <bool kRolling, bool kLoading, bool kBreakage>
+[[gnu::always_inline]] inline void applyPair(const SphereArrays<kRolling, kBreakage>& arrays, std::size_t i, std::uint32_t j,
+                                             const PairCoefficients& pc, const Vec3& xi, const Vec3& nrm, const Vec3& fj,
+                                             const Vec3& nxft, double ai, double aj, double r_eff, double fn, double vn,
+                                             double cn, double delta, double fd_old_n, Vec3& fi, Vec3& ti) {
+  const auto& [n, x, v, w, r, m, im, ii, mat, f, tq, pairs, nm, dt, zz, brk, load, maxw, maxp, rt] = arrays;
+  f[j] += fj;
+  fi -= fj;
+  ti -= ai * nxft;
+  tq[j] -= aj * nxft;
+  if constexpr (kRolling) {
+    if (pc.rolling_friction > 0.0) {
+      const Vec3 wrel = w[i] - w[j];
+      const double wn = wrel.norm();
+      if (wn > 0.0) {
+        // Constant resistance (Ai et al. 2011, model A), never more than stops the relative
+        // rotation within one step: a larger one reverses it every step (chatter), and the
+        // ledger books that as dissipation that never happened.
+        const double i_eff = 1.0 / (ii[i] + ii[j]);
+        const double mr = std::min(pc.rolling_friction * r_eff * std::abs(fn), i_eff * wn / dt);
+        const Vec3 tr = (mr / wn) * wrel;
+        ti -= tr;
+        tq[j] += tr;
+        rt[i] -= tr;
+        rt[j] += tr;
+      }
+    }
+  }
+  if constexpr (kLoading) {
+    if (vn < 0.0 && (brk[i] | brk[j])) {
+      // F_n d(delta) over the step while the overlap grows: the elastic part exactly (from the
+      // overlap before the step), the damping part by the trapezoid rule, as the ledger books it.
+      // F_n(new) dt alone over-counts by ~dt / contact time (+13 % at dt_fraction 0.2 before
+      // any fragment exists, when the block's own step is coarse).
+      const HertzMindlin law{pc};
+      const double work = law.normalEnergy_J(r_eff, delta) - law.normalEnergy_J(r_eff, std::max(0.0, delta + vn * dt)) +
+                          0.5 * (-cn * vn + fd_old_n) * (-vn) * dt;
+      const double wi = work * pc.load_share_first, wj = work - wi;  // by compliance (material.hpp)
+      load[i] += wi;
+      load[j] += wj;
+      if (wi > maxw[i]) {
+        maxw[i] = wi;
+        maxp[i] = xi + ai * nrm;
+      }
+      if (wj > maxw[j]) {
+        maxw[j] = wj;
+        maxp[j] = xi + ai * nrm;
+      }
+    }
+  }
+}
+
 // Entries [e_begin, e_end) of row i in order: forces and torques (j's in the store, i's added to
 // fi, ti), the contact states, and with kCommit the books in sums. spherePairForcesOneByOne is this
 // over every row; the committing pass calls it for single entries and for the rest of a block.
@@ -157,51 +213,8 @@ template <bool kRolling, bool kBreakage, bool kCommit>
       }
     }
     if constexpr (kCommit) ++awake_contacts;  // (two sleepers were skipped above)
-    const Vec3 fj = fn * nrm + ft;
-    f[j] += fj;
-    fi -= fj;
-    const Vec3 nxft = nrm.cross(ft);
-    ti -= ai * nxft;
-    tq[j] -= aj * nxft;
-    if constexpr (kRolling) {
-      if (pc.rolling_friction > 0.0) {
-        const Vec3 wrel = w[i] - w[j];
-        const double wn = wrel.norm();
-        if (wn > 0.0) {
-          // Constant resistance (Ai et al. 2011, model A), never more than stops the relative
-          // rotation within one step: a larger one reverses it every step (chatter), and the
-          // ledger books that as dissipation that never happened.
-          const double i_eff = 1.0 / (ii[i] + ii[j]);
-          const double mr = std::min(pc.rolling_friction * r_eff * std::abs(fn), i_eff * wn / dt);
-          const Vec3 tr = (mr / wn) * wrel;
-          ti -= tr;
-          tq[j] += tr;
-          rt[i] -= tr;
-          rt[j] += tr;
-        }
-      }
-    }
-    if constexpr (kBreakage && kCommit) {
-      if (vn < 0.0 && (brk[i] | brk[j])) {
-        // F_n d(delta) over the step while the overlap grows: the elastic part exactly (from the
-        // overlap before the step), the damping part by the trapezoid rule, as the ledger books it.
-        // F_n(new) dt alone over-counts by ~dt / contact time (+13 % at dt_fraction 0.2 before
-        // any fragment exists, when the block's own step is coarse).
-        const double work = law.normalEnergy_J(r_eff, delta) - law.normalEnergy_J(r_eff, std::max(0.0, delta + vn * dt)) +
-                            0.5 * (-cn * vn + fd_old_n) * (-vn) * dt;
-        const double wi = work * pc.load_share_first, wj = work - wi;  // by compliance (material.hpp)
-        load[i] += wi;
-        load[j] += wj;
-        if (wi > maxw[i]) {
-          maxw[i] = wi;
-          maxp[i] = xi + ai * nrm;
-        }
-        if (wj > maxw[j]) {
-          maxw[j] = wj;
-          maxp[j] = xi + ai * nrm;
-        }
-      }
-    }
+    applyPair<kRolling, kBreakage && kCommit>(arrays, i, j, pc, xi, nrm, fn * nrm + ft, nrm.cross(ft), ai, aj, r_eff, fn, vn, cn,
+                                              delta, fd_old_n, fi, ti);
   }
 }
 

@@ -64,10 +64,6 @@ ROCKSWEEP_LANE_INLINE void store(Lanes a, double* t) {
 ROCKSWEEP_LANE_INLINE Lanes maxZero(Lanes a) { return {_mm_max_pd(_mm_setzero_pd(), a.lo), _mm_max_pd(_mm_setzero_pd(), a.hi)}; }
 ROCKSWEEP_LANE_INLINE Mask greater(Lanes a, Lanes b) { return {_mm_cmpgt_pd(a.lo, b.lo), _mm_cmpgt_pd(a.hi, b.hi)}; }
 ROCKSWEEP_LANE_INLINE Mask equal(Lanes a, Lanes b) { return {_mm_cmpeq_pd(a.lo, b.lo), _mm_cmpeq_pd(a.hi, b.hi)}; }
-// Bit k set where lane k of a >= b is false (a < b, or either is NaN).
-ROCKSWEEP_LANE_INLINE int notGreaterEqualMask(Lanes a, Lanes b) {
-  return _mm_movemask_pd(_mm_cmpnge_pd(a.lo, b.lo)) | _mm_movemask_pd(_mm_cmpnge_pd(a.hi, b.hi)) << 2;
-}
 #else
 struct Lanes {
   double v[kLanes];
@@ -121,11 +117,6 @@ ROCKSWEEP_LANE_INLINE Mask greater(Lanes a, Lanes b) {
 }
 ROCKSWEEP_LANE_INLINE Mask equal(Lanes a, Lanes b) {
   return {{a.v[0] == b.v[0], a.v[1] == b.v[1], a.v[2] == b.v[2], a.v[3] == b.v[3]}};
-}
-ROCKSWEEP_LANE_INLINE int notGreaterEqualMask(Lanes a, Lanes b) {
-  int bits = 0;
-  for (int k = 0; k < kLanes; ++k) bits |= a.v[k] >= b.v[k] ? 0 : 1 << k;
-  return bits;
 }
 #endif
 
@@ -290,34 +281,27 @@ ROCKSWEEP_LANE_INLINE PairOut<T> respond(const PairIn<T, M>& in, T dt) {
   return o;
 }
 
-// The lanes' responses back out, one PairOut per lane.
-ROCKSWEEP_LANE_INLINE void split(const V3<Lanes>& a, V3<double>* out) {
-  alignas(32) double x[kLanes], y[kLanes], z[kLanes];
-  store(a.x, x);
-  store(a.y, y);
-  store(a.z, z);
-  for (int k = 0; k < kLanes; ++k) out[k] = {x[k], y[k], z[k]};
-}
-ROCKSWEEP_LANE_INLINE void split(const Lanes& a, double* out, std::size_t stride) {
+// The lanes' responses back out, one PairOut per lane: each value to out[0..kLanes) at the
+// field's place (stride: a PairOut's size in doubles).
+ROCKSWEEP_LANE_INLINE void split(const Lanes& a, double* first, std::size_t stride) {
   alignas(32) double t[kLanes];
   store(a, t);
-  for (int k = 0; k < kLanes; ++k) out[static_cast<std::size_t>(k) * stride] = t[k];
+  for (int k = 0; k < kLanes; ++k) first[static_cast<std::size_t>(k) * stride] = t[k];
+}
+ROCKSWEEP_LANE_INLINE void split(const V3<Lanes>& a, V3<double>* first, std::size_t stride) {
+  split(a.x, &first->x, stride);
+  split(a.y, &first->y, stride);
+  split(a.z, &first->z, stride);
 }
 ROCKSWEEP_LANE_INLINE void split(const PairOut<Lanes>& o, PairOut<double>* out) {
-  V3<double> v[kLanes];
-  split(o.nrm, v);
-  for (int k = 0; k < kLanes; ++k) out[k].nrm = v[k];
-  split(o.fj, v);
-  for (int k = 0; k < kLanes; ++k) out[k].fj = v[k];
-  split(o.nxft, v);
-  for (int k = 0; k < kLanes; ++k) out[k].nxft = v[k];
-  split(o.spring_m, v);
-  for (int k = 0; k < kLanes; ++k) out[k].spring_m = v[k];
-  split(o.damping_force_N, v);
-  for (int k = 0; k < kLanes; ++k) out[k].damping_force_N = v[k];
-  split(o.spring_force_N, v);
-  for (int k = 0; k < kLanes; ++k) out[k].spring_force_N = v[k];
   constexpr std::size_t kStride = sizeof(PairOut<double>) / sizeof(double);
+  static_assert(sizeof(PairOut<double>) == kStride * sizeof(double));
+  split(o.nrm, &out->nrm, kStride);
+  split(o.fj, &out->fj, kStride);
+  split(o.nxft, &out->nxft, kStride);
+  split(o.spring_m, &out->spring_m, kStride);
+  split(o.damping_force_N, &out->damping_force_N, kStride);
+  split(o.spring_force_N, &out->spring_force_N, kStride);
   split(o.spring_energy_J, &out->spring_energy_J, kStride);
   split(o.delta, &out->delta, kStride);
   split(o.r_eff, &out->r_eff, kStride);
@@ -333,9 +317,11 @@ ROCKSWEEP_LANE_INLINE void split(const PairOut<Lanes>& o, PairOut<double>* out) 
 
 // kLanes touching pairs (entries ge of rows gi) from the arrays into the lanes, through the law,
 // and back out: the one place the lanes meet the store.
+ROCKSWEEP_LANE_INLINE V3<Lanes> load3(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+  return {Lanes::of(a.x(), b.x(), c.x(), d.x()), Lanes::of(a.y(), b.y(), c.y(), d.y()), Lanes::of(a.z(), b.z(), c.z(), d.z())};
+}
 ROCKSWEEP_LANE_INLINE V3<Lanes> load3(const Vec3* p, const std::uint32_t* idx) {
-  const double *a = p[idx[0]].data(), *b = p[idx[1]].data(), *c = p[idx[2]].data(), *d = p[idx[3]].data();
-  return {Lanes::of(a[0], b[0], c[0], d[0]), Lanes::of(a[1], b[1], c[1], d[1]), Lanes::of(a[2], b[2], c[2], d[2])};
+  return load3(p[idx[0]], p[idx[1]], p[idx[2]], p[idx[3]]);
 }
 ROCKSWEEP_LANE_INLINE void respondGroup(const GroupArrays& g, const std::uint32_t* ge, const std::uint32_t* gi, double dt,
                                         PairOut<double>* out) {
@@ -366,22 +352,9 @@ ROCKSWEEP_LANE_INLINE void respondGroup(const GroupArrays& g, const std::uint32_
                                           c[2]->tangential_damping_ratio, c[3]->tangential_damping_ratio);
   in.friction = Lanes::of(c[0]->friction, c[1]->friction, c[2]->friction, c[3]->friction);
   in.active = Mask::of(g.active[ge[0]] != 0, g.active[ge[1]] != 0, g.active[ge[2]] != 0, g.active[ge[3]] != 0);
-  {
-    const double *a = h[0]->spring_m.data(), *b = h[1]->spring_m.data(), *cc = h[2]->spring_m.data(), *dd = h[3]->spring_m.data();
-    in.spring_m = {Lanes::of(a[0], b[0], cc[0], dd[0]), Lanes::of(a[1], b[1], cc[1], dd[1]), Lanes::of(a[2], b[2], cc[2], dd[2])};
-  }
-  {
-    const double *a = h[0]->damping_force_N.data(), *b = h[1]->damping_force_N.data(), *cc = h[2]->damping_force_N.data(),
-                 *dd = h[3]->damping_force_N.data();
-    in.damping_force_N = {Lanes::of(a[0], b[0], cc[0], dd[0]), Lanes::of(a[1], b[1], cc[1], dd[1]),
-                          Lanes::of(a[2], b[2], cc[2], dd[2])};
-  }
-  {
-    const double *a = h[0]->spring_force_N.data(), *b = h[1]->spring_force_N.data(), *cc = h[2]->spring_force_N.data(),
-                 *dd = h[3]->spring_force_N.data();
-    in.spring_force_N = {Lanes::of(a[0], b[0], cc[0], dd[0]), Lanes::of(a[1], b[1], cc[1], dd[1]),
-                         Lanes::of(a[2], b[2], cc[2], dd[2])};
-  }
+  in.spring_m = load3(h[0]->spring_m, h[1]->spring_m, h[2]->spring_m, h[3]->spring_m);
+  in.damping_force_N = load3(h[0]->damping_force_N, h[1]->damping_force_N, h[2]->damping_force_N, h[3]->damping_force_N);
+  in.spring_force_N = load3(h[0]->spring_force_N, h[1]->spring_force_N, h[2]->spring_force_N, h[3]->spring_force_N);
   in.spring_energy_J = Lanes::of(h[0]->spring_energy_J, h[1]->spring_energy_J, h[2]->spring_energy_J, h[3]->spring_energy_J);
   split(respond(in, Lanes(dt)), out);
 }

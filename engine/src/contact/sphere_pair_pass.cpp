@@ -11,7 +11,6 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <vector>
 
 #include <rocksweep/engine/contact_law.hpp>
 
@@ -52,8 +51,6 @@ struct CommitPass {
 
   // A lane entry e of row i with its response o.
   [[gnu::always_inline]] void applyLane(std::uint32_t e, std::size_t i, const PairOut<double>& o) {
-    Vec3& fi_row = fi[i - row0];
-    Vec3& ti_row = ti[i - row0];
     const auto& [n, x, v, w, r, m, im, ii, mat, f, tq, pairs, nm, dt, zz, brk, load, maxw, maxp, rt] = a;
     double &damp_J = sums.damp_J, &fric_J = sums.fric_J, &max_ov = sums.max_ov, &integ_J = sums.integ_J;
     const std::uint32_t j = part[e];
@@ -77,54 +74,9 @@ struct CommitPass {
       sums.ov_i = static_cast<std::int64_t>(i), sums.ov_j = j;
     }
     ++sums.awake_contacts;
-    const Vec3 fj(o.fj.x, o.fj.y, o.fj.z);
-    f[j] += fj;
-    fi_row -= fj;
-    const Vec3 nxft(o.nxft.x, o.nxft.y, o.nxft.z);
-    ti_row -= o.ai * nxft;
-    tq[j] -= o.aj * nxft;
-    if constexpr (kRolling) {
-      if (pc.rolling_friction > 0.0) {
-        const Vec3 wrel = w[i] - w[j];
-        const double wn = wrel.norm();
-        if (wn > 0.0) {
-          // Constant resistance (Ai et al. 2011, model A), never more than stops the relative
-          // rotation within one step: a larger one reverses it every step (chatter), and the
-          // ledger books that as dissipation that never happened.
-          const double i_eff = 1.0 / (ii[i] + ii[j]);
-          const double mr = std::min(pc.rolling_friction * o.r_eff * std::abs(o.fn), i_eff * wn / dt);
-          const Vec3 tr = (mr / wn) * wrel;
-          ti_row -= tr;
-          tq[j] += tr;
-          rt[i] -= tr;
-          rt[j] += tr;
-        }
-      }
-    }
-    if constexpr (kBreakage) {
-      if (o.vn < 0.0 && (brk[i] | brk[j])) {
-        // F_n d(delta) over the step while the overlap grows: the elastic part exactly (from the
-        // overlap before the step), the damping part by the trapezoid rule, as the ledger books it.
-        // F_n(new) dt alone over-counts by ~dt / contact time (+13 % at dt_fraction 0.2 before
-        // any fragment exists, when the block's own step is coarse).
-        const HertzMindlin law{pc};
-        const double vn = o.vn, cn = o.cn, delta = o.delta;
-        const double work = law.normalEnergy_J(o.r_eff, delta) - law.normalEnergy_J(o.r_eff, std::max(0.0, delta + vn * dt)) +
-                            0.5 * (-cn * vn + fd_old_n) * (-vn) * dt;
-        const double wi = work * pc.load_share_first, wj = work - wi;  // by compliance (material.hpp)
-        const Vec3 at = x[i] + o.ai * nrm;
-        load[i] += wi;
-        load[j] += wj;
-        if (wi > maxw[i]) {
-          maxw[i] = wi;
-          maxp[i] = at;
-        }
-        if (wj > maxw[j]) {
-          maxw[j] = wj;
-          maxp[j] = at;
-        }
-      }
-    }
+    sphere_pairs::applyPair<kRolling, kBreakage>(a, i, j, pc, a.x[i], nrm, Vec3(o.fj.x, o.fj.y, o.fj.z),
+                                                 Vec3(o.nxft.x, o.nxft.y, o.nxft.z), o.ai, o.aj, o.r_eff, o.fn, o.vn, o.cn,
+                                                 o.delta, fd_old_n, fi[i - row0], ti[i - row0]);
   }
 
   // The block's listed entries in list order; the lane entries' responses kLanes at a time (a
@@ -150,8 +102,7 @@ struct CommitPass {
       std::array<PairOut<double>, kL> out;
       if (m > 0) {
         for (int p = m; p < kL; ++p) ge[p] = ge[m - 1], gi[p] = gi[m - 1];
-        const lanes::GroupArrays g{a.x, a.v, a.w, a.r, a.im, a.mat, a.pairs, a.nm, part, hist, active};
-        lanes::respondGroup(g, ge, gi, a.dt, out.data());
+        lanes::respondGroup({a.x, a.v, a.w, a.r, a.im, a.mat, a.pairs, a.nm, part, hist, active}, ge, gi, a.dt, out.data());
       }
       int g = 0;
       for (std::size_t p = k; p < q; ++p) {
@@ -204,9 +155,8 @@ void spherePairForces(ParticleStore& store, NeighborList& nl, const EngineColumn
         const std::size_t i0 = is[done - 1];
         for (std::size_t i = i0; i < row_end; ++i) {
           const std::uint32_t from = i == i0 ? (es[done - 1] & kEntryBits) + 1 : off[i];
-          sphere_pairs::pairEntries<kRolling, kBreakage, true>(arrays, part, nl.history().data(), nl.active().data(),
-                                                               step.wake_speed_m_s, sums, i, from, off[i + 1],
-                                                               pass.fi[i - pass.row0], pass.ti[i - pass.row0]);
+          sphere_pairs::pairEntries<kRolling, kBreakage, true>(arrays, part, pass.hist, pass.active, pass.wake_speed, sums, i,
+                                                               from, off[i + 1], pass.fi[i - pass.row0], pass.ti[i - pass.row0]);
         }
       }
       for (std::size_t i = pass.row0; i < row_end; ++i) {
