@@ -540,6 +540,9 @@ template <bool kRolling, bool kBreakage, bool kCommit>
 void Simulation::sphereForces(ContactTally& tally) {
   const StepContext step = stepContext();
   startForces<kRolling, kBreakage, kCommit>(store_, cols_, contact_setup_);
+  // Polyhedra only: every listed pair is a polyhedral one (polyhedral_contacts.cpp), and the
+  // sphere loops would only step over them.
+  if (store_.allPolyhedra()) return;
   spherePairForces<kRolling, kBreakage, kCommit>(store_, nl_, cols_, contact_setup_, step, tally);
   if (contact_setup_.has_ground) sphereGroundForces<kRolling, kBreakage, kCommit>(store_, cols_, contact_setup_, step, tally);
 }

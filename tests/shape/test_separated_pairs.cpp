@@ -59,3 +59,46 @@ TEST(SeparatedPairs, SkippingTheTestsOfAPairApartNeverMissesItsContact) {
     EXPECT_GT(skipped, apart_steps / 2u) << "spin " << spin;  // most of the apart steps were skipped
   }
 }
+
+TEST(SeparatedPairs, APairApartAlongAnEdgeAxisIsSkippedAndNeverMissesItsContact) {
+  // Two cubes edge to edge: A turned 45 degrees about x (a top edge along x), B about y (a bottom
+  // edge along y), B above A closing at 1 m/s. No face of either separates them once they are near,
+  // only the cross product of the two edges (z): its gap must let the pair be skipped like a face's.
+  for (const bool spin : {false, true}) {
+    const Eigen::Quaterniond qa(Eigen::AngleAxisd(M_PI / 4, Vector3d::UnitX()));
+    const Eigen::Quaterniond qb(Eigen::AngleAxisd(M_PI / 4, Vector3d::UnitY()));
+    auto a = boxParticle({0.3, 0.3, 0.3}, {0, 0, 0}, qa);
+    auto b = boxParticle({0.2, 0.2, 0.2}, {0.01, -0.02, 0.15 * M_SQRT2 + 0.1 * M_SQRT2 + 0.03}, qb);
+    b["velocity_m_s"] = {0.0, 0.0, -1.0};
+    if (spin) b["angular_velocity_rad_s"] = {0.0, 0.0, 0.5};  // about the axis: the edges keep crossing
+    auto scene = polyScene(nlohmann::json::array({a, b}), 0.2);
+    scene["ground"] = {{"type", "none"}};
+    scene["gravity_m_s2"] = 0.0;
+    scene["numerics"]["dt_s"] = 2e-6;
+    scene["numerics"]["skin_fraction"] = 1.0;
+    scene["numerics"]["ballistic_flight"] = false;
+    Simulation sim(parseScene(scene));
+    shape::NarrowPhase fresh;
+    int touching_steps = 0, apart_steps = 0, axis_steps = 0;
+    while (sim.time_s() < 0.06) {
+      sim.step();
+      ASSERT_FALSE(sim.failed()) << sim.failure();
+      const ContactView cv = sim.contacts();
+      ASSERT_NE(cv.polyhedra, nullptr);
+      const auto world = cv.store.column(cv.cols.world);
+      for (const ShapeContact& c : cv.polyhedra->pairs()) {
+        shape::SeparationCache none;
+        const bool touching = fresh.polyhedronPolyhedron(world[c.a], world[c.b], none, nullptr).touching;
+        ASSERT_EQ(static_cast<bool>(c.touching), touching) << "spin " << spin << ", step " << sim.steps();
+        (touching ? touching_steps : apart_steps) += 1;
+        axis_steps += !touching && c.cache.kind == shape::SeparationCache::kAxis ? 1 : 0;
+      }
+    }
+    const std::uint64_t skipped = sim.contacts().polyhedra->skippedTests();
+    std::printf("spin %d: touching %d, apart %d (axis %d), skipped %llu\n", spin, touching_steps, apart_steps, axis_steps,
+                static_cast<unsigned long long>(skipped));
+    EXPECT_GT(touching_steps, 10) << "spin " << spin;
+    EXPECT_GT(axis_steps, apart_steps / 4) << "spin " << spin;  // the edge axis held them apart
+    EXPECT_GT(skipped, axis_steps / 2u) << "spin " << spin;     // and its gap let most tests go
+  }
+}

@@ -84,7 +84,7 @@ void PolyhedralContacts::advanceOdometers(const ParticleStore& store, double dt_
 bool PolyhedralContacts::stillApart(const ShapeContact& c) const {
   if (!(c.apart_gap_m > 0.0)) return false;
   // A turn by t moves a point at distance rho from the centre by at most t rho; the lever grows by
-  // the travel. The margin covers the rounding of the face test.
+  // the travel. The margin covers the rounding of the face test (an axis gap comes less its own).
   const double travel = travel_m_[c.a] + travel_m_[c.b] - c.apart_travel_m;
   const double turn = turn_rad_[c.a] + turn_rad_[c.b] - c.apart_turn_rad;
   return travel + turn * (c.apart_lever_m + travel) < (1.0 - 1e-6) * c.apart_gap_m;

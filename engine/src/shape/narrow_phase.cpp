@@ -33,19 +33,25 @@ std::pair<double, double> projection(std::span<const Vec3> arms, const Vec3& shi
   return {lo, hi};
 }
 
-// Whether the projections of A (at the origin) and B (at ab) on n are apart. B's vertices stop as
-// soon as its interval meets A's: the same answer as comparing both whole intervals (the same
-// products, compared the same way), for a fraction of B's vertices when the bodies overlap.
-bool separates(std::span<const Vec3> a, std::span<const Vec3> b, const Vec3& ab, const Vec3& n) {
+// How far apart the projections of A (at the origin) and B (at ab) on n are: > 0 where they are
+// apart, else 0. B's vertices stop as soon as its interval meets A's: the same answer as comparing
+// both whole intervals (the same products, compared the same way), for a fraction of B's vertices
+// when the bodies overlap.
+double separation(std::span<const Vec3> a, std::span<const Vec3> b, const Vec3& ab, const Vec3& n) {
   const auto pa = projection(a, Vec3::Zero(), n);
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (const Vec3& x : b) {
     const double t = n.dot(x + ab);
     lo = std::min(lo, t), hi = std::max(hi, t);
-    if (!(pa.second < lo) && !(hi < pa.first)) return false;
+    if (!(pa.second < lo) && !(hi < pa.first)) return 0.0;
   }
-  return pa.second < lo || hi < pa.first;
+  return pa.second < lo ? lo - pa.second : hi < pa.first ? pa.first - hi : 0.0;
 }
+
+// The gap an axis test found, less what the rounding of its projections can hide (a few ulp of
+// the pair's extent): what the bodies must travel and turn before the axis can stop separating
+// them (PolyhedralContacts::stillApart).
+double axisGap(double separation_m, double extent_m) { return std::max(0.0, separation_m - 1e-12 * extent_m); }
 
 // Whether x (relative to the body's centre) lies inside every face plane of the body by more
 // than `margin`.
@@ -269,7 +275,8 @@ ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, cons
     const double m = minDistance(a.arms(), -ab, b.planeAt(static_cast<std::size_t>(cache.face), b.centre_m()), floor);
     if (m > floor) return cache.gap_m = m - floor, ContactGeometry{};
   } else if (cache.kind == SeparationCache::kAxis) {
-    if (separates(a.arms(), b.arms(), ab, cache.axis)) return {};
+    const double gap = separation(a.arms(), b.arms(), ab, cache.axis);
+    if (gap > 0.0) return cache.gap_m = axisGap(gap, ab.norm() + ra + rb), ContactGeometry{};
   }
   cache.kind = SeparationCache::kNone;
   // A point inside both bodies by far more than the rounding of any test below (1e-9 of the pair's
@@ -329,9 +336,11 @@ ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, cons
         const Vec3 n = da.cross(db);
         const double nn = n.norm();
         if (!(nn > 1e-12 * da.norm() * db.norm())) continue;
-        if (separates(a.arms(), b.arms(), ab, n / nn)) {
+        const double gap = separation(a.arms(), b.arms(), ab, n / nn);
+        if (gap > 0.0) {
           cache.kind = SeparationCache::kAxis;
           cache.axis = n / nn;
+          cache.gap_m = axisGap(gap, ab.norm() + ra + rb);
           return {};
         }
       }

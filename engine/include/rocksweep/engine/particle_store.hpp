@@ -1,4 +1,5 @@
 #pragma once
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -136,6 +137,10 @@ class ParticleStore {
   // Polyhedra. The spans below are empty until the first polyhedron is appended.
   bool hasPolyhedra() const noexcept { return polyhedra_; }
   bool isPolyhedron(std::size_t i) const { return polyhedra_ && shape_[i] >= 0; }
+  // Every particle is a polyhedron (none in an empty store): the sphere kernels have nothing to do.
+  bool allPolyhedra() const noexcept {
+    return polyhedra_ && !shape_.empty() && std::ranges::none_of(shape_, [](std::int32_t k) { return k < 0; });
+  }
   std::span<const std::int32_t> shapeIndex() const { return shape_; }
   const shape::ConvexPolyhedron& polyhedron(std::size_t i) const { return *shapes_[static_cast<std::size_t>(shape_[i])]; }
   const std::shared_ptr<const shape::ConvexPolyhedron>& polyhedronPointer(std::size_t i) const {

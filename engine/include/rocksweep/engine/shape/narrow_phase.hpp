@@ -77,8 +77,8 @@ struct SeparationCache {
   std::int8_t kind = kNone;
   std::int32_t face = 0;
   Vec3 axis = Vec3::Zero();  // kAxis: a world direction along which A's and B's projections are apart
-  // A face's test that separated the pair last: how far the other body's nearest vertex stood
-  // above the test's floor (a lower bound), m; 0 when unknown (an axis, or not separated).
+  // The test that separated the pair last: how far the other body's nearest vertex stood above a
+  // face test's floor, or the axis's gap less its rounding (a lower bound), m; 0 when unknown.
   double gap_m = 0.0;
 };
 
