@@ -196,3 +196,27 @@ TEST(ConvexPolyhedron, VoronoiCellRoundTrip) {
   EXPECT_LT((a - b).norm() / a.norm(), 1e-12);
   EXPECT_LT((q.position_m - (turn * p.position_m + Vec3(-4, 2, 9))).norm(), 1e-13);
 }
+
+TEST(ConvexPolyhedron, EveryEdgeHasItsTwoFaces) {
+  // The narrow phase's Gauss-map test reads each edge's two faces: both must hold the edge.
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int k = 0; k < 20; ++k) {
+    std::vector<Vec3> pts;
+    for (int i = 0; i < 30; ++i) pts.emplace_back(g(rng), g(rng), g(rng));
+    const ConvexPolyhedron s = k == 0 ? ConvexPolyhedron::box(Vec3(1, 2, 3)) : ConvexPolyhedron::fromPoints(pts).shape;
+    ASSERT_EQ(s.edgeFaces().size(), s.edges().size());
+    for (std::size_t e = 0; e < s.edges().size(); ++e) {
+      const auto [f0, f1] = s.edgeFaces()[e];
+      ASSERT_GE(f0, 0);
+      ASSERT_GE(f1, 0);
+      ASSERT_NE(f0, f1);
+      for (int f : {f0, f1}) {
+        const auto loop = s.face(static_cast<std::size_t>(f));
+        int hits = 0;
+        for (int v : loop) hits += v == s.edges()[e][0] || v == s.edges()[e][1];
+        EXPECT_EQ(hits, 2) << "edge " << e << " face " << f;
+      }
+    }
+  }
+}

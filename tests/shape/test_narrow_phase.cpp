@@ -400,3 +400,58 @@ TEST(NarrowPhase, AWitnessPointChangesNoContact) {
   EXPECT_GT(separated, 50);
   EXPECT_GT(witnessed, 300);  // witnesses deep inside both: the shortcut was taken
 }
+
+TEST(NarrowPhase, APairFoundApartCachesATestThatSeparatesItAlone) {
+  // Whatever path found a pair apart, the cache it leaves must separate the pair by itself (a face
+  // with the other body's vertices above its floor, or an axis with the projections apart), with a
+  // gap no larger than that test's: the next steps then test it alone, or skip it while the gap
+  // stands (PolyhedralContacts::stillApart), instead of clipping the pair again.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  NarrowPhase np;
+  int apart = 0, by_axis = 0;
+  for (int k = 0; k < 200; ++k) {
+    const ConvexPolyhedron a = randomCell(rng, 1.0), b = randomCell(rng, 0.2 + 0.8 * u(rng));
+    const WorldPolyhedron wa(a, Vec3(3.0, -2.0, 1.0), randomRotation(rng));
+    // B just apart from A (a gap of 1e-4 of the pair's size, found by bisection along a random
+    // direction): its nearest features to A anywhere, edges crossing edges among them.
+    const Vec3 dir = Vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5).normalized();
+    const Quat qb = randomRotation(rng);
+    const double reach = a.boundingRadius_m() + b.boundingRadius_m();
+    double lo = 0.0, hi = reach;       // touching at lo, apart at hi
+    for (int it = 0; it < 24; ++it) {  // to 6e-8 of the reach
+      SeparationCache none;
+      const double mid = 0.5 * (lo + hi);
+      (np.polyhedronPolyhedron(wa, WorldPolyhedron(b, wa.centre_m() + mid * dir, qb), none).touching ? lo : hi) = mid;
+    }
+    const WorldPolyhedron wb(b, wa.centre_m() + (hi + 1e-4 * reach) * dir, qb);
+    SeparationCache cache;
+    if (np.polyhedronPolyhedron(wa, wb, cache).touching) continue;
+    ++apart;
+    const Vec3 ab = wb.centre_m() - wa.centre_m();
+    const double size = wa.boundingRadius_m() + wb.boundingRadius_m();
+    if (cache.kind == SeparationCache::kAxis) {
+      ++by_axis;
+      double hi_a = -1e300, lo_a = 1e300, hi_b = -1e300, lo_b = 1e300;
+      for (const Vec3& x : wa.arms()) hi_a = std::max(hi_a, cache.axis.dot(x)), lo_a = std::min(lo_a, cache.axis.dot(x));
+      for (const Vec3& x : wb.arms())
+        hi_b = std::max(hi_b, cache.axis.dot(x + ab)), lo_b = std::min(lo_b, cache.axis.dot(x + ab));
+      const double gap = std::max(lo_b - hi_a, lo_a - hi_b);
+      ASSERT_GT(gap, 0.0) << "pair " << k;
+      EXPECT_LE(cache.gap_m, gap) << "pair " << k;
+    } else {
+      ASSERT_TRUE(cache.kind == SeparationCache::kFaceOfA || cache.kind == SeparationCache::kFaceOfB) << "pair " << k;
+      const bool of_a = cache.kind == SeparationCache::kFaceOfA;
+      const WorldPolyhedron& owner = of_a ? wa : wb;
+      const WorldPolyhedron& other = of_a ? wb : wa;
+      const Plane p = owner.planeAt(static_cast<std::size_t>(cache.face), owner.centre_m());
+      double m = 1e300;
+      for (const Vec3& x : other.arms()) m = std::min(m, p.signedDistance(x + (other.centre_m() - owner.centre_m())));
+      ASSERT_GT(m, -1e-12 * size) << "pair " << k;  // above the face test's floor
+      EXPECT_LE(cache.gap_m, m + 1e-12 * size * (1 + 1e-9)) << "pair " << k;
+    }
+  }
+  std::printf("apart %d, by an axis %d\n", apart, by_axis);
+  EXPECT_GT(apart, 150);
+  EXPECT_GT(by_axis, 20);
+}

@@ -102,3 +102,29 @@ TEST(SeparatedPairs, APairApartAlongAnEdgeAxisIsSkippedAndNeverMissesItsContact)
     EXPECT_GT(skipped, axis_steps / 2u) << "spin " << spin;     // and its gap let most tests go
   }
 }
+
+TEST(SeparatedPairs, BodiesFlyingTogetherAreSkippedByTheirRelativeDisplacement) {
+  // Two boxes 1 mm apart flying side by side at 10 m/s (a pair of siblings leaving an impact): the
+  // gap closes only by their relative motion, which is none, so after the first test every step
+  // is skipped (by their travel, each step would close 20 um of the 1 mm gap).
+  auto a = boxParticle({0.3, 0.3, 0.3}, {0, 0, 0});
+  auto b = boxParticle({0.2, 0.2, 0.2}, {0.25 + 0.001, 0.02, 0.0});
+  a["velocity_m_s"] = b["velocity_m_s"] = {3.0, -4.0, 8.66};
+  auto scene = polyScene(nlohmann::json::array({a, b}), 0.2);
+  scene["ground"] = {{"type", "none"}};
+  scene["gravity_m_s2"] = 0.0;
+  scene["numerics"]["dt_s"] = 2e-6;
+  scene["numerics"]["skin_fraction"] = 1.0;
+  scene["numerics"]["ballistic_flight"] = false;
+  Simulation sim(parseScene(scene));
+  int steps = 0;
+  while (sim.time_s() < 0.01) {
+    sim.step();
+    ASSERT_FALSE(sim.failed()) << sim.failure();
+    for (const ShapeContact& c : sim.contacts().polyhedra->pairs()) ASSERT_FALSE(c.touching);
+    ++steps;
+  }
+  const std::uint64_t skipped = sim.contacts().polyhedra->skippedTests();
+  std::printf("steps %d, skipped %llu\n", steps, static_cast<unsigned long long>(skipped));
+  EXPECT_GE(skipped + 5, static_cast<std::uint64_t>(steps));
+}

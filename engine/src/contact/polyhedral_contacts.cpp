@@ -65,47 +65,52 @@ void PolyhedralContacts::rebuildPairs(const ParticleStore& store, NeighborList& 
       pairs_.push_back(c);
     }
   }
-  travel_m_.assign(store.size(), 0.0);
   turn_rad_.assign(store.size(), 0.0);
 }
 
 void PolyhedralContacts::advanceOdometers(const ParticleStore& store, double dt_s, const std::uint8_t* asleep) {
-  const auto v = store.velocity();
   const auto l = store.angularMomentum();
   const auto inertia = store.principalInertia();
   for (std::uint32_t i : poly_index_) {
     if (asleep && asleep[i]) continue;
-    travel_m_[i] += dt_s * v[i].norm();  // the drift was dt v at these (midpoint) velocities
     // NO_SQUISH's five axis flows turn by h |L_k| / I_k each, with sum h = 3 dt: at most 3 dt |L| / I_min.
     turn_rad_[i] += 3.0 * dt_s * l[i].norm() / inertia[i].minCoeff();
   }
 }
 
-bool PolyhedralContacts::stillApart(const ShapeContact& c) const {
+// (Every pair asks this every step: inlined, and squared for no square root.)
+[[gnu::always_inline]] inline bool PolyhedralContacts::stillApart(const ShapeContact& c, const Vec3* x) const {
   if (!(c.apart_gap_m > 0.0)) return false;
-  // A turn by t moves a point at distance rho from the centre by at most t rho; the lever grows by
-  // the travel. The margin covers the rounding of the face test (an axis gap comes less its own).
-  const double travel = travel_m_[c.a] + travel_m_[c.b] - c.apart_travel_m;
+  // Distance of B's vertices from a face plane of A (or the bodies' projections on an axis):
+  // it changes by at most the relative displacement of the centres, plus A's turn times the
+  // lever of B's vertices about A's centre and B's turn times B's radius, both within the lever
+  // when the gap was measured (a turn by t moves a point at distance rho by at most t rho). The
+  // margin covers the rounding of the face test (an axis gap comes less its own).
   const double turn = turn_rad_[c.a] + turn_rad_[c.b] - c.apart_turn_rad;
-  return travel + turn * (c.apart_lever_m + travel) < (1.0 - 1e-6) * c.apart_gap_m;
+  const double room = (1.0 - 1e-6) * c.apart_gap_m - turn * c.apart_lever_m;  // for the displacement
+  return room > 0.0 && ((x[c.b] - x[c.a]) - c.apart_offset_m).squaredNorm() < room * room;
 }
 
 void PolyhedralContacts::rememberGap(ShapeContact& c, const Vec3* x, std::span<const shape::WorldPolyhedron> world) const {
-  const double lever = (x[c.b] - x[c.a]).norm() + world[c.a].boundingRadius_m() + world[c.b].boundingRadius_m();
+  c.apart_offset_m = x[c.b] - x[c.a];
+  const double lever = c.apart_offset_m.norm() + world[c.a].boundingRadius_m() + world[c.b].boundingRadius_m();
   c.apart_gap_m = c.cache.gap_m > 1e-9 * lever ? c.cache.gap_m : 0.0;
-  c.apart_travel_m = travel_m_[c.a] + travel_m_[c.b];
   c.apart_turn_rad = turn_rad_[c.a] + turn_rad_[c.b];
   c.apart_lever_m = lever;
 }
 
-void PolyhedralContacts::updatePoses(ParticleStore& store, const EngineColumns& cols, const std::uint8_t* asleep) {
+void PolyhedralContacts::updatePoses(ParticleStore& store, const EngineColumns& cols, const std::uint8_t* asleep, bool remember) {
   const auto x = store.position();
   const auto q = store.orientation();
+  const auto l = store.angularMomentum();
   const auto inertia = store.principalInertia();
   const std::uint8_t* zz = asleep;
   auto world = store.column(cols.world);
   auto inv_inertia_world = store.column(cols.inv_inertia_world);
+  // (Every polyhedron's, sleepers too: a contact may wake one before its spin is read.)
+  if (remember && !poses_stale_) old_spin_.resize(store.size());
   for (std::uint32_t i : poly_index_) {
+    if (remember && !poses_stale_) old_spin_[i] = inv_inertia_world[i] * l[i];
     if (!poses_stale_ && zz && zz[i]) continue;  // a sleeper's pose has not changed
     world[i].set(store.polyhedron(i), x[i], q[i]);
     inv_inertia_world[i] = shape::inverseInertiaWorld(q[i], inertia[i].cwiseInverse());
@@ -115,24 +120,9 @@ void PolyhedralContacts::updatePoses(ParticleStore& store, const EngineColumns& 
 
 void PolyhedralContacts::rememberLastPose(const ParticleStore& store, const EngineColumns& cols, const ContactSetup& setup,
                                           const StepContext& step) {
-  // The trapezoids of a contact's last forces need its bodies' spin at the last pose (R I^-1 R^T
-  // of that pose, kept until updatePoses) with their present angular momentum: the first half of
-  // the rotational trapezoid. (A contact that was apart has no first half.)
-  pair_old_spin_.resize(pairs_.size());
-  ground_old_spin_.resize(store.size());
-  if (!poses_stale_) {
-    const auto iw0 = store.column(cols.inv_inertia_world);
-    const auto w0 = store.angularVelocity();
-    const auto l0 = store.angularMomentum();
-    const auto spin = [&](std::size_t j) { return store.isPolyhedron(j) ? Vec3(iw0[j] * l0[j]) : w0[j]; };
-    for (std::size_t k = 0; k < pairs_.size(); ++k)
-      if (pairs_[k].touching || pairs_[k].active) pair_old_spin_[k] = {spin(pairs_[k].a), spin(pairs_[k].b)};
-    if (setup.has_ground) {
-      const auto ground0 = store.column(cols.shape_ground);
-      for (std::uint32_t i : poly_index_)
-        if (ground0[i].active) ground_old_spin_[i] = spin(i);
-    }
-  }
+  // (The trapezoids of a contact's last forces also need its bodies' spin at the last pose, R I^-1
+  // R^T of that pose with their present angular momentum, the first half of the rotational
+  // trapezoid: updatePoses keeps it, old_spin_.)
   // The vertex heights at the last pose (the poses are that pose's until updatePoses), for the
   // ground contacts' time-integration error.
   if (setup.has_ground) {
@@ -186,7 +176,7 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
                                 const StepContext& step, ContactTally& t) {
   const bool poses_stale_at_start = poses_stale_;
   if constexpr (kCommit) rememberLastPose(store, cols, setup, step);
-  updatePoses(store, cols, step.asleep);
+  updatePoses(store, cols, step.asleep, kCommit);
   const Vec3* x = store.position().data();
   const Vec3* v = store.velocity().data();
   const Vec3* w = store.angularVelocity().data();
@@ -208,8 +198,7 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
   const auto world = store.column(cols.world);
   const auto inv_inertia_world = store.column(cols.inv_inertia_world);
   const auto shape_ground = store.column(cols.shape_ground);
-  if (travel_m_.size() != store.size()) {  // no build since the particle set changed: no gap stands
-    travel_m_.assign(store.size(), 0.0);
+  if (turn_rad_.size() != store.size()) {  // no build since the particle set changed: no gap stands
     turn_rad_.assign(store.size(), 0.0);
     for (ShapeContact& c : pairs_) c.apart_gap_m = 0.0;
   }
@@ -244,20 +233,23 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
     return pointVelocity(a, b, p, w[a], b >= 0 ? w[b] : Vec3(Vec3::Zero()), 0.0);
   };
   // Each body's spin at the last pose with its present angular momentum (rememberLastPose).
-  const auto oldSpins = [&](const ShapeContact& c, std::size_t a, std::int64_t b) -> std::array<Vec3, 2> {
-    if (b < 0) return {ground_old_spin_[a], Vec3::Zero()};
-    return pair_old_spin_[static_cast<std::size_t>(&c - pairs_.data())];
+  const auto oldSpins = [&](std::size_t a, std::int64_t b) -> std::array<Vec3, 2> {
+    const auto spin = [&](std::size_t j) { return shp[j] >= 0 ? old_spin_[j] : w[j]; };
+    if (b < 0) return {spin(a), Vec3::Zero()};
+    return {spin(a), spin(static_cast<std::size_t>(b))};
   };
   const auto relativeVelocityOld = [&](const ShapeContact& c, std::size_t a, std::int64_t b) {
-    const std::array<Vec3, 2> spin = oldSpins(c, a, b);
+    const std::array<Vec3, 2> spin = oldSpins(a, b);
     return pointVelocity(a, b, c.point_m, spin[0], spin[1], 1.0);
   };
   // A contact that has just opened: the second half of the last forces' trapezoids; the spring
   // energy left is lost with it (as for spheres).
   const auto close = [&](ShapeContact& c, std::size_t a, std::int64_t b) {
-    if (c.touching) c.elastic_force_N.setZero(), c.elastic_torque_a_N_m.setZero(), c.elastic_torque_b_N_m.setZero();
-    c.touching = 0;
-    c.elastic_J = 0.0;
+    if (c.touching) {  // (apart, they are zero already: a pair apart reads one cache line)
+      c.elastic_force_N.setZero(), c.elastic_torque_a_N_m.setZero(), c.elastic_torque_b_N_m.setZero();
+      c.touching = 0;
+      c.elastic_J = 0.0;
+    }
     if constexpr (kCommit) {
       if (c.active) {
         const Vec3 u = poses_stale_at_start ? relativeVelocity(a, b, c.point_m) : relativeVelocityOld(c, a, b);
@@ -354,15 +346,16 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
     }
   }
 
+  ContactGeometry g;  // one for every pair: most pairs are apart, and a fresh one costs its zeros
   for (ShapeContact& c : pairs_) {
     const std::size_t a = c.a, b = c.b;
     if (zz && zz[a] && zz[b]) continue;  // two sleepers: nothing moves, nothing changes
     const double rs = r[a] + r[b];
-    ContactGeometry g;
+    g.touching = false;  // (what follows reads g only where a test set it and it touches)
     if ((x[b] - x[a]).squaredNorm() < rs * rs) {
       if (shp[b] < 0) {
         g = narrow_->polyhedronSphere(world[a], x[b], r[b]);
-      } else if (stillApart(c)) {
+      } else if (stillApart(c, x)) {
         ++skipped_tests_;
       } else {
         // The last contact point, while touching, is a likely point inside both (it skips the
@@ -380,7 +373,7 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
     // pose), against the elastic energy's change. The last evaluation's end (none if it was apart):
     const auto oldEnd = [&](double& u_old) {
       u_old = c.elastic_J;
-      const std::array<Vec3, 2> spin_old = oldSpins(c, a, static_cast<std::int64_t>(b));
+      const std::array<Vec3, 2> spin_old = oldSpins(a, static_cast<std::int64_t>(b));
       return c.elastic_force_N.dot(v[b] - v[a]) + c.elastic_torque_a_N_m.dot(spin_old[0]) +
              c.elastic_torque_b_N_m.dot(spin_old[1]);
     };

@@ -2,7 +2,9 @@
 #include <rocksweep/engine/integrate/verlet.hpp>
 
 #include <algorithm>
+#include <array>
 #include <limits>
+#include <span>
 
 #include <rocksweep/engine/shape/rigid_rotation.hpp>
 
@@ -107,12 +109,32 @@ void kickPolyhedra(ParticleStore& store, std::span<const std::uint32_t> polyhedr
   const auto inertia = store.principalInertia();
   const auto tq = store.torque();
   const std::uint8_t* zz = asleep;
+  // Awake bodies four at a time through the free rotation (shape::freeRotations).
+  constexpr std::size_t kGroup = 4;
+  std::array<std::uint32_t, kGroup> group{};
+  std::size_t held = 0;
+  const auto rotate = [&] {
+    std::array<Quat*, kGroup> qs{};
+    std::array<const Vec3*, kGroup> ls{}, is{};
+    for (std::size_t k = 0; k < held; ++k) qs[k] = &q[group[k]], ls[k] = &l[group[k]], is[k] = &inertia[group[k]];
+    shape::freeRotations(std::span(qs.data(), held), std::span(ls.data(), held), std::span(is.data(), held), rotate_dt_s);
+    for (std::size_t k = 0; k < held; ++k) {
+      const std::uint32_t j = group[k];
+      w[j] = shape::angularVelocity(q[j], l[j], inertia[j].cwiseInverse());
+    }
+    held = 0;
+  };
   for (std::uint32_t i : polyhedra) {
     if (zz && zz[i]) continue;
     l[i] += half_dt_s * tq[i];
-    if (rotate_dt_s > 0.0) shape::freeRotation(q[i], l[i], inertia[i], rotate_dt_s);
-    w[i] = shape::angularVelocity(q[i], l[i], inertia[i].cwiseInverse());
+    if (!(rotate_dt_s > 0.0)) {
+      w[i] = shape::angularVelocity(q[i], l[i], inertia[i].cwiseInverse());
+      continue;
+    }
+    group[held++] = i;
+    if (held == kGroup) rotate();
   }
+  if (held > 0) rotate();
 }
 
 }  // namespace rocksweep::engine

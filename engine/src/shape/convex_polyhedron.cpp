@@ -202,6 +202,18 @@ PlacedPolyhedron ConvexPolyhedron::build(std::span<const Vec3> in_vertices, std:
   std::sort(s.edges_.begin(), s.edges_.end());
   s.edges_.erase(std::unique(s.edges_.begin(), s.edges_.end()), s.edges_.end());
   if (s.planes_.size() < 4) throw std::invalid_argument("polyhedron: fewer than 4 faces");
+  // The two faces of each edge (a closed convex surface: every edge has two).
+  s.edge_faces_.assign(s.edges_.size(), {-1, -1});
+  for (std::size_t f = 0; f < s.planes_.size(); ++f) {
+    const auto loop = s.face(f);
+    for (std::size_t e = 0; e < loop.size(); ++e) {
+      const std::array<int, 2> key{std::min(loop[e], loop[(e + 1) % loop.size()]),
+                                   std::max(loop[e], loop[(e + 1) % loop.size()])};
+      const auto k = static_cast<std::size_t>(std::lower_bound(s.edges_.begin(), s.edges_.end(), key) - s.edges_.begin());
+      auto& two = s.edge_faces_[k];
+      (two[0] < 0 ? two[0] : two[1]) = static_cast<int>(f);
+    }
+  }
   return out;
 }
 

@@ -260,6 +260,68 @@ ContactGeometry NarrowPhase::polyhedronHalfSpace(const WorldPolyhedron& a, const
   return g;
 }
 
+bool NarrowPhase::edgeAxis(const WorldPolyhedron& a, const WorldPolyhedron& b, const Vec3& ab, std::span<const int> ea,
+                           std::span<const int> eb, double extent_m, SeparationCache& cache) {
+  const auto edgeVec = [](const WorldPolyhedron& w, int e) {
+    const auto& ed = w.shape().edges()[static_cast<std::size_t>(e)];
+    return Vec3(w.arms()[static_cast<std::size_t>(ed[1])] - w.arms()[static_cast<std::size_t>(ed[0])]);
+  };
+  for (int i : ea) {
+    const Vec3 da = edgeVec(a, i);
+    for (int j : eb) {
+      const Vec3 db = edgeVec(b, j);
+      const Vec3 n = da.cross(db);
+      const double nn = n.norm();
+      if (!(nn > 1e-12 * da.norm() * db.norm())) continue;
+      const double gap = separation(a.arms(), b.arms(), ab, n / nn);
+      if (gap > 0.0) {
+        cache.kind = SeparationCache::kAxis;
+        cache.axis = n / nn;
+        cache.gap_m = axisGap(gap, extent_m);
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+bool NarrowPhase::minkowskiEdgeAxis(const WorldPolyhedron& a, const WorldPolyhedron& b, const Vec3& ab, double extent_m,
+                                    SeparationCache& cache) {
+  const auto ea = a.shape().edges(), eb = b.shape().edges();
+  const auto fa = a.shape().edgeFaces(), fb = b.shape().edgeFaces();
+  const auto na = a.normals(), nb = b.normals();
+  const auto edgeVec = [](const WorldPolyhedron& w, const std::array<int, 2>& ed) {
+    return Vec3(w.arms()[static_cast<std::size_t>(ed[1])] - w.arms()[static_cast<std::size_t>(ed[0])]);
+  };
+  for (std::size_t i = 0; i < ea.size(); ++i) {
+    if (fa[i][1] < 0) continue;  // (an edge of one face: a body merged from near-duplicate points)
+    // A's edge: the arc between its faces' normals u1, u2 on the Gauss map; B's (of -B): -v1, -v2.
+    const Vec3& u1 = na[static_cast<std::size_t>(fa[i][0])];
+    const Vec3& u2 = na[static_cast<std::size_t>(fa[i][1])];
+    const Vec3 u21 = u2.cross(u1);
+    const Vec3 da = edgeVec(a, ea[i]);
+    for (std::size_t j = 0; j < eb.size(); ++j) {
+      if (fb[j][1] < 0) continue;
+      const Vec3 c = -nb[static_cast<std::size_t>(fb[j][0])], d = -nb[static_cast<std::size_t>(fb[j][1])];
+      const Vec3 dc = d.cross(c);
+      const double cba = c.dot(u21), dba = d.dot(u21), adc = u1.dot(dc), bdc = u2.dot(dc);
+      if (!(cba * dba < 0.0 && adc * bdc < 0.0 && cba * bdc > 0.0)) continue;  // the arcs do not cross
+      const Vec3 db = edgeVec(b, eb[j]);
+      const Vec3 n = da.cross(db);
+      const double nn = n.norm();
+      if (!(nn > 1e-12 * da.norm() * db.norm())) continue;
+      const double gap = separation(a.arms(), b.arms(), ab, n / nn);
+      if (gap > 0.0) {
+        cache.kind = SeparationCache::kAxis;
+        cache.axis = n / nn;
+        cache.gap_m = axisGap(gap, extent_m);
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
 ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, const WorldPolyhedron& b, SeparationCache& cache,
                                                   const Vec3* witness_m) {
   cache.gap_m = 0.0;
@@ -325,26 +387,7 @@ ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, cons
     };
     nearEdges(a, u, 0.02 * ra, near_a_);
     nearEdges(b, -u, 0.02 * rb, near_b_);
-    auto edgeVec = [](const WorldPolyhedron& w, int e) {
-      const auto& ed = w.shape().edges()[static_cast<std::size_t>(e)];
-      return Vec3(w.arms()[static_cast<std::size_t>(ed[1])] - w.arms()[static_cast<std::size_t>(ed[0])]);
-    };
-    for (int ea : near_a_) {
-      const Vec3 da = edgeVec(a, ea);
-      for (int eb : near_b_) {
-        const Vec3 db = edgeVec(b, eb);
-        const Vec3 n = da.cross(db);
-        const double nn = n.norm();
-        if (!(nn > 1e-12 * da.norm() * db.norm())) continue;
-        const double gap = separation(a.arms(), b.arms(), ab, n / nn);
-        if (gap > 0.0) {
-          cache.kind = SeparationCache::kAxis;
-          cache.axis = n / nn;
-          cache.gap_m = axisGap(gap, ab.norm() + ra + rb);
-          return {};
-        }
-      }
-    }
+    if (edgeAxis(a, b, ab, near_a_, near_b_, ab.norm() + ra + rb, cache)) return {};
   }
   // The large body's faces that cut the small body's bounding sphere, deepest cut first.
   cuts_.clear();
@@ -360,9 +403,16 @@ ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, cons
   std::sort(cuts_.begin(), cuts_.end());
   load(small);
   const double eps = kOnPlane * (rs + rl);
+  // Apart after all, though no face and no near edges' axis showed it (nearly always an edge axis
+  // the near edges missed): that axis, found among all edge pairs, is tested first next time (or
+  // skipped while its gap stands) instead of clipping again every step.
+  const auto axisFound = [&] {
+    if (overlap_proved) return false;  // (not expected: the witness is inside both)
+    return minkowskiEdgeAxis(a, b, ab, ab.norm() + ra + rb, cache);
+  };
   for (const auto& o : cuts_) {
     if (!clip(large.planeAt(static_cast<std::size_t>(o.second), origin), eps, o.second)) {
-      cache = {large_kind, o.second};
+      if (!axisFound()) cache = {large_kind, o.second};
       return {};
     }
   }
@@ -370,7 +420,7 @@ ContactGeometry NarrowPhase::polyhedronPolyhedron(const WorldPolyhedron& a, cons
   const Integrals in = integrate();
   ContactGeometry g = finish(in, a_small ? fallback : Vec3(-fallback), origin);
   if (!a_small) g.normal = -g.normal;
-  if (!g.touching) return g;
+  if (!g.touching) return axisFound(), g;
   if (!g.deep) volumeDepth(in, small, large, g);
   if (g.has_volume_depth) {
     // Gradient as the large body moves; B's is the opposite when B is the small one (h depends

@@ -1,6 +1,8 @@
 #include <rocksweep/engine/shape/rigid_rotation.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace rocksweep::engine::shape {
 namespace {
@@ -44,6 +46,23 @@ inline void axisFlow(Eigen::Quaterniond& q, Eigen::Vector3d& lb, int k, double i
 }
 
 }  // namespace
+
+void freeRotations(std::span<Eigen::Quaterniond* const> q, std::span<const Eigen::Vector3d* const> angular_momentum_world,
+                   std::span<const Eigen::Vector3d* const> principal_inertia, double dt) {
+  // The bodies' flows alternate, so that their chains of dependent operations overlap; each body's
+  // operations are freeRotation's.
+  constexpr std::size_t kMax = 4;
+  const std::size_t n = std::min(q.size(), kMax);
+  Eigen::Vector3d lb[kMax], inv[kMax];
+  for (std::size_t b = 0; b < n; ++b) {
+    lb[b] = q[b]->conjugate() * *angular_momentum_world[b];
+    inv[b] = principal_inertia[b]->cwiseInverse();
+  }
+  const double h = 0.5 * dt;
+  for (const auto& [k, t] : {std::pair{0, h}, std::pair{1, h}, std::pair{2, dt}, std::pair{1, h}, std::pair{0, h}})
+    for (std::size_t b = 0; b < n; ++b) axisFlow(*q[b], lb[b], k, inv[b][k], t);
+  for (std::size_t b = 0; b < n; ++b) q[b]->normalize();
+}
 
 void freeRotation(Eigen::Quaterniond& q, const Eigen::Vector3d& angular_momentum_world, const Eigen::Vector3d& principal_inertia,
                   double dt) {

@@ -28,8 +28,9 @@ class PolyhedralContacts {
   // After a neighbour build: the list's pairs with a polyhedron become kShapePair contacts here,
   // each keeping its state by stable ids.
   void rebuildPairs(const ParticleStore& store, NeighborList& nl);
-  // The polyhedra's world poses (sleepers keep theirs unless every pose is stale).
-  void updatePoses(ParticleStore& store, const EngineColumns& cols, const std::uint8_t* asleep);
+  // The polyhedra's world poses (sleepers keep theirs unless every pose is stale). `remember`:
+  // first keep each body's spin at the last pose (old_spin_), for the ledger's step errors.
+  void updatePoses(ParticleStore& store, const EngineColumns& cols, const std::uint8_t* asleep, bool remember = false);
   void markPosesStale() { poses_stale_ = true; }
   // Forces of every polyhedral contact, added to the store's forces and torques (after the sphere
   // kernels, which skip these contacts); the same kCommit / kBreakage meaning as theirs.
@@ -55,14 +56,15 @@ class PolyhedralContacts {
   std::vector<std::uint32_t> poly_index_;
   std::vector<ShapeContact> pairs_;      // neighbour pairs with a polyhedron
   std::vector<ShapeContact> old_pairs_;  // rebuildPairs' scratch (kept: no allocation per rebuild)
-  // Conservative advancement of separated pairs (docs/POLYHEDRA.md §13): per polyhedron, how far
-  // it has moved and turned since the last neighbour build (sums of dt |v| and of a bound on the
-  // step's turn); a pair whose face test left a gap is not tested again until the bodies could
-  // have closed it. The skipped tests would have found the same separation, so nothing changes.
+  // Conservative advancement of separated pairs (docs/POLYHEDRA.md §13): per polyhedron, a bound
+  // on how far it has turned since the last neighbour build (a sum over its steps); a pair whose
+  // separation test left a gap is not tested again until the bodies, by their relative
+  // displacement and their turns, could have closed it. The skipped tests would have found the
+  // same separation, so nothing changes.
   void advanceOdometers(const ParticleStore& store, double dt_s, const std::uint8_t* asleep);
-  bool stillApart(const ShapeContact& c) const;
+  bool stillApart(const ShapeContact& c, const Vec3* x) const;
   void rememberGap(ShapeContact& c, const Vec3* x, std::span<const shape::WorldPolyhedron> world) const;
-  std::vector<double> travel_m_, turn_rad_;
+  std::vector<double> turn_rad_;
   // Before updatePoses: what the ledger's step errors need of the last pose (below).
   void rememberLastPose(const ParticleStore& store, const EngineColumns& cols, const ContactSetup& setup,
                         const StepContext& step);
@@ -71,10 +73,9 @@ class PolyhedralContacts {
   // The last pose's vertex heights of the bodies near the ground (the ground springs' step error).
   std::vector<double> old_vertex_z_m_;
   std::vector<std::int64_t> old_vertex_at_;
-  // Per pair touching at the last evaluation, its bodies' spin at the last pose with their present
-  // (half-step) angular momentum (the pairs' spring step error).
-  std::vector<std::array<Vec3, 2>> pair_old_spin_;
-  std::vector<Vec3> ground_old_spin_;  // the same for a body's ground contact
+  // Per polyhedron, its spin at the last pose with its present (half-step) angular momentum (the
+  // contacts' spring step errors; a sphere's is its angular velocity).
+  std::vector<Vec3> old_spin_;
   std::uint64_t skipped_tests_ = 0;
   std::unique_ptr<shape::NarrowPhase> narrow_;
   bool poses_stale_ = true;

@@ -57,6 +57,8 @@ class ConvexPolyhedron {
   std::span<const std::uint32_t> faceOffsets() const { return face_offsets_; }
   std::span<const int> faceIndices() const { return face_indices_; }
   std::span<const std::array<int, 2>> edges() const { return edges_; }
+  // The two faces that meet at each edge (indices into planes(), per edges() entry).
+  std::span<const std::array<int, 2>> edgeFaces() const { return edge_faces_; }
 
   // Mass properties per unit density (multiply by the density for kg and kg m^2).
   double volume_m3() const { return volume_m3_; }
@@ -79,7 +81,7 @@ class ConvexPolyhedron {
   std::vector<std::uint32_t> face_offsets_{0};
   std::vector<int> face_indices_;
   std::vector<Plane> planes_;
-  std::vector<std::array<int, 2>> edges_;
+  std::vector<std::array<int, 2>> edges_, edge_faces_;
   double volume_m3_ = 0.0;
   Vec3 principal_inertia_m5_ = Vec3::Zero();
   double rotational_mass_factor_ = 1.0;

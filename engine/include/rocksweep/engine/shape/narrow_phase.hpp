@@ -122,6 +122,15 @@ class NarrowPhase {
   bool clip(const Plane& p, double eps, std::int32_t label);
   Integrals integrate();
   ContactGeometry finish(const Integrals& in, const Vec3& n_clipped_to_other, const Vec3& origin) const;
+  // The first of the cross products of A's edges `ea` with B's edges `eb` (in that order) that
+  // separates A from B (at ab), cached with its gap (`extent_m`: the pair's size, for the gap's
+  // rounding); false if none does.
+  static bool edgeAxis(const WorldPolyhedron& a, const WorldPolyhedron& b, const Vec3& ab, std::span<const int> ea,
+                       std::span<const int> eb, double extent_m, SeparationCache& cache);
+  // The same over every pair of edges whose arcs cross on the Gauss map (a face of the Minkowski
+  // difference: the only edge axes that can be the best separating one; Gregorius, GDC 2013).
+  static bool minkowskiEdgeAxis(const WorldPolyhedron& a, const WorldPolyhedron& b, const Vec3& ab, double extent_m,
+                                SeparationCache& cache);
   // h = 2 V / |S| of the clipped body `small` and its gradient as the other body `large` moves.
   void volumeDepth(const Integrals& in, const WorldPolyhedron& small, const WorldPolyhedron& large, ContactGeometry& g) const;
 

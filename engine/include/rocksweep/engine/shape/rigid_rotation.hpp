@@ -12,6 +12,8 @@
 // 8649 (2002), after Dullweber, Leimkuhler & McLachlan, J. Chem. Phys. 107, 5840 (1997).
 // It is symplectic and time-reversible, keeps world L exactly (it is not touched) and the energy
 // to O(dt^2) with no drift. Spheres do not use it: their scalar inertia keeps the engine's omega path.
+#include <span>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -21,6 +23,11 @@ namespace rocksweep::engine::shape {
 // (kg m^2 or per unit density alike: only ratios L/I matter). q stays normalised.
 void freeRotation(Eigen::Quaterniond& q, const Eigen::Vector3d& angular_momentum_world, const Eigen::Vector3d& principal_inertia,
                   double dt);
+
+// freeRotation of up to four bodies at once, bit for bit as one call each (faster: their chains
+// of dependent operations overlap).
+void freeRotations(std::span<Eigen::Quaterniond* const> q, std::span<const Eigen::Vector3d* const> angular_momentum_world,
+                   std::span<const Eigen::Vector3d* const> principal_inertia, double dt);
 
 // omega = R diag(1/I) R^T L.
 inline Eigen::Vector3d angularVelocity(const Eigen::Quaterniond& q, const Eigen::Vector3d& angular_momentum_world,
