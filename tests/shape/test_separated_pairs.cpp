@@ -16,6 +16,32 @@ using namespace rocksweep::engine;
 using namespace rocksweep::testing;
 using Eigen::Vector3d;
 
+namespace {
+struct Verdicts {
+  int touching = 0, apart = 0, axis = 0;  // pair-steps touching, apart, and apart with an axis cached
+};
+
+// Steps sim to end_s; at every step a fresh narrow phase on the same poses must agree with each
+// pair's verdict.
+void stepCheckingVerdicts(Simulation& sim, double end_s, Verdicts& out) {
+  shape::NarrowPhase fresh;
+  while (sim.time_s() < end_s) {
+    sim.step();
+    ASSERT_FALSE(sim.failed()) << sim.failure();
+    const ContactView cv = sim.contacts();
+    ASSERT_NE(cv.polyhedra, nullptr);
+    const auto world = cv.store.column(cv.cols.world);
+    for (const ShapeContact& c : cv.polyhedra->pairs()) {
+      shape::SeparationCache none;
+      const bool touching = fresh.polyhedronPolyhedron(world[c.a], world[c.b], none, nullptr).touching;
+      ASSERT_EQ(static_cast<bool>(c.touching), touching) << "step " << sim.steps();
+      (touching ? out.touching : out.apart) += 1;
+      out.axis += !touching && c.cache.kind == shape::SeparationCache::kAxis ? 1 : 0;
+    }
+  }
+}
+}  // namespace
+
 TEST(SeparatedPairs, SkippingTheTestsOfAPairApartNeverMissesItsContact) {
   // No gravity, no ground: a 0.2 m box closes a gap on a 0.3 m box at 2 m/s, strikes it and flies
   // off; both spinning (the turn bound dominates), and both still (the travel bound alone, nearly
@@ -36,21 +62,9 @@ TEST(SeparatedPairs, SkippingTheTestsOfAPairApartNeverMissesItsContact) {
     scene["numerics"]["skin_fraction"] = 1.0;       // the pair stays in the list while apart
     scene["numerics"]["ballistic_flight"] = false;  // step through the approach
     Simulation sim(parseScene(scene));
-    shape::NarrowPhase fresh;
-    int touching_steps = 0, apart_steps = 0;
-    while (sim.time_s() < 0.1) {
-      sim.step();
-      ASSERT_FALSE(sim.failed()) << sim.failure();
-      const ContactView cv = sim.contacts();
-      ASSERT_NE(cv.polyhedra, nullptr);
-      const auto world = cv.store.column(cv.cols.world);
-      for (const ShapeContact& c : cv.polyhedra->pairs()) {
-        shape::SeparationCache none;
-        const bool touching = fresh.polyhedronPolyhedron(world[c.a], world[c.b], none, nullptr).touching;
-        ASSERT_EQ(static_cast<bool>(c.touching), touching) << "spin " << spin << ", step " << sim.steps();
-        (touching ? touching_steps : apart_steps) += 1;
-      }
-    }
+    Verdicts v;
+    ASSERT_NO_FATAL_FAILURE(stepCheckingVerdicts(sim, 0.1, v)) << "spin " << spin;
+    const int touching_steps = v.touching, apart_steps = v.apart;
     const std::uint64_t skipped = sim.contacts().polyhedra->skippedTests();
     std::printf("spin %d: touching %d, apart %d, skipped %llu\n", spin, touching_steps, apart_steps,
                 static_cast<unsigned long long>(skipped));
@@ -78,22 +92,9 @@ TEST(SeparatedPairs, APairApartAlongAnEdgeAxisIsSkippedAndNeverMissesItsContact)
     scene["numerics"]["skin_fraction"] = 1.0;
     scene["numerics"]["ballistic_flight"] = false;
     Simulation sim(parseScene(scene));
-    shape::NarrowPhase fresh;
-    int touching_steps = 0, apart_steps = 0, axis_steps = 0;
-    while (sim.time_s() < 0.06) {
-      sim.step();
-      ASSERT_FALSE(sim.failed()) << sim.failure();
-      const ContactView cv = sim.contacts();
-      ASSERT_NE(cv.polyhedra, nullptr);
-      const auto world = cv.store.column(cv.cols.world);
-      for (const ShapeContact& c : cv.polyhedra->pairs()) {
-        shape::SeparationCache none;
-        const bool touching = fresh.polyhedronPolyhedron(world[c.a], world[c.b], none, nullptr).touching;
-        ASSERT_EQ(static_cast<bool>(c.touching), touching) << "spin " << spin << ", step " << sim.steps();
-        (touching ? touching_steps : apart_steps) += 1;
-        axis_steps += !touching && c.cache.kind == shape::SeparationCache::kAxis ? 1 : 0;
-      }
-    }
+    Verdicts v;
+    ASSERT_NO_FATAL_FAILURE(stepCheckingVerdicts(sim, 0.06, v)) << "spin " << spin;
+    const int touching_steps = v.touching, apart_steps = v.apart, axis_steps = v.axis;
     const std::uint64_t skipped = sim.contacts().polyhedra->skippedTests();
     std::printf("spin %d: touching %d, apart %d (axis %d), skipped %llu\n", spin, touching_steps, apart_steps, axis_steps,
                 static_cast<unsigned long long>(skipped));

@@ -260,27 +260,34 @@ ContactGeometry NarrowPhase::polyhedronHalfSpace(const WorldPolyhedron& a, const
   return g;
 }
 
+namespace {
+Vec3 edgeVector(const WorldPolyhedron& w, const std::array<int, 2>& ed) {
+  return w.arms()[static_cast<std::size_t>(ed[1])] - w.arms()[static_cast<std::size_t>(ed[0])];
+}
+
+// Whether the cross product of A's edge da and B's edge db separates A from B (at ab); if it does,
+// it is cached with its gap.
+bool cacheSeparatingAxis(const WorldPolyhedron& a, const WorldPolyhedron& b, const Vec3& ab, const Vec3& da, const Vec3& db,
+                         double extent_m, SeparationCache& cache) {
+  const Vec3 n = da.cross(db);
+  const double nn = n.norm();
+  if (!(nn > 1e-12 * da.norm() * db.norm())) return false;
+  const double gap = separation(a.arms(), b.arms(), ab, n / nn);
+  if (!(gap > 0.0)) return false;
+  cache.kind = SeparationCache::kAxis;
+  cache.axis = n / nn;
+  cache.gap_m = axisGap(gap, extent_m);
+  return true;
+}
+}  // namespace
+
 bool NarrowPhase::edgeAxis(const WorldPolyhedron& a, const WorldPolyhedron& b, const Vec3& ab, std::span<const int> ea,
                            std::span<const int> eb, double extent_m, SeparationCache& cache) {
-  const auto edgeVec = [](const WorldPolyhedron& w, int e) {
-    const auto& ed = w.shape().edges()[static_cast<std::size_t>(e)];
-    return Vec3(w.arms()[static_cast<std::size_t>(ed[1])] - w.arms()[static_cast<std::size_t>(ed[0])]);
-  };
+  const auto edges_a = a.shape().edges(), edges_b = b.shape().edges();
   for (int i : ea) {
-    const Vec3 da = edgeVec(a, i);
-    for (int j : eb) {
-      const Vec3 db = edgeVec(b, j);
-      const Vec3 n = da.cross(db);
-      const double nn = n.norm();
-      if (!(nn > 1e-12 * da.norm() * db.norm())) continue;
-      const double gap = separation(a.arms(), b.arms(), ab, n / nn);
-      if (gap > 0.0) {
-        cache.kind = SeparationCache::kAxis;
-        cache.axis = n / nn;
-        cache.gap_m = axisGap(gap, extent_m);
-        return true;
-      }
-    }
+    const Vec3 da = edgeVector(a, edges_a[static_cast<std::size_t>(i)]);
+    for (int j : eb)
+      if (cacheSeparatingAxis(a, b, ab, da, edgeVector(b, edges_b[static_cast<std::size_t>(j)]), extent_m, cache)) return true;
   }
   return false;
 }
@@ -290,33 +297,20 @@ bool NarrowPhase::minkowskiEdgeAxis(const WorldPolyhedron& a, const WorldPolyhed
   const auto ea = a.shape().edges(), eb = b.shape().edges();
   const auto fa = a.shape().edgeFaces(), fb = b.shape().edgeFaces();
   const auto na = a.normals(), nb = b.normals();
-  const auto edgeVec = [](const WorldPolyhedron& w, const std::array<int, 2>& ed) {
-    return Vec3(w.arms()[static_cast<std::size_t>(ed[1])] - w.arms()[static_cast<std::size_t>(ed[0])]);
-  };
   for (std::size_t i = 0; i < ea.size(); ++i) {
     if (fa[i][1] < 0) continue;  // (an edge of one face: a body merged from near-duplicate points)
     // A's edge: the arc between its faces' normals u1, u2 on the Gauss map; B's (of -B): -v1, -v2.
     const Vec3& u1 = na[static_cast<std::size_t>(fa[i][0])];
     const Vec3& u2 = na[static_cast<std::size_t>(fa[i][1])];
     const Vec3 u21 = u2.cross(u1);
-    const Vec3 da = edgeVec(a, ea[i]);
+    const Vec3 da = edgeVector(a, ea[i]);
     for (std::size_t j = 0; j < eb.size(); ++j) {
       if (fb[j][1] < 0) continue;
       const Vec3 c = -nb[static_cast<std::size_t>(fb[j][0])], d = -nb[static_cast<std::size_t>(fb[j][1])];
       const Vec3 dc = d.cross(c);
       const double cba = c.dot(u21), dba = d.dot(u21), adc = u1.dot(dc), bdc = u2.dot(dc);
       if (!(cba * dba < 0.0 && adc * bdc < 0.0 && cba * bdc > 0.0)) continue;  // the arcs do not cross
-      const Vec3 db = edgeVec(b, eb[j]);
-      const Vec3 n = da.cross(db);
-      const double nn = n.norm();
-      if (!(nn > 1e-12 * da.norm() * db.norm())) continue;
-      const double gap = separation(a.arms(), b.arms(), ab, n / nn);
-      if (gap > 0.0) {
-        cache.kind = SeparationCache::kAxis;
-        cache.axis = n / nn;
-        cache.gap_m = axisGap(gap, extent_m);
-        return true;
-      }
+      if (cacheSeparatingAxis(a, b, ab, da, edgeVector(b, eb[j]), extent_m, cache)) return true;
     }
   }
   return false;
