@@ -17,6 +17,18 @@ using namespace rocksweep::testing;
 using Eigen::Vector3d;
 
 namespace {
+// Bodies in space (no gravity, no ground) at dt 2 us; each pair stays in the list while apart
+// (skin_fraction 1), and the approach is stepped through (no ballistic flight).
+nlohmann::json spaceScene(const nlohmann::json& bodies) {
+  auto scene = polyScene(bodies, 0.2);
+  scene["ground"] = {{"type", "none"}};
+  scene["gravity_m_s2"] = 0.0;
+  scene["numerics"]["dt_s"] = 2e-6;
+  scene["numerics"]["skin_fraction"] = 1.0;
+  scene["numerics"]["ballistic_flight"] = false;
+  return scene;
+}
+
 struct Verdicts {
   int touching = 0, apart = 0, axis = 0;  // pair-steps touching, apart, and apart with an axis cached
 };
@@ -55,13 +67,7 @@ TEST(SeparatedPairs, SkippingTheTestsOfAPairApartNeverMissesItsContact) {
       a["angular_velocity_rad_s"] = {3.0, -5.0, 7.0};
       b["angular_velocity_rad_s"] = {-4.0, 6.0, 2.0};
     }
-    auto scene = polyScene(nlohmann::json::array({a, b}), 0.2);
-    scene["ground"] = {{"type", "none"}};
-    scene["gravity_m_s2"] = 0.0;
-    scene["numerics"]["dt_s"] = 2e-6;
-    scene["numerics"]["skin_fraction"] = 1.0;       // the pair stays in the list while apart
-    scene["numerics"]["ballistic_flight"] = false;  // step through the approach
-    Simulation sim(parseScene(scene));
+    Simulation sim(parseScene(spaceScene(nlohmann::json::array({a, b}))));
     Verdicts v;
     ASSERT_NO_FATAL_FAILURE(stepCheckingVerdicts(sim, 0.1, v)) << "spin " << spin;
     const int touching_steps = v.touching, apart_steps = v.apart;
@@ -85,13 +91,7 @@ TEST(SeparatedPairs, APairApartAlongAnEdgeAxisIsSkippedAndNeverMissesItsContact)
     auto b = boxParticle({0.2, 0.2, 0.2}, {0.01, -0.02, 0.15 * M_SQRT2 + 0.1 * M_SQRT2 + 0.03}, qb);
     b["velocity_m_s"] = {0.0, 0.0, -1.0};
     if (spin) b["angular_velocity_rad_s"] = {0.0, 0.0, 0.5};  // about the axis: the edges keep crossing
-    auto scene = polyScene(nlohmann::json::array({a, b}), 0.2);
-    scene["ground"] = {{"type", "none"}};
-    scene["gravity_m_s2"] = 0.0;
-    scene["numerics"]["dt_s"] = 2e-6;
-    scene["numerics"]["skin_fraction"] = 1.0;
-    scene["numerics"]["ballistic_flight"] = false;
-    Simulation sim(parseScene(scene));
+    Simulation sim(parseScene(spaceScene(nlohmann::json::array({a, b}))));
     Verdicts v;
     ASSERT_NO_FATAL_FAILURE(stepCheckingVerdicts(sim, 0.06, v)) << "spin " << spin;
     const int touching_steps = v.touching, apart_steps = v.apart, axis_steps = v.axis;
@@ -111,13 +111,7 @@ TEST(SeparatedPairs, BodiesFlyingTogetherAreSkippedByTheirRelativeDisplacement) 
   auto a = boxParticle({0.3, 0.3, 0.3}, {0, 0, 0});
   auto b = boxParticle({0.2, 0.2, 0.2}, {0.25 + 0.001, 0.02, 0.0});
   a["velocity_m_s"] = b["velocity_m_s"] = {3.0, -4.0, 8.66};
-  auto scene = polyScene(nlohmann::json::array({a, b}), 0.2);
-  scene["ground"] = {{"type", "none"}};
-  scene["gravity_m_s2"] = 0.0;
-  scene["numerics"]["dt_s"] = 2e-6;
-  scene["numerics"]["skin_fraction"] = 1.0;
-  scene["numerics"]["ballistic_flight"] = false;
-  Simulation sim(parseScene(scene));
+  Simulation sim(parseScene(spaceScene(nlohmann::json::array({a, b}))));
   int steps = 0;
   while (sim.time_s() < 0.01) {
     sim.step();
