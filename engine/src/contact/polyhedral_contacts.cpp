@@ -232,7 +232,7 @@ void PolyhedralContacts::forces(ParticleStore& store, const EngineColumns& cols,
   const auto relativeVelocity = [&](std::size_t a, std::int64_t b, const Vec3& p) {
     return pointVelocity(a, b, p, w[a], b >= 0 ? w[b] : Vec3(Vec3::Zero()), 0.0);
   };
-  // Each body's spin at the last pose with its present angular momentum (rememberLastPose).
+  // Each body's spin at the last pose with its present angular momentum (kept by updatePoses).
   const auto oldSpins = [&](std::size_t a, std::int64_t b) -> std::array<Vec3, 2> {
     const auto spin = [&](std::size_t j) { return shp[j] >= 0 ? old_spin_[j] : w[j]; };
     if (b < 0) return {spin(a), Vec3::Zero()};
