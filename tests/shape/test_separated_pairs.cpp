@@ -107,7 +107,7 @@ TEST(SeparatedPairs, APairApartAlongAnEdgeAxisIsSkippedAndNeverMissesItsContact)
 TEST(SeparatedPairs, BodiesFlyingTogetherAreSkippedByTheirRelativeDisplacement) {
   // Two boxes 1 mm apart flying side by side at 10 m/s (a pair of siblings leaving an impact): the
   // gap closes only by their relative motion, which is none, so after the first test every step
-  // is skipped (by their travel, each step would close 20 um of the 1 mm gap).
+  // is skipped (by their travels, each step would close 40 um of the 1 mm gap: 20 um each).
   auto a = boxParticle({0.3, 0.3, 0.3}, {0, 0, 0});
   auto b = boxParticle({0.2, 0.2, 0.2}, {0.25 + 0.001, 0.02, 0.0});
   a["velocity_m_s"] = b["velocity_m_s"] = {3.0, -4.0, 8.66};
