@@ -14,7 +14,6 @@
 
 namespace rocksweep::engine {
 
-using sphere_pairs::kNoSphereState;
 using sphere_pairs::SphereArrays;
 
 template <bool kRolling, bool kBreakage, bool kCommit>
@@ -125,24 +124,9 @@ void sphereGroundForces(ParticleStore& store, const EngineColumns& cols, const C
     HertzMindlin::coulomb<SpringNorm::kStiffnessSquared>(ht, vt, st, ct, ft_max, fs, ftd);
     const Vec3 ft = fs + ftd;
     const Vec3 fd = (-cn * vn) * nrm + ftd;  // damping force on the particle
-    if constexpr (!kCommit) {
-      if (!gactive[i]) gh[i] = PairState{};
-      gh[i].damping_force_N = fd;
-      gh[i].spring_force_N = fs;
-      gh[i].spring_energy_J = HertzMindlin::springEnergy_J(st, gh[i].spring_m);  // as for pairs
-      gactive[i] = 1;
-    }
+    if constexpr (kCommit) ground_impacts += gactive[i] ? 0 : 1;
+    sphere_pairs::advanceState<kCommit>(gh[i], gactive[i], st, ht, fd, fs, vc, dt, damp_J, fric_J);
     if constexpr (kCommit) {
-      const double us = HertzMindlin::springEnergy_J(st, ht);
-      const PairState& old = gactive[i] ? gh[i] : kNoSphereState;
-      damp_J -= 0.5 * dt * (fd + old.damping_force_N).dot(vc);
-      fric_J += -0.5 * dt * (fs + old.spring_force_N).dot(vc) - (us - old.spring_energy_J);
-      gh[i].spring_m = ht;
-      gh[i].damping_force_N = fd;
-      gh[i].spring_force_N = fs;
-      gh[i].spring_energy_J = us;
-      ground_impacts += gactive[i] ? 0 : 1;
-      gactive[i] = 1;
       ++awake_contacts;
       if (delta > max_ov * ri) max_ov = delta / ri, ov_i = static_cast<std::int64_t>(i), ov_j = -1;
     }

@@ -18,6 +18,34 @@ namespace rocksweep::engine::sphere_pairs {
 
 inline const PairState kNoSphereState{};
 
+// A touching sphere contact's new damping force fd and spring force fs, with its spring ht: its
+// state `h` (`active`: it holds one) for the next step, pairs and the ground alike.
+template <bool kCommit>
+[[gnu::always_inline]] inline void advanceState(PairState& h, std::uint8_t& active, double st, const Vec3& ht, const Vec3& fd,
+                                                const Vec3& fs, const Vec3& vrel, double dt, double& damp_J, double& fric_J) {
+  if constexpr (!kCommit) {
+    if (!active) h = PairState{};
+    h.damping_force_N = fd;  // these forces drive the next half kick: trapezoid start
+    h.spring_force_N = fs;
+    // Where the overlap changed outside the integrator (a crushed chain's partner relaxed), the
+    // spring's energy is the ledger's at the new overlap: the event booked the difference.
+    h.spring_energy_J = HertzMindlin::springEnergy_J(st, h.spring_m);
+  } else {
+    // Damping: trapezoid work at the contact point's relative velocity vrel. Friction: spring work
+    // not stored in the spring (sliding, and the Mindlin stiffness change with overlap, which
+    // makes the spring non-conservative).
+    const double us = HertzMindlin::springEnergy_J(st, ht);
+    const PairState& old = active ? h : kNoSphereState;
+    damp_J -= 0.5 * dt * (fd + old.damping_force_N).dot(vrel);
+    fric_J += -0.5 * dt * (fs + old.spring_force_N).dot(vrel) - (us - old.spring_energy_J);
+    h.spring_m = ht;
+    h.damping_force_N = fd;
+    h.spring_force_N = fs;
+    h.spring_energy_J = us;
+  }
+  active = 1;
+}
+
 // What both sphere kernels read and write, taken from the store once per evaluation.
 template <bool kRolling, bool kBreakage>
 struct SphereArrays {
@@ -186,27 +214,8 @@ template <bool kRolling, bool kBreakage, bool kCommit>
     HertzMindlin::coulomb<SpringNorm::kStiffnessSquared>(ht, vt, st, ct, ft_max, fs, ftd);
     const Vec3 ft = fs + ftd;
     const Vec3 fd = (-cn * vn) * nrm + ftd;  // damping force on j
-    if constexpr (!kCommit) {
-      if (!active[e]) hist[e] = PairState{};
-      hist[e].damping_force_N = fd;  // these forces drive the next half kick: trapezoid start
-      hist[e].spring_force_N = fs;
-      // Where the overlap changed outside the integrator (a crushed chain's partner relaxed), the
-      // spring's energy is the ledger's at the new overlap: the event booked the difference.
-      hist[e].spring_energy_J = HertzMindlin::springEnergy_J(st, hist[e].spring_m);
-      active[e] = 1;
-    }
+    advanceState<kCommit>(hist[e], active[e], st, ht, fd, fs, vrel, dt, damp_J, fric_J);
     if constexpr (kCommit) {
-      // Damping: trapezoid work. Friction: spring work not stored in the spring (sliding, and
-      // the Mindlin stiffness change with overlap, which makes the spring non-conservative).
-      const double us = HertzMindlin::springEnergy_J(st, ht);
-      const PairState& old = active[e] ? hist[e] : kNoSphereState;
-      damp_J -= 0.5 * dt * (fd + old.damping_force_N).dot(vrel);
-      fric_J += -0.5 * dt * (fs + old.spring_force_N).dot(vrel) - (us - old.spring_energy_J);
-      hist[e].spring_m = ht;
-      hist[e].damping_force_N = fd;
-      hist[e].spring_force_N = fs;
-      hist[e].spring_energy_J = us;
-      active[e] = 1;
       if (delta > max_ov * std::min(ri, rj)) {
         max_ov = delta / std::min(ri, rj);
         ov_i = static_cast<std::int64_t>(i), ov_j = j;
