@@ -16,6 +16,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/kernel_rig.hpp"
+
 #include <array>
 #include <cmath>
 #include <memory>
@@ -60,15 +62,7 @@ double sphereMass_kg(double r) { return 4.0 / 3.0 * std::numbers::pi * r * r * r
 double cubeEquivalentRadius_m(double side) { return side * std::cbrt(3.0 / (4.0 * std::numbers::pi)); }
 
 // The explicit state the kernels read, built as Simulation's constructor builds it.
-struct Bench {
-  std::vector<Material> materials;
-  PairTable pairs;
-  ParticleStore store;
-  NeighborList nl;
-  EngineColumns cols;
-  ContactSetup setup;
-  StepContext step;
-  ContactTally tally;
+struct Bench : rocksweep::testing::KernelRig {
   std::optional<PolyhedralContacts> poly;
 
   explicit Bench(double restitution, double dt_s = 1e-6) {
@@ -81,18 +75,11 @@ struct Bench {
     ground.poisson_ratio = kGroundNu;
     ground.density_kg_m3 = kRockRho_kg_m3;
     materials = {rock, ground};
-    pairs.n = 2;
-    pairs.table.resize(4);
-    for (int a = 0; a < 2; ++a)
-      for (int b = 0; b < 2; ++b)
-        pairs.at(a, b) = makePairCoefficients(materials[static_cast<std::size_t>(a)], materials[static_cast<std::size_t>(b)],
-                                              restitution, kFriction, 0.0);
-    setup.pairs = &pairs;
-    setup.ground_material = 1;
+    pairTable([&](std::size_t a, std::size_t b) {
+      return makePairCoefficients(materials[a], materials[b], restitution, kFriction, 0.0);
+    });
     step.dt_s = dt_s;
   }
-  Bench(const Bench&) = delete;
-  Bench& operator=(const Bench&) = delete;
 
   std::size_t sphere(const Vec3& x, double r, const Vec3& v = Vec3::Zero()) {
     ParticleInit p;
@@ -112,9 +99,7 @@ struct Bench {
   }
   // After the bodies are in: the columns, the neighbour list and the polyhedral pairs.
   void ready() {
-    cols.x_at_build = store.addTypedColumn<Vec3>(Vec3::Zero());
-    cols.ground_history = store.addTypedColumn<PairState>();
-    cols.ground_active = store.addTypedColumn<std::uint8_t>(0);
+    sphereColumns();
     if (store.hasPolyhedra()) {
       cols.shape_ground = store.addTypedColumn<ShapeContact>();
       cols.world = store.addTypedColumn<shape::WorldPolyhedron>();

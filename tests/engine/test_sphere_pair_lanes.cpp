@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/kernel_rig.hpp"
+
 #include <bit>
 #include <cstdint>
 #include <numbers>
@@ -31,16 +33,7 @@ struct Options {
 
 // Everything the kernels read, built from a seed: two Clouds of one seed are identical.
 template <bool kRolling, bool kBreakage>
-struct Cloud {
-  std::vector<Material> materials;
-  PairTable pairs;
-  ParticleStore store;
-  NeighborList nl;
-  EngineColumns cols;
-  ContactSetup setup;
-  StepContext step;
-  ContactTally tally;
-
+struct Cloud : rocksweep::testing::KernelRig {
   Cloud(unsigned seed, const Options& o) {
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -52,12 +45,10 @@ struct Cloud {
       m.density_kg_m3 = k == 0 ? 2700.0 : 2400.0;
       materials.push_back(m);
     }
-    pairs.n = 2;
-    pairs.table.resize(4);
-    for (int a = 0; a < 2; ++a)
-      for (int b = 0; b < 2; ++b)
-        pairs.at(a, b) = makePairCoefficients(materials[static_cast<std::size_t>(a)], materials[static_cast<std::size_t>(b)],
-                                              0.3 + 0.2 * (a + b), 0.4 + 0.1 * a * b, kRolling ? 0.05 + 0.05 * a : 0.0);
+    pairTable([&](std::size_t a, std::size_t b) {
+      const double ab = static_cast<double>(a + b), a_b = static_cast<double>(a * b), aa = static_cast<double>(a);
+      return makePairCoefficients(materials[a], materials[b], 0.3 + 0.2 * ab, 0.4 + 0.1 * a_b, kRolling ? 0.05 + 0.05 * aa : 0.0);
+    });
     for (std::size_t i = 0; i < o.particles; ++i) {
       ParticleInit p;
       p.radius_m = 0.02 + 0.04 * u(rng);
@@ -70,9 +61,7 @@ struct Cloud {
       p.breakable = u(rng) < 0.7;
       store.append(p);
     }
-    cols.x_at_build = store.addTypedColumn<Vec3>(Vec3::Zero());
-    cols.ground_history = store.addTypedColumn<PairState>();
-    cols.ground_active = store.addTypedColumn<std::uint8_t>(0);
+    sphereColumns();
     if constexpr (kRolling) cols.rolling_torque = store.addTypedColumn<Vec3>(Vec3::Zero());
     if constexpr (kBreakage) {
       cols.loading_work = store.addTypedColumn<double>(0.0);
@@ -101,12 +90,8 @@ struct Cloud {
       h.spring_force_N = vec(10.0);
       h.spring_energy_J = u(rng) * 1e-3;
     }
-    setup.pairs = &pairs;
-    setup.ground_material = 1;
     step.dt_s = 2e-5;
   }
-  Cloud(const Cloud&) = delete;
-  Cloud& operator=(const Cloud&) = delete;
 
   template <bool kLanes>
   void evaluate() {
